@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(skein VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKEIN_BUILD_TESTS "Build the tests" ON)
+option(SKEIN_BUILD_BENCH "Build the benchmarks" ON)
+option(SKEIN_BUILD_DDS "Build the DDS agent and monitor processes" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SkeinHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Pure cores: no DDS, no clock, no files (see docs/architecture.md).
+add_subdirectory(plant)
+add_subdirectory(agent)
+add_subdirectory(monitor)
+add_subdirectory(config)
+add_subdirectory(sim)
+add_subdirectory(cli)
+
+if(SKEIN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SKEIN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

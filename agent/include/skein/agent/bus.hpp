@@ -1,0 +1,38 @@
+// The bus between vehicles: the only channel by which one vehicle hears of another.
+// Rule of the lockstep (docs/architecture.md): at control step k every vehicle reads the
+// samples of step k-1 and publishes those of step k, so all vehicles may step in parallel,
+// and every transport (memory, DDS) produces the same trajectories.
+#pragma once
+
+#include <map>
+#include <vector>
+
+#include "skein/agent/messages.hpp"
+
+namespace skein::agent {
+
+class Bus {
+ public:
+  virtual ~Bus() = default;
+  virtual void publish(const VehicleStateMsg& msg) = 0;
+  virtual void publish(const FormationRefMsg& msg) = 0;
+};
+
+/// Deterministic in-memory bus: samples published during a step become visible to all at
+/// commit(), so the order in which vehicles step does not matter.
+class InMemoryBus final : public Bus {
+ public:
+  void publish(const VehicleStateMsg& msg) override { pending_states_[msg.vehicle_id] = msg; }
+  void publish(const FormationRefMsg& msg) override { pending_refs_[msg.follower_id] = msg; }
+  void commit();
+  /// The committed samples vehicle `id` may read (everything but its own state).
+  Inbox inbox_for(int id) const;
+  /// The committed state samples, ordered by vehicle id.
+  std::vector<VehicleStateMsg> states() const;
+
+ private:
+  std::map<int, VehicleStateMsg> states_, pending_states_;
+  std::map<int, FormationRefMsg> refs_, pending_refs_;
+};
+
+}  // namespace skein::agent

@@ -1,0 +1,81 @@
+// Formation geometry: patterns, their schedule, the tangential frame, the leader-generated
+// desired trajectories, and the followers' consensus correction.
+//
+// Tangential frame at leader sample j: t = unit(v_L,xy) while |v_L,xy| >= v_min and v_L
+// does not point against the reference path (dot(v_L, t_path) > 0); otherwise t = t_path,
+// the reference path's tangent at that time, which is defined everywhere, so the frame never
+// flips. n = e3 x t (left). Follower i with offset o_i = (a_i along, c_i cross, h_i up):
+//   p_i,des = p_L + a_i t + c_i n + h_i e3                                        (1)
+//   v_i,des = v_L + psi_dot e3 x (a_i t + c_i n)    (psi: heading of t)           (2)
+// Pattern changes blend offsets with a smoothstep over transition_s:
+//   o(t) = o_old + (3 s^2 - 2 s^3)(o_new - o_old),  s = (t - t_change) / transition_s
+// Consensus (control.md): follower i shifts its MPC reference by
+//   c_i = gamma * sum_j a_ij (e_j - e_i)        (horizontal components)           (3)
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skein/agent/messages.hpp"
+
+namespace skein::agent {
+
+struct Pattern {
+  std::string name;
+  std::map<int, Eigen::Vector3d> offsets_m;  // follower id -> (along, cross, up)
+};
+
+struct PatternChange {
+  double t_s = 0.0;
+  std::string pattern;
+  double transition_s = 5.0;
+};
+
+class FormationSchedule {
+ public:
+  FormationSchedule() = default;
+  /// Throws std::invalid_argument when a pattern is unknown or changes are unordered.
+  FormationSchedule(std::vector<Pattern> patterns, const std::string& initial,
+                    std::vector<PatternChange> changes);
+  Eigen::Vector3d offset(int follower_id, double t_s) const;
+  /// True while a pattern change is blending (with the given extra settling time).
+  bool changing(double t_s, double settle_s = 0.0) const;
+  const std::vector<PatternChange>& changes() const { return changes_; }
+
+ private:
+  const Pattern& find(const std::string& name) const;
+  std::vector<Pattern> patterns_;
+  std::vector<const Pattern*> sequence_;  // initial, then one per change
+  std::vector<PatternChange> changes_;
+};
+
+/// Equation (1) for a horizontal tangent t.
+Eigen::Vector3d formation_point(const Eigen::Vector3d& p_L, const Eigen::Vector2d& tangent,
+                                const Eigen::Vector3d& offset);
+
+/// The tangent rule above.
+Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v_L_xy, const Eigen::Vector2d& path_tangent,
+                                  double min_speed_mps);
+
+/// Fills each follower's reference from the leader's trajectory over the horizon
+/// (samples j = 0..Np at t0 + j dt): equations (1)-(2).
+void generate_references(const std::vector<Eigen::Vector3d>& p_L,
+                         const std::vector<Eigen::Vector3d>& v_L,
+                         const std::vector<Eigen::Vector2d>& tangents, double t0_s, double dt_s,
+                         const FormationSchedule& schedule, std::vector<FormationRefMsg>* refs);
+
+struct ConsensusParams {
+  double gain = 0.3;   // gamma
+  bool all_to_all = true;
+  std::map<int, std::vector<int>> neighbours;  // used when !all_to_all
+  void validate() const;
+};
+
+/// Equation (3) from the neighbours' latest published formation errors.
+Eigen::Vector2d consensus_correction(int self_id, const Eigen::Vector2d& e_self,
+                                     const Inbox& inbox, const ConsensusParams& params);
+
+}  // namespace skein::agent

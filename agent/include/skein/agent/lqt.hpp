@@ -1,0 +1,46 @@
+// Discrete linear quadratic tracker (control.md), used as the vertical MPC.
+//
+// x(k+1) = A x + B u,  z = C x,  J = sum (z - r)^T Q (z - r) + u^T R u.
+// Steady-state Riccati solution S (iterated to convergence):
+//   K = (B^T S B + R)^-1 B^T S A,   S = A^T S (A - B K) + C^T Q C               (1)
+// Affine (reference) term over a preview r(k+1..k+N):
+//   v(N) = (I - Acl^T)^-1 C^T Q r(N)    (reference held after the preview)      (2)
+//   v(j) = Acl^T v(j+1) + C^T Q r(j),   Acl = A - B K                          (3)
+//   u(k) = -K x(k) + Kv v(k+1),         Kv = (B^T S B + R)^-1 B^T              (4)
+// Departure from control.md: the steady-state gain with the v-recursion (one of its two
+// options) and the terminal condition (2) instead of v(N) = C^T P r(N), so that a constant
+// reference that is an equilibrium is tracked with zero error.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "skein/plant/linearization.hpp"
+
+namespace skein::agent {
+
+struct LqtSettings {
+  int preview_steps = 100;
+  Eigen::VectorXd output_weights;  // diag(Q)
+  double input_weight = 1.0;       // R (single input)
+  void validate(Eigen::Index outputs) const;
+};
+
+class Lqt {
+ public:
+  Lqt(const plant::LinearModel& discrete, const Eigen::MatrixXd& C, const LqtSettings& s);
+
+  const Eigen::MatrixXd& gain() const { return K_; }
+  const Eigen::MatrixXd& riccati() const { return S_; }
+  const LqtSettings& settings() const { return settings_; }
+
+  /// u(k) from (2)-(4); column j of refs is r(k+1+j), j = 0..N-1. Optionally fills the
+  /// predicted closed-loop states x(k+1..k+N) as columns (the inputs the tracker would apply).
+  double control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
+                 Eigen::MatrixXd* predicted = nullptr) const;
+
+ private:
+  LqtSettings settings_;
+  Eigen::MatrixXd A_, B_, C_, K_, S_, Kv_, AclT_, CtQ_, Vterm_;
+};
+
+}  // namespace skein::agent

@@ -1,0 +1,63 @@
+// The value messages vehicles exchange: the only way one vehicle learns about another.
+// The in-memory bus (sim) and the DDS transport carry exactly these; idl/ mirrors them.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace skein::agent {
+
+enum class Role : std::uint8_t { Leader = 0, Follower = 1 };
+
+/// What a vehicle is doing with its references.
+enum class Mode : std::uint8_t {
+  Tracking = 0,       // fresh leader reference (or the leader's own path)
+  Extrapolating = 1,  // leader reference stale: flying the last horizon forward
+  Hover = 2,          // no usable reference: holding position
+};
+
+const char* to_string(Role r);
+const char* to_string(Mode m);
+
+struct VehicleStateMsg {
+  std::int32_t vehicle_id = 0;
+  std::int64_t step = 0;       // control step index k
+  double t_s = 0.0;            // simulated time k * dt
+  std::uint32_t sequence = 0;  // per-writer sample counter
+  Role role = Role::Follower;
+  Mode mode = Mode::Tracking;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();       // m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();       // m/s
+  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();       // rad/s
+  double thrust_N = 0.0;
+  Eigen::Vector3d attitude_cmd_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw commands
+  double accel_z_cmd_mps2 = 0.0;
+  Eigen::Vector3d formation_error_m = Eigen::Vector3d::Zero();  // p - p_des (followers)
+};
+
+/// The leader's desired trajectory for one follower over the horizon.
+struct FormationRefMsg {
+  std::int32_t follower_id = 0;
+  std::int32_t leader_id = 0;
+  std::int64_t issue_step = 0;   // sample j is for step issue_step + j
+  double issue_t_s = 0.0;
+  double dt_s = 0.0;
+  std::uint32_t sequence = 0;
+  std::vector<Eigen::Vector3d> p_W;  // j = 0..Np
+  std::vector<Eigen::Vector3d> v_W;
+
+  /// Sample for step k, extrapolated with the last velocity beyond the horizon and held
+  /// at the first sample before it.
+  void sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const;
+};
+
+/// What one vehicle holds of the others when it takes a control step.
+struct Inbox {
+  const FormationRefMsg* reference = nullptr;       // this follower's (leader: unused)
+  std::vector<const VehicleStateMsg*> states;       // latest of the other vehicles
+};
+
+}  // namespace skein::agent

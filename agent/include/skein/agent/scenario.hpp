@@ -1,0 +1,99 @@
+// A scenario: everything one flight needs, as plain values. Parsed from YAML by
+// skein_config (the only place that reads files); validated here.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skein/agent/attitude.hpp"
+#include "skein/agent/formation.hpp"
+#include "skein/agent/messages.hpp"
+#include "skein/agent/reference.hpp"
+#include "skein/plant/disturbance.hpp"
+#include "skein/plant/quadrotor.hpp"
+
+namespace skein::agent {
+
+struct VehicleSpec {
+  int id = 0;
+  Role role = Role::Follower;
+  Eigen::Vector3d initial_position_m = Eigen::Vector3d::Zero();
+  double initial_yaw_rad = 0.0;
+};
+
+/// An external force on one vehicle for a while (a gust hitting one follower).
+struct ForceEvent {
+  double t_s = 0.0;
+  double duration_s = 1.0;
+  int vehicle = 0;
+  Eigen::Vector3d force_W_N = Eigen::Vector3d::Zero();
+};
+
+struct ControllerParams {
+  AttitudeParams attitude;
+  int horizon_steps = 100;           // MPC Np and LQT preview (2 s at 50 Hz)
+  int control_moves = 10;            // MPC Nc
+  double mpc_weight_position = 1.0;  // Q on position error, 1/m^2
+  double mpc_weight_velocity = 0.5;  // Q on velocity error, s^2/m^2
+  double mpc_weight_move = 20.0;     // R on tilt increments
+  double lqt_weight_altitude = 10.0;
+  double lqt_weight_climb_rate = 1.0;
+  double lqt_weight_accel = 1.0;
+  ConsensusParams consensus;
+  double tangent_min_speed_mps = 0.2;
+  double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
+  double hover_timeout_s = 2.0;      // older still (or none): hover in place
+  void validate() const;
+};
+
+/// Pass criteria; an unset one is not checked. See docs/metrics.md for the windows.
+struct Criteria {
+  std::optional<double> steady_rms_formation_error_m;
+  std::optional<double> max_turn_formation_error_m;
+  std::optional<double> max_formation_error_m;
+  std::optional<double> max_level_altitude_error_m;
+  std::optional<double> max_altitude_error_m;
+  std::optional<double> min_separation_m;
+  std::optional<double> max_waypoint_miss_m;
+  std::optional<double> max_settling_time_s;
+  double settle_window_s = 5.0;      // after turns, ramps, changes before "steady"
+  double settled_error_m = 0.1;      // formation error that counts as settled
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;                 // file it came from
+  std::uint64_t hash = 0;             // FNV-1a of the file's bytes
+  double duration_s = 60.0;
+  double control_dt_s = 0.02;
+  double plant_dt_s = 0.001;
+  std::vector<VehicleSpec> vehicles;
+  PathParams path;
+  AltitudeParams altitude;
+  std::vector<Pattern> patterns;
+  std::string initial_pattern;
+  std::vector<PatternChange> pattern_changes;
+  std::vector<ForceEvent> force_events;
+  ControllerParams controller;
+  plant::QuadrotorParams vehicle;
+  plant::DisturbanceParams disturbance;
+  Criteria criteria;
+
+  int plant_substeps() const;
+  std::int64_t steps() const;
+  int leader_id() const;
+  std::vector<int> follower_ids() const;
+  const VehicleSpec& spec(int id) const;  // throws std::out_of_range
+  FormationSchedule schedule() const;
+  /// Turn radius that keeps every follower flyable: see docs/control.md.
+  double derived_turn_radius_m() const;
+  /// Semantic checks; throws std::invalid_argument naming the key.
+  void validate() const;
+};
+
+}  // namespace skein::agent

@@ -1,0 +1,116 @@
+#include "skein/agent/formation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "skein/plant/rotation.hpp"
+
+namespace skein::agent {
+
+FormationSchedule::FormationSchedule(std::vector<Pattern> patterns, const std::string& initial,
+                                     std::vector<PatternChange> changes)
+    : patterns_(std::move(patterns)), changes_(std::move(changes)) {
+  sequence_.push_back(&find(initial));
+  double last = -1e300;
+  for (const PatternChange& c : changes_) {
+    if (!(c.t_s >= last)) throw std::invalid_argument("formation changes must be in time order");
+    if (!(c.transition_s > 0)) throw std::invalid_argument("formation change: transition_s must be > 0");
+    last = c.t_s;
+    sequence_.push_back(&find(c.pattern));
+  }
+}
+
+const Pattern& FormationSchedule::find(const std::string& name) const {
+  for (const Pattern& p : patterns_)
+    if (p.name == name) return p;
+  throw std::invalid_argument("unknown formation pattern '" + name + "'");
+}
+
+Eigen::Vector3d FormationSchedule::offset(int id, double t) const {
+  auto get = [id](const Pattern* p) {
+    const auto it = p->offsets_m.find(id);
+    return it == p->offsets_m.end() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : it->second;
+  };
+  if (sequence_.empty()) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d o = get(sequence_[0]);
+  for (size_t i = 0; i < changes_.size(); ++i) {
+    const PatternChange& c = changes_[i];
+    if (t < c.t_s) break;
+    const double s = std::min(1.0, (t - c.t_s) / c.transition_s);
+    o += (3 * s * s - 2 * s * s * s) * (get(sequence_[i + 1]) - o);
+  }
+  return o;
+}
+
+bool FormationSchedule::changing(double t, double settle_s) const {
+  for (const PatternChange& c : changes_)
+    if (t >= c.t_s && t < c.t_s + c.transition_s + settle_s) return true;
+  return false;
+}
+
+Eigen::Vector3d formation_point(const Eigen::Vector3d& p_L, const Eigen::Vector2d& t,
+                                const Eigen::Vector3d& o) {
+  const Eigen::Vector2d n(-t.y(), t.x());
+  const Eigen::Vector2d xy = o.x() * t + o.y() * n;
+  return p_L + Eigen::Vector3d(xy.x(), xy.y(), o.z());
+}
+
+Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v, const Eigen::Vector2d& path_t,
+                                  double min_speed) {
+  const double speed = v.norm();
+  if (speed >= min_speed && v.dot(path_t) > 0) return v / speed;
+  return path_t;
+}
+
+void generate_references(const std::vector<Eigen::Vector3d>& p_L,
+                         const std::vector<Eigen::Vector3d>& v_L,
+                         const std::vector<Eigen::Vector2d>& tangents, double t0, double dt,
+                         const FormationSchedule& schedule, std::vector<FormationRefMsg>* refs) {
+  const size_t n = p_L.size();
+  // Heading rate of the tangential frame, by central differences of its angle.
+  thread_local std::vector<double> psi, psi_dot;
+  psi.resize(n);
+  psi_dot.resize(n);
+  for (size_t j = 0; j < n; ++j) psi[j] = std::atan2(tangents[j].y(), tangents[j].x());
+  for (size_t j = 0; j < n; ++j) {
+    const size_t a = j == 0 ? 0 : j - 1, b = j + 1 < n ? j + 1 : j;
+    psi_dot[j] = b > a ? plant::wrap_angle(psi[b] - psi[a]) / (static_cast<double>(b - a) * dt) : 0.0;
+  }
+  for (FormationRefMsg& r : *refs) {
+    r.p_W.resize(n);
+    r.v_W.resize(n);
+    for (size_t j = 0; j < n; ++j) {
+      const double t = t0 + static_cast<double>(j) * dt;
+      const Eigen::Vector3d o = schedule.offset(r.follower_id, t);
+      r.p_W[j] = formation_point(p_L[j], tangents[j], o);
+      const Eigen::Vector3d rel = r.p_W[j] - p_L[j];
+      r.v_W[j] = v_L[j] + psi_dot[j] * Eigen::Vector3d(-rel.y(), rel.x(), 0.0);
+    }
+  }
+}
+
+void ConsensusParams::validate() const {
+  if (!std::isfinite(gain) || gain < 0 || gain > 5)
+    throw std::invalid_argument("controller.consensus.gain: must be in [0, 5]");
+}
+
+Eigen::Vector2d consensus_correction(int self, const Eigen::Vector2d& e_self, const Inbox& inbox,
+                                     const ConsensusParams& p) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  if (p.gain == 0.0) return c;
+  const std::vector<int>* nb = nullptr;
+  if (!p.all_to_all) {
+    const auto it = p.neighbours.find(self);
+    if (it == p.neighbours.end()) return c;
+    nb = &it->second;
+  }
+  for (const VehicleStateMsg* s : inbox.states) {
+    if (s->role != Role::Follower || s->vehicle_id == self) continue;
+    if (nb && std::find(nb->begin(), nb->end(), s->vehicle_id) == nb->end()) continue;
+    c += s->formation_error_m.head<2>() - e_self;
+  }
+  return p.gain * c;
+}
+
+}  // namespace skein::agent

@@ -1,0 +1,31 @@
+#include "skein/agent/messages.hpp"
+
+namespace skein::agent {
+
+const char* to_string(Role r) { return r == Role::Leader ? "leader" : "follower"; }
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::Tracking: return "tracking";
+    case Mode::Extrapolating: return "extrapolating";
+    case Mode::Hover: return "hover";
+  }
+  return "unknown";
+}
+
+void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const {
+  const std::int64_t n = static_cast<std::int64_t>(p_W.size());
+  const std::int64_t j = k - issue_step;
+  if (j <= 0) {
+    *p = p_W.front();
+    *v = v_W.front();
+  } else if (j < n) {
+    *p = p_W[j];
+    *v = v_W[j];
+  } else {
+    *v = v_W.back();
+    *p = p_W.back() + static_cast<double>(j - (n - 1)) * dt_s * v_W.back();
+  }
+}
+
+}  // namespace skein::agent

@@ -1,0 +1,88 @@
+#include "skein/agent/mpc.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace skein::agent {
+
+void MpcSettings::validate(Eigen::Index outputs) const {
+  if (horizon_steps < 1 || horizon_steps > 1000)
+    throw std::invalid_argument("controller.mpc.horizon_steps: must be in [1, 1000]");
+  if (control_moves < 1 || control_moves > horizon_steps)
+    throw std::invalid_argument("controller.mpc.control_moves: must be in [1, horizon_steps]");
+  if (output_weights.size() != outputs)
+    throw std::invalid_argument("controller.mpc: one output weight per output is required");
+  if (!output_weights.allFinite() || (output_weights.array() < 0).any() ||
+      output_weights.sum() <= 0)
+    throw std::invalid_argument("controller.mpc: output weights must be finite, >= 0, not all 0");
+  if (!std::isfinite(move_weight) || move_weight <= 0)
+    throw std::invalid_argument("controller.mpc.move_weight: must be finite and > 0");
+}
+
+IncrementalMpc::IncrementalMpc(const plant::LinearModel& d, const Eigen::MatrixXd& C,
+                               const MpcSettings& s)
+    : settings_(s), A_(d.A), B_(d.B), C_(C) {
+  const Eigen::Index n = A_.rows(), m = B_.cols(), q = C_.rows();
+  if (C_.cols() != n) throw std::invalid_argument("IncrementalMpc: C must have one column per state");
+  settings_.validate(q);
+  const int Np = s.horizon_steps, Nc = s.control_moves;
+
+  // (1) augmented model
+  Aa_ = Eigen::MatrixXd::Zero(n + q, n + q);
+  Aa_.topLeftCorner(n, n) = A_;
+  Aa_.bottomLeftCorner(q, n) = C_ * A_;
+  Aa_.bottomRightCorner(q, q).setIdentity();
+  Ba_ = Eigen::MatrixXd::Zero(n + q, m);
+  Ba_.topRows(n) = B_;
+  Ba_.bottomRows(q) = C_ * B_;
+  Ca_ = Eigen::MatrixXd::Zero(q, n + q);
+  Ca_.rightCols(q).setIdentity();
+
+  // (2) prediction matrices
+  F_.resize(Np * q, n + q);
+  Eigen::MatrixXd CaAi = Ca_;  // Ca Aa^i, i from 0
+  std::vector<Eigen::MatrixXd> markov;  // Ca Aa^i Ba
+  markov.reserve(Np);
+  for (int i = 0; i < Np; ++i) {
+    markov.push_back(CaAi * Ba_);
+    CaAi = CaAi * Aa_;
+    F_.middleRows(i * q, q) = CaAi;
+  }
+  Phi_ = Eigen::MatrixXd::Zero(Np * q, Nc * m);
+  for (int i = 0; i < Np; ++i)
+    for (int j = 0; j <= i && j < Nc; ++j) Phi_.block(i * q, j * m, q, m) = markov[i - j];
+
+  // (3)-(4) weights and closed-form gain
+  Qbar_ = s.output_weights.replicate(Np, 1);
+  H_ = Phi_.transpose() * Qbar_.asDiagonal() * Phi_;
+  H_.diagonal().array() += s.move_weight;
+  G_ = H_.llt().solve(Phi_.transpose() * Qbar_.asDiagonal());
+  Kr_ = G_.topRows(m);
+  Kx_ = Kr_ * F_;
+}
+
+Eigen::VectorXd IncrementalMpc::augment(const Eigen::VectorXd& x_now,
+                                        const Eigen::VectorXd& x_prev) const {
+  Eigen::VectorXd xa(augmented_states());
+  xa << x_now - x_prev, C_ * x_now;
+  return xa;
+}
+
+Eigen::VectorXd IncrementalMpc::first_move(const Eigen::VectorXd& x_aug,
+                                           const Eigen::VectorXd& Rs) const {
+  return Kr_ * Rs - Kx_ * x_aug;
+}
+
+Eigen::VectorXd IncrementalMpc::moves(const Eigen::VectorXd& x_aug,
+                                      const Eigen::VectorXd& Rs) const {
+  return G_ * (Rs - F_ * x_aug);
+}
+
+Eigen::VectorXd IncrementalMpc::predict(const Eigen::VectorXd& x_aug,
+                                        const Eigen::VectorXd& dU) const {
+  return F_ * x_aug + Phi_ * dU;
+}
+
+}  // namespace skein::agent

@@ -1,0 +1,137 @@
+#include "skein/agent/scenario.hpp"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace skein::agent {
+namespace {
+void require(bool ok, const std::string& msg) {
+  if (!ok) throw std::invalid_argument(msg);
+}
+}  // namespace
+
+void ControllerParams::validate() const {
+  attitude.validate();
+  require(horizon_steps >= 5 && horizon_steps <= 1000, "controller.horizon_steps: must be in [5, 1000]");
+  require(control_moves >= 1 && control_moves <= horizon_steps,
+          "controller.control_moves: must be in [1, horizon_steps]");
+  for (auto [v, k] : {std::pair{mpc_weight_position, "mpc_weight_position"},
+                      {mpc_weight_velocity, "mpc_weight_velocity"},
+                      {lqt_weight_altitude, "lqt_weight_altitude"},
+                      {lqt_weight_climb_rate, "lqt_weight_climb_rate"}})
+    require(std::isfinite(v) && v >= 0, std::string("controller.") + k + ": must be finite and >= 0");
+  require(std::isfinite(mpc_weight_move) && mpc_weight_move > 0, "controller.mpc_weight_move: must be > 0");
+  require(std::isfinite(lqt_weight_accel) && lqt_weight_accel > 0, "controller.lqt_weight_accel: must be > 0");
+  consensus.validate();
+  require(std::isfinite(tangent_min_speed_mps) && tangent_min_speed_mps > 0,
+          "controller.tangent_min_speed_mps: must be > 0");
+  require(std::isfinite(reference_timeout_s) && reference_timeout_s > 0,
+          "controller.reference_timeout_s: must be > 0");
+  require(std::isfinite(hover_timeout_s) && hover_timeout_s > reference_timeout_s,
+          "controller.hover_timeout_s: must be > reference_timeout_s");
+}
+
+int Scenario::plant_substeps() const {
+  return static_cast<int>(std::lround(control_dt_s / plant_dt_s));
+}
+
+std::int64_t Scenario::steps() const {
+  return static_cast<std::int64_t>(std::floor(duration_s / control_dt_s + 1e-9));
+}
+
+int Scenario::leader_id() const {
+  for (const VehicleSpec& v : vehicles)
+    if (v.role == Role::Leader) return v.id;
+  throw std::invalid_argument("vehicles: no leader");
+}
+
+std::vector<int> Scenario::follower_ids() const {
+  std::vector<int> ids;
+  for (const VehicleSpec& v : vehicles)
+    if (v.role == Role::Follower) ids.push_back(v.id);
+  return ids;
+}
+
+const VehicleSpec& Scenario::spec(int id) const {
+  for (const VehicleSpec& v : vehicles)
+    if (v.id == id) return v;
+  throw std::out_of_range("no vehicle with id " + std::to_string(id));
+}
+
+FormationSchedule Scenario::schedule() const {
+  return FormationSchedule(patterns, initial_pattern, pattern_changes);
+}
+
+double Scenario::derived_turn_radius_m() const {
+  // The inner follower's turn radius R - c_max must stay positive with margin, and the
+  // outer follower's lateral acceleration v^2 (R + c_max) / R^2 must stay below a_max:
+  // R = max(2 c_max, c_max + v^2 / a_max), with a_max = accel_mps2 * 2 (the ramp limit
+  // is the along-track acceleration; turns use twice that).
+  double c_max = 0.0;
+  for (const Pattern& p : patterns)
+    for (const auto& [id, o] : p.offsets_m) c_max = std::max(c_max, std::hypot(o.x(), o.y()));
+  const double v = path.cruise_speed_mps, a = 2.0 * path.accel_mps2;
+  return std::max({2.0 * c_max, c_max + v * v / a, 1.0});
+}
+
+void Scenario::validate() const {
+  require(!name.empty(), "name: must not be empty");
+  require(std::isfinite(duration_s) && duration_s > 0, "duration_s: must be > 0");
+  require(std::isfinite(control_dt_s) && control_dt_s > 0 && control_dt_s <= 0.1,
+          "timing.control_dt_s: must be in (0, 0.1]");
+  require(std::isfinite(plant_dt_s) && plant_dt_s > 0 && plant_dt_s <= control_dt_s,
+          "timing.plant_dt_s: must be in (0, control_dt_s]");
+  require(std::abs(plant_substeps() * plant_dt_s - control_dt_s) < 1e-9 * control_dt_s,
+          "timing.plant_dt_s: must divide control_dt_s");
+  require(!vehicles.empty(), "vehicles: at least one vehicle required");
+  std::set<int> ids;
+  int leaders = 0;
+  for (const VehicleSpec& v : vehicles) {
+    require(v.id >= 0 && v.id < 1000, "vehicles: id " + std::to_string(v.id) + " outside [0, 999]");
+    require(ids.insert(v.id).second, "vehicles: id " + std::to_string(v.id) + " appears twice");
+    require(v.initial_position_m.allFinite() && std::isfinite(v.initial_yaw_rad),
+            "vehicles: id " + std::to_string(v.id) + " has a non-finite initial state");
+    leaders += v.role == Role::Leader;
+  }
+  require(leaders == 1, leaders == 0 ? "vehicles: the swarm has no leader"
+                                     : "vehicles: more than one leader");
+  const std::vector<int> followers = follower_ids();
+  require(!patterns.empty() || followers.empty(), "formation.patterns: required with followers");
+  for (const Pattern& p : patterns) {
+    for (int f : followers)
+      require(p.offsets_m.count(f) == 1, "formation.patterns." + p.name + ": no offset for follower " +
+                                             std::to_string(f));
+    for (const auto& [id, o] : p.offsets_m) {
+      require(ids.count(id) && spec(id).role == Role::Follower,
+              "formation.patterns." + p.name + ": " + std::to_string(id) + " is not a follower");
+      require(o.allFinite(), "formation.patterns." + p.name + ": offset of " + std::to_string(id) +
+                                 " is not finite");
+      require(o.norm() > 0.5, "formation.patterns." + p.name + ": follower " + std::to_string(id) +
+                                  " sits on the leader's slot");
+      for (const auto& [id2, o2] : p.offsets_m)
+        require(id2 <= id || (o - o2).norm() > 0.5,
+                "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
+                    std::to_string(id2) + " share a slot");
+    }
+  }
+  (void)schedule();  // unknown pattern names and unordered changes throw here
+  require(std::isfinite(path.cruise_speed_mps) && path.cruise_speed_mps > 0,
+          "path.cruise_speed_mps: must be > 0");
+  require(std::isfinite(path.accel_mps2) && path.accel_mps2 > 0, "path.accel_mps2: must be > 0");
+  (void)PathReference(path);
+  require(std::isfinite(altitude.accel_mps2) && altitude.accel_mps2 > 0, "altitude.accel_mps2: must be > 0");
+  for (const AltitudeSegment& s : altitude.segments)
+    require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),
+            "altitude.segments: a climb needs a finite target and a rate > 0, a hold hold_s >= 0");
+  for (const ForceEvent& e : force_events) {
+    require(ids.count(e.vehicle), "events: force on unknown vehicle " + std::to_string(e.vehicle));
+    require(e.force_W_N.allFinite() && e.duration_s > 0, "events: force must be finite, duration > 0");
+  }
+  controller.validate();
+  vehicle.validate();
+  disturbance.validate();
+}
+
+}  // namespace skein::agent

@@ -1,0 +1,227 @@
+#include "skein/agent/vehicle.hpp"
+
+#include <cmath>
+
+namespace skein::agent {
+namespace {
+
+MpcSettings mpc_settings(const ControllerParams& c) {
+  MpcSettings s;
+  s.horizon_steps = c.horizon_steps;
+  s.control_moves = c.control_moves;
+  s.output_weights = Eigen::Vector2d(c.mpc_weight_position, c.mpc_weight_velocity);
+  s.move_weight = c.mpc_weight_move;
+  return s;
+}
+
+LqtSettings lqt_settings(const ControllerParams& c) {
+  LqtSettings s;
+  s.preview_steps = c.horizon_steps;
+  s.output_weights = Eigen::Vector2d(c.lqt_weight_altitude, c.lqt_weight_climb_rate);
+  s.input_weight = c.lqt_weight_accel;
+  return s;
+}
+
+Eigen::MatrixXd position_velocity_output() {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
+  C(0, 0) = 1.0;
+  C(1, 1) = 1.0;
+  return C;
+}
+
+}  // namespace
+
+ControllerCache::ControllerCache(const Scenario& sc)
+    : horizontal(plant::discretize_zoh(inner_loop_model(sc.vehicle, sc.controller.attitude),
+                                       sc.control_dt_s),
+                 position_velocity_output(), mpc_settings(sc.controller)),
+      vertical(plant::discretize_zoh(vertical_model(sc.vehicle), sc.control_dt_s),
+               Eigen::MatrixXd::Identity(2, 2), lqt_settings(sc.controller)) {}
+
+Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCache> cache)
+    : sc_(sc),
+      id_(id),
+      role_(sc.spec(id).role),
+      cache_(cache ? std::move(cache) : std::make_shared<const ControllerCache>(sc)),
+      path_(sc.path),
+      altitude_(sc.altitude),
+      schedule_(sc.schedule()),
+      disturbance_([&] {
+        plant::DisturbanceParams d = sc.disturbance;
+        d.seed = d.seed * 1000003ull + static_cast<std::uint64_t>(id);  // one stream per vehicle
+        return d;
+      }()) {
+  const VehicleSpec& spec = sc.spec(id);
+  truth_ = plant::QuadrotorState::hover(sc.vehicle, spec.initial_position_m, spec.initial_yaw_rad);
+  yaw_hold_rad_ = spec.initial_yaw_rad;
+  cmd_.attitude.yaw_rad = yaw_hold_rad_;
+  const int Np = sc.controller.horizon_steps;
+  refs_x_.resize(2, Np);
+  refs_y_.resize(2, Np);
+  refs_z_.resize(2, Np);
+  rs_.resize(2 * Np);
+  pred_p_.resize(Np + 1);
+  pred_v_.resize(Np + 1);
+  pred_t_.resize(Np + 1);
+  if (role_ == Role::Leader) {
+    for (int f : sc.follower_ids()) {
+      FormationRefMsg r;
+      r.follower_id = f;
+      r.leader_id = id;
+      r.dt_s = sc.control_dt_s;
+      refs_.push_back(r);
+    }
+  }
+  msg_.vehicle_id = id;
+  msg_.role = role_;
+}
+
+const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
+  k_ = k;
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  measured_ = disturbance_.measure(truth_);
+  if (role_ == Role::Leader) {
+    control_leader(t);
+  } else {
+    control_follower(k, inbox);
+  }
+  // The vehicle publishes what it knows of itself: its measured state.
+  const plant::Euler e = plant::euler_from_quaternion(measured_.q_WB);
+  msg_.step = k;
+  msg_.t_s = t;
+  msg_.sequence += 1;
+  msg_.p_W = measured_.p_W;
+  msg_.v_W = measured_.v_W;
+  msg_.euler_rad = Eigen::Vector3d(e.roll_rad, e.pitch_rad, e.yaw_rad);
+  msg_.w_B = measured_.w_B;
+  msg_.thrust_N = collective_thrust(measured_, cmd_.accel_z_mps2, sc_.vehicle);
+  msg_.attitude_cmd_rad =
+      Eigen::Vector3d(cmd_.attitude.roll_rad, cmd_.attitude.pitch_rad, cmd_.attitude.yaw_rad);
+  msg_.accel_z_cmd_mps2 = cmd_.accel_z_mps2;
+  return msg_;
+}
+
+void Vehicle::control_leader(double t) {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s;
+  for (int m = 0; m < Np; ++m) {
+    const double tm = t + (m + 1) * dt;
+    const PathSample ps = path_.at(tm);
+    const AltitudeSample as = altitude_.at(tm);
+    refs_x_.col(m) << ps.p_W.x(), ps.v_W.x();
+    refs_y_.col(m) << ps.p_W.y(), ps.v_W.y();
+    refs_z_.col(m) << as.z_m, as.vz_mps;
+    pred_t_[m + 1] = ps.tangent_W;
+  }
+  pred_t_[0] = path_.at(t).tangent_W;
+  msg_.mode = Mode::Tracking;
+  msg_.formation_error_m.setZero();
+  track(refs_x_, refs_y_, refs_z_, true);
+
+  // Leader's trajectory over the horizon -> every follower's desired trajectory.
+  pred_p_[0] = measured_.p_W;
+  pred_v_[0] = measured_.v_W;
+  for (int j = 0; j <= Np; ++j)
+    pred_t_[j] = formation_tangent(pred_v_[j].head<2>(), pred_t_[j],
+                                   sc_.controller.tangent_min_speed_mps);
+  generate_references(pred_p_, pred_v_, pred_t_, t, dt, schedule_, &refs_);
+  ++ref_seq_;
+  for (FormationRefMsg& r : refs_) {
+    r.issue_step = k_;
+    r.issue_t_s = t;
+    r.sequence = ref_seq_;
+  }
+}
+
+void Vehicle::control_follower(std::int64_t k, const Inbox& inbox) {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s;
+  const FormationRefMsg* ref = inbox.reference;
+  const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt : 1e300;
+  Mode mode = Mode::Tracking;
+  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s) {
+    mode = Mode::Hover;
+  } else if (age_s > sc_.controller.reference_timeout_s) {
+    mode = Mode::Extrapolating;
+  }
+  if (mode == Mode::Hover) {
+    if (!hovering_) hover_point_ = measured_.p_W;
+    hovering_ = true;
+    for (int m = 0; m < Np; ++m) {
+      refs_x_.col(m) << hover_point_.x(), 0.0;
+      refs_y_.col(m) << hover_point_.y(), 0.0;
+      refs_z_.col(m) << hover_point_.z(), 0.0;
+    }
+    msg_.formation_error_m.setZero();
+  } else {
+    hovering_ = false;
+    Eigen::Vector3d p, v;
+    ref->sample(k, &p, &v);
+    const Eigen::Vector3d e = measured_.p_W - p;
+    msg_.formation_error_m = e;
+    const Eigen::Vector2d c = consensus_correction(id_, e.head<2>(), inbox, sc_.controller.consensus);
+    for (int m = 0; m < Np; ++m) {
+      ref->sample(k + m + 1, &p, &v);
+      refs_x_.col(m) << p.x() + c.x(), v.x();
+      refs_y_.col(m) << p.y() + c.y(), v.y();
+      refs_z_.col(m) << p.z(), v.z();
+    }
+  }
+  msg_.mode = mode;
+  track(refs_x_, refs_y_, refs_z_, false);
+}
+
+void Vehicle::track(const Eigen::MatrixXd& Rx, const Eigen::MatrixXd& Ry,
+                    const Eigen::MatrixXd& Rz, bool predict) {
+  const IncrementalMpc& mpc = cache_->horizontal;
+  const WorldTilt wt = world_tilt(measured_);
+  Eigen::Vector2d tilt = tilt_cmd_;
+  const Eigen::MatrixXd* R[2] = {&Rx, &Ry};
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Vector4d xm(measured_.p_W(a), measured_.v_W(a), wt.tilt(a), wt.rate_per_s(a));
+    if (!have_prev_) xm_prev_[a] = xm;
+    xa_ = mpc.augment(xm, xm_prev_[a]);
+    xm_prev_[a] = xm;
+    rs_ = Eigen::Map<const Eigen::VectorXd>(R[a]->data(), R[a]->size());
+    if (predict) {
+      const Eigen::VectorXd dU = mpc.moves(xa_, rs_);
+      const Eigen::VectorXd Y = mpc.predict(xa_, dU);
+      for (Eigen::Index j = 0; j < Y.size() / 2; ++j) {
+        pred_p_[j + 1](a) = Y(2 * j);
+        pred_v_[j + 1](a) = Y(2 * j + 1);
+      }
+      tilt(a) += dU(0);
+    } else {
+      tilt(a) += mpc.first_move(xa_, rs_)(0);
+    }
+  }
+  have_prev_ = true;
+  tilt_cmd_ = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);
+
+  const Eigen::Vector2d xz(measured_.p_W.z(), measured_.v_W.z());
+  cmd_.accel_z_mps2 = cache_->vertical.control(xz, Rz, predict ? &z_pred_ : nullptr);
+  if (predict) {
+    for (Eigen::Index j = 0; j < z_pred_.cols(); ++j) {
+      pred_p_[j + 1](2) = z_pred_(0, j);
+      pred_v_[j + 1](2) = z_pred_(1, j);
+    }
+  }
+  cmd_.attitude = tilt_to_attitude(tilt_cmd_, yaw_hold_rad_);
+}
+
+void Vehicle::advance() {
+  const int n = sc_.plant_substeps();
+  const double h = sc_.plant_dt_s;
+  const double t0 = static_cast<double>(k_) * sc_.control_dt_s;
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + i * h;
+    plant::Environment env;
+    env.wind_W = disturbance_.advance_wind(h);
+    for (const ForceEvent& f : sc_.force_events)
+      if (f.vehicle == id_ && t >= f.t_s && t < f.t_s + f.duration_s) env.force_W += f.force_W_N;
+    const Eigen::Vector4d rotors = attitude_control(truth_, cmd_, sc_.controller.attitude, sc_.vehicle);
+    truth_ = plant::step(truth_, rotors, sc_.vehicle, env, h);
+  }
+}
+
+}  // namespace skein::agent

@@ -1,0 +1,31 @@
+# Shared build helpers: warnings per target and one way to add a test.
+
+function(skein_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
+    -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+endfunction()
+
+# skein_library(name SOURCES ... DEPS ...): a static library with include/ as its API.
+function(skein_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+  skein_warnings(${name})
+endfunction()
+
+# skein_add_test(name SOURCES ... DEPS ... [LABELS ...] [TIMEOUT s])
+function(skein_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  skein_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name} --gtest_color=no
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+    LABELS "${ARG_LABELS}"
+    ENVIRONMENT "SKEIN_SOURCE_DIR=${CMAKE_SOURCE_DIR};SKEIN_BINARY_DIR=${CMAKE_BINARY_DIR}")
+endfunction()

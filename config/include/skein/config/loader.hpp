@@ -1,0 +1,26 @@
+// The one place that parses scenario YAML. Strict: an unknown key, a wrong type, a missing
+// required key or a non-finite number is an error naming the file, line, column and key;
+// semantic checks (Scenario::validate) are mapped back to the offending key's line.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "skein/agent/scenario.hpp"
+
+namespace skein::config {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads, parses and validates a scenario file; throws ScenarioError.
+agent::Scenario load_scenario(const std::string& path);
+/// The same for YAML text (name is used in messages).
+agent::Scenario parse_scenario(const std::string& yaml_text, const std::string& name);
+
+/// FNV-1a 64-bit hash of bytes.
+std::uint64_t fnv1a64(const std::string& bytes);
+
+}  // namespace skein::config

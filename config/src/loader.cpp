@@ -1,0 +1,413 @@
+#include "skein/config/loader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace skein::config {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct Ctx {
+  std::string file;
+  std::map<std::string, YAML::Mark> marks;  // key path -> where it was written
+
+  [[noreturn]] void fail(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
+    std::ostringstream o;
+    o << file;
+    if (m.line >= 0) o << ':' << m.line + 1 << ':' << m.column + 1;
+    o << ": " << (key.empty() ? "" : key + ": ") << msg;
+    throw ScenarioError(o.str());
+  }
+};
+
+std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+template <typename T>
+T scalar(const Ctx& ctx, const YAML::Node& n, const std::string& key);
+
+template <>
+double scalar<double>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected a number");
+  double v;
+  if (!YAML::convert<double>::decode(n, v)) ctx.fail(n.Mark(), key, "expected a number, got '" + n.Scalar() + "'");
+  if (!std::isfinite(v)) ctx.fail(n.Mark(), key, "must be finite, got '" + n.Scalar() + "'");
+  return v;
+}
+template <>
+int scalar<int>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected an integer");
+  long long v;
+  if (!YAML::convert<long long>::decode(n, v) || v < -1000000000LL || v > 1000000000LL)
+    ctx.fail(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
+  return static_cast<int>(v);
+}
+template <>
+bool scalar<bool>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  bool v;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) ctx.fail(n.Mark(), key, "expected true or false");
+  return v;
+}
+template <>
+std::string scalar<std::string>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected a string");
+  return n.Scalar();
+}
+
+/// A mapping whose keys must all be consumed.
+class Map {
+ public:
+  Map(Ctx& ctx, const YAML::Node& n, std::string path) : ctx_(ctx), n_(n), path_(std::move(path)) {
+    if (!n.IsMap()) ctx.fail(n.Mark(), path_, "expected a mapping");
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string k = it->first.Scalar();
+      ctx_.marks[join(path_, k)] = it->first.Mark();
+    }
+  }
+  ~Map() noexcept(false) {
+    if (std::uncaught_exceptions()) return;
+    for (auto it = n_.begin(); it != n_.end(); ++it) {
+      const std::string k = it->first.Scalar();
+      if (!used_.count(k)) ctx_.fail(it->first.Mark(), join(path_, k), "unknown key");
+    }
+  }
+  bool has(const std::string& k) const { return static_cast<bool>(n_[k]); }
+  YAML::Node node(const std::string& k) {
+    used_.insert(k);
+    return n_[k];
+  }
+  YAML::Node need(const std::string& k) {
+    if (!has(k)) ctx_.fail(n_.Mark(), join(path_, k), "required key is missing");
+    return node(k);
+  }
+  template <typename T>
+  void opt(const std::string& k, T* out) {
+    if (has(k)) *out = scalar<T>(ctx_, node(k), join(path_, k));
+  }
+  template <typename T>
+  T req(const std::string& k) {
+    return scalar<T>(ctx_, need(k), join(path_, k));
+  }
+  void opt_deg(const std::string& k, double* out_rad) {
+    if (has(k)) *out_rad = scalar<double>(ctx_, node(k), join(path_, k)) * kDeg;
+  }
+  std::string key(const std::string& k) const { return join(path_, k); }
+  Ctx& ctx() { return ctx_; }
+  const YAML::Node& yaml() const { return n_; }
+
+ private:
+  Ctx& ctx_;
+  YAML::Node n_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key, int min_size, int max_size) {
+  if (!n.IsSequence()) ctx.fail(n.Mark(), key, "expected a list of numbers");
+  const int size = static_cast<int>(n.size());
+  if (size < min_size || size > max_size)
+    ctx.fail(n.Mark(), key, "expected " + (min_size == max_size ? std::to_string(min_size)
+                                                               : std::to_string(min_size) + " to " + std::to_string(max_size)) +
+                                " numbers, got " + std::to_string(size));
+  Eigen::VectorXd v(size);
+  for (int i = 0; i < size; ++i) v(i) = scalar<double>(ctx, n[i], key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Eigen::Vector3d vec3(Map& m, const std::string& k) { return vec(m.ctx(), m.node(k), m.key(k), 3, 3); }
+
+void parse_vehicles(Map& root, agent::Scenario* sc, std::vector<bool>* has_position) {
+  Ctx& ctx = root.ctx();
+  const YAML::Node list = root.need("vehicles");
+  if (!list.IsSequence() || list.size() == 0) ctx.fail(list.Mark(), "vehicles", "expected a non-empty list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Map v(ctx, list[i], "vehicles[" + std::to_string(i) + "]");
+    agent::VehicleSpec s;
+    s.id = v.req<int>("id");
+    const std::string role = v.req<std::string>("role");
+    if (role == "leader") s.role = agent::Role::Leader;
+    else if (role == "follower") s.role = agent::Role::Follower;
+    else ctx.fail(list[i]["role"].Mark(), v.key("role"), "expected leader or follower, got '" + role + "'");
+    has_position->push_back(v.has("position_m"));
+    if (v.has("position_m")) s.initial_position_m = vec3(v, "position_m");
+    else if (s.role == agent::Role::Leader) v.need("position_m");
+    v.opt_deg("yaw_deg", &s.initial_yaw_rad);
+    sc->vehicles.push_back(s);
+  }
+}
+
+void parse_formation(Map& root, agent::Scenario* sc) {
+  if (!root.has("formation")) return;
+  Map f(root.ctx(), root.node("formation"), "formation");
+  sc->initial_pattern = f.req<std::string>("initial");
+  Map pats(root.ctx(), f.need("patterns"), "formation.patterns");
+  for (auto it = pats.yaml().begin(); it != pats.yaml().end(); ++it) {
+    agent::Pattern p;
+    p.name = it->first.Scalar();
+    Map offs(root.ctx(), pats.node(p.name), pats.key(p.name));
+    for (auto jt = it->second.begin(); jt != it->second.end(); ++jt) {
+      const std::string idk = jt->first.Scalar();
+      const int id = scalar<int>(root.ctx(), jt->first, offs.key(idk));
+      p.offsets_m[id] = vec(root.ctx(), offs.node(idk), offs.key(idk), 3, 3);
+    }
+    sc->patterns.push_back(p);
+  }
+  if (f.has("changes")) {
+    const YAML::Node list = f.node("changes");
+    if (!list.IsSequence()) root.ctx().fail(list.Mark(), "formation.changes", "expected a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      Map c(root.ctx(), list[i], "formation.changes[" + std::to_string(i) + "]");
+      agent::PatternChange ch;
+      ch.t_s = c.req<double>("t_s");
+      ch.pattern = c.req<std::string>("pattern");
+      c.opt("transition_s", &ch.transition_s);
+      sc->pattern_changes.push_back(ch);
+    }
+  }
+}
+
+void parse_path(Map& root, agent::Scenario* sc, bool* radius_given) {
+  Map p(root.ctx(), root.need("path"), "path");
+  const YAML::Node wps = p.need("waypoints_m");
+  if (!wps.IsSequence() || wps.size() == 0) root.ctx().fail(wps.Mark(), "path.waypoints_m", "expected a non-empty list");
+  for (size_t i = 0; i < wps.size(); ++i) {
+    const Eigen::VectorXd w = vec(root.ctx(), wps[i], "path.waypoints_m[" + std::to_string(i) + "]", 2, 3);
+    sc->path.waypoints_m.emplace_back(w(0), w(1));
+    sc->path.turn_radius_m.push_back(w.size() == 3 ? w(2) : std::numeric_limits<double>::quiet_NaN());
+  }
+  p.opt("cruise_speed_mps", &sc->path.cruise_speed_mps);
+  p.opt("accel_mps2", &sc->path.accel_mps2);
+  p.opt("start_s", &sc->path.start_s);
+  *radius_given = p.has("turn_radius_m");
+  p.opt("turn_radius_m", &sc->path.default_turn_radius_m);
+}
+
+void parse_altitude(Map& root, agent::Scenario* sc, bool* initial_given) {
+  *initial_given = false;
+  if (!root.has("altitude")) return;
+  Map a(root.ctx(), root.node("altitude"), "altitude");
+  *initial_given = a.has("initial_m");
+  a.opt("initial_m", &sc->altitude.initial_m);
+  a.opt("accel_mps2", &sc->altitude.accel_mps2);
+  a.opt("start_s", &sc->altitude.start_s);
+  if (!a.has("segments")) return;
+  const YAML::Node list = a.node("segments");
+  if (!list.IsSequence()) root.ctx().fail(list.Mark(), "altitude.segments", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Map s(root.ctx(), list[i], "altitude.segments[" + std::to_string(i) + "]");
+    agent::AltitudeSegment seg;
+    if (s.has("hold_s")) {
+      seg.hold = true;
+      seg.hold_s = s.req<double>("hold_s");
+    } else {
+      seg.target_m = s.req<double>("climb_to_m");
+      seg.rate_mps = s.req<double>("rate_mps");
+    }
+    sc->altitude.segments.push_back(seg);
+  }
+}
+
+void parse_events(Map& root, agent::Scenario* sc) {
+  if (!root.has("events")) return;
+  const YAML::Node list = root.node("events");
+  if (!list.IsSequence()) root.ctx().fail(list.Mark(), "events", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Map e(root.ctx(), list[i], "events[" + std::to_string(i) + "]");
+    agent::ForceEvent f;
+    f.t_s = e.req<double>("t_s");
+    f.vehicle = e.req<int>("vehicle");
+    e.opt("duration_s", &f.duration_s);
+    f.force_W_N = vec3(e, "force_N");
+    sc->force_events.push_back(f);
+  }
+}
+
+void parse_controller(Map& root, agent::Scenario* sc) {
+  if (!root.has("controller")) return;
+  Map c(root.ctx(), root.node("controller"), "controller");
+  agent::ControllerParams& p = sc->controller;
+  c.opt("horizon_steps", &p.horizon_steps);
+  c.opt("control_moves", &p.control_moves);
+  c.opt("mpc_weight_position", &p.mpc_weight_position);
+  c.opt("mpc_weight_velocity", &p.mpc_weight_velocity);
+  c.opt("mpc_weight_move", &p.mpc_weight_move);
+  c.opt("lqt_weight_altitude", &p.lqt_weight_altitude);
+  c.opt("lqt_weight_climb_rate", &p.lqt_weight_climb_rate);
+  c.opt("lqt_weight_accel", &p.lqt_weight_accel);
+  c.opt("tangent_min_speed_mps", &p.tangent_min_speed_mps);
+  c.opt("reference_timeout_s", &p.reference_timeout_s);
+  c.opt("hover_timeout_s", &p.hover_timeout_s);
+  c.opt("tilt_kp_per_s2", &p.attitude.tilt_kp_per_s2);
+  c.opt("tilt_kd_per_s", &p.attitude.tilt_kd_per_s);
+  c.opt("yaw_kp_per_s2", &p.attitude.yaw_kp_per_s2);
+  c.opt("yaw_kd_per_s", &p.attitude.yaw_kd_per_s);
+  c.opt_deg("tilt_limit_deg", &p.attitude.tilt_limit_rad);
+  if (c.has("consensus")) {
+    Map k(root.ctx(), c.node("consensus"), "controller.consensus");
+    k.opt("gain", &p.consensus.gain);
+    if (k.has("graph")) {
+      const YAML::Node g = k.node("graph");
+      if (g.IsScalar() && g.Scalar() == "all") {
+        p.consensus.all_to_all = true;
+      } else {
+        Map gm(root.ctx(), g, "controller.consensus.graph");
+        p.consensus.all_to_all = false;
+        for (auto it = g.begin(); it != g.end(); ++it) {
+          const std::string idk = it->first.Scalar();
+          const int id = scalar<int>(root.ctx(), it->first, gm.key(idk));
+          const YAML::Node nb = gm.node(idk);
+          if (!nb.IsSequence()) root.ctx().fail(nb.Mark(), gm.key(idk), "expected a list of follower ids");
+          for (size_t i = 0; i < nb.size(); ++i)
+            p.consensus.neighbours[id].push_back(scalar<int>(root.ctx(), nb[i], gm.key(idk)));
+        }
+      }
+    }
+  }
+}
+
+void parse_plant(Map& root, agent::Scenario* sc) {
+  if (!root.has("plant")) return;
+  Map p(root.ctx(), root.node("plant"), "plant");
+  plant::QuadrotorParams& q = sc->vehicle;
+  p.opt("mass_kg", &q.mass_kg);
+  p.opt("gravity_mps2", &q.gravity_mps2);
+  p.opt("arm_length_m", &q.arm_length_m);
+  p.opt("thrust_coeff_Ns2", &q.thrust_coeff_Ns2);
+  p.opt("torque_coeff_Nms2", &q.torque_coeff_Nms2);
+  p.opt("rotor_inertia_kgm2", &q.rotor_inertia_kgm2);
+  if (p.has("inertia_kgm2")) q.inertia_kgm2 = vec3(p, "inertia_kgm2");
+  if (p.has("linear_drag_kgps")) q.linear_drag_kgps = vec3(p, "linear_drag_kgps");
+  p.opt("rotor_speed_max_radps", &q.rotor_speed_max_radps);
+  p.opt("motor_time_constant_s", &q.motor_time_constant_s);
+  p.opt("rotor_gyroscopic", &q.rotor_gyroscopic);
+}
+
+void parse_disturbance(Map& root, agent::Scenario* sc) {
+  if (!root.has("disturbance")) return;
+  Map d(root.ctx(), root.node("disturbance"), "disturbance");
+  plant::DisturbanceParams& p = sc->disturbance;
+  if (d.has("wind_mps")) p.wind_mean_W_mps = vec3(d, "wind_mps");
+  d.opt("gust_sigma_mps", &p.gust_sigma_mps);
+  d.opt("gust_time_constant_s", &p.gust_time_constant_s);
+  d.opt("noise_position_m", &p.noise_position_m);
+  d.opt("noise_velocity_mps", &p.noise_velocity_mps);
+  d.opt_deg("noise_attitude_deg", &p.noise_attitude_rad);
+  d.opt_deg("noise_rate_degps", &p.noise_rate_radps);
+  int seed = 1;
+  d.opt("seed", &seed);
+  p.seed = static_cast<std::uint64_t>(seed);
+}
+
+void parse_criteria(Map& root, agent::Scenario* sc) {
+  if (!root.has("criteria")) return;
+  Map c(root.ctx(), root.node("criteria"), "criteria");
+  agent::Criteria& k = sc->criteria;
+  auto o = [&](const char* key, std::optional<double>* out) {
+    if (c.has(key)) *out = c.req<double>(key);
+  };
+  o("steady_rms_formation_error_m", &k.steady_rms_formation_error_m);
+  o("max_turn_formation_error_m", &k.max_turn_formation_error_m);
+  o("max_formation_error_m", &k.max_formation_error_m);
+  o("max_level_altitude_error_m", &k.max_level_altitude_error_m);
+  o("max_altitude_error_m", &k.max_altitude_error_m);
+  o("min_separation_m", &k.min_separation_m);
+  o("max_waypoint_miss_m", &k.max_waypoint_miss_m);
+  o("max_settling_time_s", &k.max_settling_time_s);
+  c.opt("settle_window_s", &k.settle_window_s);
+  c.opt("settled_error_m", &k.settled_error_m);
+}
+
+/// Points a semantic error at the line of the key it names.
+[[noreturn]] void fail_semantic(const Ctx& ctx, const std::string& msg) {
+  std::string key = msg.substr(0, msg.find(':'));
+  const std::string rest = msg.size() > key.size() + 2 ? msg.substr(key.size() + 2) : msg;
+  for (std::string k = key; !k.empty();) {
+    const auto it = ctx.marks.find(k);
+    if (it != ctx.marks.end()) ctx.fail(it->second, key, rest);
+    const auto dot = k.rfind('.');
+    k = dot == std::string::npos ? std::string() : k.substr(0, dot);
+  }
+  ctx.fail(YAML::Mark::null_mark(), key, rest);
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+agent::Scenario parse_scenario(const std::string& text, const std::string& name) {
+  Ctx ctx{name, {}};
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    ctx.fail(e.mark, "", "YAML syntax: " + e.msg);
+  }
+  agent::Scenario sc;
+  sc.source = name;
+  sc.hash = fnv1a64(text);
+  std::vector<bool> has_position;
+  bool radius_given = false, altitude_given = false;
+  {
+    Map root(ctx, doc, "");
+    sc.name = root.req<std::string>("name");
+    root.opt("description", &sc.description);
+    sc.duration_s = root.req<double>("duration_s");
+    if (root.has("timing")) {
+      Map t(ctx, root.node("timing"), "timing");
+      t.opt("control_dt_s", &sc.control_dt_s);
+      t.opt("plant_dt_s", &sc.plant_dt_s);
+    }
+    parse_vehicles(root, &sc, &has_position);
+    parse_formation(root, &sc);
+    parse_path(root, &sc, &radius_given);
+    parse_altitude(root, &sc, &altitude_given);
+    parse_events(root, &sc);
+    parse_controller(root, &sc);
+    parse_plant(root, &sc);
+    parse_disturbance(root, &sc);
+    parse_criteria(root, &sc);
+  }
+  try {
+    int leader_index = -1;
+    for (size_t i = 0; i < sc.vehicles.size(); ++i)
+      if (sc.vehicles[i].role == agent::Role::Leader) leader_index = static_cast<int>(i);
+    if (leader_index < 0) throw std::invalid_argument("vehicles: the swarm has no leader");
+    const agent::VehicleSpec& L = sc.vehicles[leader_index];
+    if (!altitude_given) sc.altitude.initial_m = L.initial_position_m.z();
+    sc.path.initial_heading_rad = L.initial_yaw_rad;
+    if (!radius_given) sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
+    // Followers without a position start on their slot of the initial pattern.
+    sc.validate();
+    const agent::PathReference path(sc.path);
+    const agent::FormationSchedule sched = sc.schedule();
+    for (size_t i = 0; i < sc.vehicles.size(); ++i)
+      if (!has_position[i])
+        sc.vehicles[i].initial_position_m = agent::formation_point(
+            L.initial_position_m, path.at(0.0).tangent_W, sched.offset(sc.vehicles[i].id, 0.0));
+  } catch (const std::invalid_argument& e) {
+    fail_semantic(ctx, e.what());
+  }
+  return sc;
+}
+
+agent::Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return parse_scenario(buf.str(), path);
+}
+
+}  // namespace skein::config

@@ -1,0 +1,100 @@
+// Flight metrics computed from the vehicles' state messages alone, independently of what
+// the controllers believe (docs/metrics.md):
+//   formation error e_i = p_i - (p_L + R(psi_L) o_i(t)),  psi_L the heading of the leader's
+//     horizontal velocity (held while |v_L,xy| < heading_min_speed_mps; at the start the
+//     reference path's initial direction), o_i(t) the scheduled (blended) offset;
+//   steady window: the reference is straight and level at constant speed (or at rest), no
+//     pattern change or force event, continuously for settle_window_s;
+//   turn window: on a corner arc or within settle_window_s after one;
+//   level window: the altitude reference has been holding for settle_window_s;
+//   altitude error |z_L - z_ref(t)|; minimum pairwise 3-D separation with its pair;
+//   waypoint miss: the leader's closest approach to each waypoint's pass point;
+//   settling time after the start and after each pattern change: the first time from which
+//     max_i |e_i| stays <= settled_error_m for settle_window_s.
+// The recorder writes one CSV row per control step (columns in docs/metrics.md).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "skein/agent/messages.hpp"
+#include "skein/agent/reference.hpp"
+#include "skein/agent/scenario.hpp"
+
+namespace skein::monitor {
+
+struct CriterionResult {
+  std::string name;
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double limit = 0.0;
+  bool upper = true;  // value must be <= limit (else >= limit)
+  bool pass = false;
+};
+
+struct FollowerMetrics {
+  int id = 0;
+  double steady_rms_m = std::numeric_limits<double>::quiet_NaN();
+  double turn_max_m = std::numeric_limits<double>::quiet_NaN();
+  double max_m = 0.0;
+  double rms_m = 0.0;
+};
+
+struct Summary {
+  std::string scenario;
+  std::uint64_t hash = 0;
+  std::int64_t steps = 0;
+  double duration_s = 0.0;
+  std::vector<FollowerMetrics> followers;
+  double steady_rms_formation_error_m = std::numeric_limits<double>::quiet_NaN();  // worst follower
+  double max_turn_formation_error_m = std::numeric_limits<double>::quiet_NaN();
+  double max_formation_error_m = 0.0;
+  double max_level_altitude_error_m = std::numeric_limits<double>::quiet_NaN();
+  double max_altitude_error_m = 0.0;
+  double min_separation_m = std::numeric_limits<double>::infinity();
+  int min_separation_pair[2] = {-1, -1};
+  double min_separation_t_s = 0.0;
+  double max_waypoint_miss_m = 0.0;
+  std::vector<std::pair<double, double>> settling;  // (event time, settling time; inf: never)
+  std::vector<CriterionResult> criteria;
+  bool pass = false;
+
+  /// The body of summary.json; extra is spliced in as further members (may be empty).
+  std::string to_json(const std::string& extra = "") const;
+  /// One line per criterion, for terminals.
+  std::string to_text() const;
+};
+
+class FlightRecorder {
+ public:
+  /// csv may be null (metrics only). Writes the header at once.
+  FlightRecorder(const agent::Scenario& sc, std::ostream* csv);
+  /// States of every vehicle at step k, any order; a missing vehicle leaves its columns empty.
+  void add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states);
+  Summary finish() const;
+  std::int64_t rows() const { return rows_; }
+
+  static constexpr double kHeadingMinSpeed = 0.3;  // m/s
+
+ private:
+  const agent::Scenario& sc_;
+  std::ostream* csv_;
+  agent::PathReference path_;
+  agent::AltitudeProfile altitude_;
+  agent::FormationSchedule schedule_;
+  std::vector<int> ids_, followers_;
+  int leader_;
+  Eigen::Vector2d heading_;
+  double last_unsteady_t_ = 0.0, last_turn_t_ = -1e300, last_climb_t_ = 0.0;
+  std::int64_t rows_ = 0;
+  std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
+  std::vector<std::int64_t> n_steady_;
+  double alt_max_ = 0.0, alt_level_max_ = -1.0;
+  Summary running_;
+  std::vector<double> wp_min_;
+  std::vector<double> t_series_, max_err_series_;
+};
+
+}  // namespace skein::monitor

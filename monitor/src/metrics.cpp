@@ -1,0 +1,297 @@
+#include "skein/monitor/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+namespace skein::monitor {
+namespace {
+
+void put(std::ostream& os, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  os << ',' << buf;
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
+                              "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
+                              "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode"};
+
+}  // namespace
+
+FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
+    : sc_(sc),
+      csv_(csv),
+      path_(sc.path),
+      altitude_(sc.altitude),
+      schedule_(sc.schedule()),
+      followers_(sc.follower_ids()),
+      leader_(sc.leader_id()) {
+  for (const auto& v : sc.vehicles) ids_.push_back(v.id);
+  std::sort(ids_.begin(), ids_.end());
+  std::sort(followers_.begin(), followers_.end());
+  heading_ = path_.at(0.0).tangent_W;
+  const size_t nf = followers_.size();
+  sum2_all_.assign(nf, 0.0);
+  sum2_steady_.assign(nf, 0.0);
+  max_all_.assign(nf, 0.0);
+  max_turn_.assign(nf, -1.0);
+  n_steady_.assign(nf, 0);
+  wp_min_.assign(path_.pass_points().size(), std::numeric_limits<double>::infinity());
+  if (!csv_) return;
+  std::ostream& os = *csv_;
+  os << "t_s,step";
+  for (int id : ids_)
+    for (const char* c : kVehicleCols) os << ",v" << id << '_' << c;
+  for (int id : followers_)
+    os << ",f" << id << "_err_x_m,f" << id << "_err_y_m,f" << id << "_err_z_m,f" << id << "_err_m";
+  os << ",alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
+}
+
+void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  std::map<int, const agent::VehicleStateMsg*> by_id;
+  for (const auto& s : states) by_id[s.vehicle_id] = &s;
+  const auto lit = by_id.find(leader_);
+  const agent::VehicleStateMsg* L = lit == by_id.end() ? nullptr : lit->second;
+
+  // Windows from the scenario's reference (not from any controller).
+  const agent::PathSample ps = path_.at(t);
+  const agent::AltitudeSample as = altitude_.at(t);
+  bool forced = false;
+  for (const auto& f : sc_.force_events) forced |= t >= f.t_s && t < f.t_s + f.duration_s;
+  const bool unsteady = ps.in_turn || (ps.moving && !ps.cruising) || !as.holding ||
+                        schedule_.changing(t) || forced;
+  if (unsteady || k == 0) last_unsteady_t_ = t;
+  if (ps.in_turn) last_turn_t_ = t;
+  if (!as.holding || k == 0) last_climb_t_ = t;
+  const double W = sc_.criteria.settle_window_s;
+  const bool steady = t - last_unsteady_t_ >= W;
+  const bool turn_window = t - last_turn_t_ <= W;
+  const bool level = t - last_climb_t_ >= W;
+
+  if (L) {
+    const Eigen::Vector2d v = L->v_W.head<2>();
+    if (v.norm() >= kHeadingMinSpeed) heading_ = v.normalized();
+  }
+  if (csv_) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4f", t);
+    *csv_ << buf << ',' << k;
+    for (int id : ids_) {
+      const auto it = by_id.find(id);
+      if (it == by_id.end()) {
+        for (size_t c = 0; c < std::size(kVehicleCols); ++c) *csv_ << ',';
+        continue;
+      }
+      const agent::VehicleStateMsg& s = *it->second;
+      for (int i = 0; i < 3; ++i) put(*csv_, s.p_W(i));
+      for (int i = 0; i < 3; ++i) put(*csv_, s.v_W(i));
+      for (int i = 0; i < 3; ++i) put(*csv_, s.euler_rad(i));
+      put(*csv_, s.thrust_N);
+      put(*csv_, s.attitude_cmd_rad(0));
+      put(*csv_, s.attitude_cmd_rad(1));
+      put(*csv_, s.accel_z_cmd_mps2);
+      *csv_ << ',' << agent::to_string(s.mode);
+    }
+  }
+  double max_err = 0.0;
+  for (size_t i = 0; i < followers_.size(); ++i) {
+    const int id = followers_[i];
+    const auto it = by_id.find(id);
+    if (!L || it == by_id.end()) {
+      if (csv_) *csv_ << ",,,,";
+      continue;
+    }
+    const Eigen::Vector3d des = agent::formation_point(L->p_W, heading_, schedule_.offset(id, t));
+    const Eigen::Vector3d e = it->second->p_W - des;
+    const double en = e.norm();
+    max_err = std::max(max_err, en);
+    sum2_all_[i] += en * en;
+    max_all_[i] = std::max(max_all_[i], en);
+    if (steady) {
+      sum2_steady_[i] += en * en;
+      ++n_steady_[i];
+    }
+    if (turn_window) max_turn_[i] = std::max(max_turn_[i], en);
+    if (csv_) {
+      for (int c = 0; c < 3; ++c) put(*csv_, e(c));
+      put(*csv_, en);
+    }
+  }
+  t_series_.push_back(t);
+  max_err_series_.push_back(max_err);
+
+  double alt_err = std::numeric_limits<double>::quiet_NaN();
+  if (L) {
+    alt_err = std::abs(L->p_W.z() - as.z_m);
+    alt_max_ = std::max(alt_max_, alt_err);
+    if (level) alt_level_max_ = std::max(alt_level_max_, alt_err);
+    const auto& pp = path_.pass_points();
+    for (size_t w = 0; w < pp.size(); ++w)
+      wp_min_[w] = std::min(wp_min_[w], (L->p_W.head<2>() - pp[w]).norm());
+  }
+  double min_sep = std::numeric_limits<double>::infinity();
+  int pa = -1, pb = -1;
+  for (auto a = by_id.begin(); a != by_id.end(); ++a)
+    for (auto b = std::next(a); b != by_id.end(); ++b) {
+      const double d = (a->second->p_W - b->second->p_W).norm();
+      if (d < min_sep) {
+        min_sep = d;
+        pa = a->first;
+        pb = b->first;
+      }
+    }
+  if (min_sep < running_.min_separation_m) {
+    running_.min_separation_m = min_sep;
+    running_.min_separation_pair[0] = pa;
+    running_.min_separation_pair[1] = pb;
+    running_.min_separation_t_s = t;
+  }
+  if (csv_) {
+    put(*csv_, as.z_m);
+    if (std::isfinite(alt_err)) put(*csv_, alt_err); else *csv_ << ',';
+    if (pa >= 0) {
+      put(*csv_, min_sep);
+      *csv_ << ',' << pa << ',' << pb;
+    } else {
+      *csv_ << ",,,";
+    }
+    *csv_ << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
+  }
+  ++rows_;
+}
+
+Summary FlightRecorder::finish() const {
+  Summary s = running_;
+  s.scenario = sc_.name;
+  s.hash = sc_.hash;
+  s.steps = rows_;
+  s.duration_s = rows_ > 0 ? static_cast<double>(rows_ - 1) * sc_.control_dt_s : 0.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double worst_steady = nan, worst_turn = nan;
+  for (size_t i = 0; i < followers_.size(); ++i) {
+    FollowerMetrics f;
+    f.id = followers_[i];
+    f.rms_m = rows_ ? std::sqrt(sum2_all_[i] / static_cast<double>(rows_)) : nan;
+    f.max_m = max_all_[i];
+    if (n_steady_[i] > 0) f.steady_rms_m = std::sqrt(sum2_steady_[i] / static_cast<double>(n_steady_[i]));
+    if (max_turn_[i] >= 0) f.turn_max_m = max_turn_[i];
+    if (std::isfinite(f.steady_rms_m)) worst_steady = std::isfinite(worst_steady) ? std::max(worst_steady, f.steady_rms_m) : f.steady_rms_m;
+    if (std::isfinite(f.turn_max_m)) worst_turn = std::isfinite(worst_turn) ? std::max(worst_turn, f.turn_max_m) : f.turn_max_m;
+    s.max_formation_error_m = std::max(s.max_formation_error_m, f.max_m);
+    s.followers.push_back(f);
+  }
+  s.steady_rms_formation_error_m = worst_steady;
+  s.max_turn_formation_error_m = worst_turn;
+  s.max_altitude_error_m = alt_max_;
+  s.max_level_altitude_error_m = alt_level_max_ >= 0 ? alt_level_max_ : nan;
+  s.max_waypoint_miss_m = 0.0;
+  for (double w : wp_min_) s.max_waypoint_miss_m = std::max(s.max_waypoint_miss_m, w);
+
+  // Settling after the start and after each pattern change.
+  const agent::Criteria& c = sc_.criteria;
+  std::vector<double> events{0.0};
+  for (const auto& ch : sc_.pattern_changes) events.push_back(ch.t_s);
+  for (double te : events) {
+    double settled = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < t_series_.size(); ++i) {
+      if (t_series_[i] < te) continue;
+      size_t j = i;
+      while (j < t_series_.size() && t_series_[j] < t_series_[i] + c.settle_window_s &&
+             max_err_series_[j] <= c.settled_error_m)
+        ++j;
+      if (j == t_series_.size() || t_series_[j] >= t_series_[i] + c.settle_window_s) {
+        settled = t_series_[i] - te;
+        break;
+      }
+      i = j;  // the sample at j broke the run; restart after it
+    }
+    s.settling.emplace_back(te, settled);
+  }
+  double worst_settle = 0.0;
+  for (const auto& [te, ts] : s.settling) worst_settle = std::max(worst_settle, ts);
+
+  auto check = [&](const char* name, const std::optional<double>& limit, double value, bool upper) {
+    if (!limit) return;
+    CriterionResult r;
+    r.name = name;
+    r.value = value;
+    r.limit = *limit;
+    r.upper = upper;
+    r.pass = std::isfinite(value) ? (upper ? value <= *limit : value >= *limit) : false;
+    s.criteria.push_back(r);
+  };
+  check("steady_rms_formation_error_m", c.steady_rms_formation_error_m, worst_steady, true);
+  check("max_turn_formation_error_m", c.max_turn_formation_error_m, worst_turn, true);
+  check("max_formation_error_m", c.max_formation_error_m, s.max_formation_error_m, true);
+  check("max_level_altitude_error_m", c.max_level_altitude_error_m, s.max_level_altitude_error_m, true);
+  check("max_altitude_error_m", c.max_altitude_error_m, s.max_altitude_error_m, true);
+  check("min_separation_m", c.min_separation_m, s.min_separation_m, false);
+  check("max_waypoint_miss_m", c.max_waypoint_miss_m, s.max_waypoint_miss_m, true);
+  check("max_settling_time_s", c.max_settling_time_s, worst_settle, true);
+  s.pass = rows_ > 0;
+  for (const auto& r : s.criteria) s.pass = s.pass && r.pass;
+  return s;
+}
+
+std::string Summary::to_json(const std::string& extra) const {
+  std::ostringstream o;
+  char hash_hex[24];
+  std::snprintf(hash_hex, sizeof hash_hex, "%016llx", static_cast<unsigned long long>(hash));
+  o << "{\n  \"scenario\": \"" << scenario << "\",\n  \"scenario_hash\": \"" << hash_hex
+    << "\",\n  \"steps\": " << steps << ",\n  \"duration_s\": " << json_number(duration_s)
+    << ",\n  \"pass\": " << (pass ? "true" : "false") << ",\n  \"criteria\": [";
+  for (size_t i = 0; i < criteria.size(); ++i) {
+    const auto& c = criteria[i];
+    o << (i ? "," : "") << "\n    {\"name\": \"" << c.name << "\", \"value\": " << json_number(c.value)
+      << ", \"limit\": " << json_number(c.limit) << ", \"kind\": \"" << (c.upper ? "max" : "min")
+      << "\", \"pass\": " << (c.pass ? "true" : "false") << "}";
+  }
+  o << "\n  ],\n  \"metrics\": {\n    \"steady_rms_formation_error_m\": "
+    << json_number(steady_rms_formation_error_m)
+    << ",\n    \"max_turn_formation_error_m\": " << json_number(max_turn_formation_error_m)
+    << ",\n    \"max_formation_error_m\": " << json_number(max_formation_error_m)
+    << ",\n    \"max_level_altitude_error_m\": " << json_number(max_level_altitude_error_m)
+    << ",\n    \"max_altitude_error_m\": " << json_number(max_altitude_error_m)
+    << ",\n    \"min_separation_m\": " << json_number(min_separation_m)
+    << ",\n    \"min_separation_pair\": [" << min_separation_pair[0] << ", " << min_separation_pair[1]
+    << "],\n    \"min_separation_t_s\": " << json_number(min_separation_t_s)
+    << ",\n    \"max_waypoint_miss_m\": " << json_number(max_waypoint_miss_m)
+    << ",\n    \"settling\": [";
+  for (size_t i = 0; i < settling.size(); ++i)
+    o << (i ? ", " : "") << "{\"event_t_s\": " << json_number(settling[i].first)
+      << ", \"settling_time_s\": " << json_number(settling[i].second) << "}";
+  o << "],\n    \"followers\": [";
+  for (size_t i = 0; i < followers.size(); ++i) {
+    const auto& f = followers[i];
+    o << (i ? "," : "") << "\n      {\"id\": " << f.id << ", \"steady_rms_m\": " << json_number(f.steady_rms_m)
+      << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
+      << ", \"rms_m\": " << json_number(f.rms_m) << "}";
+  }
+  o << "\n    ]\n  }";
+  if (!extra.empty()) o << ",\n" << extra;
+  o << "\n}\n";
+  return o.str();
+}
+
+std::string Summary::to_text() const {
+  std::ostringstream o;
+  o << scenario << ": " << (pass ? "PASS" : "FAIL") << " (" << steps << " steps, "
+    << json_number(duration_s) << " s)\n";
+  for (const auto& c : criteria)
+    o << "  " << (c.pass ? "pass " : "FAIL ") << c.name << " = " << json_number(c.value)
+      << (c.upper ? " <= " : " >= ") << json_number(c.limit) << "\n";
+  return o.str();
+}
+
+}  // namespace skein::monitor

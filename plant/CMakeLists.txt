@@ -1,0 +1,3 @@
+skein_library(skein_plant
+  SOURCES src/quadrotor.cpp src/disturbance.cpp src/linearization.cpp
+  DEPS Eigen3::Eigen)

@@ -1,0 +1,19 @@
+// The single-process swarm: every vehicle of a scenario stepped in one process through the
+// in-memory bus, deterministically (same scenario, same bytes).
+#pragma once
+
+#include <functional>
+#include <ostream>
+
+#include "skein/agent/scenario.hpp"
+#include "skein/monitor/metrics.hpp"
+
+namespace skein::sim {
+
+/// Called now and then with (step, total steps).
+using Progress = std::function<void(std::int64_t, std::int64_t)>;
+
+/// Runs the scenario; writes the time series to csv when given. Returns the summary.
+monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progress& progress = {});
+
+}  // namespace skein::sim

@@ -1,0 +1,33 @@
+#include "skein/sim/sim.hpp"
+
+#include <memory>
+
+#include "skein/agent/bus.hpp"
+#include "skein/agent/vehicle.hpp"
+
+namespace skein::sim {
+
+monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progress& progress) {
+  auto cache = std::make_shared<const agent::ControllerCache>(sc);
+  std::vector<agent::Vehicle> vehicles;
+  vehicles.reserve(sc.vehicles.size());
+  for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache);
+  agent::InMemoryBus bus;
+  monitor::FlightRecorder recorder(sc, csv);
+  const std::int64_t last = sc.steps();
+  const std::int64_t every = std::max<std::int64_t>(1, last / 20);
+  for (std::int64_t k = 0; k <= last; ++k) {
+    for (agent::Vehicle& v : vehicles) {
+      bus.publish(v.control(k, bus.inbox_for(v.id())));
+      for (const auto& r : v.references()) bus.publish(r);
+    }
+    bus.commit();
+    recorder.add(k, bus.states());
+    if (k < last)
+      for (agent::Vehicle& v : vehicles) v.advance();
+    if (progress && (k % every == 0 || k == last)) progress(k, last);
+  }
+  return recorder.finish();
+}
+
+}  // namespace skein::sim
