@@ -17,8 +17,8 @@ path:
 altitude:
   initial_m: 10
 criteria:
-  steady_rms_formation_error_m: 0.05
-  max_turn_formation_error_m: 0.5
-  max_level_altitude_error_m: 0.05
+  steady_rms_formation_error_m: 0.01
+  max_turn_formation_error_m: 0.1
+  max_level_altitude_error_m: 0.01
   min_separation_m: 1.0
   max_waypoint_miss_m: 0.5

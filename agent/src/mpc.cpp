@@ -12,6 +12,8 @@ void MpcSettings::validate(Eigen::Index outputs) const {
     throw std::invalid_argument("controller.mpc.horizon_steps: must be in [1, 1000]");
   if (control_moves < 1 || control_moves > horizon_steps)
     throw std::invalid_argument("controller.mpc.control_moves: must be in [1, horizon_steps]");
+  if (block_steps < 1 || (control_moves - 1) * block_steps >= horizon_steps)
+    throw std::invalid_argument("controller.mpc.block_steps: moves must start inside the horizon");
   if (output_weights.size() != outputs)
     throw std::invalid_argument("controller.mpc: one output weight per output is required");
   if (!output_weights.allFinite() || (output_weights.array() < 0).any() ||
@@ -27,7 +29,7 @@ IncrementalMpc::IncrementalMpc(const plant::LinearModel& d, const Eigen::MatrixX
   const Eigen::Index n = A_.rows(), m = B_.cols(), q = C_.rows();
   if (C_.cols() != n) throw std::invalid_argument("IncrementalMpc: C must have one column per state");
   settings_.validate(q);
-  const int Np = s.horizon_steps, Nc = s.control_moves;
+  const int Np = s.horizon_steps, Nc = s.control_moves, b = s.block_steps;
 
   // (1) augmented model
   Aa_ = Eigen::MatrixXd::Zero(n + q, n + q);
@@ -52,7 +54,7 @@ IncrementalMpc::IncrementalMpc(const plant::LinearModel& d, const Eigen::MatrixX
   }
   Phi_ = Eigen::MatrixXd::Zero(Np * q, Nc * m);
   for (int i = 0; i < Np; ++i)
-    for (int j = 0; j <= i && j < Nc; ++j) Phi_.block(i * q, j * m, q, m) = markov[i - j];
+    for (int j = 0; j * b <= i && j < Nc; ++j) Phi_.block(i * q, j * m, q, m) = markov[i - j * b];
 
   // (3)-(4) weights and closed-form gain
   Qbar_ = s.output_weights.replicate(Np, 1);

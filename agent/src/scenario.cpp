@@ -17,6 +17,8 @@ void ControllerParams::validate() const {
   require(horizon_steps >= 5 && horizon_steps <= 1000, "controller.horizon_steps: must be in [5, 1000]");
   require(control_moves >= 1 && control_moves <= horizon_steps,
           "controller.control_moves: must be in [1, horizon_steps]");
+  require(block_steps >= 1 && (control_moves - 1) * block_steps < horizon_steps,
+          "controller.block_steps: (control_moves - 1) * block_steps must be < horizon_steps");
   for (auto [v, k] : {std::pair{mpc_weight_position, "mpc_weight_position"},
                       {mpc_weight_velocity, "mpc_weight_velocity"},
                       {lqt_weight_altitude, "lqt_weight_altitude"},

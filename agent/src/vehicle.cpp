@@ -9,6 +9,7 @@ MpcSettings mpc_settings(const ControllerParams& c) {
   MpcSettings s;
   s.horizon_steps = c.horizon_steps;
   s.control_moves = c.control_moves;
+  s.block_steps = c.block_steps;
   s.output_weights = Eigen::Vector2d(c.mpc_weight_position, c.mpc_weight_velocity);
   s.move_weight = c.mpc_weight_move;
   return s;

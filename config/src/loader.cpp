@@ -233,6 +233,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   agent::ControllerParams& p = sc->controller;
   c.opt("horizon_steps", &p.horizon_steps);
   c.opt("control_moves", &p.control_moves);
+  c.opt("block_steps", &p.block_steps);
   c.opt("mpc_weight_position", &p.mpc_weight_position);
   c.opt("mpc_weight_velocity", &p.mpc_weight_velocity);
   c.opt("mpc_weight_move", &p.mpc_weight_move);

@@ -24,7 +24,8 @@ std::string json_number(double v) {
 
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
-                              "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode"};
+                              "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
+                              "reported_err_m"};
 
 }  // namespace
 
@@ -47,6 +48,22 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   max_turn_.assign(nf, -1.0);
   n_steady_.assign(nf, 0);
   wp_min_.assign(path_.pass_points().size(), std::numeric_limits<double>::infinity());
+  back_steps_ = static_cast<std::int64_t>(std::lround(sc.criteria.settle_window_s / sc.control_dt_s));
+  ahead_steps_ = sc.controller.horizon_steps;
+  const std::int64_t n = sc.steps() + ahead_steps_ + 1;
+  for (auto* v : {&unsteady_, &turning_, &climbing_}) v->assign(n + 1, 0);
+  for (std::int64_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * sc.control_dt_s;
+    const agent::PathSample ps = path_.at(t);
+    const agent::AltitudeSample as = altitude_.at(t);
+    bool forced = false;
+    for (const auto& f : sc.force_events) forced |= t >= f.t_s && t < f.t_s + f.duration_s;
+    const bool unsteady = ps.in_turn || (ps.moving && !ps.cruising) || !as.holding ||
+                          schedule_.changing(t) || forced;
+    unsteady_[k + 1] = unsteady_[k] + (unsteady ? 1 : 0);
+    turning_[k + 1] = turning_[k] + (ps.in_turn ? 1 : 0);
+    climbing_[k + 1] = climbing_[k] + (as.holding ? 0 : 1);
+  }
   if (!csv_) return;
   std::ostream& os = *csv_;
   os << "t_s,step";
@@ -65,19 +82,10 @@ void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMs
   const agent::VehicleStateMsg* L = lit == by_id.end() ? nullptr : lit->second;
 
   // Windows from the scenario's reference (not from any controller).
-  const agent::PathSample ps = path_.at(t);
   const agent::AltitudeSample as = altitude_.at(t);
-  bool forced = false;
-  for (const auto& f : sc_.force_events) forced |= t >= f.t_s && t < f.t_s + f.duration_s;
-  const bool unsteady = ps.in_turn || (ps.moving && !ps.cruising) || !as.holding ||
-                        schedule_.changing(t) || forced;
-  if (unsteady || k == 0) last_unsteady_t_ = t;
-  if (ps.in_turn) last_turn_t_ = t;
-  if (!as.holding || k == 0) last_climb_t_ = t;
-  const double W = sc_.criteria.settle_window_s;
-  const bool steady = t - last_unsteady_t_ >= W;
-  const bool turn_window = t - last_turn_t_ <= W;
-  const bool level = t - last_climb_t_ >= W;
+  const bool steady = k >= back_steps_ && !window_has(unsteady_, k);
+  const bool turn_window = window_has(turning_, k);
+  const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
   if (L) {
     const Eigen::Vector2d v = L->v_W.head<2>();
@@ -102,6 +110,7 @@ void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMs
       put(*csv_, s.attitude_cmd_rad(1));
       put(*csv_, s.accel_z_cmd_mps2);
       *csv_ << ',' << agent::to_string(s.mode);
+      put(*csv_, s.formation_error_m.norm());
     }
   }
   double max_err = 0.0;
@@ -169,6 +178,13 @@ void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMs
     *csv_ << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
   }
   ++rows_;
+}
+
+bool FlightRecorder::window_has(const std::vector<std::int64_t>& prefix, std::int64_t k) const {
+  const std::int64_t last = static_cast<std::int64_t>(prefix.size()) - 1;
+  const std::int64_t a = std::clamp<std::int64_t>(k - back_steps_, 0, last);
+  const std::int64_t b = std::clamp<std::int64_t>(k + ahead_steps_ + 1, 0, last);
+  return prefix[b] - prefix[a] > 0;
 }
 
 Summary FlightRecorder::finish() const {

@@ -4,7 +4,10 @@
 // Plant x_m(k+1) = A x_m(k) + B u(k), y = C x_m. Augmented state x(k) = [dx_m(k); y(k)]:
 //   x(k+1) = [A 0; C A I] x(k) + [B; C B] du(k),   y(k) = [0 I] x(k)                 (1)
 // Over Np steps with Nc moves:  Y = F x(k) + Phi dU,
-//   F = [Ca Aa; Ca Aa^2; ...; Ca Aa^Np],  Phi(i, j) = Ca Aa^(i-j) Ba  (i >= j)          (2)
+//   F = [Ca Aa; Ca Aa^2; ...; Ca Aa^Np],  Phi(i, j) = Ca Aa^(i - j b) Ba  (i >= j b)   (2)
+// with move blocking: move j is applied b = block_steps steps after move j-1 (b = 1 is the
+// textbook form). Blocking lets Nc moves span the whole horizon, so that the predicted
+// trajectory (which the leader hands to its followers) stays realistic to the end.
 //   J = (Rs - Y)^T Qbar (Rs - Y) + dU^T Rbar dU                                        (3)
 //   dU* = (Phi^T Qbar Phi + Rbar)^-1 Phi^T Qbar (Rs - F x(k))                          (4)
 // Only the first move is applied (receding horizon); its gain rows are computed once:
@@ -21,7 +24,8 @@ namespace skein::agent {
 
 struct MpcSettings {
   int horizon_steps = 100;          // Np
-  int control_moves = 10;           // Nc <= Np
+  int control_moves = 10;           // Nc
+  int block_steps = 1;              // b: steps between moves, (Nc - 1) b < Np
   Eigen::VectorXd output_weights;   // diag(Q) per output, size ny
   double move_weight = 1.0;         // diag(R) per move
   void validate(Eigen::Index outputs) const;  // throws std::invalid_argument

@@ -37,9 +37,10 @@ struct ControllerParams {
   AttitudeParams attitude;
   int horizon_steps = 100;           // MPC Np and LQT preview (2 s at 50 Hz)
   int control_moves = 10;            // MPC Nc
+  int block_steps = 10;              // MPC steps between moves (Nc moves span the horizon)
   double mpc_weight_position = 1.0;  // Q on position error, 1/m^2
   double mpc_weight_velocity = 0.5;  // Q on velocity error, s^2/m^2
-  double mpc_weight_move = 20.0;     // R on tilt increments
+  double mpc_weight_move = 5.0;      // R on tilt increments
   double lqt_weight_altitude = 10.0;
   double lqt_weight_climb_rate = 1.0;
   double lqt_weight_accel = 1.0;

@@ -3,10 +3,11 @@
 //   formation error e_i = p_i - (p_L + R(psi_L) o_i(t)),  psi_L the heading of the leader's
 //     horizontal velocity (held while |v_L,xy| < heading_min_speed_mps; at the start the
 //     reference path's initial direction), o_i(t) the scheduled (blended) offset;
-//   steady window: the reference is straight and level at constant speed (or at rest), no
-//     pattern change or force event, continuously for settle_window_s;
-//   turn window: on a corner arc or within settle_window_s after one;
-//   level window: the altitude reference has been holding for settle_window_s;
+//   steady window: the reference is straight and level at constant speed (or at rest), with
+//     no pattern change or force event, from settle_window_s before until one controller
+//     horizon after (the MPC's preview starts manoeuvres early);
+//   turn window: within one horizon before, on, or settle_window_s after a corner arc;
+//   level window: the altitude reference holds over the same span;
 //   altitude error |z_L - z_ref(t)|; minimum pairwise 3-D separation with its pair;
 //   waypoint miss: the leader's closest approach to each waypoint's pass point;
 //   settling time after the start and after each pattern change: the first time from which
@@ -87,7 +88,10 @@ class FlightRecorder {
   std::vector<int> ids_, followers_;
   int leader_;
   Eigen::Vector2d heading_;
-  double last_unsteady_t_ = 0.0, last_turn_t_ = -1e300, last_climb_t_ = 0.0;
+  // Prefix counts of unsteady / turning / climbing reference steps, for window queries.
+  std::vector<std::int64_t> unsteady_, turning_, climbing_;
+  std::int64_t back_steps_ = 0, ahead_steps_ = 0;
+  bool window_has(const std::vector<std::int64_t>& prefix, std::int64_t k) const;
   std::int64_t rows_ = 0;
   std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
   std::vector<std::int64_t> n_steady_;
