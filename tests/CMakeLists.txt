@@ -1,1 +1,6 @@
-
+skein_add_test(test_plant SOURCES test_plant.cpp DEPS skein_plant)
+skein_add_test(test_mpc_lqt SOURCES test_mpc_lqt.cpp DEPS skein_agent)
+skein_add_test(test_formation SOURCES test_formation.cpp DEPS skein_agent)
+skein_add_test(test_scenario SOURCES test_scenario.cpp DEPS skein_config)
+skein_add_test(test_sim_e2e SOURCES test_sim_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
+add_dependencies(test_scenario skein)

@@ -118,11 +118,20 @@ void Scenario::validate() const {
                     std::to_string(id2) + " share a slot");
     }
   }
-  (void)schedule();  // unknown pattern names and unordered changes throw here
+  try {
+    (void)schedule();  // unknown pattern names and unordered changes throw here
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("formation: ") + e.what());
+  }
   require(std::isfinite(path.cruise_speed_mps) && path.cruise_speed_mps > 0,
           "path.cruise_speed_mps: must be > 0");
   require(std::isfinite(path.accel_mps2) && path.accel_mps2 > 0, "path.accel_mps2: must be > 0");
-  (void)PathReference(path);
+  try {
+    (void)PathReference(path);
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    throw std::invalid_argument(m.rfind("path", 0) == 0 ? m : "path: " + m);
+  }
   require(std::isfinite(altitude.accel_mps2) && altitude.accel_mps2 > 0, "altitude.accel_mps2: must be > 0");
   for (const AltitudeSegment& s : altitude.segments)
     require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),

@@ -1,0 +1,126 @@
+// Scenario loading: strict validation, one clear error naming file, line and key.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "skein/config/loader.hpp"
+
+using skein::config::parse_scenario;
+using skein::config::ScenarioError;
+
+namespace {
+
+const char* kBase = R"(name: t
+duration_s: 10
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+  - {id: 1, role: follower}
+  - {id: 2, role: follower}
+formation:
+  initial: tri
+  patterns:
+    tri: {1: [-3, 3, 0], 2: [-3, -3, 0]}
+path:
+  waypoints_m: [[0, 0], [50, 0]]
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+// Expects an error whose message names the file and line and contains every fragment.
+void expect_error(const std::string& yaml, int line, std::initializer_list<const char*> fragments) {
+  try {
+    parse_scenario(yaml, "case.yaml");
+    ADD_FAILURE() << "no error for:\n" << yaml;
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    if (line > 0)
+      EXPECT_NE(msg.find("case.yaml:" + std::to_string(line) + ":"), std::string::npos) << msg;
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+}
+
+}  // namespace
+
+TEST(Scenario, BaseParsesWithDerivedDefaults) {
+  const auto sc = parse_scenario(kBase, "case.yaml");
+  EXPECT_EQ(sc.vehicles.size(), 3u);
+  EXPECT_EQ(sc.leader_id(), 0);
+  // Followers without a position start on their slot.
+  EXPECT_LT((sc.spec(1).initial_position_m - Eigen::Vector3d(-3, 3, 10)).norm(), 1e-12);
+  EXPECT_NEAR(sc.path.default_turn_radius_m, sc.derived_turn_radius_m(), 1e-12);
+  EXPECT_NE(sc.hash, 0u);
+  EXPECT_NE(sc.hash, parse_scenario(std::string(kBase) + "# changed\n", "x").hash);
+}
+
+TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ndurration_s: 5"), 3, {"durration_s", "unknown key"});
+  expect_error(replace(kBase, "  waypoints_m:", "  speed: 3\n  waypoints_m:"), 12, {"path.speed", "unknown key"});
+}
+
+TEST(Scenario, WrongTypeIsAnError) {
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: ten"), 2, {"duration_s", "number"});
+  expect_error(replace(kBase, "role: leader", "role: boss"), 4, {"role", "leader or follower"});
+  expect_error(replace(kBase, "position_m: [0, 0, 10]", "position_m: [0, 10]"), 4, {"position_m", "3 numbers"});
+}
+
+TEST(Scenario, MissingVehicleInAPatternIsAnError) {
+  expect_error(replace(kBase, "tri: {1: [-3, 3, 0], 2: [-3, -3, 0]}", "tri: {1: [-3, 3, 0]}"), 10,
+               {"formation.patterns.tri", "no offset for follower 2"});
+  expect_error(replace(kBase, "2: [-3, -3, 0]}", "2: [-3, -3, 0], 7: [-6, 0, 0]}"), 10, {"7 is not a follower"});
+}
+
+TEST(Scenario, LeaderlessSwarmIsAnError) {
+  expect_error(replace(kBase, "role: leader, position_m: [0, 0, 10]", "role: follower, position_m: [0, 0, 10]"), 0,
+               {"no leader"});
+}
+
+TEST(Scenario, NonPositiveTimeStepIsAnError) {
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ntiming: {control_dt_s: 0}"), 3,
+               {"timing.control_dt_s"});
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ntiming: {plant_dt_s: 0.003}"), 3,
+               {"timing.plant_dt_s", "divide"});
+}
+
+TEST(Scenario, NanIsAnError) {
+  expect_error(replace(kBase, "position_m: [0, 0, 10]", "position_m: [0, .nan, 10]"), 4, {"position_m[1]", "finite"});
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: .inf"), 2, {"duration_s", "finite"});
+}
+
+TEST(Scenario, TwoFollowersOnOneSlotIsAnError) {
+  expect_error(replace(kBase, "2: [-3, -3, 0]", "2: [-3, 3, 0]"), 10, {"share a slot"});
+}
+
+TEST(Scenario, OtherSemanticErrors) {
+  expect_error(replace(kBase, "  - {id: 2, role: follower}", "  - {id: 1, role: follower}"), 0, {"appears twice"});
+  expect_error(replace(kBase, "initial: tri", "initial: square"), 7, {"formation", "unknown formation pattern"});
+  expect_error(replace(kBase, "name: t\n", ""), 1, {"name", "missing"});
+  expect_error("name: [unclosed\n", 0, {"YAML syntax"});
+}
+
+TEST(Scenario, ShippedScenariosAllLoad) {
+  const std::string dir = std::string(SKEIN_SOURCE_DIR) + "/scenarios/";
+  for (const char* f : {"square_straight", "square_turns", "square_circuit", "triangle_straight", "triangle_turns",
+                        "triangle_circuit", "altitude_tracking", "comprehensive", "ring12_circuit"}) {
+    EXPECT_NO_THROW(skein::config::load_scenario(dir + f + ".yaml")) << f;
+  }
+}
+
+// The command line: a bad scenario gives exit status 2 and runs nothing.
+TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
+  const std::string bin = std::string(SKEIN_BINARY_DIR) + "/cli/skein";
+  const std::string dir = ::testing::TempDir() + "skein_cli_bad";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  std::ofstream(dir + "/bad.yaml") << replace(kBase, "duration_s: 10", "duration_s: -1");
+  int rc = std::system((bin + " validate " + dir + "/bad.yaml 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  rc = std::system((bin + " sim " + dir + "/bad.yaml --out " + dir + "/out 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_NE(std::system(("test -e " + dir + "/out").c_str()), 0) << "a bad scenario created outputs";
+  rc = std::system((bin + " --help >/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 0);
+}
