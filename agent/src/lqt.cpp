@@ -54,11 +54,10 @@ double Lqt::control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
   const double u0 = Kv_.row(0).dot(v.col(0)) - K_.row(0).dot(x);           // (4)
   if (predicted) {
     predicted->resize(A_.rows(), N);
-    Eigen::VectorXd xi = x;
-    for (Eigen::Index j = 0; j < N; ++j) {
-      const double u = j == 0 ? u0 : Kv_.row(0).dot(v.col(j)) - K_.row(0).dot(xi);
-      xi = A_ * xi + B_ * u;
-      predicted->col(j) = xi;
+    predicted->col(0).noalias() = A_ * x + B_ * u0;
+    for (Eigen::Index j = 1; j < N; ++j) {
+      const double u = Kv_.row(0).dot(v.col(j)) - K_.row(0).dot(predicted->col(j - 1));
+      predicted->col(j).noalias() = A_ * predicted->col(j - 1) + B_ * u;
     }
   }
   return u0;

@@ -61,8 +61,9 @@ IncrementalMpc::IncrementalMpc(const plant::LinearModel& d, const Eigen::MatrixX
   H_ = Phi_.transpose() * Qbar_.asDiagonal() * Phi_;
   H_.diagonal().array() += s.move_weight;
   G_ = H_.llt().solve(Phi_.transpose() * Qbar_.asDiagonal());
+  GF_ = G_ * F_;
   Kr_ = G_.topRows(m);
-  Kx_ = Kr_ * F_;
+  Kx_ = GF_.topRows(m);
 }
 
 Eigen::VectorXd IncrementalMpc::augment(const Eigen::VectorXd& x_now,
@@ -79,7 +80,7 @@ Eigen::VectorXd IncrementalMpc::first_move(const Eigen::VectorXd& x_aug,
 
 Eigen::VectorXd IncrementalMpc::moves(const Eigen::VectorXd& x_aug,
                                       const Eigen::VectorXd& Rs) const {
-  return G_ * (Rs - F_ * x_aug);
+  return G_ * Rs - GF_ * x_aug;
 }
 
 Eigen::VectorXd IncrementalMpc::predict(const Eigen::VectorXd& x_aug,

@@ -65,6 +65,7 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   pred_v_.resize(Np + 1);
   pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
+    ref_cache_.resize(static_cast<size_t>(Np) + 2);
     for (int f : sc.follower_ids()) {
       FormationRefMsg r;
       r.follower_id = f;
@@ -102,19 +103,28 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   return msg_;
 }
 
+const Vehicle::RefSample& Vehicle::reference_at(std::int64_t s) {
+  RefSample& r = ref_cache_[static_cast<size_t>(s % static_cast<std::int64_t>(ref_cache_.size()))];
+  if (r.step != s) {
+    const double t = static_cast<double>(s) * sc_.control_dt_s;
+    r.step = s;
+    r.path = path_.at(t);
+    r.altitude = altitude_.at(t);
+  }
+  return r;
+}
+
 void Vehicle::control_leader(double t) {
   const int Np = sc_.controller.horizon_steps;
-  const double dt = sc_.control_dt_s;
   for (int m = 0; m < Np; ++m) {
-    const double tm = t + (m + 1) * dt;
-    const PathSample ps = path_.at(tm);
-    const AltitudeSample as = altitude_.at(tm);
-    refs_x_.col(m) << ps.p_W.x(), ps.v_W.x();
-    refs_y_.col(m) << ps.p_W.y(), ps.v_W.y();
-    refs_z_.col(m) << as.z_m, as.vz_mps;
-    pred_t_[m + 1] = ps.tangent_W;
+    const RefSample& r = reference_at(k_ + m + 1);
+    refs_x_.col(m) << r.path.p_W.x(), r.path.v_W.x();
+    refs_y_.col(m) << r.path.p_W.y(), r.path.v_W.y();
+    refs_z_.col(m) << r.altitude.z_m, r.altitude.vz_mps;
+    pred_t_[m + 1] = r.path.tangent_W;
   }
-  pred_t_[0] = path_.at(t).tangent_W;
+  pred_t_[0] = reference_at(k_).path.tangent_W;
+  const double dt = sc_.control_dt_s;
   msg_.mode = Mode::Tracking;
   msg_.formation_error_m.setZero();
   track(refs_x_, refs_y_, refs_z_, true);

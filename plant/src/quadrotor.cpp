@@ -96,30 +96,29 @@ Eigen::Vector4d allocate_rotor_speeds(const QuadrotorParams& params, const Wrenc
   return w2.cwiseMax(0.0).cwiseMin(max2).cwiseSqrt();
 }
 
-QuadrotorState::Vector derivatives(const QuadrotorState::Vector& x,
-                                   const Eigen::Vector4d& rotor_cmd_radps,
-                                   const QuadrotorParams& params, const Environment& env) {
+namespace {
+
+// Rigid-body part of the derivative for a given rotor state (wrench and net rotor speed).
+QuadrotorState::Vector rigid_derivatives(const QuadrotorState::Vector& x, const Wrench& wr,
+                                         double omega_r, const QuadrotorParams& params,
+                                         const Environment& env) {
   const Eigen::Vector3d v = x.segment<3>(3);
   const Eigen::Quaterniond q(x(6), x(7), x(8), x(9));
   const Eigen::Vector3d w = x.segment<3>(10);
-  const Eigen::Vector4d cmd = saturate(params, rotor_cmd_radps);
-  const bool lag = params.motor_time_constant_s > 0.0;
-  const Eigen::Vector4d omega = lag ? Eigen::Vector4d(x.segment<4>(13)) : cmd;
-
-  const Wrench wr = rotor_wrench(params, omega);
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  // b3 = R(q) e3 for a quaternion that RK4's stages leave slightly off unit length.
+  const double qw = q.w(), qx = q.x(), qy = q.y(), qz = q.z();
+  const double inv_n2 = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
+  const Eigen::Vector3d b3(2 * (qx * qz + qw * qy) * inv_n2, 2 * (qy * qz - qw * qx) * inv_n2,
+                           (qw * qw - qx * qx - qy * qy + qz * qz) * inv_n2);
   const Eigen::Vector3d a =
-      (R * (wr.thrust_N * e3) - params.linear_drag_kgps.cwiseProduct(v - env.wind_W) +
-       env.force_W) / params.mass_kg -
+      (wr.thrust_N * b3 - params.linear_drag_kgps.cwiseProduct(v - env.wind_W) + env.force_W) /
+          params.mass_kg -
       params.gravity_mps2 * e3;
 
   const Eigen::Vector3d J = params.inertia_kgm2;
   Eigen::Vector3d tau = wr.torque_B - w.cross(J.cwiseProduct(w));
-  if (params.rotor_gyroscopic) {
-    const double omega_r = -omega(0) + omega(1) - omega(2) + omega(3);
-    tau -= w.cross(params.rotor_inertia_kgm2 * omega_r * e3);
-  }
+  if (params.rotor_gyroscopic) tau -= w.cross(params.rotor_inertia_kgm2 * omega_r * e3);
   // q_dot = 1/2 q (x) [0, w]
   const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
   const Eigen::Quaterniond qd = q * wq;
@@ -129,22 +128,48 @@ QuadrotorState::Vector derivatives(const QuadrotorState::Vector& x,
   xd.segment<3>(3) = a;
   xd.segment<4>(6) << 0.5 * qd.w(), 0.5 * qd.x(), 0.5 * qd.y(), 0.5 * qd.z();
   xd.segment<3>(10) = tau.cwiseQuotient(J);
-  if (lag) {
-    xd.segment<4>(13) = (cmd - omega) / params.motor_time_constant_s;
-  } else {
-    xd.segment<4>(13).setZero();
-  }
+  xd.segment<4>(13).setZero();
+  return xd;
+}
+
+double net_rotor_speed(const Eigen::Vector4d& omega) {
+  return -omega(0) + omega(1) - omega(2) + omega(3);
+}
+
+}  // namespace
+
+QuadrotorState::Vector derivatives(const QuadrotorState::Vector& x,
+                                   const Eigen::Vector4d& rotor_cmd_radps,
+                                   const QuadrotorParams& params, const Environment& env) {
+  const Eigen::Vector4d cmd = saturate(params, rotor_cmd_radps);
+  const bool lag = params.motor_time_constant_s > 0.0;
+  const Eigen::Vector4d omega = lag ? Eigen::Vector4d(x.segment<4>(13)) : cmd;
+  QuadrotorState::Vector xd =
+      rigid_derivatives(x, rotor_wrench(params, omega), net_rotor_speed(omega), params, env);
+  if (lag) xd.segment<4>(13) = (cmd - omega) / params.motor_time_constant_s;
   return xd;
 }
 
 QuadrotorState step(const QuadrotorState& s, const Eigen::Vector4d& rotor_cmd_radps,
                     const QuadrotorParams& params, const Environment& env, double dt_s) {
-  const auto f = [&](const QuadrotorState::Vector& x) {
-    return derivatives(x, rotor_cmd_radps, params, env);
-  };
-  QuadrotorState next = QuadrotorState::unpack(rk4_step(f, s.pack(), dt_s));
+  QuadrotorState next;
+  if (params.motor_time_constant_s > 0.0) {
+    const auto f = [&](const QuadrotorState::Vector& x) {
+      return derivatives(x, rotor_cmd_radps, params, env);
+    };
+    next = QuadrotorState::unpack(rk4_step(f, s.pack(), dt_s));
+  } else {
+    // Rotor speeds are constant over the step: the wrench is computed once.
+    const Eigen::Vector4d omega = saturate(params, rotor_cmd_radps);
+    const Wrench wr = rotor_wrench(params, omega);
+    const double omega_r = net_rotor_speed(omega);
+    const auto f = [&](const QuadrotorState::Vector& x) {
+      return rigid_derivatives(x, wr, omega_r, params, env);
+    };
+    next = QuadrotorState::unpack(rk4_step(f, s.pack(), dt_s));
+    next.rotor_speed_radps = omega;
+  }
   next.q_WB.normalize();
-  if (params.motor_time_constant_s <= 0.0) next.rotor_speed_radps = saturate(params, rotor_cmd_radps);
   return next;
 }
 

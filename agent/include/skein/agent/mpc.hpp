@@ -46,7 +46,7 @@ class IncrementalMpc {
   Eigen::VectorXd augment(const Eigen::VectorXd& x_now, const Eigen::VectorXd& x_prev) const;
   /// First optimal move du(k) from the gains; Rs stacks y(k+1..k+Np).
   Eigen::VectorXd first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
-  /// The whole optimal move sequence dU* of (4).
+  /// The whole optimal move sequence dU* of (4): G Rs - (G F) x.
   Eigen::VectorXd moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
   /// Predicted outputs Y = F x + Phi dU of (2).
   Eigen::VectorXd predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU) const;
@@ -61,7 +61,7 @@ class IncrementalMpc {
 
  private:
   MpcSettings settings_;
-  Eigen::MatrixXd A_, B_, C_, Aa_, Ba_, Ca_, F_, Phi_, H_, G_, Kr_, Kx_;
+  Eigen::MatrixXd A_, B_, C_, Aa_, Ba_, Ca_, F_, Phi_, H_, G_, GF_, Kr_, Kx_;
   Eigen::VectorXd Qbar_;
 };
 

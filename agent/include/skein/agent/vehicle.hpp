@@ -46,7 +46,13 @@ class Vehicle {
   const VehicleStateMsg& last_state() const { return msg_; }
 
  private:
-  struct HorizontalRefs;
+  struct RefSample {
+    std::int64_t step = -1;
+    PathSample path;
+    AltitudeSample altitude;
+  };
+  /// The leader's reference at step s, memoized: each step needs only one new sample.
+  const RefSample& reference_at(std::int64_t s);
   void control_leader(double t);
   void control_follower(std::int64_t k, const Inbox& inbox);
   void track(const Eigen::MatrixXd& Rx, const Eigen::MatrixXd& Ry, const Eigen::MatrixXd& Rz,
@@ -78,6 +84,7 @@ class Vehicle {
   std::vector<Eigen::Vector3d> pred_p_, pred_v_;
   std::vector<Eigen::Vector2d> pred_t_;
   std::vector<FormationRefMsg> refs_;
+  std::vector<RefSample> ref_cache_;
   VehicleStateMsg msg_;
   std::uint32_t ref_seq_ = 0;
 };

@@ -1,0 +1,79 @@
+// Google Benchmark: the numbers in docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include "skein/agent/bus.hpp"
+#include "skein/agent/vehicle.hpp"
+#include "skein/config/loader.hpp"
+#include "skein/sim/sim.hpp"
+
+using namespace skein;
+
+namespace {
+agent::Scenario load(const char* name) {
+  return config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+}
+}  // namespace
+
+static void BM_PlantRk4Step(benchmark::State& st) {
+  const plant::QuadrotorParams p;
+  plant::QuadrotorState s = plant::QuadrotorState::hover(p, {0, 0, 10});
+  const Eigen::Vector4d cmd = Eigen::Vector4d::Constant(p.hover_rotor_speed_radps() * 1.001);
+  for (auto _ : st) {
+    s = plant::step(s, cmd, p, {}, 1e-3);
+    benchmark::DoNotOptimize(s);
+  }
+}
+BENCHMARK(BM_PlantRk4Step);
+
+static void BM_MpcFirstMove(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  const agent::ControllerCache cache(sc);
+  const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal.augmented_states());
+  const Eigen::VectorXd rs = Eigen::VectorXd::Random(2 * sc.controller.horizon_steps);
+  for (auto _ : st) benchmark::DoNotOptimize(cache.horizontal.first_move(xa, rs));
+}
+BENCHMARK(BM_MpcFirstMove);
+
+// One control tick of a vehicle (outer loops, no plant integration), fed from a bus that
+// holds a real mid-flight state.
+static void BM_ControlTick(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  auto cache = std::make_shared<const agent::ControllerCache>(sc);
+  std::vector<agent::Vehicle> v;
+  for (const auto& s : sc.vehicles) v.emplace_back(sc, s.id, cache);
+  agent::InMemoryBus bus;
+  std::int64_t k = 0;
+  for (; k < 1200; ++k) {  // fly into the first turn
+    for (auto& x : v) {
+      bus.publish(x.control(k, bus.inbox_for(x.id())));
+      for (const auto& r : x.references()) bus.publish(r);
+    }
+    bus.commit();
+    for (auto& x : v) x.advance();
+  }
+  agent::Vehicle& who = v[static_cast<size_t>(st.range(0))];
+  const agent::Inbox in = bus.inbox_for(who.id());
+  for (auto _ : st) benchmark::DoNotOptimize(who.control(k, in));
+  st.SetLabel(st.range(0) == 0 ? "leader (with 3 references)" : "follower");
+}
+BENCHMARK(BM_ControlTick)->Arg(0)->Arg(1);
+
+// One control period of plant integration with the inner loop (20 RK4 steps at 1 kHz).
+static void BM_PlantPeriod(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  agent::Vehicle v(sc, 1);
+  agent::InMemoryBus bus;
+  v.control(0, bus.inbox_for(1));
+  for (auto _ : st) v.advance();
+}
+BENCHMARK(BM_PlantPeriod);
+
+static void BM_ComprehensiveManeuver(benchmark::State& st) {
+  const agent::Scenario sc = load("comprehensive");
+  for (auto _ : st) benchmark::DoNotOptimize(sim::run(sc, nullptr));
+  st.counters["realtime_factor"] = benchmark::Counter(
+      sc.duration_s * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ComprehensiveManeuver)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+BENCHMARK_MAIN();

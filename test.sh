@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Builds skein and runs every test. Installs what it needs (Debian packages) first.
+set -euo pipefail
+cd "$(dirname "$0")"
+bash scripts/bootstrap.sh
+BUILD=${SKEIN_BUILD_DIR:-build}
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$BUILD" -j"$(nproc)"
+cd "$BUILD"
+ctest --output-on-failure --timeout 600 "$@"
