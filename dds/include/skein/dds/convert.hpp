@@ -1,0 +1,40 @@
+// The one place where domain messages (agent/messages.hpp) meet the IDL structs.
+// from_wire() rejects malformed or non-finite samples: they are counted by the caller and
+// never flown.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "skein.h"
+#include "skein/agent/messages.hpp"
+
+namespace skein::dds {
+
+struct WireStamp {
+  std::uint64_t scenario_hash = 0;
+  std::int64_t source_time_ns = 0;
+};
+
+void to_wire(const agent::VehicleStateMsg& m, const WireStamp& stamp, skein_msg_VehicleState* out);
+/// Returns an empty string when the sample is valid, otherwise what is wrong with it.
+std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* out);
+
+/// out->p_W_m / v_W_mps must have capacity for m's horizon (see WireReference).
+void to_wire(const agent::FormationRefMsg& m, const WireStamp& stamp, skein_msg_FormationReference* out);
+std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* out);
+
+/// Owns the sequence buffers of one outgoing FormationReference.
+class WireReference {
+ public:
+  explicit WireReference(std::uint32_t capacity);
+  ~WireReference();
+  WireReference(const WireReference&) = delete;
+  WireReference& operator=(const WireReference&) = delete;
+  skein_msg_FormationReference* get() { return &msg_; }
+
+ private:
+  skein_msg_FormationReference msg_{};
+};
+
+}  // namespace skein::dds

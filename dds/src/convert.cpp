@@ -1,0 +1,112 @@
+#include "skein/dds/convert.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace skein::dds {
+namespace {
+
+skein_msg_Vec3 v3(const Eigen::Vector3d& v) { return skein_msg_Vec3{v.x(), v.y(), v.z()}; }
+Eigen::Vector3d v3(const skein_msg_Vec3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
+bool finite(const skein_msg_Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+}  // namespace
+
+void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) {
+  w->vehicle_id = m.vehicle_id;
+  w->step = m.step;
+  w->t_s = m.t_s;
+  w->source_time_ns = s.source_time_ns;
+  w->sequence_no = m.sequence;
+  w->scenario_hash = s.scenario_hash;
+  w->role = static_cast<uint8_t>(m.role);
+  w->mode = static_cast<uint8_t>(m.mode);
+  w->p_W_m = v3(m.p_W);
+  w->v_W_mps = v3(m.v_W);
+  w->euler_rad = v3(m.euler_rad);
+  w->w_B_radps = v3(m.w_B);
+  w->thrust_N = m.thrust_N;
+  w->attitude_cmd_rad = v3(m.attitude_cmd_rad);
+  w->accel_z_cmd_mps2 = m.accel_z_cmd_mps2;
+  w->formation_error_m = v3(m.formation_error_m);
+}
+
+std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m) {
+  if (w.vehicle_id < 0 || w.vehicle_id > 999) return "vehicle_id outside [0, 999]";
+  if (w.step < 0) return "negative step";
+  if (w.role > 1) return "unknown role";
+  if (w.mode > 2) return "unknown mode";
+  for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
+                                  &w.attitude_cmd_rad, &w.formation_error_m})
+    if (!finite(*v)) return "non-finite vector field";
+  if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2))
+    return "non-finite scalar field";
+  m->vehicle_id = w.vehicle_id;
+  m->step = w.step;
+  m->t_s = w.t_s;
+  m->sequence = w.sequence_no;
+  m->role = static_cast<agent::Role>(w.role);
+  m->mode = static_cast<agent::Mode>(w.mode);
+  m->p_W = v3(w.p_W_m);
+  m->v_W = v3(w.v_W_mps);
+  m->euler_rad = v3(w.euler_rad);
+  m->w_B = v3(w.w_B_radps);
+  m->thrust_N = w.thrust_N;
+  m->attitude_cmd_rad = v3(w.attitude_cmd_rad);
+  m->accel_z_cmd_mps2 = w.accel_z_cmd_mps2;
+  m->formation_error_m = v3(w.formation_error_m);
+  return {};
+}
+
+WireReference::WireReference(std::uint32_t capacity) {
+  msg_.p_W_m._buffer = dds_sequence_skein_msg_Vec3_allocbuf(capacity);
+  msg_.p_W_m._maximum = capacity;
+  msg_.p_W_m._release = true;
+  msg_.v_W_mps._buffer = dds_sequence_skein_msg_Vec3_allocbuf(capacity);
+  msg_.v_W_mps._maximum = capacity;
+  msg_.v_W_mps._release = true;
+}
+
+WireReference::~WireReference() { skein_msg_FormationReference_free(&msg_, DDS_FREE_CONTENTS); }
+
+void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_FormationReference* w) {
+  w->follower_id = m.follower_id;
+  w->leader_id = m.leader_id;
+  w->issue_step = m.issue_step;
+  w->issue_t_s = m.issue_t_s;
+  w->source_time_ns = s.source_time_ns;
+  w->dt_s = m.dt_s;
+  w->sequence_no = m.sequence;
+  w->scenario_hash = s.scenario_hash;
+  const auto n = static_cast<std::uint32_t>(std::min<size_t>(m.p_W.size(), w->p_W_m._maximum));
+  w->p_W_m._length = w->v_W_mps._length = n;
+  for (std::uint32_t j = 0; j < n; ++j) {
+    w->p_W_m._buffer[j] = v3(m.p_W[j]);
+    w->v_W_mps._buffer[j] = v3(m.v_W[j]);
+  }
+}
+
+std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* m) {
+  if (w.follower_id < 0 || w.follower_id > 999 || w.leader_id < 0 || w.leader_id > 999)
+    return "id outside [0, 999]";
+  if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length)
+    return "empty horizon or position/velocity lengths differ";
+  if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
+  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j)
+    if (!finite(w.p_W_m._buffer[j]) || !finite(w.v_W_mps._buffer[j])) return "non-finite sample";
+  m->follower_id = w.follower_id;
+  m->leader_id = w.leader_id;
+  m->issue_step = w.issue_step;
+  m->issue_t_s = w.issue_t_s;
+  m->dt_s = w.dt_s;
+  m->sequence = w.sequence_no;
+  m->p_W.resize(w.p_W_m._length);
+  m->v_W.resize(w.p_W_m._length);
+  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j) {
+    m->p_W[j] = v3(w.p_W_m._buffer[j]);
+    m->v_W[j] = v3(w.v_W_mps._buffer[j]);
+  }
+  return {};
+}
+
+}  // namespace skein::dds

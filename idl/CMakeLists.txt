@@ -1,0 +1,5 @@
+# The IDL compiled once into a static library (the generated C is built here only).
+idlc_generate(TARGET skein_idl_generated FILES skein.idl DEFAULT_EXTENSIBILITY final)
+add_library(skein_idl STATIC ${CMAKE_CURRENT_SOURCE_DIR}/idl_anchor.c)
+target_link_libraries(skein_idl PRIVATE skein_idl_generated PUBLIC CycloneDDS::ddsc)
+target_include_directories(skein_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

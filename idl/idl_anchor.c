@@ -1,0 +1,1 @@
+/* Anchor: the generated skein.c is compiled into this library. */

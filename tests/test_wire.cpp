@@ -1,0 +1,102 @@
+// IDL <-> domain conversions: exact round trips, and malformed or non-finite samples rejected.
+#include <gtest/gtest.h>
+
+#include "skein/dds/convert.hpp"
+
+using namespace skein;
+
+namespace {
+agent::VehicleStateMsg sample_state() {
+  agent::VehicleStateMsg m;
+  m.vehicle_id = 7;
+  m.step = 1234;
+  m.t_s = 24.68;
+  m.sequence = 99;
+  m.role = agent::Role::Follower;
+  m.mode = agent::Mode::Extrapolating;
+  m.p_W << 1.0 / 3.0, -2.5e-7, 10.0;
+  m.v_W << 2.0, 0.1, -0.3;
+  m.euler_rad << 0.01, -0.02, 3.1;
+  m.w_B << 0.5, -0.25, 1e-9;
+  m.thrust_N = 4.6;
+  m.attitude_cmd_rad << 0.02, 0.03, 0.0;
+  m.accel_z_cmd_mps2 = -0.7;
+  m.formation_error_m << 0.001, -0.002, 0.0003;
+  return m;
+}
+}  // namespace
+
+TEST(Wire, VehicleStateRoundTripsBitForBit) {
+  const agent::VehicleStateMsg m = sample_state();
+  skein_msg_VehicleState w{};
+  dds::to_wire(m, {0xabcdef0123456789ull, 42}, &w);
+  EXPECT_EQ(w.scenario_hash, 0xabcdef0123456789ull);
+  EXPECT_EQ(w.source_time_ns, 42);
+  agent::VehicleStateMsg back;
+  ASSERT_EQ(dds::from_wire(w, &back), "");
+  EXPECT_EQ(back.vehicle_id, m.vehicle_id);
+  EXPECT_EQ(back.step, m.step);
+  EXPECT_EQ(back.t_s, m.t_s);
+  EXPECT_EQ(back.sequence, m.sequence);
+  EXPECT_EQ(back.role, m.role);
+  EXPECT_EQ(back.mode, m.mode);
+  EXPECT_EQ(back.p_W, m.p_W);
+  EXPECT_EQ(back.v_W, m.v_W);
+  EXPECT_EQ(back.euler_rad, m.euler_rad);
+  EXPECT_EQ(back.w_B, m.w_B);
+  EXPECT_EQ(back.thrust_N, m.thrust_N);
+  EXPECT_EQ(back.attitude_cmd_rad, m.attitude_cmd_rad);
+  EXPECT_EQ(back.accel_z_cmd_mps2, m.accel_z_cmd_mps2);
+  EXPECT_EQ(back.formation_error_m, m.formation_error_m);
+}
+
+TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
+  skein_msg_VehicleState w{};
+  agent::VehicleStateMsg out;
+  const auto check = [&](auto mutate, const char* what) {
+    dds::to_wire(sample_state(), {}, &w);
+    mutate();
+    EXPECT_NE(dds::from_wire(w, &out), "") << what;
+  };
+  check([&] { w.p_W_m.y = std::nan(""); }, "NaN position");
+  check([&] { w.v_W_mps.x = INFINITY; }, "infinite velocity");
+  check([&] { w.thrust_N = std::nan(""); }, "NaN thrust");
+  check([&] { w.formation_error_m.z = -INFINITY; }, "infinite error");
+  check([&] { w.vehicle_id = -1; }, "negative id");
+  check([&] { w.mode = 9; }, "unknown mode");
+  check([&] { w.role = 5; }, "unknown role");
+}
+
+TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
+  agent::FormationRefMsg m;
+  m.follower_id = 3;
+  m.leader_id = 0;
+  m.issue_step = 50;
+  m.issue_t_s = 1.0;
+  m.dt_s = 0.02;
+  m.sequence = 7;
+  for (int j = 0; j <= 100; ++j) {
+    m.p_W.emplace_back(0.1 * j, -3.0, 10.0 + 1e-3 * j);
+    m.v_W.emplace_back(2.0, 0.0, 0.05);
+  }
+  dds::WireReference w(512);
+  dds::to_wire(m, {5, 6}, w.get());
+  agent::FormationRefMsg back;
+  ASSERT_EQ(dds::from_wire(*w.get(), &back), "");
+  EXPECT_EQ(back.follower_id, 3);
+  EXPECT_EQ(back.issue_step, 50);
+  EXPECT_EQ(back.dt_s, 0.02);
+  ASSERT_EQ(back.p_W.size(), 101u);
+  for (size_t j = 0; j < back.p_W.size(); ++j) {
+    EXPECT_EQ(back.p_W[j], m.p_W[j]);
+    EXPECT_EQ(back.v_W[j], m.v_W[j]);
+  }
+  w.get()->p_W_m._buffer[40].x = std::nan("");
+  EXPECT_NE(dds::from_wire(*w.get(), &back), "");
+  w.get()->p_W_m._buffer[40].x = 0.0;
+  w.get()->v_W_mps._length = 3;
+  EXPECT_NE(dds::from_wire(*w.get(), &back), "");
+  w.get()->v_W_mps._length = 101;
+  w.get()->dt_s = 0.0;
+  EXPECT_NE(dds::from_wire(*w.get(), &back), "");
+}
