@@ -127,6 +127,18 @@ TEST(Mpc, ClosedLoopTracksAConstantReferenceWithZeroSteadyStateError) {
 }
 
 namespace {
+plant::LinearModel vertical_discrete() {
+  return plant::discretize_zoh(agent::vertical_model({}), 0.02);
+}
+
+// The vertical tracker with the default weights Q = diag(10, 1), R = 1.
+agent::Lqt vertical_lqt(const plant::LinearModel& d) {
+  agent::LqtSettings s;
+  s.output_weights = Eigen::Vector2d(10.0, 1.0);
+  s.input_weight = 1.0;
+  return agent::Lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
+}
+
 // Structured doubling algorithm for the DARE X = A'XA - A'XB (B'XB + R)^-1 B'XA + Q.
 Eigen::MatrixXd dare_sda(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                          const Eigen::MatrixXd& Q, double R) {
@@ -145,11 +157,8 @@ Eigen::MatrixXd dare_sda(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 }  // namespace
 
 TEST(Lqt, SteadyStateGainEqualsDiscreteRiccatiSolution) {
-  const plant::LinearModel d = plant::discretize_zoh(agent::vertical_model({}), 0.02);
-  agent::LqtSettings s;
-  s.output_weights = Eigen::Vector2d(10.0, 1.0);
-  s.input_weight = 1.0;
-  const agent::Lqt lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
+  const plant::LinearModel d = vertical_discrete();
+  const agent::Lqt lqt = vertical_lqt(d);
   const Eigen::MatrixXd X = dare_sda(d.A, d.B, Eigen::Vector2d(10.0, 1.0).asDiagonal(), 1.0);
   EXPECT_LT((lqt.riccati() - X).norm(), 1e-8 * X.norm()) << lqt.riccati() << "\n" << X;
   const Eigen::MatrixXd K = (d.B.transpose() * X * d.A) / ((d.B.transpose() * X * d.B)(0, 0) + 1.0);
@@ -157,10 +166,8 @@ TEST(Lqt, SteadyStateGainEqualsDiscreteRiccatiSolution) {
 }
 
 TEST(Lqt, TracksAConstantAltitudeExactlyAndARampWithBoundedLag) {
-  const plant::LinearModel d = plant::discretize_zoh(agent::vertical_model({}), 0.02);
-  agent::LqtSettings s;
-  s.output_weights = Eigen::Vector2d(10.0, 1.0);
-  const agent::Lqt lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
+  const plant::LinearModel d = vertical_discrete();
+  const agent::Lqt lqt = vertical_lqt(d);
   Eigen::MatrixXd refs(2, 100);
   refs.row(0).setConstant(12.0);
   refs.row(1).setZero();
@@ -181,10 +188,8 @@ TEST(Lqt, TracksAConstantAltitudeExactlyAndARampWithBoundedLag) {
 }
 
 TEST(Lqt, PredictedTrajectoryIsWhatTheTrackerWouldFly) {
-  const plant::LinearModel d = plant::discretize_zoh(agent::vertical_model({}), 0.02);
-  agent::LqtSettings s;
-  s.output_weights = Eigen::Vector2d(10.0, 1.0);
-  const agent::Lqt lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
+  const plant::LinearModel d = vertical_discrete();
+  const agent::Lqt lqt = vertical_lqt(d);
   Eigen::MatrixXd refs(2, 100);
   for (int j = 0; j < 100; ++j) refs.col(j) << std::sin(0.05 * j), 0.05 * std::cos(0.05 * j) / 0.02;
   Eigen::MatrixXd pred;
@@ -208,7 +213,7 @@ TEST(InnerLoop, ModelIsTheLinearizationWithThePdClosed) {
 
 TEST(Attitude, TiltToAttitudeInvertsTheThrustDirection) {
   for (double yaw : {0.0, 0.8, -2.5}) {
-    for (const Eigen::Vector2d tilt : {Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(-0.3, 0.05)}) {
+    for (const Eigen::Vector2d& tilt : {Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(-0.3, 0.05)}) {
       plant::QuadrotorState s;
       const plant::Euler e = agent::tilt_to_attitude(tilt, yaw);
       s.q_WB = plant::quaternion_from_euler(e);

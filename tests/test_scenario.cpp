@@ -38,8 +38,9 @@ void expect_error(const std::string& yaml, int line, std::initializer_list<const
     ADD_FAILURE() << "no error for:\n" << yaml;
   } catch (const ScenarioError& e) {
     const std::string msg = e.what();
-    if (line > 0)
+    if (line > 0) {
       EXPECT_NE(msg.find("case.yaml:" + std::to_string(line) + ":"), std::string::npos) << msg;
+    }
     for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
   }
 }

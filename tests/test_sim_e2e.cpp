@@ -63,7 +63,9 @@ TEST_P(ShippedScenario, MeetsItsPassCriteria) {
   const bool level_flight = sc.altitude.segments.empty();
   if (level_flight) {
     EXPECT_LE(s.steady_rms_formation_error_m, kSteadyRmsCeiling_m) << s.to_text();
-    if (std::isfinite(s.max_turn_formation_error_m)) EXPECT_LE(s.max_turn_formation_error_m, kTurnMaxCeiling_m);
+    if (std::isfinite(s.max_turn_formation_error_m)) {
+      EXPECT_LE(s.max_turn_formation_error_m, kTurnMaxCeiling_m);
+    }
     EXPECT_LE(s.max_level_altitude_error_m, kLevelAltitudeCeiling_m);
   }
 }

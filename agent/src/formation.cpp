@@ -43,9 +43,9 @@ Eigen::Vector3d FormationSchedule::offset(int id, double t) const {
   return o;
 }
 
-bool FormationSchedule::changing(double t, double settle_s) const {
+bool FormationSchedule::changing(double t) const {
   for (const PatternChange& c : changes_)
-    if (t >= c.t_s && t < c.t_s + c.transition_s + settle_s) return true;
+    if (t >= c.t_s && t < c.t_s + c.transition_s) return true;
   return false;
 }
 

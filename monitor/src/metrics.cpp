@@ -260,7 +260,7 @@ Summary FlightRecorder::finish() const {
   return s;
 }
 
-std::string Summary::to_json(const std::string& extra) const {
+std::string Summary::to_json() const {
   std::ostringstream o;
   char hash_hex[24];
   std::snprintf(hash_hex, sizeof hash_hex, "%016llx", static_cast<unsigned long long>(hash));
@@ -294,9 +294,7 @@ std::string Summary::to_json(const std::string& extra) const {
       << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
       << ", \"rms_m\": " << json_number(f.rms_m) << "}";
   }
-  o << "\n    ]\n  }";
-  if (!extra.empty()) o << ",\n" << extra;
-  o << "\n}\n";
+  o << "\n    ]\n  }\n}\n";
   return o.str();
 }
 

@@ -41,8 +41,8 @@ class FormationSchedule {
   FormationSchedule(std::vector<Pattern> patterns, const std::string& initial,
                     std::vector<PatternChange> changes);
   Eigen::Vector3d offset(int follower_id, double t_s) const;
-  /// True while a pattern change is blending (with the given extra settling time).
-  bool changing(double t_s, double settle_s = 0.0) const;
+  /// True while a pattern change is blending.
+  bool changing(double t_s) const;
   const std::vector<PatternChange>& changes() const { return changes_; }
 
  private:

@@ -62,8 +62,8 @@ struct Summary {
   std::vector<CriterionResult> criteria;
   bool pass = false;
 
-  /// The body of summary.json; extra is spliced in as further members (may be empty).
-  std::string to_json(const std::string& extra = "") const;
+  /// The body of summary.json.
+  std::string to_json() const;
   /// One line per criterion, for terminals.
   std::string to_text() const;
 };
