@@ -14,6 +14,8 @@ option(SKEIN_BUILD_DDS "Build the DDS agent and monitor processes" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SkeinHelpers)
+# Every program lands in build/bin, beside the shipped Cyclone configuration.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -30,6 +32,8 @@ if(SKEIN_BUILD_DDS)
   find_package(CycloneDDS REQUIRED)
   add_subdirectory(idl)
   add_subdirectory(dds)
+  add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
+  add_subdirectory(monitor/app)  # skein-monitor
 endif()
 
 if(SKEIN_BUILD_TESTS)

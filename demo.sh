@@ -9,7 +9,7 @@ cmake --build "$BUILD" -j"$(nproc)" >/dev/null
 SCENARIO=${1:-scenarios/square_turns.yaml}
 OUT=${2:-runs/demo}
 set +e
-"$BUILD/cli/skein" sim "$SCENARIO" --out "$OUT"
+"$BUILD/bin/skein" sim "$SCENARIO" --out "$OUT"
 status=$?
 set -e
 echo "demo: outputs in $OUT (timeseries.csv, summary.json)"

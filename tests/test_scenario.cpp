@@ -113,7 +113,7 @@ TEST(Scenario, ShippedScenariosAllLoad) {
 
 // The command line: a bad scenario gives exit status 2 and runs nothing.
 TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
-  const std::string bin = std::string(SKEIN_BINARY_DIR) + "/cli/skein";
+  const std::string bin = std::string(SKEIN_BINARY_DIR) + "/bin/skein";
   const std::string dir = ::testing::TempDir() + "skein_cli_bad";
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
   std::ofstream(dir + "/bad.yaml") << replace(kBase, "duration_s: 10", "duration_s: -1");

@@ -1,5 +1,6 @@
 #include "skein/agent/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -54,6 +55,21 @@ std::vector<int> Scenario::follower_ids() const {
   for (const VehicleSpec& v : vehicles)
     if (v.role == Role::Follower) ids.push_back(v.id);
   return ids;
+}
+
+std::vector<int> Scenario::state_inputs(int id) const {
+  std::vector<int> out;
+  const ConsensusParams& c = controller.consensus;
+  if (spec(id).role != Role::Follower || c.gain == 0.0) return out;
+  const auto nb = c.neighbours.find(id);
+  for (int f : follower_ids()) {
+    if (f == id) continue;
+    if (c.all_to_all || (nb != c.neighbours.end() &&
+                         std::find(nb->second.begin(), nb->second.end(), f) != nb->second.end()))
+      out.push_back(f);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 const VehicleSpec& Scenario::spec(int id) const {

@@ -74,7 +74,7 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   os << ",alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
 }
 
-void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
+RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   std::map<int, const agent::VehicleStateMsg*> by_id;
   for (const auto& s : states) by_id[s.vehicle_id] = &s;
@@ -178,6 +178,7 @@ void FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMs
     *csv_ << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
   }
   ++rows_;
+  return RowSummary{t, max_err, min_sep, pa, pb, alt_err};
 }
 
 bool FlightRecorder::window_has(const std::vector<std::int64_t>& prefix, std::int64_t k) const {
@@ -294,7 +295,9 @@ std::string Summary::to_json() const {
       << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
       << ", \"rms_m\": " << json_number(f.rms_m) << "}";
   }
-  o << "\n    ]\n  }\n}\n";
+  o << "\n    ]\n  }";
+  if (!link_json.empty()) o << ",\n  \"link\": " << link_json;
+  o << "\n}\n";
   return o.str();
 }
 

@@ -90,6 +90,10 @@ struct Scenario {
   int leader_id() const;
   std::vector<int> follower_ids() const;
   const VehicleSpec& spec(int id) const;  // throws std::out_of_range
+  /// The vehicles whose state messages vehicle id's controller reads (its consensus
+  /// neighbours), ascending. A transport need deliver only these (plus the leader's
+  /// reference to a follower).
+  std::vector<int> state_inputs(int id) const;
   FormationSchedule schedule() const;
   /// Turn radius that keeps every follower flyable: see docs/control.md.
   double derived_turn_radius_m() const;

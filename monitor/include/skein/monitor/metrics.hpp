@@ -61,6 +61,7 @@ struct Summary {
   std::vector<std::pair<double, double>> settling;  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
   bool pass = false;
+  std::string link_json;  // distributed runs: the monitor's message statistics (a JSON object)
 
   /// The body of summary.json.
   std::string to_json() const;
@@ -68,12 +69,21 @@ struct Summary {
   std::string to_text() const;
 };
 
+/// What one recorded row found (for live displays).
+struct RowSummary {
+  double t_s = 0.0;
+  double max_formation_error_m = 0.0;
+  double min_separation_m = std::numeric_limits<double>::infinity();
+  int pair[2] = {-1, -1};
+  double altitude_error_m = std::numeric_limits<double>::quiet_NaN();
+};
+
 class FlightRecorder {
  public:
   /// csv may be null (metrics only). Writes the header at once.
   FlightRecorder(const agent::Scenario& sc, std::ostream* csv);
   /// States of every vehicle at step k, any order; a missing vehicle leaves its columns empty.
-  void add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states);
+  RowSummary add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states);
   Summary finish() const;
   std::int64_t rows() const { return rows_; }
 

@@ -1,0 +1,320 @@
+// skein-agent: one vehicle of a swarm as one process: its embedded plant and controller
+// (agent::Vehicle, unchanged from `skein sim`), talking to the others over Cyclone DDS.
+//
+//   start-up   announce presence; refuse a duplicate id or another scenario; wait until
+//              every vehicle is ready; the leader publishes the common epoch.
+//   lockstep   at step k wait for the step k-1 samples this vehicle reads, then step: the
+//              same trajectories as `skein sim`, as fast as the processes go.
+//   realtime   step k at epoch + k dt / speed on the wall clock with the latest samples;
+//              stale inputs are handled by the controller's timeouts (mode in the state).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "skein/agent/vehicle.hpp"
+#include "skein/config/loader.hpp"
+#include "skein/dds/process.hpp"
+#include "skein/dds/swarm.hpp"
+
+namespace sd = skein::dds;
+namespace sa = skein::agent;
+
+namespace {
+
+struct Options {
+  std::string scenario;
+  int id = -1;
+  std::string mode = "lockstep";
+  double speed = 1.0;
+  int domain = 0;
+  double presence_timeout_s = 30.0;
+  double step_timeout_s = 10.0;
+  double start_delay_s = 0.5;
+  int wait_monitors = 0;
+  bool quiet = false;
+};
+
+std::string join(const std::set<int>& s) {
+  std::ostringstream o;
+  for (int i : s) o << (o.tellp() > 0 ? "," : "") << i;
+  return o.str();
+}
+
+class Agent {
+ public:
+  Agent(const sa::Scenario& sc, const Options& o, sd::ClockMode mode)
+      : sc_(sc),
+        o_(o),
+        mode_(mode),
+        pp_(o.domain),
+        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode}),
+        out_(pp_, sc, o.id, mode),
+        inputs_(sc.state_inputs(o.id)),
+        states_(pp_, inputs_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 4u),
+        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash),
+        ws_(pp_),
+        vehicle_(sc, o.id) {
+    states_.attach(ws_);
+    refs_.attach(ws_);
+  }
+
+  int run() {
+    if (const int rc = rendezvous(); rc != 0) return rc;
+    const int rc = mode_ == sd::ClockMode::Lockstep ? fly_lockstep() : fly_realtime();
+    report();
+    return rc;
+  }
+
+ private:
+  bool follower() const { return sc_.spec(o_.id).role == sa::Role::Follower; }
+
+  int check_swarm() {
+    if (const std::string refusal = rv_.poll(); !refusal.empty()) {
+      sd::log("%s", refusal.c_str());
+      return sd::kExitBadInput;
+    }
+    for (const std::string& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+    return 0;
+  }
+
+  int rendezvous() {
+    std::set<int> all;
+    for (const auto& v : sc_.vehicles) all.insert(v.id);
+    rv_.announce(false);
+    const std::int64_t t0 = sd::wall_ns();
+    const auto deadline = t0 + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
+    std::int64_t ready_at = 0;
+    bool published = false;
+    sd::log("vehicle %d (%s) waiting for the swarm: vehicles %s, %s mode", o_.id,
+            sa::to_string(sc_.spec(o_.id).role), join(all).c_str(), sd::to_string(mode_));
+    for (;;) {
+      if (sd::stop_requested()) return sd::kExitInterrupted;
+      if (const int rc = check_swarm(); rc != 0) return rc;
+      const std::int64_t now = sd::wall_ns();
+      if (ready_at == 0 && states_.all_matched() && refs_.all_matched() && out_.all_matched()) {
+        ready_at = now;
+        rv_.announce(true);
+      }
+      // A settle time after ready before flying: long enough to hear of an earlier
+      // process with the same id or another scenario (transient-local presence).
+      const bool settled = ready_at != 0 && now - ready_at > 300'000'000;
+      if (settled && !follower() && !published && rv_.ready_vehicles() == all &&
+          rv_.ready_monitors() >= o_.wait_monitors) {
+        rv_.publish_mission(sd::Mission{now + static_cast<std::int64_t>(o_.start_delay_s * 1e9),
+                                        mode_, o_.speed});
+        published = true;
+      }
+      if (settled) {
+        if (const auto m = rv_.mission()) {
+          mission_ = *m;
+          speed_ = m->speed;
+          sd::log("mission: step 0 at epoch %" PRId64 " ns (in %.3f s), speed %.3g", m->start_epoch_ns,
+                  static_cast<double>(m->start_epoch_ns - now) * 1e-9, m->speed);
+          return 0;
+        }
+      }
+      for (const std::string& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+      if (now > deadline) {
+        std::set<int> missing, unready;
+        const auto present = rv_.present_vehicles(), ready = rv_.ready_vehicles();
+        for (int i : all) {
+          if (!present.count(i)) missing.insert(i);
+          else if (!ready.count(i)) unready.insert(i);
+        }
+        sd::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], present but "
+                "not ready [%s], monitors ready %d of %d",
+                o_.presence_timeout_s, join(missing).c_str(), join(unready).c_str(),
+                rv_.ready_monitors(), o_.wait_monitors);
+        return sd::kExitError;
+      }
+      usleep(10000);
+    }
+  }
+
+  bool publish_all(const sa::VehicleStateMsg& m) {
+    while (!out_.publish(m))
+      if (sd::stop_requested()) return false;
+    for (const auto& r : vehicle_.references())
+      while (!out_.publish(r))
+        if (sd::stop_requested()) return false;
+    return true;
+  }
+
+  void progress(std::int64_t k, std::int64_t last) {
+    if (o_.quiet) return;
+    const std::int64_t every = std::max<std::int64_t>(1, last / 10);
+    if (k % every == 0 || k == last)
+      sd::log("step %" PRId64 " of %" PRId64 " (t = %.1f s)", k, last,
+              static_cast<double>(k) * sc_.control_dt_s);
+  }
+
+  int fly_lockstep() {
+    sd::sleep_until_wall(mission_.start_epoch_ns);
+    const std::int64_t last = sc_.steps();
+    std::vector<const sa::VehicleStateMsg*> in(inputs_.size());
+    for (std::int64_t k = 0; k <= last; ++k) {
+      sa::Inbox inbox;
+      if (k > 0) {
+        const std::int64_t t_wait = sd::wall_ns();
+        for (;;) {
+          states_.poll();
+          refs_.poll();
+          std::set<int> waiting;
+          for (int j : inputs_)
+            if (!states_.at(j, k - 1)) waiting.insert(j);
+          const sa::FormationRefMsg* ref = follower() ? refs_.at_or_before(o_.id, k - 1) : nullptr;
+          if (follower() && (!ref || ref->issue_step != k - 1)) waiting.insert(sc_.leader_id());
+          if (waiting.empty()) {
+            inbox.reference = ref;
+            break;
+          }
+          if (sd::stop_requested()) return sd::kExitInterrupted;
+          if (sd::wall_ns() - t_wait > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
+            sd::log("no step %" PRId64 " sample from vehicle(s) [%s] for %.1f s; stopping", k - 1,
+                    join(waiting).c_str(), o_.step_timeout_s);
+            return sd::kExitError;
+          }
+          ws_.wait(DDS_MSECS(50));
+        }
+        for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
+      }
+      const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
+      if (!publish_all(msg)) return sd::kExitInterrupted;
+      if (k < last) vehicle_.advance();
+      states_.drop_before(k - 1);
+      refs_.drop_before(k - 1);
+      progress(k, last);
+      if (k % 200 == 0)
+        if (const int rc = check_swarm(); rc != 0) return rc;
+      steps_ = k + 1;
+    }
+    return sd::kExitPass;
+  }
+
+  int fly_realtime() {
+    const std::int64_t last = sc_.steps();
+    const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / speed_ * 1e9);
+    const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
+    for (std::int64_t k = 0; k <= last; ++k) {
+      const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
+      while (sd::wall_ns() < t_k) {
+        if (sd::stop_requested()) return sd::kExitInterrupted;
+        sd::sleep_until_wall(t_k);
+      }
+      if (sd::stop_requested()) return sd::kExitInterrupted;
+      states_.poll();
+      refs_.poll();
+      sa::Inbox inbox;
+      inbox.reference = follower() ? refs_.latest(o_.id) : nullptr;
+      for (int j : inputs_) {
+        const sd::Received* r = states_.latest(j);
+        if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
+      }
+      const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
+      if (!out_.publish(msg)) ++dropped_;
+      for (const auto& r : vehicle_.references())
+        if (!out_.publish(r)) ++dropped_;
+      if (k < last) vehicle_.advance();
+      refs_.drop_before(k);
+      if (sd::wall_ns() > t_k + period_ns) ++missed_;
+      progress(k, last);
+      if (k % 50 == 0)
+        if (const int rc = check_swarm(); rc != 0) return rc;
+      steps_ = k + 1;
+    }
+    return sd::kExitPass;
+  }
+
+  void report() {
+    const sd::TopicStats s = states_.stats(), r = refs_.stats();
+    for (const auto& why : states_.rejections()) sd::log("%s", why.c_str());
+    for (const auto& why : refs_.rejections()) sd::log("%s", why.c_str());
+    sd::log("done: %" PRId64 " steps; missed deadlines %" PRId64 " (%.2f%%); dropped writes %" PRId64
+            "; states received %" PRId64 " rejected %" PRId64 " lost %" PRId64
+            "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
+            steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
+            dropped_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+  }
+
+  const sa::Scenario& sc_;
+  Options o_;
+  sd::ClockMode mode_;
+  sd::Participant pp_;
+  sd::Rendezvous rv_;
+  sd::Outbox out_;
+  std::vector<int> inputs_;
+  sd::StateInbox states_;
+  sd::RefInbox refs_;
+  sd::WaitSet ws_;
+  sa::Vehicle vehicle_;
+  sd::Mission mission_;
+  double speed_ = 1.0;
+  std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skein-agent: one quadrotor of a skein swarm as one process (plant + controller),\n"
+               "exchanging states and formation references over Cyclone DDS.\n"
+               "Exit status: 0 flown, 2 bad input or refused by the swarm, 3 runtime error, 130 stopped."};
+  Options o;
+  app.add_option("--scenario", o.scenario, "Scenario file (every process of a swarm loads the same one)")
+      ->required();
+  app.add_option("--id", o.id, "Vehicle id to fly (a vehicle of the scenario)")->required();
+  app.add_option("--mode", o.mode, "Clock: lockstep (deterministic, = skein sim) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--speed", o.speed, "Realtime: simulated seconds per wall second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (one swarm per domain)")
+      ->check(CLI::Range(0, 230))
+      ->capture_default_str();
+  app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the whole swarm at start-up")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--step-timeout", o.step_timeout_s, "Lockstep: seconds to wait for one step's inputs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--start-delay", o.start_delay_s, "Leader: seconds from the mission to step 0")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--wait-monitors", o.wait_monitors, "Leader: monitors that must be ready before the start")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", o.quiet, "No progress lines");
+  CLI11_PARSE(app, argc, argv);
+
+  sd::set_log_name("skein-agent " + std::to_string(o.id));
+  sa::Scenario sc;
+  try {
+    sc = skein::config::load_scenario(o.scenario);
+  } catch (const skein::config::ScenarioError& e) {
+    sd::log("error: %s", e.what());
+    return sd::kExitBadInput;
+  }
+  if (std::none_of(sc.vehicles.begin(), sc.vehicles.end(), [&](const auto& v) { return v.id == o.id; })) {
+    sd::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
+    return sd::kExitBadInput;
+  }
+  const std::string uri = sd::use_default_config();
+  sd::install_stop_handlers();
+  sd::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s", sc.name.c_str(), sc.hash,
+          o.domain, uri.c_str());
+  try {
+    Agent agent(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime);
+    const int rc = agent.run();
+    if (rc == sd::kExitInterrupted) sd::log("stopped by signal");
+    return rc;
+  } catch (const std::exception& e) {
+    sd::log("error: %s", e.what());
+    return sd::kExitError;
+  }
+}

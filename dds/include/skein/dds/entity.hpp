@@ -1,0 +1,196 @@
+// A thin RAII layer over the Cyclone DDS C API. Every entity is owned by one object and
+// deleted with it; every return code is checked, and a failure throws DdsError naming the
+// call and Cyclone's own text for the code (dds_strretcode).
+//
+// Deleting a participant deletes its children, so the objects here only ever delete what
+// is still alive (Cyclone returns BAD_PARAMETER for an already-deleted handle, ignored).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <dds/dds.h>
+
+namespace skein::dds {
+
+class DdsError : public std::runtime_error {
+ public:
+  DdsError(const std::string& what, dds_return_t rc);
+  dds_return_t code() const { return rc_; }
+
+ private:
+  dds_return_t rc_;
+};
+
+/// Returns rc when it is not an error, otherwise throws DdsError("what: <strretcode>").
+dds_return_t check(dds_return_t rc, const char* what);
+
+/// Owns one dds_entity_t.
+class Entity {
+ public:
+  Entity() = default;
+  Entity(dds_entity_t h, const char* what) : h_(check(h, what)) {}
+  ~Entity() { reset(); }
+  Entity(Entity&& o) noexcept : h_(std::exchange(o.h_, 0)) {}
+  Entity& operator=(Entity&& o) noexcept {
+    if (this != &o) {
+      reset();
+      h_ = std::exchange(o.h_, 0);
+    }
+    return *this;
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return h_; }
+  void reset() {
+    if (h_ > 0) dds_delete(h_);
+    h_ = 0;
+  }
+
+ private:
+  dds_entity_t h_ = 0;
+};
+
+/// QoS builder; the table of what each topic uses is in qos.hpp / docs/architecture.md.
+class Qos {
+ public:
+  Qos() : q_(dds_create_qos()) {}
+  ~Qos() { dds_delete_qos(q_); }
+  Qos(const Qos& o) : q_(dds_create_qos()) { dds_copy_qos(q_, o.q_); }
+  Qos& operator=(const Qos&) = delete;
+  Qos& reliable(dds_duration_t max_blocking = DDS_SECS(1)) {
+    dds_qset_reliability(q_, DDS_RELIABILITY_RELIABLE, max_blocking);
+    return *this;
+  }
+  Qos& best_effort() {
+    dds_qset_reliability(q_, DDS_RELIABILITY_BEST_EFFORT, 0);
+    return *this;
+  }
+  Qos& keep_last(int32_t depth) {
+    dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, depth);
+    return *this;
+  }
+  Qos& keep_all() {
+    dds_qset_history(q_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+    return *this;
+  }
+  Qos& transient_local() {
+    dds_qset_durability(q_, DDS_DURABILITY_TRANSIENT_LOCAL);
+    return *this;
+  }
+  const dds_qos_t* get() const { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+class Participant {
+ public:
+  explicit Participant(dds_domainid_t domain);
+  dds_entity_t get() const { return e_.get(); }
+
+ private:
+  Entity e_;
+};
+
+/// A topic of IDL type T (descriptor from the idlc-generated code).
+class Topic {
+ public:
+  Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
+        const Qos& qos);
+  dds_entity_t get() const { return e_.get(); }
+  const std::string& name() const { return name_; }
+
+ private:
+  Entity e_;
+  std::string name_;
+};
+
+template <class T>
+class Writer {
+ public:
+  Writer(const Participant& p, const Topic& t, const Qos& qos)
+      : e_(dds_create_writer(p.get(), t.get(), qos.get(), nullptr), "dds_create_writer"),
+        topic_(t.name()) {}
+  /// Writes one sample. A reliable writer may block on a full history up to its
+  /// max_blocking_time; returns false on that timeout (the caller decides to retry).
+  bool write(const T& sample) {
+    const dds_return_t rc = dds_write(e_.get(), &sample);
+    if (rc == DDS_RETCODE_TIMEOUT) return false;
+    check(rc, ("dds_write on " + topic_).c_str());
+    return true;
+  }
+  void unregister(const T& sample) { dds_unregister_instance(e_.get(), &sample); }
+  /// Number of readers currently matched.
+  int matched() const {
+    dds_publication_matched_status_t st;
+    check(dds_get_publication_matched_status(e_.get(), &st), "dds_get_publication_matched_status");
+    return static_cast<int>(st.current_count);
+  }
+  dds_entity_t get() const { return e_.get(); }
+
+ private:
+  Entity e_;
+  std::string topic_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader(const Participant& p, const Topic& t, const Qos& qos)
+      : e_(dds_create_reader(p.get(), t.get(), qos.get(), nullptr), "dds_create_reader"),
+        topic_(t.name()) {}
+  /// Takes everything available (with loans) and calls f(sample, info) for each sample,
+  /// valid data or not (info.valid_data; key-only samples tell of disposed instances).
+  /// Returns the number of samples taken.
+  template <class F>
+  int take(F&& f) {
+    constexpr int kBatch = 32;
+    int total = 0;
+    for (;;) {
+      void* samples[kBatch] = {nullptr};
+      dds_sample_info_t infos[kBatch];
+      const dds_return_t n = check(dds_take(e_.get(), samples, infos, kBatch, kBatch),
+                                   ("dds_take on " + topic_).c_str());
+      for (int i = 0; i < n; ++i) f(*static_cast<const T*>(samples[i]), infos[i]);
+      if (n > 0) dds_return_loan(e_.get(), samples, n);
+      total += n;
+      if (n < kBatch) return total;
+    }
+  }
+  int matched() const {
+    dds_subscription_matched_status_t st;
+    check(dds_get_subscription_matched_status(e_.get(), &st), "dds_get_subscription_matched_status");
+    return static_cast<int>(st.current_count);
+  }
+  dds_entity_t get() const { return e_.get(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  Entity e_;
+  std::string topic_;
+};
+
+/// A waitset with one read condition (any new sample) per attached reader.
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& p);
+  void attach(dds_entity_t reader);
+  /// Blocks until data may be available or the timeout passes; returns true when triggered.
+  bool wait(dds_duration_t timeout);
+
+ private:
+  Entity ws_;
+  std::vector<Entity> conditions_;
+};
+
+/// Wall clock (CLOCK_REALTIME) in ns: the clock the swarm's common epoch is given in.
+std::int64_t wall_ns();
+/// Sleeps until the wall clock reaches t_ns, or a signal arrives (returns at once when past).
+void sleep_until_wall(std::int64_t t_ns);
+
+}  // namespace skein::dds

@@ -1,0 +1,24 @@
+// What every skein process shell shares: exit codes, stop signals, log lines.
+#pragma once
+
+#include <cstdarg>
+#include <string>
+
+namespace skein::dds {
+
+// Exit status of every skein program (README):
+constexpr int kExitPass = 0;          // ran, every pass criterion held
+constexpr int kExitFail = 1;          // ran, a pass criterion failed
+constexpr int kExitBadInput = 2;      // bad scenario or usage, or refused by the swarm
+constexpr int kExitError = 3;         // runtime failure: DDS error, timeout, peer missing
+constexpr int kExitInterrupted = 130; // stopped by SIGINT/SIGTERM (outputs flushed)
+
+/// SIGINT/SIGTERM set a flag (checked by the loops); SIGPIPE is ignored.
+void install_stop_handlers();
+bool stop_requested();
+
+/// "name: message" on stderr, with the wall-clock time; printf-style.
+void set_log_name(const std::string& name);
+void log(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+}  // namespace skein::dds

@@ -1,0 +1,210 @@
+// The swarm on DDS: topic names, the QoS table, the start-up rendezvous and the typed
+// channels that carry agent/messages.hpp between processes. Used by skein-agent and
+// skein-monitor; the controllers never see any of it (they get an agent::Inbox).
+//
+// Topics and QoS (docs/architecture.md has the table and the reasons):
+//   skein_state_<id>  VehicleState        lockstep: reliable, keep-all   realtime: best-effort, keep-last
+//   skein_ref_<id>    FormationReference  lockstep: reliable, keep-all   realtime: reliable, keep-last 1
+//   skein_presence    Presence            reliable, transient-local, keep-last 1 per process
+//   skein_mission     MissionCommand      reliable, transient-local, keep-last 1
+// One topic per vehicle, so a process receives only what it reads: the leader reads no
+// state, a follower its consensus neighbours' and its own reference, the monitor all.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "skein.h"
+#include "skein/agent/messages.hpp"
+#include "skein/agent/scenario.hpp"
+#include "skein/dds/convert.hpp"
+#include "skein/dds/entity.hpp"
+
+namespace skein::dds {
+
+enum class ClockMode : std::uint8_t { Lockstep = 0, Realtime = 1 };
+const char* to_string(ClockMode m);
+
+std::string state_topic(int vehicle_id);
+std::string ref_topic(int follower_id);
+Qos state_qos(ClockMode m);
+Qos ref_qos(ClockMode m);
+Qos control_qos();  // presence and mission
+
+/// Points CYCLONEDDS_URI at the shipped loopback configuration unless the user has set it.
+/// Looks beside the executable first (the build copies it there), then in the source tree.
+/// Returns the configuration in use.
+std::string use_default_config();
+
+/// Receive statistics of one topic (or one writer's stream).
+struct TopicStats {
+  std::string topic;
+  std::int64_t received = 0;   // valid samples accepted
+  std::int64_t rejected = 0;   // malformed, non-finite or from another scenario: never used
+  std::int64_t lost = 0;       // sequence numbers skipped
+  std::vector<float> latency_us;  // publication (source clock) to reception, first 1e6
+  void add(std::int64_t source_ns, std::int64_t now_ns);
+  double latency_percentile_us(double p) const;  // NaN when empty
+  void merge(const TopicStats& o);
+};
+
+struct Identity {
+  bool monitor = false;
+  int vehicle_id = -1;
+  std::uint64_t scenario_hash = 0;
+  ClockMode mode = ClockMode::Lockstep;
+};
+
+struct Mission {
+  std::int64_t start_epoch_ns = 0;
+  ClockMode mode = ClockMode::Lockstep;
+  double speed = 1.0;
+};
+
+/// The start-up protocol. Every process announces itself (Presence, transient-local) and
+/// says ready once its readers have matched their writers. The leader publishes the
+/// mission (common epoch) once every vehicle, and the monitors it waits for, are ready.
+/// An id claimed by an earlier process, or an earlier process flying another scenario or
+/// clock, makes the later process refuse (refusal()).
+class Rendezvous {
+ public:
+  Rendezvous(const Participant& p, const Identity& me);
+  ~Rendezvous();
+  void announce(bool ready);
+  /// Takes presence samples; returns a refusal message when this process must not fly.
+  std::string poll();
+  std::set<int> ready_vehicles() const;
+  std::set<int> present_vehicles() const;
+  int ready_monitors() const;
+  void publish_mission(const Mission& m);
+  std::optional<Mission> mission();
+  /// Warnings about other processes (printed by the caller once each).
+  std::vector<std::string> take_warnings() { return std::exchange(warnings_, {}); }
+
+ private:
+  struct Peer {
+    bool monitor = false;
+    int vehicle_id = -1;
+    std::int64_t pid = 0;
+    std::string host;
+    std::int64_t started_ns = 0;
+    std::uint64_t hash = 0;
+    ClockMode mode = ClockMode::Lockstep;
+    bool ready = false;
+  };
+  bool compatible(const Peer& p) const { return p.hash == me_.scenario_hash && p.mode == me_.mode; }
+  Identity me_;
+  Topic presence_topic_, mission_topic_;
+  Writer<skein_msg_Presence> presence_writer_;
+  Reader<skein_msg_Presence> presence_reader_;
+  Writer<skein_msg_MissionCommand> mission_writer_;
+  Reader<skein_msg_MissionCommand> mission_reader_;
+  skein_msg_Presence self_{};
+  std::map<std::uint64_t, Peer> peers_;
+  std::set<std::uint64_t> warned_;
+  std::vector<std::string> warnings_;
+  std::optional<Mission> mission_;
+};
+
+/// A state sample with its reception facts.
+struct Received {
+  agent::VehicleStateMsg msg;
+  std::int64_t source_ns = 0;
+  std::int64_t received_ns = 0;
+};
+
+/// Subscribes to the state topics of a set of vehicles; keeps a short per-step history.
+class StateInbox {
+ public:
+  StateInbox(const Participant& p, const std::vector<int>& ids, ClockMode mode,
+             std::uint64_t hash, std::size_t history_steps);
+  /// Takes what has arrived; returns the number of accepted samples.
+  int poll();
+  const Received* at(int id, std::int64_t step) const;
+  const Received* latest(int id) const;
+  /// The sample of step, or the newest before it (nullptr: none).
+  const Received* at_or_before(int id, std::int64_t step) const;
+  /// Forgets samples older than step (lockstep: once every reader of them has stepped).
+  void drop_before(std::int64_t step);
+  bool all_matched() const;
+  void attach(WaitSet& ws) const;
+  const std::vector<int>& ids() const { return ids_; }
+  TopicStats stats() const;
+  const std::vector<std::string>& rejections() const { return rejections_; }
+
+ private:
+  struct Source {
+    int id;
+    Topic topic;
+    Reader<skein_msg_VehicleState> reader;
+    std::map<std::int64_t, Received> history;
+    std::uint32_t last_seq = 0;
+    bool any = false;
+  };
+  std::uint64_t hash_;
+  std::size_t history_steps_;
+  std::vector<int> ids_;
+  std::vector<std::unique_ptr<Source>> sources_;
+  TopicStats stats_;
+  std::vector<std::string> rejections_;  // the first few, for the log
+};
+
+/// Subscribes to formation references (a follower: its own; the monitor: all).
+class RefInbox {
+ public:
+  RefInbox(const Participant& p, const std::vector<int>& follower_ids, ClockMode mode,
+           std::uint64_t hash);
+  int poll();
+  /// The reference issued at step, or the latest issued at or before it (nullptr: none).
+  const agent::FormationRefMsg* at_or_before(int follower, std::int64_t step) const;
+  const agent::FormationRefMsg* latest(int follower) const;
+  void drop_before(std::int64_t step);
+  bool all_matched() const;
+  void attach(WaitSet& ws) const;
+  TopicStats stats() const;
+  const std::vector<std::string>& rejections() const { return rejections_; }
+
+ private:
+  struct Source {
+    int id;
+    Topic topic;
+    Reader<skein_msg_FormationReference> reader;
+    std::map<std::int64_t, agent::FormationRefMsg> history;
+    std::uint32_t last_seq = 0;
+    bool any = false;
+  };
+  std::uint64_t hash_;
+  std::vector<std::unique_ptr<Source>> sources_;
+  TopicStats stats_;
+  std::vector<std::string> rejections_;
+};
+
+/// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
+class Outbox {
+ public:
+  Outbox(const Participant& p, const agent::Scenario& sc, int vehicle_id, ClockMode mode);
+  /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
+  bool publish(const agent::VehicleStateMsg& m);
+  bool publish(const agent::FormationRefMsg& m);
+  /// Every writer has at least as many readers as vehicles that depend on it.
+  bool all_matched() const;
+
+ private:
+  std::uint64_t hash_;
+  Topic state_topic_;
+  Writer<skein_msg_VehicleState> state_writer_;
+  int state_readers_needed_;
+  struct RefWriter {
+    Topic topic;
+    Writer<skein_msg_FormationReference> writer;
+    std::unique_ptr<WireReference> wire;
+  };
+  std::map<int, std::unique_ptr<RefWriter>> refs_;
+};
+
+}  // namespace skein::dds

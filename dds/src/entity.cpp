@@ -1,0 +1,50 @@
+#include "skein/dds/entity.hpp"
+
+#include <ctime>
+
+namespace skein::dds {
+
+DdsError::DdsError(const std::string& what, dds_return_t rc)
+    : std::runtime_error(what + ": " + dds_strretcode(rc)), rc_(rc) {}
+
+dds_return_t check(dds_return_t rc, const char* what) {
+  if (rc < 0) throw DdsError(what, rc);
+  return rc;
+}
+
+Participant::Participant(dds_domainid_t domain)
+    : e_(dds_create_participant(domain, nullptr, nullptr),
+         "dds_create_participant (is CYCLONEDDS_URI a valid configuration?)") {}
+
+Topic::Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
+             const Qos& qos)
+    : e_(dds_create_topic(p.get(), desc, name.c_str(), qos.get(), nullptr),
+         ("dds_create_topic " + name).c_str()),
+      name_(name) {}
+
+WaitSet::WaitSet(const Participant& p) : ws_(dds_create_waitset(p.get()), "dds_create_waitset") {}
+
+void WaitSet::attach(dds_entity_t reader) {
+  Entity rc(dds_create_readcondition(reader, DDS_ANY_STATE), "dds_create_readcondition");
+  check(dds_waitset_attach(ws_.get(), rc.get(), rc.get()), "dds_waitset_attach");
+  conditions_.push_back(std::move(rc));
+}
+
+bool WaitSet::wait(dds_duration_t timeout) {
+  return check(dds_waitset_wait(ws_.get(), nullptr, 0, timeout), "dds_waitset_wait") > 0;
+}
+
+std::int64_t wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+void sleep_until_wall(std::int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
+  clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &ts, nullptr);  // EINTR: caller checks its flags
+}
+
+}  // namespace skein::dds

@@ -1,0 +1,41 @@
+#include "skein/dds/process.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+
+namespace skein::dds {
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+std::string g_name = "skein";
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+bool stop_requested() { return g_stop != 0; }
+
+void set_log_name(const std::string& name) { g_name = name; }
+
+void log(const char* fmt, ...) {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  tm t{};
+  localtime_r(&ts.tv_sec, &t);
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  std::fprintf(stderr, "%02d:%02d:%02d.%03ld %s: %s\n", t.tm_hour, t.tm_min, t.tm_sec,
+               ts.tv_nsec / 1000000, g_name.c_str(), msg);
+}
+
+}  // namespace skein::dds

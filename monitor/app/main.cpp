@@ -1,0 +1,338 @@
+// skein-monitor: watches a distributed swarm. Subscribes to every vehicle's state and every
+// formation reference; records, at the control rate, the same CSV and summary as
+// `skein sim` (metrics from states alone), plus link.csv (age and step of each vehicle's
+// latest sample) and message statistics; reports a vehicle that falls silent; exits by the
+// scenario's pass criteria.
+#include <unistd.h>
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "skein/config/loader.hpp"
+#include "skein/dds/process.hpp"
+#include "skein/dds/swarm.hpp"
+#include "skein/monitor/metrics.hpp"
+
+namespace fs = std::filesystem;
+namespace sd = skein::dds;
+namespace sa = skein::agent;
+
+namespace {
+
+struct Options {
+  std::string scenario;
+  std::string out;
+  std::string mode = "lockstep";
+  int domain = 0;
+  double presence_timeout_s = 60.0;
+  double silent_after_s = 0.5;
+  double step_timeout_s = 10.0;
+  bool quiet = false;
+};
+
+std::string json_num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string stats_json(const sd::TopicStats& s) {
+  std::ostringstream o;
+  o << "{\"topic\": \"" << s.topic << "\", \"received\": " << s.received << ", \"rejected\": " << s.rejected
+    << ", \"lost\": " << s.lost << ", \"latency_us\": {\"p50\": " << json_num(s.latency_percentile_us(0.5))
+    << ", \"p90\": " << json_num(s.latency_percentile_us(0.9))
+    << ", \"p99\": " << json_num(s.latency_percentile_us(0.99))
+    << ", \"max\": " << json_num(s.latency_percentile_us(1.0)) << "}}";
+  return o.str();
+}
+
+class Monitor {
+ public:
+  Monitor(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, std::ostream* csv, std::ostream* link)
+      : sc_(sc),
+        o_(o),
+        mode_(mode),
+        pp_(o.domain),
+        rv_(pp_, sd::Identity{true, -1, sc.hash, mode}),
+        ids_([&] {
+          std::vector<int> v;
+          for (const auto& s : sc.vehicles) v.push_back(s.id);
+          std::sort(v.begin(), v.end());
+          return v;
+        }()),
+        states_(pp_, ids_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 64u),
+        refs_(pp_, sc.follower_ids(), mode, sc.hash),
+        ws_(pp_),
+        recorder_(sc, csv),
+        link_(link),
+        tty_(isatty(STDERR_FILENO) && !o.quiet) {
+    states_.attach(ws_);
+    refs_.attach(ws_);
+    if (link_) {
+      *link_ << "t_s,step";
+      for (int id : ids_) *link_ << ",v" << id << "_step,v" << id << "_age_s,v" << id << "_silent";
+      *link_ << '\n';
+    }
+  }
+
+  int run() {
+    if (const int rc = rendezvous(); rc != 0) return rc;
+    const int rc = record();
+    if (tty_) std::fputc('\n', stderr);
+    return rc;
+  }
+
+  skein::monitor::Summary summary() const {
+    skein::monitor::Summary s = recorder_.finish();
+    sd::TopicStats st = states_.stats(), rf = refs_.stats();
+    std::ostringstream o;
+    o << "{\n    \"mode\": \"" << sd::to_string(mode_) << "\", \"speed\": " << json_num(mission_.speed)
+      << ", \"rows\": " << recorder_.rows() << ",\n    \"topics\": [" << stats_json(st) << ", "
+      << stats_json(rf) << "],\n    \"silent\": [";
+    for (size_t i = 0; i < silences_.size(); ++i)
+      o << (i ? ", " : "") << "{\"id\": " << silences_[i].id << ", \"last_step\": " << silences_[i].last_step
+        << ", \"detected_after_s\": " << json_num(silences_[i].detected_after_s) << "}";
+    o << "]\n  }";
+    s.link_json = o.str();
+    return s;
+  }
+
+ private:
+  struct Silence {
+    int id;
+    std::int64_t last_step;
+    double detected_after_s;  // wall time from its last sample to the report
+  };
+
+  int rendezvous() {
+    rv_.announce(false);
+    bool ready = false;
+    const std::int64_t deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
+    sd::log("waiting for the swarm (%zu vehicles, %s mode)", ids_.size(), sd::to_string(mode_));
+    for (;;) {
+      if (sd::stop_requested()) return sd::kExitInterrupted;
+      rv_.poll();  // a monitor is never refused; it ignores processes of other scenarios
+      for (const auto& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+      if (!ready && states_.all_matched() && refs_.all_matched()) {
+        ready = true;
+        rv_.announce(true);
+      }
+      if (const auto m = rv_.mission()) {
+        mission_ = *m;
+        sd::log("mission: step 0 at epoch %" PRId64 " ns, speed %.3g", m->start_epoch_ns, m->speed);
+        return 0;
+      }
+      if (sd::wall_ns() > deadline) {
+        std::string missing;
+        const auto present = rv_.present_vehicles();
+        for (int id : ids_)
+          if (!present.count(id)) missing += (missing.empty() ? "" : ",") + std::to_string(id);
+        sd::log("timed out after %.1f s waiting for the mission; missing vehicles [%s]",
+                o_.presence_timeout_s, missing.c_str());
+        return sd::kExitError;
+      }
+      usleep(10000);
+    }
+  }
+
+  /// Marks vehicles silent (no sample for silent_after_s of wall time) or back.
+  void watch(std::int64_t now) {
+    for (int id : ids_) {
+      const sd::Received* r = states_.latest(id);
+      const std::int64_t since = r ? r->received_ns : mission_.start_epoch_ns;
+      const double quiet_s = static_cast<double>(now - since) * 1e-9;
+      if (quiet_s > o_.silent_after_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
+        silent_.insert(id);
+        silences_.push_back(Silence{id, r ? r->msg.step : -1, quiet_s});
+        if (tty_) std::fputc('\n', stderr);
+        sd::log("vehicle %d silent: no sample for %.2f s (last step %" PRId64 ")", id, quiet_s,
+                r ? r->msg.step : -1);
+      } else if (quiet_s <= o_.silent_after_s && silent_.erase(id)) {
+        sd::log("vehicle %d is back (step %" PRId64 ")", id, r->msg.step);
+      }
+    }
+  }
+
+  void add_row(std::int64_t k, bool exact) {
+    std::vector<sa::VehicleStateMsg> row;
+    const std::int64_t now = sd::wall_ns();
+    if (link_) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%.4f", static_cast<double>(k) * sc_.control_dt_s);
+      *link_ << t << ',' << k;
+    }
+    for (int id : ids_) {
+      const sd::Received* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
+      const bool use = r && !silent_.count(id);
+      if (use) row.push_back(r->msg);
+      if (link_) {
+        if (r)
+          *link_ << ',' << r->msg.step << ',' << json_num(static_cast<double>(now - r->source_ns) * 1e-9);
+        else
+          *link_ << ",,";
+        *link_ << ',' << (silent_.count(id) ? 1 : 0);
+      }
+    }
+    if (link_) *link_ << '\n';
+    const skein::monitor::RowSummary rs = recorder_.add(k, row);
+    show(k, rs);
+  }
+
+  void show(std::int64_t k, const skein::monitor::RowSummary& rs) {
+    const std::int64_t last = sc_.steps();
+    const std::int64_t now = sd::wall_ns();
+    if (tty_) {
+      if (now - shown_ns_ < 250'000'000 && k != last) return;
+      shown_ns_ = now;
+      std::string silent;
+      for (int id : silent_) silent += (silent.empty() ? "" : ",") + std::to_string(id);
+      std::fprintf(stderr, "\r%s %5.1f%% t=%6.1f s  min sep %5.2f m (%d-%d)  max form err %.3f m  silent [%s]   ",
+                   sc_.name.c_str(), 100.0 * static_cast<double>(k) / static_cast<double>(last), rs.t_s,
+                   rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m, silent.c_str());
+      std::fflush(stderr);
+    } else if (!o_.quiet && (k % std::max<std::int64_t>(1, last / 10) == 0 || k == last)) {
+      sd::log("t = %.1f s: min separation %.2f m (%d-%d), max formation error %.3f m", rs.t_s,
+              rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m);
+    }
+  }
+
+  int record() {
+    const std::int64_t last = sc_.steps();
+    if (mode_ == sd::ClockMode::Lockstep) {
+      for (std::int64_t k = 0; k <= last; ++k) {
+        std::int64_t waited_since = sd::wall_ns();
+        for (;;) {
+          states_.poll();
+          refs_.poll();
+          refs_.drop_before(std::numeric_limits<std::int64_t>::max());
+          const std::int64_t now = sd::wall_ns();
+          watch(now);
+          bool complete = true;
+          for (int id : ids_) complete = complete && (silent_.count(id) || states_.at(id, k));
+          if (complete) break;
+          if (sd::stop_requested()) return sd::kExitInterrupted;
+          if (silent_.size() == ids_.size() &&
+              now - waited_since > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
+            sd::log("every vehicle silent for %.1f s at step %" PRId64 "; stopping", o_.step_timeout_s, k);
+            return sd::kExitError;
+          }
+          ws_.wait(DDS_MSECS(20));
+        }
+        add_row(k, true);
+        states_.drop_before(k);
+      }
+      return 0;
+    }
+    const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
+    const std::int64_t lag_ns = std::max<std::int64_t>(2 * period_ns, 5'000'000);
+    for (std::int64_t k = 0; k <= last; ++k) {
+      const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
+      while (sd::wall_ns() < t_row) {
+        if (sd::stop_requested()) return sd::kExitInterrupted;
+        sd::sleep_until_wall(t_row);
+      }
+      if (sd::stop_requested()) return sd::kExitInterrupted;
+      states_.poll();
+      refs_.poll();
+      refs_.drop_before(std::numeric_limits<std::int64_t>::max());
+      watch(sd::wall_ns());
+      add_row(k, false);
+    }
+    return 0;
+  }
+
+  const sa::Scenario& sc_;
+  Options o_;
+  sd::ClockMode mode_;
+  sd::Participant pp_;
+  sd::Rendezvous rv_;
+  std::vector<int> ids_;
+  sd::StateInbox states_;
+  sd::RefInbox refs_;
+  sd::WaitSet ws_;
+  skein::monitor::FlightRecorder recorder_;
+  std::ostream* link_;
+  bool tty_;
+  sd::Mission mission_;
+  std::set<int> silent_;
+  std::vector<Silence> silences_;
+  std::int64_t shown_ns_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skein-monitor: records a distributed skein swarm (CSV, summary.json, link statistics)\n"
+               "and judges it by the scenario's pass criteria.\n"
+               "Exit status: 0 pass, 1 a criterion failed, 2 bad input, 3 runtime error, 130 stopped\n"
+               "(outputs are written in every case that got as far as the start)."};
+  Options o;
+  app.add_option("--scenario", o.scenario, "Scenario file (the one the agents fly)")->required();
+  app.add_option("--out", o.out, "Output folder (default runs/<scenario name>)");
+  app.add_option("--mode", o.mode, "Clock of the swarm: lockstep or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230))->capture_default_str();
+  app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the mission to start")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--silent-after", o.silent_after_s, "Wall seconds without a sample before a vehicle is reported silent")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--step-timeout", o.step_timeout_s, "Lockstep: seconds with every vehicle silent before giving up")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("-q,--quiet", o.quiet, "No progress display");
+  CLI11_PARSE(app, argc, argv);
+
+  sd::set_log_name("skein-monitor");
+  sa::Scenario sc;
+  try {
+    sc = skein::config::load_scenario(o.scenario);
+  } catch (const skein::config::ScenarioError& e) {
+    sd::log("error: %s", e.what());
+    return sd::kExitBadInput;
+  }
+  if (o.out.empty()) o.out = "runs/" + sc.name;
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  std::ofstream csv(fs::path(o.out) / "timeseries.csv", std::ios::binary);
+  std::ofstream link(fs::path(o.out) / "link.csv", std::ios::binary);
+  if (ec || !csv || !link) {
+    sd::log("error: cannot write into %s", o.out.c_str());
+    return sd::kExitError;
+  }
+  const std::string uri = sd::use_default_config();
+  sd::install_stop_handlers();
+  sd::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s", sc.name.c_str(), sc.hash,
+          o.domain, uri.c_str(), o.out.c_str());
+  try {
+    Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link);
+    const int rc = m.run();
+    if (rc != 0 && rc != sd::kExitInterrupted) return rc;
+    const skein::monitor::Summary s = m.summary();
+    csv.flush();
+    link.flush();
+    std::ofstream(fs::path(o.out) / "summary.json") << s.to_json();
+    std::ofstream(fs::path(o.out) / "summary.txt") << s.to_text();
+    std::fputs(s.to_text().c_str(), stdout);
+    std::printf("outputs: %s/{timeseries.csv,link.csv,summary.json}\n", o.out.c_str());
+    if (rc == sd::kExitInterrupted) {
+      sd::log("stopped by signal; outputs hold the flight so far");
+      return rc;
+    }
+    return s.pass ? sd::kExitPass : sd::kExitFail;
+  } catch (const std::exception& e) {
+    sd::log("error: %s", e.what());
+    return sd::kExitError;
+  }
+}
