@@ -10,7 +10,6 @@ endif()
 
 option(SKEIN_BUILD_TESTS "Build the tests" ON)
 option(SKEIN_BUILD_BENCH "Build the benchmarks" ON)
-option(SKEIN_BUILD_DDS "Build the DDS agent and monitor processes" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SkeinHelpers)
@@ -27,14 +26,14 @@ add_subdirectory(agent)
 add_subdirectory(monitor)
 add_subdirectory(config)
 add_subdirectory(sim)
-add_subdirectory(cli)
-if(SKEIN_BUILD_DDS)
-  find_package(CycloneDDS REQUIRED)
-  add_subdirectory(idl)
-  add_subdirectory(dds)
-  add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
-  add_subdirectory(monitor/app)  # skein-monitor
-endif()
+
+# The DDS edge and the processes.
+find_package(CycloneDDS REQUIRED)
+add_subdirectory(idl)
+add_subdirectory(dds)
+add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
+add_subdirectory(monitor/app)  # skein-monitor
+add_subdirectory(cli)          # skein: validate, sim, run, plot
 
 if(SKEIN_BUILD_TESTS)
   enable_testing()

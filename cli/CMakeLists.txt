@@ -1,3 +1,5 @@
-add_executable(skein main.cpp)
-target_link_libraries(skein PRIVATE skein_sim skein_config CLI11::CLI11)
+add_executable(skein main.cpp run.cpp plot.cpp)
+target_link_libraries(skein PRIVATE skein_sim skein_config skein_dds CLI11::CLI11)
 skein_warnings(skein)
+# `skein run` starts these; they live beside it in build/bin.
+add_dependencies(skein skein-agent skein-monitor)

@@ -1,7 +1,10 @@
 // skein: the command-line front end.
 //   skein validate SCENARIO...     check scenario files, run nothing
 //   skein sim SCENARIO [--out DIR] run every vehicle in one process, deterministically
-// Exit status: 0 pass, 1 a pass criterion failed, 2 bad input (scenario, usage), 3 error.
+//   skein run SCENARIO [...]       one skein-agent process per vehicle + a skein-monitor
+//   skein plot DIR                 figures and index.html for a run
+// Exit status: 0 pass, 1 a pass criterion failed, 2 bad input (scenario, usage), 3 error,
+// 130 interrupted.
 #include <unistd.h>
 
 #include <cstdio>
@@ -12,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "skein/config/loader.hpp"
+#include "launch.hpp"
 #include "skein/sim/sim.hpp"
 
 namespace fs = std::filesystem;
@@ -35,7 +39,7 @@ int cmd_validate(const std::vector<std::string>& files) {
   return status;
 }
 
-int cmd_sim(const std::string& file, std::string out, bool quiet) {
+int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot) {
   skein::agent::Scenario sc;
   try {
     sc = skein::config::load_scenario(file);
@@ -61,6 +65,8 @@ int cmd_sim(const std::string& file, std::string out, bool quiet) {
   const skein::monitor::Summary s = skein::sim::run(sc, &csv, progress);
   csv.close();
   std::ofstream(fs::path(out) / "summary.json") << s.to_json();
+  std::ofstream(fs::path(out) / "summary.txt") << s.to_text();
+  if (plot) skein::cli::plot_run(out, quiet);
   if (!quiet) {
     std::cout << s.to_text();
     std::cout << "outputs: " << csv_path.string() << ", " << (fs::path(out) / "summary.json").string() << "\n";
@@ -73,7 +79,7 @@ int cmd_sim(const std::string& file, std::string out, bool quiet) {
 int main(int argc, char** argv) {
   CLI::App app{"skein: a distributed quadrotor formation (leader MPC/LQT, follower consensus + MPC)"};
   app.require_subcommand(1);
-  app.footer("Exit status: 0 pass, 1 a pass criterion failed, 2 bad input, 3 runtime error.");
+  app.footer("Exit status: 0 pass, 1 a pass criterion failed, 2 bad input, 3 runtime error, 130 interrupted.");
 
   std::vector<std::string> files;
   auto* validate = app.add_subcommand("validate", "Check scenario files without running them");
@@ -85,6 +91,32 @@ int main(int argc, char** argv) {
   sim->add_option("SCENARIO", scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
   sim->add_option("--out", out, "Output folder (default runs/<scenario name>)");
   sim->add_flag("-q,--quiet", quiet, "Print nothing but errors");
+  bool plot = false;
+  sim->add_flag("--plot", plot, "Draw the figures (skein plot) afterwards");
+
+  skein::cli::RunOptions ro;
+  auto* run = app.add_subcommand("run", "Fly a scenario distributed: one skein-agent process per vehicle and a skein-monitor, on DDS over loopback");
+  run->add_option("SCENARIO", ro.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", ro.out, "Output folder (default runs/<scenario name>)");
+  run->add_option("--mode", ro.mode, "lockstep (deterministic, equals skein sim) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  run->add_option("--speed", ro.speed, "Realtime: simulated seconds per wall second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  run->add_option("--domain", ro.domain, "DDS domain id (one swarm per domain)")
+      ->check(CLI::Range(0, 230))
+      ->capture_default_str();
+  run->add_option("--presence-timeout", ro.presence_timeout_s, "Seconds every process waits for the whole swarm")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
+  run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
+
+  std::string plot_dir;
+  auto* plot_cmd = app.add_subcommand("plot", "Draw a run's figures (PNG, with gnuplot) and an index.html beside its summary");
+  plot_cmd->add_option("DIR", plot_dir, "Run folder holding timeseries.csv and summary.json")->required();
+  plot_cmd->add_flag("-q,--quiet", quiet, "Print nothing but errors");
 
   try {
     app.parse(argc, argv);
@@ -94,7 +126,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (*validate) return cmd_validate(files);
-    if (*sim) return cmd_sim(scenario, out, quiet);
+    if (*sim) return cmd_sim(scenario, out, quiet, plot);
+    if (*run) return skein::cli::run_swarm(ro);
+    if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitError;

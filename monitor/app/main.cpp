@@ -144,19 +144,21 @@ class Monitor {
     }
   }
 
-  /// Marks vehicles silent (no sample for silent_after_s of wall time) or back.
-  void watch(std::int64_t now) {
+  /// Marks a vehicle silent when the monitor lacks its sample of step k and nothing has
+  /// come from it for silent_after_s of wall time; back when it is heard again.
+  void watch(std::int64_t k, std::int64_t now) {
     for (int id : ids_) {
       const sd::Received* r = states_.latest(id);
+      const bool behind = !r || r->msg.step < k;
       const std::int64_t since = r ? r->received_ns : mission_.start_epoch_ns;
       const double quiet_s = static_cast<double>(now - since) * 1e-9;
-      if (quiet_s > o_.silent_after_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
+      if (behind && quiet_s > o_.silent_after_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
         silent_.insert(id);
         silences_.push_back(Silence{id, r ? r->msg.step : -1, quiet_s});
         if (tty_) std::fputc('\n', stderr);
         sd::log("vehicle %d silent: no sample for %.2f s (last step %" PRId64 ")", id, quiet_s,
                 r ? r->msg.step : -1);
-      } else if (quiet_s <= o_.silent_after_s && silent_.erase(id)) {
+      } else if (!behind && silent_.erase(id)) {
         sd::log("vehicle %d is back (step %" PRId64 ")", id, r->msg.step);
       }
     }
@@ -215,7 +217,7 @@ class Monitor {
           refs_.poll();
           refs_.drop_before(std::numeric_limits<std::int64_t>::max());
           const std::int64_t now = sd::wall_ns();
-          watch(now);
+          watch(k, now);
           bool complete = true;
           for (int id : ids_) complete = complete && (silent_.count(id) || states_.at(id, k));
           if (complete) break;
@@ -235,16 +237,18 @@ class Monitor {
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const std::int64_t lag_ns = std::max<std::int64_t>(2 * period_ns, 5'000'000);
     for (std::int64_t k = 0; k <= last; ++k) {
+      // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
-      while (sd::wall_ns() < t_row) {
+      for (std::int64_t now = sd::wall_ns(); now < t_row; now = sd::wall_ns()) {
         if (sd::stop_requested()) return sd::kExitInterrupted;
-        sd::sleep_until_wall(t_row);
+        ws_.wait(std::min<std::int64_t>(t_row - now, DDS_MSECS(50)));
+        states_.poll();
+        refs_.poll();
+        refs_.drop_before(std::numeric_limits<std::int64_t>::max());
       }
       if (sd::stop_requested()) return sd::kExitInterrupted;
       states_.poll();
-      refs_.poll();
-      refs_.drop_before(std::numeric_limits<std::int64_t>::max());
-      watch(sd::wall_ns());
+      watch(k, sd::wall_ns());
       add_row(k, false);
     }
     return 0;

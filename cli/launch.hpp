@@ -1,0 +1,29 @@
+// `skein run` and `skein plot`: the launcher of a distributed swarm on this host, and the
+// figures of a run. Both are process shells; what they start does the work.
+#pragma once
+
+#include <string>
+
+namespace skein::cli {
+
+struct RunOptions {
+  std::string scenario;
+  std::string out;         // default runs/<scenario name>
+  std::string mode = "lockstep";
+  double speed = 1.0;
+  int domain = 0;
+  double presence_timeout_s = 30.0;
+  bool quiet = false;
+  bool plot = false;       // run `skein plot` on the output afterwards
+};
+
+/// Spawns one skein-agent per vehicle and a skein-monitor, forwards SIGINT/SIGTERM, collects
+/// their logs in OUT/logs, prints the monitor's summary and returns its exit status.
+/// Children get PR_SET_PDEATHSIG, so none survives the launcher, even when it is killed.
+int run_swarm(RunOptions o);
+
+/// Writes PNG figures and index.html for a run folder (timeseries.csv, summary.json) with
+/// gnuplot. Returns 0, 2 (no such run) or 3 (gnuplot failed).
+int plot_run(const std::string& dir, bool quiet);
+
+}  // namespace skein::cli

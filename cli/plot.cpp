@@ -1,0 +1,165 @@
+// `skein plot DIR`: the figures a reader of the study looks for, drawn by gnuplot from the
+// run's CSV (columns by name), and an index.html showing them beside the summary.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+#include "launch.hpp"
+
+namespace fs = std::filesystem;
+
+namespace skein::cli {
+namespace {
+
+std::vector<int> ids_matching(const std::string& header, const std::regex& re) {
+  std::vector<int> ids;
+  std::stringstream ss(header);
+  for (std::string col; std::getline(ss, col, ',');) {
+    std::smatch m;
+    if (std::regex_match(col, m, re)) ids.push_back(std::stoi(m[1]));
+  }
+  return ids;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The limit of a named criterion in summary.json, or fallback.
+double criterion_limit(const std::string& summary, const std::string& name, double fallback) {
+  const std::regex re("\"name\": \"" + name + "\", \"value\": [^,]+, \"limit\": ([0-9.eE+-]+)");
+  std::smatch m;
+  return std::regex_search(summary, m, re) ? std::stod(m[1]) : fallback;
+}
+
+struct Figure {
+  std::string file, title;
+};
+
+}  // namespace
+
+int plot_run(const std::string& dir, bool quiet) {
+  const fs::path d(dir), csv = d / "timeseries.csv";
+  std::ifstream in(csv);
+  std::string header;
+  if (!in || !std::getline(in, header)) {
+    std::cerr << "error: " << csv.string() << ": no run here (need timeseries.csv)\n";
+    return 2;
+  }
+  const std::vector<int> vehicles = ids_matching(header, std::regex("v(\\d+)_x_m"));
+  const std::vector<int> followers = ids_matching(header, std::regex("f(\\d+)_err_m"));
+  const std::string summary = slurp(d / "summary.json");
+  const double min_sep = criterion_limit(summary, "min_separation_m", 1.0);
+  const bool link = fs::exists(d / "link.csv");
+
+  std::ostringstream gp;
+  gp << "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
+     << "set terminal pngcairo size 1000,700 font ',10'\nset grid\nset key outside right\n"
+     << "data = '" << csv.string() << "'\n";
+  auto vehicle_plot = [&](const std::string& x, const std::string& y, const std::string& scale = "") {
+    std::ostringstream p;
+    for (size_t i = 0; i < vehicles.size(); ++i) {
+      const std::string v = "v" + std::to_string(vehicles[i]);
+      p << (i ? ", " : "") << "data using (column('" << x << "')):(column('" << v << y << "')" << scale
+        << ") with lines lw 1.5 title '" << (i == 0 ? "leader " : "") << vehicles[i] << "'";
+    }
+    return p.str();
+  };
+  std::vector<Figure> figs;
+  // Top view: where the formation flew.
+  gp << "set output '" << (d / "topview.png").string() << "'\nset title 'Top view'\n"
+     << "set xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot ";
+  {
+    std::ostringstream p;
+    for (size_t i = 0; i < vehicles.size(); ++i) {
+      const std::string v = "v" + std::to_string(vehicles[i]);
+      p << (i ? ", " : "") << "data using (column('" << v << "_x_m')):(column('" << v << "_y_m')) with lines lw 1.5 title '"
+        << vehicles[i] << "'";
+    }
+    gp << p.str() << "\nset size noratio\n";
+  }
+  figs.push_back({"topview.png", "Top view of every vehicle's trajectory"});
+  // 3-D.
+  gp << "set output '" << (d / "trajectory3d.png").string() << "'\nset title 'Trajectories in 3-D'\n"
+     << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)'\nset view 60,30\nsplot ";
+  for (size_t i = 0; i < vehicles.size(); ++i) {
+    const std::string v = "v" + std::to_string(vehicles[i]);
+    gp << (i ? ", " : "") << "data using (column('" << v << "_x_m')):(column('" << v << "_y_m')):(column('" << v
+       << "_z_m')) with lines title '" << vehicles[i] << "'";
+  }
+  gp << "\n";
+  figs.push_back({"trajectory3d.png", "Trajectories in 3-D"});
+  // Altitude.
+  gp << "set output '" << (d / "altitude.png").string() << "'\nset title 'Altitude'\n"
+     << "set xlabel 't (s)'\nset ylabel 'z (m)'\nplot " << vehicle_plot("t_s", "_z_m")
+     << ", data using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'\n";
+  figs.push_back({"altitude.png", "Altitude of every vehicle and the leader's reference"});
+  // Formation error.
+  gp << "set output '" << (d / "formation_error.png").string() << "'\nset title 'Formation error (from states)'\n"
+     << "set ylabel '|e_i| (m)'\nset logscale y\nset format y '%g'\nplot ";
+  for (size_t i = 0; i < followers.size(); ++i)
+    gp << (i ? ", " : "") << "data using 't_s':(column('f" << followers[i]
+       << "_err_m') > 1e-6 ? column('f" << followers[i] << "_err_m') : 1e-6) with lines title 'follower "
+       << followers[i] << "'";
+  gp << "\nunset logscale y\nset format y '% h'\n";
+  figs.push_back({"formation_error.png", "Formation error of each follower (log scale)"});
+  // Separation.
+  gp << "set output '" << (d / "separation.png").string() << "'\nset title 'Minimum pairwise separation'\n"
+     << "set ylabel 'distance (m)'\nset yrange [0:*]\nplot data using 't_s':'min_sep_m' with lines lw 1.5 title 'min separation', "
+     << min_sep << " with lines dt 2 lc rgb 'red' title 'limit " << min_sep << " m'\nset yrange [*:*]\n";
+  figs.push_back({"separation.png", "Minimum separation between any two vehicles"});
+  // Attitude.
+  gp << "set output '" << (d / "attitude.png").string() << "'\nset multiplot layout 2,1 title 'Attitude'\n"
+     << "set title 'roll'\nset ylabel 'deg'\nplot " << vehicle_plot("t_s", "_roll_rad", "*180/pi")
+     << "\nset title 'pitch'\nplot " << vehicle_plot("t_s", "_pitch_rad", "*180/pi") << "\nunset multiplot\n";
+  figs.push_back({"attitude.png", "Roll and pitch of every vehicle"});
+  if (link) {
+    gp << "set output '" << (d / "link.png").string() << "'\nset title 'Age of each vehicle''s latest sample at the monitor'\n"
+       << "set ylabel 'age (s, wall clock)'\nset logscale y\nplot ";
+    for (size_t i = 0; i < vehicles.size(); ++i)
+      gp << (i ? ", " : "") << "'" << (d / "link.csv").string() << "' using 't_s':'v" << vehicles[i]
+         << "_age_s' with lines title '" << vehicles[i] << "'";
+    gp << "\nunset logscale y\n";
+    figs.push_back({"link.png", "Age of each vehicle's latest state sample at the monitor"});
+  }
+  const fs::path script = d / "plots.gp";
+  std::ofstream(script) << gp.str();
+  const std::string cmd = "gnuplot '" + script.string() + "' 2> '" + (d / "plots.log").string() + "'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::cerr << "error: gnuplot failed (" << (d / "plots.log").string() << "):\n" << slurp(d / "plots.log");
+    return 3;
+  }
+  std::ofstream html(d / "index.html");
+  html << "<!doctype html><html><head><meta charset='utf-8'><title>skein run " << html_escape(d.filename().string())
+       << "</title><style>body{font-family:sans-serif;margin:2em}img{max-width:48%;margin:1%}"
+          "pre{background:#f4f4f4;padding:1em;float:right;width:40%;overflow:auto}</style></head><body>"
+       << "<h1>skein run: " << html_escape(d.string()) << "</h1><pre>" << html_escape(slurp(d / "summary.txt"))
+       << "\n" << html_escape(summary) << "</pre>";
+  for (const auto& f : figs) html << "<figure><img src='" << f.file << "' alt='" << f.title << "'><figcaption>" << f.title << "</figcaption></figure>";
+  html << "</body></html>\n";
+  if (!quiet) std::cout << "figures: " << (d / "index.html").string() << "\n";
+  return 0;
+}
+
+}  // namespace skein::cli
