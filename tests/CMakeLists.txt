@@ -5,3 +5,13 @@ skein_add_test(test_scenario SOURCES test_scenario.cpp DEPS skein_config)
 skein_add_test(test_sim_e2e SOURCES test_sim_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
 add_dependencies(test_scenario skein)
 skein_add_test(test_wire SOURCES test_wire.cpp DEPS skein_dds)
+skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS dds)
+
+# Multi-process integration tests: real skein-agent / skein-monitor processes on loopback,
+# one DDS domain each. They share the two cores, so they run one at a time.
+set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans)
+  add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm)
+endforeach()

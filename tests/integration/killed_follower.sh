@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# A follower killed (SIGKILL) mid-flight: the monitor reports it silent within one second,
+# the other vehicles keep formation and keep tracking, and the output still holds every
+# row, the dead follower's up to its death.
+source "$(dirname "$0")/lib.sh"
+s=square_straight
+"$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode realtime --speed 5 --domain 41 --out "$WORK/k" -q \
+  > "$WORK/run.out" 2>&1 &
+PIDS+=($!)
+run=$!
+# Wait until the flight is under way (t > 20 s simulated), then kill follower 3.
+for _ in $(seq 200); do
+  [ -f "$WORK/k/link.csv" ] && [ "$(wc -l < "$WORK/k/link.csv")" -gt 1000 ] && break
+  sleep 0.1
+done
+victim=$(pgrep -f -- "skein-agent .*--id 3 .*--domain 41" || true)
+[ -n "$victim" ] || fail "agent 3 not found"
+kill -KILL "$victim"
+killed_at=$(date +%s.%N)
+wait "$run" || true
+grep -q "vehicle 3 silent" "$WORK/k/logs/monitor.log" || fail "monitor did not report vehicle 3 silent"
+detected=$(json "$WORK/k/summary.json" '[s["detected_after_s"] for s in d["link"]["silent"] if s["id"] == 3][0]')
+python3 -c "import sys; sys.exit(0 if $detected <= 1.0 else 1)" || fail "silence reported after $detected s"
+python3 - "$WORK/k" <<'PY' || fail "formation or output check failed"
+import csv, json, sys
+d = sys.argv[1]
+summary = json.load(open(d + "/summary.json"))
+rows = list(csv.DictReader(open(d + "/timeseries.csv")))
+steps = summary["steps"]
+assert len(rows) == steps, (len(rows), steps)               # every row is there
+alive3 = [r for r in rows if r["v3_x_m"] != ""]
+assert 500 < len(alive3) < steps, len(alive3)               # vehicle 3 up to its death only
+limit = next(c["limit"] for c in summary["criteria"] if c["name"] == "steady_rms_formation_error_m")
+for f in summary["metrics"]["followers"]:
+    if f["id"] in (1, 2):
+        assert f["steady_rms_m"] <= limit, f                  # the others keep formation
+for v in (0, 1, 2):
+    assert {r[f"v{v}_mode"] for r in rows[10:]} == {"tracking"}, v
+print(f"vehicle 3 flew {len(alive3)} of {steps} steps; followers 1, 2 steady rms <= {limit} m")
+PY
+pass "killed follower reported silent after $detected s"

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# A lockstep distributed run (one process per vehicle over DDS) writes exactly the CSV of
+# `skein sim`: the square formation, and the 12-vehicle two-ring swarm.
+source "$(dirname "$0")/lib.sh"
+domain=30
+for s in square_turns ring12_circuit; do
+  "$BIN/skein" sim "$SRC/scenarios/$s.yaml" --out "$WORK/sim-$s" -q || fail "$s: skein sim failed"
+  start=$(date +%s.%N)
+  "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain $domain --out "$WORK/run-$s" -q \
+    || fail "$s: skein run exited $? (logs: $WORK/run-$s/logs)"
+  took=$(python3 -c "import time; print(round(time.time() - $start, 1))")
+  cmp "$WORK/sim-$s/timeseries.csv" "$WORK/run-$s/timeseries.csv" \
+    || fail "$s: distributed CSV differs from skein sim"
+  rows=$(($(wc -l < "$WORK/run-$s/timeseries.csv") - 1))
+  [ "$rows" -gt 1000 ] || fail "$s: only $rows rows"
+  [ "$(json "$WORK/run-$s/summary.json" 'd["pass"]')" = True ] || fail "$s: criteria failed"
+  [ -z "$(survivors $domain)" ] || fail "$s: processes left behind"
+  pass "$s: $rows rows identical to skein sim (${took} s wall)"
+  domain=$((domain + 1))
+done

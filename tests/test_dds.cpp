@@ -1,0 +1,116 @@
+// The DDS layer on real Cyclone entities (loopback config, a test-only domain): malformed,
+// non-finite or foreign samples are rejected and counted, never delivered; sequence gaps
+// count as losses; the rendezvous refuses a duplicate id and a foreign scenario.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+
+#include "skein/config/loader.hpp"
+#include "skein/dds/swarm.hpp"
+
+using namespace skein;
+
+namespace {
+
+constexpr dds_domainid_t kDomain = 201;
+
+template <class Pred>
+bool eventually(Pred p, double timeout_s = 5.0) {
+  const std::int64_t end = dds::wall_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+  while (dds::wall_ns() < end) {
+    if (p()) return true;
+    usleep(5000);
+  }
+  return p();
+}
+
+skein_msg_VehicleState valid_wire(std::uint64_t hash, std::uint32_t seq) {
+  agent::VehicleStateMsg m;
+  m.vehicle_id = 3;
+  m.step = seq;
+  m.sequence = seq;
+  m.p_W << 1, 2, 10;
+  skein_msg_VehicleState w{};
+  dds::to_wire(m, dds::WireStamp{hash, dds::wall_ns()}, &w);
+  return w;
+}
+
+class Dds : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { dds::use_default_config(); }
+};
+
+}  // namespace
+
+TEST_F(Dds, DefaultConfigIsTheShippedLoopbackOne) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  ASSERT_NE(uri, nullptr);
+  EXPECT_NE(std::string(uri).find("cyclonedds-loopback.xml"), std::string::npos);
+}
+
+TEST_F(Dds, BadSamplesAreRejectedAndCountedNeverDelivered) {
+  const std::uint64_t hash = 0x1234;
+  dds::Participant pp(kDomain);
+  dds::StateInbox inbox(pp, {3}, dds::ClockMode::Lockstep, hash, 1000);
+  dds::Topic t(pp, &skein_msg_VehicleState_desc, dds::state_topic(3), dds::state_qos(dds::ClockMode::Lockstep));
+  dds::Writer<skein_msg_VehicleState> w(pp, t, dds::state_qos(dds::ClockMode::Lockstep));
+  ASSERT_TRUE(eventually([&] { return inbox.all_matched() && w.matched() > 0; }));
+
+  auto nan_pos = valid_wire(hash, 1);
+  nan_pos.p_W_m.y = std::nan("");
+  auto inf_thrust = valid_wire(hash, 2);
+  inf_thrust.thrust_N = INFINITY;
+  auto foreign = valid_wire(hash + 1, 3);
+  auto bad_mode = valid_wire(hash, 4);
+  bad_mode.mode = 9;
+  auto wrong_id = valid_wire(hash, 5);
+  wrong_id.vehicle_id = 4;
+  for (const auto* s : {&nan_pos, &inf_thrust, &foreign, &bad_mode, &wrong_id}) w.write(*s);
+  w.write(valid_wire(hash, 6));
+  w.write(valid_wire(hash, 9));  // 7, 8 never sent: two lost
+
+  ASSERT_TRUE(eventually([&] {
+    inbox.poll();
+    const auto s = inbox.stats();
+    return s.received + s.rejected == 7;
+  }));
+  const dds::TopicStats s = inbox.stats();
+  EXPECT_EQ(s.rejected, 5);
+  EXPECT_EQ(s.received, 2);
+  EXPECT_EQ(s.lost, 2);
+  EXPECT_EQ(inbox.at(3, 1), nullptr);
+  EXPECT_EQ(inbox.at(3, 2), nullptr);
+  ASSERT_NE(inbox.at(3, 6), nullptr);
+  EXPECT_EQ(inbox.latest(3)->msg.step, 9);
+  ASSERT_EQ(inbox.rejections().size(), 5u);
+  EXPECT_NE(inbox.rejections()[0].find("non-finite"), std::string::npos);
+  EXPECT_NE(inbox.rejections()[2].find("scenario hash"), std::string::npos);
+}
+
+TEST_F(Dds, RendezvousRefusesTheLaterDuplicateAndForeignScenario) {
+  dds::Participant pp(kDomain);
+  dds::Rendezvous first(pp, dds::Identity{false, 1, 0xabc, dds::ClockMode::Lockstep});
+  first.announce(false);
+  usleep(2000);  // the second starts strictly later
+  dds::Rendezvous dup(pp, dds::Identity{false, 1, 0xabc, dds::ClockMode::Lockstep});
+  dup.announce(false);
+  dds::Rendezvous foreign(pp, dds::Identity{false, 2, 0xdef, dds::ClockMode::Lockstep});
+  foreign.announce(false);
+  dds::Rendezvous other_clock(pp, dds::Identity{false, 3, 0xabc, dds::ClockMode::Realtime});
+  other_clock.announce(false);
+
+  std::string dup_msg, foreign_msg, clock_msg;
+  ASSERT_TRUE(eventually([&] {
+    dup_msg = dup.poll();
+    foreign_msg = foreign.poll();
+    clock_msg = other_clock.poll();
+    return !dup_msg.empty() && !foreign_msg.empty() && !clock_msg.empty();
+  }));
+  EXPECT_NE(dup_msg.find("vehicle id 1 is already claimed"), std::string::npos) << dup_msg;
+  EXPECT_NE(foreign_msg.find("flies scenario"), std::string::npos) << foreign_msg;
+  EXPECT_NE(clock_msg.find("lockstep"), std::string::npos) << clock_msg;
+  // The first process is never refused, and it counts only compatible vehicles.
+  EXPECT_TRUE(first.poll().empty());
+  EXPECT_EQ(first.present_vehicles(), (std::set<int>{1}));
+}
