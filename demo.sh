@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# Builds skein and flies the default scenario (square formation through 90-degree turns).
+# Builds skein and flies the default scenario (square formation through 90-degree turns)
+# distributed: one skein-agent process per vehicle and a skein-monitor, over Cyclone DDS on
+# loopback; then draws the figures. Extra arguments go to `skein run`, for example
+#   ./demo.sh --mode realtime --speed 5
 set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/bootstrap.sh
 BUILD=${SKEIN_BUILD_DIR:-build}
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j"$(nproc)" >/dev/null
-SCENARIO=${1:-scenarios/square_turns.yaml}
-OUT=${2:-runs/demo}
+SCENARIO=${SKEIN_DEMO_SCENARIO:-scenarios/square_turns.yaml}
+OUT=${SKEIN_DEMO_OUT:-runs/demo}
 set +e
-"$BUILD/bin/skein" sim "$SCENARIO" --out "$OUT"
+"$BUILD/bin/skein" run "$SCENARIO" --out "$OUT" --plot "$@"
 status=$?
 set -e
-echo "demo: outputs in $OUT (timeseries.csv, summary.json)"
+echo "demo: outputs in $OUT: index.html (figures + summary), timeseries.csv, link.csv, summary.json, logs/"
 exit $status

@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libcli11-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 procps python3
+  gnuplot-nox iproute2 procps python3 nftables
 )
 
 missing=()

@@ -121,6 +121,7 @@ TEST(Consensus, IgnoresTheLeaderNonNeighboursAndItself) {
   p.gain = 1.0;
   p.all_to_all = false;
   p.neighbours = {{1, {2}}};
+  p.max_difference_m = 10.0;
   VehicleStateMsg leader, two, three;
   leader.role = Role::Leader;
   leader.vehicle_id = 0;
@@ -132,6 +133,24 @@ TEST(Consensus, IgnoresTheLeaderNonNeighboursAndItself) {
   Inbox in;
   in.states = {&leader, &two, &three};
   EXPECT_EQ(consensus_correction(1, Eigen::Vector2d::Zero(), in, p), Eigen::Vector2d(1, 0));
+}
+
+TEST(Consensus, ClipsEachDifferenceAndSkipsNeighboursNotTracking) {
+  ConsensusParams p;
+  p.gain = 0.5;
+  p.max_difference_m = 0.5;
+  VehicleStateMsg far, near, hovering;
+  far.vehicle_id = 2;
+  far.formation_error_m << 16, 0, 0;      // a straggler: clipped to 0.5 m
+  near.vehicle_id = 3;
+  near.formation_error_m << 0, 0.2, 0;    // inside the clip: as in equation (3)
+  hovering.vehicle_id = 4;
+  hovering.mode = Mode::Hover;
+  hovering.formation_error_m << -5, -5, 0;  // not trying to hold its slot: ignored
+  Inbox in;
+  in.states = {&far, &near, &hovering};
+  const Eigen::Vector2d c = consensus_correction(1, Eigen::Vector2d::Zero(), in, p);
+  EXPECT_NEAR((c - 0.5 * Eigen::Vector2d(0.5, 0.2)).norm(), 0.0, 1e-15);
 }
 
 TEST(Reference, SmoothMoveCoversTheDistanceWithinTheAccelerationLimit) {

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -201,6 +202,7 @@ class Agent {
     const std::int64_t last = sc_.steps();
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / speed_ * 1e9);
     const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
+    async_.emplace(out_);
     for (std::int64_t k = 0; k <= last; ++k) {
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
       while (sd::wall_ns() < t_k) {
@@ -217,9 +219,8 @@ class Agent {
         if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
-      if (!out_.publish(msg)) ++dropped_;
-      for (const auto& r : vehicle_.references())
-        if (!out_.publish(r)) ++dropped_;
+      note_mode(msg);
+      async_->post(msg, vehicle_.references());
       if (k < last) vehicle_.advance();
       refs_.drop_before(k);
       if (sd::wall_ns() > t_k + period_ns) ++missed_;
@@ -231,15 +232,31 @@ class Agent {
     return sd::kExitPass;
   }
 
+  /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
+  void note_mode(const sa::VehicleStateMsg& m) {
+    if (m.step > 0 && m.mode != flight_mode_) {
+      const sa::FormationRefMsg* r = follower() ? refs_.latest(o_.id) : nullptr;
+      sd::log("mode %s -> %s at step %" PRId64 " (t = %.2f s; reference age %.2f s)", sa::to_string(flight_mode_),
+              sa::to_string(m.mode), m.step, m.t_s,
+              r ? static_cast<double>(m.step - r->issue_step) * sc_.control_dt_s : -1.0);
+    }
+    flight_mode_ = m.mode;
+  }
+
   void report() {
+    if (async_) {
+      async_->finish();
+      dropped_ = async_->dropped();
+      superseded_ = async_->superseded();
+    }
     const sd::TopicStats s = states_.stats(), r = refs_.stats();
     for (const auto& why : states_.rejections()) sd::log("%s", why.c_str());
     for (const auto& why : refs_.rejections()) sd::log("%s", why.c_str());
     sd::log("done: %" PRId64 " steps; missed deadlines %" PRId64 " (%.2f%%); dropped writes %" PRId64
-            "; states received %" PRId64 " rejected %" PRId64 " lost %" PRId64
+            "; superseded posts %" PRId64 "; states received %" PRId64 " rejected %" PRId64 " lost %" PRId64
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
-            dropped_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+            dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
   }
 
   const sa::Scenario& sc_;
@@ -252,10 +269,12 @@ class Agent {
   sd::StateInbox states_;
   sd::RefInbox refs_;
   sd::WaitSet ws_;
+  std::optional<sd::AsyncOutbox> async_;  // realtime: publication off the control thread
   sa::Vehicle vehicle_;
   sd::Mission mission_;
+  sa::Mode flight_mode_ = sa::Mode::Tracking;
   double speed_ = 1.0;
-  std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0;
+  std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
 };
 
 }  // namespace

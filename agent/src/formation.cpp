@@ -93,6 +93,8 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
 void ConsensusParams::validate() const {
   if (!std::isfinite(gain) || gain < 0 || gain > 5)
     throw std::invalid_argument("controller.consensus.gain: must be in [0, 5]");
+  if (!std::isfinite(max_difference_m) || max_difference_m <= 0)
+    throw std::invalid_argument("controller.consensus.max_difference_m: must be positive");
 }
 
 Eigen::Vector2d consensus_correction(int self, const Eigen::Vector2d& e_self, const Inbox& inbox,
@@ -106,9 +108,12 @@ Eigen::Vector2d consensus_correction(int self, const Eigen::Vector2d& e_self, co
     nb = &it->second;
   }
   for (const VehicleStateMsg* s : inbox.states) {
-    if (s->role != Role::Follower || s->vehicle_id == self) continue;
+    if (s->role != Role::Follower || s->vehicle_id == self || s->mode != Mode::Tracking) continue;
     if (nb && std::find(nb->begin(), nb->end(), s->vehicle_id) == nb->end()) continue;
-    c += s->formation_error_m.head<2>() - e_self;
+    Eigen::Vector2d d = s->formation_error_m.head<2>() - e_self;
+    const double n = d.norm();
+    if (n > p.max_difference_m) d *= p.max_difference_m / n;
+    c += d;
   }
   return p.gain * c;
 }

@@ -251,6 +251,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   if (c.has("consensus")) {
     Map k(root.ctx(), c.node("consensus"), "controller.consensus");
     k.opt("gain", &p.consensus.gain);
+    k.opt("max_difference_m", &p.consensus.max_difference_m);
     if (k.has("graph")) {
       const YAML::Node g = k.node("graph");
       if (g.IsScalar() && g.Scalar() == "all") {

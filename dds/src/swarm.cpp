@@ -416,4 +416,58 @@ bool Outbox::all_matched() const {
   return std::all_of(refs_.begin(), refs_.end(), [](const auto& r) { return r.second->writer.matched() > 0; });
 }
 
+// ---- asynchronous publication ------------------------------------------------------
+
+AsyncOutbox::AsyncOutbox(Outbox& out) : out_(out), thread_([this] { loop(); }) {}
+
+void AsyncOutbox::finish() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_one();
+  if (thread_.joinable()) thread_.join();
+}
+
+void AsyncOutbox::post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (queue_.size() >= kQueue) {
+      queue_.pop_front();
+      ++superseded_;
+    }
+    queue_.push_back(Post{state, refs});
+  }
+  cv_.notify_one();
+}
+
+std::int64_t AsyncOutbox::superseded() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return superseded_;
+}
+
+std::int64_t AsyncOutbox::dropped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return dropped_;
+}
+
+void AsyncOutbox::loop() {
+  for (;;) {
+    Post p;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return !queue_.empty() || stop_; });
+      if (queue_.empty()) return;  // stopping with nothing left to send
+      p = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    std::int64_t failed = out_.publish(p.state) ? 0 : 1;
+    for (const auto& r : p.refs) failed += out_.publish(r) ? 0 : 1;
+    if (failed) {
+      std::lock_guard<std::mutex> lock(mu_);
+      dropped_ += failed;
+    }
+  }
+}
+
 }  // namespace skein::dds

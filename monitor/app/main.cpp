@@ -174,8 +174,13 @@ class Monitor {
     }
     for (int id : ids_) {
       const sd::Received* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
-      const bool use = r && !silent_.count(id);
-      if (use) row.push_back(r->msg);
+      if (r && !silent_.count(id)) {
+        // Realtime: a vehicle whose step-k sample has not come is placed by dead reckoning
+        // from its newest one (link.csv says which step was used).
+        row.push_back(r->msg);
+        const auto behind = static_cast<double>(k - r->msg.step);
+        if (behind > 0) row.back().p_W += r->msg.v_W * (behind * sc_.control_dt_s);
+      }
       if (link_) {
         if (r)
           *link_ << ',' << r->msg.step << ',' << json_num(static_cast<double>(now - r->source_ns) * 1e-9);
@@ -235,7 +240,7 @@ class Monitor {
       return 0;
     }
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
-    const std::int64_t lag_ns = std::max<std::int64_t>(2 * period_ns, 5'000'000);
+    const std::int64_t lag_ns = std::max<std::int64_t>(3 * period_ns, 10'000'000);
     for (std::int64_t k = 0; k <= last; ++k) {
       // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;

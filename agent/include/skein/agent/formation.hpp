@@ -69,12 +69,15 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
 
 struct ConsensusParams {
   double gain = 0.3;   // gamma
+  double max_difference_m = 0.5;  // each |e_j - e_i| is clipped to this (saturated consensus)
   bool all_to_all = true;
   std::map<int, std::vector<int>> neighbours;  // used when !all_to_all
   void validate() const;
 };
 
-/// Equation (3) from the neighbours' latest published formation errors.
+/// Equation (3) from the neighbours' latest published formation errors:
+///   c_i = gamma * sum_j sat(e_j - e_i),  j over neighbours in Mode::Tracking,
+///   sat(d) = d * min(1, max_difference_m / |d|)  (docs/control.md).
 Eigen::Vector2d consensus_correction(int self_id, const Eigen::Vector2d& e_self,
                                      const Inbox& inbox, const ConsensusParams& params);
 

@@ -11,8 +11,12 @@
 // state, a follower its consensus neighbours' and its own reference, the monitor all.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <optional>
 #include <set>
@@ -205,6 +209,39 @@ class Outbox {
     std::unique_ptr<WireReference> wire;
   };
   std::map<int, std::unique_ptr<RefWriter>> refs_;
+};
+
+/// Realtime publication off the control thread: the control loop posts its step's samples
+/// and never waits on the network (a blocked socket, e.g. while a link is down and the
+/// kernel holds datagrams for address resolution, must not stall the flight). A writer
+/// thread publishes the posts in order; when kQueue posts are waiting, the oldest is
+/// dropped and counted (superseded).
+class AsyncOutbox {
+ public:
+  static constexpr std::size_t kQueue = 8;
+  explicit AsyncOutbox(Outbox& out);
+  ~AsyncOutbox() { finish(); }
+  /// Publishes what is queued, then stops the writer thread.
+  void finish();
+  AsyncOutbox(const AsyncOutbox&) = delete;
+  AsyncOutbox& operator=(const AsyncOutbox&) = delete;
+  void post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs);
+  std::int64_t superseded() const;
+  std::int64_t dropped() const;  // writes that stayed blocked past their limit
+
+ private:
+  struct Post {
+    agent::VehicleStateMsg state;
+    std::vector<agent::FormationRefMsg> refs;
+  };
+  void loop();
+  Outbox& out_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::deque<Post> queue_;
+  std::int64_t superseded_ = 0, dropped_ = 0;
+  std::thread thread_;
 };
 
 }  // namespace skein::dds

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Distributed-swarm benchmarks on this machine (loopback, the shipped Cyclone config).
+# Bounded: every run is a scenario of fixed simulated length. Writes a report to stdout.
+#   1. ddsperf ping-pong round trip (Cyclone's own tool), the reference;
+#   2. one-way latency of a state sample, agent process -> monitor process, realtime x1,
+#      two vehicles (the monitor's latency percentiles: publication to take);
+#   3. vehicle processes in real time at the default rates (50 Hz control, 1 kHz plant):
+#      missed control deadlines for N = 24, 48, 64 (ring consensus graph) and 24 all-to-all;
+#   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles.
+# usage: bench/swarm_bench.sh [BUILD_BIN_DIR]   (default build/bin)
+set -euo pipefail
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+BIN=${1:-$SRC/build/bin}
+export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"
+WORK=$(mktemp -d /tmp/skein-bench.XXXXXX)
+trap 'pkill -f "ddsperf.*pong" 2>/dev/null || true; rm -rf "$WORK"' EXIT
+json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(date -u +%F)"
+
+echo "== 1. ddsperf ping-pong (round trip, 12-byte samples, 5 s)"
+ddsperf -D 7 pong > /dev/null 2>&1 &
+ddsperf -D 5 ping 2>&1 | grep -E ' size 12 ' | tail -1 | sed 's/^.*size/  size/'
+pkill -f "ddsperf.*pong" || true
+
+echo "== 2. state sample, agent -> monitor, one way (2 vehicles, realtime x1, 20 s)"
+python3 "$SRC/bench/make_swarm.py" 2 20 "$WORK/s2.yaml"
+"$BIN/skein" run "$WORK/s2.yaml" --mode realtime --speed 1 --domain 60 --out "$WORK/s2" -q
+json "$WORK/s2/summary.json" '"  states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
+json "$WORK/s2/summary.json" '"  references (%d samples of 101 points): p50 %.0f us, p99 %.0f us" % (d["link"]["topics"][1]["received"], d["link"]["topics"][1]["latency_us"]["p50"], d["link"]["topics"][1]["latency_us"]["p99"])'
+
+echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
+for spec in "24 ring" "48 ring" "64 ring" "24 all"; do
+  set -- $spec
+  n=$1
+  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([ "$2" = all ] && echo --all-to-all)
+  start=$(date +%s.%N)
+  set +e
+  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain 61 --out "$WORK/n$n$2" -q --presence-timeout 120
+  rc=$?
+  set -e
+  cpu=$(ps -o cputime= $$ >/dev/null; echo)
+  python3 - "$WORK/n$n$2" "$n" "$2" "$rc" <<'PY'
+import glob, re, sys, json
+d, n, graph, rc = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+missed = steps = 0
+for f in glob.glob(d + "/logs/agent-*.log"):
+    m = re.search(r"done: (\d+) steps; missed deadlines (\d+)", open(f).read())
+    if m:
+        steps += int(m.group(1)); missed += int(m.group(2))
+s = json.load(open(d + "/summary.json")) if rc in (0, 1) else None
+lat = s["link"]["topics"][0]["latency_us"] if s else {}
+print(f"  N={n:3d} {graph:4s}: exit {rc}, missed {missed} of {steps} deadlines ({100.0 * missed / max(1, steps):.2f}%),"
+      f" criteria {'pass' if s and s['pass'] else 'FAIL'}, state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")
+PY
+done
+
+echo "== 4. lockstep speed"
+for s in square_straight ring12_circuit; do
+  start=$(date +%s.%N)
+  "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain 62 --out "$WORK/ls-$s" -q
+  python3 -c "
+import time, json
+d = json.load(open('$WORK/ls-$s/summary.json'))
+wall = time.time() - $start
+print('  %-16s %2d vehicles: %5.0f s simulated in %5.1f s wall = %5.1f sim-s per wall-s (start-up included)' % ('$s', len(d['metrics']['followers']) + 1, d['duration_s'], wall, d['duration_s'] / wall))"
+done
