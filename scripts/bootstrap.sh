@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps python3 nftables
+  docker.io docker-compose          # the docker-compose test starts its own engine
 )
 
 missing=()

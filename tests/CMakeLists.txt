@@ -10,7 +10,8 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 # Multi-process integration tests: real skein-agent / skein-monitor processes on loopback,
 # one DDS domain each. They share the two cores, so they run one at a time.
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
-foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults)
+foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
+          docker_compose)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm

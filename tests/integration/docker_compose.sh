@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The swarm under docker-compose: one container per vehicle and a monitor, on a compose
+# network the run creates (internal, no route out), image built FROM scratch from this
+# build. The lockstep flight in containers writes exactly the CSV of `skein sim`.
+# Starts a Docker engine for the test when none runs (and stops it after); exits 77
+# (skipped) when no engine can run here, saying why.
+source "$(dirname "$0")/lib.sh"
+command -v dockerd >/dev/null && command -v docker-compose >/dev/null \
+  || { echo "SKIP: docker.io / docker-compose not installed"; exit 77; }
+started=""
+if ! docker info >/dev/null 2>&1; then
+  [ "$(id -u)" = 0 ] || { echo "SKIP: no Docker engine running and not root to start one"; exit 77; }
+  dockerd --iptables=false --bridge=none > "$WORK/dockerd.log" 2>&1 &
+  started=$!
+  for _ in $(seq 100); do docker info >/dev/null 2>&1 && break; sleep 0.2; done
+  docker info >/dev/null 2>&1 || { echo "SKIP: the Docker engine does not start here: $(tail -n 2 "$WORK/dockerd.log")"; kill $started; exit 77; }
+fi
+stop_engine() { cleanup; [ -n "$started" ] && { kill "$started"; wait "$started" 2>/dev/null || true; }; }
+trap stop_engine EXIT
+s="$SRC/scenarios/square_straight.yaml"
+"$BIN/skein" sim "$s" --out "$WORK/sim" -q
+"$SRC/scripts/docker-swarm.sh" "$s" --mode lockstep --build "$(dirname "$BIN")" --out "$WORK/dk" > "$WORK/dk.out" 2>&1 \
+  || fail "docker-compose flight failed: $(tail -n 15 "$WORK/dk.out")"
+cmp "$WORK/sim/timeseries.csv" "$WORK/dk/out/timeseries.csv" || fail "containerised CSV differs from skein sim"
+grep -q "internal: true" "$WORK/dk/docker-compose.yml" || fail "compose network is not internal"
+[ -z "$(docker ps -q --filter "name=skein")" ] || fail "containers left running"
+pass "docker-compose: 5 containers, lockstep CSV identical to skein sim ($(($(wc -l < "$WORK/sim/timeseries.csv") - 1)) rows)"
