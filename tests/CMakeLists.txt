@@ -1,6 +1,8 @@
 skein_add_test(test_plant SOURCES test_plant.cpp DEPS skein_plant)
 skein_add_test(test_mpc_lqt SOURCES test_mpc_lqt.cpp DEPS skein_agent)
 skein_add_test(test_formation SOURCES test_formation.cpp DEPS skein_agent)
+skein_add_test(test_avoidance SOURCES test_avoidance.cpp DEPS skein_agent)
+skein_add_test(test_avoidance_e2e SOURCES test_avoidance_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
 skein_add_test(test_scenario SOURCES test_scenario.cpp DEPS skein_config)
 skein_add_test(test_sim_e2e SOURCES test_sim_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
 add_dependencies(test_scenario skein)
@@ -11,7 +13,7 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 # one DDS domain each. They share the two cores, so they run one at a time.
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
-          docker_compose)
+          docker_compose avoidance_realtime)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm

@@ -59,6 +59,12 @@ std::vector<int> Scenario::follower_ids() const {
 
 std::vector<int> Scenario::state_inputs(int id) const {
   std::vector<int> out;
+  if (avoidance.enabled) {  // every vehicle watches every other one
+    for (const VehicleSpec& v : vehicles)
+      if (v.id != id) out.push_back(v.id);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
   const ConsensusParams& c = controller.consensus;
   if (spec(id).role != Role::Follower || c.gain == 0.0) return out;
   const auto nb = c.neighbours.find(id);
@@ -157,6 +163,7 @@ void Scenario::validate() const {
     require(e.force_W_N.allFinite() && e.duration_s > 0, "events: force must be finite, duration > 0");
   }
   controller.validate();
+  avoidance.validate();
   vehicle.validate();
   disturbance.validate();
 }

@@ -47,6 +47,7 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
       path_(sc.path),
       altitude_(sc.altitude),
       schedule_(sc.schedule()),
+      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)),
       disturbance_([&] {
         plant::DisturbanceParams d = sc.disturbance;
         d.seed = d.seed * 1000003ull + static_cast<std::uint64_t>(id);  // one stream per vehicle
@@ -82,6 +83,16 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   k_ = k;
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   measured_ = disturbance_.measure(truth_);
+  avoid_ = AvoidanceCommand{};
+  if (sc_.avoidance.enabled)
+    avoid_ = avoider_.step(id_, measured_.p_W.head<2>(), measured_.v_W.head<2>(), inbox.states, k, sc_.control_dt_s);
+  if (sc_.avoidance.enabled) {
+    // The dodge: the avoidance acceleration integrated into a reference shift while
+    // avoiding, then returned to zero by a critically damped second-order law.
+    const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
+    dodge_v_ += (avoid_.threats > 0 ? avoid_.accel_mps2 : Eigen::Vector2d(-w * w * dodge_d_ - 2.0 * w * dodge_v_)) * dt;
+    dodge_d_ += dodge_v_ * dt;
+  }
   if (role_ == Role::Leader) {
     control_leader(t);
   } else {
@@ -100,6 +111,8 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   msg_.attitude_cmd_rad =
       Eigen::Vector3d(cmd_.attitude.roll_rad, cmd_.attitude.pitch_rad, cmd_.attitude.yaw_rad);
   msg_.accel_z_cmd_mps2 = cmd_.accel_z_mps2;
+  msg_.avoiding_id = avoid_.against;
+  msg_.avoid_accel_mps2 = avoid_.accel_mps2;
   return msg_;
 }
 
@@ -127,7 +140,7 @@ void Vehicle::control_leader(double t) {
   const double dt = sc_.control_dt_s;
   msg_.mode = Mode::Tracking;
   msg_.formation_error_m.setZero();
-  track(refs_x_, refs_y_, refs_z_, true);
+  track(true);
 
   // Leader's trajectory over the horizon -> every follower's desired trajectory.
   pred_p_[0] = measured_.p_W;
@@ -170,7 +183,8 @@ void Vehicle::control_follower(std::int64_t k, const Inbox& inbox) {
     ref->sample(k, &p, &v);
     const Eigen::Vector3d e = measured_.p_W - p;
     msg_.formation_error_m = e;
-    const Eigen::Vector2d c = consensus_correction(id_, e.head<2>(), inbox, sc_.controller.consensus);
+    const double scale = avoid_.threats > 0 ? sc_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
+    const Eigen::Vector2d c = scale * consensus_correction(id_, e.head<2>(), inbox, sc_.controller.consensus);
     for (int m = 0; m < Np; ++m) {
       ref->sample(k + m + 1, &p, &v);
       refs_x_.col(m) << p.x() + c.x(), v.x();
@@ -179,15 +193,23 @@ void Vehicle::control_follower(std::int64_t k, const Inbox& inbox) {
     }
   }
   msg_.mode = mode;
-  track(refs_x_, refs_y_, refs_z_, false);
+  track(false);
 }
 
-void Vehicle::track(const Eigen::MatrixXd& Rx, const Eigen::MatrixXd& Ry,
-                    const Eigen::MatrixXd& Rz, bool predict) {
+void Vehicle::track(bool predict) {
   const IncrementalMpc& mpc = cache_->horizontal;
   const WorldTilt wt = world_tilt(measured_);
   Eigen::Vector2d tilt = tilt_cmd_;
-  const Eigen::MatrixXd* R[2] = {&Rx, &Ry};
+  if (!dodge_d_.isZero() || !dodge_v_.isZero()) {
+    // The reference moves with the dodge, so the MPC tracks the avoidance instead of
+    // fighting it (docs/avoidance.md); previewed at constant rate.
+    for (Eigen::Index m = 0; m < refs_x_.cols(); ++m) {
+      const Eigen::Vector2d d = dodge_d_ + dodge_v_ * (static_cast<double>(m + 1) * sc_.control_dt_s);
+      refs_x_.col(m) += Eigen::Vector2d(d.x(), dodge_v_.x());
+      refs_y_.col(m) += Eigen::Vector2d(d.y(), dodge_v_.y());
+    }
+  }
+  const Eigen::MatrixXd* R[2] = {&refs_x_, &refs_y_};
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(measured_.p_W(a), measured_.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!have_prev_) xm_prev_[a] = xm;
@@ -210,14 +232,20 @@ void Vehicle::track(const Eigen::MatrixXd& Rx, const Eigen::MatrixXd& Ry,
   tilt_cmd_ = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);
 
   const Eigen::Vector2d xz(measured_.p_W.z(), measured_.v_W.z());
-  cmd_.accel_z_mps2 = cache_->vertical.control(xz, Rz, predict ? &z_pred_ : nullptr);
+  cmd_.accel_z_mps2 = cache_->vertical.control(xz, refs_z_, predict ? &z_pred_ : nullptr);
   if (predict) {
     for (Eigen::Index j = 0; j < z_pred_.cols(); ++j) {
       pred_p_[j + 1](2) = z_pred_(0, j);
       pred_v_[j + 1](2) = z_pred_(1, j);
     }
   }
-  cmd_.attitude = tilt_to_attitude(tilt_cmd_, yaw_hold_rad_);
+  // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
+  // the tilt limit; the MPC keeps its own command sequence in tilt_cmd_.
+  const Eigen::Vector2d tilt_out =
+      avoid_.threats > 0 ? limit_tilt(tilt_cmd_ + avoid_.accel_mps2 / sc_.vehicle.gravity_mps2,
+                                      sc_.controller.attitude.tilt_limit_rad)
+                         : tilt_cmd_;
+  cmd_.attitude = tilt_to_attitude(tilt_out, yaw_hold_rad_);
 }
 
 void Vehicle::advance() {

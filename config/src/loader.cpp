@@ -305,6 +305,21 @@ void parse_disturbance(Map& root, agent::Scenario* sc) {
   p.seed = static_cast<std::uint64_t>(seed);
 }
 
+void parse_avoidance(Map& root, agent::Scenario* sc) {
+  if (!root.has("avoidance")) return;
+  Map a(root.ctx(), root.node("avoidance"), "avoidance");
+  agent::AvoidanceParams& p = sc->avoidance;
+  a.opt("enabled", &p.enabled);
+  a.opt("safe_radius_m", &p.safe_radius_m);
+  a.opt("caution_radius_m", &p.caution_radius_m);
+  a.opt("gain", &p.gain);
+  a.opt("margin", &p.margin);
+  a.opt("return_rate_per_s", &p.return_rate_per_s);
+  a.opt_deg("tie_angle_deg", &p.tie_angle_rad);
+  a.opt("min_time_to_go_s", &p.min_time_to_go_s);
+  a.opt("consensus_scale", &p.consensus_scale);
+}
+
 void parse_criteria(Map& root, agent::Scenario* sc) {
   if (!root.has("criteria")) return;
   Map c(root.ctx(), root.node("criteria"), "criteria");
@@ -379,6 +394,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_controller(root, &sc);
     parse_plant(root, &sc);
     parse_disturbance(root, &sc);
+    parse_avoidance(root, &sc);
     parse_criteria(root, &sc);
   }
   try {

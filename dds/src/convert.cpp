@@ -29,6 +29,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->attitude_cmd_rad = v3(m.attitude_cmd_rad);
   w->accel_z_cmd_mps2 = m.accel_z_cmd_mps2;
   w->formation_error_m = v3(m.formation_error_m);
+  w->avoiding_id = m.avoiding_id;
+  w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
 }
 
 std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m) {
@@ -36,8 +38,9 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   if (w.step < 0) return "negative step";
   if (w.role > 1) return "unknown role";
   if (w.mode > 2) return "unknown mode";
+  if (w.avoiding_id < -1 || w.avoiding_id > 999) return "avoiding_id outside [-1, 999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
-                                  &w.attitude_cmd_rad, &w.formation_error_m})
+                                  &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2))
     return "non-finite scalar field";
@@ -55,6 +58,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->attitude_cmd_rad = v3(w.attitude_cmd_rad);
   m->accel_z_cmd_mps2 = w.accel_z_cmd_mps2;
   m->formation_error_m = v3(w.formation_error_m);
+  m->avoiding_id = w.avoiding_id;
+  m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
   return {};
 }
 

@@ -25,7 +25,7 @@ std::string json_number(double v) {
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
-                              "reported_err_m"};
+                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2"};
 
 }  // namespace
 
@@ -41,6 +41,8 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   std::sort(ids_.begin(), ids_.end());
   std::sort(followers_.begin(), followers_.end());
   heading_ = path_.at(0.0).tangent_W;
+  avoiding_.assign(ids_.size(), false);
+  for (int id : ids_) running_.avoidance.push_back(AvoidanceMetrics{id, 0, 0.0});
   const size_t nf = followers_.size();
   sum2_all_.assign(nf, 0.0);
   sum2_steady_.assign(nf, 0.0);
@@ -111,7 +113,18 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(*csv_, s.accel_z_cmd_mps2);
       *csv_ << ',' << agent::to_string(s.mode);
       put(*csv_, s.formation_error_m.norm());
+      *csv_ << ',' << s.avoiding_id;
+      put(*csv_, s.avoid_accel_mps2.x());
+      put(*csv_, s.avoid_accel_mps2.y());
     }
+  }
+  // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
+  for (size_t i = 0; i < ids_.size(); ++i) {
+    const auto it = by_id.find(ids_[i]);
+    const bool now = it != by_id.end() && it->second->avoiding_id >= 0;
+    if (now && !avoiding_[i]) ++running_.avoidance[i].activations;
+    if (now) running_.avoidance[i].time_s += sc_.control_dt_s;
+    if (it != by_id.end()) avoiding_[i] = now;
   }
   double max_err = 0.0;
   for (size_t i = 0; i < followers_.size(); ++i) {
@@ -295,7 +308,11 @@ std::string Summary::to_json() const {
       << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
       << ", \"rms_m\": " << json_number(f.rms_m) << "}";
   }
-  o << "\n    ]\n  }";
+  o << "\n    ],\n    \"avoidance\": [";
+  for (size_t i = 0; i < avoidance.size(); ++i)
+    o << (i ? ", " : "") << "{\"id\": " << avoidance[i].id << ", \"activations\": " << avoidance[i].activations
+      << ", \"time_s\": " << json_number(avoidance[i].time_s) << "}";
+  o << "]\n  }";
   if (!link_json.empty()) o << ",\n  \"link\": " << link_json;
   o << "\n}\n";
   return o.str();
@@ -308,6 +325,9 @@ std::string Summary::to_text() const {
   for (const auto& c : criteria)
     o << "  " << (c.pass ? "pass " : "FAIL ") << c.name << " = " << json_number(c.value)
       << (c.upper ? " <= " : " >= ") << json_number(c.limit) << "\n";
+  for (const auto& a : avoidance)
+    if (a.activations > 0)
+      o << "  vehicle " << a.id << " avoided " << a.activations << " time(s), " << json_number(a.time_s) << " s in all\n";
   return o.str();
 }
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # A lockstep distributed run (one process per vehicle over DDS) writes exactly the CSV of
-# `skein sim`: the square formation, and the 12-vehicle two-ring swarm.
+# `skein sim`: the square formation, the 12-vehicle two-ring swarm, and the four-follower
+# swap through the centre with collision avoidance (every vehicle reads every other).
 source "$(dirname "$0")/lib.sh"
 domain=30
-for s in square_turns ring12_circuit; do
+for s in square_turns ring12_circuit avoidance/four_swap; do
   "$BIN/skein" sim "$SRC/scenarios/$s.yaml" --out "$WORK/sim-$s" -q || fail "$s: skein sim failed"
   start=$(date +%s.%N)
   "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain $domain --out "$WORK/run-$s" -q \

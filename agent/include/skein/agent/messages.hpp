@@ -36,6 +36,8 @@ struct VehicleStateMsg {
   Eigen::Vector3d attitude_cmd_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw commands
   double accel_z_cmd_mps2 = 0.0;
   Eigen::Vector3d formation_error_m = Eigen::Vector3d::Zero();  // p - p_des (followers)
+  std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
+  Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
 };
 
 /// The leader's desired trajectory for one follower over the horizon.

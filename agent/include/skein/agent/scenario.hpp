@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "skein/agent/attitude.hpp"
+#include "skein/agent/avoidance.hpp"
 #include "skein/agent/formation.hpp"
 #include "skein/agent/messages.hpp"
 #include "skein/agent/reference.hpp"
@@ -81,6 +82,7 @@ struct Scenario {
   std::vector<PatternChange> pattern_changes;
   std::vector<ForceEvent> force_events;
   ControllerParams controller;
+  AvoidanceParams avoidance;
   plant::QuadrotorParams vehicle;
   plant::DisturbanceParams disturbance;
   Criteria criteria;
@@ -91,7 +93,7 @@ struct Scenario {
   std::vector<int> follower_ids() const;
   const VehicleSpec& spec(int id) const;  // throws std::out_of_range
   /// The vehicles whose state messages vehicle id's controller reads (its consensus
-  /// neighbours), ascending. A transport need deliver only these (plus the leader's
+  /// neighbours; every other vehicle when collision avoidance is on), ascending. A transport need deliver only these (plus the leader's
   /// reference to a follower).
   std::vector<int> state_inputs(int id) const;
   FormationSchedule schedule() const;

@@ -6,6 +6,8 @@
 //   leader:   path/altitude preview -> horizontal MPC (x, y) + vertical LQT -> attitude and
 //             a_z commands; predicted trajectory -> every follower's FormationRefMsg.
 //   follower: leader reference (+ consensus shift) -> horizontal MPC + vertical LQT.
+//   both:     collision avoidance against every vehicle in the caution radius adds a tilt
+//             offset after the MPC (and scales the follower's consensus down meanwhile).
 // Then advance() integrates the plant over dt with the inner loop at the plant rate.
 // A vehicle only ever reads other vehicles through the Inbox.
 #pragma once
@@ -13,6 +15,7 @@
 #include <memory>
 #include <vector>
 
+#include "skein/agent/avoidance.hpp"
 #include "skein/agent/lqt.hpp"
 #include "skein/agent/mpc.hpp"
 #include "skein/agent/scenario.hpp"
@@ -55,8 +58,8 @@ class Vehicle {
   const RefSample& reference_at(std::int64_t s);
   void control_leader(double t);
   void control_follower(std::int64_t k, const Inbox& inbox);
-  void track(const Eigen::MatrixXd& Rx, const Eigen::MatrixXd& Ry, const Eigen::MatrixXd& Rz,
-             bool predict);
+  /// MPC x, y and LQT z on the references in refs_x_, refs_y_, refs_z_.
+  void track(bool predict);
 
   const Scenario& sc_;
   int id_;
@@ -65,6 +68,7 @@ class Vehicle {
   PathReference path_;
   AltitudeProfile altitude_;
   FormationSchedule schedule_;
+  CollisionAvoider avoider_;
   plant::Disturbance disturbance_;
 
   plant::QuadrotorState truth_, measured_;
@@ -74,6 +78,9 @@ class Vehicle {
   Eigen::Vector4d xm_prev_[2];   // previous horizontal model states per axis
   Eigen::Vector2d tilt_cmd_ = Eigen::Vector2d::Zero();
   AttitudeCommand cmd_;
+  AvoidanceCommand avoid_;       // this step's collision avoidance (zero when off or clear)
+  Eigen::Vector2d dodge_d_ = Eigen::Vector2d::Zero();  // reference shift from avoiding, m
+  Eigen::Vector2d dodge_v_ = Eigen::Vector2d::Zero();  // and its rate, m/s
   Eigen::Vector3d hover_point_ = Eigen::Vector3d::Zero();
   bool hovering_ = false;
 

@@ -43,6 +43,12 @@ struct FollowerMetrics {
   double rms_m = 0.0;
 };
 
+struct AvoidanceMetrics {
+  int id = 0;
+  int activations = 0;  // times the vehicle started avoiding
+  double time_s = 0.0;  // time spent avoiding
+};
+
 struct Summary {
   std::string scenario;
   std::uint64_t hash = 0;
@@ -58,7 +64,8 @@ struct Summary {
   int min_separation_pair[2] = {-1, -1};
   double min_separation_t_s = 0.0;
   double max_waypoint_miss_m = 0.0;
-  std::vector<std::pair<double, double>> settling;  // (event time, settling time; inf: never)
+  std::vector<std::pair<double, double>> settling;
+  std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
   bool pass = false;
   std::string link_json;  // distributed runs: the monitor's message statistics (a JSON object)
@@ -109,6 +116,7 @@ class FlightRecorder {
   Summary running_;
   std::vector<double> wp_min_;
   std::vector<double> t_series_, max_err_series_;
+  std::vector<bool> avoiding_;
 };
 
 }  // namespace skein::monitor

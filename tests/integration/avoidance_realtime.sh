@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The avoidance cases flown distributed in real time at --speed 10 (one process per
+# vehicle): each keeps the safe radius and meets its criteria, and the monitor's summary
+# counts the activations and the time spent avoiding.
+source "$(dirname "$0")/lib.sh"
+domain=46
+for c in headon crossing turn four_swap; do
+  s="$SRC/scenarios/avoidance/$c.yaml"
+  set +e
+  "$BIN/skein" run "$s" --mode realtime --speed 10 --domain $domain --out "$WORK/$c" -q
+  rc=$?
+  set -e
+  [ $rc -eq 0 ] || fail "$c: exit $rc: $(cat "$WORK/$c/summary.txt" 2>/dev/null)"
+  python3 - "$WORK/$c/summary.json" "$c" <<'PY' || fail "$c: summary checks failed"
+import json, sys
+d = json.load(open(sys.argv[1]))
+safe = next(c["limit"] for c in d["criteria"] if c["name"] == "min_separation_m")
+sep = d["metrics"]["min_separation_m"]
+assert sep >= safe, (sep, safe)
+av = {a["id"]: a for a in d["metrics"]["avoidance"]}
+assert av[1]["activations"] >= 1 and av[2]["activations"] >= 1, av
+print(f"ok: {sys.argv[2]}: min separation {sep:.2f} m >= {safe} m; follower 1 avoided "
+      f"{av[1]['activations']}x for {av[1]['time_s']:.2f} s")
+PY
+  domain=$((domain + 1))
+done
