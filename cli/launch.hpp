@@ -24,6 +24,7 @@ int run_swarm(RunOptions o);
 
 /// Writes PNG figures and index.html for a run folder (timeseries.csv, summary.json) with
 /// gnuplot. Returns 0, 2 (no such run) or 3 (gnuplot failed).
-int plot_run(const std::string& dir, bool quiet);
+/// with: another run folder whose closest-pair distance and trajectories are drawn beside.
+int plot_run(const std::string& dir, bool quiet, const std::string& with = "");
 
 }  // namespace skein::cli

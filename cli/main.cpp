@@ -117,6 +117,8 @@ int main(int argc, char** argv) {
   auto* plot_cmd = app.add_subcommand("plot", "Draw a run's figures (PNG, with gnuplot) and an index.html beside its summary");
   plot_cmd->add_option("DIR", plot_dir, "Run folder holding timeseries.csv and summary.json")->required();
   plot_cmd->add_flag("-q,--quiet", quiet, "Print nothing but errors");
+  std::string plot_with;
+  plot_cmd->add_option("--with", plot_with, "Another run to draw beside (e.g. the same case without avoidance)");
 
   try {
     app.parse(argc, argv);
@@ -128,7 +130,7 @@ int main(int argc, char** argv) {
     if (*validate) return cmd_validate(files);
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
     if (*run) return skein::cli::run_swarm(ro);
-    if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet);
+    if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitError;

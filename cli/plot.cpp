@@ -45,6 +45,13 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
+/// A number after "key": in summary.json, or fallback.
+double json_value(const std::string& summary, const std::string& key, double fallback) {
+  const std::regex re("\"" + key + "\": ([0-9.eE+-]+)");
+  std::smatch m;
+  return std::regex_search(summary, m, re) ? std::stod(m[1]) : fallback;
+}
+
 /// The limit of a named criterion in summary.json, or fallback.
 double criterion_limit(const std::string& summary, const std::string& name, double fallback) {
   const std::regex re("\"name\": \"" + name + "\", \"value\": [^,]+, \"limit\": ([0-9.eE+-]+)");
@@ -58,7 +65,7 @@ struct Figure {
 
 }  // namespace
 
-int plot_run(const std::string& dir, bool quiet) {
+int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   const fs::path d(dir), csv = d / "timeseries.csv";
   std::ifstream in(csv);
   std::string header;
@@ -71,6 +78,16 @@ int plot_run(const std::string& dir, bool quiet) {
   const std::string summary = slurp(d / "summary.json");
   const double min_sep = criterion_limit(summary, "min_separation_m", 1.0);
   const bool link = fs::exists(d / "link.csv");
+  const bool avoidance = summary.find("\"avoidance\": {\"enabled\": true") != std::string::npos;
+  const std::regex pair_re("\"min_separation_pair\": \\[(-?\\d+), (-?\\d+)\\]");
+  std::smatch pm;
+  const bool has_pair = std::regex_search(summary, pm, pair_re) && std::stoi(pm[1]) >= 0;
+  const int pa = has_pair ? std::stoi(pm[1]) : -1, pb = has_pair ? std::stoi(pm[2]) : -1;
+  const fs::path other = with.empty() ? fs::path() : fs::path(with) / "timeseries.csv";
+  if (!with.empty() && !fs::exists(other)) {
+    std::cerr << "error: " << other.string() << ": no run to compare with\n";
+    return 2;
+  }
 
   std::ostringstream gp;
   gp << "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
@@ -141,6 +158,49 @@ int plot_run(const std::string& dir, bool quiet) {
          << "_age_s' with lines title '" << vehicles[i] << "'";
     gp << "\nunset logscale y\n";
     figs.push_back({"link.png", "Age of each vehicle's latest state sample at the monitor"});
+  }
+  if (has_pair) {
+    // The closest pair: their distance against the safe radius, and (avoidance runs) the
+    // geometry of the encounter while within the caution radius.
+    const std::string A = "v" + std::to_string(pa), B = "v" + std::to_string(pb);
+    const double safe = avoidance ? json_value(summary, "safe_radius_m", min_sep) : min_sep;
+    const double caution = json_value(summary, "caution_radius_m", 3.0);
+    gp << "rho(x) = sqrt((column('" << B << "_x_m') - column('" << A << "_x_m'))**2 + (column('" << B
+       << "_y_m') - column('" << A << "_y_m'))**2)\n";
+    gp << "set output '" << (d / "pair.png").string() << "'\nset title 'Closest pair: vehicles " << pa << " and " << pb
+       << "'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data using 't_s':(rho(0)) with lines lw 1.5 title 'this run'";
+    if (!with.empty()) gp << ", '" << other.string() << "' using 't_s':(rho(0)) with lines dt 3 title '" << with << "'";
+    gp << ", " << safe << " with lines dt 2 lc rgb 'red' title 'safe radius'\nset yrange [*:*]\n";
+    figs.push_back({"pair.png", "Distance between the closest pair over time, with the safe radius"});
+    if (avoidance) {
+      // lambda: angle from the LOS (A to B) to A's velocity relative to B; beta: cone half-angle.
+      gp << "lam(x) = (rx = column('" << B << "_x_m') - column('" << A << "_x_m'), ry = column('" << B << "_y_m') - column('"
+         << A << "_y_m'), Vx = column('" << A << "_vx_mps') - column('" << B << "_vx_mps'), Vy = column('" << A
+         << "_vy_mps') - column('" << B << "_vy_mps'), atan2(rx*Vy - ry*Vx, rx*Vx + ry*Vy) * 180/pi)\n";
+      gp << "set output '" << (d / "angles.png").string() << "'\nset title 'Encounter geometry of vehicles " << pa << " and "
+         << pb << " within the caution radius (" << caution << " m)'\nset ylabel 'angle (deg)'\nplot data using 't_s':(rho(0) <= "
+         << caution << " ? lam(0) : NaN) with lines lw 1.5 title 'lambda (LOS to relative velocity)', data using 't_s':(rho(0) <= "
+         << caution << " ? asin(" << safe << "/rho(0) < 1 ? " << safe << "/rho(0) : 1)*180/pi : NaN) with lines dt 2 title '+beta (cone)', "
+         << "data using 't_s':(rho(0) <= " << caution << " ? -asin(" << safe << "/rho(0) < 1 ? " << safe
+         << "/rho(0) : 1)*180/pi : NaN) with lines dt 2 title '-beta'\n";
+      figs.push_back({"angles.png", "LOS-to-relative-velocity angle against the collision cone, within the caution radius"});
+    }
+    // The pair seen from the leader (positions minus the leader's): the swap paths and the
+    // dodge, in this run and (--with) the other.
+    const std::string L = "v" + std::to_string(vehicles.front());
+    gp << "set output '" << (d / "pair_paths.png").string() << "'\nset title 'Vehicles " << pa << " and " << pb
+       << " relative to the leader" << (with.empty() ? std::string() : ": this run (solid), " + with + " (dashed)")
+       << "' noenhanced\nset xlabel 'x - x(leader) (m)'\nset ylabel 'y - y(leader) (m)'\nset xtics 0.5\nset size ratio -1\nplot ";
+    for (const std::string& v : {A, B}) {
+      auto rel = [&](const std::string& src) {
+        return src + " using (column('" + v + "_x_m') - column('" + L + "_x_m')):(column('" + v + "_y_m') - column('" + L +
+               "_y_m'))";
+      };
+      gp << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 title '" << v << "'";
+      if (!with.empty()) gp << ", " << rel("'" + other.string() + "'") << " with lines dt 3 title '" << v << " (other)'";
+    }
+    gp << "\nset size noratio\n";
+    figs.push_back({"pair_paths.png", "The closest pair's paths relative to the leader"});
   }
   const fs::path script = d / "plots.gp";
   std::ofstream(script) << gp.str();

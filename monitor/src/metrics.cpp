@@ -204,6 +204,9 @@ bool FlightRecorder::window_has(const std::vector<std::int64_t>& prefix, std::in
 Summary FlightRecorder::finish() const {
   Summary s = running_;
   s.scenario = sc_.name;
+  s.avoidance_enabled = sc_.avoidance.enabled;
+  s.safe_radius_m = sc_.avoidance.safe_radius_m;
+  s.caution_radius_m = sc_.avoidance.caution_radius_m;
   s.hash = sc_.hash;
   s.steps = rows_;
   s.duration_s = rows_ > 0 ? static_cast<double>(rows_ - 1) * sc_.control_dt_s : 0.0;
@@ -308,11 +311,13 @@ std::string Summary::to_json() const {
       << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
       << ", \"rms_m\": " << json_number(f.rms_m) << "}";
   }
-  o << "\n    ],\n    \"avoidance\": [";
+  o << "\n    ],\n    \"avoidance\": {\"enabled\": " << (avoidance_enabled ? "true" : "false")
+    << ", \"safe_radius_m\": " << json_number(safe_radius_m) << ", \"caution_radius_m\": "
+    << json_number(caution_radius_m) << ", \"vehicles\": [";
   for (size_t i = 0; i < avoidance.size(); ++i)
     o << (i ? ", " : "") << "{\"id\": " << avoidance[i].id << ", \"activations\": " << avoidance[i].activations
       << ", \"time_s\": " << json_number(avoidance[i].time_s) << "}";
-  o << "]\n  }";
+  o << "]}\n  }";
   if (!link_json.empty()) o << ",\n  \"link\": " << link_json;
   o << "\n}\n";
   return o.str();

@@ -17,7 +17,7 @@ d = json.load(open(sys.argv[1]))
 safe = next(c["limit"] for c in d["criteria"] if c["name"] == "min_separation_m")
 sep = d["metrics"]["min_separation_m"]
 assert sep >= safe, (sep, safe)
-av = {a["id"]: a for a in d["metrics"]["avoidance"]}
+av = {a["id"]: a for a in d["metrics"]["avoidance"]["vehicles"]}
 assert av[1]["activations"] >= 1 and av[2]["activations"] >= 1, av
 print(f"ok: {sys.argv[2]}: min separation {sep:.2f} m >= {safe} m; follower 1 avoided "
       f"{av[1]['activations']}x for {av[1]['time_s']:.2f} s")

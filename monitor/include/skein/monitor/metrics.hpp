@@ -65,7 +65,9 @@ struct Summary {
   double min_separation_t_s = 0.0;
   double max_waypoint_miss_m = 0.0;
   std::vector<std::pair<double, double>> settling;
-  std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id  // (event time, settling time; inf: never)
+  std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id
+  bool avoidance_enabled = false;
+  double safe_radius_m = 0.0, caution_radius_m = 0.0;  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
   bool pass = false;
   std::string link_json;  // distributed runs: the monitor's message statistics (a JSON object)
