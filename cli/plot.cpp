@@ -199,7 +199,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       gp << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 title '" << v << "'";
       if (!with.empty()) gp << ", " << rel("'" + other.string() + "'") << " with lines dt 3 title '" << v << " (other)'";
     }
-    gp << "\nset size noratio\n";
+    gp << "\nset size noratio\nset xtics autofreq\n";
     figs.push_back({"pair_paths.png", "The closest pair's paths relative to the leader"});
   }
   const fs::path script = d / "plots.gp";
