@@ -57,7 +57,13 @@ TEST(Mpc, PredictionMatchesStepBySimulation) {
     const IncrementalMpc mpc(horizontal_model(), pos_vel_C(), settings(100, 10, b));
     const Eigen::VectorXd x0 = Eigen::VectorXd::Random(mpc.augmented_states());
     const Eigen::VectorXd dU = Eigen::VectorXd::Random(10);
-    EXPECT_LT((mpc.predict(x0, dU) - simulate_outputs(mpc, x0, dU, b)).norm(), 1e-9) << "b=" << b;
+    const Eigen::VectorXd sim = simulate_outputs(mpc, x0, dU, b);
+    EXPECT_LT((mpc.predict(x0, dU) - sim).norm(), 1e-9) << "b=" << b;
+    Eigen::VectorXd structured(sim.size()), moves(10);
+    mpc.predict(x0, dU, &structured);  // the shifted-column form used by the leader
+    EXPECT_LT((structured - sim).norm(), 1e-9) << "b=" << b;
+    mpc.moves(x0, sim, &moves);
+    EXPECT_LT((moves - mpc.moves(x0, sim)).norm(), 1e-12) << "b=" << b;
   }
 }
 

@@ -10,37 +10,53 @@ namespace skein::agent {
 
 FormationSchedule::FormationSchedule(std::vector<Pattern> patterns, const std::string& initial,
                                      std::vector<PatternChange> changes)
-    : patterns_(std::move(patterns)), changes_(std::move(changes)) {
-  sequence_.push_back(&find(initial));
+    : changes_(std::move(changes)) {
+  auto find = [&](const std::string& name) -> const Pattern& {
+    for (const Pattern& p : patterns)
+      if (p.name == name) return p;
+    throw std::invalid_argument("unknown formation pattern '" + name + "'");
+  };
+  std::vector<const Pattern*> sequence{&find(initial)};  // initial, then one per change
   double last = -1e300;
   for (const PatternChange& c : changes_) {
     if (!(c.t_s >= last)) throw std::invalid_argument("formation changes must be in time order");
     if (!(c.transition_s > 0)) throw std::invalid_argument("formation change: transition_s must be > 0");
     last = c.t_s;
-    sequence_.push_back(&find(c.pattern));
+    sequence.push_back(&find(c.pattern));
   }
+  for (const Pattern* p : sequence)
+    for (const auto& [id, o] : p->offsets_m) slots_[id];
+  for (auto& [id, v] : slots_)
+    for (const Pattern* p : sequence) {
+      const auto it = p->offsets_m.find(id);
+      v.push_back(it == p->offsets_m.end() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : it->second);
+    }
 }
 
-const Pattern& FormationSchedule::find(const std::string& name) const {
-  for (const Pattern& p : patterns_)
-    if (p.name == name) return p;
-  throw std::invalid_argument("unknown formation pattern '" + name + "'");
+const std::vector<Eigen::Vector3d>& FormationSchedule::slots(int id) const {
+  static const std::vector<Eigen::Vector3d> none;
+  const auto it = slots_.find(id);
+  return it == slots_.end() ? none : it->second;
 }
 
-Eigen::Vector3d FormationSchedule::offset(int id, double t) const {
-  auto get = [id](const Pattern* p) {
-    const auto it = p->offsets_m.find(id);
-    return it == p->offsets_m.end() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : it->second;
-  };
-  if (sequence_.empty()) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d o = get(sequence_[0]);
+Eigen::Vector3d FormationSchedule::blend(const std::vector<Eigen::Vector3d>& slots, double t) const {
+  if (slots.empty()) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d o = slots[0];
   for (size_t i = 0; i < changes_.size(); ++i) {
     const PatternChange& c = changes_[i];
     if (t < c.t_s) break;
     const double s = std::min(1.0, (t - c.t_s) / c.transition_s);
-    o += (3 * s * s - 2 * s * s * s) * (get(sequence_[i + 1]) - o);
+    o += (3 * s * s - 2 * s * s * s) * (slots[i + 1] - o);
   }
   return o;
+}
+
+Eigen::Vector3d FormationSchedule::offset(int id, double t) const { return blend(slots(id), t); }
+
+bool FormationSchedule::fixed_over(double t0, double t1) const {
+  for (const PatternChange& c : changes_)
+    if (t1 >= c.t_s && t0 < c.t_s + c.transition_s) return false;
+  return true;
 }
 
 bool FormationSchedule::changing(double t) const {
@@ -69,20 +85,26 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
                          const FormationSchedule& schedule, std::vector<FormationRefMsg>* refs) {
   const size_t n = p_L.size();
   // Heading rate of the tangential frame, by central differences of its angle.
-  thread_local std::vector<double> psi, psi_dot;
-  psi.resize(n);
+  thread_local std::vector<double> psi_dot;
   psi_dot.resize(n);
-  for (size_t j = 0; j < n; ++j) psi[j] = std::atan2(tangents[j].y(), tangents[j].x());
+  // The angle between neighbouring unit tangents, atan2(t_a x t_b, t_a . t_b): no wrap needed.
   for (size_t j = 0; j < n; ++j) {
     const size_t a = j == 0 ? 0 : j - 1, b = j + 1 < n ? j + 1 : j;
-    psi_dot[j] = b > a ? plant::wrap_angle(psi[b] - psi[a]) / (static_cast<double>(b - a) * dt) : 0.0;
+    const Eigen::Vector2d &ta = tangents[a], &tb = tangents[b];
+    const double c = ta.x() * tb.y() - ta.y() * tb.x(), d = ta.dot(tb);
+    // atan(c/d) = c/d (1 - (c/d)^2/3 + ...): below 1e-4 the first term is exact to 4e-9.
+    const double angle = std::abs(c) < 1e-4 * d ? c / d : std::atan2(c, d);
+    psi_dot[j] = b > a ? angle / (static_cast<double>(b - a) * dt) : 0.0;
   }
   for (FormationRefMsg& r : *refs) {
     r.p_W.resize(n);
     r.v_W.resize(n);
+    const std::vector<Eigen::Vector3d>& slots = schedule.slots(r.follower_id);
+    const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
+    const Eigen::Vector3d o_fixed = fixed ? schedule.blend(slots, t0) : Eigen::Vector3d::Zero();
     for (size_t j = 0; j < n; ++j) {
       const double t = t0 + static_cast<double>(j) * dt;
-      const Eigen::Vector3d o = schedule.offset(r.follower_id, t);
+      const Eigen::Vector3d o = fixed ? o_fixed : schedule.blend(slots, t);
       r.p_W[j] = formation_point(p_L[j], tangents[j], o);
       const Eigen::Vector3d rel = r.p_W[j] - p_L[j];
       r.v_W[j] = v_L[j] + psi_dot[j] * Eigen::Vector3d(-rel.y(), rel.x(), 0.0);

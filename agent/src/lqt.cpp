@@ -42,25 +42,52 @@ Lqt::Lqt(const plant::LinearModel& d, const Eigen::MatrixXd& C, const LqtSetting
   Vterm_ = (Eigen::MatrixXd::Identity(n, n) - AclT_).inverse() * CtQ_;
 }
 
-double Lqt::control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
-                    Eigen::MatrixXd* predicted) const {
-  const Eigen::Index N = refs.cols();
-  if (N < 1 || refs.rows() != C_.rows()) throw std::invalid_argument("Lqt::control: bad preview");
+namespace {
+
+/// (2)-(4) with the state and output sizes N, Q known at compile time when they can be
+/// (the vertical model is 2 x 2: fixed-size products, no kernel calls); Eigen::Dynamic
+/// otherwise. The same code either way.
+template <int N, int Q>
+double lqt_control(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const Eigen::MatrixXd& K_,
+                   const Eigen::MatrixXd& Kv_, const Eigen::MatrixXd& AclT_, const Eigen::MatrixXd& CtQ_,
+                   const Eigen::MatrixXd& Vterm_, const Eigen::VectorXd& x_in, const Eigen::MatrixXd& refs,
+                   Eigen::MatrixXd* predicted) {
+  using Mn = Eigen::Matrix<double, N, N>;
+  using Mq = Eigen::Matrix<double, N, Q>;
+  using Vn = Eigen::Matrix<double, N, 1>;
+  const Mn A = A_, AclT = AclT_;
+  const Mq CtQ = CtQ_, Vterm = Vterm_;
+  const Vn B = B_.col(0), K = K_.row(0).transpose(), Kv = Kv_.row(0).transpose(), x = x_in;
+  const Eigen::Index N_ = refs.cols();
   thread_local Eigen::MatrixXd v;  // column j holds v(k+1+j)
-  v.resize(A_.rows(), N);
-  v.col(N - 1).noalias() = Vterm_ * refs.col(N - 1);                        // (2)
-  for (Eigen::Index j = N - 2; j >= 0; --j)
-    v.col(j).noalias() = AclT_ * v.col(j + 1) + CtQ_ * refs.col(j);         // (3)
-  const double u0 = Kv_.row(0).dot(v.col(0)) - K_.row(0).dot(x);           // (4)
+  v.resize(A_.rows(), N_);
+  v.col(N_ - 1).noalias() = Vterm * refs.col(N_ - 1);                  // (2)
+  for (Eigen::Index j = N_ - 2; j >= 0; --j) {
+    const Vn next = v.col(j + 1);
+    v.col(j).noalias() = AclT * next + CtQ * refs.col(j);               // (3)
+  }
+  const double u0 = Kv.dot(v.col(0)) - K.dot(x);                        // (4)
   if (predicted) {
-    predicted->resize(A_.rows(), N);
-    predicted->col(0).noalias() = A_ * x + B_ * u0;
-    for (Eigen::Index j = 1; j < N; ++j) {
-      const double u = Kv_.row(0).dot(v.col(j)) - K_.row(0).dot(predicted->col(j - 1));
-      predicted->col(j).noalias() = A_ * predicted->col(j - 1) + B_ * u;
+    predicted->resize(A_.rows(), N_);
+    Vn xp = A * x + B * u0;
+    predicted->col(0) = xp;
+    for (Eigen::Index j = 1; j < N_; ++j) {
+      const double u = Kv.dot(v.col(j)) - K.dot(xp);
+      xp = A * xp + B * u;
+      predicted->col(j) = xp;
     }
   }
   return u0;
+}
+
+}  // namespace
+
+double Lqt::control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
+                    Eigen::MatrixXd* predicted) const {
+  if (refs.cols() < 1 || refs.rows() != C_.rows()) throw std::invalid_argument("Lqt::control: bad preview");
+  if (A_.rows() == 2 && C_.rows() == 2)
+    return lqt_control<2, 2>(A_, B_, K_, Kv_, AclT_, CtQ_, Vterm_, x, refs, predicted);
+  return lqt_control<Eigen::Dynamic, Eigen::Dynamic>(A_, B_, K_, Kv_, AclT_, CtQ_, Vterm_, x, refs, predicted);
 }
 
 }  // namespace skein::agent

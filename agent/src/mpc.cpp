@@ -88,4 +88,20 @@ Eigen::VectorXd IncrementalMpc::predict(const Eigen::VectorXd& x_aug,
   return F_ * x_aug + Phi_ * dU;
 }
 
+void IncrementalMpc::moves(const Eigen::VectorXd& x, const Eigen::VectorXd& Rs, Eigen::VectorXd* dU) const {
+  dU->noalias() = G_ * Rs;
+  dU->noalias() -= GF_ * x;
+}
+
+void IncrementalMpc::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const {
+  Y->noalias() = F_ * x;
+  const Eigen::Index m = B_.cols(), rows = Phi_.rows();
+  const Eigen::Index shift = static_cast<Eigen::Index>(settings_.block_steps) * C_.rows();
+  for (Eigen::Index j = 0; j < settings_.control_moves; ++j) {
+    const Eigen::Index start = j * shift;
+    for (Eigen::Index i = 0; i < m; ++i)
+      Y->segment(start, rows - start) += dU(j * m + i) * Phi_.col(i).head(rows - start);
+  }
+}
+
 }  // namespace skein::agent

@@ -217,13 +217,13 @@ void Vehicle::track(bool predict) {
     xm_prev_[a] = xm;
     rs_ = Eigen::Map<const Eigen::VectorXd>(R[a]->data(), R[a]->size());
     if (predict) {
-      const Eigen::VectorXd dU = mpc.moves(xa_, rs_);
-      const Eigen::VectorXd Y = mpc.predict(xa_, dU);
-      for (Eigen::Index j = 0; j < Y.size() / 2; ++j) {
-        pred_p_[j + 1](a) = Y(2 * j);
-        pred_v_[j + 1](a) = Y(2 * j + 1);
+      mpc.moves(xa_, rs_, &dU_);
+      mpc.predict(xa_, dU_, &Y_);
+      for (Eigen::Index j = 0; j < Y_.size() / 2; ++j) {
+        pred_p_[j + 1](a) = Y_(2 * j);
+        pred_v_[j + 1](a) = Y_(2 * j + 1);
       }
-      tilt(a) += dU(0);
+      tilt(a) += dU_(0);
     } else {
       tilt(a) += mpc.first_move(xa_, rs_)(0);
     }

@@ -41,15 +41,19 @@ class FormationSchedule {
   FormationSchedule(std::vector<Pattern> patterns, const std::string& initial,
                     std::vector<PatternChange> changes);
   Eigen::Vector3d offset(int follower_id, double t_s) const;
+  /// A follower's slot in the initial pattern and after each change (empty: none).
+  const std::vector<Eigen::Vector3d>& slots(int follower_id) const;
+  /// The blended offset at t of a follower's slots().
+  Eigen::Vector3d blend(const std::vector<Eigen::Vector3d>& slots, double t_s) const;
   /// True while a pattern change is blending.
   bool changing(double t_s) const;
+  /// True when no change blends anywhere in [t0, t1]: every offset is constant there.
+  bool fixed_over(double t0_s, double t1_s) const;
   const std::vector<PatternChange>& changes() const { return changes_; }
 
  private:
-  const Pattern& find(const std::string& name) const;
-  std::vector<Pattern> patterns_;
-  std::vector<const Pattern*> sequence_;  // initial, then one per change
   std::vector<PatternChange> changes_;
+  std::map<int, std::vector<Eigen::Vector3d>> slots_;  // follower -> slot per pattern in use
 };
 
 /// Equation (1) for a horizontal tangent t.

@@ -48,8 +48,13 @@ class IncrementalMpc {
   Eigen::VectorXd first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
   /// The whole optimal move sequence dU* of (4): G Rs - (G F) x.
   Eigen::VectorXd moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
+
   /// Predicted outputs Y = F x + Phi dU of (2).
   Eigen::VectorXd predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU) const;
+  /// The same two without allocating; predict() uses Phi's structure: move j's column is
+  /// the first move's column shifted down by j * block_steps steps.
+  void moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* dU) const;
+  void predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const;
 
   const Eigen::MatrixXd& F() const { return F_; }
   const Eigen::MatrixXd& Phi() const { return Phi_; }

@@ -86,7 +86,7 @@ class Vehicle {
 
   // Workspaces (sized once).
   Eigen::MatrixXd refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis: position, velocity rows
-  Eigen::VectorXd rs_, xa_;
+  Eigen::VectorXd rs_, xa_, dU_, Y_;
   Eigen::MatrixXd z_pred_;
   std::vector<Eigen::Vector3d> pred_p_, pred_v_;
   std::vector<Eigen::Vector2d> pred_t_;
