@@ -41,6 +41,11 @@ struct Options {
   bool quiet = false;
 };
 
+template <class Msg>
+const Msg* msg_of(const sd::Received<Msg>* r) {
+  return r ? &r->msg : nullptr;
+}
+
 std::string join(const std::set<int>& s) {
   std::ostringstream o;
   for (int i : s) o << (o.tellp() > 0 ? "," : "") << i;
@@ -58,7 +63,8 @@ class Agent {
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
         states_(pp_, inputs_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 4u),
-        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash),
+        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash,
+              mode == sd::ClockMode::Lockstep ? 1u << 20 : 4u),
         ws_(pp_),
         vehicle_(sc, o.id) {
     states_.attach(ws_);
@@ -169,7 +175,7 @@ class Agent {
           std::set<int> waiting;
           for (int j : inputs_)
             if (!states_.at(j, k - 1)) waiting.insert(j);
-          const sa::FormationRefMsg* ref = follower() ? refs_.at_or_before(o_.id, k - 1) : nullptr;
+          const sa::FormationRefMsg* ref = follower() ? msg_of(refs_.at_or_before(o_.id, k - 1)) : nullptr;
           if (follower() && (!ref || ref->issue_step != k - 1)) waiting.insert(sc_.leader_id());
           if (waiting.empty()) {
             inbox.reference = ref;
@@ -213,9 +219,9 @@ class Agent {
       states_.poll();
       refs_.poll();
       sa::Inbox inbox;
-      inbox.reference = follower() ? refs_.latest(o_.id) : nullptr;
+      inbox.reference = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
       for (int j : inputs_) {
-        const sd::Received* r = states_.latest(j);
+        const auto* r = states_.latest(j);
         if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
@@ -235,7 +241,7 @@ class Agent {
   /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
   void note_mode(const sa::VehicleStateMsg& m) {
     if (m.step > 0 && m.mode != flight_mode_) {
-      const sa::FormationRefMsg* r = follower() ? refs_.latest(o_.id) : nullptr;
+      const sa::FormationRefMsg* r = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
       sd::log("mode %s -> %s at step %" PRId64 " (t = %.2f s; reference age %.2f s)", sa::to_string(flight_mode_),
               sa::to_string(m.mode), m.step, m.t_s,
               r ? static_cast<double>(m.step - r->issue_step) * sc_.control_dt_s : -1.0);

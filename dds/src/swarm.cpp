@@ -225,28 +225,30 @@ std::optional<Mission> Rendezvous::mission() {
 
 // ---- inboxes ----------------------------------------------------------------------
 
-StateInbox::StateInbox(const Participant& p, const std::vector<int>& ids, ClockMode mode,
-                       std::uint64_t hash, std::size_t history_steps)
+template <class Msg>
+Inbox<Msg>::Inbox(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
+                  std::size_t history_steps)
     : hash_(hash), history_steps_(std::max<std::size_t>(1, history_steps)), ids_(ids) {
-  stats_.topic = "skein_state_*";
+  stats_.topic = Stream<Msg>::kTopics;
   for (int id : ids) {
-    Topic t(p, &skein_msg_VehicleState_desc, state_topic(id), state_qos(mode));
-    Reader<skein_msg_VehicleState> r(p, t, state_qos(mode));
+    Topic t(p, Stream<Msg>::descriptor(), Stream<Msg>::topic(id), Stream<Msg>::qos(mode));
+    Reader<typename Stream<Msg>::Wire> r(p, t, Stream<Msg>::qos(mode));
     sources_.push_back(std::unique_ptr<Source>(new Source{id, std::move(t), std::move(r), {}, 0, false}));
   }
 }
 
-int StateInbox::poll() {
+template <class Msg>
+int Inbox<Msg>::poll() {
   int accepted = 0;
   for (auto& src : sources_) {
-    src->reader.take([&](const skein_msg_VehicleState& w, const dds_sample_info_t& info) {
+    src->reader.take([&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info) {
       if (!info.valid_data) return;
-      const std::int64_t now = wall_ns();
-      Received r;
+      Received<Msg> r;
+      r.received_ns = wall_ns();
       std::string why = from_wire(w, &r.msg);
       if (why.empty() && w.scenario_hash != hash_)
         why = "scenario hash " + hex(w.scenario_hash) + ", expected " + hex(hash_);
-      if (why.empty() && w.vehicle_id != src->id) why = "vehicle_id differs from the topic's";
+      if (why.empty() && Stream<Msg>::id(w) != src->id) why = "id differs from the topic's";
       if (!why.empty()) {
         ++stats_.rejected;
         if (rejections_.size() < kMaxRejectionsLogged)
@@ -256,10 +258,10 @@ int StateInbox::poll() {
       if (src->any && w.sequence_no > src->last_seq + 1) stats_.lost += w.sequence_no - src->last_seq - 1;
       if (!src->any || w.sequence_no > src->last_seq) src->last_seq = w.sequence_no;
       src->any = true;
-      stats_.add(w.source_time_ns, now);
+      stats_.add(w.source_time_ns, r.received_ns);
       r.source_ns = w.source_time_ns;
-      r.received_ns = now;
-      src->history[r.msg.step] = r;
+      const std::int64_t step = Stream<Msg>::step(r.msg);
+      src->history[step] = std::move(r);
       ++accepted;
     });
     while (src->history.size() > history_steps_) src->history.erase(src->history.begin());
@@ -267,116 +269,55 @@ int StateInbox::poll() {
   return accepted;
 }
 
-const Received* StateInbox::at(int id, std::int64_t step) const {
+template <class Msg>
+const typename Inbox<Msg>::Source* Inbox<Msg>::find(int id) const {
   for (const auto& src : sources_)
-    if (src->id == id) {
-      const auto it = src->history.find(step);
-      return it == src->history.end() ? nullptr : &it->second;
-    }
+    if (src->id == id) return src.get();
   return nullptr;
 }
 
-const Received* StateInbox::latest(int id) const {
-  for (const auto& src : sources_)
-    if (src->id == id) return src->history.empty() ? nullptr : &src->history.rbegin()->second;
-  return nullptr;
+template <class Msg>
+const Received<Msg>* Inbox<Msg>::at(int id, std::int64_t step) const {
+  const Source* src = find(id);
+  if (!src) return nullptr;
+  const auto it = src->history.find(step);
+  return it == src->history.end() ? nullptr : &it->second;
 }
 
-const Received* StateInbox::at_or_before(int id, std::int64_t step) const {
-  for (const auto& src : sources_)
-    if (src->id == id) {
-      auto it = src->history.upper_bound(step);
-      return it == src->history.begin() ? nullptr : &std::prev(it)->second;
-    }
-  return nullptr;
+template <class Msg>
+const Received<Msg>* Inbox<Msg>::at_or_before(int id, std::int64_t step) const {
+  const Source* src = find(id);
+  if (!src) return nullptr;
+  const auto it = src->history.upper_bound(step);
+  return it == src->history.begin() ? nullptr : &std::prev(it)->second;
 }
 
-void StateInbox::drop_before(std::int64_t step) {
-  for (auto& src : sources_) src->history.erase(src->history.begin(), src->history.lower_bound(step));
+template <class Msg>
+const Received<Msg>* Inbox<Msg>::latest(int id) const {
+  const Source* src = find(id);
+  return !src || src->history.empty() ? nullptr : &src->history.rbegin()->second;
 }
 
-bool StateInbox::all_matched() const {
-  return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return s->reader.matched() > 0; });
-}
-
-void StateInbox::attach(WaitSet& ws) const {
-  for (const auto& s : sources_) ws.attach(s->reader.get());
-}
-
-TopicStats StateInbox::stats() const { return stats_; }
-
-RefInbox::RefInbox(const Participant& p, const std::vector<int>& follower_ids, ClockMode mode,
-                   std::uint64_t hash)
-    : hash_(hash) {
-  stats_.topic = "skein_ref_*";
-  for (int id : follower_ids) {
-    Topic t(p, &skein_msg_FormationReference_desc, ref_topic(id), ref_qos(mode));
-    Reader<skein_msg_FormationReference> r(p, t, ref_qos(mode));
-    sources_.push_back(std::unique_ptr<Source>(new Source{id, std::move(t), std::move(r), {}, 0, false}));
-  }
-}
-
-int RefInbox::poll() {
-  int accepted = 0;
+template <class Msg>
+void Inbox<Msg>::drop_before(std::int64_t step) {
   for (auto& src : sources_) {
-    src->reader.take([&](const skein_msg_FormationReference& w, const dds_sample_info_t& info) {
-      if (!info.valid_data) return;
-      const std::int64_t now = wall_ns();
-      agent::FormationRefMsg m;
-      std::string why = from_wire(w, &m);
-      if (why.empty() && w.scenario_hash != hash_)
-        why = "scenario hash " + hex(w.scenario_hash) + ", expected " + hex(hash_);
-      if (why.empty() && w.follower_id != src->id) why = "follower_id differs from the topic's";
-      if (!why.empty()) {
-        ++stats_.rejected;
-        if (rejections_.size() < kMaxRejectionsLogged)
-          rejections_.push_back(src->reader.topic() + ": rejected sample: " + why);
-        return;
-      }
-      if (src->any && w.sequence_no > src->last_seq + 1) stats_.lost += w.sequence_no - src->last_seq - 1;
-      if (!src->any || w.sequence_no > src->last_seq) src->last_seq = w.sequence_no;
-      src->any = true;
-      stats_.add(w.source_time_ns, now);
-      src->history[m.issue_step] = std::move(m);
-      ++accepted;
-    });
-  }
-  return accepted;
-}
-
-const agent::FormationRefMsg* RefInbox::at_or_before(int follower, std::int64_t step) const {
-  for (const auto& src : sources_)
-    if (src->id == follower) {
-      auto it = src->history.upper_bound(step);
-      if (it == src->history.begin()) return nullptr;
-      return &std::prev(it)->second;
-    }
-  return nullptr;
-}
-
-const agent::FormationRefMsg* RefInbox::latest(int follower) const {
-  for (const auto& src : sources_)
-    if (src->id == follower) return src->history.empty() ? nullptr : &src->history.rbegin()->second;
-  return nullptr;
-}
-
-void RefInbox::drop_before(std::int64_t step) {
-  // Keep the newest sample at or before step: it stays usable until a newer one arrives.
-  for (auto& src : sources_) {
-    auto it = src->history.upper_bound(step);
+    const auto it = src->history.upper_bound(step);
     if (it != src->history.begin()) src->history.erase(src->history.begin(), std::prev(it));
   }
 }
 
-bool RefInbox::all_matched() const {
+template <class Msg>
+bool Inbox<Msg>::all_matched() const {
   return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return s->reader.matched() > 0; });
 }
 
-void RefInbox::attach(WaitSet& ws) const {
+template <class Msg>
+void Inbox<Msg>::attach(WaitSet& ws) const {
   for (const auto& s : sources_) ws.attach(s->reader.get());
 }
 
-TopicStats RefInbox::stats() const { return stats_; }
+template class Inbox<agent::VehicleStateMsg>;
+template class Inbox<agent::FormationRefMsg>;
 
 // ---- outbox -----------------------------------------------------------------------
 

@@ -70,7 +70,7 @@ class Monitor {
           return v;
         }()),
         states_(pp_, ids_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 64u),
-        refs_(pp_, sc.follower_ids(), mode, sc.hash),
+        refs_(pp_, sc.follower_ids(), mode, sc.hash, 4),  // for the statistics only
         ws_(pp_),
         recorder_(sc, csv),
         link_(link),
@@ -148,7 +148,7 @@ class Monitor {
   /// come from it for silent_after_s of wall time; back when it is heard again.
   void watch(std::int64_t k, std::int64_t now) {
     for (int id : ids_) {
-      const sd::Received* r = states_.latest(id);
+      const auto* r = states_.latest(id);
       const bool behind = !r || r->msg.step < k;
       const std::int64_t since = r ? r->received_ns : mission_.start_epoch_ns;
       const double quiet_s = static_cast<double>(now - since) * 1e-9;
@@ -173,7 +173,7 @@ class Monitor {
       *link_ << t << ',' << k;
     }
     for (int id : ids_) {
-      const sd::Received* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
+      const auto* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
       if (r && !silent_.count(id)) {
         // Realtime: a vehicle whose step-k sample has not come is placed by dead reckoning
         // from its newest one (link.csv says which step was used).

@@ -115,41 +115,71 @@ class Rendezvous {
   std::optional<Mission> mission_;
 };
 
-/// A state sample with its reception facts.
+/// One received sample with its reception facts.
+template <class Msg>
 struct Received {
-  agent::VehicleStateMsg msg;
-  std::int64_t source_ns = 0;
-  std::int64_t received_ns = 0;
+  Msg msg;
+  std::int64_t source_ns = 0;    // the writer's wall clock at publication
+  std::int64_t received_ns = 0;  // ours, when taken
 };
 
-/// Subscribes to the state topics of a set of vehicles; keeps a short per-step history.
-class StateInbox {
+/// What differs between the two per-vehicle sample streams (states, references).
+template <class Msg>
+struct Stream;
+template <>
+struct Stream<agent::VehicleStateMsg> {
+  using Wire = skein_msg_VehicleState;
+  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_VehicleState_desc; }
+  static std::string topic(int id) { return state_topic(id); }
+  static constexpr const char* kTopics = "skein_state_*";
+  static Qos qos(ClockMode m) { return state_qos(m); }
+  static std::int32_t id(const Wire& w) { return w.vehicle_id; }
+  static std::int64_t step(const agent::VehicleStateMsg& m) { return m.step; }
+};
+template <>
+struct Stream<agent::FormationRefMsg> {
+  using Wire = skein_msg_FormationReference;
+  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_FormationReference_desc; }
+  static std::string topic(int id) { return ref_topic(id); }
+  static constexpr const char* kTopics = "skein_ref_*";
+  static Qos qos(ClockMode m) { return ref_qos(m); }
+  static std::int32_t id(const Wire& w) { return w.follower_id; }
+  static std::int64_t step(const agent::FormationRefMsg& m) { return m.issue_step; }  // issue step
+};
+
+/// Subscribes to one topic per vehicle id (skein_state_<id> or skein_ref_<id>) and keeps a
+/// per-step history of what arrived. Samples that fail from_wire(), carry another scenario
+/// hash or an id other than their topic's are rejected, counted and never stored.
+template <class Msg>
+class Inbox {
  public:
-  StateInbox(const Participant& p, const std::vector<int>& ids, ClockMode mode,
-             std::uint64_t hash, std::size_t history_steps);
+  Inbox(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
+        std::size_t history_steps);
   /// Takes what has arrived; returns the number of accepted samples.
   int poll();
-  const Received* at(int id, std::int64_t step) const;
-  const Received* latest(int id) const;
+  const Received<Msg>* at(int id, std::int64_t step) const;
   /// The sample of step, or the newest before it (nullptr: none).
-  const Received* at_or_before(int id, std::int64_t step) const;
-  /// Forgets samples older than step (lockstep: once every reader of them has stepped).
+  const Received<Msg>* at_or_before(int id, std::int64_t step) const;
+  const Received<Msg>* latest(int id) const;
+  /// Forgets what is older than the newest sample at or before step (that one stays: it
+  /// is what at_or_before(step) answers until something newer comes).
   void drop_before(std::int64_t step);
   bool all_matched() const;
   void attach(WaitSet& ws) const;
   const std::vector<int>& ids() const { return ids_; }
-  TopicStats stats() const;
+  const TopicStats& stats() const { return stats_; }
   const std::vector<std::string>& rejections() const { return rejections_; }
 
  private:
   struct Source {
     int id;
     Topic topic;
-    Reader<skein_msg_VehicleState> reader;
-    std::map<std::int64_t, Received> history;
+    Reader<typename Stream<Msg>::Wire> reader;
+    std::map<std::int64_t, Received<Msg>> history;
     std::uint32_t last_seq = 0;
     bool any = false;
   };
+  const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
   std::vector<int> ids_;
@@ -158,35 +188,8 @@ class StateInbox {
   std::vector<std::string> rejections_;  // the first few, for the log
 };
 
-/// Subscribes to formation references (a follower: its own; the monitor: all).
-class RefInbox {
- public:
-  RefInbox(const Participant& p, const std::vector<int>& follower_ids, ClockMode mode,
-           std::uint64_t hash);
-  int poll();
-  /// The reference issued at step, or the latest issued at or before it (nullptr: none).
-  const agent::FormationRefMsg* at_or_before(int follower, std::int64_t step) const;
-  const agent::FormationRefMsg* latest(int follower) const;
-  void drop_before(std::int64_t step);
-  bool all_matched() const;
-  void attach(WaitSet& ws) const;
-  TopicStats stats() const;
-  const std::vector<std::string>& rejections() const { return rejections_; }
-
- private:
-  struct Source {
-    int id;
-    Topic topic;
-    Reader<skein_msg_FormationReference> reader;
-    std::map<std::int64_t, agent::FormationRefMsg> history;
-    std::uint32_t last_seq = 0;
-    bool any = false;
-  };
-  std::uint64_t hash_;
-  std::vector<std::unique_ptr<Source>> sources_;
-  TopicStats stats_;
-  std::vector<std::string> rejections_;
-};
+using StateInbox = Inbox<agent::VehicleStateMsg>;
+using RefInbox = Inbox<agent::FormationRefMsg>;
 
 /// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
 class Outbox {
