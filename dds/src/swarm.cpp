@@ -93,15 +93,6 @@ double TopicStats::latency_percentile_us(double p) const {
   return v[i];
 }
 
-void TopicStats::merge(const TopicStats& o) {
-  received += o.received;
-  rejected += o.rejected;
-  lost += o.lost;
-  const std::size_t room = kMaxLatencySamples - std::min(kMaxLatencySamples, latency_us.size());
-  latency_us.insert(latency_us.end(), o.latency_us.begin(),
-                    o.latency_us.begin() + static_cast<std::ptrdiff_t>(std::min(room, o.latency_us.size())));
-}
-
 // ---- rendezvous -------------------------------------------------------------------
 
 Rendezvous::Rendezvous(const Participant& p, const Identity& me)
@@ -228,7 +219,7 @@ std::optional<Mission> Rendezvous::mission() {
 template <class Msg>
 Inbox<Msg>::Inbox(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
                   std::size_t history_steps)
-    : hash_(hash), history_steps_(std::max<std::size_t>(1, history_steps)), ids_(ids) {
+    : hash_(hash), history_steps_(std::max<std::size_t>(1, history_steps)) {
   stats_.topic = Stream<Msg>::kTopics;
   for (int id : ids) {
     Topic t(p, Stream<Msg>::descriptor(), Stream<Msg>::topic(id), Stream<Msg>::qos(mode));

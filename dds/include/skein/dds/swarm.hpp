@@ -54,7 +54,6 @@ struct TopicStats {
   std::vector<float> latency_us;  // publication (source clock) to reception, first 1e6
   void add(std::int64_t source_ns, std::int64_t now_ns);
   double latency_percentile_us(double p) const;  // NaN when empty
-  void merge(const TopicStats& o);
 };
 
 struct Identity {
@@ -166,7 +165,6 @@ class Inbox {
   void drop_before(std::int64_t step);
   bool all_matched() const;
   void attach(WaitSet& ws) const;
-  const std::vector<int>& ids() const { return ids_; }
   const TopicStats& stats() const { return stats_; }
   const std::vector<std::string>& rejections() const { return rejections_; }
 
@@ -182,7 +180,6 @@ class Inbox {
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
-  std::vector<int> ids_;
   std::vector<std::unique_ptr<Source>> sources_;
   TopicStats stats_;
   std::vector<std::string> rejections_;  // the first few, for the log
