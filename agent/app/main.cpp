@@ -94,8 +94,7 @@ class Agent {
     std::set<int> all;
     for (const auto& v : sc_.vehicles) all.insert(v.id);
     rv_.announce(false);
-    const std::int64_t t0 = sd::wall_ns();
-    const auto deadline = t0 + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
+    const auto deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
     std::int64_t ready_at = 0;
     bool published = false;
     sd::log("vehicle %d (%s) waiting for the swarm: vehicles %s, %s mode", o_.id,
@@ -120,7 +119,6 @@ class Agent {
       if (settled) {
         if (const auto m = rv_.mission()) {
           mission_ = *m;
-          speed_ = m->speed;
           sd::log("mission: step 0 at epoch %" PRId64 " ns (in %.3f s), speed %.3g", m->start_epoch_ns,
                   static_cast<double>(m->start_epoch_ns - now) * 1e-9, m->speed);
           return 0;
@@ -164,7 +162,6 @@ class Agent {
   int fly_lockstep() {
     sd::sleep_until_wall(mission_.start_epoch_ns);
     const std::int64_t last = sc_.steps();
-    std::vector<const sa::VehicleStateMsg*> in(inputs_.size());
     for (std::int64_t k = 0; k <= last; ++k) {
       sa::Inbox inbox;
       if (k > 0) {
@@ -192,6 +189,7 @@ class Agent {
         for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
+      note_mode(msg);
       if (!publish_all(msg)) return sd::kExitInterrupted;
       if (k < last) vehicle_.advance();
       states_.drop_before(k - 1);
@@ -206,7 +204,7 @@ class Agent {
 
   int fly_realtime() {
     const std::int64_t last = sc_.steps();
-    const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / speed_ * 1e9);
+    const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
     async_.emplace(out_);
     for (std::int64_t k = 0; k <= last; ++k) {
@@ -279,7 +277,6 @@ class Agent {
   sa::Vehicle vehicle_;
   sd::Mission mission_;
   sa::Mode flight_mode_ = sa::Mode::Tracking;
-  double speed_ = 1.0;
   std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
 };
 
