@@ -93,42 +93,39 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   gp << "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
      << "set terminal pngcairo size 1000,700 font ',10'\nset grid\nset key outside right\n"
      << "data = '" << csv.string() << "'\n";
-  auto vehicle_plot = [&](const std::string& x, const std::string& y, const std::string& scale = "") {
+  // One curve per vehicle; each column spec is a gnuplot expression in which '@' stands
+  // for the vehicle's column prefix (v<ID>).
+  auto per_vehicle = [&](std::initializer_list<std::string> cols, const std::string& style = "lines lw 1.5") {
     std::ostringstream p;
     for (size_t i = 0; i < vehicles.size(); ++i) {
       const std::string v = "v" + std::to_string(vehicles[i]);
-      p << (i ? ", " : "") << "data using (column('" << x << "')):(column('" << v << y << "')" << scale
-        << ") with lines lw 1.5 title '" << (i == 0 ? "leader " : "") << vehicles[i] << "'";
+      p << (i ? ", " : "") << "data using ";
+      size_t c = 0;
+      for (std::string col : cols) {
+        for (size_t at; (at = col.find('@')) != std::string::npos;) col.replace(at, 1, v);
+        p << (c++ ? ":" : "") << "(" << col << ")";
+      }
+      p << " with " << style << " title '" << (i == 0 ? "leader " : "") << vehicles[i] << "'";
     }
     return p.str();
+  };
+  auto vehicle_plot = [&](const std::string& y, const std::string& scale = "") {
+    return per_vehicle({"column('t_s')", "column('@" + y + "')" + scale});
   };
   std::vector<Figure> figs;
   // Top view: where the formation flew.
   gp << "set output '" << (d / "topview.png").string() << "'\nset title 'Top view'\n"
-     << "set xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot ";
-  {
-    std::ostringstream p;
-    for (size_t i = 0; i < vehicles.size(); ++i) {
-      const std::string v = "v" + std::to_string(vehicles[i]);
-      p << (i ? ", " : "") << "data using (column('" << v << "_x_m')):(column('" << v << "_y_m')) with lines lw 1.5 title '"
-        << vehicles[i] << "'";
-    }
-    gp << p.str() << "\nset size noratio\n";
-  }
+     << "set xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot "
+     << per_vehicle({"column('@_x_m')", "column('@_y_m')"}) << "\nset size noratio\n";
   figs.push_back({"topview.png", "Top view of every vehicle's trajectory"});
   // 3-D.
   gp << "set output '" << (d / "trajectory3d.png").string() << "'\nset title 'Trajectories in 3-D'\n"
-     << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)'\nset view 60,30\nsplot ";
-  for (size_t i = 0; i < vehicles.size(); ++i) {
-    const std::string v = "v" + std::to_string(vehicles[i]);
-    gp << (i ? ", " : "") << "data using (column('" << v << "_x_m')):(column('" << v << "_y_m')):(column('" << v
-       << "_z_m')) with lines title '" << vehicles[i] << "'";
-  }
-  gp << "\n";
+     << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)'\nset view 60,30\nsplot "
+     << per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, "lines") << "\n";
   figs.push_back({"trajectory3d.png", "Trajectories in 3-D"});
   // Altitude.
   gp << "set output '" << (d / "altitude.png").string() << "'\nset title 'Altitude'\n"
-     << "set xlabel 't (s)'\nset ylabel 'z (m)'\nplot " << vehicle_plot("t_s", "_z_m")
+     << "set xlabel 't (s)'\nset ylabel 'z (m)'\nplot " << vehicle_plot("_z_m")
      << ", data using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'\n";
   figs.push_back({"altitude.png", "Altitude of every vehicle and the leader's reference"});
   // Formation error.
@@ -147,8 +144,8 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   figs.push_back({"separation.png", "Minimum separation between any two vehicles"});
   // Attitude.
   gp << "set output '" << (d / "attitude.png").string() << "'\nset multiplot layout 2,1 title 'Attitude'\n"
-     << "set title 'roll'\nset ylabel 'deg'\nplot " << vehicle_plot("t_s", "_roll_rad", "*180/pi")
-     << "\nset title 'pitch'\nplot " << vehicle_plot("t_s", "_pitch_rad", "*180/pi") << "\nunset multiplot\n";
+     << "set title 'roll'\nset ylabel 'deg'\nplot " << vehicle_plot("_roll_rad", "*180/pi")
+     << "\nset title 'pitch'\nplot " << vehicle_plot("_pitch_rad", "*180/pi") << "\nunset multiplot\n";
   figs.push_back({"attitude.png", "Roll and pitch of every vehicle"});
   if (link) {
     gp << "set output '" << (d / "link.png").string() << "'\nset title 'Age of each vehicle''s latest sample at the monitor'\n"
