@@ -75,6 +75,13 @@ class Agent {
     if (const int rc = rendezvous(); rc != 0) return rc;
     const int rc = mode_ == sd::ClockMode::Lockstep ? fly_lockstep() : fly_realtime();
     report();
+    if (rc == sd::kExitInterrupted && !follower() && !rv_.stop_commanded()) {
+      // The leader stopped by a signal stops the swarm (the followers would lose their reference).
+      sd::Mission stop = mission_;
+      stop.stop = true;
+      rv_.publish_mission(stop);
+      sd::log("published the stop command to the swarm");
+    }
     return rc;
   }
 
@@ -85,6 +92,10 @@ class Agent {
     if (const std::string refusal = rv_.poll(); !refusal.empty()) {
       sd::log("%s", refusal.c_str());
       return sd::kExitBadInput;
+    }
+    if (rv_.mission(); rv_.stop_commanded()) {
+      sd::log("the leader stopped the swarm");
+      return sd::kExitInterrupted;
     }
     for (const std::string& w : rv_.take_warnings()) sd::log("%s", w.c_str());
     return 0;
@@ -179,6 +190,8 @@ class Agent {
             break;
           }
           if (sd::stop_requested()) return sd::kExitInterrupted;
+          if (sd::wall_ns() - t_wait > 100'000'000)  // stalled: has the leader stopped the swarm?
+            if (const int rc = check_swarm(); rc != 0) return rc;
           if (sd::wall_ns() - t_wait > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
             sd::log("no step %" PRId64 " sample from vehicle(s) [%s] for %.1f s; stopping", k - 1,
                     join(waiting).c_str(), o_.step_timeout_s);
@@ -206,6 +219,7 @@ class Agent {
     const std::int64_t last = sc_.steps();
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
+    const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     async_.emplace(out_);
     for (std::int64_t k = 0; k <= last; ++k) {
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
@@ -229,7 +243,7 @@ class Agent {
       refs_.drop_before(k);
       if (sd::wall_ns() > t_k + period_ns) ++missed_;
       progress(k, last);
-      if (k % 50 == 0)
+      if (k % check_every == 0)  // about five times a wall second
         if (const int rc = check_swarm(); rc != 0) return rc;
       steps_ = k + 1;
     }

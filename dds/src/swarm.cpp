@@ -195,7 +195,7 @@ void Rendezvous::publish_mission(const Mission& m) {
   c.clock_mode = static_cast<uint8_t>(m.mode);
   c.speed = m.speed;
   c.start_epoch_ns = m.start_epoch_ns;
-  c.stop = false;
+  c.stop = m.stop;
   mission_writer_.write(c);
 }
 
@@ -209,7 +209,11 @@ std::optional<Mission> Rendezvous::mission() {
                           to_string(static_cast<ClockMode>(c.clock_mode & 1)) + " mode");
       return;
     }
-    mission_ = Mission{c.start_epoch_ns, static_cast<ClockMode>(c.clock_mode), c.speed};
+    if (c.stop) {
+      stop_ = true;
+      return;
+    }
+    mission_ = Mission{c.start_epoch_ns, static_cast<ClockMode>(c.clock_mode), c.speed, false};
   });
   return mission_;
 }

@@ -144,6 +144,15 @@ class Monitor {
     }
   }
 
+  /// True once the leader has published the stop command (then the record ends).
+  bool swarm_stopped() {
+    rv_.mission();
+    if (!rv_.stop_commanded()) return false;
+    if (tty_) std::fputc('\n', stderr);
+    sd::log("the leader stopped the swarm; writing what was recorded");
+    return true;
+  }
+
   /// Marks a vehicle silent when the monitor lacks its sample of step k and nothing has
   /// come from it for silent_after_s of wall time; back when it is heard again.
   void watch(std::int64_t k, std::int64_t now) {
@@ -226,7 +235,8 @@ class Monitor {
           bool complete = true;
           for (int id : ids_) complete = complete && (silent_.count(id) || states_.at(id, k));
           if (complete) break;
-          if (sd::stop_requested()) return sd::kExitInterrupted;
+          if (sd::stop_requested() || (now - waited_since > 100'000'000 && swarm_stopped()))
+            return sd::kExitInterrupted;
           if (silent_.size() == ids_.size() &&
               now - waited_since > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
             sd::log("every vehicle silent for %.1f s at step %" PRId64 "; stopping", o_.step_timeout_s, k);
@@ -241,6 +251,7 @@ class Monitor {
     }
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const std::int64_t lag_ns = std::max<std::int64_t>(3 * period_ns, 10'000'000);
+    const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     for (std::int64_t k = 0; k <= last; ++k) {
       // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
@@ -251,7 +262,7 @@ class Monitor {
         refs_.poll();
         refs_.drop_before(std::numeric_limits<std::int64_t>::max());
       }
-      if (sd::stop_requested()) return sd::kExitInterrupted;
+      if (sd::stop_requested() || (k % check_every == 0 && swarm_stopped())) return sd::kExitInterrupted;
       states_.poll();
       watch(k, sd::wall_ns());
       add_row(k, false);

@@ -67,6 +67,7 @@ struct Mission {
   std::int64_t start_epoch_ns = 0;
   ClockMode mode = ClockMode::Lockstep;
   double speed = 1.0;
+  bool stop = false;  // the leader was stopped: every process stops too
 };
 
 /// The start-up protocol. Every process announces itself (Presence, transient-local) and
@@ -85,7 +86,10 @@ class Rendezvous {
   std::set<int> present_vehicles() const;
   int ready_monitors() const;
   void publish_mission(const Mission& m);
+  /// The mission once the leader has published it (takes new samples first).
   std::optional<Mission> mission();
+  /// True once the leader has published a stop (after mission(), which takes it).
+  bool stop_commanded() const { return stop_; }
   /// Warnings about other processes (printed by the caller once each).
   std::vector<std::string> take_warnings() { return std::exchange(warnings_, {}); }
 
@@ -112,6 +116,7 @@ class Rendezvous {
   std::set<std::uint64_t> warned_;
   std::vector<std::string> warnings_;
   std::optional<Mission> mission_;
+  bool stop_ = false;
 };
 
 /// One received sample with its reception facts.
