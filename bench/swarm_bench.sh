@@ -9,6 +9,7 @@
 #   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR]   (default build/bin)
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-$SRC/build/bin}
 export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"

@@ -4,6 +4,7 @@
 # safe radius, and the encounter's angles within the caution radius.
 # usage: scripts/avoidance_figures.sh [OUT_DIR]   (default runs/avoidance)
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${SKEIN_BIN:-$SRC/build/bin}
 OUT=${1:-$SRC/runs/avoidance}
