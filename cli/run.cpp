@@ -95,7 +95,9 @@ int run_swarm(RunOptions o) {
   sd::install_stop_handlers();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   const std::string bin = exe_dir();
-  const std::string speed = std::to_string(o.speed), domain = std::to_string(o.domain),
+  char speed_buf[32];
+  std::snprintf(speed_buf, sizeof speed_buf, "%.17g", o.speed);  // exact, and short for 5 or 0.5
+  const std::string speed = speed_buf, domain = std::to_string(o.domain),
                     timeout = std::to_string(o.presence_timeout_s);
 
   std::map<pid_t, std::string> alive;  // pid -> name
