@@ -96,7 +96,7 @@ int run_swarm(RunOptions o) {
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   const std::string bin = exe_dir();
   char speed_buf[32];
-  std::snprintf(speed_buf, sizeof speed_buf, "%.17g", o.speed);  // exact, and short for 5 or 0.5
+  std::snprintf(speed_buf, sizeof speed_buf, "%.15g", o.speed);
   const std::string speed = speed_buf, domain = std::to_string(o.domain),
                     timeout = std::to_string(o.presence_timeout_s);
 
