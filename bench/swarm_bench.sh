@@ -2,8 +2,8 @@
 # Distributed-swarm benchmarks on this machine (loopback, the shipped Cyclone config).
 # Bounded: every run is a scenario of fixed simulated length. Writes a report to stdout.
 #   1. ddsperf ping-pong round trip (Cyclone's own tool), the reference;
-#   2. one-way latency of a state sample, agent process -> monitor process, realtime x1,
-#      two vehicles (the monitor's latency percentiles: publication to take);
+#   2. one-way latency of a state sample between agent processes (two followers that read
+#      each other for the consensus) and to the monitor, realtime x1;
 #   3. vehicle processes in real time at the default rates (50 Hz control, 1 kHz plant):
 #      missed control deadlines for N = 24, 48, 64 (ring consensus graph) and 24 all-to-all;
 #   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles.
@@ -24,11 +24,11 @@ ddsperf -D 7 pong > /dev/null 2>&1 &
 ddsperf -D 5 ping 2>&1 | grep -E ' size 12 ' | tail -1 | sed 's/^.*size/  size/'
 pkill -f "ddsperf.*pong" || true
 
-echo "== 2. state sample, agent -> monitor, one way (2 vehicles, realtime x1, 20 s)"
-python3 "$SRC/bench/make_swarm.py" 2 20 "$WORK/s2.yaml"
-"$BIN/skein" run "$WORK/s2.yaml" --mode realtime --speed 1 --domain 60 --out "$WORK/s2" -q
-json "$WORK/s2/summary.json" '"  states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
-json "$WORK/s2/summary.json" '"  references (%d samples of 101 points): p50 %.0f us, p99 %.0f us" % (d["link"]["topics"][1]["received"], d["link"]["topics"][1]["latency_us"]["p50"], d["link"]["topics"][1]["latency_us"]["p99"])'
+echo "== 2. one way, agent process -> agent process and -> monitor (leader + 2 followers reading each other, realtime x1, 20 s)"
+python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/s3.yaml"
+"$BIN/skein" run "$WORK/s3.yaml" --mode realtime --speed 1 --domain 60 --out "$WORK/s3" -q
+grep -h "latency, publication to take" "$WORK/s3/logs/agent-1.log" "$WORK/s3/logs/agent-2.log" | sed 's/^.*skein-agent/  follower/'
+json "$WORK/s3/summary.json" '"  monitor, states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
 
 echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
 for spec in "24 ring" "48 ring" "64 ring" "24 all"; do

@@ -222,10 +222,17 @@ class Agent {
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     async_.emplace(out_);
     for (std::int64_t k = 0; k <= last; ++k) {
+      // Until step k is due, take samples as they arrive (their reception time is then
+      // true, and the step starts with the newest).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
-      while (sd::wall_ns() < t_k) {
+      for (std::int64_t now = sd::wall_ns(); now < t_k; now = sd::wall_ns()) {
         if (sd::stop_requested()) return sd::kExitInterrupted;
-        sd::sleep_until_wall(t_k);
+        if (inputs_.empty() && !follower())
+          sd::sleep_until_wall(t_k);  // the leader reads nothing
+        else
+          ws_.wait(t_k - now);
+        states_.poll();
+        refs_.poll();
       }
       if (sd::stop_requested()) return sd::kExitInterrupted;
       states_.poll();
@@ -275,6 +282,10 @@ class Agent {
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+    if (s.received > 0 || r.received > 0)
+      sd::log("latency, publication to take (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
+              s.latency_percentile_us(0.5), s.latency_percentile_us(0.99), r.latency_percentile_us(0.5),
+              r.latency_percentile_us(0.99));
   }
 
   const sa::Scenario& sc_;
