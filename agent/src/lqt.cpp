@@ -50,7 +50,8 @@ namespace {
 template <int N, int Q>
 double lqt_control(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const Eigen::MatrixXd& K_,
                    const Eigen::MatrixXd& Kv_, const Eigen::MatrixXd& AclT_, const Eigen::MatrixXd& CtQ_,
-                   const Eigen::MatrixXd& Vterm_, const Eigen::VectorXd& x_in, const Eigen::MatrixXd& refs,
+                   const Eigen::MatrixXd& Vterm_, const Eigen::VectorXd& x_in,
+                   const Eigen::Ref<const Eigen::MatrixXd>& refs,
                    Eigen::MatrixXd* predicted) {
   using Mn = Eigen::Matrix<double, N, N>;
   using Mq = Eigen::Matrix<double, N, Q>;
@@ -59,22 +60,26 @@ double lqt_control(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const E
   const Mq CtQ = CtQ_, Vterm = Vterm_;
   const Vn B = B_.col(0), K = K_.row(0).transpose(), Kv = Kv_.row(0).transpose(), x = x_in;
   const Eigen::Index N_ = refs.cols();
-  thread_local Eigen::MatrixXd v;  // column j holds v(k+1+j)
-  v.resize(A_.rows(), N_);
-  v.col(N_ - 1).noalias() = Vterm * refs.col(N_ - 1);                  // (2)
+  // Fixed row counts on the column views too, so each column is a fixed-size vector.
+  const Eigen::Map<const Eigen::Matrix<double, Q, Eigen::Dynamic>> r(refs.data(), refs.rows(), N_);
+  thread_local Eigen::MatrixXd v_store;  // column j holds v(k+1+j)
+  v_store.resize(A_.rows(), N_);
+  Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> v(v_store.data(), A_.rows(), N_);
+  v.col(N_ - 1).noalias() = Vterm * r.col(N_ - 1);                    // (2)
   for (Eigen::Index j = N_ - 2; j >= 0; --j) {
     const Vn next = v.col(j + 1);
-    v.col(j).noalias() = AclT * next + CtQ * refs.col(j);               // (3)
+    v.col(j).noalias() = AclT * next + CtQ * r.col(j);                  // (3)
   }
   const double u0 = Kv.dot(v.col(0)) - K.dot(x);                        // (4)
   if (predicted) {
     predicted->resize(A_.rows(), N_);
+    Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> pred(predicted->data(), A_.rows(), N_);
     Vn xp = A * x + B * u0;
-    predicted->col(0) = xp;
+    pred.col(0) = xp;
     for (Eigen::Index j = 1; j < N_; ++j) {
       const double u = Kv.dot(v.col(j)) - K.dot(xp);
       xp = A * xp + B * u;
-      predicted->col(j) = xp;
+      pred.col(j) = xp;
     }
   }
   return u0;
@@ -82,7 +87,7 @@ double lqt_control(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const E
 
 }  // namespace
 
-double Lqt::control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
+double Lqt::control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
                     Eigen::MatrixXd* predicted) const {
   if (refs.cols() < 1 || refs.rows() != C_.rows()) throw std::invalid_argument("Lqt::control: bad preview");
   if (A_.rows() == 2 && C_.rows() == 2)

@@ -209,7 +209,7 @@ void Vehicle::track(bool predict) {
       refs_y_.col(m) += Eigen::Vector2d(d.y(), dodge_v_.y());
     }
   }
-  const Eigen::MatrixXd* R[2] = {&refs_x_, &refs_y_};
+  const Preview* R[2] = {&refs_x_, &refs_y_};
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(measured_.p_W(a), measured_.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!have_prev_) xm_prev_[a] = xm;

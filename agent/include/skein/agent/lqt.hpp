@@ -35,7 +35,7 @@ class Lqt {
 
   /// u(k) from (2)-(4); column j of refs is r(k+1+j), j = 0..N-1. Optionally fills the
   /// predicted closed-loop states x(k+1..k+N) as columns (the inputs the tracker would apply).
-  double control(const Eigen::VectorXd& x, const Eigen::MatrixXd& refs,
+  double control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
                  Eigen::MatrixXd* predicted = nullptr) const;
 
  private:
