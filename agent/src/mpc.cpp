@@ -68,14 +68,28 @@ IncrementalMpc::IncrementalMpc(const plant::LinearModel& d, const Eigen::MatrixX
 
 Eigen::VectorXd IncrementalMpc::augment(const Eigen::VectorXd& x_now,
                                         const Eigen::VectorXd& x_prev) const {
-  Eigen::VectorXd xa(augmented_states());
-  xa << x_now - x_prev, C_ * x_now;
+  Eigen::VectorXd xa;
+  augment(x_now, x_prev, &xa);
   return xa;
+}
+
+void IncrementalMpc::augment(const Eigen::Ref<const Eigen::VectorXd>& x_now,
+                             const Eigen::Ref<const Eigen::VectorXd>& x_prev, Eigen::VectorXd* xa) const {
+  xa->resize(augmented_states());
+  xa->head(A_.rows()) = x_now - x_prev;
+  xa->tail(C_.rows()).noalias() = C_ * x_now;
 }
 
 Eigen::VectorXd IncrementalMpc::first_move(const Eigen::VectorXd& x_aug,
                                            const Eigen::VectorXd& Rs) const {
-  return Kr_ * Rs - Kx_ * x_aug;
+  Eigen::VectorXd du;
+  first_move(x_aug, Rs, &du);
+  return du;
+}
+
+void IncrementalMpc::first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* du) const {
+  du->noalias() = Kr_ * Rs;
+  du->noalias() -= Kx_ * x_aug;
 }
 
 Eigen::VectorXd IncrementalMpc::moves(const Eigen::VectorXd& x_aug,

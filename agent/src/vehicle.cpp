@@ -213,7 +213,7 @@ void Vehicle::track(bool predict) {
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(measured_.p_W(a), measured_.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!have_prev_) xm_prev_[a] = xm;
-    xa_ = mpc.augment(xm, xm_prev_[a]);
+    mpc.augment(xm, xm_prev_[a], &xa_);
     xm_prev_[a] = xm;
     rs_ = Eigen::Map<const Eigen::VectorXd>(R[a]->data(), R[a]->size());
     if (predict) {
@@ -225,7 +225,8 @@ void Vehicle::track(bool predict) {
       }
       tilt(a) += dU_(0);
     } else {
-      tilt(a) += mpc.first_move(xa_, rs_)(0);
+      mpc.first_move(xa_, rs_, &dU_);
+      tilt(a) += dU_(0);
     }
   }
   have_prev_ = true;

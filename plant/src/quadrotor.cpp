@@ -98,10 +98,12 @@ Eigen::Vector4d allocate_rotor_speeds(const QuadrotorParams& params, const Wrenc
 
 namespace {
 
-// Rigid-body part of the derivative for a given rotor state (wrench and net rotor speed).
-QuadrotorState::Vector rigid_derivatives(const QuadrotorState::Vector& x, const Wrench& wr,
-                                         double omega_r, const QuadrotorParams& params,
-                                         const Environment& env) {
+// The rigid-body part of the state (p, v, q, w) and of its derivative, for a given rotor
+// state (wrench and net rotor speed). Without motor lag the rotor speeds are constant over a
+// step, so the integrator only carries these 13 numbers.
+using Rigid = Eigen::Matrix<double, 13, 1>;
+Rigid rigid_derivatives(const Rigid& x, const Wrench& wr, double omega_r, const QuadrotorParams& params,
+                        const Environment& env) {
   const Eigen::Vector3d v = x.segment<3>(3);
   const Eigen::Quaterniond q(x(6), x(7), x(8), x(9));
   const Eigen::Vector3d w = x.segment<3>(10);
@@ -123,12 +125,11 @@ QuadrotorState::Vector rigid_derivatives(const QuadrotorState::Vector& x, const 
   const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
   const Eigen::Quaterniond qd = q * wq;
 
-  QuadrotorState::Vector xd;
+  Rigid xd;
   xd.segment<3>(0) = v;
   xd.segment<3>(3) = a;
   xd.segment<4>(6) << 0.5 * qd.w(), 0.5 * qd.x(), 0.5 * qd.y(), 0.5 * qd.z();
   xd.segment<3>(10) = tau.cwiseQuotient(J);
-  xd.segment<4>(13).setZero();
   return xd;
 }
 
@@ -144,9 +145,9 @@ QuadrotorState::Vector derivatives(const QuadrotorState::Vector& x,
   const Eigen::Vector4d cmd = saturate(params, rotor_cmd_radps);
   const bool lag = params.motor_time_constant_s > 0.0;
   const Eigen::Vector4d omega = lag ? Eigen::Vector4d(x.segment<4>(13)) : cmd;
-  QuadrotorState::Vector xd =
-      rigid_derivatives(x, rotor_wrench(params, omega), net_rotor_speed(omega), params, env);
-  if (lag) xd.segment<4>(13) = (cmd - omega) / params.motor_time_constant_s;
+  QuadrotorState::Vector xd;
+  xd.head<13>() = rigid_derivatives(x.head<13>(), rotor_wrench(params, omega), net_rotor_speed(omega), params, env);
+  xd.tail<4>() = lag ? Eigen::Vector4d((cmd - omega) / params.motor_time_constant_s) : Eigen::Vector4d::Zero();
   return xd;
 }
 
@@ -163,10 +164,10 @@ QuadrotorState step(const QuadrotorState& s, const Eigen::Vector4d& rotor_cmd_ra
     const Eigen::Vector4d omega = saturate(params, rotor_cmd_radps);
     const Wrench wr = rotor_wrench(params, omega);
     const double omega_r = net_rotor_speed(omega);
-    const auto f = [&](const QuadrotorState::Vector& x) {
-      return rigid_derivatives(x, wr, omega_r, params, env);
-    };
-    next = QuadrotorState::unpack(rk4_step(f, s.pack(), dt_s));
+    const auto f = [&](const Rigid& x) { return rigid_derivatives(x, wr, omega_r, params, env); };
+    QuadrotorState::Vector x = s.pack();
+    x.head<13>() = rk4_step(f, Rigid(x.head<13>()), dt_s);
+    next = QuadrotorState::unpack(x);
     next.rotor_speed_radps = omega;
   }
   next.q_WB.normalize();

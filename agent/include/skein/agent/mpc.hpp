@@ -44,8 +44,11 @@ class IncrementalMpc {
 
   /// Augmented state (1) from the current and previous plant states.
   Eigen::VectorXd augment(const Eigen::VectorXd& x_now, const Eigen::VectorXd& x_prev) const;
+  void augment(const Eigen::Ref<const Eigen::VectorXd>& x_now, const Eigen::Ref<const Eigen::VectorXd>& x_prev,
+               Eigen::VectorXd* x_aug) const;
   /// First optimal move du(k) from the gains; Rs stacks y(k+1..k+Np).
   Eigen::VectorXd first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
+  void first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* du) const;
   /// The whole optimal move sequence dU* of (4): G Rs - (G F) x.
   Eigen::VectorXd moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
 
