@@ -217,8 +217,8 @@ class Outbox {
 };
 
 /// Realtime publication off the control thread: the control loop posts its step's samples
-/// and never waits on the network (a blocked socket, e.g. while a link is down and the
-/// kernel holds datagrams for address resolution, must not stall the flight). A writer
+/// and never waits on the network (in the partition test a cut link stalled publication,
+/// and with it the flight, for the length of the cut). A writer
 /// thread publishes the posts in order; when kQueue posts are waiting, the oldest is
 /// dropped and counted (superseded).
 class AsyncOutbox {
