@@ -25,13 +25,6 @@ namespace sd = skein::dds;
 namespace skein::cli {
 namespace {
 
-std::string exe_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  std::string p(buf, n > 0 ? static_cast<size_t>(n) : 0);
-  return p.substr(0, p.find_last_of('/'));
-}
-
 /// fork + exec with stdout/stderr into log (and stderr to the terminal too when tee_fd >= 0
 /// is given: the child's stderr then goes into a pipe read by the launcher).
 pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int* stderr_pipe) {
@@ -94,7 +87,7 @@ int run_swarm(RunOptions o) {
   sd::set_log_name("skein run");
   sd::install_stop_handlers();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
-  const std::string bin = exe_dir();
+  const std::string bin = sd::executable_dir();
   char speed_buf[32];
   std::snprintf(speed_buf, sizeof speed_buf, "%.15g", o.speed);
   const std::string speed = speed_buf, domain = std::to_string(o.domain),

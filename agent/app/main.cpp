@@ -177,28 +177,30 @@ class Agent {
       sa::Inbox inbox;
       if (k > 0) {
         const std::int64_t t_wait = sd::wall_ns();
-        for (;;) {
-          states_.poll();
-          refs_.poll();
+        // The vehicles whose step k-1 sample is still missing (the leader for the reference).
+        auto missing = [&] {
           std::set<int> waiting;
           for (int j : inputs_)
             if (!states_.at(j, k - 1)) waiting.insert(j);
           const sa::FormationRefMsg* ref = follower() ? msg_of(refs_.at_or_before(o_.id, k - 1)) : nullptr;
           if (follower() && (!ref || ref->issue_step != k - 1)) waiting.insert(sc_.leader_id());
-          if (waiting.empty()) {
-            inbox.reference = ref;
-            break;
-          }
+          return waiting;
+        };
+        for (;;) {
+          states_.poll();
+          refs_.poll();
+          if (missing().empty()) break;  // an empty std::set does not allocate
           if (sd::stop_requested()) return sd::kExitInterrupted;
           if (sd::wall_ns() - t_wait > 100'000'000)  // stalled: has the leader stopped the swarm?
             if (const int rc = check_swarm(); rc != 0) return rc;
           if (sd::wall_ns() - t_wait > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
             sd::log("no step %" PRId64 " sample from vehicle(s) [%s] for %.1f s; stopping", k - 1,
-                    join(waiting).c_str(), o_.step_timeout_s);
+                    join(missing()).c_str(), o_.step_timeout_s);
             return sd::kExitError;
           }
           ws_.wait(DDS_MSECS(50));
         }
+        if (follower()) inbox.reference = msg_of(refs_.at_or_before(o_.id, k - 1));
         for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);

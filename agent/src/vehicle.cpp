@@ -83,10 +83,8 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   k_ = k;
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   measured_ = disturbance_.measure(truth_);
-  avoid_ = AvoidanceCommand{};
-  if (sc_.avoidance.enabled)
-    avoid_ = avoider_.step(id_, measured_.p_W.head<2>(), measured_.v_W.head<2>(), inbox.states, k, sc_.control_dt_s);
   if (sc_.avoidance.enabled) {
+    avoid_ = avoider_.step(id_, measured_.p_W.head<2>(), measured_.v_W.head<2>(), inbox.states, k, sc_.control_dt_s);
     // The dodge: the avoidance acceleration integrated into a reference shift while
     // avoiding, then returned to zero by a critically damped second-order law.
     const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;

@@ -4,12 +4,22 @@
 #include <cstdio>
 #include <ctime>
 
+#include <unistd.h>
+
 namespace skein::dds {
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 std::string g_name = "skein";
 void on_signal(int) { g_stop = 1; }
 }  // namespace
+
+std::string executable_dir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  const std::string p(buf, static_cast<size_t>(n));
+  return p.substr(0, p.find_last_of('/'));
+}
 
 void install_stop_handlers() {
   struct sigaction sa{};

@@ -1,5 +1,7 @@
 #include "skein/dds/swarm.hpp"
 
+#include "skein/dds/process.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,14 +27,6 @@ std::string hex(std::uint64_t h) {
 std::string describe(bool monitor, int id, std::int64_t pid, const std::string& host) {
   return (monitor ? std::string("monitor") : "vehicle " + std::to_string(id)) + " (pid " +
          std::to_string(pid) + " on " + host + ")";
-}
-
-std::string exe_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  std::string p(buf, static_cast<size_t>(n));
-  return p.substr(0, p.find_last_of('/'));
 }
 
 bool exists(const std::string& path) { return std::ifstream(path).good(); }
@@ -70,7 +64,7 @@ Qos control_qos() {
 
 std::string use_default_config() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
-  std::string path = exe_dir() + "/cyclonedds-loopback.xml";
+  std::string path = executable_dir() + "/cyclonedds-loopback.xml";
   if (!exists(path)) path = SKEIN_DEFAULT_DDS_CONFIG;
   const std::string uri = "file://" + path;
   setenv("CYCLONEDDS_URI", uri.c_str(), 1);

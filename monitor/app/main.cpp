@@ -38,20 +38,13 @@ struct Options {
   bool quiet = false;
 };
 
-std::string json_num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 std::string stats_json(const sd::TopicStats& s) {
   std::ostringstream o;
   o << "{\"topic\": \"" << s.topic << "\", \"received\": " << s.received << ", \"rejected\": " << s.rejected
-    << ", \"lost\": " << s.lost << ", \"latency_us\": {\"p50\": " << json_num(s.latency_percentile_us(0.5))
-    << ", \"p90\": " << json_num(s.latency_percentile_us(0.9))
-    << ", \"p99\": " << json_num(s.latency_percentile_us(0.99))
-    << ", \"max\": " << json_num(s.latency_percentile_us(1.0)) << "}}";
+    << ", \"lost\": " << s.lost << ", \"latency_us\": {\"p50\": " << skein::monitor::json_number(s.latency_percentile_us(0.5))
+    << ", \"p90\": " << skein::monitor::json_number(s.latency_percentile_us(0.9))
+    << ", \"p99\": " << skein::monitor::json_number(s.latency_percentile_us(0.99))
+    << ", \"max\": " << skein::monitor::json_number(s.latency_percentile_us(1.0)) << "}}";
   return o.str();
 }
 
@@ -95,12 +88,12 @@ class Monitor {
     skein::monitor::Summary s = recorder_.finish();
     sd::TopicStats st = states_.stats(), rf = refs_.stats();
     std::ostringstream o;
-    o << "{\n    \"mode\": \"" << sd::to_string(mode_) << "\", \"speed\": " << json_num(mission_.speed)
+    o << "{\n    \"mode\": \"" << sd::to_string(mode_) << "\", \"speed\": " << skein::monitor::json_number(mission_.speed)
       << ", \"rows\": " << recorder_.rows() << ",\n    \"topics\": [" << stats_json(st) << ", "
       << stats_json(rf) << "],\n    \"silent\": [";
     for (size_t i = 0; i < silences_.size(); ++i)
       o << (i ? ", " : "") << "{\"id\": " << silences_[i].id << ", \"last_step\": " << silences_[i].last_step
-        << ", \"detected_after_s\": " << json_num(silences_[i].detected_after_s) << "}";
+        << ", \"detected_after_s\": " << skein::monitor::json_number(silences_[i].detected_after_s) << "}";
     o << "]\n  }";
     s.link_json = o.str();
     return s;
@@ -192,7 +185,7 @@ class Monitor {
       }
       if (link_) {
         if (r)
-          *link_ << ',' << r->msg.step << ',' << json_num(static_cast<double>(now - r->source_ns) * 1e-9);
+          *link_ << ',' << r->msg.step << ',' << skein::monitor::json_number(static_cast<double>(now - r->source_ns) * 1e-9);
         else
           *link_ << ",,";
         *link_ << ',' << (silent_.count(id) ? 1 : 0);

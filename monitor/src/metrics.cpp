@@ -15,19 +15,19 @@ void put(std::ostream& os, double v) {
   os << ',' << buf;
 }
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
                               "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2"};
 
 }  // namespace
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
     : sc_(sc),

@@ -13,6 +13,10 @@ constexpr int kExitBadInput = 2;      // bad scenario or usage, or refused by th
 constexpr int kExitError = 3;         // runtime failure: DDS error, timeout, peer missing
 constexpr int kExitInterrupted = 130; // stopped by SIGINT/SIGTERM (outputs flushed)
 
+/// The folder of the running executable (/proc/self/exe), "." if unknown. The programs and
+/// the shipped Cyclone configuration live together in build/bin.
+std::string executable_dir();
+
 /// SIGINT/SIGTERM set a flag (checked by the loops); SIGPIPE is ignored.
 void install_stop_handlers();
 bool stop_requested();

@@ -78,6 +78,9 @@ struct Summary {
   std::string to_text() const;
 };
 
+/// A number for JSON: 6 significant digits, null when not finite.
+std::string json_number(double v);
+
 /// What one recorded row found (for live displays).
 struct RowSummary {
   double t_s = 0.0;
