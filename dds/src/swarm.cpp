@@ -141,20 +141,23 @@ std::string Rendezvous::poll() {
   for (const auto& [token, p] : peers_) {
     const bool earlier = p.started_ns < self_.started_ns ||
                          (p.started_ns == self_.started_ns && token < self_.token);
-    const std::string who = describe(p.monitor, p.vehicle_id, p.pid, p.host);
+    // Messages are only built for a conflict that refuses us or that is new.
+    const auto who = [&p = p] { return describe(p.monitor, p.vehicle_id, p.pid, p.host); };
     if (!compatible(p)) {
-      const std::string what = who + " flies scenario " + hex(p.hash) + " in " +
+      if (!earlier && warned_.count(token)) continue;
+      const std::string what = who() + " flies scenario " + hex(p.hash) + " in " +
                                to_string(p.mode) + " mode; this process has " +
                                hex(me_.scenario_hash) + " in " + to_string(me_.mode) +
                                " mode (every process of a swarm loads the same scenario file "
                                "and clock mode)";
       if (earlier) return "refused: " + what;
-      if (warned_.insert(token).second) warnings_.push_back("ignoring " + what);
+      warned_.insert(token);
+      warnings_.push_back("ignoring " + what);
     } else if (!me_.monitor && !p.monitor && p.vehicle_id == me_.vehicle_id) {
       if (earlier)
-        return "refused: vehicle id " + std::to_string(me_.vehicle_id) + " is already claimed by " + who;
+        return "refused: vehicle id " + std::to_string(me_.vehicle_id) + " is already claimed by " + who();
       if (warned_.insert(token).second)
-        warnings_.push_back("a later process, " + who + ", also claims this id; it will refuse");
+        warnings_.push_back("a later process, " + who() + ", also claims this id; it will refuse");
     }
   }
   return {};
