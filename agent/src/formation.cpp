@@ -92,15 +92,7 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
     const size_t a = j == 0 ? 0 : j - 1, b = j + 1 < n ? j + 1 : j;
     const Eigen::Vector2d &ta = tangents[a], &tb = tangents[b];
     const double c = ta.x() * tb.y() - ta.y() * tb.x(), d = ta.dot(tb);
-    // atan(x), x = c/d: neighbouring tangents differ by hundredths of a radian, where five
-    // terms of the series are exact to x^11/11 (1e-11 relative at x = 0.1); atan2 beyond.
-    double angle;
-    if (std::abs(c) < 0.1 * d) {
-      const double x = c / d, x2 = x * x;
-      angle = x * (1.0 - x2 * (1.0 / 3 - x2 * (1.0 / 5 - x2 * (1.0 / 7 - x2 / 9))));
-    } else {
-      angle = std::atan2(c, d);
-    }
+    const double angle = plant::atan2_small(c, d);
     psi_dot[j] = b > a ? angle / (static_cast<double>(b - a) * dt) : 0.0;
   }
   for (FormationRefMsg& r : *refs) {

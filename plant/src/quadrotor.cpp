@@ -98,39 +98,62 @@ Eigen::Vector4d allocate_rotor_speeds(const QuadrotorParams& params, const Wrenc
 
 namespace {
 
-// The rigid-body part of the state (p, v, q, w) and of its derivative, for a given rotor
-// state (wrench and net rotor speed). Without motor lag the rotor speeds are constant over a
-// step, so the integrator only carries these 13 numbers.
-using Rigid = Eigen::Matrix<double, 13, 1>;
-Rigid rigid_derivatives(const Rigid& x, const Wrench& wr, double omega_r, const QuadrotorParams& params,
-                        const Environment& env) {
-  const Eigen::Vector3d v = x.segment<3>(3);
-  const Eigen::Quaterniond q(x(6), x(7), x(8), x(9));
-  const Eigen::Vector3d w = x.segment<3>(10);
-  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+// The rigid-body part of the state (p, v, q, w; one zero pad so that Eigen vectorizes the
+// RK4 combinations) and of its derivative. Without motor lag the rotor speeds are constant
+// over a step, so the integrator only carries these numbers, and everything that depends on
+// the rotors and the environment alone is computed once per step.
+using Rigid = Eigen::Matrix<double, 14, 1>;
+
+struct RigidInputs {
+  double thrust_per_kg;        // T / m
+  Eigen::Vector3d drag_per_kg; // diag(D) / m
+  Eigen::Vector3d accel_bias;  // D v_wind / m + f_ext / m - g e3
+  Eigen::Vector3d torque_B;    // tau of the rotors
+  Eigen::Vector3d J, inv_J;
+  double rotor_momentum;       // J_r Omega_r (0 without the gyroscopic term)
+
+  RigidInputs(const Wrench& wr, double omega_r, const QuadrotorParams& params, const Environment& env)
+      : thrust_per_kg(wr.thrust_N / params.mass_kg),
+        drag_per_kg(params.linear_drag_kgps / params.mass_kg),
+        accel_bias(drag_per_kg.cwiseProduct(env.wind_W) + env.force_W / params.mass_kg -
+                   params.gravity_mps2 * Eigen::Vector3d::UnitZ()),
+        torque_B(wr.torque_B),
+        J(params.inertia_kgm2),
+        inv_J(params.inertia_kgm2.cwiseInverse()),
+        rotor_momentum(params.rotor_gyroscopic ? params.rotor_inertia_kgm2 * omega_r : 0.0) {}
+};
+
+Rigid rigid_derivatives(const Rigid& x, const RigidInputs& in) {
+  const double vx = x(3), vy = x(4), vz = x(5);
+  const double qw = x(6), qx = x(7), qy = x(8), qz = x(9);
+  const double wx = x(10), wy = x(11), wz = x(12);
   // b3 = R(q) e3 for a quaternion that RK4's stages leave slightly off unit length.
-  const double qw = q.w(), qx = q.x(), qy = q.y(), qz = q.z();
-  const double inv_n2 = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
-  const Eigen::Vector3d b3(2 * (qx * qz + qw * qy) * inv_n2, 2 * (qy * qz - qw * qx) * inv_n2,
-                           (qw * qw - qx * qx - qy * qy + qz * qz) * inv_n2);
-  const Eigen::Vector3d a =
-      (wr.thrust_N * b3 - params.linear_drag_kgps.cwiseProduct(v - env.wind_W) + env.force_W) /
-          params.mass_kg -
-      params.gravity_mps2 * e3;
-
-  const Eigen::Vector3d J = params.inertia_kgm2;
-  Eigen::Vector3d tau = wr.torque_B - w.cross(J.cwiseProduct(w));
-  if (params.rotor_gyroscopic) tau -= w.cross(params.rotor_inertia_kgm2 * omega_r * e3);
-  // q_dot = 1/2 q (x) [0, w]
-  const Eigen::Quaterniond wq(0.0, w.x(), w.y(), w.z());
-  const Eigen::Quaterniond qd = q * wq;
-
+  const double s = in.thrust_per_kg / (qw * qw + qx * qx + qy * qy + qz * qz);
+  // J w_dot = tau - w x (J w) - w x (J_r Omega_r e3)
+  const double hx = in.J.x() * wx, hy = in.J.y() * wy, hz = in.J.z() * wz + in.rotor_momentum;
   Rigid xd;
-  xd.segment<3>(0) = v;
-  xd.segment<3>(3) = a;
-  xd.segment<4>(6) << 0.5 * qd.w(), 0.5 * qd.x(), 0.5 * qd.y(), 0.5 * qd.z();
-  xd.segment<3>(10) = tau.cwiseQuotient(J);
+  xd(0) = vx;
+  xd(1) = vy;
+  xd(2) = vz;
+  xd(3) = s * 2 * (qx * qz + qw * qy) - in.drag_per_kg.x() * vx + in.accel_bias.x();
+  xd(4) = s * 2 * (qy * qz - qw * qx) - in.drag_per_kg.y() * vy + in.accel_bias.y();
+  xd(5) = s * (qw * qw - qx * qx - qy * qy + qz * qz) - in.drag_per_kg.z() * vz + in.accel_bias.z();
+  // q_dot = 1/2 q (x) [0, w]
+  xd(6) = 0.5 * (-qx * wx - qy * wy - qz * wz);
+  xd(7) = 0.5 * (qw * wx + qy * wz - qz * wy);
+  xd(8) = 0.5 * (qw * wy + qz * wx - qx * wz);
+  xd(9) = 0.5 * (qw * wz + qx * wy - qy * wx);
+  xd(10) = (in.torque_B.x() - (wy * hz - wz * hy)) * in.inv_J.x();
+  xd(11) = (in.torque_B.y() - (wz * hx - wx * hz)) * in.inv_J.y();
+  xd(12) = (in.torque_B.z() - (wx * hy - wy * hx)) * in.inv_J.z();
+  xd(13) = 0.0;
   return xd;
+}
+
+Rigid rigid_of(const QuadrotorState& s) {
+  Rigid x;
+  x << s.p_W, s.v_W, s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.w_B, 0.0;
+  return x;
 }
 
 double net_rotor_speed(const Eigen::Vector4d& omega) {
@@ -145,8 +168,11 @@ QuadrotorState::Vector derivatives(const QuadrotorState::Vector& x,
   const Eigen::Vector4d cmd = saturate(params, rotor_cmd_radps);
   const bool lag = params.motor_time_constant_s > 0.0;
   const Eigen::Vector4d omega = lag ? Eigen::Vector4d(x.segment<4>(13)) : cmd;
+  Rigid r;
+  r << x.head<13>(), 0.0;
   QuadrotorState::Vector xd;
-  xd.head<13>() = rigid_derivatives(x.head<13>(), rotor_wrench(params, omega), net_rotor_speed(omega), params, env);
+  xd.head<13>() =
+      rigid_derivatives(r, RigidInputs(rotor_wrench(params, omega), net_rotor_speed(omega), params, env)).head<13>();
   xd.tail<4>() = lag ? Eigen::Vector4d((cmd - omega) / params.motor_time_constant_s) : Eigen::Vector4d::Zero();
   return xd;
 }
@@ -162,12 +188,12 @@ QuadrotorState step(const QuadrotorState& s, const Eigen::Vector4d& rotor_cmd_ra
   } else {
     // Rotor speeds are constant over the step: the wrench is computed once.
     const Eigen::Vector4d omega = saturate(params, rotor_cmd_radps);
-    const Wrench wr = rotor_wrench(params, omega);
-    const double omega_r = net_rotor_speed(omega);
-    const auto f = [&](const Rigid& x) { return rigid_derivatives(x, wr, omega_r, params, env); };
-    QuadrotorState::Vector x = s.pack();
-    x.head<13>() = rk4_step(f, Rigid(x.head<13>()), dt_s);
-    next = QuadrotorState::unpack(x);
+    const RigidInputs in(rotor_wrench(params, omega), net_rotor_speed(omega), params, env);
+    const Rigid x = rk4_step([&](const Rigid& r) { return rigid_derivatives(r, in); }, rigid_of(s), dt_s);
+    next.p_W = x.segment<3>(0);
+    next.v_W = x.segment<3>(3);
+    next.q_WB = Eigen::Quaterniond(x(6), x(7), x(8), x(9));
+    next.w_B = x.segment<3>(10);
     next.rotor_speed_radps = omega;
   }
   next.q_WB.normalize();
