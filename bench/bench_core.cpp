@@ -34,6 +34,36 @@ static void BM_MpcFirstMove(benchmark::State& st) {
 }
 BENCHMARK(BM_MpcFirstMove);
 
+// The leader's horizontal MPC for one axis: the whole move sequence and the prediction.
+static void BM_MpcMovesAndPrediction(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  const agent::ControllerCache cache(sc);
+  const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal.augmented_states());
+  const Eigen::VectorXd rs = Eigen::VectorXd::Random(2 * sc.controller.horizon_steps);
+  Eigen::VectorXd dU, Y;
+  cache.horizontal.moves(xa, rs, &dU);
+  for (auto _ : st) {
+    if (st.range(0) & 1) cache.horizontal.moves(xa, rs, &dU);
+    if (st.range(0) & 2) cache.horizontal.predict(xa, dU, &Y);
+    benchmark::DoNotOptimize(Y.data());
+    benchmark::DoNotOptimize(dU.data());
+  }
+}
+BENCHMARK(BM_MpcMovesAndPrediction)->Arg(1)->Arg(2)->Arg(3);
+
+// The vertical LQT over its preview, without (follower) and with (leader) the prediction.
+static void BM_Lqt(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  const agent::ControllerCache cache(sc);
+  const Eigen::VectorXd x = Eigen::Vector2d(9.8, 0.1);
+  Eigen::MatrixXd refs(2, sc.controller.horizon_steps), pred;
+  refs.row(0).setConstant(10.0);
+  refs.row(1).setZero();
+  for (auto _ : st) benchmark::DoNotOptimize(cache.vertical.control(x, refs, st.range(0) ? &pred : nullptr));
+  st.SetLabel(st.range(0) ? "with prediction" : "first input only");
+}
+BENCHMARK(BM_Lqt)->Arg(0)->Arg(1);
+
 // One control tick of a vehicle (outer loops, no plant integration), fed from a bus that
 // holds a real mid-flight state.
 static void BM_ControlTick(benchmark::State& st) {

@@ -95,18 +95,21 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
     const double angle = plant::atan2_small(c, d);
     psi_dot[j] = b > a ? angle / (static_cast<double>(b - a) * dt) : 0.0;
   }
+  const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
   for (FormationRefMsg& r : *refs) {
     r.p_W.resize(n);
     r.v_W.resize(n);
     const std::vector<Eigen::Vector3d>& slots = schedule.slots(r.follower_id);
-    const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
-    const Eigen::Vector3d o_fixed = fixed ? schedule.blend(slots, t0) : Eigen::Vector3d::Zero();
+    Eigen::Vector3d o = schedule.blend(slots, t0);
     for (size_t j = 0; j < n; ++j) {
-      const double t = t0 + static_cast<double>(j) * dt;
-      const Eigen::Vector3d o = fixed ? o_fixed : schedule.blend(slots, t);
-      r.p_W[j] = formation_point(p_L[j], tangents[j], o);
-      const Eigen::Vector3d rel = r.p_W[j] - p_L[j];
-      r.v_W[j] = v_L[j] + psi_dot[j] * Eigen::Vector3d(-rel.y(), rel.x(), 0.0);
+      if (!fixed) o = schedule.blend(slots, t0 + static_cast<double>(j) * dt);
+      // (1)-(2) written out: rel = a t + c n, n = (-t_y, t_x).
+      const double tx = tangents[j].x(), ty = tangents[j].y();
+      const double rx = o.x() * tx - o.y() * ty, ry = o.x() * ty + o.y() * tx;
+      const Eigen::Vector3d &p = p_L[j], &v = v_L[j];
+      const double w = psi_dot[j];
+      r.p_W[j] = Eigen::Vector3d(p.x() + rx, p.y() + ry, p.z() + o.z());
+      r.v_W[j] = Eigen::Vector3d(v.x() - w * ry, v.y() + w * rx, v.z());
     }
   }
 }

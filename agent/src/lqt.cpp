@@ -35,52 +35,67 @@ Lqt::Lqt(const plant::LinearModel& d, const Eigen::MatrixXd& C, const LqtSetting
   }
   const double denom = (B_.transpose() * S_ * B_)(0, 0) + R;
   K_ = (B_.transpose() * S_ * A_) / denom;
-  Kv_ = B_.transpose() / denom;
-  AclT_ = (A_ - B_ * K_).transpose();
-  CtQ_ = C_.transpose() * Q;
+  g_.K = K_;
+  g_.Kv = B_.transpose() / denom;
+  g_.Acl = A_ - B_ * K_;
+  g_.Acl2 = g_.Acl * g_.Acl;
+  g_.AclT = g_.Acl.transpose();
+  g_.AclT2 = g_.AclT * g_.AclT;
+  g_.BKv = B_ * g_.Kv;
+  g_.CtQ = C_.transpose() * Q;
   const Eigen::Index n = A_.rows();
-  Vterm_ = (Eigen::MatrixXd::Identity(n, n) - AclT_).inverse() * CtQ_;
+  g_.Vterm = (Eigen::MatrixXd::Identity(n, n) - g_.AclT).inverse() * g_.CtQ;
 }
 
 namespace {
 
-/// (2)-(4) with the state and output sizes N, Q known at compile time when they can be
+/// (2)-(5) with the state and output sizes N, Q known at compile time when they can be
 /// (the vertical model is 2 x 2: fixed-size products, no kernel calls); Eigen::Dynamic
 /// otherwise. The same code either way.
+///
+/// Both recursions are chains of one small matrix-vector product per step, so their
+/// latency, not their arithmetic, sets the time. Each is taken two steps at a time,
+///   v(j-2) = M^2 v(j) + (M c(j-1) + c(j-2)),   M = Acl^T, c(j) = C^T Q r(j)
+///   x(j+2) = Acl^2 x(j) + (Acl e(j) + e(j+1)),  e(j) = B Kv v(j)
+/// with the skipped step filled in beside the chain: half the chain's length, same result
+/// up to rounding.
 template <int N, int Q>
-double lqt_control(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const Eigen::MatrixXd& K_,
-                   const Eigen::MatrixXd& Kv_, const Eigen::MatrixXd& AclT_, const Eigen::MatrixXd& CtQ_,
-                   const Eigen::MatrixXd& Vterm_, const Eigen::VectorXd& x_in,
-                   const Eigen::Ref<const Eigen::MatrixXd>& refs,
-                   Eigen::MatrixXd* predicted) {
+double lqt_control(const Lqt::Gains& g, const Eigen::VectorXd& x_in,
+                   const Eigen::Ref<const Eigen::MatrixXd>& refs, Eigen::MatrixXd* predicted) {
   using Mn = Eigen::Matrix<double, N, N>;
   using Mq = Eigen::Matrix<double, N, Q>;
   using Vn = Eigen::Matrix<double, N, 1>;
-  const Mn A = A_, AclT = AclT_;
-  const Mq CtQ = CtQ_, Vterm = Vterm_;
-  const Vn B = B_.col(0), K = K_.row(0).transpose(), Kv = Kv_.row(0).transpose(), x = x_in;
-  const Eigen::Index N_ = refs.cols();
+  const Mn M = g.AclT, M2 = g.AclT2, Acl = g.Acl, Acl2 = g.Acl2, BKv = g.BKv;
+  const Mq CtQ = g.CtQ, Vterm = g.Vterm;
+  const Vn K = g.K.row(0).transpose(), Kv = g.Kv.row(0).transpose(), x = x_in;
+  const Eigen::Index n = g.Acl.rows(), N_ = refs.cols();
   // Fixed row counts on the column views too, so each column is a fixed-size vector.
   const Eigen::Map<const Eigen::Matrix<double, Q, Eigen::Dynamic>> r(refs.data(), refs.rows(), N_);
   thread_local Eigen::MatrixXd v_store;  // column j holds v(k+1+j)
-  v_store.resize(A_.rows(), N_);
-  Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> v(v_store.data(), A_.rows(), N_);
-  v.col(N_ - 1).noalias() = Vterm * r.col(N_ - 1);                    // (2)
-  for (Eigen::Index j = N_ - 2; j >= 0; --j) {
-    const Vn next = v.col(j + 1);
-    v.col(j).noalias() = AclT * next + CtQ * r.col(j);                  // (3)
+  v_store.resize(n, N_);
+  Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> v(v_store.data(), n, N_);
+  Vn vj = Vterm * r.col(N_ - 1);                                        // (2)
+  v.col(N_ - 1) = vj;
+  Eigen::Index j = N_ - 1;
+  for (; j >= 2; j -= 2) {                                              // (3)
+    const Vn c1 = CtQ * r.col(j - 1), c0 = CtQ * r.col(j - 2);
+    v.col(j - 1) = M * vj + c1;
+    vj = M2 * vj + (M * c1 + c0);
+    v.col(j - 2) = vj;
   }
+  if (j == 1) v.col(0) = M * vj + CtQ * r.col(0);
   const double u0 = Kv.dot(v.col(0)) - K.dot(x);                        // (4)
   if (predicted) {
-    predicted->resize(A_.rows(), N_);
-    Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> pred(predicted->data(), A_.rows(), N_);
-    Vn xp = A * x + B * u0;
-    pred.col(0) = xp;
-    for (Eigen::Index j = 1; j < N_; ++j) {
-      const double u = Kv.dot(v.col(j)) - K.dot(xp);
-      xp = A * xp + B * u;
-      pred.col(j) = xp;
+    predicted->resize(n, N_);
+    Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> pred(predicted->data(), n, N_);
+    Vn xj = x;
+    for (j = 0; j + 1 < N_; j += 2) {                                   // (5)
+      const Vn e0 = BKv * v.col(j), e1 = BKv * v.col(j + 1);
+      pred.col(j) = Acl * xj + e0;
+      xj = Acl2 * xj + (Acl * e0 + e1);
+      pred.col(j + 1) = xj;
     }
+    if (j < N_) pred.col(j) = Acl * xj + BKv * v.col(j);
   }
   return u0;
 }
@@ -91,8 +106,8 @@ double Lqt::control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::Matr
                     Eigen::MatrixXd* predicted) const {
   if (refs.cols() < 1 || refs.rows() != C_.rows()) throw std::invalid_argument("Lqt::control: bad preview");
   if (A_.rows() == 2 && C_.rows() == 2)
-    return lqt_control<2, 2>(A_, B_, K_, Kv_, AclT_, CtQ_, Vterm_, x, refs, predicted);
-  return lqt_control<Eigen::Dynamic, Eigen::Dynamic>(A_, B_, K_, Kv_, AclT_, CtQ_, Vterm_, x, refs, predicted);
+    return lqt_control<2, 2>(g_, x, refs, predicted);
+  return lqt_control<Eigen::Dynamic, Eigen::Dynamic>(g_, x, refs, predicted);
 }
 
 }  // namespace skein::agent

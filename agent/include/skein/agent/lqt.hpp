@@ -7,6 +7,8 @@
 //   v(N) = (I - Acl^T)^-1 C^T Q r(N)    (reference held after the preview)      (2)
 //   v(j) = Acl^T v(j+1) + C^T Q r(j),   Acl = A - B K                          (3)
 //   u(k) = -K x(k) + Kv v(k+1),         Kv = (B^T S B + R)^-1 B^T              (4)
+// Predicted closed loop under the inputs (4) the tracker would apply:
+//   x(k+1+j) = Acl x(k+j) + B Kv v(k+1+j)                                        (5)
 // Departure from control.md: the steady-state gain with the v-recursion (one of its two
 // options) and the terminal condition (2) instead of v(N) = C^T P r(N), so that a constant
 // reference that is an equilibrium is tracked with zero error.
@@ -34,13 +36,19 @@ class Lqt {
   const LqtSettings& settings() const { return settings_; }
 
   /// u(k) from (2)-(4); column j of refs is r(k+1+j), j = 0..N-1. Optionally fills the
-  /// predicted closed-loop states x(k+1..k+N) as columns (the inputs the tracker would apply).
+  /// predicted closed-loop states x(k+1..k+N) of (5) as columns.
   double control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
                  Eigen::MatrixXd* predicted = nullptr) const;
 
+  /// What control() needs, computed once: the recursions' matrices and their squares.
+  struct Gains {
+    Eigen::MatrixXd K, Kv, Acl, Acl2, AclT, AclT2, BKv, CtQ, Vterm;
+  };
+
  private:
   LqtSettings settings_;
-  Eigen::MatrixXd A_, B_, C_, K_, S_, Kv_, AclT_, CtQ_, Vterm_;
+  Eigen::MatrixXd A_, B_, C_, K_, S_;
+  Gains g_;
 };
 
 }  // namespace skein::agent
