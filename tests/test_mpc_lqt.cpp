@@ -204,6 +204,16 @@ TEST(Lqt, PredictedTrajectoryIsWhatTheTrackerWouldFly) {
   // The first predicted state is the true next state under the applied input.
   const Eigen::Vector2d x1 = d.A * x + d.B * lqt.control(x, refs);
   EXPECT_LT((pred.col(0) - x1).norm(), 1e-12);
+  // The whole prediction is the receding-horizon closed loop when the preview slides one
+  // step at a time and holds its last sample (which terminal condition (2) assumes):
+  // flying the tracker step by step retraces it.
+  Eigen::MatrixXd window = refs;
+  Eigen::VectorXd xs = x;
+  for (int j = 0; j < 100; ++j) {
+    xs = d.A * xs + d.B * lqt.control(xs, window);
+    EXPECT_LT((pred.col(j) - xs).norm(), 1e-9) << "step " << j;
+    window.leftCols(99) = window.rightCols(99).eval();
+  }
 }
 
 TEST(InnerLoop, ModelIsTheLinearizationWithThePdClosed) {
