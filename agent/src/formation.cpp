@@ -72,13 +72,6 @@ Eigen::Vector3d formation_point(const Eigen::Vector3d& p_L, const Eigen::Vector2
   return p_L + Eigen::Vector3d(xy.x(), xy.y(), o.z());
 }
 
-Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v, const Eigen::Vector2d& path_t,
-                                  double min_speed) {
-  const double speed = v.norm();
-  if (speed >= min_speed && v.dot(path_t) > 0) return v / speed;
-  return path_t;
-}
-
 void generate_references(const std::vector<Eigen::Vector3d>& p_L,
                          const std::vector<Eigen::Vector3d>& v_L,
                          const std::vector<Eigen::Vector2d>& tangents, double t0, double dt,

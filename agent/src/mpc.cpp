@@ -87,7 +87,8 @@ Eigen::VectorXd IncrementalMpc::first_move(const Eigen::VectorXd& x_aug,
   return du;
 }
 
-void IncrementalMpc::first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* du) const {
+void IncrementalMpc::first_move(const Eigen::VectorXd& x_aug, const Eigen::Ref<const Eigen::VectorXd>& Rs,
+                                Eigen::VectorXd* du) const {
   du->noalias() = Kr_ * Rs;
   du->noalias() -= Kx_ * x_aug;
 }
@@ -102,20 +103,45 @@ Eigen::VectorXd IncrementalMpc::predict(const Eigen::VectorXd& x_aug,
   return F_ * x_aug + Phi_ * dU;
 }
 
-void IncrementalMpc::moves(const Eigen::VectorXd& x, const Eigen::VectorXd& Rs, Eigen::VectorXd* dU) const {
+void IncrementalMpc::moves(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::VectorXd>& Rs,
+                           Eigen::VectorXd* dU) const {
   dU->noalias() = G_ * Rs;
   dU->noalias() -= GF_ * x;
 }
 
-void IncrementalMpc::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const {
-  Y->noalias() = F_ * x;
-  const Eigen::Index m = B_.cols(), rows = Phi_.rows();
-  const Eigen::Index shift = static_cast<Eigen::Index>(settings_.block_steps) * C_.rows();
-  for (Eigen::Index j = 0; j < settings_.control_moves; ++j) {
-    const Eigen::Index start = j * shift;
-    for (Eigen::Index i = 0; i < m; ++i)
-      Y->segment(start, rows - start) += dU(j * m + i) * Phi_.col(i).head(rows - start);
+namespace {
+
+/// Y = F x + Phi dU of (2), one output step at a time, each written once:
+///   y(k+1+i) = y(k) + F_dx(i) dx(k) + sum_{j b <= i} M(i - j b) du_j
+/// F's last q columns are the identity in every block (the outputs integrate), and Phi's
+/// block (i, j) is the Markov parameter M(i - j b) = Phi's block (i - j b, 0). N, Q, M
+/// fixed at compile time when they can be (the horizontal model: 4, 2, 1), Eigen::Dynamic
+/// otherwise; the same code either way.
+template <int N, int Q, int M>
+void predict_by_steps(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Phi, const MpcSettings& s,
+                      Eigen::Index n, Eigen::Index q, Eigen::Index m, const Eigen::VectorXd& x,
+                      const Eigen::VectorXd& dU, Eigen::VectorXd* Y) {
+  const Eigen::Matrix<double, N, 1> dx = x.head(n);
+  const Eigen::Matrix<double, Q, 1> y = x.tail(q);
+  const int b = s.block_steps;
+  Y->resize(static_cast<Eigen::Index>(s.horizon_steps) * q);
+  for (int i = 0; i < s.horizon_steps; ++i) {
+    Eigen::Matrix<double, Q, 1> acc = y;
+    acc.noalias() += F.block<Q, N>(i * q, 0, q, n) * dx;
+    for (int j = 0; j < s.control_moves && j * b <= i; ++j)
+      acc.noalias() += Phi.block<Q, M>((i - j * b) * q, 0, q, m) * dU.segment<M>(j * m, m);
+    Eigen::Map<Eigen::Matrix<double, Q, 1>>(Y->data() + i * q, q) = acc;
   }
+}
+
+}  // namespace
+
+void IncrementalMpc::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const {
+  const Eigen::Index n = A_.rows(), q = C_.rows(), m = B_.cols();
+  if (n == 4 && q == 2 && m == 1)
+    predict_by_steps<4, 2, 1>(F_, Phi_, settings_, n, q, m, x, dU, Y);
+  else
+    predict_by_steps<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(F_, Phi_, settings_, n, q, m, x, dU, Y);
 }
 
 }  // namespace skein::agent

@@ -61,12 +61,14 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   refs_x_.resize(2, Np);
   refs_y_.resize(2, Np);
   refs_z_.resize(2, Np);
-  rs_.resize(2 * Np);
   pred_p_.resize(Np + 1);
   pred_v_.resize(Np + 1);
   pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
-    ref_cache_.resize(static_cast<size_t>(Np) + 2);
+    // A power of two at least Np + 2 long, so that a step's slot is a mask, not a division.
+    size_t n = 1;
+    while (n < static_cast<size_t>(Np) + 2) n *= 2;
+    ref_cache_.resize(n);
     for (int f : sc.follower_ids()) {
       FormationRefMsg r;
       r.follower_id = f;
@@ -115,7 +117,7 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
 }
 
 const Vehicle::RefSample& Vehicle::reference_at(std::int64_t s) {
-  RefSample& r = ref_cache_[static_cast<size_t>(s % static_cast<std::int64_t>(ref_cache_.size()))];
+  RefSample& r = ref_cache_[static_cast<size_t>(s) & (ref_cache_.size() - 1)];
   if (r.step != s) {
     const double t = static_cast<double>(s) * sc_.control_dt_s;
     r.step = s;
@@ -129,9 +131,12 @@ void Vehicle::control_leader(double t) {
   const int Np = sc_.controller.horizon_steps;
   for (int m = 0; m < Np; ++m) {
     const RefSample& r = reference_at(k_ + m + 1);
-    refs_x_.col(m) << r.path.p_W.x(), r.path.v_W.x();
-    refs_y_.col(m) << r.path.p_W.y(), r.path.v_W.y();
-    refs_z_.col(m) << r.altitude.z_m, r.altitude.vz_mps;
+    refs_x_(0, m) = r.path.p_W.x();
+    refs_x_(1, m) = r.path.v_W.x();
+    refs_y_(0, m) = r.path.p_W.y();
+    refs_y_(1, m) = r.path.v_W.y();
+    refs_z_(0, m) = r.altitude.z_m;
+    refs_z_(1, m) = r.altitude.vz_mps;
     pred_t_[m + 1] = r.path.tangent_W;
   }
   pred_t_[0] = reference_at(k_).path.tangent_W;
@@ -213,9 +218,9 @@ void Vehicle::track(bool predict) {
     if (!have_prev_) xm_prev_[a] = xm;
     mpc.augment(xm, xm_prev_[a], &xa_);
     xm_prev_[a] = xm;
-    rs_ = Eigen::Map<const Eigen::VectorXd>(R[a]->data(), R[a]->size());
+    const Eigen::Map<const Eigen::VectorXd> rs(R[a]->data(), R[a]->size());  // y(k+1..k+Np) stacked
     if (predict) {
-      mpc.moves(xa_, rs_, &dU_);
+      mpc.moves(xa_, rs, &dU_);
       mpc.predict(xa_, dU_, &Y_);
       for (Eigen::Index j = 0; j < Y_.size() / 2; ++j) {
         pred_p_[j + 1](a) = Y_(2 * j);
@@ -223,7 +228,7 @@ void Vehicle::track(bool predict) {
       }
       tilt(a) += dU_(0);
     } else {
-      mpc.first_move(xa_, rs_, &dU_);
+      mpc.first_move(xa_, rs, &dU_);
       tilt(a) += dU_(0);
     }
   }

@@ -61,8 +61,12 @@ Eigen::Vector3d formation_point(const Eigen::Vector3d& p_L, const Eigen::Vector2
                                 const Eigen::Vector3d& offset);
 
 /// The tangent rule above.
-Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v_L_xy, const Eigen::Vector2d& path_tangent,
-                                  double min_speed_mps);
+inline Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v_L_xy, const Eigen::Vector2d& path_tangent,
+                                         double min_speed_mps) {
+  const double speed = v_L_xy.norm();
+  if (speed >= min_speed_mps && v_L_xy.dot(path_tangent) > 0) return v_L_xy / speed;
+  return path_tangent;
+}
 
 /// Fills each follower's reference from the leader's trajectory over the horizon
 /// (samples j = 0..Np at t0 + j dt): equations (1)-(2).

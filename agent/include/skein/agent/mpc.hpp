@@ -48,15 +48,16 @@ class IncrementalMpc {
                Eigen::VectorXd* x_aug) const;
   /// First optimal move du(k) from the gains; Rs stacks y(k+1..k+Np).
   Eigen::VectorXd first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
-  void first_move(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* du) const;
+  void first_move(const Eigen::VectorXd& x_aug, const Eigen::Ref<const Eigen::VectorXd>& Rs, Eigen::VectorXd* du) const;
   /// The whole optimal move sequence dU* of (4): G Rs - (G F) x.
   Eigen::VectorXd moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs) const;
 
   /// Predicted outputs Y = F x + Phi dU of (2).
   Eigen::VectorXd predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU) const;
-  /// The same two without allocating; predict() uses Phi's structure: move j's column is
-  /// the first move's column shifted down by j * block_steps steps.
-  void moves(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& Rs, Eigen::VectorXd* dU) const;
+  /// The same two without allocating; predict() uses F's and Phi's structure (F's output
+  /// columns are identity blocks, Phi's blocks are Markov parameters shifted by the move's
+  /// start) and writes each predicted output once.
+  void moves(const Eigen::VectorXd& x_aug, const Eigen::Ref<const Eigen::VectorXd>& Rs, Eigen::VectorXd* dU) const;
   void predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const;
 
   const Eigen::MatrixXd& F() const { return F_; }

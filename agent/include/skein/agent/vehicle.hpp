@@ -87,7 +87,7 @@ class Vehicle {
   // Workspaces (sized once).
   using Preview = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows: position, velocity
   Preview refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis
-  Eigen::VectorXd rs_, xa_, dU_, Y_;
+  Eigen::VectorXd xa_, dU_, Y_;
   Eigen::MatrixXd z_pred_;
   std::vector<Eigen::Vector3d> pred_p_, pred_v_;
   std::vector<Eigen::Vector2d> pred_t_;
