@@ -88,20 +88,30 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
     const double angle = plant::atan2_small(c, d);
     psi_dot[j] = b > a ? angle / (static_cast<double>(b - a) * dt) : 0.0;
   }
+  // Sample by sample, every follower: each leader sample and its rotation are read once.
   const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
-  for (FormationRefMsg& r : *refs) {
+  const size_t nf = refs->size();
+  thread_local std::vector<const std::vector<Eigen::Vector3d>*> slots;
+  thread_local std::vector<Eigen::Vector3d> o;
+  slots.resize(nf);
+  o.resize(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    FormationRefMsg& r = (*refs)[f];
     r.p_W.resize(n);
     r.v_W.resize(n);
-    const std::vector<Eigen::Vector3d>& slots = schedule.slots(r.follower_id);
-    Eigen::Vector3d o = schedule.blend(slots, t0);
-    for (size_t j = 0; j < n; ++j) {
-      if (!fixed) o = schedule.blend(slots, t0 + static_cast<double>(j) * dt);
+    slots[f] = &schedule.slots(r.follower_id);
+    o[f] = schedule.blend(*slots[f], t0);
+  }
+  for (size_t j = 0; j < n; ++j) {
+    if (!fixed)
+      for (size_t f = 0; f < nf; ++f) o[f] = schedule.blend(*slots[f], t0 + static_cast<double>(j) * dt);
+    const double tx = tangents[j].x(), ty = tangents[j].y(), w = psi_dot[j];
+    const Eigen::Vector3d &p = p_L[j], &v = v_L[j];
+    for (size_t f = 0; f < nf; ++f) {
       // (1)-(2) written out: rel = a t + c n, n = (-t_y, t_x).
-      const double tx = tangents[j].x(), ty = tangents[j].y();
-      const double rx = o.x() * tx - o.y() * ty, ry = o.x() * ty + o.y() * tx;
-      const Eigen::Vector3d &p = p_L[j], &v = v_L[j];
-      const double w = psi_dot[j];
-      r.p_W[j] = Eigen::Vector3d(p.x() + rx, p.y() + ry, p.z() + o.z());
+      const double rx = o[f].x() * tx - o[f].y() * ty, ry = o[f].x() * ty + o[f].y() * tx;
+      FormationRefMsg& r = (*refs)[f];
+      r.p_W[j] = Eigen::Vector3d(p.x() + rx, p.y() + ry, p.z() + o[f].z());
       r.v_W[j] = Eigen::Vector3d(v.x() - w * ry, v.y() + w * rx, v.z());
     }
   }
