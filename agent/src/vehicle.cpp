@@ -65,10 +65,12 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   pred_v_.resize(Np + 1);
   pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
-    // A power of two at least Np + 2 long, so that a step's slot is a mask, not a division.
-    size_t n = 1;
-    while (n < static_cast<size_t>(Np) + 2) n *= 2;
-    ref_cache_.resize(n);
+    const Eigen::Index n = Np + 1;
+    ring_x_.resize(2, 2 * n);
+    ring_y_.resize(2, 2 * n);
+    ring_z_.resize(2, 2 * n);
+    ring_t_.resize(static_cast<size_t>(2 * n));
+    ring_step_.assign(static_cast<size_t>(n), -1);
     for (int f : sc.follower_ids()) {
       FormationRefMsg r;
       r.follower_id = f;
@@ -116,40 +118,38 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   return msg_;
 }
 
-const Vehicle::RefSample& Vehicle::reference_at(std::int64_t s) {
-  RefSample& r = ref_cache_[static_cast<size_t>(s) & (ref_cache_.size() - 1)];
-  if (r.step != s) {
+void Vehicle::fill_ring(std::int64_t k) {
+  const std::int64_t n = static_cast<std::int64_t>(ring_step_.size());
+  for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
+    if (ring_step_[static_cast<size_t>(i)] == s) continue;
     const double t = static_cast<double>(s) * sc_.control_dt_s;
-    r.step = s;
-    r.path = path_.at(t);
-    r.altitude = altitude_.at(t);
+    const PathSample p = path_.at(t);
+    const AltitudeSample a = altitude_.at(t);
+    for (const std::int64_t c : {i, i + n}) {
+      ring_x_.col(c) = Eigen::Vector2d(p.p_W.x(), p.v_W.x());
+      ring_y_.col(c) = Eigen::Vector2d(p.p_W.y(), p.v_W.y());
+      ring_z_.col(c) = Eigen::Vector2d(a.z_m, a.vz_mps);
+      ring_t_[static_cast<size_t>(c)] = p.tangent_W;
+    }
+    ring_step_[static_cast<size_t>(i)] = s;
   }
-  return r;
 }
 
 void Vehicle::control_leader(double t) {
   const int Np = sc_.controller.horizon_steps;
-  for (int m = 0; m < Np; ++m) {
-    const RefSample& r = reference_at(k_ + m + 1);
-    refs_x_(0, m) = r.path.p_W.x();
-    refs_x_(1, m) = r.path.v_W.x();
-    refs_y_(0, m) = r.path.p_W.y();
-    refs_y_(1, m) = r.path.v_W.y();
-    refs_z_(0, m) = r.altitude.z_m;
-    refs_z_(1, m) = r.altitude.vz_mps;
-    pred_t_[m + 1] = r.path.tangent_W;
-  }
-  pred_t_[0] = reference_at(k_).path.tangent_W;
+  fill_ring(k_);
+  const Eigen::Index o = k_ % static_cast<Eigen::Index>(ring_step_.size());  // column of step k
   const double dt = sc_.control_dt_s;
   msg_.mode = Mode::Tracking;
   msg_.formation_error_m.setZero();
-  track(true);
+  track(PreviewView(ring_x_.col(o + 1).data(), 2, Np), PreviewView(ring_y_.col(o + 1).data(), 2, Np),
+        PreviewView(ring_z_.col(o + 1).data(), 2, Np), true);
 
   // Leader's trajectory over the horizon -> every follower's desired trajectory.
   pred_p_[0] = measured_.p_W;
   pred_v_[0] = measured_.v_W;
   for (int j = 0; j <= Np; ++j)
-    pred_t_[j] = formation_tangent(pred_v_[j].head<2>(), pred_t_[j],
+    pred_t_[j] = formation_tangent(pred_v_[j].head<2>(), ring_t_[static_cast<size_t>(o + j)],
                                    sc_.controller.tangent_min_speed_mps);
   generate_references(pred_p_, pred_v_, pred_t_, t, dt, schedule_, &refs_);
   ++ref_seq_;
@@ -196,29 +196,34 @@ void Vehicle::control_follower(std::int64_t k, const Inbox& inbox) {
     }
   }
   msg_.mode = mode;
-  track(false);
+  track(PreviewView(refs_x_.data(), 2, Np), PreviewView(refs_y_.data(), 2, Np),
+        PreviewView(refs_z_.data(), 2, Np), false);
 }
 
-void Vehicle::track(bool predict) {
+void Vehicle::track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict) {
   const IncrementalMpc& mpc = cache_->horizontal;
   const WorldTilt wt = world_tilt(measured_);
   Eigen::Vector2d tilt = tilt_cmd_;
+  const double* R[2] = {rx.data(), ry.data()};  // each axis's preview, stacked y(k+1..k+Np)
   if (!dodge_d_.isZero() || !dodge_v_.isZero()) {
     // The reference moves with the dodge, so the MPC tracks the avoidance instead of
     // fighting it (docs/avoidance.md); previewed at constant rate.
+    refs_x_ = rx;
+    refs_y_ = ry;
     for (Eigen::Index m = 0; m < refs_x_.cols(); ++m) {
       const Eigen::Vector2d d = dodge_d_ + dodge_v_ * (static_cast<double>(m + 1) * sc_.control_dt_s);
       refs_x_.col(m) += Eigen::Vector2d(d.x(), dodge_v_.x());
       refs_y_.col(m) += Eigen::Vector2d(d.y(), dodge_v_.y());
     }
+    R[0] = refs_x_.data();
+    R[1] = refs_y_.data();
   }
-  const Preview* R[2] = {&refs_x_, &refs_y_};
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(measured_.p_W(a), measured_.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!have_prev_) xm_prev_[a] = xm;
     mpc.augment(xm, xm_prev_[a], &xa_);
     xm_prev_[a] = xm;
-    const Eigen::Map<const Eigen::VectorXd> rs(R[a]->data(), R[a]->size());  // y(k+1..k+Np) stacked
+    const Eigen::Map<const Eigen::VectorXd> rs(R[a], rx.size());
     if (predict) {
       mpc.moves(xa_, rs, &dU_);
       mpc.predict(xa_, dU_, &Y_);
@@ -236,7 +241,7 @@ void Vehicle::track(bool predict) {
   tilt_cmd_ = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);
 
   const Eigen::Vector2d xz(measured_.p_W.z(), measured_.v_W.z());
-  cmd_.accel_z_mps2 = cache_->vertical.control(xz, refs_z_, predict ? &z_pred_ : nullptr);
+  cmd_.accel_z_mps2 = cache_->vertical.control(xz, rz, predict ? &z_pred_ : nullptr);
   if (predict) {
     for (Eigen::Index j = 0; j < z_pred_.cols(); ++j) {
       pred_p_[j + 1](2) = z_pred_(0, j);

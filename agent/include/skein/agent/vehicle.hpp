@@ -49,17 +49,15 @@ class Vehicle {
   const VehicleStateMsg& last_state() const { return msg_; }
 
  private:
-  struct RefSample {
-    std::int64_t step = -1;
-    PathSample path;
-    AltitudeSample altitude;
-  };
-  /// The leader's reference at step s, memoized: each step needs only one new sample.
-  const RefSample& reference_at(std::int64_t s);
+  using Preview = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows: position, velocity
+  using PreviewView = Eigen::Map<const Preview>;
+  /// Leader: the ring holds the path and altitude reference of steps k..k+Np; fills the
+  /// steps it does not hold (one per step in steady flight).
+  void fill_ring(std::int64_t k);
   void control_leader(double t);
   void control_follower(std::int64_t k, const Inbox& inbox);
-  /// MPC x, y and LQT z on the references in refs_x_, refs_y_, refs_z_.
-  void track(bool predict);
+  /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis.
+  void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict);
 
   const Scenario& sc_;
   int id_;
@@ -85,14 +83,17 @@ class Vehicle {
   bool hovering_ = false;
 
   // Workspaces (sized once).
-  using Preview = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows: position, velocity
-  Preview refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis
+  Preview refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis: a follower's previews, a dodge's
   Eigen::VectorXd xa_, dU_, Y_;
   Eigen::MatrixXd z_pred_;
   std::vector<Eigen::Vector3d> pred_p_, pred_v_;
   std::vector<Eigen::Vector2d> pred_t_;
   std::vector<FormationRefMsg> refs_;
-  std::vector<RefSample> ref_cache_;
+  // Leader's reference ring: step s in column s mod n and again in s mod n + n, so that
+  // any n consecutive steps are contiguous (n = Np + 1).
+  Preview ring_x_, ring_y_, ring_z_;
+  std::vector<Eigen::Vector2d> ring_t_;      // path tangent
+  std::vector<std::int64_t> ring_step_;      // the step each slot holds (-1: none)
   VehicleStateMsg msg_;
   std::uint32_t ref_seq_ = 0;
 };
