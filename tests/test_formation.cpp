@@ -15,6 +15,12 @@ FormationSchedule two_patterns() {
   Pattern b{"b", {{1, Eigen::Vector3d(-3, -3, 0)}, {2, Eigen::Vector3d(-6, 0, 0)}}};
   return FormationSchedule({a, b}, "a", {PatternChange{10.0, "b", 4.0}});
 }
+LeaderTrajectory trajectory(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& v) {
+  LeaderTrajectory L;
+  L.resize(static_cast<Eigen::Index>(p.size()));
+  for (size_t j = 0; j < p.size(); ++j) L.set(static_cast<Eigen::Index>(j), p[j], v[j]);
+  return L;
+}
 }  // namespace
 
 TEST(Formation, RotatingTheLeaderVelocityRotatesTheDesiredPositions) {
@@ -59,11 +65,32 @@ TEST(Formation, ReferencesOnAStraightLineAreTheOffsetsAndTheLeaderVelocity) {
   }
   std::vector<FormationRefMsg> refs(1);
   refs[0].follower_id = 2;
-  generate_references(p, v, t, 0.0, 0.1, s, &refs);
+  generate_references(trajectory(p, v), t, 0.0, 0.1, s, &refs);
   for (int j = 0; j <= 10; ++j) {
     EXPECT_LT((refs[0].p_W[j] - (p[j] + Eigen::Vector3d(-3, -3, 1))).norm(), 1e-12);
     EXPECT_LT((refs[0].v_W[j] - v[j]).norm(), 1e-12);
   }
+}
+
+TEST(Formation, ReferencesBlendSampleBySampleThroughAPatternChange) {
+  // The horizon from t0 = 9 s spans the change at 10-14 s: each sample takes the offset of
+  // its own time.
+  const FormationSchedule s = two_patterns();
+  std::vector<Eigen::Vector3d> p, v;
+  std::vector<Eigen::Vector2d> t;
+  for (int j = 0; j <= 60; ++j) {
+    p.emplace_back(0.1 * j, 0, 10);
+    v.emplace_back(1.0, 0, 0);
+    t.emplace_back(1, 0);
+  }
+  std::vector<FormationRefMsg> refs(2);
+  refs[0].follower_id = 1;
+  refs[1].follower_id = 2;
+  generate_references(trajectory(p, v), t, 9.0, 0.1, s, &refs);
+  for (const FormationRefMsg& r : refs)
+    for (int j = 0; j <= 60; ++j)
+      EXPECT_LT((r.p_W[j] - (p[j] + s.offset(r.follower_id, 9.0 + 0.1 * j))).norm(), 1e-12)
+          << "follower " << r.follower_id << " sample " << j;
 }
 
 TEST(Formation, ReferenceVelocityOnACircleIsTheDerivativeOfThePosition) {
@@ -80,11 +107,14 @@ TEST(Formation, ReferenceVelocityOnACircleIsTheDerivativeOfThePosition) {
   }
   std::vector<FormationRefMsg> refs(1);
   refs[0].follower_id = 1;
-  generate_references(p, v, t, 0.0, dt, s, &refs);
+  generate_references(trajectory(p, v), t, 0.0, dt, s, &refs);
   for (int j = 1; j < 100; ++j) {
     const Eigen::Vector3d fd = (refs[0].p_W[j + 1] - refs[0].p_W[j - 1]) / (2 * dt);
     EXPECT_LT((refs[0].v_W[j] - fd).norm(), 1e-3) << j;
   }
+  // Positions by the written-out rotation equal equation (1) through formation_point.
+  for (int j = 0; j <= 100; ++j)
+    EXPECT_LT((refs[0].p_W[j] - formation_point(p[j], t[j], s.offset(1, j * dt))).norm(), 1e-12) << j;
 }
 
 TEST(Consensus, DrivesFollowerErrorsToAgreementOnAConnectedGraph) {

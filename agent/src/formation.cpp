@@ -72,11 +72,11 @@ Eigen::Vector3d formation_point(const Eigen::Vector3d& p_L, const Eigen::Vector2
   return p_L + Eigen::Vector3d(xy.x(), xy.y(), o.z());
 }
 
-void generate_references(const std::vector<Eigen::Vector3d>& p_L,
-                         const std::vector<Eigen::Vector3d>& v_L,
-                         const std::vector<Eigen::Vector2d>& tangents, double t0, double dt,
-                         const FormationSchedule& schedule, std::vector<FormationRefMsg>* refs) {
-  const size_t n = p_L.size();
+void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vector2d>& tangents,
+                         double t0, double dt, const FormationSchedule& schedule,
+                         std::vector<FormationRefMsg>* refs) {
+  const size_t n = static_cast<size_t>(L.samples());
+  if (tangents.size() != n) throw std::invalid_argument("generate_references: one tangent per sample");
   // Heading rate of the tangential frame, by central differences of its angle.
   thread_local std::vector<double> psi_dot;
   psi_dot.resize(n);
@@ -105,14 +105,15 @@ void generate_references(const std::vector<Eigen::Vector3d>& p_L,
   for (size_t j = 0; j < n; ++j) {
     if (!fixed)
       for (size_t f = 0; f < nf; ++f) o[f] = schedule.blend(*slots[f], t0 + static_cast<double>(j) * dt);
+    const Eigen::Index i = static_cast<Eigen::Index>(j);
     const double tx = tangents[j].x(), ty = tangents[j].y(), w = psi_dot[j];
-    const Eigen::Vector3d &p = p_L[j], &v = v_L[j];
+    const double px = L.x(0, i), vx = L.x(1, i), py = L.y(0, i), vy = L.y(1, i), pz = L.z(0, i), vz = L.z(1, i);
     for (size_t f = 0; f < nf; ++f) {
       // (1)-(2) written out: rel = a t + c n, n = (-t_y, t_x).
       const double rx = o[f].x() * tx - o[f].y() * ty, ry = o[f].x() * ty + o[f].y() * tx;
       FormationRefMsg& r = (*refs)[f];
-      r.p_W[j] = Eigen::Vector3d(p.x() + rx, p.y() + ry, p.z() + o[f].z());
-      r.v_W[j] = Eigen::Vector3d(v.x() - w * ry, v.y() + w * rx, v.z());
+      r.p_W[j] = Eigen::Vector3d(px + rx, py + ry, pz + o[f].z());
+      r.v_W[j] = Eigen::Vector3d(vx - w * ry, vy + w * rx, vz);
     }
   }
 }

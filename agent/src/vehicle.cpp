@@ -61,8 +61,7 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   refs_x_.resize(2, Np);
   refs_y_.resize(2, Np);
   refs_z_.resize(2, Np);
-  pred_p_.resize(Np + 1);
-  pred_v_.resize(Np + 1);
+  traj_.resize(Np + 1);
   pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
     const Eigen::Index n = Np + 1;
@@ -146,12 +145,11 @@ void Vehicle::control_leader(double t) {
         PreviewView(ring_z_.col(o + 1).data(), 2, Np), true);
 
   // Leader's trajectory over the horizon -> every follower's desired trajectory.
-  pred_p_[0] = measured_.p_W;
-  pred_v_[0] = measured_.v_W;
+  traj_.set(0, measured_.p_W, measured_.v_W);
   for (int j = 0; j <= Np; ++j)
-    pred_t_[j] = formation_tangent(pred_v_[j].head<2>(), ring_t_[static_cast<size_t>(o + j)],
-                                   sc_.controller.tangent_min_speed_mps);
-  generate_references(pred_p_, pred_v_, pred_t_, t, dt, schedule_, &refs_);
+    pred_t_[j] = formation_tangent(Eigen::Vector2d(traj_.x(1, j), traj_.y(1, j)),
+                                   ring_t_[static_cast<size_t>(o + j)], sc_.controller.tangent_min_speed_mps);
+  generate_references(traj_, pred_t_, t, dt, schedule_, &refs_);
   ++ref_seq_;
   for (FormationRefMsg& r : refs_) {
     r.issue_step = k_;
@@ -227,10 +225,8 @@ void Vehicle::track(const PreviewView& rx, const PreviewView& ry, const PreviewV
     if (predict) {
       mpc.moves(xa_, rs, &dU_);
       mpc.predict(xa_, dU_, &Y_);
-      for (Eigen::Index j = 0; j < Y_.size() / 2; ++j) {
-        pred_p_[j + 1](a) = Y_(2 * j);
-        pred_v_[j + 1](a) = Y_(2 * j + 1);
-      }
+      Preview& T = a == 0 ? traj_.x : traj_.y;
+      Eigen::Map<Eigen::VectorXd>(T.col(1).data(), Y_.size()) = Y_;  // the same layout, stacked
       tilt(a) += dU_(0);
     } else {
       mpc.first_move(xa_, rs, &dU_);
@@ -242,12 +238,7 @@ void Vehicle::track(const PreviewView& rx, const PreviewView& ry, const PreviewV
 
   const Eigen::Vector2d xz(measured_.p_W.z(), measured_.v_W.z());
   cmd_.accel_z_mps2 = cache_->vertical.control(xz, rz, predict ? &z_pred_ : nullptr);
-  if (predict) {
-    for (Eigen::Index j = 0; j < z_pred_.cols(); ++j) {
-      pred_p_[j + 1](2) = z_pred_(0, j);
-      pred_v_[j + 1](2) = z_pred_(1, j);
-    }
-  }
+  if (predict) traj_.z.rightCols(z_pred_.cols()) = z_pred_;
   // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
   // the tilt limit; the MPC keeps its own command sequence in tilt_cmd_.
   const Eigen::Vector2d tilt_out =

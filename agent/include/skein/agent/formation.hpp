@@ -68,12 +68,31 @@ inline Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v_L_xy, const Ei
   return path_tangent;
 }
 
-/// Fills each follower's reference from the leader's trajectory over the horizon
-/// (samples j = 0..Np at t0 + j dt): equations (1)-(2).
-void generate_references(const std::vector<Eigen::Vector3d>& p_L,
-                         const std::vector<Eigen::Vector3d>& v_L,
-                         const std::vector<Eigen::Vector2d>& tangents, double t0_s, double dt_s,
-                         const FormationSchedule& schedule, std::vector<FormationRefMsg>* refs);
+/// The leader's trajectory over the horizon, samples j = 0..Np at t0 + j dt, in the world
+/// frame: per axis one 2 x (Np + 1) block, row 0 position (m), row 1 velocity (m/s) (the
+/// layout in which the MPC and the LQT predict, so that it fills by block copies).
+struct LeaderTrajectory {
+  Eigen::Matrix<double, 2, Eigen::Dynamic> x, y, z;
+  void resize(Eigen::Index samples) {
+    x.resize(2, samples);
+    y.resize(2, samples);
+    z.resize(2, samples);
+  }
+  Eigen::Index samples() const { return x.cols(); }
+  Eigen::Vector3d p_W(Eigen::Index j) const { return {x(0, j), y(0, j), z(0, j)}; }
+  Eigen::Vector3d v_W(Eigen::Index j) const { return {x(1, j), y(1, j), z(1, j)}; }
+  void set(Eigen::Index j, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W) {
+    x.col(j) << p_W.x(), v_W.x();
+    y.col(j) << p_W.y(), v_W.y();
+    z.col(j) << p_W.z(), v_W.z();
+  }
+};
+
+/// Fills each follower's reference from the leader's trajectory and its tangents (one per
+/// sample): equations (1)-(2).
+void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
+                         double t0_s, double dt_s, const FormationSchedule& schedule,
+                         std::vector<FormationRefMsg>* refs);
 
 struct ConsensusParams {
   double gain = 0.3;   // gamma

@@ -86,7 +86,7 @@ class Vehicle {
   Preview refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis: a follower's previews, a dodge's
   Eigen::VectorXd xa_, dU_, Y_;
   Eigen::MatrixXd z_pred_;
-  std::vector<Eigen::Vector3d> pred_p_, pred_v_;
+  LeaderTrajectory traj_;  // leader: measured now, then MPC (x, y) and LQT (z) predictions
   std::vector<Eigen::Vector2d> pred_t_;
   std::vector<FormationRefMsg> refs_;
   // Leader's reference ring: step s in column s mod n and again in s mod n + n, so that
