@@ -81,12 +81,12 @@ void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vec
   thread_local std::vector<double> psi_dot;
   psi_dot.resize(n);
   // The angle between neighbouring unit tangents, atan2(t_a x t_b, t_a . t_b): no wrap needed.
+  const double per_step[3] = {0.0, 1.0 / dt, 0.5 / dt};  // 1 / ((b - a) dt), no division per sample
   for (size_t j = 0; j < n; ++j) {
     const size_t a = j == 0 ? 0 : j - 1, b = j + 1 < n ? j + 1 : j;
     const Eigen::Vector2d &ta = tangents[a], &tb = tangents[b];
     const double c = ta.x() * tb.y() - ta.y() * tb.x(), d = ta.dot(tb);
-    const double angle = plant::atan2_small(c, d);
-    psi_dot[j] = b > a ? angle / (static_cast<double>(b - a) * dt) : 0.0;
+    psi_dot[j] = plant::atan2_small(c, d) * per_step[b - a];
   }
   // Sample by sample, every follower: each leader sample and its rotation are read once.
   const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
