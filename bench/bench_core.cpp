@@ -34,20 +34,33 @@ static void BM_MpcFirstMove(benchmark::State& st) {
 }
 BENCHMARK(BM_MpcFirstMove);
 
-// The leader's horizontal MPC for one axis: the whole move sequence and the prediction.
+// The leader's horizontal MPC, both axes: the whole move sequences (Arg bit 0) and the
+// prediction (bit 1).
 static void BM_MpcMovesAndPrediction(benchmark::State& st) {
   const agent::Scenario sc = load("square_turns");
   const agent::ControllerCache cache(sc);
-  const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal.augmented_states());
-  const Eigen::VectorXd rs = Eigen::VectorXd::Random(2 * sc.controller.horizon_steps);
-  Eigen::VectorXd dU, Y;
-  cache.horizontal.moves(xa, rs, &dU);
+  const agent::IncrementalMpc& mpc = cache.horizontal;
+  const Eigen::MatrixXd X = Eigen::MatrixXd::Random(mpc.augmented_states(), 2);
+  const Eigen::VectorXd x[2] = {X.col(0), X.col(1)};
+  const Eigen::VectorXd rs[2] = {Eigen::VectorXd::Random(2 * sc.controller.horizon_steps),
+                                 Eigen::VectorXd::Random(2 * sc.controller.horizon_steps)};
+  Eigen::VectorXd du;
+  Eigen::MatrixXd dU(sc.controller.control_moves, 2), Y;
+  for (int a = 0; a < 2; ++a) {
+    mpc.moves(x[a], rs[a], &du);
+    dU.col(a) = du;
+  }
   for (auto _ : st) {
-    if (st.range(0) & 1) cache.horizontal.moves(xa, rs, &dU);
-    if (st.range(0) & 2) cache.horizontal.predict(xa, dU, &Y);
+    if (st.range(0) & 1)
+      for (int a = 0; a < 2; ++a) {
+        mpc.moves(x[a], rs[a], &du);
+        dU.col(a) = du;
+      }
+    if (st.range(0) & 2) mpc.predict(X, dU, &Y);
     benchmark::DoNotOptimize(Y.data());
     benchmark::DoNotOptimize(dU.data());
   }
+  st.SetLabel(st.range(0) == 1 ? "moves" : st.range(0) == 2 ? "prediction" : "both");
 }
 BENCHMARK(BM_MpcMovesAndPrediction)->Arg(1)->Arg(2)->Arg(3);
 

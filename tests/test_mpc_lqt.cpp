@@ -59,9 +59,20 @@ TEST(Mpc, PredictionMatchesStepBySimulation) {
     const Eigen::VectorXd dU = Eigen::VectorXd::Random(10);
     const Eigen::VectorXd sim = simulate_outputs(mpc, x0, dU, b);
     EXPECT_LT((mpc.predict(x0, dU) - sim).norm(), 1e-9) << "b=" << b;
-    Eigen::VectorXd structured(sim.size()), moves(10);
-    mpc.predict(x0, dU, &structured);  // the shifted-column form used by the leader
-    EXPECT_LT((structured - sim).norm(), 1e-9) << "b=" << b;
+    // The forward recursion used by the leader: one column, and two (the leader's axes,
+    // computed side by side), each column its own problem.
+    Eigen::MatrixXd Y;
+    mpc.predict(x0, dU, &Y);
+    EXPECT_LT((Y.col(0) - sim).norm(), 1e-9) << "b=" << b;
+    const Eigen::VectorXd x1 = Eigen::VectorXd::Random(mpc.augmented_states());
+    const Eigen::VectorXd dU1 = Eigen::VectorXd::Random(10);
+    Eigen::MatrixXd X2(x0.size(), 2), dU2(10, 2);
+    X2 << x0, x1;
+    dU2 << dU, dU1;
+    mpc.predict(X2, dU2, &Y);
+    EXPECT_LT((Y.col(0) - sim).norm(), 1e-9) << "b=" << b;
+    EXPECT_LT((Y.col(1) - mpc.predict(x1, dU1)).norm(), 1e-9) << "b=" << b;  // against F x + Phi dU
+    Eigen::VectorXd moves(10);
     mpc.moves(x0, sim, &moves);
     EXPECT_LT((moves - mpc.moves(x0, sim)).norm(), 1e-12) << "b=" << b;
   }

@@ -1,5 +1,6 @@
 #include "skein/agent/mpc.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -111,37 +112,56 @@ void IncrementalMpc::moves(const Eigen::VectorXd& x, const Eigen::Ref<const Eige
 
 namespace {
 
-/// Y = F x + Phi dU of (2), one output step at a time, each written once:
-///   y(k+1+i) = y(k) + F_dx(i) dx(k) + sum_{j b <= i} M(i - j b) du_j
-/// F's last q columns are the identity in every block (the outputs integrate), and Phi's
-/// block (i, j) is the Markov parameter M(i - j b) = Phi's block (i - j b, 0). N, Q, M
-/// fixed at compile time when they can be (the horizontal model: 4, 2, 1), Eigen::Dynamic
-/// otherwise; the same code either way.
+/// Y of (2) for K independent problems, one per column, by running the plant part of (1):
+///   dx(i+1) = A dx(i) + B du(i),  y(i+1) = y(i) + C dx(i+1),  du(i) = move j at i = j b
+/// (zero between moves). Two columns per pass, so that their recursions, each a chain of
+/// small products, overlap. N, Q, M fixed at compile time when they can be (the
+/// horizontal model: 4 states, 2 outputs, 1 input), Eigen::Dynamic otherwise; the same
+/// code either way.
 template <int N, int Q, int M>
-void predict_by_steps(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Phi, const MpcSettings& s,
-                      Eigen::Index n, Eigen::Index q, Eigen::Index m, const Eigen::VectorXd& x,
-                      const Eigen::VectorXd& dU, Eigen::VectorXd* Y) {
-  const Eigen::Matrix<double, N, 1> dx = x.head(n);
-  const Eigen::Matrix<double, Q, 1> y = x.tail(q);
-  const int b = s.block_steps;
-  Y->resize(static_cast<Eigen::Index>(s.horizon_steps) * q);
-  for (int i = 0; i < s.horizon_steps; ++i) {
-    Eigen::Matrix<double, Q, 1> acc = y;
-    acc.noalias() += F.block<Q, N>(i * q, 0, q, n) * dx;
-    for (int j = 0; j < s.control_moves && j * b <= i; ++j)
-      acc.noalias() += Phi.block<Q, M>((i - j * b) * q, 0, q, m) * dU.segment<M>(j * m, m);
-    Eigen::Map<Eigen::Matrix<double, Q, 1>>(Y->data() + i * q, q) = acc;
+void predict_by_recursion(const Eigen::MatrixXd& A_, const Eigen::MatrixXd& B_, const Eigen::MatrixXd& C_,
+                          const MpcSettings& s, const Eigen::Ref<const Eigen::MatrixXd>& X,
+                          const Eigen::Ref<const Eigen::MatrixXd>& dU, Eigen::MatrixXd* Y) {
+  using VN = Eigen::Matrix<double, N, 1>;
+  using VQ = Eigen::Matrix<double, Q, 1>;
+  const Eigen::Index n = A_.rows(), q = C_.rows(), m = B_.cols(), k = X.cols();
+  const Eigen::Matrix<double, N, N> A = A_;
+  const Eigen::Matrix<double, N, M> B = B_;
+  const Eigen::Matrix<double, Q, N> C = C_;
+  Y->resize(static_cast<Eigen::Index>(s.horizon_steps) * q, k);
+  for (Eigen::Index c0 = 0; c0 < k; c0 += 2) {
+    const Eigen::Index c1 = std::min(c0 + 1, k - 1);
+    VN d0 = X.col(c0).head(n), d1 = X.col(c1).head(n);
+    VQ y0 = X.col(c0).tail(q), y1 = X.col(c1).tail(q);
+    double* out0 = Y->col(c0).data();
+    double* out1 = Y->col(c1).data();
+    for (int i = 0, j = 0; i < s.horizon_steps; ++i) {
+      VN a0 = A * d0, a1 = A * d1;
+      if (j < s.control_moves && i == j * s.block_steps) {
+        a0.noalias() += B * dU.col(c0).segment(j * m, m);
+        a1.noalias() += B * dU.col(c1).segment(j * m, m);
+        ++j;
+      }
+      d0 = a0;
+      d1 = a1;
+      y0.noalias() += C * d0;
+      y1.noalias() += C * d1;
+      Eigen::Map<VQ>(out0 + i * q, q) = y0;  // a Map of size Q: a fixed-size store
+      Eigen::Map<VQ>(out1 + i * q, q) = y1;
+    }
   }
 }
 
 }  // namespace
 
-void IncrementalMpc::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const {
-  const Eigen::Index n = A_.rows(), q = C_.rows(), m = B_.cols();
-  if (n == 4 && q == 2 && m == 1)
-    predict_by_steps<4, 2, 1>(F_, Phi_, settings_, n, q, m, x, dU, Y);
+void IncrementalMpc::predict(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& dU,
+                             Eigen::MatrixXd* Y) const {
+  if (X.rows() != augmented_states() || dU.rows() != settings_.control_moves * inputs() || dU.cols() != X.cols())
+    throw std::invalid_argument("IncrementalMpc::predict: one augmented state and one move sequence per column");
+  if (A_.rows() == 4 && C_.rows() == 2 && B_.cols() == 1)
+    predict_by_recursion<4, 2, 1>(A_, B_, C_, settings_, X, dU, Y);
   else
-    predict_by_steps<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(F_, Phi_, settings_, n, q, m, x, dU, Y);
+    predict_by_recursion<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>(A_, B_, C_, settings_, X, dU, Y);
 }
 
 }  // namespace skein::agent

@@ -62,6 +62,8 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   refs_y_.resize(2, Np);
   refs_z_.resize(2, Np);
   traj_.resize(Np + 1);
+  Xa_.resize(cache_->horizontal.augmented_states(), 2);
+  dUa_.resize(sc.controller.control_moves, 2);
   pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
     const Eigen::Index n = Np + 1;
@@ -224,14 +226,17 @@ void Vehicle::track(const PreviewView& rx, const PreviewView& ry, const PreviewV
     const Eigen::Map<const Eigen::VectorXd> rs(R[a], rx.size());
     if (predict) {
       mpc.moves(xa_, rs, &dU_);
-      mpc.predict(xa_, dU_, &Y_);
-      Preview& T = a == 0 ? traj_.x : traj_.y;
-      Eigen::Map<Eigen::VectorXd>(T.col(1).data(), Y_.size()) = Y_;  // the same layout, stacked
-      tilt(a) += dU_(0);
+      Xa_.col(a) = xa_;
+      dUa_.col(a) = dU_;
     } else {
       mpc.first_move(xa_, rs, &dU_);
-      tilt(a) += dU_(0);
     }
+    tilt(a) += dU_(0);
+  }
+  if (predict) {
+    mpc.predict(Xa_, dUa_, &Y_);  // both axes at once
+    Eigen::Map<Eigen::VectorXd>(traj_.x.col(1).data(), Y_.rows()) = Y_.col(0);  // the same layout, stacked
+    Eigen::Map<Eigen::VectorXd>(traj_.y.col(1).data(), Y_.rows()) = Y_.col(1);
   }
   have_prev_ = true;
   tilt_cmd_ = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);

@@ -54,11 +54,13 @@ class IncrementalMpc {
 
   /// Predicted outputs Y = F x + Phi dU of (2).
   Eigen::VectorXd predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU) const;
-  /// The same two without allocating; predict() uses F's and Phi's structure (F's output
-  /// columns are identity blocks, Phi's blocks are Markov parameters shifted by the move's
-  /// start) and writes each predicted output once.
+  /// moves() into a caller's workspace.
   void moves(const Eigen::VectorXd& x_aug, const Eigen::Ref<const Eigen::VectorXd>& Rs, Eigen::VectorXd* dU) const;
-  void predict(const Eigen::VectorXd& x_aug, const Eigen::VectorXd& dU, Eigen::VectorXd* Y) const;
+  /// Y of (2) for several problems on this model at once, one per column of x_aug, dU and
+  /// Y (the leader's two horizontal axes), into a caller's workspace. It runs the model (1)
+  /// forward, two columns side by side, instead of multiplying by F and Phi.
+  void predict(const Eigen::Ref<const Eigen::MatrixXd>& x_aug, const Eigen::Ref<const Eigen::MatrixXd>& dU,
+               Eigen::MatrixXd* Y) const;
 
   const Eigen::MatrixXd& F() const { return F_; }
   const Eigen::MatrixXd& Phi() const { return Phi_; }

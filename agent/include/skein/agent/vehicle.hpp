@@ -84,7 +84,8 @@ class Vehicle {
 
   // Workspaces (sized once).
   Preview refs_x_, refs_y_, refs_z_;  // (2 x Np) per axis: a follower's previews, a dodge's
-  Eigen::VectorXd xa_, dU_, Y_;
+  Eigen::VectorXd xa_, dU_;
+  Eigen::MatrixXd Xa_, dUa_, Y_;  // leader: both horizontal axes, one per column
   Eigen::MatrixXd z_pred_;
   LeaderTrajectory traj_;  // leader: measured now, then MPC (x, y) and LQT (z) predictions
   std::vector<Eigen::Vector2d> pred_t_;
