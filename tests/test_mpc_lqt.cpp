@@ -15,6 +15,10 @@ using agent::IncrementalMpc;
 
 namespace {
 
+plant::LinearModel vertical_discrete() {
+  return plant::discretize_zoh(agent::vertical_model({}), 0.02);
+}
+
 plant::LinearModel horizontal_model(double dt = 0.02) {
   return plant::discretize_zoh(agent::inner_loop_model({}, {}), dt);
 }
@@ -75,6 +79,18 @@ TEST(Mpc, PredictionMatchesStepBySimulation) {
     Eigen::VectorXd moves(10);
     mpc.moves(x0, sim, &moves);
     EXPECT_LT((moves - mpc.moves(x0, sim)).norm(), 1e-12) << "b=" << b;
+  }
+  // Sizes other than the horizontal model's take the general-size path: the vertical model
+  // (2 states, both measured), three problems, an odd horizon.
+  const IncrementalMpc vz(vertical_discrete(), Eigen::MatrixXd::Identity(2, 2), settings(37, 4, 9));
+  const Eigen::MatrixXd X3 = Eigen::MatrixXd::Random(vz.augmented_states(), 3);
+  const Eigen::MatrixXd dU3 = Eigen::MatrixXd::Random(4, 3);
+  Eigen::MatrixXd Y3;
+  vz.predict(X3, dU3, &Y3);
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd x = X3.col(c), du = dU3.col(c);
+    EXPECT_LT((Y3.col(c) - vz.predict(x, du)).norm(), 1e-9) << "column " << c;
+    EXPECT_LT((Y3.col(c) - simulate_outputs(vz, x, du, 9)).norm(), 1e-9) << "column " << c;
   }
 }
 
@@ -144,10 +160,6 @@ TEST(Mpc, ClosedLoopTracksAConstantReferenceWithZeroSteadyStateError) {
 }
 
 namespace {
-plant::LinearModel vertical_discrete() {
-  return plant::discretize_zoh(agent::vertical_model({}), 0.02);
-}
-
 // The vertical tracker with the default weights Q = diag(10, 1), R = 1.
 agent::Lqt vertical_lqt(const plant::LinearModel& d) {
   agent::LqtSettings s;
@@ -207,23 +219,29 @@ TEST(Lqt, TracksAConstantAltitudeExactlyAndARampWithBoundedLag) {
 TEST(Lqt, PredictedTrajectoryIsWhatTheTrackerWouldFly) {
   const plant::LinearModel d = vertical_discrete();
   const agent::Lqt lqt = vertical_lqt(d);
-  Eigen::MatrixXd refs(2, 100);
-  for (int j = 0; j < 100; ++j) refs.col(j) << std::sin(0.05 * j), 0.05 * std::cos(0.05 * j) / 0.02;
-  Eigen::MatrixXd pred;
-  Eigen::Vector2d x(0.3, -0.1);
-  lqt.control(x, refs, &pred);
-  // The first predicted state is the true next state under the applied input.
-  const Eigen::Vector2d x1 = d.A * x + d.B * lqt.control(x, refs);
-  EXPECT_LT((pred.col(0) - x1).norm(), 1e-12);
-  // The whole prediction is the receding-horizon closed loop when the preview slides one
-  // step at a time and holds its last sample (which terminal condition (2) assumes):
-  // flying the tracker step by step retraces it.
-  Eigen::MatrixXd window = refs;
-  Eigen::VectorXd xs = x;
-  for (int j = 0; j < 100; ++j) {
-    xs = d.A * xs + d.B * lqt.control(xs, window);
-    EXPECT_LT((pred.col(j) - xs).norm(), 1e-9) << "step " << j;
-    window.leftCols(99) = window.rightCols(99).eval();
+  for (const Eigen::Index N : {100, 37}) {  // even and odd: every tail of the two-step recursions
+    Eigen::MatrixXd refs(2, N);
+    for (Eigen::Index j = 0; j < N; ++j) {
+      const double a = 0.05 * static_cast<double>(j);
+      refs.col(j) << std::sin(a), 0.05 * std::cos(a) / 0.02;
+    }
+    Eigen::MatrixXd pred;
+    Eigen::Vector2d x(0.3, -0.1);
+    lqt.control(x, refs, &pred);
+    ASSERT_EQ(pred.cols(), N);
+    // The first predicted state is the true next state under the applied input.
+    const Eigen::Vector2d x1 = d.A * x + d.B * lqt.control(x, refs);
+    EXPECT_LT((pred.col(0) - x1).norm(), 1e-12);
+    // The whole prediction is the receding-horizon closed loop when the preview slides one
+    // step at a time and holds its last sample (which terminal condition (2) assumes):
+    // flying the tracker step by step retraces it.
+    Eigen::MatrixXd window = refs;
+    Eigen::VectorXd xs = x;
+    for (Eigen::Index j = 0; j < N; ++j) {
+      xs = d.A * xs + d.B * lqt.control(xs, window);
+      EXPECT_LT((pred.col(j) - xs).norm(), 1e-9) << "N " << N << " step " << j;
+      window.leftCols(N - 1) = window.rightCols(N - 1).eval();
+    }
   }
 }
 
