@@ -19,3 +19,10 @@ foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orpha
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
                        SKIP_RETURN_CODE 77)
 endforeach()
+
+# The benchmark comparison tool (bench/compare.sh), on one cheap benchmark.
+if(SKEIN_BUILD_BENCH)
+  add_test(NAME tool_bench_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_smoke.sh
+           ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(tool_bench_compare PROPERTIES TIMEOUT 60 LABELS "tools")
+endif()
