@@ -79,8 +79,6 @@ struct LeaderTrajectory {
     z.resize(2, samples);
   }
   Eigen::Index samples() const { return x.cols(); }
-  Eigen::Vector3d p_W(Eigen::Index j) const { return {x(0, j), y(0, j), z(0, j)}; }
-  Eigen::Vector3d v_W(Eigen::Index j) const { return {x(1, j), y(1, j), z(1, j)}; }
   void set(Eigen::Index j, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W) {
     x.col(j) << p_W.x(), v_W.x();
     y.col(j) << p_W.y(), v_W.y();
