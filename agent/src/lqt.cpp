@@ -34,10 +34,9 @@ Lqt::Lqt(const plant::LinearModel& d, const Eigen::MatrixXd& C, const LqtSetting
     if (change <= 1e-13 * S_.norm()) break;
   }
   const double denom = (B_.transpose() * S_ * B_)(0, 0) + R;
-  K_ = (B_.transpose() * S_ * A_) / denom;
-  g_.K = K_;
+  g_.K = (B_.transpose() * S_ * A_) / denom;
   g_.Kv = B_.transpose() / denom;
-  g_.Acl = A_ - B_ * K_;
+  g_.Acl = A_ - B_ * g_.K;
   g_.Acl2 = g_.Acl * g_.Acl;
   g_.AclT = g_.Acl.transpose();
   g_.AclT2 = g_.AclT * g_.AclT;

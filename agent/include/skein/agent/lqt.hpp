@@ -31,7 +31,7 @@ class Lqt {
  public:
   Lqt(const plant::LinearModel& discrete, const Eigen::MatrixXd& C, const LqtSettings& s);
 
-  const Eigen::MatrixXd& gain() const { return K_; }
+  const Eigen::MatrixXd& gain() const { return g_.K; }
   const Eigen::MatrixXd& riccati() const { return S_; }
   const LqtSettings& settings() const { return settings_; }
 
@@ -47,7 +47,7 @@ class Lqt {
 
  private:
   LqtSettings settings_;
-  Eigen::MatrixXd A_, B_, C_, K_, S_;
+  Eigen::MatrixXd A_, B_, C_, S_;
   Gains g_;
 };
 
