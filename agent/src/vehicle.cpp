@@ -61,11 +61,11 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const ControllerCac
   refs_x_.resize(2, Np);
   refs_y_.resize(2, Np);
   refs_z_.resize(2, Np);
-  traj_.resize(Np + 1);
-  Xa_.resize(cache_->horizontal.augmented_states(), 2);
-  dUa_.resize(sc.controller.control_moves, 2);
-  pred_t_.resize(Np + 1);
   if (role_ == Role::Leader) {
+    traj_.resize(Np + 1);
+    pred_t_.resize(Np + 1);
+    Xa_.resize(cache_->horizontal.augmented_states(), 2);
+    dUa_.resize(sc.controller.control_moves, 2);
     const Eigen::Index n = Np + 1;
     ring_x_.resize(2, 2 * n);
     ring_y_.resize(2, 2 * n);
