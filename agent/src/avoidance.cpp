@@ -79,7 +79,7 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, co
                                         double dt_s) {
   AvoidanceCommand out;
   double most_urgent = std::numeric_limits<double>::infinity();
-  std::vector<Latch> latched;
+  next_.clear();
   for (const VehicleStateMsg* o : others) {
     if (o->vehicle_id == self) continue;
     const Eigen::Vector2d v_j = o->v_W.head<2>();
@@ -95,7 +95,7 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, co
       sign = -sign;
       a = -a;
     }
-    latched.push_back(Latch{o->vehicle_id, sign});
+    next_.push_back(Latch{o->vehicle_id, sign});
     out.accel_mps2 += a;
     ++out.threats;
     if (e.time_to_closest_s < most_urgent || out.against < 0) {
@@ -103,7 +103,7 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, co
       out.against = o->vehicle_id;
     }
   }
-  latched_ = std::move(latched);
+  latched_.swap(next_);
   const double n = out.accel_mps2.norm();
   if (n > a_max_) out.accel_mps2 *= a_max_ / n;
   return out;

@@ -208,10 +208,8 @@ void Vehicle::track(const PreviewView& rx, const PreviewView& ry, const PreviewV
   if (!dodge_d_.isZero() || !dodge_v_.isZero()) {
     // The reference moves with the dodge, so the MPC tracks the avoidance instead of
     // fighting it (docs/avoidance.md); previewed at constant rate.
-    if (rx.data() != refs_x_.data()) {  // the leader's previews are its ring's; a follower's are these
-      refs_x_ = rx;
-      refs_y_ = ry;
-    }
+    refs_x_ = rx;  // the leader's previews are its ring's; a follower's are these already
+    refs_y_ = ry;
     for (Eigen::Index m = 0; m < refs_x_.cols(); ++m) {
       const Eigen::Vector2d d = dodge_d_ + dodge_v_ * (static_cast<double>(m + 1) * sc_.control_dt_s);
       refs_x_.col(m) += Eigen::Vector2d(d.x(), dodge_v_.x());

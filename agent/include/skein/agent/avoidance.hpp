@@ -99,6 +99,7 @@ class CollisionAvoider {
     int sign;
   };
   std::vector<Latch> latched_;  // the encounters in progress and their chosen sides
+  std::vector<Latch> next_;     // this step's, built beside latched_ (no allocation per step)
 };
 
 }  // namespace skein::agent
