@@ -30,23 +30,15 @@ for ((i = 1; i <= ROUNDS; i++)); do
 done
 python3 - "$OUT" "$A" "$B" <<'EOF'
 import collections, csv, statistics, sys
-best = collections.defaultdict(dict)  # (tag, benchmark) -> {process: min ns}
-process = collections.Counter()
+times = collections.defaultdict(list)  # (tag, benchmark) -> ns of every repetition, in order
 for row in csv.reader(open(sys.argv[1])):
     if len(row) < 6 or not row[1].startswith('BM_') or row[1].endswith(('_mean', '_median', '_stddev', '_cv')):
         continue
-    tag, name = row[0], row[1][3:]
-    ns = float(row[4]) * {'ns': 1, 'us': 1e3, 'ms': 1e6, 's': 1e9}[row[5]]
-    if name not in best[tag]:
-        best[tag][name] = []
-    runs = best[tag][name]
-    # consecutive repetitions of one process: a new process starts when its first name recurs
-    key = (tag, name)
-    process[key] += 1
-    idx = (process[key] - 1) // 10
-    while len(runs) <= idx:
-        runs.append(float('inf'))
-    runs[idx] = min(runs[idx], ns)
+    times[row[0], row[1][3:]].append(float(row[4]) * {'ns': 1, 'us': 1e3, 'ms': 1e6, 's': 1e9}[row[5]])
+# each process wrote 10 repetitions in a row: its figure is their minimum
+best = collections.defaultdict(dict)
+for (tag, name), t in times.items():
+    best[tag][name] = [min(t[i:i + 10]) for i in range(0, len(t), 10)]
 print(f"A = {sys.argv[2]}\nB = {sys.argv[3]}\n")
 print(f"{'benchmark':40s} {'A median (range)':>26s} {'B median (range)':>26s}  B/A")
 for name in best['A']:
