@@ -27,10 +27,10 @@ BENCHMARK(BM_PlantRk4Step);
 
 static void BM_MpcFirstMove(benchmark::State& st) {
   const agent::Scenario sc = load("square_turns");
-  const agent::ControllerCache cache(sc);
-  const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal.augmented_states());
+  const agent::FormationController cache(sc);
+  const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal().augmented_states());
   const Eigen::VectorXd rs = Eigen::VectorXd::Random(2 * sc.controller.horizon_steps);
-  for (auto _ : st) benchmark::DoNotOptimize(cache.horizontal.first_move(xa, rs));
+  for (auto _ : st) benchmark::DoNotOptimize(cache.horizontal().first_move(xa, rs));
 }
 BENCHMARK(BM_MpcFirstMove);
 
@@ -38,8 +38,8 @@ BENCHMARK(BM_MpcFirstMove);
 // prediction (bit 1).
 static void BM_MpcMovesAndPrediction(benchmark::State& st) {
   const agent::Scenario sc = load("square_turns");
-  const agent::ControllerCache cache(sc);
-  const agent::IncrementalMpc& mpc = cache.horizontal;
+  const agent::FormationController cache(sc);
+  const agent::IncrementalMpc& mpc = cache.horizontal();
   const Eigen::MatrixXd X = Eigen::MatrixXd::Random(mpc.augmented_states(), 2);
   const Eigen::VectorXd x[2] = {X.col(0), X.col(1)};
   const Eigen::VectorXd rs[2] = {Eigen::VectorXd::Random(2 * sc.controller.horizon_steps),
@@ -67,12 +67,13 @@ BENCHMARK(BM_MpcMovesAndPrediction)->Arg(1)->Arg(2)->Arg(3);
 // The vertical LQT over its preview, without (follower) and with (leader) the prediction.
 static void BM_Lqt(benchmark::State& st) {
   const agent::Scenario sc = load("square_turns");
-  const agent::ControllerCache cache(sc);
+  const agent::FormationController cache(sc);
   const Eigen::VectorXd x = Eigen::Vector2d(9.8, 0.1);
   Eigen::MatrixXd refs(2, sc.controller.horizon_steps), pred;
   refs.row(0).setConstant(10.0);
   refs.row(1).setZero();
-  for (auto _ : st) benchmark::DoNotOptimize(cache.vertical.control(x, refs, st.range(0) ? &pred : nullptr));
+  agent::Lqt::Workspace ws;
+  for (auto _ : st) benchmark::DoNotOptimize(cache.vertical().control(x, refs, &ws, st.range(0) ? &pred : nullptr));
   st.SetLabel(st.range(0) ? "with prediction" : "first input only");
 }
 BENCHMARK(BM_Lqt)->Arg(0)->Arg(1);
@@ -81,7 +82,7 @@ BENCHMARK(BM_Lqt)->Arg(0)->Arg(1);
 // holds a real mid-flight state.
 static void BM_ControlTick(benchmark::State& st) {
   const agent::Scenario sc = load("square_turns");
-  auto cache = std::make_shared<const agent::ControllerCache>(sc);
+  auto cache = std::make_shared<const agent::FormationController>(sc);
   std::vector<agent::Vehicle> v;
   for (const auto& s : sc.vehicles) v.emplace_back(sc, s.id, cache);
   agent::InMemoryBus bus;

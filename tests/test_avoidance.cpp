@@ -81,10 +81,11 @@ TEST(Avoidance, SwappingTheVehiclesMirrorsTheCommands) {
 }
 
 TEST(Avoidance, NoCommandWhenDivergingOrFar) {
-  CollisionAvoider av(params(), kAmax);
+  const CollisionAvoider av(params(), kAmax);
+  AvoidanceLatches latches;
   const auto far = state(2, {10, 0}, {-1, 0});
   const auto opening = state(3, {0, 2}, {0, 1});
-  const AvoidanceCommand c = av.step(1, {0, 0}, {0, 0}, {&far, &opening}, 0, 0.02);
+  const AvoidanceCommand c = av.step(1, {0, 0}, {0, 0}, {&far, &opening}, 0, 0.02, &latches);
   EXPECT_EQ(c.threats, 0);
   EXPECT_EQ(c.against, -1);
   EXPECT_EQ(c.accel_mps2, V2::Zero());
@@ -123,7 +124,8 @@ TEST(Avoidance, CaseTableCoversEveryQuadrantAndSide) {
 
 TEST(Avoidance, MagnitudeNeverExceedsTheTiltLimitedAcceleration) {
   const AvoidanceParams p = params();
-  CollisionAvoider av(p, kAmax);
+  const CollisionAvoider av(p, kAmax);
+  AvoidanceLatches latches;
   double largest = 0.0;
   for (double rho = 0.2; rho < 3.0; rho += 0.1)
     for (double speed = 0.1; speed < 8.0; speed *= 1.5) {
@@ -134,7 +136,7 @@ TEST(Avoidance, MagnitudeNeverExceedsTheTiltLimitedAcceleration) {
   EXPECT_NEAR(largest, kAmax, 1e-9) << "inside the safe radius the command saturates";
   // Several simultaneous threats: the sum is capped too.
   const auto a = state(2, {1.2, 0.1}, {-2, 0}), b = state(3, {0.1, 1.2}, {0, -2}), c = state(4, {-1.2, 0.1}, {2, 0});
-  const AvoidanceCommand cmd = av.step(1, {0, 0}, {0, 0}, {&a, &b, &c}, 0, 0.02);
+  const AvoidanceCommand cmd = av.step(1, {0, 0}, {0, 0}, {&a, &b, &c}, 0, 0.02, &latches);
   EXPECT_EQ(cmd.threats, 3);
   EXPECT_LE(cmd.accel_mps2.norm(), kAmax + 1e-12);
 }
@@ -142,17 +144,18 @@ TEST(Avoidance, MagnitudeNeverExceedsTheTiltLimitedAcceleration) {
 TEST(Avoidance, TheHigherIdConformsToTheLowerIdsSide) {
   // Vehicle 2 sees a geometry that would send it the same way as vehicle 1 already goes.
   AvoidanceParams p = params();
-  CollisionAvoider av2(p, kAmax);
+  const CollisionAvoider av2(p, kAmax);
+  AvoidanceLatches latches;
   VehicleStateMsg one = state(1, {0, 1.0}, {0, -1});
   const Encounter e = assess({0, 0}, {0, 0}, {0, 1.0}, {0, -1}, p);
   const V2 mine = avoidance_accel(e, classify(e, p).sign, p, kAmax);
   one.avoiding_id = 2;
   one.avoid_accel_mps2 = mine;  // same side as vehicle 2 would pick: a mirror-image deadlock
-  const AvoidanceCommand c = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02);
+  const AvoidanceCommand c = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02, &latches);
   ASSERT_EQ(c.threats, 1);
   EXPECT_LT(c.accel_mps2.dot(one.avoid_accel_mps2), 0.0) << "vehicle 2 flips to the other side";
   // And keeps the flipped side for the rest of the encounter.
   one.avoiding_id = -1;
-  const AvoidanceCommand later = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02);
+  const AvoidanceCommand later = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02, &latches);
   EXPECT_LT(later.accel_mps2.dot(mine), 0.0);
 }

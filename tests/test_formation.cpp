@@ -1,8 +1,10 @@
 // Formation geometry, reference generators and consensus.
 #include <gtest/gtest.h>
 
+#include "skein/agent/consensus.hpp"
 #include "skein/agent/formation.hpp"
-#include "skein/agent/reference.hpp"
+#include "skein/agent/formation_reference.hpp"
+#include "skein/agent/path.hpp"
 
 using namespace skein::agent;
 

@@ -76,26 +76,29 @@ Eigen::Vector2d avoidance_accel(const Encounter& e, int sign, const AvoidancePar
 
 AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, const Eigen::Vector2d& v_i,
                                         const std::vector<const VehicleStateMsg*>& others, std::int64_t k,
-                                        double dt_s) {
+                                        double dt_s, AvoidanceLatches* latches) const {
+  using Latch = AvoidanceLatches::Latch;
+  std::vector<Latch>& latched = latches->latched;
+  std::vector<Latch>& next = latches->next;
   AvoidanceCommand out;
   double most_urgent = std::numeric_limits<double>::infinity();
-  next_.clear();
+  next.clear();
   for (const VehicleStateMsg* o : others) {
     if (o->vehicle_id == self) continue;
     const Eigen::Vector2d v_j = o->v_W.head<2>();
     const Eigen::Vector2d p_j = o->p_W.head<2>() + v_j * (static_cast<double>(k - o->step) * dt_s);
     const Encounter e = assess(p_i, v_i, p_j, v_j, p_);
-    const auto was = std::find_if(latched_.begin(), latched_.end(), [&](const Latch& l) { return l.id == o->vehicle_id; });
-    const bool engaged = e.warning || (was != latched_.end() && e.range_m <= p_.caution_radius_m && e.closing_mps > 0);
+    const auto was = std::find_if(latched.begin(), latched.end(), [&](const Latch& l) { return l.id == o->vehicle_id; });
+    const bool engaged = e.warning || (was != latched.end() && e.range_m <= p_.caution_radius_m && e.closing_mps > 0);
     if (!engaged) continue;
-    int sign = was != latched_.end() ? was->sign : classify(e, p_).sign;
+    int sign = was != latched.end() ? was->sign : classify(e, p_).sign;
     Eigen::Vector2d a = avoidance_accel(e, sign, p_, a_max_);
     // The lower id's choice stands: conform when it dodges to the same side as we would.
     if (o->vehicle_id < self && o->avoiding_id == self && a.dot(o->avoid_accel_mps2) > 0) {
       sign = -sign;
       a = -a;
     }
-    next_.push_back(Latch{o->vehicle_id, sign});
+    next.push_back(Latch{o->vehicle_id, sign});
     out.accel_mps2 += a;
     ++out.threats;
     if (e.time_to_closest_s < most_urgent || out.against < 0) {
@@ -103,7 +106,7 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, co
       out.against = o->vehicle_id;
     }
   }
-  latched_.swap(next_);
+  latched.swap(next);
   const double n = out.accel_mps2.norm();
   if (n > a_max_) out.accel_mps2 *= a_max_ / n;
   return out;

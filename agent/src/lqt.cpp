@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/LU>
 
@@ -26,13 +27,18 @@ Lqt::Lqt(const plant::LinearModel& d, const Eigen::MatrixXd& C, const LqtSetting
   const double R = s.input_weight;
   // (1) Riccati iteration from S = C^T Q C until it stops changing.
   S_ = CtQC;
-  for (int it = 0; it < 100000; ++it) {
+  bool converged = false;
+  for (int it = 0; it < kMaxRiccatiIterations && !converged; ++it) {
     const Eigen::MatrixXd K = (B_.transpose() * S_ * A_) / ((B_.transpose() * S_ * B_)(0, 0) + R);
     const Eigen::MatrixXd S_next = A_.transpose() * S_ * (A_ - B_ * K) + CtQC;
     const double change = (S_next - S_).norm();
     S_ = 0.5 * (S_next + S_next.transpose());
-    if (change <= 1e-13 * S_.norm()) break;
+    converged = change <= 1e-13 * S_.norm() && S_.allFinite();
   }
+  if (!converged)
+    throw std::runtime_error("Lqt: the Riccati iteration did not converge in " +
+                             std::to_string(kMaxRiccatiIterations) +
+                             " iterations (is the model stabilizable with these weights?)");
   const double denom = (B_.transpose() * S_ * B_)(0, 0) + R;
   g_.K = (B_.transpose() * S_ * A_) / denom;
   g_.Kv = B_.transpose() / denom;
@@ -59,8 +65,9 @@ namespace {
 /// with the skipped step filled in beside the chain: half the chain's length, same result
 /// up to rounding.
 template <int N, int Q>
-double lqt_control(const Lqt::Gains& g, const Eigen::VectorXd& x_in,
-                   const Eigen::Ref<const Eigen::MatrixXd>& refs, Eigen::MatrixXd* predicted) {
+double lqt_control(const Lqt::Gains& g, const Eigen::Ref<const Eigen::VectorXd>& x_in,
+                   const Eigen::Ref<const Eigen::MatrixXd>& refs, Eigen::MatrixXd* v_store,
+                   Eigen::MatrixXd* predicted) {
   using Mn = Eigen::Matrix<double, N, N>;
   using Mq = Eigen::Matrix<double, N, Q>;
   using Vn = Eigen::Matrix<double, N, 1>;
@@ -68,11 +75,12 @@ double lqt_control(const Lqt::Gains& g, const Eigen::VectorXd& x_in,
   const Mq CtQ = g.CtQ, Vterm = g.Vterm;
   const Vn K = g.K.row(0).transpose(), Kv = g.Kv.row(0).transpose(), x = x_in;
   const Eigen::Index n = g.Acl.rows(), N_ = refs.cols();
-  // Fixed row counts on the column views too, so each column is a fixed-size vector.
-  const Eigen::Map<const Eigen::Matrix<double, Q, Eigen::Dynamic>> r(refs.data(), refs.rows(), N_);
-  thread_local Eigen::MatrixXd v_store;  // column j holds v(k+1+j)
-  v_store.resize(n, N_);
-  Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> v(v_store.data(), n, N_);
+  // Fixed row counts on the column views too, so each column is a fixed-size vector; the
+  // outer stride is the caller's (a block of a taller matrix is read column by column).
+  const Eigen::Map<const Eigen::Matrix<double, Q, Eigen::Dynamic>, 0, Eigen::OuterStride<>> r(
+      refs.data(), refs.rows(), N_, Eigen::OuterStride<>(refs.outerStride()));
+  v_store->resize(n, N_);  // column j holds v(k+1+j); no allocation when already this size
+  Eigen::Map<Eigen::Matrix<double, N, Eigen::Dynamic>> v(v_store->data(), n, N_);
   Vn vj = Vterm * r.col(N_ - 1);                                        // (2)
   v.col(N_ - 1) = vj;
   Eigen::Index j = N_ - 1;
@@ -101,12 +109,17 @@ double lqt_control(const Lqt::Gains& g, const Eigen::VectorXd& x_in,
 
 }  // namespace
 
-double Lqt::control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
-                    Eigen::MatrixXd* predicted) const {
-  if (refs.cols() < 1 || refs.rows() != C_.rows()) throw std::invalid_argument("Lqt::control: bad preview");
-  if (A_.rows() == 2 && C_.rows() == 2)
-    return lqt_control<2, 2>(g_, x, refs, predicted);
-  return lqt_control<Eigen::Dynamic, Eigen::Dynamic>(g_, x, refs, predicted);
+double Lqt::control(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
+                    Workspace* ws, Eigen::MatrixXd* predicted) const {
+  if (x.size() != A_.rows())
+    throw std::invalid_argument("Lqt::control: state has " + std::to_string(x.size()) + " entries, the model " +
+                                std::to_string(A_.rows()));
+  if (refs.cols() < 1 || refs.rows() != C_.rows())
+    throw std::invalid_argument("Lqt::control: preview is " + std::to_string(refs.rows()) + " x " +
+                                std::to_string(refs.cols()) + ", expected " + std::to_string(C_.rows()) +
+                                " rows and at least one column");
+  if (A_.rows() == 2 && C_.rows() == 2) return lqt_control<2, 2>(g_, x, refs, &ws->v, predicted);
+  return lqt_control<Eigen::Dynamic, Eigen::Dynamic>(g_, x, refs, &ws->v, predicted);
 }
 
 }  // namespace skein::agent

@@ -8,7 +8,7 @@
 namespace skein::sim {
 
 monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progress& progress) {
-  auto cache = std::make_shared<const agent::ControllerCache>(sc);
+  auto cache = std::make_shared<const agent::FormationController>(sc);
   std::vector<agent::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
   for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache);

@@ -82,24 +82,38 @@ struct AvoidanceCommand {
   int against = -1;   // the most urgent threat (smallest time to closest approach), -1 none
   int threats = 0;
 };
-/// One vehicle's avoidance against every other vehicle, with the latch per threat.
+/// The encounters a vehicle is in and the sides it chose: the avoider's memory from one
+/// control step to the next (a value, part of the controller's state). Both lists keep
+/// their capacity, so a step does not allocate once they have held every threat.
+struct AvoidanceLatches {
+  struct Latch {
+    int id;
+    int sign;
+  };
+  std::vector<Latch> latched;  // the encounters in progress and their chosen sides
+  std::vector<Latch> next;     // scratch: this step's, built beside `latched`
+  void reserve(std::size_t threats) {
+    latched.reserve(threats);
+    next.reserve(threats);
+  }
+};
+
+/// One vehicle's avoidance against every other vehicle, with the latch per threat. Const:
+/// the latches are the caller's.
 class CollisionAvoider {
  public:
   explicit CollisionAvoider(const AvoidanceParams& p, double a_max_mps2) : p_(p), a_max_(a_max_mps2) {}
   /// The combined command at control step k. Others' positions are carried forward by their
   /// velocity over their sample's age ((k - step) dt: one control period in lockstep).
   AvoidanceCommand step(int self, const Eigen::Vector2d& p_i, const Eigen::Vector2d& v_i,
-                        const std::vector<const VehicleStateMsg*>& others, std::int64_t k, double dt_s);
+                        const std::vector<const VehicleStateMsg*>& others, std::int64_t k, double dt_s,
+                        AvoidanceLatches* latches) const;
+  const AvoidanceParams& params() const { return p_; }
+  double max_accel_mps2() const { return a_max_; }
 
  private:
   AvoidanceParams p_;
   double a_max_;
-  struct Latch {
-    int id;
-    int sign;
-  };
-  std::vector<Latch> latched_;  // the encounters in progress and their chosen sides
-  std::vector<Latch> next_;     // this step's, built beside latched_ (no allocation per step)
 };
 
 }  // namespace skein::agent

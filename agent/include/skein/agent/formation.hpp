@@ -1,5 +1,6 @@
-// Formation geometry: patterns, their schedule, the tangential frame, the leader-generated
-// desired trajectories, and the followers' consensus correction.
+// Formation geometry: patterns, their schedule and the tangential frame in which a
+// follower's slot is placed (formation_reference.hpp turns them into desired
+// trajectories; consensus.hpp corrects them).
 //
 // Tangential frame at leader sample j: t = unit(v_L,xy) while |v_L,xy| >= v_min and v_L
 // does not point against the reference path (dot(v_L, t_path) > 0); otherwise t = t_path,
@@ -9,8 +10,6 @@
 //   v_i,des = v_L + psi_dot e3 x (a_i t + c_i n)    (psi: heading of t)           (2)
 // Pattern changes blend offsets with a smoothstep over transition_s:
 //   o(t) = o_old + (3 s^2 - 2 s^3)(o_new - o_old),  s = (t - t_change) / transition_s
-// Consensus (control.md): follower i shifts its MPC reference by
-//   c_i = gamma * sum_j a_ij (e_j - e_i)        (horizontal components)           (3)
 #pragma once
 
 #include <map>
@@ -19,7 +18,6 @@
 
 #include <Eigen/Core>
 
-#include "skein/agent/messages.hpp"
 
 namespace skein::agent {
 
@@ -67,43 +65,5 @@ inline Eigen::Vector2d formation_tangent(const Eigen::Vector2d& v_L_xy, const Ei
   if (speed >= min_speed_mps && v_L_xy.dot(path_tangent) > 0) return v_L_xy / speed;
   return path_tangent;
 }
-
-/// The leader's trajectory over the horizon, samples j = 0..Np at t0 + j dt, in the world
-/// frame: per axis one 2 x (Np + 1) block, row 0 position (m), row 1 velocity (m/s) (the
-/// layout in which the MPC and the LQT predict, so that it fills by block copies).
-struct LeaderTrajectory {
-  Eigen::Matrix<double, 2, Eigen::Dynamic> x, y, z;
-  void resize(Eigen::Index samples) {
-    x.resize(2, samples);
-    y.resize(2, samples);
-    z.resize(2, samples);
-  }
-  Eigen::Index samples() const { return x.cols(); }
-  void set(Eigen::Index j, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W) {
-    x.col(j) << p_W.x(), v_W.x();
-    y.col(j) << p_W.y(), v_W.y();
-    z.col(j) << p_W.z(), v_W.z();
-  }
-};
-
-/// Fills each follower's reference from the leader's trajectory and its tangents (one per
-/// sample): equations (1)-(2).
-void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
-                         double t0_s, double dt_s, const FormationSchedule& schedule,
-                         std::vector<FormationRefMsg>* refs);
-
-struct ConsensusParams {
-  double gain = 0.3;   // gamma
-  double max_difference_m = 0.5;  // each |e_j - e_i| is clipped to this (saturated consensus)
-  bool all_to_all = true;
-  std::map<int, std::vector<int>> neighbours;  // used when !all_to_all
-  void validate() const;
-};
-
-/// Equation (3) from the neighbours' latest published formation errors:
-///   c_i = gamma * sum_j sat(e_j - e_i),  j over neighbours in Mode::Tracking,
-///   sat(d) = d * min(1, max_difference_m / |d|)  (docs/control.md).
-Eigen::Vector2d consensus_correction(int self_id, const Eigen::Vector2d& e_self,
-                                     const Inbox& inbox, const ConsensusParams& params);
 
 }  // namespace skein::agent

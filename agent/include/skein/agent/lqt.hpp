@@ -1,7 +1,8 @@
 // Discrete linear quadratic tracker (control.md), used as the vertical MPC.
 //
 // x(k+1) = A x + B u,  z = C x,  J = sum (z - r)^T Q (z - r) + u^T R u.
-// Steady-state Riccati solution S (iterated to convergence):
+// Steady-state Riccati solution S (iterated to convergence; the constructor throws
+// std::runtime_error when it has not converged after kMaxRiccatiIterations):
 //   K = (B^T S B + R)^-1 B^T S A,   S = A^T S (A - B K) + C^T Q C               (1)
 // Affine (reference) term over a preview r(k+1..k+N):
 //   v(N) = (I - Acl^T)^-1 C^T Q r(N)    (reference held after the preview)      (2)
@@ -29,16 +30,32 @@ struct LqtSettings {
 
 class Lqt {
  public:
+  static constexpr int kMaxRiccatiIterations = 100000;
+
   Lqt(const plant::LinearModel& discrete, const Eigen::MatrixXd& C, const LqtSettings& s);
 
   const Eigen::MatrixXd& gain() const { return g_.K; }
   const Eigen::MatrixXd& riccati() const { return S_; }
   const LqtSettings& settings() const { return settings_; }
 
-  /// u(k) from (2)-(4); column j of refs is r(k+1+j), j = 0..N-1. Optionally fills the
-  /// predicted closed-loop states x(k+1..k+N) of (5) as columns.
-  double control(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
-                 Eigen::MatrixXd* predicted = nullptr) const;
+  /// The caller's scratch for control(): the v(j) of (3), one column per preview step.
+  /// Sized on first use; a control() with the same preview length then does not allocate.
+  struct Workspace {
+    Eigen::MatrixXd v;
+  };
+
+  /// u(k) from (2)-(4); column j of refs is r(k+1+j), j = 0..N-1 (any outer stride: a block
+  /// of a larger matrix is read as such). Optionally fills the predicted closed-loop states
+  /// x(k+1..k+N) of (5) as columns. Throws std::invalid_argument when x has not one entry
+  /// per state or refs not one row per output.
+  double control(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
+                 Workspace* ws, Eigen::MatrixXd* predicted = nullptr) const;
+  /// The same with a workspace of its own (allocates: for tests and one-off uses).
+  double control(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::MatrixXd>& refs,
+                 Eigen::MatrixXd* predicted = nullptr) const {
+    Workspace ws;
+    return control(x, refs, &ws, predicted);
+  }
 
   /// What control() needs, computed once: the recursions' matrices and their squares.
   struct Gains {

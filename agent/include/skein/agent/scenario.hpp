@@ -11,9 +11,10 @@
 
 #include "skein/agent/attitude.hpp"
 #include "skein/agent/avoidance.hpp"
+#include "skein/agent/consensus.hpp"
 #include "skein/agent/formation.hpp"
 #include "skein/agent/messages.hpp"
-#include "skein/agent/reference.hpp"
+#include "skein/agent/path.hpp"
 #include "skein/plant/disturbance.hpp"
 #include "skein/plant/quadrotor.hpp"
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "skein/agent/messages.hpp"
-#include "skein/agent/reference.hpp"
+#include "skein/agent/path.hpp"
 #include "skein/agent/scenario.hpp"
 
 namespace skein::monitor {

@@ -1,4 +1,4 @@
-#include "skein/agent/reference.hpp"
+#include "skein/agent/path.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,134 @@
+// The formation controller: the outer loops of one vehicle, in either role, as a const
+// description plus a state value and a scratch workspace (Drake's System / Context split,
+// TinyMPC's cache / workspace split).
+//
+//   FormationController   const, built once from the scenario, shareable by every vehicle:
+//                         the MPC and LQT gains, the path and altitude references, the
+//                         formation schedule, the collision avoider's parameters.
+//   ControllerState       a value: everything that carries from one control step to the
+//                         next (role, previous model states, MPC command, dodge, hover
+//                         point, avoidance latches, sequence numbers). Copy it to snapshot,
+//                         assign it to restore, set `role` to change role at a step boundary.
+//   ControllerWorkspace   scratch sized once (previews, MPC/LQT workspaces, the leader's
+//                         path memo); its contents never carry meaning across steps.
+//   ControllerOutput      what one step produces: the attitude command for the airframe,
+//                         the state message, and (leading) one reference per follower.
+//
+// Control step k (t = k dt), from the state x_k the caller gives (measured or estimated):
+//   both:      collision avoidance against the inbox's states (avoidance.hpp) -> tilt offset
+//              and the dodge, a reference shift d with d'' = a_avoid while avoiding, else the
+//              critically damped return d'' = -w^2 d - 2 w d';
+//   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
+//              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
+//              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
+//   follower:  the leader's reference for this vehicle, aged by step index: fresh ->
+//              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
+//              forward), older than hover_timeout_s or none -> hover at the point where it
+//              began; + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
+//   both:      tilt = limit(tilt + du), tilt_out = limit(tilt + a_avoid / g) -> roll, pitch;
+//              a_z from the LQT.
+// A role change (state.role) takes effect at the next step: a follower that starts leading
+// flies the scenario's path and altitude profile from the time it takes over (the path is a
+// function of time, so it continues from where the old leader was meant to be) and issues
+// references to every other follower of the pattern; its own slot stays empty.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skein/agent/attitude.hpp"
+#include "skein/agent/avoidance.hpp"
+#include "skein/agent/formation_reference.hpp"
+#include "skein/agent/lqt.hpp"
+#include "skein/agent/messages.hpp"
+#include "skein/agent/mpc.hpp"
+#include "skein/agent/path.hpp"
+#include "skein/agent/scenario.hpp"
+#include "skein/plant/quadrotor.hpp"
+
+namespace skein::agent {
+
+struct ControllerState {
+  int id = 0;
+  Role role = Role::Follower;
+  double yaw_hold_rad = 0.0;
+  bool have_prev = false;                    // xm_prev holds the previous step's model states
+  std::array<Eigen::Vector4d, 2> xm_prev{};  // horizontal model [p v tilt tilt'] per axis
+  Eigen::Vector2d tilt_cmd = Eigen::Vector2d::Zero();  // the MPC's own command (world tilt)
+  Eigen::Vector2d dodge_m = Eigen::Vector2d::Zero();   // reference shift from avoiding, m
+  Eigen::Vector2d dodge_mps = Eigen::Vector2d::Zero(); // and its rate, m/s
+  bool hovering = false;
+  Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
+  AvoidanceLatches avoidance;
+  std::uint32_t state_sequence = 0;  // of the last state message
+  std::uint32_t ref_sequence = 0;    // of the last references
+
+  /// A vehicle of the scenario before its first step.
+  static ControllerState initial(const Scenario& sc, int id);
+};
+
+struct ControllerOutput {
+  AttitudeCommand command;
+  AvoidanceCommand avoidance;
+  VehicleStateMsg state;
+  std::vector<FormationRefMsg> references;  // leading: one per other follower, else empty
+};
+
+class FormationController;
+
+struct ControllerWorkspace {
+  using Preview = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows: position, velocity
+  explicit ControllerWorkspace(const FormationController& c);
+  Preview refs_x, refs_y, refs_z;  // (2 x Np) per axis: a follower's previews, a dodge's
+  Eigen::VectorXd xa, dU;
+  Eigen::MatrixXd Xa, dUa, Y;      // leader: both horizontal axes, one per column
+  Eigen::MatrixXd z_pred;
+  Lqt::Workspace lqt;
+  ReferenceWorkspace references;
+  LeaderTrajectory traj;           // leader: measured now, then MPC (x, y) and LQT (z)
+  std::vector<Eigen::Vector2d> tangents;
+  // Leader's path memo: step s in column s mod n and again in s mod n + n, so that any n
+  // consecutive steps are contiguous (n = Np + 1). ring_step says which step a slot holds.
+  Preview ring_x, ring_y, ring_z;
+  std::vector<Eigen::Vector2d> ring_t;
+  std::vector<std::int64_t> ring_step;
+  int references_of = -1;          // the leader id output.references are laid out for
+};
+
+class FormationController {
+ public:
+  explicit FormationController(const Scenario& sc);
+
+  const Scenario& scenario() const { return sc_; }
+  const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
+  const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
+
+  /// Step k from the vehicle's own state x (measured or estimated) and its inbox.
+  void step(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox, ControllerState* state,
+            ControllerWorkspace* ws, ControllerOutput* out) const;
+
+ private:
+  using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
+  void fill_ring(std::int64_t k, ControllerWorkspace* ws) const;
+  void lead(std::int64_t k, const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
+            ControllerOutput* out) const;
+  void follow(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox, ControllerState* st,
+              ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis.
+  void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
+             const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
+             ControllerOutput* out) const;
+
+  const Scenario& sc_;
+  IncrementalMpc horizontal_;
+  Lqt vertical_;
+  PathReference path_;
+  AltitudeProfile altitude_;
+  FormationSchedule schedule_;
+  CollisionAvoider avoider_;
+};
+
+}  // namespace skein::agent

@@ -1,0 +1,278 @@
+#include "skein/agent/controller.hpp"
+
+#include <cmath>
+
+namespace skein::agent {
+namespace {
+
+MpcSettings mpc_settings(const ControllerParams& c) {
+  MpcSettings s;
+  s.horizon_steps = c.horizon_steps;
+  s.control_moves = c.control_moves;
+  s.block_steps = c.block_steps;
+  s.output_weights = Eigen::Vector2d(c.mpc_weight_position, c.mpc_weight_velocity);
+  s.move_weight = c.mpc_weight_move;
+  return s;
+}
+
+LqtSettings lqt_settings(const ControllerParams& c) {
+  LqtSettings s;
+  s.preview_steps = c.horizon_steps;
+  s.output_weights = Eigen::Vector2d(c.lqt_weight_altitude, c.lqt_weight_climb_rate);
+  s.input_weight = c.lqt_weight_accel;
+  return s;
+}
+
+Eigen::MatrixXd position_velocity_output() {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
+  C(0, 0) = 1.0;
+  C(1, 1) = 1.0;
+  return C;
+}
+
+}  // namespace
+
+ControllerState ControllerState::initial(const Scenario& sc, int id) {
+  ControllerState s;
+  s.id = id;
+  s.role = sc.spec(id).role;
+  s.yaw_hold_rad = sc.spec(id).initial_yaw_rad;
+  s.avoidance.reserve(sc.vehicles.size());
+  return s;
+}
+
+ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
+  const Scenario& sc = c.scenario();
+  const int Np = sc.controller.horizon_steps;
+  refs_x.resize(2, Np);
+  refs_y.resize(2, Np);
+  refs_z.resize(2, Np);
+  xa.resize(c.horizontal().augmented_states());
+  dU.resize(sc.controller.control_moves);
+  // Every vehicle can take the lead: the leader's buffers are sized for all of them.
+  traj.resize(Np + 1);
+  tangents.resize(static_cast<size_t>(Np + 1));
+  Xa.resize(c.horizontal().augmented_states(), 2);
+  dUa.resize(sc.controller.control_moves, 2);
+  Y.resize(static_cast<Eigen::Index>(Np) * c.horizontal().outputs(), 2);
+  z_pred.resize(2, Np);
+  lqt.v.resize(2, Np);
+  const Eigen::Index n = Np + 1;
+  ring_x.resize(2, 2 * n);
+  ring_y.resize(2, 2 * n);
+  ring_z.resize(2, 2 * n);
+  ring_t.resize(static_cast<size_t>(2 * n));
+  ring_step.assign(static_cast<size_t>(n), -1);
+  references.psi_dot.reserve(static_cast<size_t>(n));
+  references.slots.reserve(sc.vehicles.size());
+  references.offsets.reserve(sc.vehicles.size());
+}
+
+FormationController::FormationController(const Scenario& sc)
+    : sc_(sc),
+      horizontal_(plant::discretize_zoh(inner_loop_model(sc.vehicle, sc.controller.attitude), sc.control_dt_s),
+                  position_velocity_output(), mpc_settings(sc.controller)),
+      vertical_(plant::discretize_zoh(vertical_model(sc.vehicle), sc.control_dt_s), Eigen::MatrixXd::Identity(2, 2),
+                lqt_settings(sc.controller)),
+      path_(sc.path),
+      altitude_(sc.altitude),
+      schedule_(sc.schedule()),
+      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)) {}
+
+void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox,
+                               ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  out->avoidance = AvoidanceCommand{};
+  if (sc_.avoidance.enabled) {
+    out->avoidance = avoider_.step(st->id, x.p_W.head<2>(), x.v_W.head<2>(), inbox.states, k, sc_.control_dt_s,
+                                   &st->avoidance);
+    // The dodge: the avoidance acceleration integrated into a reference shift while
+    // avoiding, then returned to zero by a critically damped second-order law.
+    const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
+    st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
+                                                 : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
+                     dt;
+    st->dodge_m += st->dodge_mps * dt;
+  }
+  VehicleStateMsg& msg = out->state;
+  if (st->role == Role::Leader) {
+    lead(k, x, st, ws, out);
+  } else {
+    out->references.clear();
+    follow(k, x, inbox, st, ws, out);
+  }
+  // The vehicle publishes what it knows of itself: the state it was given.
+  const AttitudeCommand& cmd = out->command;
+  const plant::Euler e = plant::euler_from_quaternion(x.q_WB);
+  msg.vehicle_id = st->id;
+  msg.role = st->role;
+  msg.step = k;
+  msg.t_s = t;
+  msg.sequence = ++st->state_sequence;
+  msg.p_W = x.p_W;
+  msg.v_W = x.v_W;
+  msg.euler_rad = Eigen::Vector3d(e.roll_rad, e.pitch_rad, e.yaw_rad);
+  msg.w_B = x.w_B;
+  msg.thrust_N = collective_thrust(x, cmd.accel_z_mps2, sc_.vehicle);
+  msg.attitude_cmd_rad = Eigen::Vector3d(cmd.attitude.roll_rad, cmd.attitude.pitch_rad, cmd.attitude.yaw_rad);
+  msg.accel_z_cmd_mps2 = cmd.accel_z_mps2;
+  msg.avoiding_id = out->avoidance.against;
+  msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
+}
+
+void FormationController::fill_ring(std::int64_t k, ControllerWorkspace* ws) const {
+  const std::int64_t n = static_cast<std::int64_t>(ws->ring_step.size());
+  for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
+    if (ws->ring_step[static_cast<size_t>(i)] == s) continue;
+    const double t = static_cast<double>(s) * sc_.control_dt_s;
+    const PathSample p = path_.at(t);
+    const AltitudeSample a = altitude_.at(t);
+    for (const std::int64_t c : {i, i + n}) {
+      ws->ring_x.col(c) = Eigen::Vector2d(p.p_W.x(), p.v_W.x());
+      ws->ring_y.col(c) = Eigen::Vector2d(p.p_W.y(), p.v_W.y());
+      ws->ring_z.col(c) = Eigen::Vector2d(a.z_m, a.vz_mps);
+      ws->ring_t[static_cast<size_t>(c)] = p.tangent_W;
+    }
+    ws->ring_step[static_cast<size_t>(i)] = s;
+  }
+}
+
+void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, ControllerState* st,
+                               ControllerWorkspace* ws, ControllerOutput* out) const {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s, t = static_cast<double>(k) * dt;
+  if (ws->references_of != st->id) {  // laid out once per leader (allocates only then)
+    out->references.clear();
+    for (int f : sc_.follower_ids()) {
+      if (f == st->id) continue;
+      FormationRefMsg r;
+      r.follower_id = f;
+      r.leader_id = st->id;
+      r.dt_s = dt;
+      out->references.push_back(r);
+    }
+    ws->references_of = st->id;
+  }
+  fill_ring(k, ws);
+  const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
+  out->state.mode = Mode::Tracking;
+  out->state.formation_error_m.setZero();
+  track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
+        PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, st, ws, out);
+
+  // Leader's trajectory over the horizon -> every follower's desired trajectory.
+  LeaderTrajectory& traj = ws->traj;
+  traj.set(0, x.p_W, x.v_W);
+  for (int j = 0; j <= Np; ++j)
+    ws->tangents[static_cast<size_t>(j)] =
+        formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
+                          sc_.controller.tangent_min_speed_mps);
+  generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references);
+  ++st->ref_sequence;
+  for (FormationRefMsg& r : out->references) {
+    r.issue_step = k;
+    r.issue_t_s = t;
+    r.sequence = st->ref_sequence;
+  }
+}
+
+void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox,
+                                 ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s;
+  const FormationRefMsg* ref = inbox.reference;
+  const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt : 1e300;
+  Mode mode = Mode::Tracking;
+  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s) {
+    mode = Mode::Hover;
+  } else if (age_s > sc_.controller.reference_timeout_s) {
+    mode = Mode::Extrapolating;
+  }
+  if (mode == Mode::Hover) {
+    if (!st->hovering) st->hover_point_W = x.p_W;
+    st->hovering = true;
+    const Eigen::Vector3d& h = st->hover_point_W;
+    for (int m = 0; m < Np; ++m) {
+      ws->refs_x.col(m) << h.x(), 0.0;
+      ws->refs_y.col(m) << h.y(), 0.0;
+      ws->refs_z.col(m) << h.z(), 0.0;
+    }
+    out->state.formation_error_m.setZero();
+  } else {
+    st->hovering = false;
+    Eigen::Vector3d p, v;
+    ref->sample(k, &p, &v);
+    const Eigen::Vector3d e = x.p_W - p;
+    out->state.formation_error_m = e;
+    const double scale = out->avoidance.threats > 0 ? sc_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
+    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, sc_.controller.consensus);
+    for (int m = 0; m < Np; ++m) {
+      ref->sample(k + m + 1, &p, &v);
+      ws->refs_x.col(m) << p.x() + c.x(), v.x();
+      ws->refs_y.col(m) << p.y() + c.y(), v.y();
+      ws->refs_z.col(m) << p.z(), v.z();
+    }
+  }
+  out->state.mode = mode;
+  track(PreviewView(ws->refs_x.data(), 2, Np), PreviewView(ws->refs_y.data(), 2, Np),
+        PreviewView(ws->refs_z.data(), 2, Np), false, x, st, ws, out);
+}
+
+void FormationController::track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
+                                const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
+                                ControllerOutput* out) const {
+  const WorldTilt wt = world_tilt(x);
+  Eigen::Vector2d tilt = st->tilt_cmd;
+  const double* R[2] = {rx.data(), ry.data()};  // each axis's preview, stacked y(k+1..k+Np)
+  if (!st->dodge_m.isZero() || !st->dodge_mps.isZero()) {
+    // The reference moves with the dodge, so the MPC tracks the avoidance instead of
+    // fighting it (docs/avoidance.md); previewed at constant rate.
+    ws->refs_x = rx;  // the leader's previews are its ring's; a follower's are these already
+    ws->refs_y = ry;
+    for (Eigen::Index m = 0; m < ws->refs_x.cols(); ++m) {
+      const Eigen::Vector2d d = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * sc_.control_dt_s);
+      ws->refs_x.col(m) += Eigen::Vector2d(d.x(), st->dodge_mps.x());
+      ws->refs_y.col(m) += Eigen::Vector2d(d.y(), st->dodge_mps.y());
+    }
+    R[0] = ws->refs_x.data();
+    R[1] = ws->refs_y.data();
+  }
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Vector4d xm(x.p_W(a), x.v_W(a), wt.tilt(a), wt.rate_per_s(a));
+    if (!st->have_prev) st->xm_prev[a] = xm;
+    horizontal_.augment(xm, st->xm_prev[a], &ws->xa);
+    st->xm_prev[a] = xm;
+    const Eigen::Map<const Eigen::VectorXd> rs(R[a], rx.size());
+    if (predict) {
+      horizontal_.moves(ws->xa, rs, &ws->dU);
+      ws->Xa.col(a) = ws->xa;
+      ws->dUa.col(a) = ws->dU;
+    } else {
+      horizontal_.first_move(ws->xa, rs, &ws->dU);
+    }
+    tilt(a) += ws->dU(0);
+  }
+  LeaderTrajectory& traj = ws->traj;
+  if (predict) {
+    horizontal_.predict(ws->Xa, ws->dUa, &ws->Y);  // both axes at once
+    Eigen::Map<Eigen::VectorXd>(traj.x.col(1).data(), ws->Y.rows()) = ws->Y.col(0);  // the same layout, stacked
+    Eigen::Map<Eigen::VectorXd>(traj.y.col(1).data(), ws->Y.rows()) = ws->Y.col(1);
+  }
+  st->have_prev = true;
+  st->tilt_cmd = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);
+
+  const Eigen::Vector2d xz(x.p_W.z(), x.v_W.z());
+  AttitudeCommand& cmd = out->command;
+  cmd.accel_z_mps2 = vertical_.control(xz, rz, &ws->lqt, predict ? &ws->z_pred : nullptr);
+  if (predict) traj.z.rightCols(ws->z_pred.cols()) = ws->z_pred;
+  // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
+  // the tilt limit; the MPC keeps its own command sequence in tilt_cmd.
+  const AvoidanceCommand& av = out->avoidance;
+  const Eigen::Vector2d tilt_out =
+      av.threats > 0 ? limit_tilt(st->tilt_cmd + av.accel_mps2 / sc_.vehicle.gravity_mps2,
+                                  sc_.controller.attitude.tilt_limit_rad)
+                     : st->tilt_cmd;
+  cmd.attitude = tilt_to_attitude(tilt_out, st->yaw_hold_rad);
+}
+
+}  // namespace skein::agent
