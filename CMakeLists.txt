@@ -17,6 +17,9 @@ include(SkeinHelpers)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Eigen checks a run-time "no malloc" flag (tests/test_controller.cpp sets it around the
+# control ticks). Defined for every target, so every translation unit sees one Eigen.
+add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 

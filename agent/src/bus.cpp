@@ -9,6 +9,11 @@ void InMemoryBus::commit() {
   pending_refs_.clear();
 }
 
+void InMemoryBus::remove(int id) {
+  states_.erase(id);
+  pending_states_.erase(id);
+}
+
 Inbox InMemoryBus::inbox_for(int id) const {
   Inbox in;
   const auto it = refs_.find(id);

@@ -33,7 +33,8 @@ Lqt::Lqt(const plant::LinearModel& d, const Eigen::MatrixXd& C, const LqtSetting
     const Eigen::MatrixXd S_next = A_.transpose() * S_ * (A_ - B_ * K) + CtQC;
     const double change = (S_next - S_).norm();
     S_ = 0.5 * (S_next + S_next.transpose());
-    converged = change <= 1e-13 * S_.norm() && S_.allFinite();
+    const double size = S_.norm();  // infinite once S overflows: no solution, not convergence
+    converged = std::isfinite(size) && change <= 1e-13 * size;
   }
   if (!converged)
     throw std::runtime_error("Lqt: the Riccati iteration did not converge in " +

@@ -25,6 +25,9 @@ class InMemoryBus final : public Bus {
   void publish(const VehicleStateMsg& msg) override { pending_states_[msg.vehicle_id] = msg; }
   void publish(const FormationRefMsg& msg) override { pending_refs_[msg.follower_id] = msg; }
   void commit();
+  /// A lost vehicle: its state is no longer delivered. References it issued stay with
+  /// their followers (what a follower has received, it keeps).
+  void remove(int id);
   /// The committed samples vehicle `id` may read (everything but its own state).
   Inbox inbox_for(int id) const;
   /// The committed state samples, ordered by vehicle id.
