@@ -14,19 +14,22 @@ SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-$SRC/build/bin}
 export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"
 WORK=$(mktemp -d /tmp/skein-bench.XXXXXX)
-trap 'pkill -f "ddsperf.*pong" 2>/dev/null || true; rm -rf "$WORK"' EXIT
+source "$SRC/scripts/slot.sh"   # DDS domains of this run's slot: other swarms are not disturbed
+pong=""
+trap '[ -n "$pong" ] && kill "$pong" 2>/dev/null; rm -rf "$WORK"' EXIT
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(date -u +%F)"
 
 echo "== 1. ddsperf ping-pong (round trip, 12-byte samples, 5 s)"
-ddsperf -D 7 pong > /dev/null 2>&1 &
-ddsperf -D 5 ping 2>&1 | grep -E ' size 12 ' | tail -1 | sed 's/^.*size/  size/'
-pkill -f "ddsperf.*pong" || true
+ddsperf -i "$(skein_domain 0)" -D 7 pong > /dev/null 2>&1 &
+pong=$!
+ddsperf -i "$(skein_domain 0)" -D 5 ping 2>&1 | grep -E ' size 12 ' | tail -1 | sed 's/^.*size/  size/'
+kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
 
 echo "== 2. one way, agent process -> agent process and -> monitor (leader + 2 followers reading each other, realtime x1, 20 s)"
 python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/s3.yaml"
-"$BIN/skein" run "$WORK/s3.yaml" --mode realtime --speed 1 --domain 60 --out "$WORK/s3" -q
+"$BIN/skein" run "$WORK/s3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/s3" -q
 grep -h "latency, publication to take" "$WORK/s3/logs/agent-1.log" "$WORK/s3/logs/agent-2.log" | sed 's/^.*skein-agent/  follower/'
 json "$WORK/s3/summary.json" '"  monitor, states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
 
@@ -37,7 +40,7 @@ for spec in "24 ring" "48 ring" "64 ring" "24 all"; do
   python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([ "$2" = all ] && echo --all-to-all)
   start=$(date +%s.%N)
   set +e
-  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain 61 --out "$WORK/n$n$2" -q --presence-timeout 120
+  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --presence-timeout 120
   rc=$?
   set -e
   cpu=$(ps -o cputime= $$ >/dev/null; echo)
@@ -59,7 +62,7 @@ done
 echo "== 4. lockstep speed"
 for s in square_straight ring12_circuit; do
   start=$(date +%s.%N)
-  "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain 62 --out "$WORK/ls-$s" -q
+  "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain "$(skein_domain 3)" --out "$WORK/ls-$s" -q
   python3 -c "
 import time, json
 d = json.load(open('$WORK/ls-$s/summary.json'))

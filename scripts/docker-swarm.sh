@@ -4,21 +4,26 @@
 # configuration bound to its eth0 and unicast peers at the other containers' addresses.
 #
 # usage: scripts/docker-swarm.sh SCENARIO [--mode lockstep|realtime] [--speed X]
-#                                [--out DIR] [--build DIR] [--print-compose]
+#                                [--out DIR] [--build DIR] [--project NAME] [--subnet A.B.C]
+#                                [--print-compose]
+#   --project NAME    compose project name (default skein<pid>): its containers and network
+#   --subnet A.B.C    the compose network's /24 (default 10.78.0); two swarms at once need two
 #   --print-compose   write the compose file to stdout and run nothing
 # Needs a running Docker engine and docker-compose (Debian: docker.io, docker-compose).
 # The image is built FROM scratch out of this build's binaries and their libraries.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/.." && pwd)
-scenario="" mode=lockstep speed=1 out="" build="$SRC/build" print=0
+scenario="" mode=lockstep speed=1 out="" build="$SRC/build" print=0 project=skein$$ subnet=10.78.0
 while [ $# -gt 0 ]; do
   case "$1" in
     --mode) mode=$2; shift 2 ;;
     --speed) speed=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
+    --project) project=$2; shift 2 ;;
+    --subnet) subnet=$2; shift 2 ;;
     --print-compose) print=1; shift ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "docker-swarm.sh: unknown option '$1'" >&2; exit 2 ;;
     *) scenario=$1; shift ;;
   esac
@@ -28,8 +33,6 @@ done
 name=$(sed -n 's/^name: *//p' "$scenario" | head -1)
 ids=$(python3 -c "import re,sys; print(' '.join(re.findall(r'id: *(\d+)', open(sys.argv[1]).read().split('formation:')[0])))" "$scenario")
 out=${out:-$SRC/runs/docker-$name}
-subnet=10.78.0
-project=skein$$
 
 compose() {
   local peers=() i=10

@@ -13,7 +13,13 @@ using namespace skein;
 
 namespace {
 
-constexpr dds_domainid_t kDomain = 201;
+// The last domain of this run's slot (scripts/slot.sh: 10 + 20 SKEIN_SLOT + 19), so that
+// suites running side by side never share one; without SKEIN_SLOT, a slot from the pid.
+const dds_domainid_t kDomain = [] {
+  const char* slot = std::getenv("SKEIN_SLOT");
+  const int n = slot && *slot ? std::atoi(slot) : static_cast<int>(getpid() % 11);
+  return static_cast<dds_domainid_t>(10 + 20 * n + 19);
+}();
 
 template <class Pred>
 bool eventually(Pred p, double timeout_s = 5.0) {

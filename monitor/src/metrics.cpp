@@ -243,7 +243,9 @@ Summary FlightRecorder::finish() const {
       while (j < t_series_.size() && t_series_[j] < t_series_[i] + c.settle_window_s &&
              max_err_series_[j] <= c.settled_error_m)
         ++j;
-      if (j == t_series_.size() || t_series_[j] >= t_series_[i] + c.settle_window_s) {
+      // Settled at i only when a whole window from i was recorded below the threshold: a
+      // run that ends (or is stopped) before the window is over has not shown it settled.
+      if (j < t_series_.size() && t_series_[j] >= t_series_[i] + c.settle_window_s) {
         settled = t_series_[i] - te;
         break;
       }

@@ -3,7 +3,7 @@
 # vehicle): each keeps the safe radius and meets its criteria, and the monitor's summary
 # counts the activations and the time spent avoiding.
 source "$(dirname "$0")/lib.sh"
-domain=46
+domain=$(skein_domain 8)  # 8-11
 for c in headon crossing turn four_swap; do
   s="$SRC/scenarios/avoidance/$c.yaml"
   set +e

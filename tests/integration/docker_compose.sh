@@ -7,6 +7,10 @@
 source "$(dirname "$0")/lib.sh"
 command -v dockerd >/dev/null && command -v docker-compose >/dev/null \
   || { echo "SKIP: docker.io / docker-compose not installed"; exit 77; }
+# One engine serves every suite on the machine: the test holds a machine-wide lock while it
+# uses it (or starts and stops its own), waiting at most 10 minutes for another suite's turn.
+exec {engine_lock}> /tmp/skein-docker-engine.lock
+flock -w 600 $engine_lock || fail "another suite held the Docker engine for 10 minutes"
 started=""
 if ! docker info >/dev/null 2>&1; then
   [ "$(id -u)" = 0 ] || { echo "SKIP: no Docker engine running and not root to start one"; exit 77; }
@@ -15,13 +19,15 @@ if ! docker info >/dev/null 2>&1; then
   for _ in $(seq 100); do docker info >/dev/null 2>&1 && break; sleep 0.2; done
   docker info >/dev/null 2>&1 || { echo "SKIP: the Docker engine does not start here: $(tail -n 2 "$WORK/dockerd.log")"; kill $started; exit 77; }
 fi
-stop_engine() { cleanup; [ -n "$started" ] && { kill "$started"; wait "$started" 2>/dev/null || true; }; }
-trap stop_engine EXIT
+stop_engine() { [ -n "$started" ] && { kill "$started"; wait_for "$started" 30 || true; }; }
+EXTRA_CLEANUP+=(stop_engine)
+project=skein-it$SKEIN_SLOT-$$
 s="$SRC/scenarios/square_straight.yaml"
 "$BIN/skein" sim "$s" --out "$WORK/sim" -q
-"$SRC/scripts/docker-swarm.sh" "$s" --mode lockstep --build "$(dirname "$BIN")" --out "$WORK/dk" > "$WORK/dk.out" 2>&1 \
+"$SRC/scripts/docker-swarm.sh" "$s" --mode lockstep --build "$(dirname "$BIN")" \
+  --project "$project" --subnet "10.78.$SKEIN_SLOT" --out "$WORK/dk" > "$WORK/dk.out" 2>&1 \
   || fail "docker-compose flight failed: $(tail -n 15 "$WORK/dk.out")"
 cmp "$WORK/sim/timeseries.csv" "$WORK/dk/out/timeseries.csv" || fail "containerised CSV differs from skein sim"
 grep -q "internal: true" "$WORK/dk/docker-compose.yml" || fail "compose network is not internal"
-[ -z "$(docker ps -q --filter "name=skein")" ] || fail "containers left running"
+[ -z "$(docker ps -aq --filter "label=com.docker.compose.project=$project")" ] || fail "containers left running"
 pass "docker-compose: 5 containers, lockstep CSV identical to skein sim ($(($(wc -l < "$WORK/sim/timeseries.csv") - 1)) rows)"

@@ -4,7 +4,7 @@
 # row, the dead follower's up to its death.
 source "$(dirname "$0")/lib.sh"
 s=square_straight
-"$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode realtime --speed 5 --domain 41 --out "$WORK/k" -q \
+"$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode realtime --speed 5 --domain "$(skein_domain 4)" --out "$WORK/k" -q \
   > "$WORK/run.out" 2>&1 &
 PIDS+=($!)
 run=$!
@@ -13,11 +13,11 @@ for _ in $(seq 200); do
   [ -f "$WORK/k/link.csv" ] && [ "$(wc -l < "$WORK/k/link.csv")" -gt 1000 ] && break
   sleep 0.1
 done
-victim=$(pgrep -f -- "skein-agent .*--id 3 .*--domain 41" || true)
+victim=$(pgrep -P "$run" -f -- "skein-agent .*--id 3 " || true)  # the launcher's child
 [ -n "$victim" ] || fail "agent 3 not found"
 kill -KILL "$victim"
 killed_at=$(date +%s.%N)
-wait "$run" || true
+wait_for "$run" 120 || true
 grep -q "vehicle 3 silent" "$WORK/k/logs/monitor.log" || fail "monitor did not report vehicle 3 silent"
 detected=$(json "$WORK/k/summary.json" '[s["detected_after_s"] for s in d["link"]["silent"] if s["id"] == 3][0]')
 python3 -c "import sys; sys.exit(0 if $detected <= 1.0 else 1)" || fail "silence reported after $detected s"

@@ -4,7 +4,7 @@
 # monitor writes what it recorded, and every process exits 130.
 source "$(dirname "$0")/lib.sh"
 s="$SRC/scenarios/square_straight.yaml"
-common=(--scenario "$s" --mode realtime --domain 48)
+common=(--scenario "$s" --mode realtime --domain "$(skein_domain 12)")
 "$BIN/skein-monitor" "${common[@]}" --out "$WORK/out" -q > "$WORK/monitor.log" 2>&1 & PIDS+=($!); mon=$!
 for id in 1 2 3; do
   "$BIN/skein-agent" "${common[@]}" --id $id -q > "$WORK/a$id.log" 2>&1 & PIDS+=($!); eval "f$id=$!"
@@ -18,7 +18,7 @@ done
 kill -INT $leader
 t0=$(date +%s.%N)
 for p in $leader $f1 $f2 $f3 $mon; do
-  set +e; wait $p; rc=$?; set -e
+  set +e; wait_for $p 30; rc=$?; set -e
   [ $rc -eq 130 ] || fail "process $p exited $rc, expected 130: $(tail -n 3 "$WORK"/*.log)"
 done
 took=$(python3 -c "import time; print(round(time.time() - $t0, 2))")

@@ -1,20 +1,43 @@
-# Shared by the integration tests: paths, a scratch folder, cleanup of what a test started,
-# and small assertions. Every test uses its own DDS domain and the shipped loopback config.
+# Shared by the integration tests: paths, this run's slot of the machine (DDS domains and
+# namespace names, scripts/slot.sh), a scratch folder, cleanup of what the test started and
+# small assertions. Every test runs in a process group of its own (it re-executes itself
+# under setsid) and at the end kills that group only: nothing another run started is touched.
 set -euo pipefail
+if [ -z "${SKEIN_IT_GROUP:-}" ]; then
+  export SKEIN_IT_GROUP=1
+  exec setsid --wait bash "$0" "$@"
+fi
 BIN=${1:?usage: $0 BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$SRC/scripts/slot.sh"
 export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"
 WORK=$(mktemp -d /tmp/skein-it.XXXXXX)
 PIDS=()
+EXTRA_CLEANUP=()   # commands a test adds (namespaces, engines), run before the group is killed
 cleanup() {
+  local c
+  for c in "${EXTRA_CLEANUP[@]:-}"; do [ -n "$c" ] && eval "$c" || true; done
   for p in "${PIDS[@]:-}"; do [ -n "$p" ] && kill -TERM "$p" 2>/dev/null || true; done
   sleep 0.2
-  for p in "${PIDS[@]:-}"; do [ -n "$p" ] && kill -KILL "$p" 2>/dev/null || true; done
+  # Everything left in this test's process group (not the test itself).
+  for p in $(pgrep -g $$ 2>/dev/null || true); do [ "$p" != $$ ] && kill -KILL "$p" 2>/dev/null || true; done
   [ -n "${KEEP_WORK:-}" ] || rm -rf "$WORK"
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 pass() { echo "ok: $*"; }
-# Processes whose command line mentions this test's domain (what must not survive).
-survivors() { pgrep -f -- "--domain $1( |\$)" || true; }
+# Processes of this test's group whose command line names a DDS domain (what must not survive).
+survivors() { pgrep -g $$ -f -- "--domain $1( |\$)" || true; }
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+# wait_for PID SECONDS: waits for a child with a bound; its exit status, or fails on time-out.
+wait_for() {
+  local pid=$1 limit=$2 t=0
+  while kill -0 "$pid" 2>/dev/null; do
+    [ $t -lt $((limit * 50)) ] || fail "process $pid still running after ${limit} s"
+    sleep 0.02
+    t=$((t + 1))
+  done
+  local rc=0
+  wait "$pid" || rc=$?
+  return $rc
+}

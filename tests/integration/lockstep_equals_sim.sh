@@ -3,7 +3,7 @@
 # `skein sim`: the square formation, the 12-vehicle two-ring swarm, and the four-follower
 # swap through the centre with collision avoidance (every vehicle reads every other).
 source "$(dirname "$0")/lib.sh"
-domain=30
+domain=$(skein_domain 0)  # 0-2
 for s in square_turns ring12_circuit avoidance/four_swap; do
   "$BIN/skein" sim "$SRC/scenarios/$s.yaml" --out "$WORK/sim-$s" -q || fail "$s: skein sim failed"
   start=$(date +%s.%N)

@@ -14,48 +14,49 @@
 # Needs root and `ip netns`; exits 77 (skipped) without them.
 source "$(dirname "$0")/lib.sh"
 [ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
-NS=(skn-br skn-h0 skn-h1 skn-h2)
-for ns in "${NS[@]}"; do ip netns del "$ns" 2>/dev/null || true; done
-ip netns add skn-br 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
+# Names from this run's slot (scripts/slot.sh): another suite's namespaces are never touched.
+P=skn$SKEIN_SLOT
+NS=($P-br $P-h0 $P-h1 $P-h2)
+for ns in "${NS[@]}"; do ip netns del "$ns" 2>/dev/null || true; done  # a crashed run of this slot
+ip netns add $P-br 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
 netns_cleanup() {
-  cleanup
   for ns in "${NS[@]}"; do
     for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
     ip netns del "$ns" 2>/dev/null || true
   done
 }
-trap netns_cleanup EXIT
-ip -n skn-br link add skbr0 type bridge
-ip -n skn-br link set skbr0 up
+EXTRA_CLEANUP+=(netns_cleanup)
+ip -n $P-br link add sk${SKEIN_SLOT}br type bridge
+ip -n $P-br link set sk${SKEIN_SLOT}br up
 peers=()
 for h in 0 1 2; do
-  ip netns add skn-h$h
-  ip -n skn-h$h link set lo up
-  ip link add skv$h netns skn-h$h type veth peer name skb$h netns skn-br
-  ip -n skn-h$h addr add 10.77.0.$((h + 1))/24 dev skv$h
-  ip -n skn-h$h link set skv$h up
-  ip -n skn-br link set skb$h master skbr0 up
+  ip netns add $P-h$h
+  ip -n $P-h$h link set lo up
+  ip link add sk${SKEIN_SLOT}v$h netns $P-h$h type veth peer name sk${SKEIN_SLOT}b$h netns $P-br
+  ip -n $P-h$h addr add 10.77.0.$((h + 1))/24 dev sk${SKEIN_SLOT}v$h
+  ip -n $P-h$h link set sk${SKEIN_SLOT}v$h up
+  ip -n $P-br link set sk${SKEIN_SLOT}b$h master sk${SKEIN_SLOT}br up
   peers+=(--peer 10.77.0.$((h + 1)))
 done
-for h in 0 1 2; do "$SRC/scripts/dds-config.sh" --interface skv$h "${peers[@]}" > "$WORK/h$h.xml"; done
-ip netns exec skn-h0 ping -c1 -W1 10.77.0.3 >/dev/null 2>&1 || ip netns exec skn-h0 bash -c 'exec 3<>/dev/tcp/10.77.0.3/9' 2>/dev/null || true
+for h in 0 1 2; do "$SRC/scripts/dds-config.sh" --interface sk${SKEIN_SLOT}v$h "${peers[@]}" > "$WORK/h$h.xml"; done
+ip netns exec $P-h0 ping -c1 -W1 10.77.0.3 >/dev/null 2>&1 || ip netns exec $P-h0 bash -c 'exec 3<>/dev/tcp/10.77.0.3/9' 2>/dev/null || true
 
 # Loss on host 1, both directions.
-ip netns exec skn-h1 nft -f - <<'NFT'
+ip netns exec $P-h1 nft -f - <<'NFT'
 table inet skein_loss {
   chain out { type filter hook output priority 0; meta l4proto udp numgen random mod 100 < 10 drop; }
   chain in  { type filter hook input priority 0; meta l4proto udp numgen random mod 100 < 10 drop; }
 }
 NFT
-if ip netns exec skn-h1 tc qdisc add dev skv1 root netem delay 30ms 2>/dev/null; then
+if ip netns exec $P-h1 tc qdisc add dev sk${SKEIN_SLOT}v1 root netem delay 30ms 2>/dev/null; then
   echo "latency: 30 ms netem delay on host 1"
 else
   echo "latency: SKIPPED, this kernel has no sch_netem (tc netem); loss and partition still run"
 fi
 
 s="$SRC/scenarios/square_straight.yaml"
-common=(--scenario "$s" --mode realtime --domain 45)
-on() { local h=$1; shift; ip netns exec skn-h$h env CYCLONEDDS_URI="file://$WORK/h$h.xml" "$@"; }
+common=(--scenario "$s" --mode realtime --domain "$(skein_domain 13)")
+on() { local h=$1; shift; ip netns exec $P-h$h env CYCLONEDDS_URI="file://$WORK/h$h.xml" "$@"; }
 on 0 "$BIN/skein-monitor" "${common[@]}" --out "$WORK/out" -q > "$WORK/monitor.log" 2>&1 &
 PIDS+=($!); monitor=$!
 on 0 "$BIN/skein-agent" "${common[@]}" --id 0 --speed 4 --wait-monitors 1 -q > "$WORK/a0.log" 2>&1 & PIDS+=($!)
@@ -69,10 +70,10 @@ for _ in $(seq 300); do
   sleep 0.1
 done
 [ -f "$WORK/out/link.csv" ] || fail "the swarm did not start: $(tail -n 3 "$WORK"/*.log)"
-ip -n skn-br link set skb2 down
+ip -n $P-br link set sk${SKEIN_SLOT}b2 down
 sleep 2
-ip -n skn-br link set skb2 up
-set +e; wait $monitor; rc=$?; set -e
+ip -n $P-br link set sk${SKEIN_SLOT}b2 up
+set +e; wait_for $monitor 150; rc=$?; set -e
 [ $rc -le 1 ] || fail "monitor exited $rc: $(tail -n 5 "$WORK/monitor.log")"
 
 grep -q "vehicle 3 silent" "$WORK/monitor.log" || fail "follower 3 never reported silent"

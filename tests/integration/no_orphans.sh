@@ -4,7 +4,7 @@
 source "$(dirname "$0")/lib.sh"
 s="$SRC/scenarios/square_straight.yaml"
 for how in INT KILL; do
-  domain=$([ $how = INT ] && echo 43 || echo 44)
+  domain=$(skein_domain $([ $how = INT ] && echo 6 || echo 7))
   "$BIN/skein" run "$s" --mode realtime --speed 1 --domain $domain --out "$WORK/$how" -q > "$WORK/$how.out" 2>&1 &
   run=$!
   PIDS+=($run)
@@ -15,7 +15,7 @@ for how in INT KILL; do
   done
   [ "$(survivors $domain | wc -l)" -ge 5 ] || fail "$how: the swarm did not start"
   kill -$how $run
-  set +e; wait $run; rc=$?; set -e
+  set +e; wait_for $run 30; rc=$?; set -e
   for _ in $(seq 50); do [ -z "$(survivors $domain)" ] && break; sleep 0.1; done
   left=$(survivors $domain)
   [ -z "$left" ] || fail "$how: left behind: $(ps -o pid,args -p $(echo $left | tr ' ' ,))"

@@ -6,7 +6,7 @@
 # are in the summary.
 source "$(dirname "$0")/lib.sh"
 s=square_straight
-"$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode realtime --speed 10 --domain 40 --out "$WORK/rt" -q \
+"$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode realtime --speed 10 --domain "$(skein_domain 3)" --out "$WORK/rt" -q \
   || { cat "$WORK/rt/summary.txt" 2>/dev/null; fail "realtime run exited $?"; }
 [ "$(json "$WORK/rt/summary.json" 'd["pass"]')" = True ] || fail "criteria failed"
 [ "$(json "$WORK/rt/summary.json" 'd["link"]["mode"]')" = realtime ] || fail "no link statistics"

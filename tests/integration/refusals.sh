@@ -4,12 +4,12 @@
 # is unaffected.
 source "$(dirname "$0")/lib.sh"
 s="$SRC/scenarios/square_straight.yaml"
-"$BIN/skein-agent" --scenario "$s" --id 1 --domain 42 --presence-timeout 30 > "$WORK/first.log" 2>&1 &
+"$BIN/skein-agent" --scenario "$s" --id 1 --domain "$(skein_domain 5)" --presence-timeout 30 > "$WORK/first.log" 2>&1 &
 PIDS+=($!)
 first=$!
 sleep 1
 set +e
-"$BIN/skein-agent" --scenario "$s" --id 1 --domain 42 --presence-timeout 20 > "$WORK/dup.log" 2>&1
+"$BIN/skein-agent" --scenario "$s" --id 1 --domain "$(skein_domain 5)" --presence-timeout 20 > "$WORK/dup.log" 2>&1
 rc=$?
 set -e
 [ $rc -eq 2 ] || fail "duplicate id: exit $rc, expected 2 ($(cat "$WORK/dup.log"))"
@@ -19,7 +19,7 @@ pass "duplicate id: $(grep refused "$WORK/dup.log" | sed 's/^[^ ]* //')"
 
 sed 's/^name: .*/&  # edited copy/' "$s" > "$WORK/other.yaml"
 set +e
-"$BIN/skein-agent" --scenario "$WORK/other.yaml" --id 2 --domain 42 --presence-timeout 20 > "$WORK/hash.log" 2>&1
+"$BIN/skein-agent" --scenario "$WORK/other.yaml" --id 2 --domain "$(skein_domain 5)" --presence-timeout 20 > "$WORK/hash.log" 2>&1
 rc=$?
 set -e
 [ $rc -eq 2 ] || fail "hash mismatch: exit $rc, expected 2 ($(cat "$WORK/hash.log"))"

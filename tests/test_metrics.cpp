@@ -1,0 +1,226 @@
+// The judge: FlightRecorder's metrics and criteria on synthetic state streams whose answers
+// are computed by hand from the scenario's definition (docs/metrics.md), not by the recorder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "skein/agent/formation.hpp"
+#include "skein/agent/path.hpp"
+#include "skein/config/loader.hpp"
+#include "skein/monitor/metrics.hpp"
+
+using namespace skein;
+
+namespace {
+
+constexpr double kTol = 1e-12;
+
+// Leader hovering at the origin for 20 s (steps 0..1000 at 50 Hz), one follower at
+// (-3, 3, 0) in the leader's frame, whose heading is the path's initial +x. The reference
+// never moves, so every row from k = settle_window_s / dt = 250 on is steady and level.
+const char* kHover = R"(name: judge
+duration_s: 20
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+  - {id: 1, role: follower}
+formation:
+  initial: one
+  patterns:
+    one: {1: [-3, 3, 0]}
+path:
+  waypoints_m: [[0, 0]]
+altitude:
+  initial_m: 10
+criteria:
+  steady_rms_formation_error_m: 0.03
+  max_formation_error_m: 0.05
+  min_separation_m: 1.0
+  max_waypoint_miss_m: 0.6
+  max_altitude_error_m: 0.03
+  max_settling_time_s: 12
+)";
+
+agent::VehicleStateMsg state(int id, std::int64_t k, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  agent::VehicleStateMsg m;
+  m.vehicle_id = id;
+  m.role = id == 0 ? agent::Role::Leader : agent::Role::Follower;
+  m.step = k;
+  m.t_s = static_cast<double>(k) * 0.02;
+  m.p_W = p;
+  m.v_W = v;
+  return m;
+}
+
+/// Flies the hover scenario with the leader at p_L(k) and the follower at its slot plus
+/// err(k) along +y (the leader's left); returns the summary.
+monitor::Summary fly_hover(const agent::Scenario& sc, const std::function<Eigen::Vector3d(std::int64_t)>& p_L,
+                           const std::function<double(std::int64_t)>& err, std::string* csv_out = nullptr,
+                           std::int64_t stop_after = -1) {
+  std::ostringstream csv;
+  monitor::FlightRecorder rec(sc, &csv);
+  const std::int64_t last = stop_after >= 0 ? stop_after : sc.steps();
+  for (std::int64_t k = 0; k <= last; ++k) {
+    const Eigen::Vector3d L = p_L(k);
+    const Eigen::Vector3d slot = L + Eigen::Vector3d(-3, 3, 0);
+    rec.add(k, {state(0, k, L, Eigen::Vector3d::Zero()),
+                state(1, k, slot + Eigen::Vector3d(0, err(k), 0), Eigen::Vector3d::Zero())});
+  }
+  if (csv_out) *csv_out = csv.str();
+  return rec.finish();
+}
+
+const monitor::CriterionResult& criterion(const monitor::Summary& s, const std::string& name) {
+  for (const auto& c : s.criteria)
+    if (c.name == name) return c;
+  throw std::runtime_error("no criterion " + name);
+}
+
+Eigen::Vector3d origin(std::int64_t) { return Eigen::Vector3d(0, 0, 10); }
+
+}  // namespace
+
+TEST(Metrics, SteadyRmsOverTheSteadyRowsOnlyAndRmsMaxOverAll) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  ASSERT_EQ(sc.steps(), 1000);
+  // 0.01 m before step 500, 0.04 m from it: rows 0..499 and 500..1000.
+  const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 500 ? 0.01 : 0.04; });
+  // Steady rows: 250..1000, i.e. 250 at 0.01 m and 501 at 0.04 m.
+  const double steady = std::sqrt((250 * 1e-4 + 501 * 16e-4) / 751.0);
+  const double all = std::sqrt((500 * 1e-4 + 501 * 16e-4) / 1001.0);
+  ASSERT_EQ(s.followers.size(), 1u);
+  EXPECT_NEAR(s.followers[0].steady_rms_m, steady, kTol);
+  EXPECT_NEAR(s.followers[0].rms_m, all, kTol);
+  EXPECT_NEAR(s.followers[0].max_m, 0.04, kTol);
+  EXPECT_NEAR(s.steady_rms_formation_error_m, steady, kTol);
+  EXPECT_EQ(s.steps, 1001);
+  EXPECT_NEAR(s.duration_s, 20.0, kTol);
+  EXPECT_TRUE(std::isnan(s.max_turn_formation_error_m)) << "no turn: no turn window";
+  EXPECT_FALSE(criterion(s, "steady_rms_formation_error_m").pass) << steady << " > 0.03";
+  EXPECT_TRUE(criterion(s, "max_formation_error_m").pass);
+}
+
+TEST(Metrics, TheCsvMarksExactlyTheSteadyRows) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  std::string csv;
+  fly_hover(sc, origin, [](std::int64_t) { return 0.0; }, &csv);
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  ASSERT_EQ(line.substr(line.size() - 18), "steady,turn_window");
+  int k = 0, wrong = 0;
+  while (std::getline(in, line)) {
+    const char steady = line[line.size() - 3];
+    wrong += steady != (k >= 250 ? '1' : '0');
+    ++k;
+  }
+  EXPECT_EQ(k, 1001);
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(Metrics, SettlingIsTheStartOfTheFirstFullWindowBelowTheThreshold) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  // 0.5 m until step 500 (t = 10 s), then 0.05 m (<= settled_error_m 0.1) to the end.
+  const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 500 ? 0.5 : 0.05; });
+  ASSERT_EQ(s.settling.size(), 1u);
+  EXPECT_NEAR(s.settling[0].second, 10.0, kTol);
+  EXPECT_TRUE(criterion(s, "max_settling_time_s").pass);
+  // One sample above the threshold inside the window restarts it after that sample.
+  const monitor::Summary b = fly_hover(sc, origin, [](std::int64_t k) { return k < 500 || k == 600 ? 0.5 : 0.05; });
+  EXPECT_NEAR(b.settling[0].second, 12.02, kTol);
+  EXPECT_FALSE(criterion(b, "max_settling_time_s").pass) << "12.02 s > 12 s";
+}
+
+TEST(Metrics, ARunThatEndsBeforeAFullWindowHasNotSettled) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  // Below the threshold only for the last 3 s (the window is 5 s).
+  const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 850 ? 0.5 : 0.05; });
+  EXPECT_TRUE(std::isinf(s.settling[0].second)) << s.settling[0].second;
+  EXPECT_FALSE(criterion(s, "max_settling_time_s").pass);
+  // And a recording stopped early (the monitor interrupted) the same.
+  const monitor::Summary e = fly_hover(sc, origin, [](std::int64_t) { return 0.0; }, nullptr, 200);
+  EXPECT_TRUE(std::isinf(e.settling[0].second)) << "4 s recorded, 5 s window";
+}
+
+TEST(Metrics, SeparationWithItsPairAndTime) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  // At step 600 the follower is 0.8 m from the leader; otherwise at its slot (sqrt(18) m).
+  monitor::FlightRecorder rec(sc, nullptr);
+  for (std::int64_t k = 0; k <= sc.steps(); ++k) {
+    const Eigen::Vector3d L(0, 0, 10);
+    const Eigen::Vector3d F = k == 600 ? L + Eigen::Vector3d(0.48, 0.64, 0) : L + Eigen::Vector3d(-3, 3, 0);
+    rec.add(k, {state(1, k, F, Eigen::Vector3d::Zero()), state(0, k, L, Eigen::Vector3d::Zero())});  // any order
+  }
+  const monitor::Summary s = rec.finish();
+  EXPECT_NEAR(s.min_separation_m, 0.8, kTol);
+  EXPECT_EQ(s.min_separation_pair[0], 0);
+  EXPECT_EQ(s.min_separation_pair[1], 1);
+  EXPECT_NEAR(s.min_separation_t_s, 12.0, kTol);
+  EXPECT_FALSE(criterion(s, "min_separation_m").pass);
+  EXPECT_NEAR(s.followers[0].max_m, std::hypot(3.48, 2.36), 1e-9) << "the slot error at that step";
+}
+
+TEST(Metrics, WaypointMissAndAltitudeError) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  // Leader held 0.5 m off the only waypoint (3-4-5) and 0.02 m above the altitude reference.
+  const monitor::Summary s =
+      fly_hover(sc, [](std::int64_t) { return Eigen::Vector3d(0.3, 0.4, 10.02); }, [](std::int64_t) { return 0.0; });
+  EXPECT_NEAR(s.max_waypoint_miss_m, 0.5, kTol);
+  EXPECT_TRUE(criterion(s, "max_waypoint_miss_m").pass);
+  EXPECT_NEAR(s.max_altitude_error_m, 0.02, 1e-12);
+  EXPECT_NEAR(s.max_level_altitude_error_m, 0.02, 1e-12);
+  EXPECT_NEAR(s.followers[0].max_m, 0.0, kTol) << "the slot moves with the leader";
+}
+
+TEST(Metrics, AMissingVehicleLeavesItsColumnsEmptyAndIsNotJudged) {
+  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  std::ostringstream csv;
+  monitor::FlightRecorder rec(sc, &csv);
+  rec.add(0, {state(0, 0, Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::Zero())});
+  const monitor::Summary s = rec.finish();
+  std::string header, row;
+  std::istringstream in(csv.str());
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_NE(row.find(",,,,"), std::string::npos) << row;
+  EXPECT_NEAR(s.followers[0].max_m, 0.0, kTol);
+  EXPECT_TRUE(std::isinf(s.min_separation_m)) << "one vehicle: no pair";
+  EXPECT_FALSE(criterion(s, "min_separation_m").pass) << "a separation never measured does not pass";
+}
+
+// A corner: the turn window spans one horizon before the arc to settle_window_s after it.
+TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
+  const std::string yaml = std::string(kHover)
+                               .replace(std::string(kHover).find("waypoints_m: [[0, 0]]"), 21,
+                                        "waypoints_m: [[0, 0], [50, 0], [50, 50]]\n  turn_radius_m: 4")
+                               .replace(std::string(kHover).find("duration_s: 20"), 14, "duration_s: 60");
+  const agent::Scenario sc = config::parse_scenario(yaml, "turn.yaml");
+  const agent::PathReference path(sc.path);
+  // By hand: cruise 2 m/s, accel 0.5 m/s^2 -> ramp Ta = pi V / (2 a) = 2 pi s covering
+  // V Ta / 2 = 2 pi m; the arc (R 4, 90 deg) starts at 50 - 4 tan 45 = 46 m and is 2 pi m long.
+  const double start = sc.path.start_s, Ta = 2 * M_PI;
+  const double arc_begin = start + Ta + (46.0 - 2 * M_PI) / 2.0, arc_end = arc_begin + 2 * M_PI / 2.0;
+  ASSERT_TRUE(path.at(arc_begin + 0.05).in_turn);
+  ASSERT_FALSE(path.at(arc_begin - 0.05).in_turn);
+  ASSERT_FALSE(path.at(arc_end + 0.05).in_turn);
+  const double horizon = sc.controller.horizon_steps * sc.control_dt_s;
+  ASSERT_LT(15.0 + 0.011, arc_begin - horizon) << "the burst at 15 s lies before the turn window";
+  ASSERT_GT(arc_begin - 1.0, arc_begin - horizon) << "and the one at arc_begin - 1 s inside it";
+  // 0.5 m one second before the arc (inside the window), 0.7 m at t = 15 s (outside).
+  auto err = [&](double t) { return std::abs(t - (arc_begin - 1.0)) < 0.011 ? 0.5 : std::abs(t - 15.0) < 0.011 ? 0.7 : 0.0; };
+  monitor::FlightRecorder rec(sc, nullptr);
+  Eigen::Vector2d heading(1, 0);  // the path's initial direction
+  for (std::int64_t k = 0; k <= sc.steps(); ++k) {
+    const double t = static_cast<double>(k) * sc.control_dt_s;
+    const agent::PathSample p = path.at(t);
+    const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), 10), vL(p.v_W.x(), p.v_W.y(), 0);
+    if (p.v_W.norm() >= monitor::FlightRecorder::kHeadingMinSpeed) heading = p.v_W.normalized();  // else held
+    const Eigen::Vector3d slot = agent::formation_point(L, heading, Eigen::Vector3d(-3, 3, 0));
+    const Eigen::Vector3d left(-heading.y(), heading.x(), 0);
+    rec.add(k, {state(0, k, L, vL), state(1, k, slot + err(t) * left, vL)});
+  }
+  const monitor::Summary s = rec.finish();
+  EXPECT_NEAR(s.max_turn_formation_error_m, 0.5, 1e-9);
+  EXPECT_NEAR(s.max_formation_error_m, 0.7, 1e-9);
+}
