@@ -1,6 +1,7 @@
 skein_add_test(test_plant SOURCES test_plant.cpp DEPS skein_plant)
 skein_add_test(test_mpc_lqt SOURCES test_mpc_lqt.cpp DEPS skein_agent)
 skein_add_test(test_controller SOURCES test_controller.cpp DEPS skein_agent skein_config)
+skein_add_test(test_messages SOURCES test_messages.cpp DEPS skein_agent)
 skein_add_test(test_formation SOURCES test_formation.cpp DEPS skein_agent)
 skein_add_test(test_avoidance SOURCES test_avoidance.cpp DEPS skein_agent)
 skein_add_test(test_avoidance_e2e SOURCES test_avoidance_e2e.cpp DEPS skein_sim skein_config LABELS e2e)

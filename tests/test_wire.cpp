@@ -22,6 +22,8 @@ agent::VehicleStateMsg sample_state() {
   m.attitude_cmd_rad << 0.02, 0.03, 0.0;
   m.accel_z_cmd_mps2 = -0.7;
   m.formation_error_m << 0.001, -0.002, 0.0003;
+  m.avoiding_id = 4;
+  m.avoid_accel_mps2 << -1.25, 0.5;
   return m;
 }
 }  // namespace
@@ -48,6 +50,8 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.attitude_cmd_rad, m.attitude_cmd_rad);
   EXPECT_EQ(back.accel_z_cmd_mps2, m.accel_z_cmd_mps2);
   EXPECT_EQ(back.formation_error_m, m.formation_error_m);
+  EXPECT_EQ(back.avoiding_id, m.avoiding_id);
+  EXPECT_EQ(back.avoid_accel_mps2, m.avoid_accel_mps2);
 }
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
@@ -84,8 +88,11 @@ TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
   agent::FormationRefMsg back;
   ASSERT_EQ(dds::from_wire(*w.get(), &back), "");
   EXPECT_EQ(back.follower_id, 3);
+  EXPECT_EQ(back.leader_id, 0);
   EXPECT_EQ(back.issue_step, 50);
+  EXPECT_EQ(back.issue_t_s, 1.0);
   EXPECT_EQ(back.dt_s, 0.02);
+  EXPECT_EQ(back.sequence, 7u);
   ASSERT_EQ(back.p_W.size(), 101u);
   for (size_t j = 0; j < back.p_W.size(); ++j) {
     EXPECT_EQ(back.p_W[j], m.p_W[j]);
