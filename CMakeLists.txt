@@ -22,6 +22,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # summary.json written and read with a JSON library
 
 # Pure cores: no DDS, no clock, no files (see docs/architecture.md).
 add_subdirectory(plant)
@@ -29,6 +30,7 @@ add_subdirectory(agent)
 add_subdirectory(monitor)
 add_subdirectory(config)
 add_subdirectory(sim)
+add_subdirectory(process)  # process helpers and the shells' skeleton: no middleware
 
 # The DDS edge and the processes.
 find_package(CycloneDDS REQUIRED)

@@ -16,13 +16,15 @@
 
 #include "skein/config/loader.hpp"
 #include "launch.hpp"
+#include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
 namespace fs = std::filesystem;
+using skein::process::kExitBadInput;
+using skein::process::kExitError;
+using skein::process::kExitFail;
 
 namespace {
-
-constexpr int kExitFail = 1, kExitBadInput = 2, kExitError = 3;
 
 int cmd_validate(const std::vector<std::string>& files) {
   int status = 0;
@@ -63,9 +65,16 @@ int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot) {
     if (k == n) std::fputc('\n', stderr);
   };
   const skein::monitor::Summary s = skein::sim::run(sc, &csv, progress);
+  std::ofstream summary(fs::path(out) / "summary.json"), text(fs::path(out) / "summary.txt");
+  summary << s.to_json().dump(2) << '\n';
+  text << s.to_text();
   csv.close();
-  std::ofstream(fs::path(out) / "summary.json") << s.to_json();
-  std::ofstream(fs::path(out) / "summary.txt") << s.to_text();
+  summary.close();
+  text.close();
+  if (!csv || !summary || !text) {
+    std::cerr << "error: writing the outputs into " << out << " failed (disk full?)\n";
+    return kExitError;
+  }
   if (plot) skein::cli::plot_run(out, quiet);
   if (!quiet) {
     std::cout << s.to_text();

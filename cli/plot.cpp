@@ -10,6 +10,8 @@
 #include <sstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "launch.hpp"
 
 namespace fs = std::filesystem;
@@ -45,18 +47,26 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-/// A number after "key": in summary.json, or fallback.
-double json_value(const std::string& summary, const std::string& key, double fallback) {
-  const std::regex re("\"" + key + "\": ([0-9.eE+-]+)");
-  std::smatch m;
-  return std::regex_search(summary, m, re) ? std::stod(m[1]) : fallback;
+/// summary.json of a run (an empty object when there is none or it does not parse: the
+/// figures then use their defaults).
+nlohmann::json read_summary(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return nlohmann::json::object();
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() ? j : nlohmann::json::object();
 }
 
-/// The limit of a named criterion in summary.json, or fallback.
-double criterion_limit(const std::string& summary, const std::string& name, double fallback) {
-  const std::regex re("\"name\": \"" + name + "\", \"value\": [^,]+, \"limit\": ([0-9.eE+-]+)");
-  std::smatch m;
-  return std::regex_search(summary, m, re) ? std::stod(m[1]) : fallback;
+/// The number at a JSON pointer, or fallback (missing, null or not a number).
+double number_at(const nlohmann::json& j, const char* pointer, double fallback) {
+  const nlohmann::json::json_pointer ptr(pointer);
+  return j.contains(ptr) && j.at(ptr).is_number() ? j.at(ptr).get<double>() : fallback;
+}
+
+/// The limit of a named criterion, or fallback.
+double criterion_limit(const nlohmann::json& summary, const std::string& name, double fallback) {
+  for (const auto& c : summary.value("criteria", nlohmann::json::array()))
+    if (c.value("name", "") == name && c.contains("limit") && c["limit"].is_number()) return c["limit"].get<double>();
+  return fallback;
 }
 
 struct Figure {
@@ -75,14 +85,14 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   }
   const std::vector<int> vehicles = ids_matching(header, std::regex("v(\\d+)_x_m"));
   const std::vector<int> followers = ids_matching(header, std::regex("f(\\d+)_err_m"));
-  const std::string summary = slurp(d / "summary.json");
+  const nlohmann::json summary = read_summary(d / "summary.json");
   const double min_sep = criterion_limit(summary, "min_separation_m", 1.0);
   const bool link = fs::exists(d / "link.csv");
-  const bool avoidance = summary.find("\"avoidance\": {\"enabled\": true") != std::string::npos;
-  const std::regex pair_re("\"min_separation_pair\": \\[(-?\\d+), (-?\\d+)\\]");
-  std::smatch pm;
-  const bool has_pair = std::regex_search(summary, pm, pair_re) && std::stoi(pm[1]) >= 0;
-  const int pa = has_pair ? std::stoi(pm[1]) : -1, pb = has_pair ? std::stoi(pm[2]) : -1;
+  const nlohmann::json::json_pointer enabled("/metrics/avoidance/enabled");
+  const bool avoidance = summary.contains(enabled) && summary.at(enabled).is_boolean() && summary.at(enabled).get<bool>();
+  const int pa = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/0", -1));
+  const int pb = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/1", -1));
+  const bool has_pair = pa >= 0 && pb >= 0;
   const fs::path other = with.empty() ? fs::path() : fs::path(with) / "timeseries.csv";
   if (!with.empty() && !fs::exists(other)) {
     std::cerr << "error: " << other.string() << ": no run to compare with\n";
@@ -160,8 +170,8 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     // The closest pair: their distance against the safe radius, and (avoidance runs) the
     // geometry of the encounter while within the caution radius.
     const std::string A = "v" + std::to_string(pa), B = "v" + std::to_string(pb);
-    const double safe = avoidance ? json_value(summary, "safe_radius_m", min_sep) : min_sep;
-    const double caution = json_value(summary, "caution_radius_m", 3.0);
+    const double safe = avoidance ? number_at(summary, "/metrics/avoidance/safe_radius_m", min_sep) : min_sep;
+    const double caution = number_at(summary, "/metrics/avoidance/caution_radius_m", 3.0);
     gp << "rho(x) = sqrt((column('" << B << "_x_m') - column('" << A << "_x_m'))**2 + (column('" << B
        << "_y_m') - column('" << A << "_y_m'))**2)\n";
     gp << "set output '" << (d / "pair.png").string() << "'\nset title 'Closest pair: vehicles " << pa << " and " << pb
@@ -212,7 +222,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
        << "</title><style>body{font-family:sans-serif;margin:2em}img{max-width:48%;margin:1%}"
           "pre{background:#f4f4f4;padding:1em;float:right;width:40%;overflow:auto}</style></head><body>"
        << "<h1>skein run: " << html_escape(d.string()) << "</h1><pre>" << html_escape(slurp(d / "summary.txt"))
-       << "\n" << html_escape(summary) << "</pre>";
+       << "\n" << html_escape(summary.dump(2)) << "</pre>";
   for (const auto& f : figs) html << "<figure><img src='" << f.file << "' alt='" << f.title << "'><figcaption>" << f.title << "</figcaption></figure>";
   html << "</body></html>\n";
   if (!quiet) std::cout << "figures: " << (d / "index.html").string() << "\n";

@@ -16,11 +16,10 @@
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
-#include "skein/dds/process.hpp"
-#include "skein/dds/swarm.hpp"
+#include "skein/process/process.hpp"
 
 namespace fs = std::filesystem;
-namespace sd = skein::dds;
+namespace sp = skein::process;
 
 namespace skein::cli {
 namespace {
@@ -38,7 +37,7 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int* stde
   if (pid == 0) {
     // The child dies with the launcher, however the launcher ends.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(sd::kExitError);
+    if (getppid() != parent) _exit(sp::kExitError);
     dup2(fd, STDOUT_FILENO);
     dup2(stderr_pipe ? p[1] : fd, STDERR_FILENO);
     std::vector<char*> args;
@@ -78,16 +77,16 @@ int run_swarm(RunOptions o) {
     sc = config::load_scenario(o.scenario);
   } catch (const config::ScenarioError& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return sd::kExitBadInput;
+    return sp::kExitBadInput;
   }
   if (o.out.empty()) o.out = "runs/" + sc.name;
   const fs::path out(o.out), logs = out / "logs";
   fs::create_directories(logs);
-  sd::use_default_config();  // children inherit CYCLONEDDS_URI
-  sd::set_log_name("skein run");
-  sd::install_stop_handlers();
+  sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
+  sp::set_log_name("skein run");
+  sp::install_stop_handlers();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
-  const std::string bin = sd::executable_dir();
+  const std::string bin = sp::executable_dir();
   char speed_buf[32];
   std::snprintf(speed_buf, sizeof speed_buf, "%.15g", o.speed);
   const std::string speed = speed_buf, domain = std::to_string(o.domain),
@@ -119,7 +118,7 @@ int run_swarm(RunOptions o) {
     alive[spawn(args, logs / ("agent-" + id + ".log"), nullptr)] = "agent " + id;
   }
   if (!o.quiet)
-    sd::log("%zu agents and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
+    sp::log("%zu agents and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
             o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
 
   int monitor_status = -1;
@@ -129,8 +128,8 @@ int run_swarm(RunOptions o) {
   };
   auto deadline = std::chrono::steady_clock::time_point::max();
   while (!alive.empty()) {
-    if (sd::stop_requested() && !forwarded) {
-      sd::log("stopping: forwarding SIGTERM to every process");
+    if (sp::stop_requested() && !forwarded) {
+      sp::log("stopping: forwarding SIGTERM to every process");
       terminate_all(SIGTERM);
       forwarded = true;
       deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -146,7 +145,7 @@ int run_swarm(RunOptions o) {
         if (!alive.empty() && deadline == std::chrono::steady_clock::time_point::max())
           deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
       } else if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !forwarded) {
-        sd::log("%s %s", name.c_str(), describe_status(status).c_str());
+        sp::log("%s %s", name.c_str(), describe_status(status).c_str());
         print_tail(logs / ("agent-" + name.substr(6) + ".log"), 3);
         // An agent refused or failed: the swarm cannot fly as specified. (One killed by a
         // signal is a fault the others ride out; the monitor reports it.)
@@ -160,7 +159,7 @@ int run_swarm(RunOptions o) {
       continue;
     }
     if (std::chrono::steady_clock::now() > deadline) {
-      sd::log("processes still running after the grace time: killing them");
+      sp::log("processes still running after the grace time: killing them");
       terminate_all(SIGKILL);
       deadline = std::chrono::steady_clock::time_point::max();
     }
@@ -173,10 +172,10 @@ int run_swarm(RunOptions o) {
     std::cout << "outputs: " << out.string() << "/ (timeseries.csv, link.csv, summary.json, logs/)\n";
   }
   if (o.plot && fs::exists(out / "timeseries.csv")) plot_run(o.out, o.quiet);
-  if (failed) return sd::kExitError;
-  if (sd::stop_requested()) return sd::kExitInterrupted;
+  if (failed) return sp::kExitError;
+  if (sp::stop_requested()) return sp::kExitInterrupted;
   if (WIFEXITED(monitor_status)) return WEXITSTATUS(monitor_status);
-  return sd::kExitError;
+  return sp::kExitError;
 }
 
 }  // namespace skein::cli

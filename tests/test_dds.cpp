@@ -7,7 +7,10 @@
 #include <cmath>
 
 #include "skein/config/loader.hpp"
-#include "skein/dds/swarm.hpp"
+#include "skein/dds/outbox.hpp"
+#include "skein/process/process.hpp"
+#include "skein/dds/rendezvous.hpp"
+#include "skein/dds/sample_history.hpp"
 
 using namespace skein;
 
@@ -44,7 +47,7 @@ skein_msg_VehicleState valid_wire(std::uint64_t hash, std::uint32_t seq) {
 
 class Dds : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { dds::use_default_config(); }
+  static void SetUpTestSuite() { process::use_default_dds_config(); }
 };
 
 }  // namespace
@@ -58,7 +61,7 @@ TEST_F(Dds, DefaultConfigIsTheShippedLoopbackOne) {
 TEST_F(Dds, BadSamplesAreRejectedAndCountedNeverDelivered) {
   const std::uint64_t hash = 0x1234;
   dds::Participant pp(kDomain);
-  dds::StateInbox inbox(pp, {3}, dds::ClockMode::Lockstep, hash, 1000);
+  dds::StateHistory inbox(pp, {3}, dds::ClockMode::Lockstep, hash, 1000);
   dds::Topic t(pp, &skein_msg_VehicleState_desc, dds::state_topic(3), dds::state_qos(dds::ClockMode::Lockstep));
   dds::Writer<skein_msg_VehicleState> w(pp, t, dds::state_qos(dds::ClockMode::Lockstep));
   ASSERT_TRUE(eventually([&] { return inbox.all_matched() && w.matched() > 0; }));

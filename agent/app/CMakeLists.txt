@@ -1,3 +1,3 @@
 add_executable(skein-agent main.cpp)
-target_link_libraries(skein-agent PRIVATE skein_dds skein_config CLI11::CLI11)
+target_link_libraries(skein-agent PRIVATE skein_dds skein_shell)
 skein_warnings(skein-agent)

@@ -19,11 +19,14 @@
 #include <CLI/CLI.hpp>
 
 #include "skein/agent/vehicle.hpp"
-#include "skein/config/loader.hpp"
-#include "skein/dds/process.hpp"
-#include "skein/dds/swarm.hpp"
+#include "skein/process/process.hpp"
+#include "skein/process/shell.hpp"
+#include "skein/dds/outbox.hpp"
+#include "skein/dds/rendezvous.hpp"
+#include "skein/dds/sample_history.hpp"
 
 namespace sd = skein::dds;
+namespace sp = skein::process;
 namespace sa = skein::agent;
 
 namespace {
@@ -75,12 +78,12 @@ class Agent {
     if (const int rc = rendezvous(); rc != 0) return rc;
     const int rc = mode_ == sd::ClockMode::Lockstep ? fly_lockstep() : fly_realtime();
     report();
-    if (rc == sd::kExitInterrupted && !follower() && !rv_.stop_commanded()) {
+    if (rc == sp::kExitInterrupted && !follower() && !rv_.stop_commanded()) {
       // The leader stopped by a signal stops the swarm (the followers would lose their reference).
       sd::Mission stop = mission_;
       stop.stop = true;
       rv_.publish_mission(stop);
-      sd::log("published the stop command to the swarm");
+      sp::log("published the stop command to the swarm");
     }
     return rc;
   }
@@ -90,14 +93,14 @@ class Agent {
 
   int check_swarm() {
     if (const std::string refusal = rv_.poll(); !refusal.empty()) {
-      sd::log("%s", refusal.c_str());
-      return sd::kExitBadInput;
+      sp::log("%s", refusal.c_str());
+      return sp::kExitBadInput;
     }
     if (rv_.mission(); rv_.stop_commanded()) {
-      sd::log("the leader stopped the swarm");
-      return sd::kExitInterrupted;
+      sp::log("the leader stopped the swarm");
+      return sp::kExitInterrupted;
     }
-    for (const std::string& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+    for (const std::string& w : rv_.take_warnings()) sp::log("%s", w.c_str());
     return 0;
   }
 
@@ -108,10 +111,10 @@ class Agent {
     const auto deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
     std::int64_t ready_at = 0;
     bool published = false;
-    sd::log("vehicle %d (%s) waiting for the swarm: vehicles %s, %s mode", o_.id,
+    sp::log("vehicle %d (%s) waiting for the swarm: vehicles %s, %s mode", o_.id,
             sa::to_string(sc_.spec(o_.id).role), join(all).c_str(), sd::to_string(mode_));
     for (;;) {
-      if (sd::stop_requested()) return sd::kExitInterrupted;
+      if (sp::stop_requested()) return sp::kExitInterrupted;
       if (const int rc = check_swarm(); rc != 0) return rc;
       const std::int64_t now = sd::wall_ns();
       if (ready_at == 0 && states_.all_matched() && refs_.all_matched() && out_.all_matched()) {
@@ -130,12 +133,12 @@ class Agent {
       if (settled) {
         if (const auto m = rv_.mission()) {
           mission_ = *m;
-          sd::log("mission: step 0 at epoch %" PRId64 " ns (in %.3f s), speed %.3g", m->start_epoch_ns,
+          sp::log("mission: step 0 at epoch %" PRId64 " ns (in %.3f s), speed %.3g", m->start_epoch_ns,
                   static_cast<double>(m->start_epoch_ns - now) * 1e-9, m->speed);
           return 0;
         }
       }
-      for (const std::string& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+      for (const std::string& w : rv_.take_warnings()) sp::log("%s", w.c_str());
       if (now > deadline) {
         std::set<int> missing, unready;
         const auto present = rv_.present_vehicles(), ready = rv_.ready_vehicles();
@@ -143,11 +146,11 @@ class Agent {
           if (!present.count(i)) missing.insert(i);
           else if (!ready.count(i)) unready.insert(i);
         }
-        sd::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], present but "
+        sp::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], present but "
                 "not ready [%s], monitors ready %d of %d",
                 o_.presence_timeout_s, join(missing).c_str(), join(unready).c_str(),
                 rv_.ready_monitors(), o_.wait_monitors);
-        return sd::kExitError;
+        return sp::kExitError;
       }
       usleep(10000);
     }
@@ -155,10 +158,10 @@ class Agent {
 
   bool publish_all(const sa::VehicleStateMsg& m) {
     while (!out_.publish(m))
-      if (sd::stop_requested()) return false;
+      if (sp::stop_requested()) return false;
     for (const auto& r : vehicle_.references())
       while (!out_.publish(r))
-        if (sd::stop_requested()) return false;
+        if (sp::stop_requested()) return false;
     return true;
   }
 
@@ -166,7 +169,7 @@ class Agent {
     if (o_.quiet) return;
     const std::int64_t every = std::max<std::int64_t>(1, last / 10);
     if (k % every == 0 || k == last)
-      sd::log("step %" PRId64 " of %" PRId64 " (t = %.1f s)", k, last,
+      sp::log("step %" PRId64 " of %" PRId64 " (t = %.1f s)", k, last,
               static_cast<double>(k) * sc_.control_dt_s);
   }
 
@@ -190,13 +193,13 @@ class Agent {
           states_.poll();
           refs_.poll();
           if (missing().empty()) break;  // an empty std::set does not allocate
-          if (sd::stop_requested()) return sd::kExitInterrupted;
+          if (sp::stop_requested()) return sp::kExitInterrupted;
           if (sd::wall_ns() - t_wait > 100'000'000)  // stalled: has the leader stopped the swarm?
             if (const int rc = check_swarm(); rc != 0) return rc;
           if (sd::wall_ns() - t_wait > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
-            sd::log("no step %" PRId64 " sample from vehicle(s) [%s] for %.1f s; stopping", k - 1,
+            sp::log("no step %" PRId64 " sample from vehicle(s) [%s] for %.1f s; stopping", k - 1,
                     join(missing()).c_str(), o_.step_timeout_s);
-            return sd::kExitError;
+            return sp::kExitError;
           }
           ws_.wait(DDS_MSECS(50));
         }
@@ -205,7 +208,7 @@ class Agent {
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
-      if (!publish_all(msg)) return sd::kExitInterrupted;
+      if (!publish_all(msg)) return sp::kExitInterrupted;
       if (k < last) vehicle_.advance();
       states_.drop_before(k - 1);
       refs_.drop_before(k - 1);
@@ -214,7 +217,7 @@ class Agent {
         if (const int rc = check_swarm(); rc != 0) return rc;
       steps_ = k + 1;
     }
-    return sd::kExitPass;
+    return sp::kExitPass;
   }
 
   int fly_realtime() {
@@ -228,7 +231,7 @@ class Agent {
       // true, and the step starts with the newest).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
       for (std::int64_t now = sd::wall_ns(); now < t_k; now = sd::wall_ns()) {
-        if (sd::stop_requested()) return sd::kExitInterrupted;
+        if (sp::stop_requested()) return sp::kExitInterrupted;
         if (inputs_.empty() && !follower())
           sd::sleep_until_wall(t_k);  // the leader reads nothing
         else
@@ -236,7 +239,7 @@ class Agent {
         states_.poll();
         refs_.poll();
       }
-      if (sd::stop_requested()) return sd::kExitInterrupted;
+      if (sp::stop_requested()) return sp::kExitInterrupted;
       states_.poll();
       refs_.poll();
       sa::Inbox inbox;
@@ -248,6 +251,10 @@ class Agent {
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
       async_->post(msg, vehicle_.references());
+      if (const std::string e = async_->error(); !e.empty()) {
+        sp::log("%s; stopping", e.c_str());
+        return sp::kExitError;
+      }
       if (k < last) vehicle_.advance();
       refs_.drop_before(k);
       if (sd::wall_ns() > t_k + period_ns) ++missed_;
@@ -256,14 +263,14 @@ class Agent {
         if (const int rc = check_swarm(); rc != 0) return rc;
       steps_ = k + 1;
     }
-    return sd::kExitPass;
+    return sp::kExitPass;
   }
 
   /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
   void note_mode(const sa::VehicleStateMsg& m) {
     if (m.step > 0 && m.mode != flight_mode_) {
       const sa::FormationRefMsg* r = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
-      sd::log("mode %s -> %s at step %" PRId64 " (t = %.2f s; reference age %.2f s)", sa::to_string(flight_mode_),
+      sp::log("mode %s -> %s at step %" PRId64 " (t = %.2f s; reference age %.2f s)", sa::to_string(flight_mode_),
               sa::to_string(m.mode), m.step, m.t_s,
               r ? static_cast<double>(m.step - r->issue_step) * sc_.control_dt_s : -1.0);
     }
@@ -277,15 +284,15 @@ class Agent {
       superseded_ = async_->superseded();
     }
     const sd::TopicStats s = states_.stats(), r = refs_.stats();
-    for (const auto& why : states_.rejections()) sd::log("%s", why.c_str());
-    for (const auto& why : refs_.rejections()) sd::log("%s", why.c_str());
-    sd::log("done: %" PRId64 " steps; missed deadlines %" PRId64 " (%.2f%%); dropped writes %" PRId64
+    for (const auto& why : states_.rejections()) sp::log("%s", why.c_str());
+    for (const auto& why : refs_.rejections()) sp::log("%s", why.c_str());
+    sp::log("done: %" PRId64 " steps; missed deadlines %" PRId64 " (%.2f%%); dropped writes %" PRId64
             "; superseded posts %" PRId64 "; states received %" PRId64 " rejected %" PRId64 " lost %" PRId64
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
     if (s.received > 0 || r.received > 0)
-      sd::log("latency, publication to take (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
+      sp::log("latency, publication to take (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
               s.latency_percentile_us(0.5), s.latency_percentile_us(0.99), r.latency_percentile_us(0.5),
               r.latency_percentile_us(0.99));
   }
@@ -297,8 +304,8 @@ class Agent {
   sd::Rendezvous rv_;
   sd::Outbox out_;
   std::vector<int> inputs_;
-  sd::StateInbox states_;
-  sd::RefInbox refs_;
+  sd::StateHistory states_;
+  sd::RefHistory refs_;
   sd::WaitSet ws_;
   std::optional<sd::AsyncOutbox> async_;  // realtime: publication off the control thread
   sa::Vehicle vehicle_;
@@ -339,31 +346,24 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
-  sd::set_log_name("skein-agent " + std::to_string(o.id));
-  sa::Scenario sc;
-  try {
-    sc = skein::config::load_scenario(o.scenario);
-  } catch (const skein::config::ScenarioError& e) {
-    sd::log("error: %s", e.what());
-    return sd::kExitBadInput;
-  }
+  sp::set_log_name("skein-agent " + std::to_string(o.id));
+  const std::optional<sa::Scenario> loaded = sp::load_scenario_or_log(o.scenario);
+  if (!loaded) return sp::kExitBadInput;
+  const sa::Scenario& sc = *loaded;
   if (std::none_of(sc.vehicles.begin(), sc.vehicles.end(), [&](const auto& v) { return v.id == o.id; })) {
-    sd::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
-    return sd::kExitBadInput;
+    sp::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
+    return sp::kExitBadInput;
   }
-  const std::string uri = sd::use_default_config();
-  sd::install_stop_handlers();
-  sd::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s", sc.name.c_str(), sc.hash,
+  const std::string uri = sp::use_default_dds_config();
+  sp::install_stop_handlers();
+  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str());
-  try {
+  return sp::run_guarded([&] {
     Agent agent(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime);
     const int rc = agent.run();
-    if (rc == sd::kExitInterrupted) sd::log("stopped by signal");
+    if (rc == sp::kExitInterrupted) sp::log("stopped by signal");
     return rc;
-  } catch (const std::exception& e) {
-    sd::log("error: %s", e.what());
-    return sd::kExitError;
-  }
+  });
 }

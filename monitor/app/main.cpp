@@ -11,18 +11,22 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
 
-#include "skein/config/loader.hpp"
-#include "skein/dds/process.hpp"
-#include "skein/dds/swarm.hpp"
+#include "skein/process/process.hpp"
+#include "skein/process/shell.hpp"
+#include "skein/dds/outbox.hpp"
+#include "skein/dds/rendezvous.hpp"
+#include "skein/dds/sample_history.hpp"
 #include "skein/monitor/metrics.hpp"
 
 namespace fs = std::filesystem;
 namespace sd = skein::dds;
+namespace sp = skein::process;
 namespace sa = skein::agent;
 
 namespace {
@@ -38,14 +42,17 @@ struct Options {
   bool quiet = false;
 };
 
-std::string stats_json(const sd::TopicStats& s) {
-  std::ostringstream o;
-  o << "{\"topic\": \"" << s.topic << "\", \"received\": " << s.received << ", \"rejected\": " << s.rejected
-    << ", \"lost\": " << s.lost << ", \"latency_us\": {\"p50\": " << skein::monitor::json_number(s.latency_percentile_us(0.5))
-    << ", \"p90\": " << skein::monitor::json_number(s.latency_percentile_us(0.9))
-    << ", \"p99\": " << skein::monitor::json_number(s.latency_percentile_us(0.99))
-    << ", \"max\": " << skein::monitor::json_number(s.latency_percentile_us(1.0)) << "}}";
-  return o.str();
+nlohmann::json stats_json(const sd::TopicStats& s) {
+  using skein::monitor::json_value;
+  return {{"topic", s.topic},
+          {"received", s.received},
+          {"rejected", s.rejected},
+          {"lost", s.lost},
+          {"latency_us",
+           {{"p50", json_value(s.latency_percentile_us(0.5))},
+            {"p90", json_value(s.latency_percentile_us(0.9))},
+            {"p99", json_value(s.latency_percentile_us(0.99))},
+            {"max", json_value(s.latency_percentile_us(1.0))}}}};
 }
 
 class Monitor {
@@ -86,16 +93,14 @@ class Monitor {
 
   skein::monitor::Summary summary() const {
     skein::monitor::Summary s = recorder_.finish();
-    sd::TopicStats st = states_.stats(), rf = refs_.stats();
-    std::ostringstream o;
-    o << "{\n    \"mode\": \"" << sd::to_string(mode_) << "\", \"speed\": " << skein::monitor::json_number(mission_.speed)
-      << ", \"rows\": " << recorder_.rows() << ",\n    \"topics\": [" << stats_json(st) << ", "
-      << stats_json(rf) << "],\n    \"silent\": [";
-    for (size_t i = 0; i < silences_.size(); ++i)
-      o << (i ? ", " : "") << "{\"id\": " << silences_[i].id << ", \"last_step\": " << silences_[i].last_step
-        << ", \"detected_after_s\": " << skein::monitor::json_number(silences_[i].detected_after_s) << "}";
-    o << "]\n  }";
-    s.link_json = o.str();
+    nlohmann::json silent = nlohmann::json::array();
+    for (const Silence& x : silences_)
+      silent.push_back({{"id", x.id}, {"last_step", x.last_step}, {"detected_after_s", skein::monitor::json_value(x.detected_after_s)}});
+    s.link = {{"mode", sd::to_string(mode_)},
+              {"speed", skein::monitor::json_value(mission_.speed)},
+              {"rows", recorder_.rows()},
+              {"topics", {stats_json(states_.stats()), stats_json(refs_.stats())}},
+              {"silent", silent}};
     return s;
   }
 
@@ -110,18 +115,18 @@ class Monitor {
     rv_.announce(false);
     bool ready = false;
     const std::int64_t deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
-    sd::log("waiting for the swarm (%zu vehicles, %s mode)", ids_.size(), sd::to_string(mode_));
+    sp::log("waiting for the swarm (%zu vehicles, %s mode)", ids_.size(), sd::to_string(mode_));
     for (;;) {
-      if (sd::stop_requested()) return sd::kExitInterrupted;
+      if (sp::stop_requested()) return sp::kExitInterrupted;
       rv_.poll();  // a monitor is never refused; it ignores processes of other scenarios
-      for (const auto& w : rv_.take_warnings()) sd::log("%s", w.c_str());
+      for (const auto& w : rv_.take_warnings()) sp::log("%s", w.c_str());
       if (!ready && states_.all_matched() && refs_.all_matched()) {
         ready = true;
         rv_.announce(true);
       }
       if (const auto m = rv_.mission()) {
         mission_ = *m;
-        sd::log("mission: step 0 at epoch %" PRId64 " ns, speed %.3g", m->start_epoch_ns, m->speed);
+        sp::log("mission: step 0 at epoch %" PRId64 " ns, speed %.3g", m->start_epoch_ns, m->speed);
         return 0;
       }
       if (sd::wall_ns() > deadline) {
@@ -129,9 +134,9 @@ class Monitor {
         const auto present = rv_.present_vehicles();
         for (int id : ids_)
           if (!present.count(id)) missing += (missing.empty() ? "" : ",") + std::to_string(id);
-        sd::log("timed out after %.1f s waiting for the mission; missing vehicles [%s]",
+        sp::log("timed out after %.1f s waiting for the mission; missing vehicles [%s]",
                 o_.presence_timeout_s, missing.c_str());
-        return sd::kExitError;
+        return sp::kExitError;
       }
       usleep(10000);
     }
@@ -142,7 +147,7 @@ class Monitor {
     rv_.mission();
     if (!rv_.stop_commanded()) return false;
     if (tty_) std::fputc('\n', stderr);
-    sd::log("the leader stopped the swarm; writing what was recorded");
+    sp::log("the leader stopped the swarm; writing what was recorded");
     return true;
   }
 
@@ -158,10 +163,10 @@ class Monitor {
         silent_.insert(id);
         silences_.push_back(Silence{id, r ? r->msg.step : -1, quiet_s});
         if (tty_) std::fputc('\n', stderr);
-        sd::log("vehicle %d silent: no sample for %.2f s (last step %" PRId64 ")", id, quiet_s,
+        sp::log("vehicle %d silent: no sample for %.2f s (last step %" PRId64 ")", id, quiet_s,
                 r ? r->msg.step : -1);
       } else if (!behind && silent_.erase(id)) {
-        sd::log("vehicle %d is back (step %" PRId64 ")", id, r->msg.step);
+        sp::log("vehicle %d is back (step %" PRId64 ")", id, r->msg.step);
       }
     }
   }
@@ -209,7 +214,7 @@ class Monitor {
                    rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m, silent.c_str());
       std::fflush(stderr);
     } else if (!o_.quiet && (k % std::max<std::int64_t>(1, last / 10) == 0 || k == last)) {
-      sd::log("t = %.1f s: min separation %.2f m (%d-%d), max formation error %.3f m", rs.t_s,
+      sp::log("t = %.1f s: min separation %.2f m (%d-%d), max formation error %.3f m", rs.t_s,
               rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m);
     }
   }
@@ -228,12 +233,12 @@ class Monitor {
           bool complete = true;
           for (int id : ids_) complete = complete && (silent_.count(id) || states_.at(id, k));
           if (complete) break;
-          if (sd::stop_requested() || (now - waited_since > 100'000'000 && swarm_stopped()))
-            return sd::kExitInterrupted;
+          if (sp::stop_requested() || (now - waited_since > 100'000'000 && swarm_stopped()))
+            return sp::kExitInterrupted;
           if (silent_.size() == ids_.size() &&
               now - waited_since > static_cast<std::int64_t>(o_.step_timeout_s * 1e9)) {
-            sd::log("every vehicle silent for %.1f s at step %" PRId64 "; stopping", o_.step_timeout_s, k);
-            return sd::kExitError;
+            sp::log("every vehicle silent for %.1f s at step %" PRId64 "; stopping", o_.step_timeout_s, k);
+            return sp::kExitError;
           }
           ws_.wait(DDS_MSECS(20));
         }
@@ -249,13 +254,13 @@ class Monitor {
       // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
       for (std::int64_t now = sd::wall_ns(); now < t_row; now = sd::wall_ns()) {
-        if (sd::stop_requested()) return sd::kExitInterrupted;
+        if (sp::stop_requested()) return sp::kExitInterrupted;
         ws_.wait(std::min<std::int64_t>(t_row - now, DDS_MSECS(50)));
         states_.poll();
         refs_.poll();
         refs_.drop_before(std::numeric_limits<std::int64_t>::max());
       }
-      if (sd::stop_requested() || (k % check_every == 0 && swarm_stopped())) return sd::kExitInterrupted;
+      if (sp::stop_requested() || (k % check_every == 0 && swarm_stopped())) return sp::kExitInterrupted;
       states_.poll();
       watch(k, sd::wall_ns());
       add_row(k, false);
@@ -269,8 +274,8 @@ class Monitor {
   sd::Participant pp_;
   sd::Rendezvous rv_;
   std::vector<int> ids_;
-  sd::StateInbox states_;
-  sd::RefInbox refs_;
+  sd::StateHistory states_;
+  sd::RefHistory refs_;
   sd::WaitSet ws_;
   skein::monitor::FlightRecorder recorder_;
   std::ostream* link_;
@@ -305,47 +310,46 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress display");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
-  sd::set_log_name("skein-monitor");
-  sa::Scenario sc;
-  try {
-    sc = skein::config::load_scenario(o.scenario);
-  } catch (const skein::config::ScenarioError& e) {
-    sd::log("error: %s", e.what());
-    return sd::kExitBadInput;
-  }
+  sp::set_log_name("skein-monitor");
+  const std::optional<sa::Scenario> loaded = sp::load_scenario_or_log(o.scenario);
+  if (!loaded) return sp::kExitBadInput;
+  const sa::Scenario& sc = *loaded;
   if (o.out.empty()) o.out = "runs/" + sc.name;
   std::error_code ec;
   fs::create_directories(o.out, ec);
   std::ofstream csv(fs::path(o.out) / "timeseries.csv", std::ios::binary);
   std::ofstream link(fs::path(o.out) / "link.csv", std::ios::binary);
   if (ec || !csv || !link) {
-    sd::log("error: cannot write into %s", o.out.c_str());
-    return sd::kExitError;
+    sp::log("error: cannot write into %s", o.out.c_str());
+    return sp::kExitError;
   }
-  const std::string uri = sd::use_default_config();
-  sd::install_stop_handlers();
-  sd::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s", sc.name.c_str(), sc.hash,
+  const std::string uri = sp::use_default_dds_config();
+  sp::install_stop_handlers();
+  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str(), o.out.c_str());
-  try {
+  return sp::run_guarded([&] {
     Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link);
     const int rc = m.run();
-    if (rc != 0 && rc != sd::kExitInterrupted) return rc;
+    if (rc != 0 && rc != sp::kExitInterrupted) return rc;
     const skein::monitor::Summary s = m.summary();
-    csv.flush();
-    link.flush();
-    std::ofstream(fs::path(o.out) / "summary.json") << s.to_json();
-    std::ofstream(fs::path(o.out) / "summary.txt") << s.to_text();
+    std::ofstream summary(fs::path(o.out) / "summary.json"), text(fs::path(o.out) / "summary.txt");
+    summary << s.to_json().dump(2) << '\n';
+    text << s.to_text();
+    for (std::ostream* os : {static_cast<std::ostream*>(&csv), static_cast<std::ostream*>(&link),
+                             static_cast<std::ostream*>(&summary), static_cast<std::ostream*>(&text)})
+      os->flush();
+    if (!csv || !link || !summary || !text) {
+      sp::log("error: writing the outputs into %s failed (disk full?)", o.out.c_str());
+      return sp::kExitError;
+    }
     std::fputs(s.to_text().c_str(), stdout);
     std::printf("outputs: %s/{timeseries.csv,link.csv,summary.json}\n", o.out.c_str());
-    if (rc == sd::kExitInterrupted) {
-      sd::log("stopped by signal; outputs hold the flight so far");
+    if (rc == sp::kExitInterrupted) {
+      sp::log("stopped by signal; outputs hold the flight so far");
       return rc;
     }
-    return s.pass ? sd::kExitPass : sd::kExitFail;
-  } catch (const std::exception& e) {
-    sd::log("error: %s", e.what());
-    return sd::kExitError;
-  }
+    return s.pass ? sp::kExitPass : sp::kExitFail;
+  });
 }

@@ -279,50 +279,50 @@ Summary FlightRecorder::finish() const {
   return s;
 }
 
-std::string Summary::to_json() const {
-  std::ostringstream o;
+nlohmann::json json_value(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json Summary::to_json() const {
+  using nlohmann::json;
   char hash_hex[24];
   std::snprintf(hash_hex, sizeof hash_hex, "%016llx", static_cast<unsigned long long>(hash));
-  o << "{\n  \"scenario\": \"" << scenario << "\",\n  \"scenario_hash\": \"" << hash_hex
-    << "\",\n  \"steps\": " << steps << ",\n  \"duration_s\": " << json_number(duration_s)
-    << ",\n  \"pass\": " << (pass ? "true" : "false") << ",\n  \"criteria\": [";
-  for (size_t i = 0; i < criteria.size(); ++i) {
-    const auto& c = criteria[i];
-    o << (i ? "," : "") << "\n    {\"name\": \"" << c.name << "\", \"value\": " << json_number(c.value)
-      << ", \"limit\": " << json_number(c.limit) << ", \"kind\": \"" << (c.upper ? "max" : "min")
-      << "\", \"pass\": " << (c.pass ? "true" : "false") << "}";
-  }
-  o << "\n  ],\n  \"metrics\": {\n    \"steady_rms_formation_error_m\": "
-    << json_number(steady_rms_formation_error_m)
-    << ",\n    \"max_turn_formation_error_m\": " << json_number(max_turn_formation_error_m)
-    << ",\n    \"max_formation_error_m\": " << json_number(max_formation_error_m)
-    << ",\n    \"max_level_altitude_error_m\": " << json_number(max_level_altitude_error_m)
-    << ",\n    \"max_altitude_error_m\": " << json_number(max_altitude_error_m)
-    << ",\n    \"min_separation_m\": " << json_number(min_separation_m)
-    << ",\n    \"min_separation_pair\": [" << min_separation_pair[0] << ", " << min_separation_pair[1]
-    << "],\n    \"min_separation_t_s\": " << json_number(min_separation_t_s)
-    << ",\n    \"max_waypoint_miss_m\": " << json_number(max_waypoint_miss_m)
-    << ",\n    \"settling\": [";
-  for (size_t i = 0; i < settling.size(); ++i)
-    o << (i ? ", " : "") << "{\"event_t_s\": " << json_number(settling[i].first)
-      << ", \"settling_time_s\": " << json_number(settling[i].second) << "}";
-  o << "],\n    \"followers\": [";
-  for (size_t i = 0; i < followers.size(); ++i) {
-    const auto& f = followers[i];
-    o << (i ? "," : "") << "\n      {\"id\": " << f.id << ", \"steady_rms_m\": " << json_number(f.steady_rms_m)
-      << ", \"turn_max_m\": " << json_number(f.turn_max_m) << ", \"max_m\": " << json_number(f.max_m)
-      << ", \"rms_m\": " << json_number(f.rms_m) << "}";
-  }
-  o << "\n    ],\n    \"avoidance\": {\"enabled\": " << (avoidance_enabled ? "true" : "false")
-    << ", \"safe_radius_m\": " << json_number(safe_radius_m) << ", \"caution_radius_m\": "
-    << json_number(caution_radius_m) << ", \"vehicles\": [";
-  for (size_t i = 0; i < avoidance.size(); ++i)
-    o << (i ? ", " : "") << "{\"id\": " << avoidance[i].id << ", \"activations\": " << avoidance[i].activations
-      << ", \"time_s\": " << json_number(avoidance[i].time_s) << "}";
-  o << "]}\n  }";
-  if (!link_json.empty()) o << ",\n  \"link\": " << link_json;
-  o << "\n}\n";
-  return o.str();
+  json crit = json::array();
+  for (const auto& c : criteria)
+    crit.push_back({{"name", c.name}, {"value", json_value(c.value)}, {"limit", json_value(c.limit)},
+                    {"kind", c.upper ? "max" : "min"}, {"pass", c.pass}});
+  json settle = json::array();
+  for (const auto& [te, ts] : settling) settle.push_back({{"event_t_s", json_value(te)}, {"settling_time_s", json_value(ts)}});
+  json fol = json::array();
+  for (const auto& f : followers)
+    fol.push_back({{"id", f.id}, {"steady_rms_m", json_value(f.steady_rms_m)}, {"turn_max_m", json_value(f.turn_max_m)},
+                   {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}});
+  json av = json::array();
+  for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
+  json out = {
+      {"scenario", scenario},
+      {"scenario_hash", hash_hex},
+      {"steps", steps},
+      {"duration_s", json_value(duration_s)},
+      {"pass", pass},
+      {"criteria", crit},
+      {"metrics",
+       {{"steady_rms_formation_error_m", json_value(steady_rms_formation_error_m)},
+        {"max_turn_formation_error_m", json_value(max_turn_formation_error_m)},
+        {"max_formation_error_m", json_value(max_formation_error_m)},
+        {"max_level_altitude_error_m", json_value(max_level_altitude_error_m)},
+        {"max_altitude_error_m", json_value(max_altitude_error_m)},
+        {"min_separation_m", json_value(min_separation_m)},
+        {"min_separation_pair", {min_separation_pair[0], min_separation_pair[1]}},
+        {"min_separation_t_s", json_value(min_separation_t_s)},
+        {"max_waypoint_miss_m", json_value(max_waypoint_miss_m)},
+        {"settling", settle},
+        {"followers", fol},
+        {"avoidance",
+         {{"enabled", avoidance_enabled},
+          {"safe_radius_m", json_value(safe_radius_m)},
+          {"caution_radius_m", json_value(caution_radius_m)},
+          {"vehicles", av}}}}}};
+  if (!link.is_null()) out["link"] = link;
+  return out;
 }
 
 std::string Summary::to_text() const {

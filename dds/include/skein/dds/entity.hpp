@@ -55,7 +55,7 @@ class Entity {
   dds_entity_t h_ = 0;
 };
 
-/// QoS builder; the table of what each topic uses is in qos.hpp / docs/architecture.md.
+/// QoS builder; the table of what each topic uses is in qos.hpp and docs/architecture.md.
 class Qos {
  public:
   Qos() : q_(dds_create_qos()) {}
@@ -156,8 +156,16 @@ class Reader {
       dds_sample_info_t infos[kBatch];
       const dds_return_t n = check(dds_take(e_.get(), samples, infos, kBatch, kBatch),
                                    ("dds_take on " + topic_).c_str());
+      // The loan goes back on every path, also when f throws.
+      struct Loan {
+        dds_entity_t reader;
+        void** samples;
+        dds_return_t n;
+        ~Loan() {
+          if (n > 0) dds_return_loan(reader, samples, n);
+        }
+      } loan{e_.get(), samples, n};
       for (int i = 0; i < n; ++i) f(*static_cast<const T*>(samples[i]), infos[i]);
-      if (n > 0) dds_return_loan(e_.get(), samples, n);
       total += n;
       if (n < kBatch) return total;
     }

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "skein/agent/messages.hpp"
 #include "skein/agent/path.hpp"
 #include "skein/agent/scenario.hpp"
@@ -70,16 +72,18 @@ struct Summary {
   double safe_radius_m = 0.0, caution_radius_m = 0.0;  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
   bool pass = false;
-  std::string link_json;  // distributed runs: the monitor's message statistics (a JSON object)
+  nlohmann::json link;  // distributed runs: the monitor's message statistics (an object), else null
 
-  /// The body of summary.json.
-  std::string to_json() const;
+  /// summary.json (docs/metrics.md); a non-finite number is written as null.
+  nlohmann::json to_json() const;
   /// One line per criterion, for terminals.
   std::string to_text() const;
 };
 
-/// A number for JSON: 6 significant digits, null when not finite.
+/// A number as the text outputs print it: 6 significant digits, "null" when not finite.
 std::string json_number(double v);
+/// A number for nlohmann::json: itself, or null when not finite.
+nlohmann::json json_value(double v);
 
 /// What one recorded row found (for live displays).
 struct RowSummary {

@@ -1,12 +1,14 @@
-#include "skein/dds/process.hpp"
+#include "skein/process/process.hpp"
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <fstream>
 
 #include <unistd.h>
 
-namespace skein::dds {
+namespace skein::process {
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 std::string g_name = "skein";
@@ -19,6 +21,15 @@ std::string executable_dir() {
   if (n <= 0) return ".";
   const std::string p(buf, static_cast<size_t>(n));
   return p.substr(0, p.find_last_of('/'));
+}
+
+std::string use_default_dds_config() {
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
+  std::string path = executable_dir() + "/cyclonedds-loopback.xml";
+  if (!std::ifstream(path).good()) path = SKEIN_DEFAULT_DDS_CONFIG;
+  const std::string uri = "file://" + path;
+  setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  return uri;
 }
 
 void install_stop_handlers() {
@@ -48,4 +59,4 @@ void log(const char* fmt, ...) {
                ts.tv_nsec / 1000000, g_name.c_str(), msg);
 }
 
-}  // namespace skein::dds
+}  // namespace skein::process

@@ -1,10 +1,12 @@
-// What every skein process shell shares: exit codes, stop signals, log lines.
+// What every skein process shell shares: exit codes, stop signals, log lines, where the
+// programs live and which DDS configuration they use. No middleware: `skein validate` and
+// `skein sim` link this without Cyclone.
 #pragma once
 
 #include <cstdarg>
 #include <string>
 
-namespace skein::dds {
+namespace skein::process {
 
 // Exit status of every skein program (README):
 constexpr int kExitPass = 0;          // ran, every pass criterion held
@@ -17,6 +19,11 @@ constexpr int kExitInterrupted = 130; // stopped by SIGINT/SIGTERM (outputs flus
 /// the shipped Cyclone configuration live together in build/bin.
 std::string executable_dir();
 
+/// Points CYCLONEDDS_URI at the shipped loopback configuration unless the user has set it
+/// (children inherit it). Looks beside the executable first (the build copies it there),
+/// then in the source tree. Returns the configuration in use.
+std::string use_default_dds_config();
+
 /// SIGINT/SIGTERM set a flag (checked by the loops); SIGPIPE is ignored.
 void install_stop_handlers();
 bool stop_requested();
@@ -25,4 +32,4 @@ bool stop_requested();
 void set_log_name(const std::string& name);
 void log(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 
-}  // namespace skein::dds
+}  // namespace skein::process

@@ -1,0 +1,87 @@
+// The sending side: one vehicle's writers (its state, and leading one reference per
+// follower), and realtime publication off the control thread.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "skein.h"
+#include "skein/agent/messages.hpp"
+#include "skein/agent/scenario.hpp"
+#include "skein/dds/convert.hpp"
+#include "skein/dds/entity.hpp"
+#include "skein/dds/qos.hpp"
+
+namespace skein::dds {
+
+/// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
+class Outbox {
+ public:
+  Outbox(const Participant& p, const agent::Scenario& sc, int vehicle_id, ClockMode mode);
+  /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
+  bool publish(const agent::VehicleStateMsg& m);
+  bool publish(const agent::FormationRefMsg& m);
+  /// Every writer has at least as many readers as vehicles that depend on it.
+  bool all_matched() const;
+
+ private:
+  std::uint64_t hash_;
+  Topic state_topic_;
+  Writer<skein_msg_VehicleState> state_writer_;
+  int state_readers_needed_;
+  struct RefWriter {
+    Topic topic;
+    Writer<skein_msg_FormationReference> writer;
+    std::unique_ptr<WireReference> wire;
+  };
+  std::map<int, std::unique_ptr<RefWriter>> refs_;
+};
+
+/// Realtime publication off the control thread: the control loop posts its step's samples
+/// and never waits on the network (in the partition test a cut link stalled publication,
+/// and with it the flight, for the length of the cut). A writer thread publishes the posts
+/// in order; when kQueue posts are waiting, the oldest is dropped and counted (superseded).
+/// Posts are recycled: the copy of a step's samples is made outside the lock into a post
+/// that keeps its capacity, and the lock only moves posts between lists. An exception on
+/// the writer thread stops it and is kept: error() says what, and the caller stops (exit 3).
+class AsyncOutbox {
+ public:
+  static constexpr std::size_t kQueue = 8;
+  explicit AsyncOutbox(Outbox& out);
+  ~AsyncOutbox() { finish(); }
+  /// Publishes what is queued, then stops the writer thread.
+  void finish();
+  AsyncOutbox(const AsyncOutbox&) = delete;
+  AsyncOutbox& operator=(const AsyncOutbox&) = delete;
+  void post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs);
+  std::int64_t superseded() const;
+  std::int64_t dropped() const;  // writes that stayed blocked past their limit
+  /// Empty while the writer thread is well; else what stopped it.
+  std::string error() const;
+
+ private:
+  struct Post {
+    agent::VehicleStateMsg state;
+    std::vector<agent::FormationRefMsg> refs;
+  };
+  void loop();
+  Post take_spare();  // under mu_
+  Outbox& out_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::deque<Post> queue_;
+  std::vector<Post> spare_;  // published posts, kept for their capacity
+  std::int64_t superseded_ = 0, dropped_ = 0;
+  std::string error_;
+  std::thread thread_;
+};
+
+}  // namespace skein::dds

@@ -1,0 +1,82 @@
+// The start-up rendezvous: who is there, who is ready, the common epoch, refusals and the
+// stop command (docs/architecture.md, "Start-up").
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "skein.h"
+#include "skein/dds/entity.hpp"
+#include "skein/dds/qos.hpp"
+
+namespace skein::dds {
+
+struct Identity {
+  bool monitor = false;
+  int vehicle_id = -1;
+  std::uint64_t scenario_hash = 0;
+  ClockMode mode = ClockMode::Lockstep;
+};
+
+struct Mission {
+  std::int64_t start_epoch_ns = 0;
+  ClockMode mode = ClockMode::Lockstep;
+  double speed = 1.0;
+  bool stop = false;  // the leader was stopped: every process stops too
+};
+
+/// The start-up protocol. Every process announces itself (Presence, transient-local) and
+/// says ready once its readers have matched their writers. The leader publishes the
+/// mission (common epoch) once every vehicle, and the monitors it waits for, are ready.
+/// An id claimed by an earlier process, or an earlier process flying another scenario or
+/// clock, makes the later process refuse (refusal()).
+class Rendezvous {
+ public:
+  Rendezvous(const Participant& p, const Identity& me);
+  ~Rendezvous();
+  void announce(bool ready);
+  /// Takes presence samples; returns a refusal message when this process must not fly.
+  std::string poll();
+  std::set<int> ready_vehicles() const;
+  std::set<int> present_vehicles() const;
+  int ready_monitors() const;
+  void publish_mission(const Mission& m);
+  /// The mission once the leader has published it (takes new samples first).
+  std::optional<Mission> mission();
+  /// True once the leader has published a stop (after mission(), which takes it).
+  bool stop_commanded() const { return stop_; }
+  /// Warnings about other processes (printed by the caller once each).
+  std::vector<std::string> take_warnings() { return std::exchange(warnings_, {}); }
+
+ private:
+  struct Peer {
+    bool monitor = false;
+    int vehicle_id = -1;
+    std::int64_t pid = 0;
+    std::string host;
+    std::int64_t started_ns = 0;
+    std::uint64_t hash = 0;
+    ClockMode mode = ClockMode::Lockstep;
+    bool ready = false;
+  };
+  bool compatible(const Peer& p) const { return p.hash == me_.scenario_hash && p.mode == me_.mode; }
+  Identity me_;
+  Topic presence_topic_, mission_topic_;
+  Writer<skein_msg_Presence> presence_writer_;
+  Reader<skein_msg_Presence> presence_reader_;
+  Writer<skein_msg_MissionCommand> mission_writer_;
+  Reader<skein_msg_MissionCommand> mission_reader_;
+  skein_msg_Presence self_{};
+  std::map<std::uint64_t, Peer> peers_;
+  std::set<std::uint64_t> warned_;
+  std::vector<std::string> warnings_;
+  std::optional<Mission> mission_;
+  bool stop_ = false;
+};
+
+}  // namespace skein::dds

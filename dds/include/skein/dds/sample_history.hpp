@@ -1,0 +1,106 @@
+// The receiving side of the per-vehicle sample streams: a SampleHistory subscribes to one
+// topic per vehicle id and keeps, per id, the samples by step, with reception statistics.
+// Every sample is checked on the way in (from_wire: malformed or non-finite; scenario hash;
+// id against the topic's) and a rejected one is counted and never stored.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "skein.h"
+#include "skein/agent/messages.hpp"
+#include "skein/dds/convert.hpp"
+#include "skein/dds/entity.hpp"
+#include "skein/dds/qos.hpp"
+
+namespace skein::dds {
+
+/// Receive statistics of one topic (or one writer's stream).
+struct TopicStats {
+  std::string topic;
+  std::int64_t received = 0;   // valid samples accepted
+  std::int64_t rejected = 0;   // malformed, non-finite or from another scenario: never used
+  std::int64_t lost = 0;       // sequence numbers skipped
+  std::vector<float> latency_us;  // publication (source clock) to reception, first 1e6
+  void add(std::int64_t source_ns, std::int64_t now_ns);
+  double latency_percentile_us(double p) const;  // NaN when empty
+};
+
+/// One received sample with its reception facts.
+template <class Msg>
+struct Received {
+  Msg msg;
+  std::int64_t source_ns = 0;    // the writer's wall clock at publication
+  std::int64_t received_ns = 0;  // ours, when taken
+};
+
+/// What differs between the two per-vehicle sample streams (states, references).
+template <class Msg>
+struct Stream;
+template <>
+struct Stream<agent::VehicleStateMsg> {
+  using Wire = skein_msg_VehicleState;
+  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_VehicleState_desc; }
+  static std::string topic(int id) { return state_topic(id); }
+  static constexpr const char* kTopics = "skein_state_*";
+  static Qos qos(ClockMode m) { return state_qos(m); }
+  static std::int32_t id(const Wire& w) { return w.vehicle_id; }
+  static std::int64_t step(const agent::VehicleStateMsg& m) { return m.step; }
+};
+template <>
+struct Stream<agent::FormationRefMsg> {
+  using Wire = skein_msg_FormationReference;
+  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_FormationReference_desc; }
+  static std::string topic(int id) { return ref_topic(id); }
+  static constexpr const char* kTopics = "skein_ref_*";
+  static Qos qos(ClockMode m) { return ref_qos(m); }
+  static std::int32_t id(const Wire& w) { return w.follower_id; }
+  static std::int64_t step(const agent::FormationRefMsg& m) { return m.issue_step; }  // issue step
+};
+
+/// Subscribes to one topic per vehicle id (skein_state_<id> or skein_ref_<id>) and keeps a
+/// per-step history of what arrived. Samples that fail from_wire(), carry another scenario
+/// hash or an id other than their topic's are rejected, counted and never stored.
+template <class Msg>
+class SampleHistory {
+ public:
+  SampleHistory(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
+        std::size_t history_steps);
+  /// Takes what has arrived; returns the number of accepted samples.
+  int poll();
+  const Received<Msg>* at(int id, std::int64_t step) const;
+  /// The sample of step, or the newest before it (nullptr: none).
+  const Received<Msg>* at_or_before(int id, std::int64_t step) const;
+  const Received<Msg>* latest(int id) const;
+  /// Forgets what is older than the newest sample at or before step (that one stays: it
+  /// is what at_or_before(step) answers until something newer comes).
+  void drop_before(std::int64_t step);
+  bool all_matched() const;
+  void attach(WaitSet& ws) const;
+  const TopicStats& stats() const { return stats_; }
+  const std::vector<std::string>& rejections() const { return rejections_; }
+
+ private:
+  struct Source {
+    int id;
+    Topic topic;
+    Reader<typename Stream<Msg>::Wire> reader;
+    std::map<std::int64_t, Received<Msg>> history;
+    std::uint32_t last_seq = 0;
+    bool any = false;
+  };
+  const Source* find(int id) const;
+  std::uint64_t hash_;
+  std::size_t history_steps_;
+  std::vector<std::unique_ptr<Source>> sources_;
+  TopicStats stats_;
+  std::vector<std::string> rejections_;  // the first few, for the log
+};
+
+using StateHistory = SampleHistory<agent::VehicleStateMsg>;
+using RefHistory = SampleHistory<agent::FormationRefMsg>;
+
+}  // namespace skein::dds

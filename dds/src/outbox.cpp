@@ -1,0 +1,127 @@
+#include "skein/dds/outbox.hpp"
+
+#include <algorithm>
+
+namespace skein::dds {
+
+// ---- outbox -----------------------------------------------------------------------
+
+Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMode mode)
+    : hash_(sc.hash),
+      state_topic_(p, &skein_msg_VehicleState_desc, state_topic(id), state_qos(mode)),
+      state_writer_(p, state_topic_, state_qos(mode)),
+      state_readers_needed_(0) {
+  for (const agent::VehicleSpec& v : sc.vehicles) {
+    const std::vector<int> in = sc.state_inputs(v.id);
+    state_readers_needed_ += std::count(in.begin(), in.end(), id) > 0 ? 1 : 0;
+  }
+  if (sc.spec(id).role == agent::Role::Leader)
+    for (int f : sc.follower_ids()) {
+      Topic t(p, &skein_msg_FormationReference_desc, ref_topic(f), ref_qos(mode));
+      Writer<skein_msg_FormationReference> w(p, t, ref_qos(mode));
+      refs_[f] = std::unique_ptr<RefWriter>(new RefWriter{
+          std::move(t), std::move(w),
+          std::make_unique<WireReference>(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1))});
+    }
+}
+
+bool Outbox::publish(const agent::VehicleStateMsg& m) {
+  skein_msg_VehicleState w{};
+  to_wire(m, WireStamp{hash_, wall_ns()}, &w);
+  return state_writer_.write(w);
+}
+
+bool Outbox::publish(const agent::FormationRefMsg& m) {
+  RefWriter& rw = *refs_.at(m.follower_id);
+  to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get());
+  return rw.writer.write(*rw.wire->get());
+}
+
+bool Outbox::all_matched() const {
+  if (state_writer_.matched() < state_readers_needed_) return false;
+  return std::all_of(refs_.begin(), refs_.end(), [](const auto& r) { return r.second->writer.matched() > 0; });
+}
+
+// ---- asynchronous publication ------------------------------------------------------
+
+AsyncOutbox::AsyncOutbox(Outbox& out) : out_(out), thread_([this] { loop(); }) {}
+
+void AsyncOutbox::finish() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_one();
+  if (thread_.joinable()) thread_.join();
+}
+
+AsyncOutbox::Post AsyncOutbox::take_spare() {
+  if (spare_.empty()) return Post{};
+  Post p = std::move(spare_.back());
+  spare_.pop_back();
+  return p;
+}
+
+void AsyncOutbox::post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs) {
+  Post p;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    p = take_spare();
+  }
+  p.state = state;  // the copy, outside the lock (vectors keep their capacity)
+  p.refs.resize(refs.size());
+  for (std::size_t i = 0; i < refs.size(); ++i) p.refs[i] = refs[i];
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (queue_.size() >= kQueue) {
+      spare_.push_back(std::move(queue_.front()));
+      queue_.pop_front();
+      ++superseded_;
+    }
+    queue_.push_back(std::move(p));
+  }
+  cv_.notify_one();
+}
+
+std::int64_t AsyncOutbox::superseded() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return superseded_;
+}
+
+std::int64_t AsyncOutbox::dropped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return dropped_;
+}
+
+std::string AsyncOutbox::error() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return error_;
+}
+
+void AsyncOutbox::loop() {
+  for (;;) {
+    Post p;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return !queue_.empty() || stop_; });
+      if (queue_.empty()) return;  // stopping with nothing left to send
+      p = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    std::int64_t failed = 0;
+    try {
+      failed += out_.publish(p.state) ? 0 : 1;
+      for (const auto& r : p.refs) failed += out_.publish(r) ? 0 : 1;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mu_);
+      error_ = std::string("publication failed: ") + e.what();
+      queue_.clear();
+      return;  // the control thread sees error() and stops
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    dropped_ += failed;
+    spare_.push_back(std::move(p));
+  }
+}
+
+}  // namespace skein::dds

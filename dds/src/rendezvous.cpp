@@ -1,0 +1,150 @@
+#include "skein/dds/rendezvous.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+namespace skein::dds {
+namespace {
+
+std::string describe(bool monitor, int id, std::int64_t pid, const std::string& host) {
+  return (monitor ? std::string("monitor") : "vehicle " + std::to_string(id)) + " (pid " +
+         std::to_string(pid) + " on " + host + ")";
+}
+
+}  // namespace
+
+
+// ---- rendezvous -------------------------------------------------------------------
+
+Rendezvous::Rendezvous(const Participant& p, const Identity& me)
+    : me_(me),
+      presence_topic_(p, &skein_msg_Presence_desc, "skein_presence", control_qos()),
+      mission_topic_(p, &skein_msg_MissionCommand_desc, "skein_mission", control_qos()),
+      presence_writer_(p, presence_topic_, control_qos()),
+      presence_reader_(p, presence_topic_, control_qos()),
+      mission_writer_(p, mission_topic_, control_qos()),
+      mission_reader_(p, mission_topic_, control_qos()) {
+  std::random_device rd;
+  self_.token = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
+                static_cast<std::uint64_t>(wall_ns()) ^ (static_cast<std::uint64_t>(getpid()) << 20);
+  self_.kind = me.monitor ? 1 : 0;
+  self_.vehicle_id = me.monitor ? -1 : me.vehicle_id;
+  self_.pid = static_cast<int32_t>(getpid());
+  gethostname(self_.host, sizeof self_.host - 1);
+  self_.started_ns = wall_ns();
+  self_.scenario_hash = me.scenario_hash;
+  self_.clock_mode = static_cast<uint8_t>(me.mode);
+}
+
+Rendezvous::~Rendezvous() {
+  try {
+    presence_writer_.unregister(self_);
+  } catch (...) {
+  }
+}
+
+void Rendezvous::announce(bool ready) {
+  self_.ready = ready;
+  presence_writer_.write(self_);
+}
+
+std::string Rendezvous::poll() {
+  presence_reader_.take([&](const skein_msg_Presence& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) {
+      if (info.instance_state != DDS_IST_ALIVE) peers_.erase(s.token);
+      return;
+    }
+    if (s.token == self_.token) return;
+    Peer& p = peers_[s.token];
+    p.monitor = s.kind == 1;
+    p.vehicle_id = s.vehicle_id;
+    p.pid = s.pid;
+    p.host = s.host;
+    p.started_ns = s.started_ns;
+    p.hash = s.scenario_hash;
+    p.mode = static_cast<ClockMode>(s.clock_mode);
+    p.ready = s.ready;
+  });
+  for (const auto& [token, p] : peers_) {
+    const bool earlier = p.started_ns < self_.started_ns ||
+                         (p.started_ns == self_.started_ns && token < self_.token);
+    // Messages are only built for a conflict that refuses us or that is new.
+    const auto who = [&p = p] { return describe(p.monitor, p.vehicle_id, p.pid, p.host); };
+    if (!compatible(p)) {
+      if (!earlier && warned_.count(token)) continue;
+      const std::string what = who() + " flies scenario " + hash_text(p.hash) + " in " +
+                               to_string(p.mode) + " mode; this process has " +
+                               hash_text(me_.scenario_hash) + " in " + to_string(me_.mode) +
+                               " mode (every process of a swarm loads the same scenario file "
+                               "and clock mode)";
+      if (earlier) return "refused: " + what;
+      warned_.insert(token);
+      warnings_.push_back("ignoring " + what);
+    } else if (!me_.monitor && !p.monitor && p.vehicle_id == me_.vehicle_id) {
+      if (earlier)
+        return "refused: vehicle id " + std::to_string(me_.vehicle_id) + " is already claimed by " + who();
+      if (warned_.insert(token).second)
+        warnings_.push_back("a later process, " + who() + ", also claims this id; it will refuse");
+    }
+  }
+  return {};
+}
+
+std::set<int> Rendezvous::present_vehicles() const {
+  std::set<int> out;
+  if (!me_.monitor) out.insert(me_.vehicle_id);
+  for (const auto& [t, p] : peers_)
+    if (!p.monitor && compatible(p)) out.insert(p.vehicle_id);
+  return out;
+}
+
+std::set<int> Rendezvous::ready_vehicles() const {
+  std::set<int> out;
+  if (!me_.monitor && self_.ready) out.insert(me_.vehicle_id);
+  for (const auto& [t, p] : peers_)
+    if (!p.monitor && p.ready && compatible(p)) out.insert(p.vehicle_id);
+  return out;
+}
+
+int Rendezvous::ready_monitors() const {
+  int n = me_.monitor && self_.ready ? 1 : 0;
+  for (const auto& [t, p] : peers_) n += p.monitor && p.ready && compatible(p) ? 1 : 0;
+  return n;
+}
+
+void Rendezvous::publish_mission(const Mission& m) {
+  skein_msg_MissionCommand c{};
+  c.origin_id = me_.vehicle_id;
+  c.scenario_hash = me_.scenario_hash;
+  c.clock_mode = static_cast<uint8_t>(m.mode);
+  c.speed = m.speed;
+  c.start_epoch_ns = m.start_epoch_ns;
+  c.stop = m.stop;
+  mission_writer_.write(c);
+}
+
+std::optional<Mission> Rendezvous::mission() {
+  mission_reader_.take([&](const skein_msg_MissionCommand& c, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    if (c.scenario_hash != me_.scenario_hash || c.clock_mode != static_cast<uint8_t>(me_.mode) ||
+        !(std::isfinite(c.speed) && c.speed > 0.0)) {
+      warnings_.push_back("ignoring a mission from vehicle " + std::to_string(c.origin_id) +
+                          " for scenario " + hash_text(c.scenario_hash) + " in " +
+                          to_string(static_cast<ClockMode>(c.clock_mode & 1)) + " mode");
+      return;
+    }
+    if (c.stop) {
+      stop_ = true;
+      return;
+    }
+    mission_ = Mission{c.start_epoch_ns, static_cast<ClockMode>(c.clock_mode), c.speed, false};
+  });
+  return mission_;
+}
+
+}  // namespace skein::dds

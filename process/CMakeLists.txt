@@ -1,0 +1,8 @@
+# Process helpers every program shares (exit codes, signals, logging, the DDS configuration
+# file's location): no middleware, so the DDS-free programs link it without Cyclone.
+skein_library(skein_process SOURCES src/process.cpp DEPS)
+target_compile_definitions(skein_process PRIVATE
+  SKEIN_DEFAULT_DDS_CONFIG="${CMAKE_SOURCE_DIR}/dds/cyclonedds-loopback.xml")
+
+# The shared skeleton of the process shells (command line, scenario, guarded run).
+skein_library(skein_shell SOURCES src/shell.cpp DEPS skein_process skein_config CLI11::CLI11)

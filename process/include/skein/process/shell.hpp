@@ -1,0 +1,29 @@
+// The skeleton every skein process shell shares (skein-agent, skein-monitor):
+//   parse the command line      --help: exit 0; a usage error: CLI11's message, exit 2
+//   load the scenario           a bad file: "error: file:line:col: key: what", exit 2
+//   run guarded                 an exception escaping the program: "error: ...", exit 3
+// so that every program means the same by its exit status (process.hpp).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "skein/agent/scenario.hpp"
+
+namespace skein::process {
+
+/// Parses argv into app. Returns the exit status when the program must stop now (0 after
+/// --help, kExitBadInput on a usage error), nullopt to go on.
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv);
+
+/// Loads and validates a scenario; logs why not (file, line, column, key) and returns
+/// nullopt when it cannot be flown.
+std::optional<agent::Scenario> load_scenario_or_log(const std::string& path);
+
+/// Runs body; an exception escaping it is logged and becomes kExitError.
+int run_guarded(const std::function<int()>& body);
+
+}  // namespace skein::process
