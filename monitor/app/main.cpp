@@ -159,7 +159,11 @@ class Monitor {
       const bool behind = !r || r->msg.step < k;
       const std::int64_t since = r ? r->received_ns : mission_.start_epoch_ns;
       const double quiet_s = static_cast<double>(now - since) * 1e-9;
-      if (behind && quiet_s > o_.silent_after_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
+      // Lockstep has no wall-clock meaning: a vehicle slowed by a busy machine is not
+      // silent until it has been quiet as long as the agents wait for a step.
+      const double limit_s =
+          mode_ == sd::ClockMode::Lockstep ? std::max(o_.silent_after_s, o_.step_timeout_s) : o_.silent_after_s;
+      if (behind && quiet_s > limit_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
         silent_.insert(id);
         silences_.push_back(Silence{id, r ? r->msg.step : -1, quiet_s});
         if (tty_) std::fputc('\n', stderr);
