@@ -8,7 +8,6 @@
 #include <atomic>
 #include <cstdlib>
 #include <map>
-#include <new>
 #include <vector>
 
 #include "skein/agent/bus.hpp"

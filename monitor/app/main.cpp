@@ -307,7 +307,7 @@ int main(int argc, char** argv) {
   app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the mission to start")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--silent-after", o.silent_after_s, "Wall seconds without a sample before a vehicle is reported silent")
+  app.add_option("--silent-after", o.silent_after_s, "Wall seconds without a sample before a vehicle is reported silent\n(lockstep: at least --step-timeout)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--step-timeout", o.step_timeout_s, "Lockstep: seconds with every vehicle silent before giving up")
