@@ -1,3 +1,3 @@
 skein_library(skein_plant
-  SOURCES src/quadrotor.cpp src/disturbance.cpp src/linearization.cpp
+  SOURCES src/quadrotor.cpp src/random.cpp src/atmosphere.cpp src/sensors.cpp src/linearization.cpp
   DEPS Eigen3::Eigen)

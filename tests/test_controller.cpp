@@ -158,8 +158,8 @@ TEST(Controller, AStepRestoredFromASnapshotRepeatsExactly) {
   agent::ControllerState s1 = before, s2 = before;
   agent::ControllerWorkspace w1(c), w2(c);
   agent::ControllerOutput o1, o2;
-  c.step(swarm.k, x, in, &s1, &w1, &o1);
-  c.step(swarm.k, x, in, &s2, &w2, &o2);
+  c.step(swarm.k, x, Eigen::Vector3d::Zero(), in, &s1, &w1, &o1);
+  c.step(swarm.k, x, Eigen::Vector3d::Zero(), in, &s2, &w2, &o2);
   EXPECT_EQ(o1.command.attitude.roll_rad, o2.command.attitude.roll_rad);
   EXPECT_EQ(o1.command.attitude.pitch_rad, o2.command.attitude.pitch_rad);
   EXPECT_EQ(o1.command.accel_z_mps2, o2.command.accel_z_mps2);

@@ -48,8 +48,8 @@ agent::VehicleStateMsg state(int id, std::int64_t k, const Eigen::Vector3d& p, c
   m.role = id == 0 ? agent::Role::Leader : agent::Role::Follower;
   m.step = k;
   m.t_s = static_cast<double>(k) * 0.02;
-  m.p_W = p;
-  m.v_W = v;
+  m.p_W = m.truth_p_W = p;  // perfect sensing: the belief is the truth
+  m.v_W = m.truth_v_W = v;
   return m;
 }
 

@@ -2,7 +2,6 @@
 // and the hover linearization against finite differences of the nonlinear model.
 #include <gtest/gtest.h>
 
-#include "skein/plant/disturbance.hpp"
 #include "skein/plant/linearization.hpp"
 #include "skein/plant/quadrotor.hpp"
 #include "skein/plant/rotation.hpp"
@@ -192,21 +191,6 @@ TEST(Linearization, ZeroOrderHoldOfADoubleIntegratorIsExact) {
   EXPECT_NEAR(d.A(0, 1), T, 1e-15);
   EXPECT_NEAR(d.B(0, 0), T * T / 2, 1e-15);
   EXPECT_NEAR(d.B(1, 0), T, 1e-15);
-}
-
-TEST(Disturbance, SameSeedSameStreamAndGustsHaveTheirVariance) {
-  DisturbanceParams dp;
-  dp.gust_sigma_mps = 1.5;
-  dp.seed = 42;
-  Disturbance a(dp), b(dp);
-  double sum2 = 0;
-  const int n = 200000;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d wa = a.advance_wind(0.01), wb = b.advance_wind(0.01);
-    ASSERT_EQ(wa, wb);
-    sum2 += wa.x() * wa.x();
-  }
-  EXPECT_NEAR(std::sqrt(sum2 / n), 1.5, 0.15);
 }
 
 TEST(Rotation, EulerRoundTrip) {

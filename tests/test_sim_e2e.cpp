@@ -78,14 +78,16 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
   agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
   sc.duration_s = 40;
-  sc.disturbance.gust_sigma_mps = 0.5;  // exercise the seeded streams too
-  sc.disturbance.noise_position_m = 0.01;
+  sc.atmosphere.gusts.sigma_mps = 0.5;  // exercise the seeded streams too
+  sc.atmosphere.turbulence.enabled = true;
+  sc.atmosphere.turbulence.w20_mps = 5.0;
+  sc.sensors.enabled = true;
   std::ostringstream a, b;
   sim::run(sc, &a);
   sim::run(sc, &b);
   EXPECT_GT(a.str().size(), 100000u);
   EXPECT_TRUE(a.str() == b.str());
-  sc.disturbance.seed = 2;
+  sc.atmosphere.seed = 2;
   std::ostringstream c;
   sim::run(sc, &c);
   EXPECT_FALSE(a.str() == c.str()) << "the seed must matter";

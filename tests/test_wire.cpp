@@ -16,6 +16,8 @@ agent::VehicleStateMsg sample_state() {
   m.mode = agent::Mode::Extrapolating;
   m.p_W << 1.0 / 3.0, -2.5e-7, 10.0;
   m.v_W << 2.0, 0.1, -0.3;
+  m.truth_p_W << 1.5, -2.0, 9.5;
+  m.truth_v_W << 2.1, 0.2, -0.25;
   m.euler_rad << 0.01, -0.02, 3.1;
   m.w_B << 0.5, -0.25, 1e-9;
   m.thrust_N = 4.6;
@@ -44,6 +46,8 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.mode, m.mode);
   EXPECT_EQ(back.p_W, m.p_W);
   EXPECT_EQ(back.v_W, m.v_W);
+  EXPECT_EQ(back.truth_p_W, m.truth_p_W);
+  EXPECT_EQ(back.truth_v_W, m.truth_v_W);
   EXPECT_EQ(back.euler_rad, m.euler_rad);
   EXPECT_EQ(back.w_B, m.w_B);
   EXPECT_EQ(back.thrust_N, m.thrust_N);
@@ -64,6 +68,7 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
   };
   check([&] { w.p_W_m.y = std::nan(""); }, "NaN position");
   check([&] { w.v_W_mps.x = INFINITY; }, "infinite velocity");
+  check([&] { w.truth_p_W_m.z = std::nan(""); }, "NaN true position");
   check([&] { w.thrust_N = std::nan(""); }, "NaN thrust");
   check([&] { w.formation_error_m.z = -INFINITY; }, "infinite error");
   check([&] { w.vehicle_id = -1; }, "negative id");

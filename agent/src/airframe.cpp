@@ -1,20 +1,29 @@
 #include "skein/agent/airframe.hpp"
 
-namespace skein::agent {
-namespace {
+#include <algorithm>
 
-plant::DisturbanceParams per_vehicle(plant::DisturbanceParams d, int id) {
-  d.seed = d.seed * 1000003ull + static_cast<std::uint64_t>(id);  // one stream per vehicle
-  return d;
+namespace skein::agent {
+
+std::shared_ptr<const plant::TurbulenceField> turbulence_field(const Scenario& sc) {
+  if (!sc.atmosphere.turbulence.enabled) return nullptr;
+  // Every place a vehicle can be: the path's waypoints and the start positions, widened by
+  // the largest formation offset and a margin.
+  double extent = 0.0, offset = 0.0;
+  for (const Eigen::Vector2d& w : sc.path.waypoints_m) extent = std::max(extent, w.norm());
+  for (const VehicleSpec& v : sc.vehicles) extent = std::max(extent, v.initial_position_m.head<2>().norm());
+  for (const Pattern& p : sc.patterns)
+    for (const auto& [id, o] : p.offsets_m) offset = std::max(offset, o.norm());
+  return std::make_shared<const plant::TurbulenceField>(sc.atmosphere, sc.duration_s, extent + offset + 50.0,
+                                                        std::min(0.05, sc.control_dt_s * 5));
 }
 
-}  // namespace
-
-Airframe::Airframe(const Scenario& sc, int id)
+Airframe::Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field)
     : sc_(sc),
       id_(id),
-      disturbance_(per_vehicle(sc.disturbance, id)),
-      truth_(plant::QuadrotorState::hover(sc.vehicle, sc.spec(id).initial_position_m, sc.spec(id).initial_yaw_rad)) {}
+      atmosphere_(sc.atmosphere, id, field ? std::move(field) : turbulence_field(sc)),
+      truth_(plant::QuadrotorState::hover(sc.vehicle, sc.spec(id).initial_position_m, sc.spec(id).initial_yaw_rad)) {
+  if (sc.sensors.enabled) sensors_.emplace(sc.sensors, sc.control_dt_s, plant::stream_seed(sc.atmosphere.seed, id, 1));
+}
 
 void Airframe::step(std::int64_t k, const AttitudeCommand& cmd) {
   const int n = sc_.plant_substeps();
@@ -23,7 +32,7 @@ void Airframe::step(std::int64_t k, const AttitudeCommand& cmd) {
   for (int i = 0; i < n; ++i) {
     const double t = t0 + i * h;
     plant::Environment env;
-    env.wind_W = disturbance_.advance_wind(h);
+    env.wind_W = atmosphere_.wind(t, truth_.p_W, h);
     for (const ForceEvent& f : sc_.force_events)
       if (f.vehicle == id_ && t >= f.t_s && t < f.t_s + f.duration_s) env.force_W += f.force_W_N;
     const Eigen::Vector4d rotors = attitude_control(truth_, cmd, sc_.controller.attitude, sc_.vehicle);

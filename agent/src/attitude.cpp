@@ -23,8 +23,11 @@ void AttitudeParams::validate() const {
 
 double collective_thrust(const plant::QuadrotorState& s, double accel_z_mps2,
                          const plant::QuadrotorParams& vp) {
-  const double b3z = std::max(s.q_WB.toRotationMatrix()(2, 2), 0.5);
-  const double T = vp.mass_kg * (vp.gravity_mps2 + accel_z_mps2) / b3z;
+  return collective_thrust(s.q_WB.toRotationMatrix()(2, 2), accel_z_mps2, vp);
+}
+
+double collective_thrust(double b3_z, double accel_z_mps2, const plant::QuadrotorParams& vp) {
+  const double T = vp.mass_kg * (vp.gravity_mps2 + accel_z_mps2) / std::max(b3_z, 0.5);
   return std::clamp(T, 0.1 * vp.hover_thrust_N(), 0.95 * vp.max_thrust_N());
 }
 

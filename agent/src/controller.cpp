@@ -79,8 +79,9 @@ FormationController::FormationController(const Scenario& sc)
       schedule_(sc.schedule()),
       avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)) {}
 
-void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox,
-                               ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
+void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d_W,
+                               const Inbox& inbox, ControllerState* st, ControllerWorkspace* ws,
+                               ControllerOutput* out) const {
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
   if (sc_.avoidance.enabled) {
@@ -94,12 +95,13 @@ void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, c
                      dt;
     st->dodge_m += st->dodge_mps * dt;
   }
+  const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? d_W : Eigen::Vector3d::Zero();
   VehicleStateMsg& msg = out->state;
   if (st->role == Role::Leader) {
-    lead(k, x, st, ws, out);
+    lead(k, x, d, st, ws, out);
   } else {
     out->references.clear();
-    follow(k, x, inbox, st, ws, out);
+    follow(k, x, d, inbox, st, ws, out);
   }
   // The vehicle publishes what it knows of itself: the state it was given.
   const AttitudeCommand& cmd = out->command;
@@ -137,7 +139,8 @@ void FormationController::fill_ring(std::int64_t k, ControllerWorkspace* ws) con
   }
 }
 
-void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, ControllerState* st,
+void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
+                               ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s, t = static_cast<double>(k) * dt;
@@ -158,7 +161,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, C
   out->state.mode = Mode::Tracking;
   out->state.formation_error_m.setZero();
   track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
-        PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, st, ws, out);
+        PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, d, st, ws, out);
 
   // Leader's trajectory over the horizon -> every follower's desired trajectory.
   LeaderTrajectory& traj = ws->traj;
@@ -176,7 +179,8 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, C
   }
 }
 
-void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox,
+void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
+                                 const Inbox& inbox,
                                  ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s;
@@ -215,12 +219,12 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   }
   out->state.mode = mode;
   track(PreviewView(ws->refs_x.data(), 2, Np), PreviewView(ws->refs_y.data(), 2, Np),
-        PreviewView(ws->refs_z.data(), 2, Np), false, x, st, ws, out);
+        PreviewView(ws->refs_z.data(), 2, Np), false, x, d, st, ws, out);
 }
 
 void FormationController::track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
-                                const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
-                                ControllerOutput* out) const {
+                                const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const WorldTilt wt = world_tilt(x);
   Eigen::Vector2d tilt = st->tilt_cmd;
   const double* R[2] = {rx.data(), ry.data()};  // each axis's preview, stacked y(k+1..k+Np)
@@ -259,19 +263,21 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
     Eigen::Map<Eigen::VectorXd>(traj.y.col(1).data(), ws->Y.rows()) = ws->Y.col(1);
   }
   st->have_prev = true;
-  st->tilt_cmd = limit_tilt(tilt, sc_.controller.attitude.tilt_limit_rad);
+  // The disturbance's feedforward tilt (a_xy = g tau) joins the MPC's command inside the
+  // tilt limit; the MPC's own command is what remains of the limited sum (no wind-up).
+  const double g = sc_.vehicle.gravity_mps2, limit = sc_.controller.attitude.tilt_limit_rad;
+  const Eigen::Vector2d ff = -d.head<2>() / g;
+  st->tilt_cmd = limit_tilt(tilt + ff, limit) - ff;
 
   const Eigen::Vector2d xz(x.p_W.z(), x.v_W.z());
   AttitudeCommand& cmd = out->command;
-  cmd.accel_z_mps2 = vertical_.control(xz, rz, &ws->lqt, predict ? &ws->z_pred : nullptr);
+  cmd.accel_z_mps2 = vertical_.control(xz, rz, &ws->lqt, predict ? &ws->z_pred : nullptr) - d.z();
   if (predict) traj.z.rightCols(ws->z_pred.cols()) = ws->z_pred;
   // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
   // the tilt limit; the MPC keeps its own command sequence in tilt_cmd.
   const AvoidanceCommand& av = out->avoidance;
   const Eigen::Vector2d tilt_out =
-      av.threats > 0 ? limit_tilt(st->tilt_cmd + av.accel_mps2 / sc_.vehicle.gravity_mps2,
-                                  sc_.controller.attitude.tilt_limit_rad)
-                     : st->tilt_cmd;
+      av.threats > 0 ? limit_tilt(st->tilt_cmd + ff + av.accel_mps2 / g, limit) : Eigen::Vector2d(st->tilt_cmd + ff);
   cmd.attitude = tilt_to_attitude(tilt_out, st->yaw_hold_rad);
 }
 

@@ -15,6 +15,8 @@ FormationSchedule::FormationSchedule(std::vector<Pattern> patterns, const std::s
       if (p.name == name) return p;
     throw std::invalid_argument("unknown formation pattern '" + name + "'");
   };
+  // No pattern at all (a swarm of one leader): every offset is zero.
+  if (patterns.empty() && initial.empty() && changes_.empty()) return;
   std::vector<const Pattern*> sequence{&find(initial)};  // initial, then one per change
   double last = -1e300;
   for (const PatternChange& c : changes_) {

@@ -36,6 +36,16 @@ void ControllerParams::validate() const {
           "controller.hover_timeout_s: must be > reference_timeout_s");
 }
 
+void EstimatorParams::validate() const {
+  require(std::isfinite(accel_noise_mps2) && accel_noise_mps2 > 0 && accel_noise_mps2 <= 100,
+          "estimator.accel_noise_mps2: must be in (0, 100]");
+  require(std::isfinite(disturbance_rate_mps3) && disturbance_rate_mps3 > 0 && disturbance_rate_mps3 <= 100,
+          "estimator.disturbance_rate_mps3: must be in (0, 100]");
+  require(std::isfinite(disturbance_time_constant_s) && disturbance_time_constant_s > 0 &&
+              disturbance_time_constant_s <= 1000,
+          "estimator.disturbance_time_constant_s: must be in (0, 1000]");
+}
+
 int Scenario::plant_substeps() const {
   return static_cast<int>(std::lround(control_dt_s / plant_dt_s));
 }
@@ -165,7 +175,11 @@ void Scenario::validate() const {
   controller.validate();
   avoidance.validate();
   vehicle.validate();
-  disturbance.validate();
+  atmosphere.validate();
+  sensors.validate(control_dt_s);
+  estimator.validate();
+  require(estimator.disturbance_time_constant_s >= control_dt_s,
+          "estimator.disturbance_time_constant_s: must be at least timing.control_dt_s");
 }
 
 }  // namespace skein::agent

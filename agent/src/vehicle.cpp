@@ -2,9 +2,11 @@
 
 namespace skein::agent {
 
-Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller)
+Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller,
+                 std::shared_ptr<const plant::TurbulenceField> field)
     : controller_(controller ? std::move(controller) : std::make_shared<const FormationController>(sc)),
-      airframe_(sc, id),
+      airframe_(sc, id, std::move(field)),
+      estimator_(sc),
       state_(ControllerState::initial(sc, id)),
       ws_(*controller_) {
   out_.state.vehicle_id = id;
@@ -14,8 +16,12 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationCont
 
 const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   k_ = k;
-  const plant::QuadrotorState x = airframe_.measure();
-  controller_->step(k, x, inbox, &state_, &ws_, &out_);
+  plant::Measurement m;
+  if (airframe_.has_sensors()) m = airframe_.measure(k);
+  estimator_.update(&m, airframe_.truth(), out_.command, &estimator_state_, &estimate_);
+  controller_->step(k, estimate_.x, estimate_.accel_disturbance_W, inbox, &state_, &ws_, &out_);
+  out_.state.truth_p_W = airframe_.truth().p_W;
+  out_.state.truth_v_W = airframe_.truth().v_W;
   return out_.state;
 }
 

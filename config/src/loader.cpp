@@ -243,6 +243,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   c.opt("tangent_min_speed_mps", &p.tangent_min_speed_mps);
   c.opt("reference_timeout_s", &p.reference_timeout_s);
   c.opt("hover_timeout_s", &p.hover_timeout_s);
+  c.opt("disturbance_feedforward", &p.disturbance_feedforward);
   c.opt("tilt_kp_per_s2", &p.attitude.tilt_kp_per_s2);
   c.opt("tilt_kd_per_s", &p.attitude.tilt_kd_per_s);
   c.opt("yaw_kp_per_s2", &p.attitude.yaw_kp_per_s2);
@@ -289,20 +290,98 @@ void parse_plant(Map& root, agent::Scenario* sc) {
   p.opt("rotor_gyroscopic", &q.rotor_gyroscopic);
 }
 
-void parse_disturbance(Map& root, agent::Scenario* sc) {
-  if (!root.has("disturbance")) return;
-  Map d(root.ctx(), root.node("disturbance"), "disturbance");
-  plant::DisturbanceParams& p = sc->disturbance;
-  if (d.has("wind_mps")) p.wind_mean_W_mps = vec3(d, "wind_mps");
-  d.opt("gust_sigma_mps", &p.gust_sigma_mps);
-  d.opt("gust_time_constant_s", &p.gust_time_constant_s);
-  d.opt("noise_position_m", &p.noise_position_m);
-  d.opt("noise_velocity_mps", &p.noise_velocity_mps);
-  d.opt_deg("noise_attitude_deg", &p.noise_attitude_rad);
-  d.opt_deg("noise_rate_degps", &p.noise_rate_radps);
+void parse_atmosphere(Map& root, agent::Scenario* sc, bool* turbulence_height_given) {
+  if (root.has("disturbance"))
+    root.ctx().fail(root.yaml()["disturbance"].Mark(), "disturbance",
+                    "this section was split into `atmosphere` (wind, gusts, turbulence) and `sensors` "
+                    "(scenarios/README.md)");
+  if (!root.has("atmosphere")) return;
+  Ctx& ctx = root.ctx();
+  Map a(ctx, root.node("atmosphere"), "atmosphere");
+  plant::AtmosphereParams& p = sc->atmosphere;
+  if (a.has("wind_mps")) p.wind_W_mps = vec3(a, "wind_mps");
+  a.opt("reference_height_m", &p.reference_height_m);
+  if (a.has("profile")) {
+    const std::string v = a.req<std::string>("profile");
+    if (v == "uniform") p.profile = plant::WindProfile::Uniform;
+    else if (v == "logarithmic") p.profile = plant::WindProfile::Logarithmic;
+    else if (v == "power_law") p.profile = plant::WindProfile::PowerLaw;
+    else ctx.fail(a.yaml()["profile"].Mark(), a.key("profile"), "expected uniform, logarithmic or power_law, got '" + v + "'");
+  }
+  a.opt("roughness_length_m", &p.roughness_length_m);
+  a.opt("power_exponent", &p.power_exponent);
+  if (a.has("turbulence")) {
+    plant::TurbulenceParams& t = p.turbulence;
+    const YAML::Node n = a.node("turbulence");
+    auto preset = [&](const YAML::Node& v, const std::string& key) {
+      const std::string name = scalar<std::string>(ctx, v, key);
+      if (name == "none") return;
+      try {
+        t.w20_mps = plant::TurbulenceParams::preset_w20_mps(name);
+      } catch (const std::invalid_argument& e) {
+        ctx.fail(v.Mark(), key, std::string(e.what()).substr(std::string(e.what()).find(':') + 2));
+      }
+      t.enabled = true;
+    };
+    if (n.IsScalar()) {
+      preset(n, a.key("turbulence"));
+    } else {
+      Map m(ctx, n, a.key("turbulence"));
+      if (m.has("preset") == m.has("wind_at_6m_mps"))
+        ctx.fail(n.Mark(), m.key("preset"), "give exactly one of preset and wind_at_6m_mps");
+      if (m.has("preset")) preset(m.node("preset"), m.key("preset"));
+      if (m.has("wind_at_6m_mps")) {
+        t.w20_mps = m.req<double>("wind_at_6m_mps");
+        t.enabled = true;
+      }
+      *turbulence_height_given = m.has("height_m");
+      m.opt("height_m", &t.height_m);
+      m.opt("advection_speed_mps", &t.advection_speed_mps);
+    }
+  }
+  if (a.has("gusts")) {
+    Map g(ctx, a.node("gusts"), a.key("gusts"));
+    g.opt("sigma_mps", &p.gusts.sigma_mps);
+    p.gusts.sigma_vertical_mps = p.gusts.sigma_mps;
+    g.opt("sigma_vertical_mps", &p.gusts.sigma_vertical_mps);
+    g.opt("time_constant_s", &p.gusts.time_constant_s);
+  }
   int seed = 1;
-  d.opt("seed", &seed);
+  a.opt("seed", &seed);
   p.seed = static_cast<std::uint64_t>(seed);
+}
+
+void parse_sensors(Map& root, agent::Scenario* sc) {
+  if (root.has("sensors")) {
+    Ctx& ctx = root.ctx();
+    Map s(ctx, root.node("sensors"), "sensors");
+    plant::SensorParams& p = sc->sensors;
+    p.enabled = true;
+    if (s.has("gnss")) {
+      Map g(ctx, s.node("gnss"), s.key("gnss"));
+      g.opt("rate_hz", &p.gnss_rate_hz);
+      g.opt("sigma_horizontal_m", &p.gnss_sigma_horizontal_m);
+      g.opt("sigma_vertical_m", &p.gnss_sigma_vertical_m);
+      g.opt("sigma_velocity_mps", &p.gnss_sigma_velocity_mps);
+    }
+    if (s.has("attitude")) {
+      Map g(ctx, s.node("attitude"), s.key("attitude"));
+      g.opt_deg("sigma_deg", &p.attitude_sigma_rad);
+      g.opt_deg("bias_sigma_deg", &p.attitude_bias_sigma_rad);
+    }
+    if (s.has("gyro")) {
+      Map g(ctx, s.node("gyro"), s.key("gyro"));
+      g.opt_deg("sigma_degps", &p.gyro_sigma_radps);
+      g.opt_deg("bias_sigma_degps", &p.gyro_bias_sigma_radps);
+    }
+  }
+  if (root.has("estimator")) {
+    Map e(root.ctx(), root.node("estimator"), "estimator");
+    agent::EstimatorParams& p = sc->estimator;
+    e.opt("accel_noise_mps2", &p.accel_noise_mps2);
+    e.opt("disturbance_rate_mps3", &p.disturbance_rate_mps3);
+    e.opt("disturbance_time_constant_s", &p.disturbance_time_constant_s);
+  }
 }
 
 void parse_avoidance(Map& root, agent::Scenario* sc) {
@@ -375,7 +454,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
   sc.source = name;
   sc.hash = fnv1a64(text);
   std::vector<bool> has_position;
-  bool radius_given = false, altitude_given = false;
+  bool radius_given = false, altitude_given = false, turbulence_height_given = false;
   {
     Map root(ctx, doc, "");
     sc.name = root.req<std::string>("name");
@@ -393,7 +472,8 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_events(root, &sc);
     parse_controller(root, &sc);
     parse_plant(root, &sc);
-    parse_disturbance(root, &sc);
+    parse_atmosphere(root, &sc, &turbulence_height_given);
+    parse_sensors(root, &sc);
     parse_avoidance(root, &sc);
     parse_criteria(root, &sc);
   }
@@ -404,6 +484,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     if (leader_index < 0) throw std::invalid_argument("vehicles: the swarm has no leader");
     const agent::VehicleSpec& L = sc.vehicles[leader_index];
     if (!altitude_given) sc.altitude.initial_m = L.initial_position_m.z();
+    if (!turbulence_height_given) sc.atmosphere.turbulence.height_m = std::max(sc.altitude.initial_m, 1.0);
     sc.path.initial_heading_rad = L.initial_yaw_rad;
     if (!radius_given) sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
     // Followers without a position start on their slot of the initial pattern.

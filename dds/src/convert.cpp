@@ -31,6 +31,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->formation_error_m = v3(m.formation_error_m);
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
+  w->truth_p_W_m = v3(m.truth_p_W);
+  w->truth_v_W_mps = v3(m.truth_v_W);
 }
 
 std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m) {
@@ -40,7 +42,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   if (w.mode > 2) return "unknown mode";
   if (w.avoiding_id < -1 || w.avoiding_id > 999) return "avoiding_id outside [-1, 999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
-                                  &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2})
+                                  &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
+                                  &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2))
     return "non-finite scalar field";
@@ -58,6 +61,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->attitude_cmd_rad = v3(w.attitude_cmd_rad);
   m->accel_z_cmd_mps2 = w.accel_z_cmd_mps2;
   m->formation_error_m = v3(w.formation_error_m);
+  m->truth_p_W = v3(w.truth_p_W_m);
+  m->truth_v_W = v3(w.truth_v_W_mps);
   m->avoiding_id = w.avoiding_id;
   m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
   return {};

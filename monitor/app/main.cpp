@@ -190,7 +190,10 @@ class Monitor {
         // from its newest one (link.csv says which step was used).
         row.push_back(r->msg);
         const auto behind = static_cast<double>(k - r->msg.step);
-        if (behind > 0) row.back().p_W += r->msg.v_W * (behind * sc_.control_dt_s);
+        if (behind > 0) {
+          row.back().p_W += r->msg.v_W * (behind * sc_.control_dt_s);
+          row.back().truth_p_W += r->msg.truth_v_W * (behind * sc_.control_dt_s);
+        }
       }
       if (link_) {
         if (r)

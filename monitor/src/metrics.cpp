@@ -18,7 +18,7 @@ void put(std::ostream& os, double v) {
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
-                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2"};
+                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m"};
 
 }  // namespace
 
@@ -43,6 +43,9 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   heading_ = path_.at(0.0).tangent_W;
   avoiding_.assign(ids_.size(), false);
   for (int id : ids_) running_.avoidance.push_back(AvoidanceMetrics{id, 0, 0.0});
+  for (int id : ids_) running_.estimation.push_back(EstimationMetrics{id, 0.0, 0.0});
+  est_sum2_.assign(ids_.size(), 0.0);
+  est_n_.assign(ids_.size(), 0);
   const size_t nf = followers_.size();
   sum2_all_.assign(nf, 0.0);
   sum2_steady_.assign(nf, 0.0);
@@ -90,7 +93,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
   if (L) {
-    const Eigen::Vector2d v = L->v_W.head<2>();
+    const Eigen::Vector2d v = L->truth_v_W.head<2>();
     if (v.norm() >= kHeadingMinSpeed) heading_ = v.normalized();
   }
   if (csv_) {
@@ -104,8 +107,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
         continue;
       }
       const agent::VehicleStateMsg& s = *it->second;
-      for (int i = 0; i < 3; ++i) put(*csv_, s.p_W(i));
-      for (int i = 0; i < 3; ++i) put(*csv_, s.v_W(i));
+      for (int i = 0; i < 3; ++i) put(*csv_, s.truth_p_W(i));
+      for (int i = 0; i < 3; ++i) put(*csv_, s.truth_v_W(i));
       for (int i = 0; i < 3; ++i) put(*csv_, s.euler_rad(i));
       put(*csv_, s.thrust_N);
       put(*csv_, s.attitude_cmd_rad(0));
@@ -116,6 +119,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       *csv_ << ',' << s.avoiding_id;
       put(*csv_, s.avoid_accel_mps2.x());
       put(*csv_, s.avoid_accel_mps2.y());
+      put(*csv_, (s.p_W - s.truth_p_W).norm());
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
@@ -124,7 +128,13 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const bool now = it != by_id.end() && it->second->avoiding_id >= 0;
     if (now && !avoiding_[i]) ++running_.avoidance[i].activations;
     if (now) running_.avoidance[i].time_s += sc_.control_dt_s;
-    if (it != by_id.end()) avoiding_[i] = now;
+    if (it != by_id.end()) {
+      avoiding_[i] = now;
+      const double e = (it->second->p_W - it->second->truth_p_W).norm();
+      est_sum2_[i] += e * e;
+      ++est_n_[i];
+      running_.estimation[i].max_m = std::max(running_.estimation[i].max_m, e);
+    }
   }
   double max_err = 0.0;
   for (size_t i = 0; i < followers_.size(); ++i) {
@@ -134,8 +144,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       if (csv_) *csv_ << ",,,,";
       continue;
     }
-    const Eigen::Vector3d des = agent::formation_point(L->p_W, heading_, schedule_.offset(id, t));
-    const Eigen::Vector3d e = it->second->p_W - des;
+    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(id, t));
+    const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
     max_err = std::max(max_err, en);
     sum2_all_[i] += en * en;
@@ -155,18 +165,18 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
 
   double alt_err = std::numeric_limits<double>::quiet_NaN();
   if (L) {
-    alt_err = std::abs(L->p_W.z() - as.z_m);
+    alt_err = std::abs(L->truth_p_W.z() - as.z_m);
     alt_max_ = std::max(alt_max_, alt_err);
     if (level) alt_level_max_ = std::max(alt_level_max_, alt_err);
     const auto& pp = path_.pass_points();
     for (size_t w = 0; w < pp.size(); ++w)
-      wp_min_[w] = std::min(wp_min_[w], (L->p_W.head<2>() - pp[w]).norm());
+      wp_min_[w] = std::min(wp_min_[w], (L->truth_p_W.head<2>() - pp[w]).norm());
   }
   double min_sep = std::numeric_limits<double>::infinity();
   int pa = -1, pb = -1;
   for (auto a = by_id.begin(); a != by_id.end(); ++a)
     for (auto b = std::next(a); b != by_id.end(); ++b) {
-      const double d = (a->second->p_W - b->second->p_W).norm();
+      const double d = (a->second->truth_p_W - b->second->truth_p_W).norm();
       if (d < min_sep) {
         min_sep = d;
         pa = a->first;
@@ -230,6 +240,10 @@ Summary FlightRecorder::finish() const {
   s.max_level_altitude_error_m = alt_level_max_ >= 0 ? alt_level_max_ : nan;
   s.max_waypoint_miss_m = 0.0;
   for (double w : wp_min_) s.max_waypoint_miss_m = std::max(s.max_waypoint_miss_m, w);
+  for (size_t i = 0; i < ids_.size(); ++i) {
+    s.estimation[i].rms_m = est_n_[i] ? std::sqrt(est_sum2_[i] / static_cast<double>(est_n_[i])) : nan;
+    s.max_estimation_error_m = std::max(s.max_estimation_error_m, s.estimation[i].max_m);
+  }
 
   // Settling after the start and after each pattern change.
   const agent::Criteria& c = sc_.criteria;
@@ -297,6 +311,8 @@ nlohmann::json Summary::to_json() const {
                    {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}});
   json av = json::array();
   for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
+  json est = json::array();
+  for (const auto& e : estimation) est.push_back({{"id", e.id}, {"rms_m", json_value(e.rms_m)}, {"max_m", json_value(e.max_m)}});
   json out = {
       {"scenario", scenario},
       {"scenario_hash", hash_hex},
@@ -315,6 +331,8 @@ nlohmann::json Summary::to_json() const {
         {"min_separation_t_s", json_value(min_separation_t_s)},
         {"max_waypoint_miss_m", json_value(max_waypoint_miss_m)},
         {"settling", settle},
+        {"max_estimation_error_m", json_value(max_estimation_error_m)},
+        {"estimation", est},
         {"followers", fol},
         {"avoidance",
          {{"enabled", avoidance_enabled},

@@ -43,6 +43,8 @@ Eigen::Vector4d attitude_control(const plant::QuadrotorState& s, const AttitudeC
 /// Collective thrust that gives vertical acceleration a_z at the current attitude.
 double collective_thrust(const plant::QuadrotorState& s, double accel_z_mps2,
                          const plant::QuadrotorParams& vp);
+/// The same for a thrust direction with vertical component b3_z (floored at 0.5).
+double collective_thrust(double b3_z, double accel_z_mps2, const plant::QuadrotorParams& vp);
 
 /// World tilt tangents tau_W and their rates from the measured attitude and body rates.
 struct WorldTilt {

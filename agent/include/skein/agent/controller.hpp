@@ -25,8 +25,8 @@
 //              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
 //              forward), older than hover_timeout_s or none -> hover at the point where it
 //              began; + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
-//   both:      tilt = limit(tilt + du), tilt_out = limit(tilt + a_avoid / g) -> roll, pitch;
-//              a_z from the LQT.
+//   both:      ff = -d_xy / g (the estimated disturbance), tilt = limit(tilt + du + ff) - ff,
+//              tilt_out = limit(tilt + ff + a_avoid / g) -> roll, pitch; a_z = LQT - d_z.
 // A role change (state.role) takes effect at the next step: a follower that starts leading
 // flies the scenario's path and altitude profile from the time it takes over (the path is a
 // function of time, so it continues from where the old leader was meant to be) and issues
@@ -106,21 +106,23 @@ class FormationController {
   const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
   const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
 
-  /// Step k from the vehicle's own state x (measured or estimated) and its inbox.
-  void step(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox, ControllerState* state,
-            ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// Step k from the vehicle's own state x (estimated, or the truth) with the estimated
+  /// acceleration disturbance d_W (estimator.hpp; compensated when
+  /// controller.disturbance_feedforward), and its inbox.
+  void step(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d_W, const Inbox& inbox,
+            ControllerState* state, ControllerWorkspace* ws, ControllerOutput* out) const;
 
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
   void fill_ring(std::int64_t k, ControllerWorkspace* ws) const;
-  void lead(std::int64_t k, const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
-            ControllerOutput* out) const;
-  void follow(std::int64_t k, const plant::QuadrotorState& x, const Inbox& inbox, ControllerState* st,
-              ControllerWorkspace* ws, ControllerOutput* out) const;
+  void lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+            ControllerWorkspace* ws, ControllerOutput* out) const;
+  void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,
+              ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const;
   /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis.
   void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
-             const plant::QuadrotorState& x, ControllerState* st, ControllerWorkspace* ws,
-             ControllerOutput* out) const;
+             const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+             ControllerWorkspace* ws, ControllerOutput* out) const;
 
   const Scenario& sc_;
   IncrementalMpc horizontal_;

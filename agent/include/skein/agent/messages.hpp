@@ -38,6 +38,10 @@ struct VehicleStateMsg {
   Eigen::Vector3d formation_error_m = Eigen::Vector3d::Zero();  // p - p_des (followers)
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
+  // The simulation's ground truth, for the monitor and the metrics only: no controller
+  // reads these (p_W and v_W above are what the vehicle believes).
+  Eigen::Vector3d truth_p_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d truth_v_W = Eigen::Vector3d::Zero();
 };
 
 /// The leader's desired trajectory for one follower over the horizon.

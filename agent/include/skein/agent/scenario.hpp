@@ -15,8 +15,9 @@
 #include "skein/agent/formation.hpp"
 #include "skein/agent/messages.hpp"
 #include "skein/agent/path.hpp"
-#include "skein/plant/disturbance.hpp"
+#include "skein/plant/atmosphere.hpp"
 #include "skein/plant/quadrotor.hpp"
+#include "skein/plant/sensors.hpp"
 
 namespace skein::agent {
 
@@ -48,8 +49,17 @@ struct ControllerParams {
   double lqt_weight_accel = 1.0;
   ConsensusParams consensus;
   double tangent_min_speed_mps = 0.2;
+  bool disturbance_feedforward = true;  // subtract the estimated disturbance (estimator.hpp)
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
+  void validate() const;
+};
+
+/// The state estimator's tuning (estimator.hpp, docs/estimation.md).
+struct EstimatorParams {
+  double accel_noise_mps2 = 0.3;             // sqrt of the model acceleration's PSD, m/s^2/sqrt(Hz)
+  double disturbance_rate_mps3 = 0.5;        // sqrt of the disturbance random walk's PSD
+  double disturbance_time_constant_s = 0.5;  // sensors off: the disturbance observer's
   void validate() const;
 };
 
@@ -85,7 +95,9 @@ struct Scenario {
   ControllerParams controller;
   AvoidanceParams avoidance;
   plant::QuadrotorParams vehicle;
-  plant::DisturbanceParams disturbance;
+  plant::AtmosphereParams atmosphere;
+  plant::SensorParams sensors;
+  EstimatorParams estimator;
   Criteria criteria;
 
   int plant_substeps() const;

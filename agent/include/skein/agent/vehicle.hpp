@@ -1,10 +1,13 @@
-// One vehicle: an airframe (airframe.hpp: plant, disturbances, inner loop) flown by a
-// formation controller (controller.hpp). No I/O, no clock: the caller passes the step index
-// and an Inbox of the other vehicles' latest messages, and carries the outputs wherever it
-// likes (in-memory bus in `skein sim`, DDS in `skein-agent`).
+// One vehicle: an airframe (airframe.hpp: plant, air, sensors, inner loop) flown by a
+// formation controller (controller.hpp) on the state estimator's belief (estimator.hpp).
+// No I/O, no clock: the caller passes the step index and an Inbox of the other vehicles'
+// latest messages, and carries the outputs wherever it likes (in-memory bus in
+// `skein sim`, DDS in `skein-agent`).
 //
-// Control step k:  x_k = airframe.measure()                    (the sensor)
-//                  controller.step(k, x_k, inbox) -> command, state message, references
+// Control step k:  m_k = airframe.measure(k)                   (the sensors, when on)
+//                  x^_k, d^_k = estimator.update(m_k, last command)
+//                  controller.step(k, x^_k, d^_k, inbox) -> command, state message, references
+//                  the state message also carries the true p, v: for the monitor only
 // then advance():  airframe.step(k, command) over [t_k, t_k+1]
 // A vehicle only ever reads other vehicles through the Inbox.
 #pragma once
@@ -14,6 +17,7 @@
 
 #include "skein/agent/airframe.hpp"
 #include "skein/agent/controller.hpp"
+#include "skein/agent/estimator.hpp"
 
 namespace skein::agent {
 
@@ -21,7 +25,8 @@ class Vehicle {
  public:
   /// controller may be shared by every vehicle of the scenario (it is const); one is built
   /// when none is given.
-  Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller = nullptr);
+  Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller = nullptr,
+          std::shared_ptr<const plant::TurbulenceField> field = nullptr);
 
   int id() const { return state_.id; }
   Role role() const { return state_.role; }
@@ -36,6 +41,8 @@ class Vehicle {
 
   const plant::QuadrotorState& truth() const { return airframe_.truth(); }
   const VehicleStateMsg& last_state() const { return out_.state; }
+  /// What the vehicle believed of itself at the last control().
+  const Estimate& estimate() const { return estimate_; }
   /// The controller's state: copy to snapshot, assign to restore; its role may be changed
   /// between steps (a follower taking the lead).
   ControllerState& controller_state() { return state_; }
@@ -44,6 +51,9 @@ class Vehicle {
  private:
   std::shared_ptr<const FormationController> controller_;
   Airframe airframe_;
+  StateEstimator estimator_;
+  EstimatorState estimator_state_;
+  Estimate estimate_;
   ControllerState state_;
   ControllerWorkspace ws_;
   ControllerOutput out_;

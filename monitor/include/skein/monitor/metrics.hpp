@@ -1,5 +1,6 @@
 // Flight metrics computed from the vehicles' state messages alone, independently of what
-// the controllers believe (docs/metrics.md):
+// the controllers believe: from the true positions the messages carry for the monitor
+// (docs/metrics.md), with the estimation error |p^ - p| per vehicle beside them:
 //   formation error e_i = p_i - (p_L + R(psi_L) o_i(t)),  psi_L the heading of the leader's
 //     horizontal velocity (held while |v_L,xy| < heading_min_speed_mps; at the start the
 //     reference path's initial direction), o_i(t) the scheduled (blended) offset;
@@ -51,6 +52,13 @@ struct AvoidanceMetrics {
   double time_s = 0.0;  // time spent avoiding
 };
 
+/// How far a vehicle's belief of its position was from the truth, |p^ - p|.
+struct EstimationMetrics {
+  int id = 0;
+  double rms_m = 0.0;
+  double max_m = 0.0;
+};
+
 struct Summary {
   std::string scenario;
   std::uint64_t hash = 0;
@@ -68,6 +76,8 @@ struct Summary {
   double max_waypoint_miss_m = 0.0;
   std::vector<std::pair<double, double>> settling;
   std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id
+  std::vector<EstimationMetrics> estimation;  // per vehicle, by id
+  double max_estimation_error_m = 0.0;
   bool avoidance_enabled = false;
   double safe_radius_m = 0.0, caution_radius_m = 0.0;  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
@@ -126,6 +136,8 @@ class FlightRecorder {
   std::vector<double> wp_min_;
   std::vector<double> t_series_, max_err_series_;
   std::vector<bool> avoiding_;
+  std::vector<double> est_sum2_;
+  std::vector<std::int64_t> est_n_;
 };
 
 }  // namespace skein::monitor
