@@ -153,13 +153,14 @@ TEST(Controller, AStepRestoredFromASnapshotRepeatsExactly) {
   // Step vehicle 2 twice from the same snapshot, once with a fresh workspace.
   agent::Vehicle& v = *swarm.vehicles.at(2);
   const agent::ControllerState before = v.controller_state();
-  const plant::QuadrotorState x = v.truth();
+  agent::Estimate own;
+  own.x = v.truth();
   const agent::Inbox in = swarm.bus.inbox_for(2);
   agent::ControllerState s1 = before, s2 = before;
   agent::ControllerWorkspace w1(c), w2(c);
   agent::ControllerOutput o1, o2;
-  c.step(swarm.k, x, Eigen::Vector3d::Zero(), in, &s1, &w1, &o1);
-  c.step(swarm.k, x, Eigen::Vector3d::Zero(), in, &s2, &w2, &o2);
+  c.step(swarm.k, own, in, &s1, &w1, &o1);
+  c.step(swarm.k, own, in, &s2, &w2, &o2);
   EXPECT_EQ(o1.command.attitude.roll_rad, o2.command.attitude.roll_rad);
   EXPECT_EQ(o1.command.attitude.pitch_rad, o2.command.attitude.pitch_rad);
   EXPECT_EQ(o1.command.accel_z_mps2, o2.command.accel_z_mps2);

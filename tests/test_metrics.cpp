@@ -210,12 +210,11 @@ TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
   // 0.5 m one second before the arc (inside the window), 0.7 m at t = 15 s (outside).
   auto err = [&](double t) { return std::abs(t - (arc_begin - 1.0)) < 0.011 ? 0.5 : std::abs(t - 15.0) < 0.011 ? 0.7 : 0.0; };
   monitor::FlightRecorder rec(sc, nullptr);
-  Eigen::Vector2d heading(1, 0);  // the path's initial direction
   for (std::int64_t k = 0; k <= sc.steps(); ++k) {
     const double t = static_cast<double>(k) * sc.control_dt_s;
     const agent::PathSample p = path.at(t);
     const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), 10), vL(p.v_W.x(), p.v_W.y(), 0);
-    if (p.v_W.norm() >= monitor::FlightRecorder::kHeadingMinSpeed) heading = p.v_W.normalized();  // else held
+    const Eigen::Vector2d heading = p.tangent_W;  // the judge's heading: the reference path's
     const Eigen::Vector3d slot = agent::formation_point(L, heading, Eigen::Vector3d(-3, 3, 0));
     const Eigen::Vector3d left(-heading.y(), heading.x(), 0);
     rec.add(k, {state(0, k, L, vL), state(1, k, slot + err(t) * left, vL)});

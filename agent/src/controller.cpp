@@ -79,9 +79,15 @@ FormationController::FormationController(const Scenario& sc)
       schedule_(sc.schedule()),
       avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)) {}
 
-void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d_W,
-                               const Inbox& inbox, ControllerState* st, ControllerWorkspace* ws,
-                               ControllerOutput* out) const {
+void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& inbox, ControllerState* st,
+                               ControllerWorkspace* ws, ControllerOutput* out) const {
+  const plant::QuadrotorState& x = own.x;
+  // The incremental MPC differences successive states: a fix's correction moves the
+  // remembered previous state with it (estimator.hpp).
+  for (int a = 0; a < 2; ++a) {
+    st->xm_prev[a](0) += own.correction_p_W(a);
+    st->xm_prev[a](1) += own.correction_v_W(a);
+  }
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
   if (sc_.avoidance.enabled) {
@@ -95,7 +101,7 @@ void FormationController::step(std::int64_t k, const plant::QuadrotorState& x, c
                      dt;
     st->dodge_m += st->dodge_mps * dt;
   }
-  const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? d_W : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
   VehicleStateMsg& msg = out->state;
   if (st->role == Role::Leader) {
     lead(k, x, d, st, ws, out);
@@ -168,8 +174,10 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   traj.set(0, x.p_W, x.v_W);
   for (int j = 0; j <= Np; ++j)
     ws->tangents[static_cast<size_t>(j)] =
-        formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
-                          sc_.controller.tangent_min_speed_mps);
+        sc_.controller.heading_from_velocity
+            ? formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
+                                sc_.controller.tangent_min_speed_mps)
+            : ws->ring_t[static_cast<size_t>(o + j)];
   generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references);
   ++st->ref_sequence;
   for (FormationRefMsg& r : out->references) {

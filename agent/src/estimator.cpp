@@ -97,7 +97,10 @@ void StateEstimator::update(const plant::Measurement* m, const plant::QuadrotorS
       if (sensors_) {
         Eigen::Vector3d s = st->s.col(a);
         f.predict(u(a), &s, &st->P[i]);
+        const Eigen::Vector3d prior = s;
         if (m->fix) f.correct(Eigen::Vector2d(m->p_W(a), m->v_W(a)), &s, &st->P[i]);
+        out->correction_p_W(a) = s(0) - prior(0);
+        out->correction_v_W(a) = s(1) - prior(1);
         st->s.col(a) = s;
       } else {
         const double d_raw = (truth.v_W(a) - f.F(1, 1) * st->v_prev(a) - f.B(1) * u(a)) / f.F(1, 2);

@@ -19,7 +19,7 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   plant::Measurement m;
   if (airframe_.has_sensors()) m = airframe_.measure(k);
   estimator_.update(&m, airframe_.truth(), out_.command, &estimator_state_, &estimate_);
-  controller_->step(k, estimate_.x, estimate_.accel_disturbance_W, inbox, &state_, &ws_, &out_);
+  controller_->step(k, estimate_, inbox, &state_, &ws_, &out_);
   out_.state.truth_p_W = airframe_.truth().p_W;
   out_.state.truth_v_W = airframe_.truth().v_W;
   return out_.state;

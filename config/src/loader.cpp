@@ -244,6 +244,12 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   c.opt("reference_timeout_s", &p.reference_timeout_s);
   c.opt("hover_timeout_s", &p.hover_timeout_s);
   c.opt("disturbance_feedforward", &p.disturbance_feedforward);
+  if (c.has("formation_heading")) {
+    const std::string h = c.req<std::string>("formation_heading");
+    if (h != "path" && h != "velocity")
+      c.ctx().fail(c.yaml()["formation_heading"].Mark(), c.key("formation_heading"), "expected path or velocity, got '" + h + "'");
+    p.heading_from_velocity = h == "velocity";
+  }
   c.opt("tilt_kp_per_s2", &p.attitude.tilt_kp_per_s2);
   c.opt("tilt_kd_per_s", &p.attitude.tilt_kd_per_s);
   c.opt("yaw_kp_per_s2", &p.attitude.yaw_kp_per_s2);
@@ -411,6 +417,7 @@ void parse_criteria(Map& root, agent::Scenario* sc) {
   o("max_formation_error_m", &k.max_formation_error_m);
   o("max_level_altitude_error_m", &k.max_level_altitude_error_m);
   o("max_altitude_error_m", &k.max_altitude_error_m);
+  o("rms_altitude_error_m", &k.rms_altitude_error_m);
   o("min_separation_m", &k.min_separation_m);
   o("max_waypoint_miss_m", &k.max_waypoint_miss_m);
   o("max_settling_time_s", &k.max_settling_time_s);

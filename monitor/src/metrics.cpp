@@ -92,10 +92,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   const bool turn_window = window_has(turning_, k);
   const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
-  if (L) {
-    const Eigen::Vector2d v = L->truth_v_W.head<2>();
-    if (v.norm() >= kHeadingMinSpeed) heading_ = v.normalized();
-  }
+  heading_ = path_.at(t).tangent_W;
   if (csv_) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.4f", t);
@@ -167,6 +164,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   if (L) {
     alt_err = std::abs(L->truth_p_W.z() - as.z_m);
     alt_max_ = std::max(alt_max_, alt_err);
+    alt_sum2_ += alt_err * alt_err;
+    ++alt_n_;
     if (level) alt_level_max_ = std::max(alt_level_max_, alt_err);
     const auto& pp = path_.pass_points();
     for (size_t w = 0; w < pp.size(); ++w)
@@ -237,6 +236,7 @@ Summary FlightRecorder::finish() const {
   s.steady_rms_formation_error_m = worst_steady;
   s.max_turn_formation_error_m = worst_turn;
   s.max_altitude_error_m = alt_max_;
+  s.rms_altitude_error_m = alt_n_ ? std::sqrt(alt_sum2_ / static_cast<double>(alt_n_)) : nan;
   s.max_level_altitude_error_m = alt_level_max_ >= 0 ? alt_level_max_ : nan;
   s.max_waypoint_miss_m = 0.0;
   for (double w : wp_min_) s.max_waypoint_miss_m = std::max(s.max_waypoint_miss_m, w);
@@ -285,6 +285,7 @@ Summary FlightRecorder::finish() const {
   check("max_formation_error_m", c.max_formation_error_m, s.max_formation_error_m, true);
   check("max_level_altitude_error_m", c.max_level_altitude_error_m, s.max_level_altitude_error_m, true);
   check("max_altitude_error_m", c.max_altitude_error_m, s.max_altitude_error_m, true);
+  check("rms_altitude_error_m", c.rms_altitude_error_m, s.rms_altitude_error_m, true);
   check("min_separation_m", c.min_separation_m, s.min_separation_m, false);
   check("max_waypoint_miss_m", c.max_waypoint_miss_m, s.max_waypoint_miss_m, true);
   check("max_settling_time_s", c.max_settling_time_s, worst_settle, true);
@@ -326,6 +327,7 @@ nlohmann::json Summary::to_json() const {
         {"max_formation_error_m", json_value(max_formation_error_m)},
         {"max_level_altitude_error_m", json_value(max_level_altitude_error_m)},
         {"max_altitude_error_m", json_value(max_altitude_error_m)},
+        {"rms_altitude_error_m", json_value(rms_altitude_error_m)},
         {"min_separation_m", json_value(min_separation_m)},
         {"min_separation_pair", {min_separation_pair[0], min_separation_pair[1]}},
         {"min_separation_t_s", json_value(min_separation_t_s)},

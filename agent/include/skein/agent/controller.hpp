@@ -41,6 +41,7 @@
 
 #include "skein/agent/attitude.hpp"
 #include "skein/agent/avoidance.hpp"
+#include "skein/agent/estimator.hpp"
 #include "skein/agent/formation_reference.hpp"
 #include "skein/agent/lqt.hpp"
 #include "skein/agent/messages.hpp"
@@ -106,11 +107,11 @@ class FormationController {
   const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
   const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
 
-  /// Step k from the vehicle's own state x (estimated, or the truth) with the estimated
-  /// acceleration disturbance d_W (estimator.hpp; compensated when
-  /// controller.disturbance_feedforward), and its inbox.
-  void step(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d_W, const Inbox& inbox,
-            ControllerState* state, ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// Step k from what the vehicle believes of itself (estimator.hpp: the state, estimated
+  /// or true; the acceleration disturbance, compensated when
+  /// controller.disturbance_feedforward; the last fix's correction) and its inbox.
+  void step(std::int64_t k, const Estimate& own, const Inbox& inbox, ControllerState* state,
+            ControllerWorkspace* ws, ControllerOutput* out) const;
 
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;

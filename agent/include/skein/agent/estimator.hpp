@@ -36,6 +36,11 @@ struct Estimate {
   plant::QuadrotorState x;                                   // p, v estimated; q, w measured
   Eigen::Vector3d accel_disturbance_W = Eigen::Vector3d::Zero();  // d, m/s^2
   Eigen::Vector3d sigma_p_m = Eigen::Vector3d::Zero();       // the filter's own 1-sigma (0 without sensors)
+  // What this step's fix changed in the belief, p^(k|k) - p^(k|k-1) and the same for v (0
+  // between fixes and without sensors): the controllers move their memory of the previous
+  // state by it, so a correction is a step in position, never a spike in velocity.
+  Eigen::Vector3d correction_p_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d correction_v_W = Eigen::Vector3d::Zero();
 };
 
 /// One axis's Kalman filter on [p v d]: s(k+1) = F s(k) + B u(k) + w, w ~ N(0, Q);

@@ -50,6 +50,10 @@ struct ControllerParams {
   ConsensusParams consensus;
   double tangent_min_speed_mps = 0.2;
   bool disturbance_feedforward = true;  // subtract the estimated disturbance (estimator.hpp)
+  // The formation's heading: the leader's reference path tangent (default: sensor noise on
+  // the leader's velocity does not rotate the pattern) or, as in the study, its predicted
+  // velocity direction (the path tangent below tangent_min_speed_mps).
+  bool heading_from_velocity = false;
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
   void validate() const;
@@ -70,6 +74,7 @@ struct Criteria {
   std::optional<double> max_formation_error_m;
   std::optional<double> max_level_altitude_error_m;
   std::optional<double> max_altitude_error_m;
+  std::optional<double> rms_altitude_error_m;
   std::optional<double> min_separation_m;
   std::optional<double> max_waypoint_miss_m;
   std::optional<double> max_settling_time_s;

@@ -2,8 +2,8 @@
 // the controllers believe: from the true positions the messages carry for the monitor
 // (docs/metrics.md), with the estimation error |p^ - p| per vehicle beside them:
 //   formation error e_i = p_i - (p_L + R(psi_L) o_i(t)),  psi_L the heading of the leader's
-//     horizontal velocity (held while |v_L,xy| < heading_min_speed_mps; at the start the
-//     reference path's initial direction), o_i(t) the scheduled (blended) offset;
+//     reference path's tangent at t (the heading the controllers fly by default:
+//     controller.formation_heading), o_i(t) the scheduled (blended) offset;
 //   steady window: the reference is straight and level at constant speed (or at rest), with
 //     no pattern change or force event, from settle_window_s before until one controller
 //     horizon after (the MPC's preview starts manoeuvres early);
@@ -70,6 +70,7 @@ struct Summary {
   double max_formation_error_m = 0.0;
   double max_level_altitude_error_m = std::numeric_limits<double>::quiet_NaN();
   double max_altitude_error_m = 0.0;
+  double rms_altitude_error_m = std::numeric_limits<double>::quiet_NaN();  // over the whole flight
   double min_separation_m = std::numeric_limits<double>::infinity();
   int min_separation_pair[2] = {-1, -1};
   double min_separation_t_s = 0.0;
@@ -113,7 +114,6 @@ class FlightRecorder {
   Summary finish() const;
   std::int64_t rows() const { return rows_; }
 
-  static constexpr double kHeadingMinSpeed = 0.3;  // m/s
 
  private:
   const agent::Scenario& sc_;
@@ -131,7 +131,8 @@ class FlightRecorder {
   std::int64_t rows_ = 0;
   std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
   std::vector<std::int64_t> n_steady_;
-  double alt_max_ = 0.0, alt_level_max_ = -1.0;
+  double alt_max_ = 0.0, alt_level_max_ = -1.0, alt_sum2_ = 0.0;
+  std::int64_t alt_n_ = 0;
   Summary running_;
   std::vector<double> wp_min_;
   std::vector<double> t_series_, max_err_series_;
