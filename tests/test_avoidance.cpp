@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "skein/agent/avoidance.hpp"
 
@@ -85,7 +86,7 @@ TEST(Avoidance, NoCommandWhenDivergingOrFar) {
   AvoidanceLatches latches;
   const auto far = state(2, {10, 0}, {-1, 0});
   const auto opening = state(3, {0, 2}, {0, 1});
-  const AvoidanceCommand c = av.step(1, {0, 0}, {0, 0}, {&far, &opening}, 0, 0.02, &latches);
+  const AvoidanceCommand c = av.step(1, {0, 0, 10}, {0, 0, 0}, {&far, &opening}, 0, 0.02, &latches);
   EXPECT_EQ(c.threats, 0);
   EXPECT_EQ(c.against, -1);
   EXPECT_EQ(c.accel_mps2, V2::Zero());
@@ -136,7 +137,7 @@ TEST(Avoidance, MagnitudeNeverExceedsTheTiltLimitedAcceleration) {
   EXPECT_NEAR(largest, kAmax, 1e-9) << "inside the safe radius the command saturates";
   // Several simultaneous threats: the sum is capped too.
   const auto a = state(2, {1.2, 0.1}, {-2, 0}), b = state(3, {0.1, 1.2}, {0, -2}), c = state(4, {-1.2, 0.1}, {2, 0});
-  const AvoidanceCommand cmd = av.step(1, {0, 0}, {0, 0}, {&a, &b, &c}, 0, 0.02, &latches);
+  const AvoidanceCommand cmd = av.step(1, {0, 0, 10}, {0, 0, 0}, {&a, &b, &c}, 0, 0.02, &latches);
   EXPECT_EQ(cmd.threats, 3);
   EXPECT_LE(cmd.accel_mps2.norm(), kAmax + 1e-12);
 }
@@ -151,11 +152,30 @@ TEST(Avoidance, TheHigherIdConformsToTheLowerIdsSide) {
   const V2 mine = avoidance_accel(e, classify(e, p).sign, p, kAmax);
   one.avoiding_id = 2;
   one.avoid_accel_mps2 = mine;  // same side as vehicle 2 would pick: a mirror-image deadlock
-  const AvoidanceCommand c = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02, &latches);
+  const AvoidanceCommand c = av2.step(2, {0, 0, 10}, {0, 0, 0}, {&one}, 0, 0.02, &latches);
   ASSERT_EQ(c.threats, 1);
   EXPECT_LT(c.accel_mps2.dot(one.avoid_accel_mps2), 0.0) << "vehicle 2 flips to the other side";
   // And keeps the flipped side for the rest of the encounter.
   one.avoiding_id = -1;
-  const AvoidanceCommand later = av2.step(2, {0, 0}, {0, 0}, {&one}, 0, 0.02, &latches);
+  const AvoidanceCommand later = av2.step(2, {0, 0, 10}, {0, 0, 0}, {&one}, 0, 0.02, &latches);
   EXPECT_LT(later.accel_mps2.dot(mine), 0.0);
+}
+
+TEST(Avoidance, AVehicleAboveOrBelowOutsideTheSafeRadiusIsNoThreat) {
+  // Head-on in the horizontal plane; the other vehicle 2 m above (no threat), 0.5 m above
+  // (a threat), and 2 m above but descending onto our level by the closest approach (a threat).
+  const CollisionAvoider av(params(), kAmax);
+  auto at = [](double dz, double vz) {
+    VehicleStateMsg m = state(2, {2.5, 0}, {-1, 0});
+    m.p_W.z() += dz;
+    m.v_W.z() = vz;
+    return m;
+  };
+  for (const auto& [dz, vz, threat] : {std::tuple{2.0, 0.0, false}, {-2.0, 0.0, false}, {0.5, 0.0, true},
+                                       {2.0, -1.6, true}}) {
+    AvoidanceLatches latches;
+    const VehicleStateMsg o = at(dz, vz);
+    const AvoidanceCommand c = av.step(1, {0, 0, 10}, {1, 0, 0}, {&o}, 0, 0.02, &latches);
+    EXPECT_EQ(c.threats, threat ? 1 : 0) << "dz " << dz << " vz " << vz;
+  }
 }

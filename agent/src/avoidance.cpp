@@ -74,7 +74,7 @@ Eigen::Vector2d avoidance_accel(const Encounter& e, int sign, const AvoidancePar
   return sign * m * left;
 }
 
-AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, const Eigen::Vector2d& v_i,
+AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
                                         const std::vector<const VehicleStateMsg*>& others, std::int64_t k,
                                         double dt_s, AvoidanceLatches* latches) const {
   using Latch = AvoidanceLatches::Latch;
@@ -85,11 +85,16 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector2d& p_i, co
   next.clear();
   for (const VehicleStateMsg* o : others) {
     if (o->vehicle_id == self) continue;
-    const Eigen::Vector2d v_j = o->v_W.head<2>();
-    const Eigen::Vector2d p_j = o->p_W.head<2>() + v_j * (static_cast<double>(k - o->step) * dt_s);
-    const Encounter e = assess(p_i, v_i, p_j, v_j, p_);
+    const Eigen::Vector3d p_j = o->p_W + o->v_W * (static_cast<double>(k - o->step) * dt_s);
+    const Encounter e = assess(p_i.head<2>(), v_i.head<2>(), p_j.head<2>(), o->v_W.head<2>(), p_);
+    const double dz = p_j.z() - p_i.z();
+    const double t_ca = std::isfinite(e.time_to_closest_s) ? e.time_to_closest_s : 0.0;
+    const double dz_ca = dz + (o->v_W.z() - v_i.z()) * t_ca;
+    const bool level = std::abs(dz) < p_.safe_radius_m;
     const auto was = std::find_if(latched.begin(), latched.end(), [&](const Latch& l) { return l.id == o->vehicle_id; });
-    const bool engaged = e.warning || (was != latched.end() && e.range_m <= p_.caution_radius_m && e.closing_mps > 0);
+    const bool warning = e.warning && std::hypot(e.miss_m, std::min(std::abs(dz), std::abs(dz_ca))) < p_.safe_radius_m;
+    const bool engaged =
+        warning || (was != latched.end() && level && e.range_m <= p_.caution_radius_m && e.closing_mps > 0);
     if (!engaged) continue;
     int sign = was != latched.end() ? was->sign : classify(e, p_).sign;
     Eigen::Vector2d a = avoidance_accel(e, sign, p_, a_max_);

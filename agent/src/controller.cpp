@@ -1,6 +1,7 @@
 #include "skein/agent/controller.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace skein::agent {
 namespace {
@@ -66,6 +67,7 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   references.psi_dot.reserve(static_cast<size_t>(n));
   references.slots.reserve(sc.vehicles.size());
   references.offsets.reserve(sc.vehicles.size());
+  watched.reserve(sc.vehicles.size());
 }
 
 FormationController::FormationController(const Scenario& sc)
@@ -91,8 +93,28 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
   if (sc_.avoidance.enabled) {
-    out->avoidance = avoider_.step(st->id, x.p_W.head<2>(), x.v_W.head<2>(), inbox.states, k, sc_.control_dt_s,
-                                   &st->avoidance);
+    ws->watched.clear();
+    const bool leading = st->role == Role::Leader;
+    const bool holding = leading || st->mode == Mode::Tracking;
+    const double e_i = leading ? 0.0 : st->formation_error_m;
+    const double horizon = sc_.controller.horizon_steps * sc_.control_dt_s;
+    auto slot = [&](int id, Role role, double when) {
+      return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : schedule_.offset(id, when);
+    };
+    for (const VehicleStateMsg* o : inbox.states) {
+      if (holding && o->mode == Mode::Tracking) {
+        // The slots' closest distance over the controller's horizon (a pattern change
+        // moves them), sampled at a tenth of the horizon.
+        double gap = std::numeric_limits<double>::infinity();
+        for (int i = 0; i <= 10; ++i) {
+          const double when = t + horizon * i / 10.0;
+          gap = std::min(gap, (slot(st->id, st->role, when) - slot(o->vehicle_id, o->role, when)).norm());
+        }
+        if (gap - e_i - o->formation_error_m.norm() >= sc_.avoidance.safe_radius_m) continue;
+      }
+      ws->watched.push_back(o);
+    }
+    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, sc_.control_dt_s, &st->avoidance);
     // The dodge: the avoidance acceleration integrated into a reference shift while
     // avoiding, then returned to zero by a critically damped second-order law.
     const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
@@ -126,6 +148,8 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.accel_z_cmd_mps2 = cmd.accel_z_mps2;
   msg.avoiding_id = out->avoidance.against;
   msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
+  st->mode = msg.mode;
+  st->formation_error_m = msg.formation_error_m.norm();
 }
 
 void FormationController::fill_ring(std::int64_t k, ControllerWorkspace* ws) const {

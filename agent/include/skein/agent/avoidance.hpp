@@ -105,7 +105,10 @@ class CollisionAvoider {
   explicit CollisionAvoider(const AvoidanceParams& p, double a_max_mps2) : p_(p), a_max_(a_max_mps2) {}
   /// The combined command at control step k. Others' positions are carried forward by their
   /// velocity over their sample's age ((k - step) dt: one control period in lockstep).
-  AvoidanceCommand step(int self, const Eigen::Vector2d& p_i, const Eigen::Vector2d& v_i,
+  /// A vehicle above or below counts only while the vertical gap, now and at the
+  /// horizontal closest approach, is under the safe radius: the 3-D miss distance
+  /// hypot(d_m, dz(t_ca)) < R_safe for a warning, |dz| < R_safe to stay engaged.
+  AvoidanceCommand step(int self, const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
                         const std::vector<const VehicleStateMsg*>& others, std::int64_t k, double dt_s,
                         AvoidanceLatches* latches) const;
   const AvoidanceParams& params() const { return p_; }

@@ -15,7 +15,11 @@
 //                         the state message, and (leading) one reference per follower.
 //
 // Control step k (t = k dt), from the state x_k the caller gives (measured or estimated):
-//   both:      collision avoidance against the inbox's states (avoidance.hpp) -> tilt offset
+//   both:      collision avoidance against the inbox's states (avoidance.hpp), except pairs
+//              that both hold slots far enough apart: min |o_i - o_j| - |e_i| - |e_j| >= R_safe
+//              (o the scheduled offsets over the next horizon, 0 for the leader; e the last
+//              formation errors, both tracking) cannot be closer than R_safe while they hold
+//              them, and are not judged -> tilt offset
 //              and the dodge, a reference shift d with d'' = a_avoid while avoiding, else the
 //              critically damped return d'' = -w^2 d - 2 w d';
 //   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
@@ -64,6 +68,8 @@ struct ControllerState {
   bool hovering = false;
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
+  Mode mode = Mode::Tracking;        // of the last step
+  double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
   std::uint32_t state_sequence = 0;  // of the last state message
   std::uint32_t ref_sequence = 0;    // of the last references
 
@@ -97,6 +103,7 @@ struct ControllerWorkspace {
   std::vector<Eigen::Vector2d> ring_t;
   std::vector<std::int64_t> ring_step;
   int references_of = -1;          // the leader id output.references are laid out for
+  std::vector<const VehicleStateMsg*> watched;  // the states the avoider judges this step
 };
 
 class FormationController {
