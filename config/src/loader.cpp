@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "skein/agent/feasibility.hpp"
+
 namespace skein::config {
 namespace {
 
@@ -493,7 +495,22 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     if (!altitude_given) sc.altitude.initial_m = L.initial_position_m.z();
     if (!turbulence_height_given) sc.atmosphere.turbulence.height_m = std::max(sc.altitude.initial_m, 1.0);
     sc.path.initial_heading_rad = L.initial_yaw_rad;
-    if (!radius_given) sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
+    if (!radius_given) {
+      // The derived radius, widened to what the vehicle can fly in the scenario's air.
+      const double flyable = agent::flight_envelope(sc).min_turn_radius_m;
+      sc.path.default_turn_radius_m =
+          std::max(sc.derived_turn_radius_m(), std::isfinite(flyable) ? std::ceil(flyable) : 0.0);
+      try {
+        (void)agent::PathReference(sc.path);
+      } catch (const std::invalid_argument&) {
+        if (sc.path.default_turn_radius_m > sc.derived_turn_radius_m())
+          throw std::invalid_argument("path.waypoints_m: in this air the vehicle needs turns of at least " +
+                                      std::to_string(static_cast<int>(sc.path.default_turn_radius_m)) +
+                                      " m (docs/feasibility.md), which these waypoints leave no room for: "
+                                      "lengthen the legs, fly slower or raise controller.tilt_limit_deg");
+        throw;
+      }
+    }
     // Followers without a position start on their slot of the initial pattern.
     sc.validate();
     const agent::PathReference path(sc.path);
@@ -502,6 +519,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
       if (!has_position[i])
         sc.vehicles[i].initial_position_m = agent::formation_point(
             L.initial_position_m, path.at(0.0).tangent_W, sched.offset(sc.vehicles[i].id, 0.0));
+    agent::check_feasible(sc);
   } catch (const std::invalid_argument& e) {
     fail_semantic(ctx, e.what());
   }
