@@ -31,3 +31,13 @@ if(SKEIN_BUILD_BENCH)
 endif()
 skein_add_test(test_atmosphere SOURCES test_atmosphere.cpp DEPS skein_plant)
 skein_add_test(test_estimator SOURCES test_estimator.cpp DEPS skein_sim skein_config)
+# The avoidance property over 200 seeded scenarios, in four shards that ctest runs in parallel.
+add_executable(test_avoidance_property test_avoidance_property.cpp)
+target_link_libraries(test_avoidance_property PRIVATE skein_sim skein_config GTest::gtest GTest::gtest_main)
+skein_warnings(test_avoidance_property)
+foreach(shard RANGE 3)
+  add_test(NAME test_avoidance_property_${shard} COMMAND test_avoidance_property --gtest_color=no
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(test_avoidance_property_${shard} PROPERTIES TIMEOUT 600 LABELS "e2e;property"
+    ENVIRONMENT "GTEST_TOTAL_SHARDS=4;GTEST_SHARD_INDEX=${shard}")
+endforeach()

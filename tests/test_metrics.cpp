@@ -193,14 +193,14 @@ TEST(Metrics, AMissingVehicleLeavesItsColumnsEmptyAndIsNotJudged) {
 TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
   const std::string yaml = std::string(kHover)
                                .replace(std::string(kHover).find("waypoints_m: [[0, 0]]"), 21,
-                                        "waypoints_m: [[0, 0], [50, 0], [50, 50]]\n  turn_radius_m: 4")
+                                        "waypoints_m: [[0, 0], [50, 0], [50, 50]]\n  turn_radius_m: 8")
                                .replace(std::string(kHover).find("duration_s: 20"), 14, "duration_s: 60");
   const agent::Scenario sc = config::parse_scenario(yaml, "turn.yaml");
   const agent::PathReference path(sc.path);
   // By hand: cruise 2 m/s, accel 0.5 m/s^2 -> ramp Ta = pi V / (2 a) = 2 pi s covering
-  // V Ta / 2 = 2 pi m; the arc (R 4, 90 deg) starts at 50 - 4 tan 45 = 46 m and is 2 pi m long.
+  // V Ta / 2 = 2 pi m; the arc (R 8, 90 deg) starts at 50 - 8 tan 45 = 42 m and is 4 pi m long.
   const double start = sc.path.start_s, Ta = 2 * M_PI;
-  const double arc_begin = start + Ta + (46.0 - 2 * M_PI) / 2.0, arc_end = arc_begin + 2 * M_PI / 2.0;
+  const double arc_begin = start + Ta + (42.0 - 2 * M_PI) / 2.0, arc_end = arc_begin + 4 * M_PI / 2.0;
   ASSERT_TRUE(path.at(arc_begin + 0.05).in_turn);
   ASSERT_FALSE(path.at(arc_begin - 0.05).in_turn);
   ASSERT_FALSE(path.at(arc_end + 0.05).in_turn);

@@ -75,6 +75,23 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
                                            "triangle_straight", "triangle_turns", "triangle_circuit",
                                            "altitude_tracking", "comprehensive", "ring12_circuit"));
 
+// Flights in wind, turbulence and sensor noise (scenarios/weather): their own criteria, which
+// are looser than the calm-air ceilings above.
+class WeatherScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WeatherScenario, MeetsItsPassCriteria) {
+  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("weather/") + GetParam()));
+  const monitor::Summary s = sim::run(sc, nullptr);
+  EXPECT_TRUE(s.pass) << s.to_text();
+  EXPECT_FALSE(s.criteria.empty());
+  EXPECT_GE(s.min_separation_m, kMinSeparation_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, WeatherScenario,
+                         ::testing::Values("updraft", "wind_000_light", "wind_045_light", "wind_090_light",
+                                           "wind_135_light", "wind_000_moderate", "wind_045_moderate",
+                                           "wind_090_moderate", "wind_135_moderate"));
+
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
   agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
   sc.duration_s = 40;
