@@ -41,3 +41,4 @@ foreach(shard RANGE 3)
   set_tests_properties(test_avoidance_property_${shard} PROPERTIES TIMEOUT 600 LABELS "e2e;property"
     ENVIRONMENT "GTEST_TOTAL_SHARDS=4;GTEST_SHARD_INDEX=${shard}")
 endforeach()
+skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_agent skein_config)

@@ -1,0 +1,74 @@
+// The feasibility rule: its force balance against the steady state of the nonlinear plant,
+// and the refusals it makes (key, value and limit named).
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "skein/agent/feasibility.hpp"
+#include "skein/agent/vehicle.hpp"
+#include "skein/config/loader.hpp"
+
+using namespace skein;
+
+namespace {
+
+const char* kBase = R"(name: f
+duration_s: 40
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+path: {waypoints_m: [[0, 0], [100, 0]], start_s: 1000}
+)";
+
+std::string error_of(const std::string& yaml) {
+  try {
+    config::parse_scenario(yaml, "f.yaml");
+  } catch (const config::ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Feasibility, ForceBalanceMatchesThePlantHoldingStationInWind) {
+  // Hovering in a steady wind W the vehicle leans into it until g tan(theta) = (D/m) W: the
+  // balance the envelope is built on. The nonlinear plant, flown by the controllers, settles
+  // there (1 % on tan theta).
+  for (double W : {2.0, 5.0}) {
+    agent::Scenario sc = config::parse_scenario(std::string(kBase) + "atmosphere: {wind_mps: [" + std::to_string(W) + ", 0, 0]}\ncontroller: {tilt_limit_deg: 40}\n", "f.yaml");
+    agent::Vehicle v(sc, 0);
+    for (std::int64_t k = 0; k <= 1500; ++k) {
+      v.control(k, agent::Inbox{});
+      v.advance();
+    }
+    const Eigen::Vector3d b3 = v.truth().q_WB.toRotationMatrix().col(2);
+    const double tan_theta = std::hypot(b3.x(), b3.y()) / b3.z();
+    const double k = sc.vehicle.linear_drag_kgps.x() / sc.vehicle.mass_kg;
+    EXPECT_NEAR(tan_theta, k * W / sc.vehicle.gravity_mps2, 0.01 * k * W / sc.vehicle.gravity_mps2) << W;
+    EXPECT_LT(v.truth().p_W.head<2>().norm(), 0.01) << "held station";
+    // The envelope: the highest speed is the one whose airspeed uses the tilt left.
+    const agent::FlightEnvelope e = agent::flight_envelope(sc);
+    EXPECT_NEAR(k * (e.max_speed_mps + e.design_wind_mps) + sc.path.accel_mps2, e.available_accel_mps2, 1e-9);
+    EXPECT_NEAR(e.design_wind_mps, W, 1e-12);
+  }
+}
+
+TEST(Feasibility, RefusesWhatTheVehicleCannotFlyNamingTheKeyAndTheLimit) {
+  const std::string fast = std::string(kBase).replace(std::string(kBase).find("start_s: 1000"), 13,
+                                                      "start_s: 1, cruise_speed_mps: 8");
+  std::string e = error_of(fast);
+  EXPECT_NE(e.find("path.cruise_speed_mps: 8 m/s"), std::string::npos) << e;
+  EXPECT_NE(e.find("at most 4.41 m/s"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "atmosphere: {wind_mps: [3.54, 3.54, 0], gusts: {sigma_mps: 1.5}}\n");
+  EXPECT_NE(e.find("path.accel_mps2"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "atmosphere: {wind_mps: [3.54, 3.54, 0], gusts: {sigma_mps: 1.5}}\ncontroller: {tilt_limit_deg: 40}\n");
+  EXPECT_EQ(e, "") << "a steeper tilt limit makes it flyable";
+  const std::string far = std::string(kBase).replace(std::string(kBase).find("[[0, 0], [100, 0]]"), 18,
+                                                     "[[40, 0], [100, 0]]");
+  e = error_of(far);
+  EXPECT_NE(e.find("starts 40 m from its first reference"), std::string::npos) << e;
+  e = error_of(std::string(kBase).replace(std::string(kBase).find("[[0, 0], [100, 0]]"), 18,
+                                          "[[0, 0], [100, 0, 1], [100, 100]]"));
+  EXPECT_NE(e.find("path.turn_radius_m: a turn of 1 m"), std::string::npos) << e;
+}
