@@ -8,9 +8,12 @@
 // 2 m/s; the worst case found, seed 9077, is 1.1 cm worse with avoidance on, both flights
 // inside the safe radius: docs/avoidance.md). Sharded by ctest
 // (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX); SKEIN_PROPERTY_CASES sets the count (default 200).
+// SKEIN_PROPERTY_DUMP=DIR also writes each case run as DIR/<case>_on.yaml and _off.yaml (the
+// real-time integration test flies a few of them distributed).
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -83,6 +86,13 @@ class AvoidanceProperty : public ::testing::TestWithParam<int> {};
 
 TEST_P(AvoidanceProperty, NeverMakesSeparationWorse) {
   const std::uint64_t seed = 9000 + static_cast<std::uint64_t>(GetParam());
+  if (const char* dir = std::getenv("SKEIN_PROPERTY_DUMP")) {
+    for (bool on : {true, false}) {
+      std::ofstream f(std::string(dir) + "/" + std::to_string(GetParam()) + (on ? "_on.yaml" : "_off.yaml"));
+      f << random_scenario(seed, on);
+      ASSERT_TRUE(f.good()) << "cannot write to " << dir;
+    }
+  }
   agent::Scenario on, off;
   try {
     on = config::parse_scenario(random_scenario(seed, true), "on.yaml");
