@@ -65,13 +65,29 @@ class Agent {
         rv_(pp_, sd::Identity{false, o.id, sc.hash, mode}),
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
-        states_(pp_, inputs_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 4u),
-        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash,
-              mode == sd::ClockMode::Lockstep ? 1u << 20 : 4u),
+        net_(sc.network, sc.control_dt_s),
+        keep_(sc.network_retention_steps()),
+        states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
+        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash, history_depth(mode)),
         ws_(pp_),
         vehicle_(sc, o.id) {
     states_.attach(ws_);
     refs_.attach(ws_);
+  }
+
+  std::size_t history_depth(sd::ClockMode mode) const {
+    if (mode == sd::ClockMode::Lockstep) return 1u << 20;
+    return net_.active() ? static_cast<std::size_t>(keep_) : 4u;
+  }
+
+  /// The network model (network.hpp) between another vehicle and this one: the sample of
+  /// `from` this vehicle reads at step k (the newest delivered by then), if it has come.
+  /// `wanted` is set to its step (-1: none is due).
+  template <class History>
+  auto impaired_at(const History& h, int topic_id, int from, sa::TopicClass c, std::int64_t k, std::int64_t* wanted) {
+    *wanted = net_.newest_visible(from, o_.id, c, k);
+    if (*wanted < k - keep_) *wanted = -1;  // older than any controller uses: as good as none
+    return *wanted >= 0 ? h.at(topic_id, *wanted) : nullptr;
   }
 
   int run() {
@@ -180,13 +196,24 @@ class Agent {
       sa::Inbox inbox;
       if (k > 0) {
         const std::int64_t t_wait = sd::wall_ns();
-        // The vehicles whose step k-1 sample is still missing (the leader for the reference).
+        // The vehicles whose step k-1 sample is still missing (the leader for the reference);
+        // under an impaired network, the sample the network delivers by step k.
         auto missing = [&] {
           std::set<int> waiting;
+          std::int64_t wanted = 0;
           for (int j : inputs_)
-            if (!states_.at(j, k - 1)) waiting.insert(j);
-          const sa::FormationRefMsg* ref = follower() ? msg_of(refs_.at_or_before(o_.id, k - 1)) : nullptr;
-          if (follower() && (!ref || ref->issue_step != k - 1)) waiting.insert(sc_.leader_id());
+            if (net_.active() ? !impaired_at(states_, j, j, sa::TopicClass::States, k, &wanted) && wanted >= 0
+                              : !states_.at(j, k - 1))
+              waiting.insert(j);
+          if (follower()) {
+            if (net_.active()) {
+              if (!impaired_at(refs_, o_.id, sc_.leader_id(), sa::TopicClass::References, k, &wanted) && wanted >= 0)
+                waiting.insert(sc_.leader_id());
+            } else {
+              const sa::FormationRefMsg* ref = msg_of(refs_.at_or_before(o_.id, k - 1));
+              if (!ref || ref->issue_step != k - 1) waiting.insert(sc_.leader_id());
+            }
+          }
           return waiting;
         };
         for (;;) {
@@ -203,15 +230,23 @@ class Agent {
           }
           ws_.wait(DDS_MSECS(50));
         }
-        if (follower()) inbox.reference = msg_of(refs_.at_or_before(o_.id, k - 1));
-        for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
+        if (net_.active()) {
+          std::int64_t wanted = 0;
+          if (follower())
+            inbox.reference = msg_of(impaired_at(refs_, o_.id, sc_.leader_id(), sa::TopicClass::References, k, &wanted));
+          for (int j : inputs_)
+            if (const auto* r = impaired_at(states_, j, j, sa::TopicClass::States, k, &wanted)) inbox.states.push_back(&r->msg);
+        } else {
+          if (follower()) inbox.reference = msg_of(refs_.at_or_before(o_.id, k - 1));
+          for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
+        }
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
       if (!publish_all(msg)) return sp::kExitInterrupted;
       if (k < last) vehicle_.advance();
-      states_.drop_before(k - 1);
-      refs_.drop_before(k - 1);
+      states_.drop_before(net_.active() ? k - keep_ : k - 1);
+      refs_.drop_before(net_.active() ? k - keep_ : k - 1);
       progress(k, last);
       if (k % 200 == 0)
         if (const int rc = check_swarm(); rc != 0) return rc;
@@ -243,10 +278,23 @@ class Agent {
       states_.poll();
       refs_.poll();
       sa::Inbox inbox;
-      inbox.reference = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
-      for (int j : inputs_) {
-        const auto* r = states_.latest(j);
-        if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
+      if (net_.active()) {
+        // The receiving side holds each sample until the network model delivers it.
+        auto due = [&](int from, sa::TopicClass c) {
+          return [this, from, c, k](std::int64_t s) {
+            const std::int64_t v = net_.visible_step(from, o_.id, c, s);
+            return v >= 0 && v <= k;
+          };
+        };
+        inbox.reference = follower() ? msg_of(refs_.newest_where(o_.id, due(sc_.leader_id(), sa::TopicClass::References))) : nullptr;
+        for (int j : inputs_)
+          if (const auto* r = states_.newest_where(j, due(j, sa::TopicClass::States))) inbox.states.push_back(&r->msg);
+      } else {
+        inbox.reference = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
+        for (int j : inputs_) {
+          const auto* r = states_.latest(j);
+          if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
+        }
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
@@ -256,7 +304,7 @@ class Agent {
         return sp::kExitError;
       }
       if (k < last) vehicle_.advance();
-      refs_.drop_before(k);
+      refs_.drop_before(net_.active() ? k - keep_ : k);
       if (sd::wall_ns() > t_k + period_ns) ++missed_;
       progress(k, last);
       if (k % check_every == 0)  // about five times a wall second
@@ -304,6 +352,8 @@ class Agent {
   sd::Rendezvous rv_;
   sd::Outbox out_;
   std::vector<int> inputs_;
+  sa::Network net_;
+  std::int64_t keep_;
   sd::StateHistory states_;
   sd::RefHistory refs_;
   sd::WaitSet ws_;

@@ -68,6 +68,7 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   references.slots.reserve(sc.vehicles.size());
   references.offsets.reserve(sc.vehicles.size());
   watched.reserve(sc.vehicles.size());
+  fresh.states.reserve(sc.vehicles.size());
 }
 
 FormationController::FormationController(const Scenario& sc)
@@ -81,9 +82,16 @@ FormationController::FormationController(const Scenario& sc)
       schedule_(sc.schedule()),
       avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)) {}
 
-void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& inbox, ControllerState* st,
+void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const plant::QuadrotorState& x = own.x;
+  Inbox& inbox = ws->fresh;
+  inbox.reference = received.reference;
+  inbox.states.clear();
+  for (const VehicleStateMsg* o : received.states)
+    if (static_cast<double>(k - o->step) * sc_.control_dt_s <=
+        sc_.controller.state_timeout_s + tolerated_delay_s(o->vehicle_id, st->id, TopicClass::States) + 1e-9)
+      inbox.states.push_back(o);
   // The incremental MPC differences successive states: a fix's correction moves the
   // remembered previous state with it (estimator.hpp).
   for (int a = 0; a < 2; ++a) {
@@ -152,6 +160,11 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   st->formation_error_m = msg.formation_error_m.norm();
 }
 
+double FormationController::tolerated_delay_s(int from, int to, TopicClass c) const {
+  const Impairment& m = sc_.network.impairment(from, to, c);
+  return m.delay_s + m.jitter_s;
+}
+
 void FormationController::fill_ring(std::int64_t k, ControllerWorkspace* ws) const {
   const std::int64_t n = static_cast<std::int64_t>(ws->ring_step.size());
   for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
@@ -217,11 +230,14 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s;
   const FormationRefMsg* ref = inbox.reference;
-  const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt : 1e300;
+  // Ages are judged beyond the delay the scenario's network is known to add on the link.
+  const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt -
+                                 tolerated_delay_s(ref->leader_id, st->id, TopicClass::References)
+                           : 1e300;
   Mode mode = Mode::Tracking;
   if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s) {
     mode = Mode::Hover;
-  } else if (age_s > sc_.controller.reference_timeout_s) {
+  } else if (age_s > sc_.controller.reference_timeout_s + 1e-9) {
     mode = Mode::Extrapolating;
   }
   if (mode == Mode::Hover) {

@@ -32,8 +32,10 @@ void ControllerParams::validate() const {
           "controller.tangent_min_speed_mps: must be > 0");
   require(std::isfinite(reference_timeout_s) && reference_timeout_s > 0,
           "controller.reference_timeout_s: must be > 0");
-  require(std::isfinite(hover_timeout_s) && hover_timeout_s > reference_timeout_s,
-          "controller.hover_timeout_s: must be > reference_timeout_s");
+  require(std::isfinite(hover_timeout_s) && hover_timeout_s > reference_timeout_s && hover_timeout_s <= 60,
+          "controller.hover_timeout_s: must be > reference_timeout_s and <= 60");
+  require(std::isfinite(state_timeout_s) && state_timeout_s > 0 && state_timeout_s <= 60,
+          "controller.state_timeout_s: must be in (0, 60]");
 }
 
 void EstimatorParams::validate() const {
@@ -44,6 +46,11 @@ void EstimatorParams::validate() const {
   require(std::isfinite(disturbance_time_constant_s) && disturbance_time_constant_s > 0 &&
               disturbance_time_constant_s <= 1000,
           "estimator.disturbance_time_constant_s: must be in (0, 1000]");
+}
+
+std::int64_t Scenario::network_retention_steps() const {
+  const double oldest = std::max(controller.hover_timeout_s, controller.state_timeout_s);
+  return Network(network, control_dt_s).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
 }
 
 int Scenario::plant_substeps() const {
@@ -175,6 +182,15 @@ void Scenario::validate() const {
   controller.validate();
   avoidance.validate();
   vehicle.validate();
+  network.validate(control_dt_s);
+  for (size_t i = 0; i < network.links.size(); ++i)
+    for (const std::vector<int>* g : {&network.links[i].from, &network.links[i].to})
+      for (int id : *g)
+        require(ids.count(id), "network.links[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
+  for (size_t i = 0; i < network.partitions.size(); ++i)
+    for (const std::vector<int>* g : {&network.partitions[i].a, &network.partitions[i].b})
+      for (int id : *g)
+        require(ids.count(id), "network.partitions[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
   atmosphere.validate();
   sensors.validate(control_dt_s);
   estimator.validate();

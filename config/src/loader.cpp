@@ -245,6 +245,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   c.opt("tangent_min_speed_mps", &p.tangent_min_speed_mps);
   c.opt("reference_timeout_s", &p.reference_timeout_s);
   c.opt("hover_timeout_s", &p.hover_timeout_s);
+  c.opt("state_timeout_s", &p.state_timeout_s);
   c.opt("disturbance_feedforward", &p.disturbance_feedforward);
   if (c.has("formation_heading")) {
     const std::string h = c.req<std::string>("formation_heading");
@@ -392,6 +393,101 @@ void parse_sensors(Map& root, agent::Scenario* sc) {
   }
 }
 
+std::vector<int> id_list(Map& m, const std::string& k) {
+  std::vector<int> out;
+  const YAML::Node n = m.node(k);
+  if (!n.IsSequence()) m.ctx().fail(n.Mark(), m.key(k), "expected a list of vehicle ids");
+  for (size_t i = 0; i < n.size(); ++i) out.push_back(scalar<int>(m.ctx(), n[i], m.key(k) + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+void parse_impairment(Map& m, agent::Impairment* p) {
+  double ms = 0;
+  if (m.has("delay_ms")) {
+    m.opt("delay_ms", &ms);
+    p->delay_s = ms * 1e-3;
+  }
+  if (m.has("jitter_ms")) {
+    m.opt("jitter_ms", &ms);
+    p->jitter_s = ms * 1e-3;
+  }
+  if (m.has("jitter")) {
+    const std::string j = m.req<std::string>("jitter");
+    if (j != "uniform" && j != "normal")
+      m.ctx().fail(m.yaml()["jitter"].Mark(), m.key("jitter"), "expected uniform or normal, got '" + j + "'");
+    p->jitter_normal = j == "normal";
+  }
+  m.opt("reorder", &p->reorder);
+  m.opt("loss", &p->loss);
+  m.opt("duplicate", &p->duplicate);
+  if (m.has("bursty")) {
+    Map b(m.ctx(), m.node("bursty"), m.key("bursty"));
+    p->bursty = true;
+    if (b.has("mean_burst")) {
+      // Loss rate and mean burst length: a bad state that loses everything.
+      const double rate = b.req<double>("loss"), burst = b.req<double>("mean_burst");
+      if (!(burst >= 1)) b.ctx().fail(b.yaml()["mean_burst"].Mark(), b.key("mean_burst"), "must be >= 1 sample");
+      if (!(rate >= 0 && rate < 1)) b.ctx().fail(b.yaml()["loss"].Mark(), b.key("loss"), "must be in [0, 1)");
+      p->p_bad_to_good = 1.0 / burst;
+      p->p_good_to_bad = rate * p->p_bad_to_good / (1.0 - rate);
+      p->loss_bad = 1.0;
+      p->loss_good = 0.0;
+    } else {
+      b.opt("p_good_to_bad", &p->p_good_to_bad);
+      b.opt("p_bad_to_good", &p->p_bad_to_good);
+      b.opt("loss_good", &p->loss_good);
+      b.opt("loss_bad", &p->loss_bad);
+    }
+  }
+}
+
+void parse_network(Map& root, agent::Scenario* sc) {
+  if (!root.has("network")) return;
+  Ctx& ctx = root.ctx();
+  Map n(ctx, root.node("network"), "network");
+  agent::NetworkParams& p = sc->network;
+  parse_impairment(n, &p.all);
+  if (n.has("links")) {
+    const YAML::Node list = n.node("links");
+    if (!list.IsSequence()) ctx.fail(list.Mark(), "network.links", "expected a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      Map l(ctx, list[i], "network.links[" + std::to_string(i) + "]");
+      agent::LinkRule r;
+      if (l.has("from")) r.from = id_list(l, "from");
+      if (l.has("to")) r.to = id_list(l, "to");
+      if (l.has("topics")) {
+        const YAML::Node t = l.node("topics");
+        if (!t.IsSequence()) ctx.fail(t.Mark(), l.key("topics"), "expected a list of states, references");
+        for (size_t j = 0; j < t.size(); ++j) {
+          const std::string c = scalar<std::string>(ctx, t[j], l.key("topics"));
+          if (c == "states") r.classes.push_back(agent::TopicClass::States);
+          else if (c == "references") r.classes.push_back(agent::TopicClass::References);
+          else ctx.fail(t[j].Mark(), l.key("topics"), "expected states or references, got '" + c + "'");
+        }
+      }
+      r.impairment = p.all;  // a rule starts from the defaults and overrides what it names
+      parse_impairment(l, &r.impairment);
+      p.links.push_back(r);
+    }
+  }
+  if (n.has("partitions")) {
+    const YAML::Node list = n.node("partitions");
+    if (!list.IsSequence()) ctx.fail(list.Mark(), "network.partitions", "expected a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      Map w(ctx, list[i], "network.partitions[" + std::to_string(i) + "]");
+      agent::Partition q;
+      q.start_s = w.req<double>("start_s");
+      q.end_s = w.req<double>("end_s");
+      q.a = id_list(w, "a");
+      q.b = id_list(w, "b");
+      p.partitions.push_back(q);
+    }
+  }
+  int seed = 1;
+  n.opt("seed", &seed);
+  p.seed = static_cast<std::uint64_t>(seed);
+}
+
 void parse_avoidance(Map& root, agent::Scenario* sc) {
   if (!root.has("avoidance")) return;
   Map a(root.ctx(), root.node("avoidance"), "avoidance");
@@ -483,6 +579,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_plant(root, &sc);
     parse_atmosphere(root, &sc, &turbulence_height_given);
     parse_sensors(root, &sc);
+    parse_network(root, &sc);
     parse_avoidance(root, &sc);
     parse_criteria(root, &sc);
   }

@@ -12,7 +12,8 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
   std::vector<agent::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
   for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache);
-  agent::InMemoryBus bus;
+  agent::Network network(sc.network, sc.control_dt_s);
+  agent::InMemoryBus bus(&network, sc.network_retention_steps());
   monitor::FlightRecorder recorder(sc, csv);
   const std::int64_t last = sc.steps();
   const std::int64_t every = std::max<std::int64_t>(1, last / 20);

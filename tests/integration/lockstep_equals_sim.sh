@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # A lockstep distributed run (one process per vehicle over DDS) writes exactly the CSV of
 # `skein sim`: the square formation, the 12-vehicle two-ring swarm, and the four-follower
-# swap through the centre with collision avoidance (every vehicle reads every other).
+# swap through the centre with collision avoidance (every vehicle reads every other), and
+# the square formation under the scenario network model (200 ms delay with 20 ms jitter;
+# 30 % bursty loss): the receiving agents hold each sample until the model delivers it.
 source "$(dirname "$0")/lib.sh"
-domain=$(skein_domain 0)  # 0-2
-for s in square_turns ring12_circuit avoidance/four_swap; do
+for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 network/square_turns_delay200:17 \
+            network/square_turns_bursty30:18; do
+  s=${case%:*}
+  domain=$(skein_domain ${case#*:})
   "$BIN/skein" sim "$SRC/scenarios/$s.yaml" --out "$WORK/sim-$s" -q || fail "$s: skein sim failed"
   start=$(date +%s.%N)
   "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain $domain --out "$WORK/run-$s" -q \
@@ -17,5 +21,4 @@ for s in square_turns ring12_circuit avoidance/four_swap; do
   [ "$(json "$WORK/run-$s/summary.json" 'd["pass"]')" = True ] || fail "$s: criteria failed"
   [ -z "$(survivors $domain)" ] || fail "$s: processes left behind"
   pass "$s: $rows rows identical to skein sim (${took} s wall)"
-  domain=$((domain + 1))
 done

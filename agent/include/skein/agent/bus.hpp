@@ -4,6 +4,10 @@
 // and every transport (memory, DDS) produces the same trajectories.
 #pragma once
 
+#include <deque>
+
+#include "skein/agent/network.hpp"
+
 #include <map>
 #include <vector>
 
@@ -19,9 +23,13 @@ class Bus {
 };
 
 /// Deterministic in-memory bus: samples published during a step become visible to all at
-/// commit(), so the order in which vehicles step does not matter.
+/// commit(), so the order in which vehicles step does not matter. With an active Network
+/// (network.hpp) each receiver reads, per sender, the newest sample the network has
+/// delivered to it by the current step, out of the last keep_steps the bus retains.
 class InMemoryBus final : public Bus {
  public:
+  InMemoryBus() = default;
+  InMemoryBus(Network* network, std::int64_t keep_steps) : net_(network), keep_(keep_steps) {}
   void publish(const VehicleStateMsg& msg) override { pending_states_[msg.vehicle_id] = msg; }
   void publish(const FormationRefMsg& msg) override { pending_refs_[msg.follower_id] = msg; }
   void commit();
@@ -36,6 +44,12 @@ class InMemoryBus final : public Bus {
  private:
   std::map<int, VehicleStateMsg> states_, pending_states_;
   std::map<int, FormationRefMsg> refs_, pending_refs_;
+  Network* net_ = nullptr;
+  std::int64_t keep_ = 0;
+  std::int64_t next_step_ = 0;  // the step the committed samples are read at
+  std::map<int, std::deque<VehicleStateMsg>> state_history_;  // network: consecutive steps
+  std::map<int, std::deque<FormationRefMsg>> ref_history_;
+  bool impaired() const { return net_ && net_->active(); }
 };
 
 }  // namespace skein::agent

@@ -15,7 +15,8 @@
 //                         the state message, and (leading) one reference per follower.
 //
 // Control step k (t = k dt), from the state x_k the caller gives (measured or estimated):
-//   both:      collision avoidance against the inbox's states (avoidance.hpp), except pairs
+//   both:      other vehicles' states older than controller.state_timeout_s are set aside;
+//              collision avoidance against the inbox's states (avoidance.hpp), except pairs
 //              that both hold slots far enough apart: min |o_i - o_j| - |e_i| - |e_j| >= R_safe
 //              (o the scheduled offsets over the next horizon, 0 for the leader; e the last
 //              formation errors, both tracking) cannot be closer than R_safe while they hold
@@ -25,7 +26,8 @@
 //   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
 //              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
 //              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
-//   follower:  the leader's reference for this vehicle, aged by step index: fresh ->
+//   follower:  the leader's reference for this vehicle, aged by step index less the delay
+//              the scenario's network is known to add (delay + jitter): fresh ->
 //              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
 //              forward), older than hover_timeout_s or none -> hover at the point where it
 //              began; + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
@@ -104,6 +106,7 @@ struct ControllerWorkspace {
   std::vector<std::int64_t> ring_step;
   int references_of = -1;          // the leader id output.references are laid out for
   std::vector<const VehicleStateMsg*> watched;  // the states the avoider judges this step
+  Inbox fresh;                     // the inbox without states older than state_timeout_s
 };
 
 class FormationController {
@@ -123,6 +126,9 @@ class FormationController {
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
   void fill_ring(std::int64_t k, ControllerWorkspace* ws) const;
+  /// The delay the scenario's network model adds on the link (its delay + jitter): ages
+  /// of samples are judged beyond it (docs/network.md).
+  double tolerated_delay_s(int from, int to, TopicClass c) const;
   void lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
             ControllerWorkspace* ws, ControllerOutput* out) const;
   void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,

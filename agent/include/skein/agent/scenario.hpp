@@ -14,6 +14,7 @@
 #include "skein/agent/consensus.hpp"
 #include "skein/agent/formation.hpp"
 #include "skein/agent/messages.hpp"
+#include "skein/agent/network.hpp"
 #include "skein/agent/path.hpp"
 #include "skein/plant/atmosphere.hpp"
 #include "skein/plant/quadrotor.hpp"
@@ -56,6 +57,7 @@ struct ControllerParams {
   bool heading_from_velocity = false;
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
+  double state_timeout_s = 0.5;      // other vehicles' states older than this are not used
   void validate() const;
 };
 
@@ -103,6 +105,7 @@ struct Scenario {
   plant::AtmosphereParams atmosphere;
   plant::SensorParams sensors;
   EstimatorParams estimator;
+  NetworkParams network;              // impairments between vehicles (network.hpp)
   Criteria criteria;
 
   int plant_substeps() const;
@@ -115,6 +118,9 @@ struct Scenario {
   /// reference to a follower).
   std::vector<int> state_inputs(int id) const;
   FormationSchedule schedule() const;
+  /// Steps of samples a transport must retain under an impaired network: the longest
+  /// delay plus the oldest sample a controller still uses (network.hpp).
+  std::int64_t network_retention_steps() const;
   /// Turn radius that keeps every follower flyable: see docs/control.md.
   double derived_turn_radius_m() const;
   /// Semantic checks; throws std::invalid_argument naming the key.

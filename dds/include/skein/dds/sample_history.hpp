@@ -75,6 +75,15 @@ class SampleHistory {
   /// The sample of step, or the newest before it (nullptr: none).
   const Received<Msg>* at_or_before(int id, std::int64_t step) const;
   const Received<Msg>* latest(int id) const;
+  /// The newest sample whose step satisfies keep(step) (nullptr: none).
+  template <class Pred>
+  const Received<Msg>* newest_where(int id, Pred keep) const {
+    const Source* src = find(id);
+    if (!src) return nullptr;
+    for (auto it = src->history.rbegin(); it != src->history.rend(); ++it)
+      if (keep(it->first)) return &it->second;
+    return nullptr;
+  }
   /// Forgets what is older than the newest sample at or before step (that one stays: it
   /// is what at_or_before(step) answers until something newer comes).
   void drop_before(std::int64_t step);
