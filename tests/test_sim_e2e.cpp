@@ -92,6 +92,25 @@ INSTANTIATE_TEST_SUITE_P(All, WeatherScenario,
                                            "wind_135_light", "wind_000_moderate", "wind_045_moderate",
                                            "wind_090_moderate", "wind_135_moderate"));
 
+// The same flights under the scenario network model (scenarios/network: 200 ms one-way
+// delay with 20 ms jitter, or 30 % bursty loss): criteria at twice the calm ceilings, and
+// the safe radius in the avoidance cases.
+class NetworkScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(NetworkScenario, MeetsItsPassCriteria) {
+  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("network/") + GetParam()));
+  ASSERT_TRUE(sc.network.any());
+  const monitor::Summary s = sim::run(sc, nullptr);
+  EXPECT_TRUE(s.pass) << s.to_text();
+  EXPECT_GE(s.min_separation_m, kMinSeparation_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, NetworkScenario,
+                         ::testing::Values("square_turns_delay200", "square_turns_bursty30", "triangle_turns_delay200",
+                                           "triangle_turns_bursty30", "headon_delay200", "headon_bursty30",
+                                           "crossing_delay200", "crossing_bursty30", "four_swap_delay200",
+                                           "four_swap_bursty30"));
+
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
   agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
   sc.duration_s = 40;

@@ -1,5 +1,5 @@
 name: square_turns_bursty30
-description: Level flight, square formation (leader + 3 followers), path with 90-degree turns.
+description: "Level flight, square formation (leader + 3 followers), path with 90-degree turns; 30 % bursty loss (Gilbert-Elliott, mean burst 5 samples) on every link."
 duration_s: 110
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -20,8 +20,8 @@ altitude:
 network:
   bursty: {loss: 0.3, mean_burst: 5}
 criteria:
-  steady_rms_formation_error_m: 0.01
-  max_turn_formation_error_m: 0.1
-  max_level_altitude_error_m: 0.01
+  steady_rms_formation_error_m: 0.02
+  max_turn_formation_error_m: 0.2
+  max_level_altitude_error_m: 0.02
   min_separation_m: 1.0
   max_waypoint_miss_m: 0.5

@@ -1,5 +1,5 @@
 name: square_turns_delay200
-description: Level flight, square formation (leader + 3 followers), path with 90-degree turns.
+description: "Level flight, square formation (leader + 3 followers), path with 90-degree turns; 200 ms one-way delay with 20 ms uniform jitter on every link."
 duration_s: 110
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -21,8 +21,8 @@ network:
   delay_ms: 200
   jitter_ms: 20
 criteria:
-  steady_rms_formation_error_m: 0.01
-  max_turn_formation_error_m: 0.1
-  max_level_altitude_error_m: 0.01
+  steady_rms_formation_error_m: 0.02
+  max_turn_formation_error_m: 0.2
+  max_level_altitude_error_m: 0.02
   min_separation_m: 1.0
   max_waypoint_miss_m: 0.5

@@ -1,0 +1,25 @@
+name: avoid_headon_delay200
+description: "Followers 1 and 2 exchange slots head-on, on one line across the track, in level flight; collision avoidance on; 200 ms one-way delay with 20 ms uniform jitter on every link."
+duration_s: 60
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+  - {id: 1, role: follower}
+  - {id: 2, role: follower}
+formation:
+  initial: pair
+  patterns:
+    pair: {1: [-4, 3, 0], 2: [-4, -3, 0]}
+    swapped: {1: [-4, -3, 0], 2: [-4, 3, 0]}
+  changes:
+    - {t_s: 20, pattern: swapped, transition_s: 12}
+path:
+  waypoints_m: [[0, 0], [200, 0]]
+  cruise_speed_mps: 2.0
+  start_s: 2
+avoidance: {enabled: true}
+network:
+  delay_ms: 200
+  jitter_ms: 20
+criteria:
+  min_separation_m: 1.0
+  steady_rms_formation_error_m: 0.02
