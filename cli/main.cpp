@@ -3,6 +3,7 @@
 //   skein sim SCENARIO [--out DIR] run every vehicle in one process, deterministically
 //   skein run SCENARIO [...]       one skein-agent process per vehicle + a skein-monitor
 //   skein plot DIR                 figures and index.html for a run
+//   skein sweep SCENARIO [...]     a grid of network impairments, in parallel processes
 // Exit status: 0 pass, 1 a pass criterion failed, 2 bad input (scenario, usage), 3 error,
 // 130 interrupted.
 #include <unistd.h>
@@ -16,6 +17,7 @@
 
 #include "skein/config/loader.hpp"
 #include "launch.hpp"
+#include "sweep.hpp"
 #include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -129,6 +131,26 @@ int main(int argc, char** argv) {
   std::string plot_with;
   plot_cmd->add_option("--with", plot_with, "Another run to draw beside (e.g. the same case without avoidance)");
 
+  skein::cli::SweepOptions so;
+  so.jobs = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
+  std::vector<std::string> cons{"on"}, comp{"on"};
+  auto* sweep = app.add_subcommand("sweep", "Fly a scenario in skein sim over a grid of network impairments, in parallel processes; sweep.csv and degradation curves");
+  sweep->add_option("SCENARIO", so.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--delay-ms", so.delay_ms, "One-way delays to try, ms (e.g. 0,50,100,200)")->delimiter(',')
+      ->check(CLI::Range(0.0, 10000.0));
+  sweep->add_option("--jitter-ms", so.jitter_ms, "Jitters (uniform +-), ms")->delimiter(',')->check(CLI::Range(0.0, 10000.0));
+  sweep->add_option("--loss", so.loss, "Loss rates, fractions of samples (e.g. 0,0.1,0.3)")->delimiter(',')
+      ->check(CLI::Range(0.0, 0.99));
+  sweep->add_option("--burst", so.mean_burst, "Mean loss burst, samples (1: independent loss; > 1: Gilbert-Elliott)")
+      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  sweep->add_option("--seeds", so.seeds, "Network seeds per grid point")->check(CLI::Range(1, 1000))->capture_default_str();
+  sweep->add_option("--jobs", so.jobs, "Parallel processes")->check(CLI::Range(1, 256))->capture_default_str();
+  sweep->add_option("--consensus", cons, "Consensus: on, off or on,off")->delimiter(',')->check(CLI::IsMember({"on", "off"}));
+  sweep->add_option("--compensation", comp, "Delay compensation: on, off or on,off")->delimiter(',')
+      ->check(CLI::IsMember({"on", "off"}));
+  sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
+  sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -140,6 +162,14 @@ int main(int argc, char** argv) {
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
     if (*run) return skein::cli::run_swarm(ro);
     if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);
+    if (*sweep) {
+      so.consensus.clear();
+      so.compensation.clear();
+      for (const auto& c : cons) so.consensus.push_back(c == "on");
+      for (const auto& c : comp) so.compensation.push_back(c == "on");
+      skein::process::install_stop_handlers();
+      return skein::cli::run_sweep(so);
+    }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitError;

@@ -17,6 +17,7 @@ agent::VehicleStateMsg sample_state() {
   m.p_W << 1.0 / 3.0, -2.5e-7, 10.0;
   m.v_W << 2.0, 0.1, -0.3;
   m.truth_p_W << 1.5, -2.0, 9.5;
+  m.has_slot = true;
   m.truth_v_W << 2.1, 0.2, -0.25;
   m.euler_rad << 0.01, -0.02, 3.1;
   m.w_B << 0.5, -0.25, 1e-9;
@@ -47,6 +48,7 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.p_W, m.p_W);
   EXPECT_EQ(back.v_W, m.v_W);
   EXPECT_EQ(back.truth_p_W, m.truth_p_W);
+  EXPECT_EQ(back.has_slot, m.has_slot);
   EXPECT_EQ(back.truth_v_W, m.truth_v_W);
   EXPECT_EQ(back.euler_rad, m.euler_rad);
   EXPECT_EQ(back.w_B, m.w_B);

@@ -20,6 +20,7 @@ void AvoidanceParams::validate() const {
   if (!std::isfinite(tie_angle_rad) || tie_angle_rad < 0 || tie_angle_rad > M_PI / 4)
     throw std::invalid_argument("avoidance.tie_angle_deg: must be in [0, 45]");
   positive(return_rate_per_s, "return_rate_per_s");
+  positive(blind_after_s, "blind_after_s");
   if (!std::isfinite(margin) || margin < 1) throw std::invalid_argument("avoidance.margin: must be >= 1");
   if (caution_radius_m <= safe_radius_m)
     throw std::invalid_argument("avoidance.caution_radius_m: must exceed safe_radius_m");
@@ -76,7 +77,7 @@ Eigen::Vector2d avoidance_accel(const Encounter& e, int sign, const AvoidancePar
 
 AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
                                         const std::vector<const VehicleStateMsg*>& others, std::int64_t k,
-                                        double dt_s, AvoidanceLatches* latches) const {
+                                        double dt_s, AvoidanceLatches* latches, bool propagate) const {
   using Latch = AvoidanceLatches::Latch;
   std::vector<Latch>& latched = latches->latched;
   std::vector<Latch>& next = latches->next;
@@ -85,19 +86,20 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, co
   next.clear();
   for (const VehicleStateMsg* o : others) {
     if (o->vehicle_id == self) continue;
-    const Eigen::Vector3d p_j = o->p_W + o->v_W * (static_cast<double>(k - o->step) * dt_s);
-    const Encounter e = assess(p_i.head<2>(), v_i.head<2>(), p_j.head<2>(), o->v_W.head<2>(), p_);
+    const Eigen::Vector3d p_j = o->p_W + o->v_W * (propagate ? static_cast<double>(k - o->step) * dt_s : 0.0);
+    const AvoidanceParams& p = p_;
+    const Encounter e = assess(p_i.head<2>(), v_i.head<2>(), p_j.head<2>(), o->v_W.head<2>(), p);
     const double dz = p_j.z() - p_i.z();
     const double t_ca = std::isfinite(e.time_to_closest_s) ? e.time_to_closest_s : 0.0;
     const double dz_ca = dz + (o->v_W.z() - v_i.z()) * t_ca;
-    const bool level = std::abs(dz) < p_.safe_radius_m;
+    const bool level = std::abs(dz) < p.safe_radius_m;
     const auto was = std::find_if(latched.begin(), latched.end(), [&](const Latch& l) { return l.id == o->vehicle_id; });
-    const bool warning = e.warning && std::hypot(e.miss_m, std::min(std::abs(dz), std::abs(dz_ca))) < p_.safe_radius_m;
+    const bool warning = e.warning && std::hypot(e.miss_m, std::min(std::abs(dz), std::abs(dz_ca))) < p.safe_radius_m;
     const bool engaged =
-        warning || (was != latched.end() && level && e.range_m <= p_.caution_radius_m && e.closing_mps > 0);
+        warning || (was != latched.end() && level && e.range_m <= p.caution_radius_m && e.closing_mps > 0);
     if (!engaged) continue;
-    int sign = was != latched.end() ? was->sign : classify(e, p_).sign;
-    Eigen::Vector2d a = avoidance_accel(e, sign, p_, a_max_);
+    int sign = was != latched.end() ? was->sign : classify(e, p).sign;
+    Eigen::Vector2d a = avoidance_accel(e, sign, p, a_max_);
     // The lower id's choice stands: conform when it dodges to the same side as we would.
     if (o->vehicle_id < self && o->avoiding_id == self && a.dot(o->avoid_accel_mps2) > 0) {
       sign = -sign;

@@ -39,6 +39,13 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
   s.role = sc.spec(id).role;
   s.yaw_hold_rad = sc.spec(id).initial_yaw_rad;
   s.avoidance.reserve(sc.vehicles.size());
+  for (const VehicleSpec& v : sc.vehicles) {
+    VehicleStateMsg m;
+    m.vehicle_id = v.id;
+    m.role = v.role;
+    m.p_W = m.truth_p_W = v.initial_position_m;
+    s.heard.push_back(m);
+  }
   return s;
 }
 
@@ -100,29 +107,41 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   }
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
+  bool blind = false;
   if (sc_.avoidance.enabled) {
     ws->watched.clear();
     const bool leading = st->role == Role::Leader;
-    const bool holding = leading || st->mode == Mode::Tracking;
+    const bool holding = leading || st->has_slot;
     const double e_i = leading ? 0.0 : st->formation_error_m;
     const double horizon = sc_.controller.horizon_steps * sc_.control_dt_s;
     auto slot = [&](int id, Role role, double when) {
       return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : schedule_.offset(id, when);
     };
-    for (const VehicleStateMsg* o : inbox.states) {
-      if (holding && o->mode == Mode::Tracking) {
-        // The slots' closest distance over the controller's horizon (a pattern change
-        // moves them), sampled at a tenth of the horizon.
-        double gap = std::numeric_limits<double>::infinity();
-        for (int i = 0; i <= 10; ++i) {
-          const double when = t + horizon * i / 10.0;
-          gap = std::min(gap, (slot(st->id, st->role, when) - slot(o->vehicle_id, o->role, when)).norm());
-        }
-        if (gap - e_i - o->formation_error_m.norm() >= sc_.avoidance.safe_radius_m) continue;
+    auto exempt = [&](const VehicleStateMsg& o) {
+      if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
+      // The slots' closest distance over the controller's horizon (a pattern change
+      // moves them), sampled at a tenth of the horizon.
+      double gap = std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= 10; ++i) {
+        const double when = t + horizon * i / 10.0;
+        gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
       }
-      ws->watched.push_back(o);
-    }
-    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, sc_.control_dt_s, &st->avoidance);
+      return gap - e_i - o.formation_error_m.norm() >= sc_.avoidance.safe_radius_m;
+    };
+    for (const VehicleStateMsg* o : inbox.states)
+      if (!exempt(*o)) ws->watched.push_back(o);
+    // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
+    // be predicted (a follower then stops where it is: docs/network.md). What was last
+    // heard of every vehicle is remembered, from its start position on.
+    for (const VehicleStateMsg* o : received.states)
+      for (VehicleStateMsg& h : st->heard)
+        if (h.vehicle_id == o->vehicle_id && o->step >= h.step) h = *o;
+    for (const VehicleStateMsg& h : st->heard)
+      if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * sc_.control_dt_s > sc_.avoidance.blind_after_s &&
+          (h.p_W - x.p_W).norm() < 2.0 * sc_.avoidance.caution_radius_m && !exempt(h))
+        blind = true;
+    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, sc_.control_dt_s, &st->avoidance,
+                                   sc_.controller.delay_compensation);
     // The dodge: the avoidance acceleration integrated into a reference shift while
     // avoiding, then returned to zero by a critically damped second-order law.
     const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
@@ -137,7 +156,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     lead(k, x, d, st, ws, out);
   } else {
     out->references.clear();
-    follow(k, x, d, inbox, st, ws, out);
+    follow(k, x, d, inbox, blind, st, ws, out);
   }
   // The vehicle publishes what it knows of itself: the state it was given.
   const AttitudeCommand& cmd = out->command;
@@ -157,10 +176,12 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.avoiding_id = out->avoidance.against;
   msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
   st->mode = msg.mode;
+  st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();
 }
 
 double FormationController::tolerated_delay_s(int from, int to, TopicClass c) const {
+  if (!sc_.controller.delay_compensation) return 0.0;
   const Impairment& m = sc_.network.impairment(from, to, c);
   return m.delay_s + m.jitter_s;
 }
@@ -203,6 +224,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
   out->state.mode = Mode::Tracking;
   out->state.formation_error_m.setZero();
+  out->state.has_slot = true;
   track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
         PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, d, st, ws, out);
 
@@ -225,7 +247,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
 }
 
 void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
-                                 const Inbox& inbox,
+                                 const Inbox& inbox, bool blind,
                                  ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s;
@@ -235,7 +257,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
                                  tolerated_delay_s(ref->leader_id, st->id, TopicClass::References)
                            : 1e300;
   Mode mode = Mode::Tracking;
-  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s) {
+  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s || blind) {
     mode = Mode::Hover;
   } else if (age_s > sc_.controller.reference_timeout_s + 1e-9) {
     mode = Mode::Extrapolating;
@@ -249,9 +271,17 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
       ws->refs_y.col(m) << h.y(), 0.0;
       ws->refs_z.col(m) << h.z(), 0.0;
     }
+    // Still measured against the slot when there is a reference (neighbours rely on it).
+    out->state.has_slot = ref && !ref->p_W.empty();
     out->state.formation_error_m.setZero();
+    if (out->state.has_slot) {
+      Eigen::Vector3d p, v;
+      ref->sample(k, &p, &v);
+      out->state.formation_error_m = x.p_W - p;
+    }
   } else {
     st->hovering = false;
+    out->state.has_slot = true;
     Eigen::Vector3d p, v;
     ref->sample(k, &p, &v);
     const Eigen::Vector3d e = x.p_W - p;

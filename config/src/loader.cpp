@@ -247,6 +247,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   c.opt("hover_timeout_s", &p.hover_timeout_s);
   c.opt("state_timeout_s", &p.state_timeout_s);
   c.opt("disturbance_feedforward", &p.disturbance_feedforward);
+  c.opt("delay_compensation", &p.delay_compensation);
   if (c.has("formation_heading")) {
     const std::string h = c.req<std::string>("formation_heading");
     if (h != "path" && h != "velocity")
@@ -501,6 +502,7 @@ void parse_avoidance(Map& root, agent::Scenario* sc) {
   a.opt_deg("tie_angle_deg", &p.tie_angle_rad);
   a.opt("min_time_to_go_s", &p.min_time_to_go_s);
   a.opt("consensus_scale", &p.consensus_scale);
+  a.opt("blind_after_s", &p.blind_after_s);
 }
 
 void parse_criteria(Map& root, agent::Scenario* sc) {

@@ -29,6 +29,7 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->attitude_cmd_rad = v3(m.attitude_cmd_rad);
   w->accel_z_cmd_mps2 = m.accel_z_cmd_mps2;
   w->formation_error_m = v3(m.formation_error_m);
+  w->has_slot = m.has_slot;
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
   w->truth_p_W_m = v3(m.truth_p_W);
@@ -61,6 +62,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->attitude_cmd_rad = v3(w.attitude_cmd_rad);
   m->accel_z_cmd_mps2 = w.accel_z_cmd_mps2;
   m->formation_error_m = v3(w.formation_error_m);
+  m->has_slot = w.has_slot;
   m->truth_p_W = v3(w.truth_p_W_m);
   m->truth_v_W = v3(w.truth_v_W_mps);
   m->avoiding_id = w.avoiding_id;

@@ -141,6 +141,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       if (csv_) *csv_ << ",,,,";
       continue;
     }
+    running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
     const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(id, t));
     const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
@@ -334,6 +335,8 @@ nlohmann::json Summary::to_json() const {
         {"max_waypoint_miss_m", json_value(max_waypoint_miss_m)},
         {"settling", settle},
         {"max_estimation_error_m", json_value(max_estimation_error_m)},
+        {"mode_time_s",
+         {{"tracking", json_value(mode_time_s[0])}, {"extrapolating", json_value(mode_time_s[1])}, {"hover", json_value(mode_time_s[2])}}},
         {"estimation", est},
         {"followers", fol},
         {"avoidance",

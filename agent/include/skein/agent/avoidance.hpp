@@ -46,6 +46,7 @@ struct AvoidanceParams {
   double consensus_scale = 0.0;  // the consensus gain is multiplied by this while avoiding
   double return_rate_per_s = 1.0;  // omega of the critically damped return of the dodge
   double tie_angle_rad = 10.0 * M_PI / 180.0;  // |lambda| below this: the head-on case
+  double blind_after_s = 1.0;    // a nearby vehicle heard longer ago than this: a follower hovers
   void validate() const;         // throws std::invalid_argument naming the key
 };
 
@@ -110,7 +111,7 @@ class CollisionAvoider {
   /// hypot(d_m, dz(t_ca)) < R_safe for a warning, |dz| < R_safe to stay engaged.
   AvoidanceCommand step(int self, const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
                         const std::vector<const VehicleStateMsg*>& others, std::int64_t k, double dt_s,
-                        AvoidanceLatches* latches) const;
+                        AvoidanceLatches* latches, bool propagate = true) const;
   const AvoidanceParams& params() const { return p_; }
   double max_accel_mps2() const { return a_max_; }
 

@@ -30,7 +30,9 @@
 //              the scenario's network is known to add (delay + jitter): fresh ->
 //              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
 //              forward), older than hover_timeout_s or none -> hover at the point where it
-//              began; + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
+//              began, and hover too while blind (avoidance on: a vehicle within twice the
+//              caution radius, not holding a distant slot, last heard more than
+//              avoidance.blind_after_s ago); + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
 //   both:      ff = -d_xy / g (the estimated disturbance), tilt = limit(tilt + du + ff) - ff,
 //              tilt_out = limit(tilt + ff + a_avoid / g) -> roll, pitch; a_z = LQT - d_z.
 // A role change (state.role) takes effect at the next step: a follower that starts leading
@@ -70,7 +72,9 @@ struct ControllerState {
   bool hovering = false;
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
+  std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
   Mode mode = Mode::Tracking;        // of the last step
+  bool has_slot = false;             // of the last step
   double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
   std::uint32_t state_sequence = 0;  // of the last state message
   std::uint32_t ref_sequence = 0;    // of the last references
@@ -132,7 +136,7 @@ class FormationController {
   void lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
             ControllerWorkspace* ws, ControllerOutput* out) const;
   void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,
-              ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const;
+              bool blind, ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const;
   /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis.
   void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
              const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,

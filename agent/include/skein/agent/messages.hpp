@@ -36,6 +36,7 @@ struct VehicleStateMsg {
   Eigen::Vector3d attitude_cmd_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw commands
   double accel_z_cmd_mps2 = 0.0;
   Eigen::Vector3d formation_error_m = Eigen::Vector3d::Zero();  // p - p_des (followers)
+  bool has_slot = false;  // formation_error_m is measured against a slot (the leader: always)
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
   // The simulation's ground truth, for the monitor and the metrics only: no controller

@@ -55,6 +55,10 @@ struct ControllerParams {
   // the leader's velocity does not rotate the pattern) or, as in the study, its predicted
   // velocity direction (the path tangent below tangent_min_speed_mps).
   bool heading_from_velocity = false;
+  // Account for the age of other vehicles' samples: propagate their positions by velocity
+  // over the age before avoidance judges them, and judge ages beyond the delay the
+  // scenario's network is known to add (docs/network.md). false: take samples as they are.
+  bool delay_compensation = true;
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
   double state_timeout_s = 0.5;      // other vehicles' states older than this are not used

@@ -78,6 +78,7 @@ struct Summary {
   std::vector<std::pair<double, double>> settling;
   std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
+  double mode_time_s[3] = {0.0, 0.0, 0.0};    // per follower on average: tracking, extrapolating, hover
   double max_estimation_error_m = 0.0;
   bool avoidance_enabled = false;
   double safe_radius_m = 0.0, caution_radius_m = 0.0;  // (event time, settling time; inf: never)

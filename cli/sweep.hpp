@@ -1,0 +1,27 @@
+// `skein sweep SCENARIO`: the scenario flown in `skein sim` over a grid of network
+// impairments (delay x jitter x loss x seeds, consensus on/off, delay compensation on/off),
+// in parallel processes. Writes OUT/sweep.csv (one row per run) and OUT/index.html with
+// degradation curves (median and worst over seeds, criteria drawn). docs/network.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace skein::cli {
+
+struct SweepOptions {
+  std::string scenario;
+  std::string out;  // default runs/sweep-<scenario name>
+  std::vector<double> delay_ms{0.0}, jitter_ms{0.0}, loss{0.0};
+  double mean_burst = 1.0;  // > 1: loss is bursty (Gilbert-Elliott) with this mean burst length
+  int seeds = 3;
+  int jobs = 2;
+  std::vector<bool> consensus{true}, compensation{true};
+  bool quiet = false;
+};
+
+/// Exit status: 0 every run passed its criteria, 1 some failed, 2 bad input, 3 a run crashed,
+/// 130 interrupted.
+int run_sweep(const SweepOptions& o);
+
+}  // namespace skein::cli
