@@ -109,7 +109,7 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
   }
   // One data block per (axis, consensus, compensation): x, then median and worst per metric.
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,600 noenhanced\nset datafile separator ','\nset grid\nset key outside right\n";
+  gp << "set terminal pngcairo size 900,700 noenhanced\nset datafile separator ','\nset grid\nset key below\n";
   std::vector<std::string> pngs;
   for (const char* axis : {"delay", "loss"}) {
     const bool by_delay = std::string(axis) == "delay";

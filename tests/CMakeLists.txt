@@ -43,3 +43,6 @@ foreach(shard RANGE 3)
 endforeach()
 skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_agent skein_config)
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_agent)
+# skein sweep on a bounded, seeded grid.
+add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_smoke.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")

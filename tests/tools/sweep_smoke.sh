@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# skein sweep on a bounded, seeded grid (2 delays x 2 bursty loss rates x 2 seeds x
+# compensation on/off = 16 flights of the four-way swap): one CSV row per run with every
+# column, the degradation curves drawn, the same grid twice gives the same CSV, the 0 ms /
+# 0 % runs equal `skein sim` of the scenario, and a bad grid runs nothing (exit 2).
+set -euo pipefail
+BIN=${1:?usage: sweep_smoke.sh BUILD_BIN_DIR}
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+s="$SRC/scenarios/avoidance/four_swap.yaml"
+args=(--delay-ms 0,200 --loss 0,0.3 --burst 5 --seeds 2 --compensation on,off --jobs 2 -q)
+set +e
+"$BIN/skein" sweep "$s" "${args[@]}" --out "$WORK/a"; rc=$?
+"$BIN/skein" sweep "$s" "${args[@]}" --out "$WORK/b"
+set -e
+[ $rc -le 1 ] || { echo "FAIL: exit $rc"; exit 1; }
+rows=$(($(wc -l < "$WORK/a/sweep.csv") - 1))
+[ "$rows" -eq 16 ] || { echo "FAIL: $rows rows, expected 16"; exit 1; }
+cmp "$WORK/a/sweep.csv" "$WORK/b/sweep.csv" || { echo "FAIL: the same grid gave another CSV"; exit 1; }
+for f in index.html min_separation_m_by_delay.png min_separation_m_by_loss.png hover_s_by_delay.png; do
+  [ -s "$WORK/a/$f" ] || { echo "FAIL: no $f"; exit 1; }
+done
+"$BIN/skein" sim "$s" --out "$WORK/sim" -q
+python3 - "$WORK/a/sweep.csv" "$WORK/sim/summary.json" <<'PY'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows[0]) == 15, rows[0].keys()
+base = [r for r in rows if r["delay_ms"] == "0" and r["loss"] == "0" and r["compensation"] == "on"]
+m = json.load(open(sys.argv[2]))["metrics"]
+for r in base:
+    assert abs(float(r["min_separation_m"]) - m["min_separation_m"]) < 1e-5 * m["min_separation_m"], (r, m["min_separation_m"])
+print("ok:", len(rows), "rows; the unimpaired runs equal skein sim")
+PY
+set +e
+"$BIN/skein" sweep "$s" --delay-ms 20000 --out "$WORK/bad" -q 2>/dev/null; rc=$?
+set -e
+[ $rc -eq 2 ] || { echo "FAIL: a delay of 20 s: exit $rc, expected 2"; exit 1; }
+[ ! -e "$WORK/bad/sweep.csv" ] || { echo "FAIL: a bad grid wrote a CSV"; exit 1; }
+echo "PASS"
