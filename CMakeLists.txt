@@ -38,7 +38,10 @@ add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
 add_subdirectory(monitor/app)  # skein-monitor
-add_subdirectory(cli)          # skein: validate, sim, run, plot
+add_subdirectory(cli)          # skein: validate, sim, run, plot, sweep
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
+add_subdirectory(netem)        # skein-netem: a netfilter-queue delay line for real packets
 
 if(SKEIN_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,344 @@
+// skein-netem: delay, jitter, loss and partitions on real UDP packets, for kernels without
+// tc netem (docs/network.md, "On the wire"). A userspace delay line on a netfilter queue:
+// an iptables rule (chain SKEIN_NETEM_<N>) in the chosen network namespace sends the
+// interface's outgoing UDP packets to queue N; each packet waits for its drawn delay before
+// its verdict (accept), or is dropped. The rule has --queue-bypass: if this program dies,
+// packets flow unimpaired, never stall. The chain is removed on every exit path this process controls
+// (normal end, --duration, SIGINT/SIGTERM, errors).
+//
+//   delay d = delay + jitter x, x ~ U(-1, 1) (or N(0, 1) with --jitter-normal), d >= 0;
+//   FIFO unless --reorder (a packet never leaves before an earlier one);
+//   loss: independent (--loss p) or Gilbert-Elliott (--loss p --burst B: p_bg = 1/B,
+//   p_gb = p p_bg / (1 - p), everything lost in the bad state); a --partition A:B window
+//   (seconds after start) drops everything.
+// --probe N first sends N UDP probes through the line (to itself on the interface's
+// address, 100 per second) and prints what the line actually added: loss and the
+// percentiles of the one-way delay.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <linux/netfilter.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <libnetfilter_queue/libnetfilter_queue.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "skein/plant/random.hpp"
+#include "skein/process/process.hpp"
+
+namespace sp = skein::process;
+
+namespace {
+
+struct Options {
+  std::string netns;            // empty: the current namespace
+  std::string interface = "lo";
+  int queue = 0;
+  double delay_ms = 0, jitter_ms = 0, loss = 0, burst = 1;
+  bool jitter_normal = false, reorder = false;
+  std::string partition;        // "A:B" seconds after start
+  double duration_s = 0;        // 0: until SIGINT/SIGTERM
+  int probe = 0;
+  int probe_port = 0;           // 0: 40000 + queue
+  std::uint64_t seed = 1;
+  bool quiet = false;
+};
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+std::string chain_name(int queue) { return "SKEIN_NETEM_" + std::to_string(queue); }
+
+/// Runs iptables with the arguments; returns its exit status. quiet: its stderr discarded.
+int iptables(std::vector<std::string> args, bool quiet = false) {
+  args.insert(args.begin(), {"iptables", "-w"});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (quiet) {
+      const int null = open("/dev/null", O_WRONLY);
+      dup2(null, 2);
+    }
+    execvp("iptables", argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void remove_rules(const std::string& chain) {
+  iptables({"-D", "OUTPUT", "-j", chain}, true);
+  iptables({"-F", chain}, true);
+  iptables({"-X", chain}, true);
+}
+
+struct Held {
+  std::int64_t due_ns;
+  std::uint32_t id;
+  bool operator>(const Held& o) const { return due_ns > o.due_ns; }
+};
+
+class DelayLine {
+ public:
+  explicit DelayLine(const Options& o) : o_(o), rng_(o.seed) {
+    if (o.burst > 1 && o.loss > 0) {
+      p_bg_ = 1.0 / o.burst;
+      p_gb_ = o.loss * p_bg_ / (1.0 - o.loss);
+    }
+    if (!o.partition.empty()) {
+      const auto c = o.partition.find(':');
+      part_a_ = std::stod(o.partition.substr(0, c));
+      part_b_ = std::stod(o.partition.substr(c + 1));
+    }
+    t0_ = now_ns();
+  }
+  /// A packet arrived: its verdict time, or -1 to drop it.
+  std::int64_t decide() {
+    const std::int64_t now = now_ns();
+    ++seen_;
+    const double t = static_cast<double>(now - t0_) * 1e-9;
+    bool lost = part_b_ > part_a_ && t >= part_a_ && t < part_b_;
+    if (p_bg_ > 0) {
+      bad_ = bad_ ? rng_.uniform() >= p_bg_ : rng_.uniform() < p_gb_;
+      lost = lost || bad_;
+    } else {
+      lost = lost || rng_.uniform() < o_.loss;
+    }
+    if (lost) {
+      ++dropped_;
+      return -1;
+    }
+    double d = o_.delay_ms;
+    if (o_.jitter_ms > 0) d += o_.jitter_ms * (o_.jitter_normal ? rng_.normal() : 2.0 * rng_.uniform() - 1.0);
+    std::int64_t due = now + static_cast<std::int64_t>(std::max(0.0, d) * 1e6);
+    if (!o_.reorder) due = std::max(due, last_due_);
+    last_due_ = due;
+    return due;
+  }
+  std::int64_t seen() const { return seen_; }
+  std::int64_t dropped() const { return dropped_; }
+
+ private:
+  Options o_;
+  skein::plant::Rng rng_;
+  double p_gb_ = 0, p_bg_ = 0, part_a_ = 0, part_b_ = 0;
+  bool bad_ = false;
+  std::int64_t t0_ = 0, last_due_ = 0, seen_ = 0, dropped_ = 0;
+};
+
+struct Context {
+  DelayLine* line;
+  nfq_q_handle* qh;
+  std::priority_queue<Held, std::vector<Held>, std::greater<Held>> held;
+};
+
+int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
+  auto* ctx = static_cast<Context*>(data);
+  const nfqnl_msg_packet_hdr* ph = nfq_get_msg_packet_hdr(nfa);
+  if (!ph) return 0;
+  const std::uint32_t id = ntohl(ph->packet_id);
+  const std::int64_t due = ctx->line->decide();
+  if (due < 0) return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
+  ctx->held.push(Held{due, id});
+  return 0;
+}
+
+std::vector<double> g_probe_ms;
+
+int run(const Options& o) {
+  if (!o.netns.empty()) {
+    const std::string path = "/var/run/netns/" + o.netns;
+    const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || setns(fd, CLONE_NEWNET) != 0) {
+      sp::log("cannot enter network namespace %s: %s", o.netns.c_str(), std::strerror(errno));
+      return sp::kExitBadInput;
+    }
+    close(fd);
+  }
+  nfq_handle* h = nfq_open();
+  if (!h) {
+    sp::log("cannot open a netfilter queue handle (needs root and nfnetlink_queue): %s", std::strerror(errno));
+    return sp::kExitError;
+  }
+  DelayLine line(o);
+  Context ctx{&line, nullptr, {}};
+  ctx.qh = nfq_create_queue(h, static_cast<std::uint16_t>(o.queue), &on_packet, &ctx);
+  if (!ctx.qh) {
+    sp::log("cannot bind netfilter queue %d (in use by another process?)", o.queue);
+    nfq_close(h);
+    return sp::kExitError;
+  }
+  nfq_set_mode(ctx.qh, NFQNL_COPY_META, 0);
+  nfq_set_queue_maxlen(ctx.qh, 65536);
+  // One chain of our own, jumped to from OUTPUT: removed as a whole.
+  const std::string chain = chain_name(o.queue);
+  remove_rules(chain);  // a crashed run of this queue
+  if (iptables({"-N", chain}) != 0 ||
+      iptables({"-A", chain, "-o", o.interface, "-p", "udp", "-j", "NFQUEUE", "--queue-num", std::to_string(o.queue),
+                "--queue-bypass"}) != 0 ||
+      iptables({"-I", "OUTPUT", "-j", chain}) != 0) {
+    remove_rules(chain);
+    sp::log("iptables could not install the NFQUEUE rule on %s", o.interface.c_str());
+    nfq_destroy_queue(ctx.qh);
+    nfq_close(h);
+    return sp::kExitError;
+  }
+  auto cleanup = [&] {
+    remove_rules(chain);
+    // Release what is still held: accepted now rather than lost with the queue.
+    while (!ctx.held.empty()) {
+      nfq_set_verdict(ctx.qh, ctx.held.top().id, NF_ACCEPT, 0, nullptr);
+      ctx.held.pop();
+    }
+    nfq_destroy_queue(ctx.qh);
+    nfq_close(h);
+  };
+  if (!o.quiet)
+    sp::log("queue %d on %s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s", o.queue, o.interface.c_str(),
+            o.netns.empty() ? "" : " in ", o.netns.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "",
+            o.loss, o.burst > 1 ? " bursty" : "", o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str());
+
+  // The probe: UDP datagrams to ourselves through the interface, one-way delay measured.
+  int probe_fd = -1;
+  sockaddr_in dst{};
+  std::int64_t next_probe = 0;
+  int probes_sent = 0;
+  if (o.probe > 0) {
+    probe_fd = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    dst.sin_family = AF_INET;
+    dst.sin_port = htons(static_cast<std::uint16_t>(o.probe_port ? o.probe_port : 40000 + o.queue));
+    dst.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (probe_fd < 0 || bind(probe_fd, reinterpret_cast<sockaddr*>(&dst), sizeof dst) != 0) {
+      sp::log("cannot bind the probe socket: %s", std::strerror(errno));
+      cleanup();
+      return sp::kExitError;
+    }
+    next_probe = now_ns() + 200'000'000;  // let the rule settle
+  }
+  const std::int64_t end = o.duration_s > 0 ? now_ns() + static_cast<std::int64_t>(o.duration_s * 1e9) : 0;
+  std::int64_t probe_done = 0;
+  const int fd = nfq_fd(h);
+  std::vector<char> buf(1 << 16);
+  for (;;) {
+    const std::int64_t now = now_ns();
+    if (sp::stop_requested() || (end && now >= end)) break;
+    while (!ctx.held.empty() && ctx.held.top().due_ns <= now) {
+      nfq_set_verdict(ctx.qh, ctx.held.top().id, NF_ACCEPT, 0, nullptr);
+      ctx.held.pop();
+    }
+    if (probe_fd >= 0) {
+      if (probes_sent < o.probe && now >= next_probe) {
+        const std::int64_t stamp = now_ns();
+        (void)!sendto(probe_fd, &stamp, sizeof stamp, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst);
+        ++probes_sent;
+        next_probe += 10'000'000;
+        if (probes_sent == o.probe) probe_done = now + static_cast<std::int64_t>((o.delay_ms + 4 * o.jitter_ms + 500) * 1e6);
+      }
+      std::int64_t stamp = 0;
+      while (recv(probe_fd, &stamp, sizeof stamp, 0) == sizeof stamp)
+        g_probe_ms.push_back(static_cast<double>(now_ns() - stamp) * 1e-6);
+      if (probe_done && now >= probe_done) {
+        std::vector<double> v = g_probe_ms;
+        std::sort(v.begin(), v.end());
+        auto pct = [&](double p) { return v.empty() ? NAN : v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))]; };
+        std::printf("probe: sent %d received %zu loss %.4f one-way ms p50 %.3f p90 %.3f p99 %.3f max %.3f\n", o.probe,
+                    v.size(), 1.0 - static_cast<double>(v.size()) / o.probe, pct(0.5), pct(0.9), pct(0.99),
+                    v.empty() ? NAN : v.back());
+        std::fflush(stdout);
+        close(probe_fd);
+        probe_fd = -1;
+        if (!end) break;  // a probe-only run ends here
+      }
+    }
+    std::int64_t wait_ns = 50'000'000;
+    if (!ctx.held.empty()) wait_ns = std::min(wait_ns, ctx.held.top().due_ns - now);
+    if (probe_fd >= 0) wait_ns = std::min(wait_ns, std::max<std::int64_t>(0, next_probe - now));
+    pollfd pfd[2] = {{fd, POLLIN, 0}, {probe_fd, POLLIN, 0}};
+    // Millisecond poll plus a short spin for sub-millisecond verdicts.
+    const int ms = static_cast<int>(std::max<std::int64_t>(0, wait_ns) / 1'000'000);
+    if (poll(pfd, probe_fd >= 0 ? 2 : 1, ms) > 0 && (pfd[0].revents & POLLIN)) {
+      for (;;) {
+        const ssize_t n = recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
+        if (n <= 0) break;
+        nfq_handle_packet(h, buf.data(), static_cast<int>(n));
+      }
+    }
+  }
+  if (!o.quiet)
+    sp::log("done: %lld packets, %lld dropped (%.2f%%)", static_cast<long long>(line.seen()),
+            static_cast<long long>(line.dropped()),
+            line.seen() ? 100.0 * static_cast<double>(line.dropped()) / static_cast<double>(line.seen()) : 0.0);
+  cleanup();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"skein-netem: delay, jitter, loss and partitions on real UDP packets through a netfilter queue\n"
+               "(for kernels without tc netem). Needs root. Exit status: 0 done, 2 bad input, 3 error, 130 stopped."};
+  Options o;
+  app.add_option("--netns", o.netns, "Network namespace to impair (ip netns name); default: this one");
+  app.add_option("--interface", o.interface, "Outgoing interface whose UDP packets are impaired")->capture_default_str();
+  app.add_option("--queue", o.queue, "Netfilter queue number (one per running skein-netem)")
+      ->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--delay-ms", o.delay_ms, "One-way delay added, ms")->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--jitter-ms", o.jitter_ms, "Jitter, ms (uniform +-, or sigma with --jitter-normal)")->check(CLI::Range(0.0, 10000.0));
+  app.add_flag("--jitter-normal", o.jitter_normal, "Normal jitter instead of uniform");
+  app.add_flag("--reorder", o.reorder, "Let packets overtake each other (default FIFO)");
+  app.add_option("--loss", o.loss, "Loss rate, fraction of packets")->check(CLI::Range(0.0, 0.99));
+  app.add_option("--burst", o.burst, "Mean loss burst, packets (> 1: Gilbert-Elliott)")->check(CLI::Range(1.0, 1e6));
+  app.add_option("--partition", o.partition, "A:B - drop everything from A to B seconds after start");
+  app.add_option("--duration", o.duration_s, "Seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(0.0, 1e6));
+  app.add_option("--probe", o.probe, "Send N UDP probes through the line first and print what it added")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--probe-port", o.probe_port, "UDP port of the probe on 127.0.0.1 (default 40000 + queue)");
+  app.add_option("--seed", o.seed, "Seed of the draws")->capture_default_str();
+  app.add_flag("-q,--quiet", o.quiet, "Only the probe line and errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : sp::kExitBadInput;
+  }
+  if (!o.partition.empty()) {
+    const auto c = o.partition.find(':');
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    const double a = c == std::string::npos ? NAN : std::strtod(o.partition.substr(0, c).c_str(), &e1);
+    const double b = c == std::string::npos ? NAN : std::strtod(o.partition.substr(c + 1).c_str(), &e2);
+    if (!(a >= 0 && b > a) || *e1 || *e2) {
+      std::fprintf(stderr, "skein-netem: --partition: expected A:B with 0 <= A < B (seconds), got '%s'\n", o.partition.c_str());
+      return sp::kExitBadInput;
+    }
+  }
+  if (o.probe > 0 && o.interface != "lo") {
+    std::fprintf(stderr, "skein-netem: --probe measures on lo only (--interface lo)\n");
+    return sp::kExitBadInput;
+  }
+  sp::set_log_name("skein-netem");
+  sp::install_stop_handlers();
+  return run(o);
+}
