@@ -3,6 +3,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace skein::cli {
 
@@ -15,6 +17,7 @@ struct RunOptions {
   double presence_timeout_s = 30.0;
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards
+  std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID at flight time T
 };
 
 /// Spawns one skein-agent per vehicle and a skein-monitor, forwards SIGINT/SIGTERM, collects

@@ -122,6 +122,18 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
+  std::vector<std::string> kill_specs;
+  run->add_option("--kill", kill_specs, "ID@T: SIGKILL vehicle ID's agent at flight time T s (realtime; repeatable)")
+      ->check([](const std::string& v) -> std::string {
+        const auto at = v.find('@');
+        try {
+          if (at == std::string::npos || std::stoi(v.substr(0, at)) < 0 || !(std::stod(v.substr(at + 1)) >= 0))
+            return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
+        } catch (const std::exception&) {
+          return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
+        }
+        return "";
+      });
   run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
 
   std::string plot_dir;
@@ -160,7 +172,10 @@ int main(int argc, char** argv) {
   try {
     if (*validate) return cmd_validate(files);
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
-    if (*run) return skein::cli::run_swarm(ro);
+    if (*run) {
+      for (const auto& k : kill_specs) ro.kills.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
+      return skein::cli::run_swarm(ro);
+    }
     if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);
     if (*sweep) {
       so.consensus.clear();

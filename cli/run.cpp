@@ -24,6 +24,23 @@ namespace sp = skein::process;
 namespace skein::cli {
 namespace {
 
+std::int64_t wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+/// The mission's epoch as an agent logged it ("mission: step 0 at epoch N ns"), 0 before.
+std::int64_t mission_epoch(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto at = line.find("step 0 at epoch ");
+    if (at != std::string::npos) return std::stoll(line.substr(at + 16));
+  }
+  return 0;
+}
+
 /// fork + exec with stdout/stderr into log (and stderr to the terminal too when tee_fd >= 0
 /// is given: the child's stderr then goes into a pipe read by the launcher).
 pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int* stderr_pipe) {
@@ -79,6 +96,28 @@ int run_swarm(RunOptions o) {
     std::cerr << "error: " << e.what() << "\n";
     return sp::kExitBadInput;
   }
+  // Faults: the scenario's `faults:` and --kill, SIGKILL at their flight time (realtime).
+  struct Kill {
+    int id;
+    double t_s;
+    bool done = false;
+  };
+  std::vector<Kill> kills;
+  for (const auto& f : sc.faults) kills.push_back(Kill{f.vehicle, f.t_s});
+  for (const auto& k : o.kills) kills.push_back(Kill{k.first, k.second});
+  if (!kills.empty() && o.mode != "realtime") {
+    std::fprintf(stderr, "error: losing a vehicle needs --mode realtime: in lockstep the others wait for it "
+                         "(skein sim flies the scenario's faults deterministically)\n");
+    return sp::kExitBadInput;
+  }
+  for (const Kill& k : kills) {
+    bool known = false;
+    for (const auto& v : sc.vehicles) known |= v.id == k.id;
+    if (!known) {
+      std::fprintf(stderr, "error: --kill %d@%g: the scenario has no vehicle %d\n", k.id, k.t_s, k.id);
+      return sp::kExitBadInput;
+    }
+  }
   if (o.out.empty()) o.out = "runs/" + sc.name;
   const fs::path out(o.out), logs = out / "logs";
   fs::create_directories(logs);
@@ -110,13 +149,17 @@ int run_swarm(RunOptions o) {
     }
     close(monitor_err);
   });
+  std::map<int, pid_t> pid_of;
   for (const auto& v : sc.vehicles) {
     const std::string id = std::to_string(v.id);
     std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
                                      "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
                                      "--wait-monitors", "1"};
-    alive[spawn(args, logs / ("agent-" + id + ".log"), nullptr)] = "agent " + id;
+    const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
+    alive[pid] = "agent " + id;
+    pid_of[v.id] = pid;
   }
+  std::int64_t epoch_ns = 0;  // step 0 on the wall clock, from an agent's log
   if (!o.quiet)
     sp::log("%zu agents and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
             o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
@@ -157,6 +200,21 @@ int run_swarm(RunOptions o) {
         }
       }
       continue;
+    }
+    if (!kills.empty()) {
+      if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
+      if (epoch_ns != 0) {
+        const double flight_s = static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed;
+        for (Kill& k : kills)
+          if (!k.done && flight_s >= k.t_s) {
+            k.done = true;
+            const auto it = pid_of.find(k.id);
+            if (it != pid_of.end() && alive.count(it->second)) {
+              kill(it->second, SIGKILL);
+              if (!o.quiet) sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", k.id, flight_s);
+            }
+          }
+      }
     }
     if (std::chrono::steady_clock::now() > deadline) {
       sp::log("processes still running after the grace time: killing them");

@@ -68,7 +68,9 @@ class Agent {
         net_(sc.network, sc.control_dt_s),
         keep_(sc.network_retention_steps()),
         states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
-        refs_(pp_, follower() ? std::vector<int>{o.id} : std::vector<int>{}, mode, sc.hash, history_depth(mode)),
+        // Every vehicle may follow (after stepping down) when leadership can change.
+        refs_(pp_, sc.spec(o.id).role == sa::Role::Follower || sc.controller.election ? std::vector<int>{o.id} : std::vector<int>{},
+              mode, sc.hash, history_depth(mode)),
         ws_(pp_),
         vehicle_(sc, o.id) {
     states_.attach(ws_);
@@ -94,7 +96,7 @@ class Agent {
     if (const int rc = rendezvous(); rc != 0) return rc;
     const int rc = mode_ == sd::ClockMode::Lockstep ? fly_lockstep() : fly_realtime();
     report();
-    if (rc == sp::kExitInterrupted && !follower() && !rv_.stop_commanded()) {
+    if (rc == sp::kExitInterrupted && scenario_leader() && !rv_.stop_commanded()) {
       // The leader stopped by a signal stops the swarm (the followers would lose their reference).
       sd::Mission stop = mission_;
       stop.stop = true;
@@ -105,7 +107,11 @@ class Agent {
   }
 
  private:
-  bool follower() const { return sc_.spec(o_.id).role == sa::Role::Follower; }
+  /// The scenario's leader: it publishes the mission. Who flies as leader can change
+  /// (leadership.hpp): follower() and leader() are the vehicle's current view.
+  bool scenario_leader() const { return sc_.spec(o_.id).role == sa::Role::Leader; }
+  bool follower() const { return vehicle_.role() == sa::Role::Follower; }
+  int leader() const { return vehicle_.controller_state().view.leader; }
 
   int check_swarm() {
     if (const std::string refusal = rv_.poll(); !refusal.empty()) {
@@ -140,7 +146,7 @@ class Agent {
       // A settle time after ready before flying: long enough to hear of an earlier
       // process with the same id or another scenario (transient-local presence).
       const bool settled = ready_at != 0 && now - ready_at > 300'000'000;
-      if (settled && !follower() && !published && rv_.ready_vehicles() == all &&
+      if (settled && scenario_leader() && !published && rv_.ready_vehicles() == all &&
           rv_.ready_monitors() >= o_.wait_monitors) {
         rv_.publish_mission(sd::Mission{now + static_cast<std::int64_t>(o_.start_delay_s * 1e9),
                                         mode_, o_.speed});
@@ -207,11 +213,11 @@ class Agent {
               waiting.insert(j);
           if (follower()) {
             if (net_.active()) {
-              if (!impaired_at(refs_, o_.id, sc_.leader_id(), sa::TopicClass::References, k, &wanted) && wanted >= 0)
-                waiting.insert(sc_.leader_id());
+              if (!impaired_at(refs_, o_.id, leader(), sa::TopicClass::References, k, &wanted) && wanted >= 0)
+                waiting.insert(leader());
             } else {
               const sa::FormationRefMsg* ref = msg_of(refs_.at_or_before(o_.id, k - 1));
-              if (!ref || ref->issue_step != k - 1) waiting.insert(sc_.leader_id());
+              if (!ref || ref->issue_step != k - 1) waiting.insert(leader());
             }
           }
           return waiting;
@@ -233,7 +239,7 @@ class Agent {
         if (net_.active()) {
           std::int64_t wanted = 0;
           if (follower())
-            inbox.reference = msg_of(impaired_at(refs_, o_.id, sc_.leader_id(), sa::TopicClass::References, k, &wanted));
+            inbox.reference = msg_of(impaired_at(refs_, o_.id, leader(), sa::TopicClass::References, k, &wanted));
           for (int j : inputs_)
             if (const auto* r = impaired_at(states_, j, j, sa::TopicClass::States, k, &wanted)) inbox.states.push_back(&r->msg);
         } else {
@@ -286,7 +292,7 @@ class Agent {
             return v >= 0 && v <= k;
           };
         };
-        inbox.reference = follower() ? msg_of(refs_.newest_where(o_.id, due(sc_.leader_id(), sa::TopicClass::References))) : nullptr;
+        inbox.reference = follower() ? msg_of(refs_.newest_where(o_.id, due(leader(), sa::TopicClass::References))) : nullptr;
         for (int j : inputs_)
           if (const auto* r = states_.newest_where(j, due(j, sa::TopicClass::States))) inbox.states.push_back(&r->msg);
       } else {
@@ -316,6 +322,10 @@ class Agent {
 
   /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
   void note_mode(const sa::VehicleStateMsg& m) {
+    if (vehicle_.leadership_event() == sa::LeadershipEvent::TookOver)
+      sp::log("leader lost: took the lead with term %u at step %" PRId64 " (t = %.2f s)", m.term, m.step, m.t_s);
+    else if (vehicle_.leadership_event() == sa::LeadershipEvent::SteppedDown)
+      sp::log("a stronger leader (term %u) is flying: stepped down at step %" PRId64 " (t = %.2f s)", m.term, m.step, m.t_s);
     if (m.step > 0 && m.mode != flight_mode_) {
       const sa::FormationRefMsg* r = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
       sp::log("mode %s -> %s at step %" PRId64 " (t = %.2f s; reference age %.2f s)", sa::to_string(flight_mode_),

@@ -1,7 +1,10 @@
 #include "skein/agent/controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "skein/agent/assignment.hpp"
 
 namespace skein::agent {
 namespace {
@@ -44,8 +47,10 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
     m.vehicle_id = v.id;
     m.role = v.role;
     m.p_W = m.truth_p_W = v.initial_position_m;
+    m.term = 1;
     s.heard.push_back(m);
   }
+  s.view = Leadership{sc.leader_id(), 1};
   return s;
 }
 
@@ -75,6 +80,7 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   references.slots.reserve(sc.vehicles.size());
   references.offsets.reserve(sc.vehicles.size());
   watched.reserve(sc.vehicles.size());
+  heard.reserve(sc.vehicles.size() + 1);
   fresh.states.reserve(sc.vehicles.size());
 }
 
@@ -107,6 +113,31 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   }
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
+  // What was last heard of every vehicle is remembered, from its start position on.
+  for (const VehicleStateMsg* o : received.states)
+    for (VehicleStateMsg& h : st->heard)
+      if (h.vehicle_id == o->vehicle_id && o->step >= h.step) h = *o;
+  out->event = LeadershipEvent::None;
+  if (sc_.controller.election) {
+    ws->heard.clear();
+    for (const VehicleStateMsg& h : st->heard)
+      if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step});
+    if (const FormationRefMsg* r = received.reference)  // a reference is the leader's heartbeat too
+      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step});
+    const double tol = tolerated_delay_s(st->view.leader, st->id, TopicClass::States);
+    const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
+    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live);
+    st->view = e.view;
+    if (e.took_over) {
+      st->role = Role::Leader;
+      assign_slots(k, st);
+      out->event = LeadershipEvent::TookOver;
+    } else if (e.stepped_down) {
+      st->role = Role::Follower;
+      st->hovering = false;
+      out->event = LeadershipEvent::SteppedDown;
+    }
+  }
   bool blind = false;
   if (sc_.avoidance.enabled) {
     ws->watched.clear();
@@ -131,11 +162,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     for (const VehicleStateMsg* o : inbox.states)
       if (!exempt(*o)) ws->watched.push_back(o);
     // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
-    // be predicted (a follower then stops where it is: docs/network.md). What was last
-    // heard of every vehicle is remembered, from its start position on.
-    for (const VehicleStateMsg* o : received.states)
-      for (VehicleStateMsg& h : st->heard)
-        if (h.vehicle_id == o->vehicle_id && o->step >= h.step) h = *o;
+    // be predicted (a follower then stops where it is: docs/network.md).
     for (const VehicleStateMsg& h : st->heard)
       if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * sc_.control_dt_s > sc_.avoidance.blind_after_s &&
           (h.p_W - x.p_W).norm() < 2.0 * sc_.avoidance.caution_radius_m && !exempt(h))
@@ -163,6 +190,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   const plant::Euler e = plant::euler_from_quaternion(x.q_WB);
   msg.vehicle_id = st->id;
   msg.role = st->role;
+  msg.term = st->view.term;
   msg.step = k;
   msg.t_s = t;
   msg.sequence = ++st->state_sequence;
@@ -178,6 +206,32 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   st->mode = msg.mode;
   st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();
+}
+
+void FormationController::assign_slots(std::int64_t k, ControllerState* st) const {
+  // Rows: every other vehicle at its last heard position; columns: the pattern's slots
+  // around where the leader is meant to be now.
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  const PathSample p = path_.at(t);
+  const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), altitude_.at(t).z_m);
+  const std::vector<int> slots = sc_.follower_ids();
+  std::vector<int> rows;
+  for (const VehicleStateMsg& h : st->heard)
+    if (h.vehicle_id != st->id) rows.push_back(h.vehicle_id);
+  if (rows.size() > slots.size()) rows.resize(slots.size());
+  Eigen::MatrixXd cost(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(slots.size()));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const Eigen::Vector3d& at = std::find_if(st->heard.begin(), st->heard.end(), [&](const VehicleStateMsg& h) {
+                                  return h.vehicle_id == rows[r];
+                                })->p_W;
+    for (size_t c = 0; c < slots.size(); ++c)
+      cost(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          (at - formation_point(L, p.tangent_W, schedule_.offset(slots[c], t))).norm();
+  }
+  const std::vector<int> col = min_cost_assignment(cost);
+  st->slots.clear();
+  for (size_t r = 0; r < rows.size(); ++r) st->slots.emplace_back(rows[r], slots[static_cast<size_t>(col[r])]);
+  ++st->slot_version;
 }
 
 double FormationController::tolerated_delay_s(int from, int to, TopicClass c) const {
@@ -208,17 +262,26 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s, t = static_cast<double>(k) * dt;
-  if (ws->references_of != st->id) {  // laid out once per leader (allocates only then)
+  if (ws->references_of != st->id || ws->references_version != st->slot_version) {
+    // Laid out once per leader and slot assignment (allocates only then): the scenario's
+    // followers in their own slots, or after a takeover every other vehicle in its slot.
     out->references.clear();
-    for (int f : sc_.follower_ids()) {
-      if (f == st->id) continue;
+    auto add = [&](int f, int slot) {
       FormationRefMsg r;
       r.follower_id = f;
       r.leader_id = st->id;
+      r.slot_id = slot;
       r.dt_s = dt;
       out->references.push_back(r);
+    };
+    if (st->slots.empty()) {
+      for (int f : sc_.follower_ids())
+        if (f != st->id) add(f, f);
+    } else {
+      for (const auto& [f, slot] : st->slots) add(f, slot);
     }
     ws->references_of = st->id;
+    ws->references_version = st->slot_version;
   }
   fill_ring(k, ws);
   const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
@@ -240,6 +303,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references);
   ++st->ref_sequence;
   for (FormationRefMsg& r : out->references) {
+    r.term = st->view.term;
     r.issue_step = k;
     r.issue_t_s = t;
     r.sequence = st->ref_sequence;
@@ -252,6 +316,9 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s;
   const FormationRefMsg* ref = inbox.reference;
+  if (ref && (ref->term < st->view.term || (ref->term == st->view.term && ref->leader_id != st->view.leader)))
+    ref = nullptr;  // from a stale leader (leadership.hpp)
+  out->state.slot_id = ref ? ref->slot_id : -1;
   // Ages are judged beyond the delay the scenario's network is known to add on the link.
   const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt -
                                  tolerated_delay_s(ref->leader_id, st->id, TopicClass::References)

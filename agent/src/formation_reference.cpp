@@ -33,7 +33,7 @@ void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vec
     FormationRefMsg& r = (*refs)[f];
     r.p_W.resize(n);
     r.v_W.resize(n);
-    slots[f] = &schedule.slots(r.follower_id);
+    slots[f] = &schedule.slots(r.slot_id >= 0 ? r.slot_id : r.follower_id);
     o[f] = schedule.blend(*slots[f], t0);
   }
   for (size_t j = 0; j < n; ++j) {

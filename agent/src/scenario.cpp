@@ -36,6 +36,8 @@ void ControllerParams::validate() const {
           "controller.hover_timeout_s: must be > reference_timeout_s and <= 60");
   require(std::isfinite(state_timeout_s) && state_timeout_s > 0 && state_timeout_s <= 60,
           "controller.state_timeout_s: must be in (0, 60]");
+  require(std::isfinite(leader_timeout_s) && leader_timeout_s > reference_timeout_s && leader_timeout_s <= 60,
+          "controller.leader_timeout_s: must be > reference_timeout_s and <= 60");
 }
 
 void EstimatorParams::validate() const {
@@ -76,7 +78,7 @@ std::vector<int> Scenario::follower_ids() const {
 
 std::vector<int> Scenario::state_inputs(int id) const {
   std::vector<int> out;
-  if (avoidance.enabled) {  // every vehicle watches every other one
+  if (avoidance.enabled || controller.election) {  // every vehicle watches every other one
     for (const VehicleSpec& v : vehicles)
       if (v.id != id) out.push_back(v.id);
     std::sort(out.begin(), out.end());
@@ -175,6 +177,10 @@ void Scenario::validate() const {
   for (const AltitudeSegment& s : altitude.segments)
     require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),
             "altitude.segments: a climb needs a finite target and a rate > 0, a hold hold_s >= 0");
+  for (const FaultEvent& f : faults) {
+    require(ids.count(f.vehicle), "faults: unknown vehicle " + std::to_string(f.vehicle));
+    require(std::isfinite(f.t_s) && f.t_s >= 0 && f.t_s <= duration_s, "faults: t_s must be in [0, duration_s]");
+  }
   for (const ForceEvent& e : force_events) {
     require(ids.count(e.vehicle), "events: force on unknown vehicle " + std::to_string(e.vehicle));
     require(e.force_W_N.allFinite() && e.duration_s > 0, "events: force must be finite, duration > 0");

@@ -246,6 +246,8 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   c.opt("reference_timeout_s", &p.reference_timeout_s);
   c.opt("hover_timeout_s", &p.hover_timeout_s);
   c.opt("state_timeout_s", &p.state_timeout_s);
+  c.opt("election", &p.election);
+  c.opt("leader_timeout_s", &p.leader_timeout_s);
   c.opt("disturbance_feedforward", &p.disturbance_feedforward);
   c.opt("delay_compensation", &p.delay_compensation);
   if (c.has("formation_heading")) {
@@ -489,6 +491,19 @@ void parse_network(Map& root, agent::Scenario* sc) {
   p.seed = static_cast<std::uint64_t>(seed);
 }
 
+void parse_faults(Map& root, agent::Scenario* sc) {
+  if (!root.has("faults")) return;
+  const YAML::Node list = root.node("faults");
+  if (!list.IsSequence()) root.ctx().fail(list.Mark(), "faults", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Map f(root.ctx(), list[i], "faults[" + std::to_string(i) + "]");
+    agent::FaultEvent e;
+    e.t_s = f.req<double>("t_s");
+    e.vehicle = f.req<int>("lose");
+    sc->faults.push_back(e);
+  }
+}
+
 void parse_avoidance(Map& root, agent::Scenario* sc) {
   if (!root.has("avoidance")) return;
   Map a(root.ctx(), root.node("avoidance"), "avoidance");
@@ -522,6 +537,8 @@ void parse_criteria(Map& root, agent::Scenario* sc) {
   o("max_waypoint_miss_m", &k.max_waypoint_miss_m);
   o("max_settling_time_s", &k.max_settling_time_s);
   c.opt("settle_window_s", &k.settle_window_s);
+  c.opt("max_vehicles_lost", &k.max_vehicles_lost);
+  o("max_leader_handover_s", &k.max_leader_handover_s);
   c.opt("settled_error_m", &k.settled_error_m);
 }
 
@@ -582,6 +599,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_atmosphere(root, &sc, &turbulence_height_given);
     parse_sensors(root, &sc);
     parse_network(root, &sc);
+    parse_faults(root, &sc);
     parse_avoidance(root, &sc);
     parse_criteria(root, &sc);
   }

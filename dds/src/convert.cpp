@@ -30,6 +30,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->accel_z_cmd_mps2 = m.accel_z_cmd_mps2;
   w->formation_error_m = v3(m.formation_error_m);
   w->has_slot = m.has_slot;
+  w->term = m.term;
+  w->slot_id = m.slot_id;
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
   w->truth_p_W_m = v3(m.truth_p_W);
@@ -42,6 +44,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   if (w.role > 1) return "unknown role";
   if (w.mode > 2) return "unknown mode";
   if (w.avoiding_id < -1 || w.avoiding_id > 999) return "avoiding_id outside [-1, 999]";
+  if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
                                   &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
                                   &w.truth_p_W_m, &w.truth_v_W_mps})
@@ -63,6 +66,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->accel_z_cmd_mps2 = w.accel_z_cmd_mps2;
   m->formation_error_m = v3(w.formation_error_m);
   m->has_slot = w.has_slot;
+  m->term = w.term;
+  m->slot_id = w.slot_id;
   m->truth_p_W = v3(w.truth_p_W_m);
   m->truth_v_W = v3(w.truth_v_W_mps);
   m->avoiding_id = w.avoiding_id;
@@ -89,6 +94,8 @@ void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_Form
   w->source_time_ns = s.source_time_ns;
   w->dt_s = m.dt_s;
   w->sequence_no = m.sequence;
+  w->term = m.term;
+  w->slot_id = m.slot_id;
   w->scenario_hash = s.scenario_hash;
   const auto n = static_cast<std::uint32_t>(std::min<size_t>(m.p_W.size(), w->p_W_m._maximum));
   w->p_W_m._length = w->v_W_mps._length = n;
@@ -99,6 +106,7 @@ void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_Form
 }
 
 std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* m) {
+  if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   if (w.follower_id < 0 || w.follower_id > 999 || w.leader_id < 0 || w.leader_id > 999)
     return "id outside [0, 999]";
   if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length)
@@ -112,6 +120,8 @@ std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRef
   m->issue_t_s = w.issue_t_s;
   m->dt_s = w.dt_s;
   m->sequence = w.sequence_no;
+  m->term = w.term;
+  m->slot_id = w.slot_id;
   m->p_W.resize(w.p_W_m._length);
   m->v_W.resize(w.p_W_m._length);
   for (std::uint32_t j = 0; j < w.p_W_m._length; ++j) {

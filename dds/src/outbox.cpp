@@ -15,14 +15,22 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     const std::vector<int> in = sc.state_inputs(v.id);
     state_readers_needed_ += std::count(in.begin(), in.end(), id) > 0 ? 1 : 0;
   }
-  if (sc.spec(id).role == agent::Role::Leader)
-    for (int f : sc.follower_ids()) {
+  // The leader writes every follower's references; when leadership can change, every
+  // vehicle can (a follower that takes over writes to every other vehicle).
+  std::vector<int> to;
+  if (sc.controller.election) {
+    for (const agent::VehicleSpec& v : sc.vehicles)
+      if (v.id != id) to.push_back(v.id);
+  } else if (sc.spec(id).role == agent::Role::Leader) {
+    to = sc.follower_ids();
+  }
+  for (int f : to) {
       Topic t(p, &skein_msg_FormationReference_desc, ref_topic(f), ref_qos(mode));
       Writer<skein_msg_FormationReference> w(p, t, ref_qos(mode));
       refs_[f] = std::unique_ptr<RefWriter>(new RefWriter{
           std::move(t), std::move(w),
           std::make_unique<WireReference>(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1))});
-    }
+  }
 }
 
 bool Outbox::publish(const agent::VehicleStateMsg& m) {

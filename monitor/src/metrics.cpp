@@ -83,13 +83,31 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   std::map<int, const agent::VehicleStateMsg*> by_id;
   for (const auto& s : states) by_id[s.vehicle_id] = &s;
-  const auto lit = by_id.find(leader_);
-  const agent::VehicleStateMsg* L = lit == by_id.end() ? nullptr : lit->second;
+  // The leader: the vehicle leading the highest term (the lower id of a tie).
+  const agent::VehicleStateMsg* L = nullptr;
+  for (const auto& [id, s] : by_id)
+    if (s->role == agent::Role::Leader && (!L || s->term > L->term)) L = s;
+  // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
+  // vehicle's row from an older sample, whose step stays).
+  for (const auto& [id, s] : by_id) last_seen_[id] = std::max(last_seen_[id], s->step);
+  if (L && L->vehicle_id != leader_) {
+    // A handover: from the old leader's last sample to the new one's first.
+    if (leader_ >= 0) {
+      const auto seen = last_seen_before_.find(leader_);
+      const double from_t = seen == last_seen_before_.end() ? t : static_cast<double>(seen->second) * sc_.control_dt_s;
+      running_.leader_changes.push_back(LeaderChange{t, leader_, L->vehicle_id, L->term, t - from_t});
+      recover_until_ = k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
+    }
+    leader_ = L->vehicle_id;
+  }
+  last_seen_before_ = last_seen_;
 
-  // Windows from the scenario's reference (not from any controller).
+  // Windows from the scenario's reference (not from any controller); after a handover the
+  // formation is recovering, neither steady nor in a turn, for kRecoveryS.
   const agent::AltitudeSample as = altitude_.at(t);
-  const bool steady = k >= back_steps_ && !window_has(unsteady_, k);
-  const bool turn_window = window_has(turning_, k);
+  const bool recovering = k < recover_until_;
+  const bool steady = k >= back_steps_ && !window_has(unsteady_, k) && !recovering;
+  const bool turn_window = window_has(turning_, k) && !recovering;
   const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
   heading_ = path_.at(t).tangent_W;
@@ -137,12 +155,13 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   for (size_t i = 0; i < followers_.size(); ++i) {
     const int id = followers_[i];
     const auto it = by_id.find(id);
-    if (!L || it == by_id.end()) {
+    if (!L || it == by_id.end() || it->second == L) {
       if (csv_) *csv_ << ",,,,";
       continue;
     }
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
-    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(id, t));
+    const int slot = it->second->slot_id >= 0 ? it->second->slot_id : id;  // re-assigned after a handover
+    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t));
     const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
     max_err = std::max(max_err, en);
@@ -246,10 +265,18 @@ Summary FlightRecorder::finish() const {
     s.max_estimation_error_m = std::max(s.max_estimation_error_m, s.estimation[i].max_m);
   }
 
-  // Settling after the start and after each pattern change.
+  // Vehicles lost: not heard in the last second of the flight (or never).
+  const std::int64_t end = rows_ > 0 ? rows_ - 1 : 0, grace = static_cast<std::int64_t>(std::lround(1.0 / sc_.control_dt_s));
+  for (int id : ids_) {
+    const auto it = last_seen_.find(id);
+    if (it == last_seen_.end() || it->second < end - grace)
+      s.vehicles_lost.push_back(VehicleLost{id, it == last_seen_.end() ? 0.0 : static_cast<double>(it->second) * sc_.control_dt_s});
+  }
+  // Settling after the start, after each pattern change and after each handover.
   const agent::Criteria& c = sc_.criteria;
   std::vector<double> events{0.0};
   for (const auto& ch : sc_.pattern_changes) events.push_back(ch.t_s);
+  for (const auto& h : s.leader_changes) events.push_back(h.t_s);
   for (double te : events) {
     double settled = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < t_series_.size(); ++i) {
@@ -290,6 +317,10 @@ Summary FlightRecorder::finish() const {
   check("min_separation_m", c.min_separation_m, s.min_separation_m, false);
   check("max_waypoint_miss_m", c.max_waypoint_miss_m, s.max_waypoint_miss_m, true);
   check("max_settling_time_s", c.max_settling_time_s, worst_settle, true);
+  check("max_vehicles_lost", c.max_vehicles_lost, static_cast<double>(s.vehicles_lost.size()), true);
+  double worst_handover = 0.0;
+  for (const auto& h : s.leader_changes) worst_handover = std::max(worst_handover, h.handover_s);
+  check("max_leader_handover_s", c.max_leader_handover_s, worst_handover, true);
   s.pass = rows_ > 0;
   for (const auto& r : s.criteria) s.pass = s.pass && r.pass;
   return s;
@@ -313,6 +344,11 @@ nlohmann::json Summary::to_json() const {
                    {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}});
   json av = json::array();
   for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
+  json faults = json::array();
+  for (const auto& v : vehicles_lost) faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}});
+  for (const auto& h : leader_changes)
+    faults.push_back({{"kind", "leader_change"}, {"t_s", json_value(h.t_s)}, {"from", h.from}, {"to", h.to}, {"term", h.term},
+                      {"handover_s", json_value(h.handover_s)}});
   json est = json::array();
   for (const auto& e : estimation) est.push_back({{"id", e.id}, {"rms_m", json_value(e.rms_m)}, {"max_m", json_value(e.max_m)}});
   json out = {
@@ -322,6 +358,7 @@ nlohmann::json Summary::to_json() const {
       {"duration_s", json_value(duration_s)},
       {"pass", pass},
       {"criteria", crit},
+      {"faults", faults},
       {"metrics",
        {{"steady_rms_formation_error_m", json_value(steady_rms_formation_error_m)},
         {"max_turn_formation_error_m", json_value(max_turn_formation_error_m)},
@@ -355,6 +392,10 @@ std::string Summary::to_text() const {
   for (const auto& c : criteria)
     o << "  " << (c.pass ? "pass " : "FAIL ") << c.name << " = " << json_number(c.value)
       << (c.upper ? " <= " : " >= ") << json_number(c.limit) << "\n";
+  for (const auto& v : vehicles_lost) o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s)\n";
+  for (const auto& h : leader_changes)
+    o << "  leader " << h.from << " -> " << h.to << " (term " << h.term << ") at t = " << json_number(h.t_s) << " s, handover "
+      << json_number(h.handover_s) << " s\n";
   for (const auto& a : avoidance)
     if (a.activations > 0)
       o << "  vehicle " << a.id << " avoided " << a.activations << " time(s), " << json_number(a.time_s) << " s in all\n";

@@ -17,15 +17,26 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
   monitor::FlightRecorder recorder(sc, csv);
   const std::int64_t last = sc.steps();
   const std::int64_t every = std::max<std::int64_t>(1, last / 20);
+  std::vector<bool> lost(vehicles.size(), false);
   for (std::int64_t k = 0; k <= last; ++k) {
-    for (agent::Vehicle& v : vehicles) {
+    const double t = static_cast<double>(k) * sc.control_dt_s;
+    for (size_t i = 0; i < vehicles.size(); ++i)
+      for (const agent::FaultEvent& f : sc.faults)
+        if (!lost[i] && f.vehicle == vehicles[i].id() && t >= f.t_s - 1e-9) {
+          lost[i] = true;  // its process is gone: it neither flies nor publishes again
+          bus.remove(f.vehicle);
+        }
+    for (size_t i = 0; i < vehicles.size(); ++i) {
+      if (lost[i]) continue;
+      agent::Vehicle& v = vehicles[i];
       bus.publish(v.control(k, bus.inbox_for(v.id())));
       for (const auto& r : v.references()) bus.publish(r);
     }
     bus.commit();
     recorder.add(k, bus.states());
     if (k < last)
-      for (agent::Vehicle& v : vehicles) v.advance();
+      for (size_t i = 0; i < vehicles.size(); ++i)
+        if (!lost[i]) vehicles[i].advance();
     if (progress && (k % every == 0 || k == last)) progress(k, last);
   }
   return recorder.finish();

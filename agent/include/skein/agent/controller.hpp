@@ -35,6 +35,10 @@
 //              avoidance.blind_after_s ago); + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
 //   both:      ff = -d_xy / g (the estimated disturbance), tilt = limit(tilt + du + ff) - ff,
 //              tilt_out = limit(tilt + ff + a_avoid / g) -> roll, pitch; a_z = LQT - d_z.
+// Leadership (leadership.hpp): before anything else, each step updates who leads from the
+// heartbeats heard; a follower that takes over starts leading at this step, with term + 1,
+// after assigning every other vehicle a slot (assignment.hpp); a leader that hears a
+// stronger one steps down. References of a lower term or another leader are ignored.
 // A role change (state.role) takes effect at the next step: a follower that starts leading
 // flies the scenario's path and altitude profile from the time it takes over (the path is a
 // function of time, so it continues from where the old leader was meant to be) and issues
@@ -51,6 +55,7 @@
 #include "skein/agent/avoidance.hpp"
 #include "skein/agent/estimator.hpp"
 #include "skein/agent/formation_reference.hpp"
+#include "skein/agent/leadership.hpp"
 #include "skein/agent/lqt.hpp"
 #include "skein/agent/messages.hpp"
 #include "skein/agent/mpc.hpp"
@@ -73,6 +78,9 @@ struct ControllerState {
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
   std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
+  Leadership view;                   // who leads, in which term (leadership.hpp)
+  std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
+  int slot_version = 0;              // bumped when `slots` changes
   Mode mode = Mode::Tracking;        // of the last step
   bool has_slot = false;             // of the last step
   double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
@@ -83,8 +91,11 @@ struct ControllerState {
   static ControllerState initial(const Scenario& sc, int id);
 };
 
+enum class LeadershipEvent { None, TookOver, SteppedDown };
+
 struct ControllerOutput {
   AttitudeCommand command;
+  LeadershipEvent event = LeadershipEvent::None;  // what this step changed
   AvoidanceCommand avoidance;
   VehicleStateMsg state;
   std::vector<FormationRefMsg> references;  // leading: one per other follower, else empty
@@ -109,6 +120,8 @@ struct ControllerWorkspace {
   std::vector<Eigen::Vector2d> ring_t;
   std::vector<std::int64_t> ring_step;
   int references_of = -1;          // the leader id output.references are laid out for
+  int references_version = -1;     // and its slot_version
+  std::vector<Heard> heard;        // election input, built from ControllerState::heard
   std::vector<const VehicleStateMsg*> watched;  // the states the avoider judges this step
   Inbox fresh;                     // the inbox without states older than state_timeout_s
 };
@@ -130,6 +143,8 @@ class FormationController {
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
   void fill_ring(std::int64_t k, ControllerWorkspace* ws) const;
+  /// A takeover: every other vehicle to a slot of the pattern by least total distance.
+  void assign_slots(std::int64_t k, ControllerState* st) const;
   /// The delay the scenario's network model adds on the link (its delay + jitter): ages
   /// of samples are judged beyond it (docs/network.md).
   double tolerated_delay_s(int from, int to, TopicClass c) const;

@@ -37,6 +37,8 @@ struct VehicleStateMsg {
   double accel_z_cmd_mps2 = 0.0;
   Eigen::Vector3d formation_error_m = Eigen::Vector3d::Zero();  // p - p_des (followers)
   bool has_slot = false;  // formation_error_m is measured against a slot (the leader: always)
+  std::uint32_t term = 0;      // the leadership term this vehicle follows (or leads)
+  std::int32_t slot_id = -1;   // followers: whose pattern slot they fly (-1: their own)
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
   // The simulation's ground truth, for the monitor and the metrics only: no controller
@@ -53,6 +55,8 @@ struct FormationRefMsg {
   double issue_t_s = 0.0;
   double dt_s = 0.0;
   std::uint32_t sequence = 0;
+  std::uint32_t term = 0;        // the issuing leader's term: followers accept only the highest
+  std::int32_t slot_id = -1;     // whose pattern slot this trajectory is (-1: follower_id's)
   std::vector<Eigen::Vector3d> p_W;  // j = 0..Np
   std::vector<Eigen::Vector3d> v_W;
 

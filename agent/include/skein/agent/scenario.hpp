@@ -37,6 +37,13 @@ struct ForceEvent {
   Eigen::Vector3d force_W_N = Eigen::Vector3d::Zero();
 };
 
+/// A vehicle lost at a flight time (its process killed): it stops, silent, from then on.
+/// Flown by `skein sim`; `skein run --kill ID@T` is the same on real processes.
+struct FaultEvent {
+  double t_s = 0.0;
+  int vehicle = 0;
+};
+
 struct ControllerParams {
   AttitudeParams attitude;
   int horizon_steps = 100;           // MPC Np and LQT preview (2 s at 50 Hz)
@@ -62,6 +69,8 @@ struct ControllerParams {
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
   double state_timeout_s = 0.5;      // other vehicles' states older than this are not used
+  bool election = true;              // a follower takes the lead when the leader is lost (leadership.hpp)
+  double leader_timeout_s = 0.5;     // the leader is lost when not heard for this long
   void validate() const;
 };
 
@@ -84,6 +93,8 @@ struct Criteria {
   std::optional<double> min_separation_m;
   std::optional<double> max_waypoint_miss_m;
   std::optional<double> max_settling_time_s;
+  double max_vehicles_lost = 0;      // a lost vehicle fails a scenario that does not expect it
+  std::optional<double> max_leader_handover_s;  // last sample of the old leader -> first of the new
   double settle_window_s = 5.0;      // after turns, ramps, changes before "steady"
   double settled_error_m = 0.1;      // formation error that counts as settled
 };
@@ -103,6 +114,7 @@ struct Scenario {
   std::string initial_pattern;
   std::vector<PatternChange> pattern_changes;
   std::vector<ForceEvent> force_events;
+  std::vector<FaultEvent> faults;
   ControllerParams controller;
   AvoidanceParams avoidance;
   plant::QuadrotorParams vehicle;

@@ -41,6 +41,8 @@ class Vehicle {
 
   const plant::QuadrotorState& truth() const { return airframe_.truth(); }
   const VehicleStateMsg& last_state() const { return out_.state; }
+  /// What the last control() changed in the leadership (a takeover, stepping down).
+  LeadershipEvent leadership_event() const { return out_.event; }
   /// What the vehicle believed of itself at the last control().
   const Estimate& estimate() const { return estimate_; }
   /// The controller's state: copy to snapshot, assign to restore; its role may be changed

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -52,6 +53,20 @@ struct AvoidanceMetrics {
   double time_s = 0.0;  // time spent avoiding
 };
 
+/// A vehicle not heard at the end of the flight.
+struct VehicleLost {
+  int id = 0;
+  double last_seen_t_s = 0.0;
+};
+
+/// A change of leader seen in the states (leadership.hpp).
+struct LeaderChange {
+  double t_s = 0.0;  // the new leader's first row
+  int from = 0, to = 0;
+  std::uint32_t term = 0;
+  double handover_s = 0.0;  // from the old leader's last sample
+};
+
 /// How far a vehicle's belief of its position was from the truth, |p^ - p|.
 struct EstimationMetrics {
   int id = 0;
@@ -78,6 +93,8 @@ struct Summary {
   std::vector<std::pair<double, double>> settling;
   std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
+  std::vector<VehicleLost> vehicles_lost;
+  std::vector<LeaderChange> leader_changes;
   double mode_time_s[3] = {0.0, 0.0, 0.0};    // per follower on average: tracking, extrapolating, hover
   double max_estimation_error_m = 0.0;
   bool avoidance_enabled = false;
@@ -124,6 +141,9 @@ class FlightRecorder {
   agent::FormationSchedule schedule_;
   std::vector<int> ids_, followers_;
   int leader_;
+  std::map<int, std::int64_t> last_seen_, last_seen_before_;  // step each vehicle was last in a row
+  std::int64_t recover_until_ = 0;
+  static constexpr double kRecoveryS = 15.0;  // after a handover: not steady, not a turn
   Eigen::Vector2d heading_;
   // Prefix counts of unsteady / turning / climbing reference steps, for window queries.
   std::vector<std::int64_t> unsteady_, turning_, climbing_;

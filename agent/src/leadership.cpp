@@ -1,0 +1,41 @@
+#include "skein/agent/leadership.hpp"
+
+namespace skein::agent {
+
+ElectionResult elect(int self, Role role, Leadership view, const std::vector<Heard>& heard, std::int64_t k,
+                     std::int64_t live_steps) {
+  auto live = [&](const Heard& h) { return h.step >= 0 && k - h.step <= live_steps; };
+  ElectionResult r;
+  r.role = role;
+  // 1. The strongest live leader heard, against the view (and ourselves when leading).
+  if (role == Role::Leader) view = Leadership{self, view.term};
+  for (const Heard& h : heard)
+    if (h.id != self && h.role == Role::Leader && live(h) &&
+        (h.term > view.term || (h.term == view.term && h.id < view.leader)))
+      view = Leadership{h.id, h.term};
+  // 2. A leader that is not the strongest steps down.
+  if (role == Role::Leader && view.leader != self) {
+    r.role = Role::Follower;
+    r.stepped_down = true;
+  }
+  // 3. A follower without a live leader: the lowest live follower id takes over.
+  if (r.role == Role::Follower && !r.stepped_down) {
+    bool leader_live = false;
+    for (const Heard& h : heard)
+      if (h.id == view.leader && live(h)) leader_live = true;
+    if (!leader_live && view.leader != self) {
+      int candidate = self;
+      for (const Heard& h : heard)
+        if (h.id != view.leader && h.role == Role::Follower && live(h) && h.id < candidate) candidate = h.id;
+      if (candidate == self) {
+        r.role = Role::Leader;
+        r.took_over = true;
+        view = Leadership{self, view.term + 1};
+      }
+    }
+  }
+  r.view = view;
+  return r;
+}
+
+}  // namespace skein::agent
