@@ -46,3 +46,4 @@ skein_add_test(test_network SOURCES test_network.cpp DEPS skein_agent)
 # skein sweep on a bounded, seeded grid.
 add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_smoke.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")
+skein_add_test(test_faults SOURCES test_faults.cpp DEPS skein_sim skein_config LABELS e2e)

@@ -108,6 +108,7 @@ TEST(Controller, AFollowerTakesTheLeadMidFlightAndTheFlightContinuesAlongThePath
   swarm.lose(0);
   agent::Vehicle& heir = *swarm.vehicles.at(1);
   heir.controller_state().role = agent::Role::Leader;
+  heir.controller_state().view = agent::Leadership{1, 2};  // a handover by hand takes a higher term
   const agent::PathReference path(sc.path);
   const agent::AltitudeProfile altitude(sc.altitude);
   const agent::FormationSchedule schedule = sc.schedule();

@@ -136,8 +136,10 @@ TEST(Sim, ACriterionThatFailsMakesTheRunFail) {
   sc.criteria.min_separation_m = 100.0;  // impossible
   const monitor::Summary s = sim::run(sc, nullptr);
   EXPECT_FALSE(s.pass);
-  ASSERT_EQ(s.criteria.size(), 1u);
+  ASSERT_EQ(s.criteria.size(), 2u);  // and max_vehicles_lost, always checked
+  EXPECT_EQ(s.criteria[0].name, "min_separation_m");
   EXPECT_FALSE(s.criteria[0].pass);
+  EXPECT_TRUE(s.criteria[1].pass);
 }
 
 // Consensus: a gust pushes follower 2 sideways; with consensus on, the followers' errors

@@ -129,7 +129,10 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live);
     st->view = e.view;
     if (e.took_over) {
+      // Re-based on itself: the new leader keeps flying its slot along the path, and the
+      // formation keeps its shape around the old leader's place (docs/faults.md).
       st->role = Role::Leader;
+      st->rebase_slot = st->flown_slot;
       assign_slots(k, st);
       out->event = LeadershipEvent::TookOver;
     } else if (e.stepped_down) {
@@ -209,12 +212,16 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
 }
 
 void FormationController::assign_slots(std::int64_t k, ControllerState* st) const {
-  // Rows: every other vehicle at its last heard position; columns: the pattern's slots
-  // around where the leader is meant to be now.
+  // Rows: every other vehicle at its last heard position; columns: the pattern's slots but
+  // the new leader's own, and the origin (the old leader's place: the scenario leader's
+  // id, whose offset is zero), around where the old leader is meant to be now.
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   const PathSample p = path_.at(t);
   const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), altitude_.at(t).z_m);
-  const std::vector<int> slots = sc_.follower_ids();
+  std::vector<int> slots;
+  for (int f : sc_.follower_ids())
+    if (f != st->rebase_slot) slots.push_back(f);
+  slots.push_back(sc_.leader_id());
   std::vector<int> rows;
   for (const VehicleStateMsg& h : st->heard)
     if (h.vehicle_id != st->id) rows.push_back(h.vehicle_id);
@@ -240,17 +247,33 @@ double FormationController::tolerated_delay_s(int from, int to, TopicClass c) co
   return m.delay_s + m.jitter_s;
 }
 
-void FormationController::fill_ring(std::int64_t k, ControllerWorkspace* ws) const {
+void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const {
   const std::int64_t n = static_cast<std::int64_t>(ws->ring_step.size());
+  if (ws->ring_rebase != rebase_slot) {  // a new leader re-based on its slot: recompute
+    std::fill(ws->ring_step.begin(), ws->ring_step.end(), -1);
+    ws->ring_rebase = rebase_slot;
+  }
+  const double dt = sc_.control_dt_s;
   for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
     if (ws->ring_step[static_cast<size_t>(i)] == s) continue;
-    const double t = static_cast<double>(s) * sc_.control_dt_s;
+    const double t = static_cast<double>(s) * dt;
     const PathSample p = path_.at(t);
     const AltitudeSample a = altitude_.at(t);
+    Eigen::Vector3d pos(p.p_W.x(), p.p_W.y(), a.z_m), vel(p.v_W.x(), p.v_W.y(), a.vz_mps);
+    if (rebase_slot >= 0) {
+      // Re-based on the new leader's slot: the path point plus that slot, rotated with the
+      // path's heading (whose rate gives the slot's own velocity).
+      const Eigen::Vector3d o = schedule_.offset(rebase_slot, t);
+      const Eigen::Vector3d rel = formation_point(Eigen::Vector3d::Zero(), p.tangent_W, o);
+      const Eigen::Vector2d ta = path_.at(t - dt).tangent_W, tb = path_.at(t + dt).tangent_W;
+      const double psi_dot = std::atan2(ta.x() * tb.y() - ta.y() * tb.x(), ta.dot(tb)) / (2.0 * dt);
+      pos += rel;
+      vel += Eigen::Vector3d(-psi_dot * rel.y(), psi_dot * rel.x(), 0.0);
+    }
     for (const std::int64_t c : {i, i + n}) {
-      ws->ring_x.col(c) = Eigen::Vector2d(p.p_W.x(), p.v_W.x());
-      ws->ring_y.col(c) = Eigen::Vector2d(p.p_W.y(), p.v_W.y());
-      ws->ring_z.col(c) = Eigen::Vector2d(a.z_m, a.vz_mps);
+      ws->ring_x.col(c) = Eigen::Vector2d(pos.x(), vel.x());
+      ws->ring_y.col(c) = Eigen::Vector2d(pos.y(), vel.y());
+      ws->ring_z.col(c) = Eigen::Vector2d(pos.z(), vel.z());
       ws->ring_t[static_cast<size_t>(c)] = p.tangent_W;
     }
     ws->ring_step[static_cast<size_t>(i)] = s;
@@ -283,11 +306,12 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
     ws->references_of = st->id;
     ws->references_version = st->slot_version;
   }
-  fill_ring(k, ws);
+  fill_ring(k, st->rebase_slot, ws);
   const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
   out->state.mode = Mode::Tracking;
   out->state.formation_error_m.setZero();
   out->state.has_slot = true;
+  out->state.slot_id = st->rebase_slot;  // the judge re-bases the pattern on it
   track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
         PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, d, st, ws, out);
 
@@ -300,7 +324,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
             ? formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
                                 sc_.controller.tangent_min_speed_mps)
             : ws->ring_t[static_cast<size_t>(o + j)];
-  generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references);
+  generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references, st->rebase_slot);
   ++st->ref_sequence;
   for (FormationRefMsg& r : out->references) {
     r.term = st->view.term;
@@ -319,6 +343,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   if (ref && (ref->term < st->view.term || (ref->term == st->view.term && ref->leader_id != st->view.leader)))
     ref = nullptr;  // from a stale leader (leadership.hpp)
   out->state.slot_id = ref ? ref->slot_id : -1;
+  if (ref) st->flown_slot = ref->slot_id >= 0 ? ref->slot_id : st->id;
   // Ages are judged beyond the delay the scenario's network is known to add on the link.
   const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt -
                                  tolerated_delay_s(ref->leader_id, st->id, TopicClass::References)

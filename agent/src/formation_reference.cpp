@@ -8,7 +8,7 @@ namespace skein::agent {
 
 void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vector2d>& tangents,
                          double t0, double dt, const FormationSchedule& schedule,
-                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws) {
+                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws, int rebase_slot) {
   const size_t n = static_cast<size_t>(L.samples());
   if (tangents.size() != n) throw std::invalid_argument("generate_references: one tangent per sample");
   // Heading rate of the tangential frame, by central differences of its angle.
@@ -36,9 +36,16 @@ void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vec
     slots[f] = &schedule.slots(r.slot_id >= 0 ? r.slot_id : r.follower_id);
     o[f] = schedule.blend(*slots[f], t0);
   }
+  const std::vector<Eigen::Vector3d>& base = schedule.slots(rebase_slot);  // empty: no rebase
+  if (!base.empty())
+    for (size_t f = 0; f < nf; ++f) o[f] -= schedule.blend(base, t0);
   for (size_t j = 0; j < n; ++j) {
     if (!fixed)
-      for (size_t f = 0; f < nf; ++f) o[f] = schedule.blend(*slots[f], t0 + static_cast<double>(j) * dt);
+      for (size_t f = 0; f < nf; ++f) {
+        const double tj = t0 + static_cast<double>(j) * dt;
+        o[f] = schedule.blend(*slots[f], tj);
+        if (!base.empty()) o[f] -= schedule.blend(base, tj);
+      }
     const Eigen::Index i = static_cast<Eigen::Index>(j);
     const double tx = tangents[j].x(), ty = tangents[j].y(), w = psi_dot[j];
     const double px = L.x(0, i), vx = L.x(1, i), py = L.y(0, i), vy = L.y(1, i), pz = L.z(0, i), vz = L.z(1, i);

@@ -18,7 +18,7 @@ void put(std::ostream& os, double v) {
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
-                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m"};
+                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term"};
 
 }  // namespace
 
@@ -135,6 +135,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(*csv_, s.avoid_accel_mps2.x());
       put(*csv_, s.avoid_accel_mps2.y());
       put(*csv_, (s.p_W - s.truth_p_W).norm());
+      *csv_ << ',' << agent::to_string(s.role) << ',' << s.term;
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
@@ -161,7 +162,9 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     }
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
     const int slot = it->second->slot_id >= 0 ? it->second->slot_id : id;  // re-assigned after a handover
-    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t));
+    // A leader flying a slot of its own (after a takeover): the pattern re-based on it.
+    const Eigen::Vector3d base = L->slot_id >= 0 ? schedule_.offset(L->slot_id, t) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t) - base);
     const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
     max_err = std::max(max_err, en);
@@ -182,14 +185,17 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
 
   double alt_err = std::numeric_limits<double>::quiet_NaN();
   if (L) {
-    alt_err = std::abs(L->truth_p_W.z() - as.z_m);
+    // The formation's origin: the leader, or the place its slot is taken from after a takeover.
+    const Eigen::Vector3d origin = L->slot_id >= 0 ? agent::formation_point(L->truth_p_W, heading_, -schedule_.offset(L->slot_id, t))
+                                                   : L->truth_p_W;
+    alt_err = std::abs(origin.z() - as.z_m);
     alt_max_ = std::max(alt_max_, alt_err);
     alt_sum2_ += alt_err * alt_err;
     ++alt_n_;
     if (level) alt_level_max_ = std::max(alt_level_max_, alt_err);
     const auto& pp = path_.pass_points();
     for (size_t w = 0; w < pp.size(); ++w)
-      wp_min_[w] = std::min(wp_min_[w], (L->truth_p_W.head<2>() - pp[w]).norm());
+      wp_min_[w] = std::min(wp_min_[w], (origin.head<2>() - pp[w]).norm());
   }
   double min_sep = std::numeric_limits<double>::infinity();
   int pa = -1, pb = -1;

@@ -81,6 +81,8 @@ struct ControllerState {
   Leadership view;                   // who leads, in which term (leadership.hpp)
   std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
   int slot_version = 0;              // bumped when `slots` changes
+  int flown_slot = -1;               // following: the slot of the last reference
+  int rebase_slot = -1;              // leading after a takeover: the slot it keeps flying
   Mode mode = Mode::Tracking;        // of the last step
   bool has_slot = false;             // of the last step
   double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
@@ -119,6 +121,7 @@ struct ControllerWorkspace {
   Preview ring_x, ring_y, ring_z;
   std::vector<Eigen::Vector2d> ring_t;
   std::vector<std::int64_t> ring_step;
+  int ring_rebase = -1;            // the rebase slot the ring was filled for
   int references_of = -1;          // the leader id output.references are laid out for
   int references_version = -1;     // and its slot_version
   std::vector<Heard> heard;        // election input, built from ControllerState::heard
@@ -142,7 +145,7 @@ class FormationController {
 
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
-  void fill_ring(std::int64_t k, ControllerWorkspace* ws) const;
+  void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
   /// A takeover: every other vehicle to a slot of the pattern by least total distance.
   void assign_slots(std::int64_t k, ControllerState* st) const;
   /// The delay the scenario's network model adds on the link (its delay + jitter): ages

@@ -44,10 +44,12 @@ struct ReferenceWorkspace {
 };
 
 /// Fills each follower's reference from the leader's trajectory and its tangents (one per
-/// sample): equations (1)-(3). Each ref's follower_id says whose slot.
+/// sample): equations (1)-(3). Each ref's slot_id (or follower_id) says whose slot.
+/// rebase_slot >= 0: the leader flies that slot itself (a new leader, docs/faults.md), so
+/// every offset is taken relative to it, o_i - o_rebase: the pattern keeps its place.
 void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
                          double t0_s, double dt_s, const FormationSchedule& schedule,
-                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws);
+                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws, int rebase_slot = -1);
 /// The same with a workspace of its own (allocates: tests and one-off uses).
 inline void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
                                 double t0_s, double dt_s, const FormationSchedule& schedule,
