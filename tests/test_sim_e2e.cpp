@@ -111,6 +111,21 @@ INSTANTIATE_TEST_SUITE_P(All, NetworkScenario,
                                            "crossing_delay200", "crossing_bursty30", "four_swap_delay200",
                                            "four_swap_bursty30"));
 
+// Faults (scenarios/faults): the leader lost on a leg and in a turn; the heir completes the
+// mission.
+class FaultScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(FaultScenario, MeetsItsPassCriteria) {
+  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("faults/") + GetParam()));
+  ASSERT_FALSE(sc.faults.empty());
+  const monitor::Summary s = sim::run(sc, nullptr);
+  EXPECT_TRUE(s.pass) << s.to_text();
+  EXPECT_EQ(s.leader_changes.size(), 1u);
+  EXPECT_GE(s.min_separation_m, kMinSeparation_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, FaultScenario, ::testing::Values("leader_lost", "leader_lost_in_turn"));
+
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
   agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
   sc.duration_s = 40;

@@ -36,6 +36,9 @@ for f in summary["metrics"]["followers"]:
         assert f["steady_rms_m"] <= limit, f                  # the others keep formation
 for v in (0, 1, 2):
     assert {r[f"v{v}_mode"] for r in rows[10:]} == {"tracking"}, v
-print(f"vehicle 3 flew {len(alive3)} of {steps} steps; followers 1, 2 steady rms <= {limit} m")
+lost = [f for f in summary["faults"] if f["kind"] == "vehicle_lost"]
+assert [f["id"] for f in lost] == [3], summary["faults"]          # the loss is reported
+assert not summary["pass"], "a lost vehicle fails a scenario that does not expect it"
+print(f"vehicle 3 flew {len(alive3)} of {steps} steps; followers 1, 2 steady rms <= {limit} m; loss reported")
 PY
 pass "killed follower reported silent after $detected s"
