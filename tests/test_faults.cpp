@@ -114,7 +114,7 @@ criteria:
 }  // namespace
 
 TEST(LostLeader, ANewLeaderTakesOverAndCompletesTheMission) {
-  for (double t : {30.0, 46.0}) {  // a straight leg; inside the first turn (the arc spans 44-53 s)
+  for (double t : {16.0, 28.0}) {  // the first straight leg; inside the first turn (its arc spans 23-32 s)
     const monitor::Summary s = fly("  max_vehicles_lost: 1\n  max_leader_handover_s: 2\nfaults:\n  - {t_s: " +
                                    std::to_string(t) + ", lose: 0}\n");
     EXPECT_TRUE(s.pass) << t << "\n" << s.to_text();

@@ -1,5 +1,5 @@
 name: leader_lost_in_turn
-description: "Square formation through 90-degree turns; the leader is lost at t = 46 s (inside a turn): follower 1 takes the lead (term 2) and completes the mission."
+description: "Square formation through 90-degree turns; the leader is lost at t = 28 s (in the middle of the first turn (its arc spans 23-32 s)): follower 1 takes the lead (term 2) and completes the mission."
 duration_s: 110
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -18,7 +18,7 @@ path:
 altitude:
   initial_m: 10
 faults:
-  - {t_s: 46, lose: 0}        # the leader's process is killed
+  - {t_s: 28, lose: 0}        # the leader's process is killed
 criteria:
   max_vehicles_lost: 1
   max_leader_handover_s: 2
