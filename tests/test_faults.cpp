@@ -63,16 +63,18 @@ TEST(Election, FollowsTheRuleOverATableOfCases) {
       {"leader live: nothing changes", 2, F, {0, 1}, {h(0, L, 1, 99), h(1, F, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
       {"leader silent: the lowest live follower takes over", 1, F, {0, 1}, {h(0, L, 1, 50), h(2, F, 1, 99), h(3, F, 1, 99)}, L, {1, 2}},
       {"leader silent: a higher id waits", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
-      {"leader and 1 silent: 2 takes over", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 60), h(3, F, 1, 99)}, L, {2, 2}},
+      {"leader and 1 silent: 2 and 3 are no majority of 4", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 60), h(3, F, 1, 99)}, F, {0, 1}},
       {"a higher term is adopted", 3, F, {0, 1}, {h(0, L, 1, 99), h(1, L, 2, 99), h(2, F, 2, 99)}, F, {1, 2}},
       {"a stale leader steps down", 0, L, {0, 1}, {h(1, L, 2, 99), h(2, F, 2, 99)}, F, {1, 2}},
       {"a tie of terms: the lower id leads", 2, L, {2, 3}, {h(1, L, 3, 99)}, F, {1, 3}},
       {"a tie of terms: the lower id stays", 1, L, {1, 3}, {h(2, L, 3, 99)}, L, {1, 3}},
       {"a silent higher-term leader is not adopted", 3, F, {0, 1}, {h(0, L, 1, 99), h(1, L, 2, 10)}, F, {0, 1}},
-      {"never heard counts as silent", 1, F, {0, 1}, {h(0, L, 1, -1), h(2, F, 1, 99)}, L, {1, 2}},
+      {"never heard counts as silent", 1, F, {0, 1}, {h(0, L, 1, -1), h(2, F, 1, 99), h(3, F, 1, 99)}, L, {1, 2}},
+      {"no quorum: a follower cut off alone holds", 3, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 50), h(2, F, 1, 50)}, F, {0, 1}},
+      {"no quorum: two of four are not a majority", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 50), h(3, F, 1, 99)}, F, {0, 1}},
   };
   for (const Case& c : cases) {
-    const agent::ElectionResult r = agent::elect(c.self, c.role, c.view, c.heard, k, live);
+    const agent::ElectionResult r = agent::elect(c.self, c.role, c.view, c.heard, k, live, 4);
     EXPECT_EQ(r.role, c.role_after) << c.what;
     EXPECT_EQ(r.view.leader, c.view_after.leader) << c.what;
     EXPECT_EQ(r.view.term, c.view_after.term) << c.what;

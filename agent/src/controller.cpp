@@ -126,7 +126,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
       ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step});
     const double tol = tolerated_delay_s(st->view.leader, st->id, TopicClass::States);
     const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
-    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live);
+    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(sc_.vehicles.size()));
     st->view = e.view;
     if (e.took_over) {
       // Re-based on itself: the new leader keeps flying its slot along the path, and the

@@ -1,9 +1,11 @@
 #include "skein/agent/leadership.hpp"
 
+#include <algorithm>
+
 namespace skein::agent {
 
 ElectionResult elect(int self, Role role, Leadership view, const std::vector<Heard>& heard, std::int64_t k,
-                     std::int64_t live_steps) {
+                     std::int64_t live_steps, int swarm_size) {
   auto live = [&](const Heard& h) { return h.step >= 0 && k - h.step <= live_steps; };
   ElectionResult r;
   r.role = role;
@@ -24,10 +26,15 @@ ElectionResult elect(int self, Role role, Leadership view, const std::vector<Hea
     for (const Heard& h : heard)
       if (h.id == view.leader && live(h)) leader_live = true;
     if (!leader_live && view.leader != self) {
-      int candidate = self;
-      for (const Heard& h : heard)
-        if (h.id != view.leader && h.role == Role::Follower && live(h) && h.id < candidate) candidate = h.id;
-      if (candidate == self) {
+      int candidate = self, live_count = 1;
+      std::vector<int> counted;
+      for (const Heard& h : heard) {
+        if (!live(h) || std::find(counted.begin(), counted.end(), h.id) != counted.end()) continue;
+        counted.push_back(h.id);
+        ++live_count;
+        if (h.id != view.leader && h.role == Role::Follower && h.id < candidate) candidate = h.id;
+      }
+      if (candidate == self && 2 * live_count > swarm_size) {
         r.role = Role::Leader;
         r.took_over = true;
         view = Leadership{self, view.term + 1};

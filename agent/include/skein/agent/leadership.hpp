@@ -10,7 +10,9 @@
 //      the higher id of a tie);
 //   3. a follower whose leader is not live elects the lowest id among the live followers
 //      and itself; if that is itself it takes the lead with term + 1, else it waits for
-//      that vehicle's references (and follows the old horizon meanwhile).
+//      that vehicle's references (and follows the old horizon meanwhile). A takeover needs
+//      a quorum: more than half of the swarm live, itself included, so that a minority cut
+//      off by a partition holds (and hovers) instead of electing a leader of its own.
 // Deterministic: the same heard set gives the same answer in every vehicle.
 #pragma once
 
@@ -41,8 +43,9 @@ struct ElectionResult {
 };
 
 /// One step of the rule above for vehicle `self` (its role and view before the step),
-/// `heard` the newest of every other vehicle, `live_steps` the liveness horizon in steps.
+/// `heard` the newest of every other vehicle, `live_steps` the liveness horizon in steps,
+/// `swarm_size` the number of vehicles of the scenario.
 ElectionResult elect(int self, Role role, Leadership view, const std::vector<Heard>& heard, std::int64_t k,
-                     std::int64_t live_steps);
+                     std::int64_t live_steps, int swarm_size);
 
 }  // namespace skein::agent
