@@ -18,6 +18,10 @@ agent::VehicleStateMsg sample_state() {
   m.v_W << 2.0, 0.1, -0.3;
   m.truth_p_W << 1.5, -2.0, 9.5;
   m.has_slot = true;
+  m.term = 3;
+  m.slot_id = 2;
+  m.missed_deadlines = 7;
+  m.max_lateness_ms = 1.25;
   m.truth_v_W << 2.1, 0.2, -0.25;
   m.euler_rad << 0.01, -0.02, 3.1;
   m.w_B << 0.5, -0.25, 1e-9;
@@ -49,6 +53,10 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.v_W, m.v_W);
   EXPECT_EQ(back.truth_p_W, m.truth_p_W);
   EXPECT_EQ(back.has_slot, m.has_slot);
+  EXPECT_EQ(back.term, m.term);
+  EXPECT_EQ(back.slot_id, m.slot_id);
+  EXPECT_EQ(back.missed_deadlines, m.missed_deadlines);
+  EXPECT_EQ(back.max_lateness_ms, m.max_lateness_ms);
   EXPECT_EQ(back.truth_v_W, m.truth_v_W);
   EXPECT_EQ(back.euler_rad, m.euler_rad);
   EXPECT_EQ(back.w_B, m.w_B);
@@ -86,6 +94,8 @@ TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
   m.issue_t_s = 1.0;
   m.dt_s = 0.02;
   m.sequence = 7;
+  m.term = 2;
+  m.slot_id = 3;
   for (int j = 0; j <= 100; ++j) {
     m.p_W.emplace_back(0.1 * j, -3.0, 10.0 + 1e-3 * j);
     m.v_W.emplace_back(2.0, 0.0, 0.05);
@@ -100,6 +110,8 @@ TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
   EXPECT_EQ(back.issue_t_s, 1.0);
   EXPECT_EQ(back.dt_s, 0.02);
   EXPECT_EQ(back.sequence, 7u);
+  EXPECT_EQ(back.term, 2u);
+  EXPECT_EQ(back.slot_id, 3);
   ASSERT_EQ(back.p_W.size(), 101u);
   for (size_t j = 0; j < back.p_W.size(); ++j) {
     EXPECT_EQ(back.p_W[j], m.p_W[j]);

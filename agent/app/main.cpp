@@ -304,14 +304,20 @@ class Agent {
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
-      async_->post(msg, vehicle_.references());
+      outgoing_ = msg;  // with this process's timing so far, for the monitor's overload report
+      outgoing_.missed_deadlines = static_cast<std::uint32_t>(missed_);
+      outgoing_.max_lateness_ms = max_late_ms_;
+      async_->post(outgoing_, vehicle_.references());
       if (const std::string e = async_->error(); !e.empty()) {
         sp::log("%s; stopping", e.c_str());
         return sp::kExitError;
       }
       if (k < last) vehicle_.advance();
       refs_.drop_before(net_.active() ? k - keep_ : k);
-      if (sd::wall_ns() > t_k + period_ns) ++missed_;
+      if (const std::int64_t late = sd::wall_ns() - (t_k + period_ns); late > 0) {
+        ++missed_;
+        max_late_ms_ = std::max(max_late_ms_, static_cast<double>(late) * 1e-6);
+      }
       progress(k, last);
       if (k % check_every == 0)  // about five times a wall second
         if (const int rc = check_swarm(); rc != 0) return rc;
@@ -349,6 +355,10 @@ class Agent {
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+    if (steps_ > 0 && 100 * missed_ > steps_)
+      sp::log("warning: missed %.1f%% of the control deadlines (worst %.1f ms late): this machine is overloaded "
+              "for this swarm at this speed",
+              100.0 * static_cast<double>(missed_) / static_cast<double>(steps_), max_late_ms_);
     if (s.received > 0 || r.received > 0)
       sp::log("latency, publication to take (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
               s.latency_percentile_us(0.5), s.latency_percentile_us(0.99), r.latency_percentile_us(0.5),
@@ -372,6 +382,8 @@ class Agent {
   sd::Mission mission_;
   sa::Mode flight_mode_ = sa::Mode::Tracking;
   std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
+  double max_late_ms_ = 0.0;
+  sa::VehicleStateMsg outgoing_;
 };
 
 }  // namespace

@@ -539,6 +539,7 @@ void parse_criteria(Map& root, agent::Scenario* sc) {
   c.opt("settle_window_s", &k.settle_window_s);
   c.opt("max_vehicles_lost", &k.max_vehicles_lost);
   o("max_leader_handover_s", &k.max_leader_handover_s);
+  o("max_missed_deadline_fraction", &k.max_missed_deadline_fraction);
   c.opt("settled_error_m", &k.settled_error_m);
 }
 

@@ -32,6 +32,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->has_slot = m.has_slot;
   w->term = m.term;
   w->slot_id = m.slot_id;
+  w->missed_deadlines = m.missed_deadlines;
+  w->max_lateness_ms = m.max_lateness_ms;
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
   w->truth_p_W_m = v3(m.truth_p_W);
@@ -49,7 +51,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
                                   &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
                                   &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
-  if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2))
+  if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
+      !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0)
     return "non-finite scalar field";
   m->vehicle_id = w.vehicle_id;
   m->step = w.step;
@@ -68,6 +71,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->has_slot = w.has_slot;
   m->term = w.term;
   m->slot_id = w.slot_id;
+  m->missed_deadlines = w.missed_deadlines;
+  m->max_lateness_ms = w.max_lateness_ms;
   m->truth_p_W = v3(w.truth_p_W_m);
   m->truth_v_W = v3(w.truth_v_W_mps);
   m->avoiding_id = w.avoiding_id;

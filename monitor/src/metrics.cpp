@@ -89,7 +89,14 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     if (s->role == agent::Role::Leader && (!L || s->term > L->term)) L = s;
   // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
   // vehicle's row from an older sample, whose step stays).
-  for (const auto& [id, s] : by_id) last_seen_[id] = std::max(last_seen_[id], s->step);
+  for (const auto& [id, s] : by_id) {
+    last_seen_[id] = std::max(last_seen_[id], s->step);
+    Overload& o = timing_[id];
+    o.id = id;
+    o.steps = std::max(o.steps, s->step + 1);
+    o.missed_deadlines = std::max<std::int64_t>(o.missed_deadlines, s->missed_deadlines);
+    o.max_lateness_ms = std::max(o.max_lateness_ms, s->max_lateness_ms);
+  }
   if (L && L->vehicle_id != leader_) {
     // A handover: from the old leader's last sample to the new one's first.
     if (leader_ >= 0) {
@@ -324,6 +331,13 @@ Summary FlightRecorder::finish() const {
   check("max_waypoint_miss_m", c.max_waypoint_miss_m, s.max_waypoint_miss_m, true);
   check("max_settling_time_s", c.max_settling_time_s, worst_settle, true);
   check("max_vehicles_lost", c.max_vehicles_lost, static_cast<double>(s.vehicles_lost.size()), true);
+  double worst_missed = 0.0;
+  for (auto [id, o] : timing_) {
+    o.missed_fraction = o.steps ? static_cast<double>(o.missed_deadlines) / static_cast<double>(o.steps) : 0.0;
+    worst_missed = std::max(worst_missed, o.missed_fraction);
+    s.overload.push_back(o);
+  }
+  check("max_missed_deadline_fraction", c.max_missed_deadline_fraction, worst_missed, true);
   double worst_handover = 0.0;
   for (const auto& h : s.leader_changes) worst_handover = std::max(worst_handover, h.handover_s);
   check("max_leader_handover_s", c.max_leader_handover_s, worst_handover, true);
@@ -355,6 +369,10 @@ nlohmann::json Summary::to_json() const {
   for (const auto& h : leader_changes)
     faults.push_back({{"kind", "leader_change"}, {"t_s", json_value(h.t_s)}, {"from", h.from}, {"to", h.to}, {"term", h.term},
                       {"handover_s", json_value(h.handover_s)}});
+  json over = json::array();
+  for (const auto& o : overload)
+    over.push_back({{"id", o.id}, {"steps", o.steps}, {"missed_deadlines", o.missed_deadlines},
+                    {"missed_fraction", json_value(o.missed_fraction)}, {"max_lateness_ms", json_value(o.max_lateness_ms)}});
   json est = json::array();
   for (const auto& e : estimation) est.push_back({{"id", e.id}, {"rms_m", json_value(e.rms_m)}, {"max_m", json_value(e.max_m)}});
   json out = {
@@ -378,6 +396,7 @@ nlohmann::json Summary::to_json() const {
         {"max_waypoint_miss_m", json_value(max_waypoint_miss_m)},
         {"settling", settle},
         {"max_estimation_error_m", json_value(max_estimation_error_m)},
+        {"overload", over},
         {"mode_time_s",
          {{"tracking", json_value(mode_time_s[0])}, {"extrapolating", json_value(mode_time_s[1])}, {"hover", json_value(mode_time_s[2])}}},
         {"estimation", est},
@@ -398,6 +417,10 @@ std::string Summary::to_text() const {
   for (const auto& c : criteria)
     o << "  " << (c.pass ? "pass " : "FAIL ") << c.name << " = " << json_number(c.value)
       << (c.upper ? " <= " : " >= ") << json_number(c.limit) << "\n";
+  for (const auto& v : overload)
+    if (v.missed_fraction > 0.01)
+      o << "  warning: vehicle " << v.id << "'s process missed " << json_number(100 * v.missed_fraction)
+        << " % of its control deadlines (worst " << json_number(v.max_lateness_ms) << " ms late): overloaded\n";
   for (const auto& v : vehicles_lost) o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s)\n";
   for (const auto& h : leader_changes)
     o << "  leader " << h.from << " -> " << h.to << " (term " << h.term << ") at t = " << json_number(h.t_s) << " s, handover "

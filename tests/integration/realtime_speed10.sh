@@ -12,6 +12,9 @@ s=square_straight
 [ "$(json "$WORK/rt/summary.json" 'd["link"]["mode"]')" = realtime ] || fail "no link statistics"
 rx=$(json "$WORK/rt/summary.json" 'd["link"]["topics"][0]["received"]')
 [ "$rx" -gt 10000 ] || fail "monitor received only $rx states"
+# Every process's control timing is in the summary (the overload report).
+json "$WORK/rt/summary.json" 'len(d["metrics"]["overload"]) == 4 and all(o["steps"] > 1000 for o in d["metrics"]["overload"])' \
+  | grep -q True || fail "no overload report for every process"
 python3 - "$WORK/rt/timeseries.csv" <<'PY' || fail "a vehicle hovered"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))

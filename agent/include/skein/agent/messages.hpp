@@ -39,6 +39,10 @@ struct VehicleStateMsg {
   bool has_slot = false;  // formation_error_m is measured against a slot (the leader: always)
   std::uint32_t term = 0;      // the leadership term this vehicle follows (or leads)
   std::int32_t slot_id = -1;   // followers: whose pattern slot they fly (-1: their own)
+  // Real time: the process's control deadlines missed so far and the worst lateness (set by
+  // skein-agent; 0 in skein sim and lockstep).
+  std::uint32_t missed_deadlines = 0;
+  double max_lateness_ms = 0.0;
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
   // The simulation's ground truth, for the monitor and the metrics only: no controller

@@ -53,6 +53,15 @@ struct AvoidanceMetrics {
   double time_s = 0.0;  // time spent avoiding
 };
 
+/// One real-time process's control timing, as its newest state reported it.
+struct Overload {
+  int id = 0;
+  std::int64_t steps = 0;
+  std::int64_t missed_deadlines = 0;
+  double missed_fraction = 0.0;
+  double max_lateness_ms = 0.0;
+};
+
 /// A vehicle not heard at the end of the flight.
 struct VehicleLost {
   int id = 0;
@@ -95,6 +104,7 @@ struct Summary {
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
   std::vector<VehicleLost> vehicles_lost;
   std::vector<LeaderChange> leader_changes;
+  std::vector<Overload> overload;  // per vehicle, by id
   double mode_time_s[3] = {0.0, 0.0, 0.0};    // per follower on average: tracking, extrapolating, hover
   double max_estimation_error_m = 0.0;
   bool avoidance_enabled = false;
@@ -141,7 +151,8 @@ class FlightRecorder {
   agent::FormationSchedule schedule_;
   std::vector<int> ids_, followers_;
   int leader_;
-  std::map<int, std::int64_t> last_seen_, last_seen_before_;  // step each vehicle was last in a row
+  std::map<int, std::int64_t> last_seen_, last_seen_before_;
+  std::map<int, Overload> timing_;  // step each vehicle was last in a row
   std::int64_t recover_until_ = 0;
   static constexpr double kRecoveryS = 15.0;  // after a handover: not steady, not a turn
   Eigen::Vector2d heading_;
