@@ -2,6 +2,7 @@
 // level-flight ceilings; runs are byte-reproducible; consensus keeps the shape under a gust.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -75,56 +76,36 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
                                            "triangle_straight", "triangle_turns", "triangle_circuit",
                                            "altitude_tracking", "comprehensive", "ring12_circuit"));
 
-// Flights in wind, turbulence and sensor noise (scenarios/weather): their own criteria, which
-// are looser than the calm-air ceilings above.
-class WeatherScenario : public ::testing::TestWithParam<const char*> {};
+// The shipped flights in non-ideal conditions, each against its own criteria (looser than
+// the calm-air ceilings above): wind, turbulence and sensor noise (scenarios/weather); the
+// network model, 200 ms delay with 20 ms jitter or 30 % bursty loss, criteria at twice the
+// calm ceilings (scenarios/network); a lost leader whose heir completes the mission
+// (scenarios/faults).
+class ConditionScenario : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(WeatherScenario, MeetsItsPassCriteria) {
-  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("weather/") + GetParam()));
+TEST_P(ConditionScenario, MeetsItsPassCriteria) {
+  const agent::Scenario sc = config::load_scenario(scenario_path(GetParam()));
   const monitor::Summary s = sim::run(sc, nullptr);
   EXPECT_TRUE(s.pass) << s.to_text();
-  EXPECT_FALSE(s.criteria.empty());
+  EXPECT_GT(s.criteria.size(), 1u);
   EXPECT_GE(s.min_separation_m, kMinSeparation_m);
+  EXPECT_EQ(s.leader_changes.size(), sc.faults.size()) << "each lost leader handed over once";
 }
 
-INSTANTIATE_TEST_SUITE_P(All, WeatherScenario,
-                         ::testing::Values("updraft", "wind_000_light", "wind_045_light", "wind_090_light",
-                                           "wind_135_light", "wind_000_moderate", "wind_045_moderate",
-                                           "wind_090_moderate", "wind_135_moderate"));
-
-// The same flights under the scenario network model (scenarios/network: 200 ms one-way
-// delay with 20 ms jitter, or 30 % bursty loss): criteria at twice the calm ceilings, and
-// the safe radius in the avoidance cases.
-class NetworkScenario : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(NetworkScenario, MeetsItsPassCriteria) {
-  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("network/") + GetParam()));
-  ASSERT_TRUE(sc.network.any());
-  const monitor::Summary s = sim::run(sc, nullptr);
-  EXPECT_TRUE(s.pass) << s.to_text();
-  EXPECT_GE(s.min_separation_m, kMinSeparation_m);
-}
-
-INSTANTIATE_TEST_SUITE_P(All, NetworkScenario,
-                         ::testing::Values("square_turns_delay200", "square_turns_bursty30", "triangle_turns_delay200",
-                                           "triangle_turns_bursty30", "headon_delay200", "headon_bursty30",
-                                           "crossing_delay200", "crossing_bursty30", "four_swap_delay200",
-                                           "four_swap_bursty30"));
-
-// Faults (scenarios/faults): the leader lost on a leg and in a turn; the heir completes the
-// mission.
-class FaultScenario : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(FaultScenario, MeetsItsPassCriteria) {
-  const agent::Scenario sc = config::load_scenario(scenario_path(std::string("faults/") + GetParam()));
-  ASSERT_FALSE(sc.faults.empty());
-  const monitor::Summary s = sim::run(sc, nullptr);
-  EXPECT_TRUE(s.pass) << s.to_text();
-  EXPECT_EQ(s.leader_changes.size(), 1u);
-  EXPECT_GE(s.min_separation_m, kMinSeparation_m);
-}
-
-INSTANTIATE_TEST_SUITE_P(All, FaultScenario, ::testing::Values("leader_lost", "leader_lost_in_turn"));
+INSTANTIATE_TEST_SUITE_P(
+    All, ConditionScenario,
+    ::testing::Values("weather/updraft", "weather/wind_000_light", "weather/wind_045_light", "weather/wind_090_light",
+                      "weather/wind_135_light", "weather/wind_000_moderate", "weather/wind_045_moderate",
+                      "weather/wind_090_moderate", "weather/wind_135_moderate", "network/square_turns_delay200",
+                      "network/square_turns_bursty30", "network/triangle_turns_delay200", "network/triangle_turns_bursty30",
+                      "network/headon_delay200", "network/headon_bursty30", "network/crossing_delay200",
+                      "network/crossing_bursty30", "network/four_swap_delay200", "network/four_swap_bursty30",
+                      "faults/leader_lost", "faults/leader_lost_in_turn"),
+    [](const ::testing::TestParamInfo<const char*>& i) {
+      std::string n = i.param;
+      std::replace(n.begin(), n.end(), '/', '_');
+      return n;
+    });
 
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
   agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
