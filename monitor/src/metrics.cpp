@@ -81,6 +81,9 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
 
 RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
   const double t = static_cast<double>(k) * sc_.control_dt_s;
+  // The row is composed whole and written with one flush: a reader (or a kill) never sees
+  // half a row.
+  std::ostringstream row;
   std::map<int, const agent::VehicleStateMsg*> by_id;
   for (const auto& s : states) by_id[s.vehicle_id] = &s;
   // The leader: the vehicle leading the highest term (the lower id of a tie).
@@ -121,28 +124,28 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   if (csv_) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.4f", t);
-    *csv_ << buf << ',' << k;
+    row << buf << ',' << k;
     for (int id : ids_) {
       const auto it = by_id.find(id);
       if (it == by_id.end()) {
-        for (size_t c = 0; c < std::size(kVehicleCols); ++c) *csv_ << ',';
+        for (size_t c = 0; c < std::size(kVehicleCols); ++c) row << ',';
         continue;
       }
       const agent::VehicleStateMsg& s = *it->second;
-      for (int i = 0; i < 3; ++i) put(*csv_, s.truth_p_W(i));
-      for (int i = 0; i < 3; ++i) put(*csv_, s.truth_v_W(i));
-      for (int i = 0; i < 3; ++i) put(*csv_, s.euler_rad(i));
-      put(*csv_, s.thrust_N);
-      put(*csv_, s.attitude_cmd_rad(0));
-      put(*csv_, s.attitude_cmd_rad(1));
-      put(*csv_, s.accel_z_cmd_mps2);
-      *csv_ << ',' << agent::to_string(s.mode);
-      put(*csv_, s.formation_error_m.norm());
-      *csv_ << ',' << s.avoiding_id;
-      put(*csv_, s.avoid_accel_mps2.x());
-      put(*csv_, s.avoid_accel_mps2.y());
-      put(*csv_, (s.p_W - s.truth_p_W).norm());
-      *csv_ << ',' << agent::to_string(s.role) << ',' << s.term;
+      for (int i = 0; i < 3; ++i) put(row, s.truth_p_W(i));
+      for (int i = 0; i < 3; ++i) put(row, s.truth_v_W(i));
+      for (int i = 0; i < 3; ++i) put(row, s.euler_rad(i));
+      put(row, s.thrust_N);
+      put(row, s.attitude_cmd_rad(0));
+      put(row, s.attitude_cmd_rad(1));
+      put(row, s.accel_z_cmd_mps2);
+      row << ',' << agent::to_string(s.mode);
+      put(row, s.formation_error_m.norm());
+      row << ',' << s.avoiding_id;
+      put(row, s.avoid_accel_mps2.x());
+      put(row, s.avoid_accel_mps2.y());
+      put(row, (s.p_W - s.truth_p_W).norm());
+      row << ',' << agent::to_string(s.role) << ',' << s.term;
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
@@ -164,7 +167,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const int id = followers_[i];
     const auto it = by_id.find(id);
     if (!L || it == by_id.end() || it->second == L) {
-      if (csv_) *csv_ << ",,,,";
+      if (csv_) row << ",,,,";
       continue;
     }
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
@@ -183,8 +186,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     }
     if (turn_window) max_turn_[i] = std::max(max_turn_[i], en);
     if (csv_) {
-      for (int c = 0; c < 3; ++c) put(*csv_, e(c));
-      put(*csv_, en);
+      for (int c = 0; c < 3; ++c) put(row, e(c));
+      put(row, en);
     }
   }
   t_series_.push_back(t);
@@ -222,15 +225,20 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     running_.min_separation_t_s = t;
   }
   if (csv_) {
-    put(*csv_, as.z_m);
-    if (std::isfinite(alt_err)) put(*csv_, alt_err); else *csv_ << ',';
+    put(row, as.z_m);
+    if (std::isfinite(alt_err)) put(row, alt_err); else row << ',';
     if (pa >= 0) {
-      put(*csv_, min_sep);
-      *csv_ << ',' << pa << ',' << pb;
+      put(row, min_sep);
+      row << ',' << pa << ',' << pb;
     } else {
-      *csv_ << ",,,";
+      row << ",,,";
     }
-    *csv_ << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
+    row << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
+  }
+  if (csv_) {
+    const std::string line = row.str();
+    csv_->write(line.data(), static_cast<std::streamsize>(line.size()));
+    csv_->flush();
   }
   ++rows_;
   return RowSummary{t, max_err, min_sep, pa, pb, alt_err};
