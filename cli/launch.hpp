@@ -17,7 +17,7 @@ struct RunOptions {
   double presence_timeout_s = 30.0;
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards
-  std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID at flight time T
+  std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
 };
 
 /// Spawns one skein-agent per vehicle and a skein-monitor, forwards SIGINT/SIGTERM, collects

@@ -123,11 +123,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
   std::vector<std::string> kill_specs;
-  run->add_option("--kill", kill_specs, "ID@T: SIGKILL vehicle ID's agent at flight time T s (realtime; repeatable)")
+  run->add_option("--kill", kill_specs, "ID@T or monitor@T: SIGKILL vehicle ID's agent (or the monitor) at flight time T s (realtime; repeatable)")
       ->check([](const std::string& v) -> std::string {
         const auto at = v.find('@');
         try {
-          if (at == std::string::npos || std::stoi(v.substr(0, at)) < 0 || !(std::stod(v.substr(at + 1)) >= 0))
+          if (at == std::string::npos || (v.substr(0, at) != "monitor" && std::stoi(v.substr(0, at)) < 0) ||
+              !(std::stod(v.substr(at + 1)) >= 0))
             return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
         } catch (const std::exception&) {
           return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
@@ -173,7 +174,10 @@ int main(int argc, char** argv) {
     if (*validate) return cmd_validate(files);
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
     if (*run) {
-      for (const auto& k : kill_specs) ro.kills.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
+      for (const auto& k : kill_specs) {
+        const std::string who = k.substr(0, k.find('@'));
+        ro.kills.emplace_back(who == "monitor" ? -1 : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
+      }
       return skein::cli::run_swarm(ro);
     }
     if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);

@@ -11,8 +11,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <thread>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
@@ -23,6 +26,61 @@ namespace sp = skein::process;
 
 namespace skein::cli {
 namespace {
+
+constexpr int kMonitor = -1;  // --kill monitor@T
+
+/// After a monitor restart: the rows the first monitor(s) recorded go into the gap the new
+/// one left (its empty rows before it resumed), and summary.json lists the restart.
+void merge_monitor_parts(const fs::path& out, int parts, double lost_t_s) {
+  std::ifstream now(out / "timeseries.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(now, line);) rows.push_back(line);
+  if (rows.empty()) return;
+  // A gap row: no vehicle's position (the columns v<ID>_x_m are all empty).
+  auto cells = [](const std::string& r) {
+    std::vector<std::string> c;
+    std::stringstream ss(r);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    if (!r.empty() && r.back() == ',') c.emplace_back();
+    return c;
+  };
+  const std::vector<std::string> header = cells(rows[0]);
+  std::vector<size_t> x_cols;
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i].size() > 4 && header[i][0] == 'v' && header[i].compare(header[i].size() - 4, 4, "_x_m") == 0)
+      x_cols.push_back(i);
+  auto gap = [&](const std::string& r) {
+    const std::vector<std::string> c = cells(r);
+    for (size_t i : x_cols)
+      if (i < c.size() && !c[i].empty()) return false;
+    return true;
+  };
+  std::int64_t merged = 0;
+  for (int p = 1; p <= parts; ++p) {
+    std::ifstream old(out / ("monitor-" + std::to_string(p)) / "timeseries.csv");
+    std::string line;
+    std::getline(old, line);  // header
+    for (size_t i = 1; std::getline(old, line) && i < rows.size(); ++i)
+      if (gap(rows[i]) && !gap(line)) {
+        rows[i] = line;
+        ++merged;
+      }
+  }
+  {
+    std::ofstream w(out / "timeseries.csv.tmp");
+    for (const std::string& r : rows) w << r << '\n';
+  }
+  fs::rename(out / "timeseries.csv.tmp", out / "timeseries.csv");
+  std::ifstream in(out / "summary.json");
+  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  if (s.is_discarded()) return;
+  s["faults"].push_back({{"kind", "monitor_restart"}, {"lost_t_s", lost_t_s}, {"restarts", parts},
+                         {"resumed_from_step", s["link"].value("resumed_from_step", 0)}, {"rows_merged", merged}});
+  std::ofstream(out / "summary.json") << s.dump(2) << '\n';
+  std::ofstream(out / "summary.txt", std::ios::app)
+      << "  monitor lost at t = " << lost_t_s << " s and restarted; " << merged
+      << " rows merged from the first monitor; the metrics above are the restarted monitor's part\n";
+}
 
 std::int64_t wall_ns() {
   timespec ts{};
@@ -111,7 +169,7 @@ int run_swarm(RunOptions o) {
     return sp::kExitBadInput;
   }
   for (const Kill& k : kills) {
-    bool known = false;
+    bool known = k.id == kMonitor;
     for (const auto& v : sc.vehicles) known |= v.id == k.id;
     if (!known) {
       std::fprintf(stderr, "error: --kill %d@%g: the scenario has no vehicle %d\n", k.id, k.t_s, k.id);
@@ -132,23 +190,30 @@ int run_swarm(RunOptions o) {
                     timeout = std::to_string(o.presence_timeout_s);
 
   std::map<pid_t, std::string> alive;  // pid -> name
-  int monitor_err = -1;
-  const pid_t monitor =
-      spawn({bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out, "--domain",
-             domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)},
-            logs / "monitor.log", &monitor_err);
-  alive[monitor] = "monitor";
   // The monitor's stderr (progress line, silence reports) goes to the terminal and its log.
-  std::thread tee([&] {
-    std::ofstream log(logs / "monitor.log", std::ios::app);
-    char buf[4096];
-    for (ssize_t n; (n = read(monitor_err, buf, sizeof buf)) > 0;) {
-      log.write(buf, n);
-      log.flush();
-      if (tty) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
-    }
-    close(monitor_err);
-  });
+  std::vector<std::thread> tees;
+  auto start_monitor = [&]() {
+    int err = -1;
+    const pid_t pid =
+        spawn({bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out, "--domain", domain,
+               "--presence-timeout", std::to_string(o.presence_timeout_s + 10)},
+              logs / "monitor.log", &err);
+    alive[pid] = "monitor";
+    tees.emplace_back([&, err] {
+      std::ofstream log(logs / "monitor.log", std::ios::app);
+      char buf[4096];
+      for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) {
+        log.write(buf, n);
+        log.flush();
+        if (tty) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
+      }
+      close(err);
+    });
+    return pid;
+  };
+  pid_t monitor = start_monitor();
+  int restarts = 0;
+  double monitor_lost_t = -1.0;
   std::map<int, pid_t> pid_of;
   for (const auto& v : sc.vehicles) {
     const std::string id = std::to_string(v.id);
@@ -182,6 +247,21 @@ int run_swarm(RunOptions o) {
     if (pid > 0 && alive.count(pid)) {
       const std::string name = alive[pid];
       alive.erase(pid);
+      if (pid == monitor && WIFSIGNALED(status) && o.mode == "realtime" && !forwarded && alive.size() > 0) {
+        // The monitor is an observer: the swarm flies on, and a new monitor takes over the
+        // recording. The first one's rows (whole rows) are kept and merged in at the end.
+        ++restarts;
+        const fs::path part = out / ("monitor-" + std::to_string(restarts));
+        fs::create_directories(part);
+        for (const char* f : {"timeseries.csv", "link.csv"})
+          if (fs::exists(out / f)) fs::rename(out / f, part / f);
+        if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
+        monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
+        sp::log("the monitor %s at t = %.2f s of flight: the swarm flies on; a new monitor records from now "
+                "(the first one's rows are in %s)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
+        monitor = start_monitor();
+        continue;
+      }
       if (pid == monitor) {
         monitor_status = status;
         // The flight is over for the record; agents still flying are told to stop.
@@ -209,9 +289,13 @@ int run_swarm(RunOptions o) {
           if (!k.done && flight_s >= k.t_s) {
             k.done = true;
             const auto it = pid_of.find(k.id);
-            if (it != pid_of.end() && alive.count(it->second)) {
-              kill(it->second, SIGKILL);
-              if (!o.quiet) sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", k.id, flight_s);
+            const pid_t target = k.id == kMonitor ? monitor : it != pid_of.end() ? it->second : 0;
+            if (target > 0 && alive.count(target)) {
+              kill(target, SIGKILL);
+              if (!o.quiet) {
+                if (k.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
+                else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", k.id, flight_s);
+              }
             }
           }
       }
@@ -223,7 +307,8 @@ int run_swarm(RunOptions o) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  tee.join();
+  for (std::thread& t : tees) t.join();
+  if (restarts > 0) merge_monitor_parts(out, restarts, monitor_lost_t);
   if (!o.quiet) {
     std::ifstream s(out / "summary.txt");
     if (s) std::cout << s.rdbuf();

@@ -97,6 +97,7 @@ class Monitor {
     for (const Silence& x : silences_)
       silent.push_back({{"id", x.id}, {"last_step", x.last_step}, {"detected_after_s", skein::monitor::json_value(x.detected_after_s)}});
     s.link = {{"mode", sd::to_string(mode_)},
+              {"resumed_from_step", resumed_from_},
               {"speed", skein::monitor::json_value(mission_.speed)},
               {"rows", recorder_.rows()},
               {"topics", {stats_json(states_.stats()), stats_json(refs_.stats())}},
@@ -257,7 +258,12 @@ class Monitor {
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const std::int64_t lag_ns = std::max<std::int64_t>(3 * period_ns, 10'000'000);
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
-    for (std::int64_t k = 0; k <= last; ++k) {
+    // A monitor started after the mission (a restart): the steps already flown are a gap,
+    // recorded as empty rows, not judged, and nobody is reported silent for them.
+    resumed_from_ = std::max<std::int64_t>(0, (sd::wall_ns() - mission_.start_epoch_ns - lag_ns) / period_ns);
+    if (resumed_from_ > 0) sp::log("the mission is under way: recording from step %" PRId64 " (the steps before are a gap)", resumed_from_);
+    for (std::int64_t k = 0; k < std::min(resumed_from_, last + 1); ++k) recorder_.add(k, {});
+    for (std::int64_t k = resumed_from_; k <= last; ++k) {
       // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
       for (std::int64_t now = sd::wall_ns(); now < t_row; now = sd::wall_ns()) {
@@ -288,6 +294,7 @@ class Monitor {
   std::ostream* link_;
   bool tty_;
   sd::Mission mission_;
+  std::int64_t resumed_from_ = 0;
   std::set<int> silent_;
   std::vector<Silence> silences_;
   std::int64_t shown_ns_ = 0;

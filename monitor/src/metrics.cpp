@@ -53,6 +53,19 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   max_turn_.assign(nf, -1.0);
   n_steady_.assign(nf, 0);
   wp_min_.assign(path_.pass_points().size(), std::numeric_limits<double>::infinity());
+  // When the reference passes each waypoint (a restarted monitor judges only those it saw).
+  wp_step_.assign(path_.pass_points().size(), 0);
+  {
+    std::vector<double> best(wp_step_.size(), std::numeric_limits<double>::infinity());
+    for (std::int64_t k = 0; k <= sc.steps(); ++k)
+      for (size_t w = 0; w < best.size(); ++w) {
+        const double d = (path_.at(static_cast<double>(k) * sc.control_dt_s).p_W - path_.pass_points()[w]).norm();
+        if (d < best[w]) {
+          best[w] = d;
+          wp_step_[w] = k;
+        }
+      }
+  }
   back_steps_ = static_cast<std::int64_t>(std::lround(sc.criteria.settle_window_s / sc.control_dt_s));
   ahead_steps_ = sc.controller.horizon_steps;
   const std::int64_t n = sc.steps() + ahead_steps_ + 1;
@@ -92,6 +105,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     if (s->role == agent::Role::Leader && (!L || s->term > L->term)) L = s;
   // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
   // vehicle's row from an older sample, whose step stays).
+  if (!by_id.empty() && first_judged_ < 0) first_judged_ = k;
   for (const auto& [id, s] : by_id) {
     last_seen_[id] = std::max(last_seen_[id], s->step);
     Overload& o = timing_[id];
@@ -280,7 +294,8 @@ Summary FlightRecorder::finish() const {
   s.rms_altitude_error_m = alt_n_ ? std::sqrt(alt_sum2_ / static_cast<double>(alt_n_)) : nan;
   s.max_level_altitude_error_m = alt_level_max_ >= 0 ? alt_level_max_ : nan;
   s.max_waypoint_miss_m = 0.0;
-  for (double w : wp_min_) s.max_waypoint_miss_m = std::max(s.max_waypoint_miss_m, w);
+  for (size_t w = 0; w < wp_min_.size(); ++w)
+    if (wp_step_[w] >= first_judged_) s.max_waypoint_miss_m = std::max(s.max_waypoint_miss_m, wp_min_[w]);
   for (size_t i = 0; i < ids_.size(); ++i) {
     s.estimation[i].rms_m = est_n_[i] ? std::sqrt(est_sum2_[i] / static_cast<double>(est_n_[i])) : nan;
     s.max_estimation_error_m = std::max(s.max_estimation_error_m, s.estimation[i].max_m);

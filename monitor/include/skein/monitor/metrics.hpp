@@ -167,6 +167,8 @@ class FlightRecorder {
   std::int64_t alt_n_ = 0;
   Summary running_;
   std::vector<double> wp_min_;
+  std::vector<std::int64_t> wp_step_;   // the step at which the reference passes each waypoint
+  std::int64_t first_judged_ = -1;      // the first row with a vehicle in it
   std::vector<double> t_series_, max_err_series_;
   std::vector<bool> avoiding_;
   std::vector<double> est_sum2_;
