@@ -123,6 +123,19 @@ Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key,
 
 Eigen::Vector3d vec3(Map& m, const std::string& k) { return vec(m.ctx(), m.node(k), m.key(k), 3, 3); }
 
+/// Calls each(item) for every mapping of the list at parent's key (if present): one Map per
+/// element, named key[i], so unknown keys and missing ones are reported where they are.
+template <class Each>
+void for_each_item(Map& parent, const std::string& key, Each each) {
+  if (!parent.has(key)) return;
+  const YAML::Node list = parent.node(key);
+  if (!list.IsSequence()) parent.ctx().fail(list.Mark(), parent.key(key), "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Map item(parent.ctx(), list[i], parent.key(key) + "[" + std::to_string(i) + "]");
+    each(item);
+  }
+}
+
 void parse_vehicles(Map& root, agent::Scenario* sc, std::vector<bool>* has_position) {
   Ctx& ctx = root.ctx();
   const YAML::Node list = root.need("vehicles");
@@ -215,18 +228,14 @@ void parse_altitude(Map& root, agent::Scenario* sc, bool* initial_given) {
 }
 
 void parse_events(Map& root, agent::Scenario* sc) {
-  if (!root.has("events")) return;
-  const YAML::Node list = root.node("events");
-  if (!list.IsSequence()) root.ctx().fail(list.Mark(), "events", "expected a list");
-  for (size_t i = 0; i < list.size(); ++i) {
-    Map e(root.ctx(), list[i], "events[" + std::to_string(i) + "]");
+  for_each_item(root, "events", [&](Map& e) {
     agent::ForceEvent f;
     f.t_s = e.req<double>("t_s");
     f.vehicle = e.req<int>("vehicle");
     e.opt("duration_s", &f.duration_s);
     f.force_W_N = vec3(e, "force_N");
     sc->force_events.push_back(f);
-  }
+  });
 }
 
 void parse_controller(Map& root, agent::Scenario* sc) {
@@ -450,58 +459,44 @@ void parse_network(Map& root, agent::Scenario* sc) {
   Map n(ctx, root.node("network"), "network");
   agent::NetworkParams& p = sc->network;
   parse_impairment(n, &p.all);
-  if (n.has("links")) {
-    const YAML::Node list = n.node("links");
-    if (!list.IsSequence()) ctx.fail(list.Mark(), "network.links", "expected a list");
-    for (size_t i = 0; i < list.size(); ++i) {
-      Map l(ctx, list[i], "network.links[" + std::to_string(i) + "]");
-      agent::LinkRule r;
-      if (l.has("from")) r.from = id_list(l, "from");
-      if (l.has("to")) r.to = id_list(l, "to");
-      if (l.has("topics")) {
-        const YAML::Node t = l.node("topics");
-        if (!t.IsSequence()) ctx.fail(t.Mark(), l.key("topics"), "expected a list of states, references");
-        for (size_t j = 0; j < t.size(); ++j) {
-          const std::string c = scalar<std::string>(ctx, t[j], l.key("topics"));
-          if (c == "states") r.classes.push_back(agent::TopicClass::States);
-          else if (c == "references") r.classes.push_back(agent::TopicClass::References);
-          else ctx.fail(t[j].Mark(), l.key("topics"), "expected states or references, got '" + c + "'");
-        }
+  for_each_item(n, "links", [&](Map& l) {
+    agent::LinkRule r;
+    if (l.has("from")) r.from = id_list(l, "from");
+    if (l.has("to")) r.to = id_list(l, "to");
+    if (l.has("topics")) {
+      const YAML::Node t = l.node("topics");
+      if (!t.IsSequence()) ctx.fail(t.Mark(), l.key("topics"), "expected a list of states, references");
+      for (size_t j = 0; j < t.size(); ++j) {
+        const std::string c = scalar<std::string>(ctx, t[j], l.key("topics"));
+        if (c == "states") r.classes.push_back(agent::TopicClass::States);
+        else if (c == "references") r.classes.push_back(agent::TopicClass::References);
+        else ctx.fail(t[j].Mark(), l.key("topics"), "expected states or references, got '" + c + "'");
       }
-      r.impairment = p.all;  // a rule starts from the defaults and overrides what it names
-      parse_impairment(l, &r.impairment);
-      p.links.push_back(r);
     }
-  }
-  if (n.has("partitions")) {
-    const YAML::Node list = n.node("partitions");
-    if (!list.IsSequence()) ctx.fail(list.Mark(), "network.partitions", "expected a list");
-    for (size_t i = 0; i < list.size(); ++i) {
-      Map w(ctx, list[i], "network.partitions[" + std::to_string(i) + "]");
-      agent::Partition q;
-      q.start_s = w.req<double>("start_s");
-      q.end_s = w.req<double>("end_s");
-      q.a = id_list(w, "a");
-      q.b = id_list(w, "b");
-      p.partitions.push_back(q);
-    }
-  }
+    r.impairment = p.all;  // a rule starts from the defaults and overrides what it names
+    parse_impairment(l, &r.impairment);
+    p.links.push_back(r);
+  });
+  for_each_item(n, "partitions", [&](Map& w) {
+    agent::Partition q;
+    q.start_s = w.req<double>("start_s");
+    q.end_s = w.req<double>("end_s");
+    q.a = id_list(w, "a");
+    q.b = id_list(w, "b");
+    p.partitions.push_back(q);
+  });
   int seed = 1;
   n.opt("seed", &seed);
   p.seed = static_cast<std::uint64_t>(seed);
 }
 
 void parse_faults(Map& root, agent::Scenario* sc) {
-  if (!root.has("faults")) return;
-  const YAML::Node list = root.node("faults");
-  if (!list.IsSequence()) root.ctx().fail(list.Mark(), "faults", "expected a list");
-  for (size_t i = 0; i < list.size(); ++i) {
-    Map f(root.ctx(), list[i], "faults[" + std::to_string(i) + "]");
+  for_each_item(root, "faults", [&](Map& f) {
     agent::FaultEvent e;
     e.t_s = f.req<double>("t_s");
     e.vehicle = f.req<int>("lose");
     sc->faults.push_back(e);
-  }
+  });
 }
 
 void parse_avoidance(Map& root, agent::Scenario* sc) {
