@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 procps python3 nftables libnetfilter-queue-dev
+  gnuplot-nox iproute2 procps python3 nftables iptables libnetfilter-queue-dev
   docker.io docker-compose          # the docker-compose test starts its own engine
 )
 
