@@ -22,7 +22,14 @@ EXTRA_CLEANUP+=(netns_cleanup)
 ip -n $NS link set lo up
 netem() { timeout 60 "$BIN/skein-netem" --netns $NS --queue $Q "$@"; }
 
-line=$(netem --delay-ms 50 --probe 300 -q) || fail "skein-netem exited $?"
+set +e
+line=$(netem --delay-ms 50 --probe 300 -q 2> "$WORK/netem.err"); rc=$?
+set -e
+if [ $rc -ne 0 ]; then
+  # A kernel or image without netfilter queues (or iptables) is skipped, with the reason.
+  grep -Eq "netfilter queue|NFQUEUE" "$WORK/netem.err" && { echo "SKIP: $(cat "$WORK/netem.err")"; exit 77; }
+  fail "skein-netem exited $rc: $(cat "$WORK/netem.err")"
+fi
 echo "$line"
 python3 - "$line" <<'PY' || fail "50 ms: the median is not within 2 ms"
 import re, sys
