@@ -18,6 +18,7 @@ struct RunOptions {
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards
   std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
+  std::vector<std::pair<int, double>> restarts;  // --restart ID@T: start agent ID again (--rejoin) at T
 };
 
 /// Spawns one skein-agent per vehicle and a skein-monitor, forwards SIGINT/SIGTERM, collects

@@ -122,19 +122,26 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
-  std::vector<std::string> kill_specs;
-  run->add_option("--kill", kill_specs, "ID@T or monitor@T: SIGKILL vehicle ID's agent (or the monitor) at flight time T s (realtime; repeatable)")
-      ->check([](const std::string& v) -> std::string {
-        const auto at = v.find('@');
-        try {
-          if (at == std::string::npos || (v.substr(0, at) != "monitor" && std::stoi(v.substr(0, at)) < 0) ||
-              !(std::stod(v.substr(at + 1)) >= 0))
-            return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
-        } catch (const std::exception&) {
-          return "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
-        }
-        return "";
-      });
+  std::vector<std::string> kill_specs, restart_specs;
+  auto id_at_time = [](bool monitor_ok) {
+    return [monitor_ok](const std::string& v) -> std::string {
+      const auto at = v.find('@');
+      const std::string bad = "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
+      try {
+        if (at == std::string::npos || !(std::stod(v.substr(at + 1)) >= 0)) return bad;
+        if (monitor_ok && v.substr(0, at) == "monitor") return "";
+        return std::stoi(v.substr(0, at)) >= 0 ? "" : bad;
+      } catch (const std::exception&) {
+        return bad;
+      }
+    };
+  };
+  run->add_option("--kill", kill_specs,
+                  "ID@T or monitor@T: SIGKILL vehicle ID's agent (or the monitor) at flight time T s (realtime; repeatable)")
+      ->check(id_at_time(true));
+  run->add_option("--restart", restart_specs,
+                  "ID@T: start vehicle ID's agent again at flight time T s, rejoining 5 m behind its slot (realtime; repeatable)")
+      ->check(id_at_time(false));
   run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
 
   std::string plot_dir;
@@ -174,6 +181,8 @@ int main(int argc, char** argv) {
     if (*validate) return cmd_validate(files);
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
     if (*run) {
+      for (const auto& k : restart_specs)
+        ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
       for (const auto& k : kill_specs) {
         const std::string who = k.substr(0, k.find('@'));
         ro.kills.emplace_back(who == "monitor" ? -1 : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));

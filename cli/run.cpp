@@ -16,6 +16,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <set>
+
+#include "skein/agent/formation.hpp"
+#include "skein/agent/path.hpp"
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
@@ -28,6 +32,17 @@ namespace skein::cli {
 namespace {
 
 constexpr int kMonitor = -1;  // --kill monitor@T
+
+/// Where a restarted vehicle comes back: 5 m behind its slot at flight time t, in hover.
+Eigen::Vector3d rejoin_point(const agent::Scenario& sc, int id, double t) {
+  const agent::PathReference path(sc.path);
+  const agent::AltitudeProfile alt(sc.altitude);
+  const agent::PathSample p = path.at(t);
+  const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), alt.at(t).z_m);
+  Eigen::Vector3d o = sc.schedule().offset(id, t);
+  o.x() -= 5.0;
+  return agent::formation_point(L, p.tangent_W, o);
+}
 
 /// After a monitor restart: the rows the first monitor(s) recorded go into the gap the new
 /// one left (its empty rows before it resumed), and summary.json lists the restart.
@@ -214,7 +229,19 @@ int run_swarm(RunOptions o) {
   pid_t monitor = start_monitor();
   int restarts = 0;
   double monitor_lost_t = -1.0;
+  struct Restart {
+    int id;
+    double t_s;
+    bool done = false;
+  };
+  std::vector<Restart> restarts_due;
+  for (const auto& r : o.restarts) restarts_due.push_back(Restart{r.first, r.second});
+  if (!restarts_due.empty() && o.mode != "realtime") {
+    std::fprintf(stderr, "error: --restart needs --mode realtime\n");
+    return sp::kExitBadInput;
+  }
   std::map<int, pid_t> pid_of;
+  std::map<int, std::vector<std::string>> agent_args;
   for (const auto& v : sc.vehicles) {
     const std::string id = std::to_string(v.id);
     std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
@@ -223,6 +250,7 @@ int run_swarm(RunOptions o) {
     const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
     alive[pid] = "agent " + id;
     pid_of[v.id] = pid;
+    agent_args[v.id] = args;
   }
   std::int64_t epoch_ns = 0;  // step 0 on the wall clock, from an agent's log
   if (!o.quiet)
@@ -281,7 +309,7 @@ int run_swarm(RunOptions o) {
       }
       continue;
     }
-    if (!kills.empty()) {
+    if (!kills.empty() || !restarts_due.empty()) {
       if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
       if (epoch_ns != 0) {
         const double flight_s = static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed;
@@ -300,6 +328,27 @@ int run_swarm(RunOptions o) {
           }
       }
     }
+    if (epoch_ns != 0)
+      for (Restart& r : restarts_due) {
+        const double flight_s = static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed;
+        if (r.done || flight_s < r.t_s) continue;
+        r.done = true;
+        const auto it = pid_of.find(r.id);
+        if (it != pid_of.end() && alive.count(it->second)) {
+          sp::log("--restart %d@%g: agent %d is still flying; not restarted", r.id, r.t_s, r.id);
+          continue;
+        }
+        // A replacement vehicle: 5 m behind its slot of now, in hover, joining the flight.
+        const Eigen::Vector3d at = rejoin_point(sc, r.id, flight_s);
+        std::vector<std::string> args = agent_args.at(r.id);
+        char from[96];
+        std::snprintf(from, sizeof from, "%.3f,%.3f,%.3f", at.x(), at.y(), at.z());
+        args.insert(args.end(), {"--rejoin", "--from", from});
+        const pid_t again = spawn(args, logs / ("agent-" + std::to_string(r.id) + ".log"), nullptr);
+        alive[again] = "agent " + std::to_string(r.id);
+        pid_of[r.id] = again;
+        if (!o.quiet) sp::log("fault: restarted agent %d at t = %.2f s of flight, from (%s)", r.id, flight_s, from);
+      }
     if (std::chrono::steady_clock::now() > deadline) {
       sp::log("processes still running after the grace time: killing them");
       terminate_all(SIGKILL);

@@ -42,6 +42,8 @@ struct Options {
   double start_delay_s = 0.5;
   int wait_monitors = 0;
   bool quiet = false;
+  bool rejoin = false;          // join a flight under way (realtime)
+  std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
 };
 
 template <class Msg>
@@ -72,7 +74,9 @@ class Agent {
         refs_(pp_, sc.spec(o.id).role == sa::Role::Follower || sc.controller.election ? std::vector<int>{o.id} : std::vector<int>{},
               mode, sc.hash, history_depth(mode)),
         ws_(pp_),
-        vehicle_(sc, o.id) {
+        start_(o.from_m.size() == 3 ? std::optional<Eigen::Vector3d>(Eigen::Vector3d(o.from_m[0], o.from_m[1], o.from_m[2]))
+                                    : std::nullopt),
+        vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr) {
     states_.attach(ws_);
     refs_.attach(ws_);
   }
@@ -139,14 +143,16 @@ class Agent {
       if (sp::stop_requested()) return sp::kExitInterrupted;
       if (const int rc = check_swarm(); rc != 0) return rc;
       const std::int64_t now = sd::wall_ns();
-      if (ready_at == 0 && states_.all_matched() && refs_.all_matched() && out_.all_matched()) {
+      // Rejoining a flight under way: some peers may be gone for good, so their topics never
+      // match; the mission (transient-local) is all it needs.
+      if (ready_at == 0 && (o_.rejoin || (states_.all_matched() && refs_.all_matched() && out_.all_matched()))) {
         ready_at = now;
         rv_.announce(true);
       }
       // A settle time after ready before flying: long enough to hear of an earlier
       // process with the same id or another scenario (transient-local presence).
       const bool settled = ready_at != 0 && now - ready_at > 300'000'000;
-      if (settled && scenario_leader() && !published && rv_.ready_vehicles() == all &&
+      if (settled && scenario_leader() && !o_.rejoin && !published && rv_.ready_vehicles() == all &&
           rv_.ready_monitors() >= o_.wait_monitors) {
         rv_.publish_mission(sd::Mission{now + static_cast<std::int64_t>(o_.start_delay_s * 1e9),
                                         mode_, o_.speed});
@@ -267,7 +273,11 @@ class Agent {
     const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     async_.emplace(out_);
-    for (std::int64_t k = 0; k <= last; ++k) {
+    // Rejoining: from the next step due on the mission's clock.
+    const std::int64_t first =
+        o_.rejoin ? std::clamp<std::int64_t>((sd::wall_ns() - mission_.start_epoch_ns) / period_ns + 1, 0, last) : 0;
+    if (first > 0) sp::log("rejoining the flight at step %" PRId64 " (t = %.2f s)", first, static_cast<double>(first) * sc_.control_dt_s);
+    for (std::int64_t k = first; k <= last; ++k) {
       // Until step k is due, take samples as they arrive (their reception time is then
       // true, and the step starts with the newest).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
@@ -378,6 +388,7 @@ class Agent {
   sd::RefHistory refs_;
   sd::WaitSet ws_;
   std::optional<sd::AsyncOutbox> async_;  // realtime: publication off the control thread
+  std::optional<Eigen::Vector3d> start_;
   sa::Vehicle vehicle_;
   sd::Mission mission_;
   sa::Mode flight_mode_ = sa::Mode::Tracking;
@@ -418,12 +429,19 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
+  app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "
+                                     "flies from --from (or its start position) to its slot");
+  app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")->delimiter(',')->expected(3);
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-agent " + std::to_string(o.id));
   const std::optional<sa::Scenario> loaded = sp::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
+  if (o.rejoin && o.mode != "realtime") {
+    sp::log("error: --rejoin needs --mode realtime (in lockstep the others cannot wait for a vehicle that was gone)");
+    return sp::kExitBadInput;
+  }
   if (std::none_of(sc.vehicles.begin(), sc.vehicles.end(), [&](const auto& v) { return v.id == o.id; })) {
     sp::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
     return sp::kExitBadInput;

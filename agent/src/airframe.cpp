@@ -17,11 +17,13 @@ std::shared_ptr<const plant::TurbulenceField> turbulence_field(const Scenario& s
                                                         std::min(0.05, sc.control_dt_s * 5));
 }
 
-Airframe::Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field)
+Airframe::Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field,
+                   const Eigen::Vector3d* start_W)
     : sc_(sc),
       id_(id),
       atmosphere_(sc.atmosphere, id, field ? std::move(field) : turbulence_field(sc)),
-      truth_(plant::QuadrotorState::hover(sc.vehicle, sc.spec(id).initial_position_m, sc.spec(id).initial_yaw_rad)) {
+      truth_(plant::QuadrotorState::hover(sc.vehicle, start_W ? *start_W : sc.spec(id).initial_position_m,
+                                          sc.spec(id).initial_yaw_rad)) {
   if (sc.sensors.enabled) sensors_.emplace(sc.sensors, sc.control_dt_s, plant::stream_seed(sc.atmosphere.seed, id, 1));
 }
 

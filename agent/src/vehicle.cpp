@@ -3,9 +3,9 @@
 namespace skein::agent {
 
 Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller,
-                 std::shared_ptr<const plant::TurbulenceField> field)
+                 std::shared_ptr<const plant::TurbulenceField> field, const Eigen::Vector3d* start_W)
     : controller_(controller ? std::move(controller) : std::make_shared<const FormationController>(sc)),
-      airframe_(sc, id, std::move(field)),
+      airframe_(sc, id, std::move(field), start_W),
       estimator_(sc),
       state_(ControllerState::initial(sc, id)),
       ws_(*controller_) {

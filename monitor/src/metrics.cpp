@@ -106,7 +106,13 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
   // vehicle's row from an older sample, whose step stays).
   if (!by_id.empty() && first_judged_ < 0) first_judged_ = k;
+  const std::int64_t gone = static_cast<std::int64_t>(std::lround(1.0 / sc_.control_dt_s));
   for (const auto& [id, s] : by_id) {
+    const auto before = last_seen_.find(id);
+    if (before != last_seen_.end() && s->step > before->second + gone) {  // back after a silence
+      running_.rejoins.push_back(VehicleRejoined{id, t, static_cast<double>(before->second) * sc_.control_dt_s});
+      recover_until_ = k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
+    }
     last_seen_[id] = std::max(last_seen_[id], s->step);
     Overload& o = timing_[id];
     o.id = id;
@@ -313,6 +319,7 @@ Summary FlightRecorder::finish() const {
   std::vector<double> events{0.0};
   for (const auto& ch : sc_.pattern_changes) events.push_back(ch.t_s);
   for (const auto& h : s.leader_changes) events.push_back(h.t_s);
+  for (const auto& r : s.rejoins) events.push_back(r.t_s);
   for (double te : events) {
     double settled = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < t_series_.size(); ++i) {
@@ -389,6 +396,8 @@ nlohmann::json Summary::to_json() const {
   for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
   json faults = json::array();
   for (const auto& v : vehicles_lost) faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}});
+  for (const auto& r : rejoins)
+    faults.push_back({{"kind", "vehicle_rejoined"}, {"id", r.id}, {"t_s", json_value(r.t_s)}, {"gone_since_t_s", json_value(r.gone_since_t_s)}});
   for (const auto& h : leader_changes)
     faults.push_back({{"kind", "leader_change"}, {"t_s", json_value(h.t_s)}, {"from", h.from}, {"to", h.to}, {"term", h.term},
                       {"handover_s", json_value(h.handover_s)}});
@@ -444,6 +453,8 @@ std::string Summary::to_text() const {
     if (v.missed_fraction > 0.01)
       o << "  warning: vehicle " << v.id << "'s process missed " << json_number(100 * v.missed_fraction)
         << " % of its control deadlines (worst " << json_number(v.max_lateness_ms) << " ms late): overloaded\n";
+  for (const auto& r : rejoins)
+    o << "  vehicle " << r.id << " rejoined at t = " << json_number(r.t_s) << " s (silent since " << json_number(r.gone_since_t_s) << " s)\n";
   for (const auto& v : vehicles_lost) o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s)\n";
   for (const auto& h : leader_changes)
     o << "  leader " << h.from << " -> " << h.to << " (term " << h.term << ") at t = " << json_number(h.t_s) << " s, handover "

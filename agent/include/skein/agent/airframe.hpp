@@ -34,7 +34,8 @@ class Airframe {
  public:
   /// At rest in hover at the vehicle's initial position and yaw. `field` is the flight's
   /// turbulence (built from the scenario when not given).
-  Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field = nullptr);
+  Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field = nullptr,
+           const Eigen::Vector3d* start_W = nullptr);  // start: in hover there (default: the scenario's)
 
   int id() const { return id_; }
   const plant::QuadrotorState& truth() const { return truth_; }

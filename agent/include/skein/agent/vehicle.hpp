@@ -26,7 +26,7 @@ class Vehicle {
   /// controller may be shared by every vehicle of the scenario (it is const); one is built
   /// when none is given.
   Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller = nullptr,
-          std::shared_ptr<const plant::TurbulenceField> field = nullptr);
+          std::shared_ptr<const plant::TurbulenceField> field = nullptr, const Eigen::Vector3d* start_W = nullptr);
 
   int id() const { return state_.id; }
   Role role() const { return state_.role; }

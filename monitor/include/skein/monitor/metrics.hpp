@@ -68,6 +68,12 @@ struct VehicleLost {
   double last_seen_t_s = 0.0;
 };
 
+/// A vehicle heard again after more than a second of silence (a restarted process).
+struct VehicleRejoined {
+  int id = 0;
+  double t_s = 0.0, gone_since_t_s = 0.0;
+};
+
 /// A change of leader seen in the states (leadership.hpp).
 struct LeaderChange {
   double t_s = 0.0;  // the new leader's first row
@@ -104,6 +110,7 @@ struct Summary {
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
   std::vector<VehicleLost> vehicles_lost;
   std::vector<LeaderChange> leader_changes;
+  std::vector<VehicleRejoined> rejoins;
   std::vector<Overload> overload;  // per vehicle, by id
   double mode_time_s[3] = {0.0, 0.0, 0.0};    // per follower on average: tracking, extrapolating, hover
   double max_estimation_error_m = 0.0;
