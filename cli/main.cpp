@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
                   "ID@T or monitor@T: SIGKILL vehicle ID's agent (or the monitor) at flight time T s (realtime; repeatable)")
       ->check(id_at_time(true));
   run->add_option("--restart", restart_specs,
-                  "ID@T: start vehicle ID's agent again at flight time T s, rejoining 5 m behind its slot (realtime; repeatable)")
+                  "ID@T: start vehicle ID's agent again at flight time T s, rejoining from 4 m above its slot (realtime; repeatable)")
       ->check(id_at_time(false));
   run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
 

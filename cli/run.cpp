@@ -33,14 +33,15 @@ namespace {
 
 constexpr int kMonitor = -1;  // --kill monitor@T
 
-/// Where a restarted vehicle comes back: 5 m behind its slot at flight time t, in hover.
+/// Where a restarted vehicle comes back: 4 m above its slot at flight time t, in hover, so
+/// that it joins by descending into its own (free) slot and crosses nobody's path.
 Eigen::Vector3d rejoin_point(const agent::Scenario& sc, int id, double t) {
   const agent::PathReference path(sc.path);
   const agent::AltitudeProfile alt(sc.altitude);
   const agent::PathSample p = path.at(t);
   const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), alt.at(t).z_m);
   Eigen::Vector3d o = sc.schedule().offset(id, t);
-  o.x() -= 5.0;
+  o.z() += 4.0;
   return agent::formation_point(L, p.tangent_W, o);
 }
 
@@ -338,7 +339,7 @@ int run_swarm(RunOptions o) {
           sp::log("--restart %d@%g: agent %d is still flying; not restarted", r.id, r.t_s, r.id);
           continue;
         }
-        // A replacement vehicle: 5 m behind its slot of now, in hover, joining the flight.
+        // A replacement vehicle: 4 m above its slot of now, in hover, joining the flight.
         const Eigen::Vector3d at = rejoin_point(sc, r.id, flight_s);
         std::vector<std::string> args = agent_args.at(r.id);
         char from[96];

@@ -338,8 +338,11 @@ class Agent {
 
   /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
   void note_mode(const sa::VehicleStateMsg& m) {
-    if (vehicle_.leadership_event() == sa::LeadershipEvent::TookOver)
+    if (vehicle_.leadership_event() == sa::LeadershipEvent::TookOver) {
       sp::log("leader lost: took the lead with term %u at step %" PRId64 " (t = %.2f s)", m.term, m.step, m.t_s);
+      // The mission sample lived with the old leader's writer: hold it for late joiners.
+      rv_.publish_mission(mission_);
+    }
     else if (vehicle_.leadership_event() == sa::LeadershipEvent::SteppedDown)
       sp::log("a stronger leader (term %u) is flying: stepped down at step %" PRId64 " (t = %.2f s)", m.term, m.step, m.t_s);
     if (m.step > 0 && m.mode != flight_mode_) {
