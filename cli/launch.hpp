@@ -2,11 +2,25 @@
 // figures of a run. Both are process shells; what they start does the work.
 #pragma once
 
+#include <iostream>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "skein/config/loader.hpp"
+
 namespace skein::cli {
+
+/// The scenario, or nullopt after printing "error: FILE:LINE:COL: key: what" (exit 2 then).
+inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
+  try {
+    return config::load_scenario(path);
+  } catch (const config::ScenarioError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return std::nullopt;
+  }
+}
 
 struct RunOptions {
   std::string scenario;

@@ -44,13 +44,9 @@ int cmd_validate(const std::vector<std::string>& files) {
 }
 
 int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot) {
-  skein::agent::Scenario sc;
-  try {
-    sc = skein::config::load_scenario(file);
-  } catch (const skein::config::ScenarioError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  }
+  const std::optional<skein::agent::Scenario> loaded = skein::cli::load_or_report(file);
+  if (!loaded) return kExitBadInput;
+  const skein::agent::Scenario& sc = *loaded;
   if (out.empty()) out = "runs/" + sc.name;
   fs::create_directories(out);
   const fs::path csv_path = fs::path(out) / "timeseries.csv";

@@ -163,32 +163,32 @@ void print_tail(const fs::path& log, int lines) {
 }  // namespace
 
 int run_swarm(RunOptions o) {
-  agent::Scenario sc;
-  try {
-    sc = config::load_scenario(o.scenario);
-  } catch (const config::ScenarioError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return sp::kExitBadInput;
-  }
-  // Faults: the scenario's `faults:` and --kill, SIGKILL at their flight time (realtime).
-  struct Kill {
+  const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
+  if (!loaded) return sp::kExitBadInput;
+  const agent::Scenario& sc = *loaded;
+  // Faults, each at its flight time (realtime): the scenario's `faults:` and --kill (SIGKILL),
+  // --restart (the agent started again, rejoining). Checked before anything starts.
+  struct Timed {
     int id;
     double t_s;
+    bool restart;
     bool done = false;
   };
-  std::vector<Kill> kills;
-  for (const auto& f : sc.faults) kills.push_back(Kill{f.vehicle, f.t_s});
-  for (const auto& k : o.kills) kills.push_back(Kill{k.first, k.second});
-  if (!kills.empty() && o.mode != "realtime") {
-    std::fprintf(stderr, "error: losing a vehicle needs --mode realtime: in lockstep the others wait for it "
-                         "(skein sim flies the scenario's faults deterministically)\n");
+  std::vector<Timed> due;
+  for (const auto& f : sc.faults) due.push_back(Timed{f.vehicle, f.t_s, false});
+  for (const auto& k : o.kills) due.push_back(Timed{k.first, k.second, false});
+  for (const auto& r : o.restarts) due.push_back(Timed{r.first, r.second, true});
+  if (!due.empty() && o.mode != "realtime") {
+    std::fprintf(stderr, "error: losing or restarting a vehicle needs --mode realtime: in lockstep the others wait "
+                         "for it (skein sim flies the scenario's faults deterministically)\n");
     return sp::kExitBadInput;
   }
-  for (const Kill& k : kills) {
-    bool known = k.id == kMonitor;
-    for (const auto& v : sc.vehicles) known |= v.id == k.id;
+  for (const Timed& d : due) {
+    bool known = d.id == kMonitor && !d.restart;
+    for (const auto& v : sc.vehicles) known |= v.id == d.id;
     if (!known) {
-      std::fprintf(stderr, "error: --kill %d@%g: the scenario has no vehicle %d\n", k.id, k.t_s, k.id);
+      std::fprintf(stderr, "error: --%s %d@%g: the scenario has no vehicle %d\n", d.restart ? "restart" : "kill", d.id,
+                   d.t_s, d.id);
       return sp::kExitBadInput;
     }
   }
@@ -230,17 +230,6 @@ int run_swarm(RunOptions o) {
   pid_t monitor = start_monitor();
   int restarts = 0;
   double monitor_lost_t = -1.0;
-  struct Restart {
-    int id;
-    double t_s;
-    bool done = false;
-  };
-  std::vector<Restart> restarts_due;
-  for (const auto& r : o.restarts) restarts_due.push_back(Restart{r.first, r.second});
-  if (!restarts_due.empty() && o.mode != "realtime") {
-    std::fprintf(stderr, "error: --restart needs --mode realtime\n");
-    return sp::kExitBadInput;
-  }
   std::map<int, pid_t> pid_of;
   std::map<int, std::vector<std::string>> agent_args;
   for (const auto& v : sc.vehicles) {
@@ -310,46 +299,36 @@ int run_swarm(RunOptions o) {
       }
       continue;
     }
-    if (!kills.empty() || !restarts_due.empty()) {
-      if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
-      if (epoch_ns != 0) {
-        const double flight_s = static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed;
-        for (Kill& k : kills)
-          if (!k.done && flight_s >= k.t_s) {
-            k.done = true;
-            const auto it = pid_of.find(k.id);
-            const pid_t target = k.id == kMonitor ? monitor : it != pid_of.end() ? it->second : 0;
-            if (target > 0 && alive.count(target)) {
-              kill(target, SIGKILL);
-              if (!o.quiet) {
-                if (k.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
-                else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", k.id, flight_s);
-              }
-            }
-          }
+    if (!due.empty() && epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
+    const double flight_s = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : -1.0;
+    for (Timed& d : due) {
+      if (d.done || epoch_ns == 0 || flight_s < d.t_s) continue;
+      d.done = true;
+      const auto it = pid_of.find(d.id);
+      const pid_t running = d.id == kMonitor ? monitor : it != pid_of.end() && alive.count(it->second) ? it->second : 0;
+      if (!d.restart) {
+        if (running <= 0) continue;
+        kill(running, SIGKILL);
+        if (o.quiet) continue;
+        if (d.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
+        else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", d.id, flight_s);
+        continue;
       }
+      if (running > 0) {
+        sp::log("--restart %d@%g: agent %d is still flying; not restarted", d.id, d.t_s, d.id);
+        continue;
+      }
+      // A replacement vehicle: 4 m above its slot of now, in hover, joining the flight.
+      const Eigen::Vector3d at = rejoin_point(sc, d.id, flight_s);
+      std::vector<std::string> args = agent_args.at(d.id);
+      char from[96];
+      std::snprintf(from, sizeof from, "%.3f,%.3f,%.3f", at.x(), at.y(), at.z());
+      args.insert(args.end(), {"--rejoin", "--from", from});
+      const pid_t again = spawn(args, logs / ("agent-" + std::to_string(d.id) + ".log"), nullptr);
+      alive[again] = "agent " + std::to_string(d.id);
+      pid_of[d.id] = again;
+      if (!o.quiet) sp::log("fault: restarted agent %d at t = %.2f s of flight, from (%s)", d.id, flight_s, from);
     }
-    if (epoch_ns != 0)
-      for (Restart& r : restarts_due) {
-        const double flight_s = static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed;
-        if (r.done || flight_s < r.t_s) continue;
-        r.done = true;
-        const auto it = pid_of.find(r.id);
-        if (it != pid_of.end() && alive.count(it->second)) {
-          sp::log("--restart %d@%g: agent %d is still flying; not restarted", r.id, r.t_s, r.id);
-          continue;
-        }
-        // A replacement vehicle: 4 m above its slot of now, in hover, joining the flight.
-        const Eigen::Vector3d at = rejoin_point(sc, r.id, flight_s);
-        std::vector<std::string> args = agent_args.at(r.id);
-        char from[96];
-        std::snprintf(from, sizeof from, "%.3f,%.3f,%.3f", at.x(), at.y(), at.z());
-        args.insert(args.end(), {"--rejoin", "--from", from});
-        const pid_t again = spawn(args, logs / ("agent-" + std::to_string(r.id) + ".log"), nullptr);
-        alive[again] = "agent " + std::to_string(r.id);
-        pid_of[r.id] = again;
-        if (!o.quiet) sp::log("fault: restarted agent %d at t = %.2f s of flight, from (%s)", r.id, flight_s, from);
-      }
     if (std::chrono::steady_clock::now() > deadline) {
       sp::log("processes still running after the grace time: killing them");
       terminate_all(SIGKILL);

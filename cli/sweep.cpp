@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-#include "skein/config/loader.hpp"
+#include "launch.hpp"
 #include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -177,13 +177,9 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
 }  // namespace
 
 int run_sweep(const SweepOptions& o) {
-  agent::Scenario base;
-  try {
-    base = config::load_scenario(o.scenario);
-  } catch (const config::ScenarioError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return process::kExitBadInput;
-  }
+  const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
+  if (!loaded) return process::kExitBadInput;
+  const agent::Scenario& base = *loaded;
   std::vector<Run> runs;
   for (bool cons : o.consensus)
     for (bool comp : o.compensation)

@@ -107,7 +107,9 @@ TEST_P(AvoidanceProperty, NeverMakesSeparationWorse) {
   EXPECT_GE(a.min_separation_m, std::min(b.min_separation_m, R) - kTol)
       << "seed " << seed << ": on " << a.min_separation_m << " off " << b.min_separation_m << "\n"
       << random_scenario(seed, true);
-  if (b.min_separation_m >= R) EXPECT_GE(a.min_separation_m, R - kTol) << "seed " << seed;
+  if (b.min_separation_m >= R) {
+    EXPECT_GE(a.min_separation_m, R - kTol) << "seed " << seed;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeded, AvoidanceProperty, ::testing::Range(0, case_count()));

@@ -151,12 +151,13 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     auto slot = [&](int id, Role role, double when) {
       return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : schedule_.offset(id, when);
     };
+    const bool fixed = schedule_.fixed_over(t, t + horizon);
     auto exempt = [&](const VehicleStateMsg& o) {
       if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
       // The slots' closest distance over the controller's horizon (a pattern change
-      // moves them), sampled at a tenth of the horizon.
+      // moves them), sampled at a tenth of the horizon; one sample when none is due.
       double gap = std::numeric_limits<double>::infinity();
-      for (int i = 0; i <= 10; ++i) {
+      for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
         const double when = t + horizon * i / 10.0;
         gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
       }
@@ -404,9 +405,9 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
     ws->refs_x = rx;  // the leader's previews are its ring's; a follower's are these already
     ws->refs_y = ry;
     for (Eigen::Index m = 0; m < ws->refs_x.cols(); ++m) {
-      const Eigen::Vector2d d = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * sc_.control_dt_s);
-      ws->refs_x.col(m) += Eigen::Vector2d(d.x(), st->dodge_mps.x());
-      ws->refs_y.col(m) += Eigen::Vector2d(d.y(), st->dodge_mps.y());
+      const Eigen::Vector2d shift = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * sc_.control_dt_s);
+      ws->refs_x.col(m) += Eigen::Vector2d(shift.x(), st->dodge_mps.x());
+      ws->refs_y.col(m) += Eigen::Vector2d(shift.y(), st->dodge_mps.y());
     }
     R[0] = ws->refs_x.data();
     R[1] = ws->refs_y.data();

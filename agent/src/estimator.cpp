@@ -111,7 +111,6 @@ void StateEstimator::update(const plant::Measurement* m, const plant::QuadrotorS
   if (sensors_) {
     x.p_W = st->s.row(0).transpose();
     x.v_W = st->s.row(1).transpose();
-    for (int a = 0; a < 3; ++a) out->sigma_p_m(a) = std::sqrt(st->P[static_cast<size_t>(a)](0, 0));
   }
   out->accel_disturbance_W = st->s.row(2).transpose();
   st->v_prev = x.v_W;

@@ -129,16 +129,12 @@ std::int64_t Network::visible_step(int from, int to, TopicClass c, std::int64_t 
       d = std::max(0.0, d + m.jitter_s * x);
     }
     std::int64_t v = j + std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(d / dt_ - 1e-9)));
-    ++L.counts.sent;
     if (lost) {
-      ++L.counts.dropped;
       L.visible.push_back(-1);
       continue;
     }
     if (!m.reorder) v = std::max(v, L.last_visible);
     L.last_visible = v;
-    L.counts.delay_sum_s += d;
-    if (m.duplicate > 0 && u(from, to, c, j, 4) < m.duplicate) ++L.counts.duplicated;
     L.visible.push_back(static_cast<std::int32_t>(v - j));
   }
   const std::int32_t off = L.visible[static_cast<size_t>(s)];
@@ -156,12 +152,6 @@ std::int64_t Network::newest_visible(int from, int to, TopicClass c, std::int64_
     if (v >= 0 && v <= k) return s;
   }
   return L.settled_newest;
-}
-
-std::map<std::tuple<int, int, TopicClass>, LinkCounts> Network::counts() const {
-  std::map<std::tuple<int, int, TopicClass>, LinkCounts> out;
-  for (const auto& [key, L] : links_) out[key] = L.counts;
-  return out;
 }
 
 }  // namespace skein::agent

@@ -55,17 +55,7 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   wp_min_.assign(path_.pass_points().size(), std::numeric_limits<double>::infinity());
   // When the reference passes each waypoint (a restarted monitor judges only those it saw).
   wp_step_.assign(path_.pass_points().size(), 0);
-  {
-    std::vector<double> best(wp_step_.size(), std::numeric_limits<double>::infinity());
-    for (std::int64_t k = 0; k <= sc.steps(); ++k)
-      for (size_t w = 0; w < best.size(); ++w) {
-        const double d = (path_.at(static_cast<double>(k) * sc.control_dt_s).p_W - path_.pass_points()[w]).norm();
-        if (d < best[w]) {
-          best[w] = d;
-          wp_step_[w] = k;
-        }
-      }
-  }
+  std::vector<double> wp_best(wp_step_.size(), std::numeric_limits<double>::infinity());
   back_steps_ = static_cast<std::int64_t>(std::lround(sc.criteria.settle_window_s / sc.control_dt_s));
   ahead_steps_ = sc.controller.horizon_steps;
   const std::int64_t n = sc.steps() + ahead_steps_ + 1;
@@ -74,6 +64,13 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
     const double t = static_cast<double>(k) * sc.control_dt_s;
     const agent::PathSample ps = path_.at(t);
     const agent::AltitudeSample as = altitude_.at(t);
+    for (size_t w = 0; w < wp_best.size() && k <= sc.steps(); ++w) {
+      const double d = (ps.p_W - path_.pass_points()[w]).norm();
+      if (d < wp_best[w]) {
+        wp_best[w] = d;
+        wp_step_[w] = k;
+      }
+    }
     bool forced = false;
     for (const auto& f : sc.force_events) forced |= t >= f.t_s && t < f.t_s + f.duration_s;
     const bool unsteady = ps.in_turn || (ps.moving && !ps.cruising) || !as.holding ||

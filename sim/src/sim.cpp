@@ -11,7 +11,8 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
   auto cache = std::make_shared<const agent::FormationController>(sc);
   std::vector<agent::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
-  for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache);
+  const auto field = agent::turbulence_field(sc);  // one frozen field for the flight, shared
+  for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache, field);
   agent::Network network(sc.network, sc.control_dt_s);
   agent::InMemoryBus bus(&network, sc.network_retention_steps());
   monitor::FlightRecorder recorder(sc, csv);

@@ -35,7 +35,6 @@ namespace skein::agent {
 struct Estimate {
   plant::QuadrotorState x;                                   // p, v estimated; q, w measured
   Eigen::Vector3d accel_disturbance_W = Eigen::Vector3d::Zero();  // d, m/s^2
-  Eigen::Vector3d sigma_p_m = Eigen::Vector3d::Zero();       // the filter's own 1-sigma (0 without sensors)
   // What this step's fix changed in the belief, p^(k|k) - p^(k|k-1) and the same for v (0
   // between fixes and without sensors): the controllers move their memory of the previous
   // state by it, so a correction is a step in position, never a spike in velocity.

@@ -13,8 +13,9 @@
 //   visible:    v(s) = s + max(1, ceil(d / dt)): samples of step s are first read at step
 //               v(s) (one step without delay: the lockstep rule); delays are quantized to
 //               control steps; without reordering, v(s) = max(v(s), v(s') for earlier s');
-//   duplicate:  with probability p_dup a second copy (counted; the newest-step rule makes
-//               it harmless).
+//   duplicate:  a second copy changes nothing a receiver reads (the newest-step rule), so
+//               duplication is accepted and validated but has no effect here; skein-netem
+//               does not duplicate either.
 // At step k the receiver reads, per link, the newest sample s < k with v(s) <= k.
 // Draws come from a counter-based hash of (seed, from, to, class, s, draw), so a fate does
 // not depend on who asks first or in which order the links are asked.
@@ -39,10 +40,8 @@ struct Impairment {
   double loss = 0.0;           // independent loss probability (when not bursty)
   bool bursty = false;         // Gilbert-Elliott instead of independent loss
   double p_good_to_bad = 0.0, p_bad_to_good = 1.0, loss_good = 0.0, loss_bad = 1.0;
-  double duplicate = 0.0;
-  bool any() const {
-    return delay_s > 0 || jitter_s > 0 || loss > 0 || bursty || duplicate > 0;
-  }
+  double duplicate = 0.0;       // no effect on what is read (see above)
+  bool any() const { return delay_s > 0 || jitter_s > 0 || loss > 0 || bursty; }
   /// The largest delay it can draw (normal jitter: 4 sigma).
   double max_delay_s() const { return delay_s + (jitter_normal ? 4.0 : 1.0) * jitter_s; }
   /// Gilbert-Elliott stationary loss rate (or p).
@@ -73,12 +72,6 @@ struct NetworkParams {
   void validate(double control_dt_s) const;  // throws std::invalid_argument naming the key
 };
 
-/// What happened on one link so far.
-struct LinkCounts {
-  std::int64_t sent = 0, dropped = 0, duplicated = 0;
-  double delay_sum_s = 0.0;
-};
-
 class Network {
  public:
   Network(const NetworkParams& p, double control_dt_s);
@@ -91,8 +84,6 @@ class Network {
   /// How many steps back a sample can still arrive from (max delay in steps + 1).
   std::int64_t window() const { return window_; }
   const Impairment& impairment(int from, int to, TopicClass c) const;
-  /// Counts per link, for the samples decided so far.
-  std::map<std::tuple<int, int, TopicClass>, LinkCounts> counts() const;
 
  private:
   struct Link {
@@ -101,7 +92,6 @@ class Network {
     bool bad = false;
     std::int64_t last_visible = -1;
     std::int64_t settled_upto = 0, settled_newest = -1;  // newest_visible's memo
-    LinkCounts counts;
   };
   Link& link(int from, int to, TopicClass c);
   double u(int from, int to, TopicClass c, std::int64_t s, int draw) const;
