@@ -146,6 +146,35 @@ TEST(Controller, AFollowerTakesTheLeadMidFlightAndTheFlightContinuesAlongThePath
   EXPECT_GT(min_sep, kMinSeparation_m) << "the formation moves rigidly with the new leader";
 }
 
+TEST(Controller, AFollowerHoldsTheLostLeadersHorizonUntilTheNewLeadersFirstReferenceArrives) {
+  // The heir's state (leading, term 2) can arrive a step before its first reference: the
+  // follower adopts the new leader and holds on the lost leader's last horizon meanwhile.
+  // A reference the superseded leader issues after that is a stale leader's: never flown.
+  const agent::Scenario sc = load("square_straight");
+  Swarm swarm(sc);
+  while (swarm.k < static_cast<std::int64_t>(kTakeoverTime_s / sc.control_dt_s)) swarm.step();
+  agent::FormationRefMsg held;
+  for (const auto& r : swarm.vehicles.at(0)->references())
+    if (r.follower_id == 2) held = r;
+  ASSERT_EQ(held.issue_step, swarm.k - 1);
+  agent::VehicleStateMsg heir = swarm.vehicles.at(1)->last_state();
+  heir.role = agent::Role::Leader;
+  heir.term = 2;
+  agent::Vehicle& f = *swarm.vehicles.at(2);
+  agent::Inbox in;
+  in.reference = &held;
+  in.states = {&heir};
+  EXPECT_EQ(f.control(swarm.k, in).mode, agent::Mode::Tracking);
+  EXPECT_EQ(f.controller_state().view.leader, 1);
+  EXPECT_EQ(f.controller_state().view.term, 2u);
+  f.advance();
+  ++heir.step;
+  agent::FormationRefMsg stale = held;  // the old leader, still flying in term 1, issues one more
+  stale.issue_step = swarm.k;
+  in.reference = &stale;
+  EXPECT_EQ(f.control(swarm.k + 1, in).mode, agent::Mode::Hover);
+}
+
 TEST(Controller, AStepRestoredFromASnapshotRepeatsExactly) {
   const agent::Scenario sc = load("square_turns");
   const agent::FormationController c(sc);

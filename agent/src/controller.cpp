@@ -127,6 +127,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     const double tol = tolerated_delay_s(st->view.leader, st->id, TopicClass::States);
     const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
     const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(sc_.vehicles.size()));
+    if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
     st->view = e.view;
     if (e.took_over) {
       // Re-based on itself: the new leader keeps flying its slot along the path, and the
@@ -341,8 +342,12 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   const int Np = sc_.controller.horizon_steps;
   const double dt = sc_.control_dt_s;
   const FormationRefMsg* ref = inbox.reference;
-  if (ref && (ref->term < st->view.term || (ref->term == st->view.term && ref->leader_id != st->view.leader)))
-    ref = nullptr;  // from a stale leader (leadership.hpp)
+  // A reference of a superseded leader (leadership.hpp) is the last horizon to hold on
+  // until the new leader's first one arrives; one issued after the change is a stale
+  // leader's and is never flown.
+  if (ref && (ref->term < st->view.term || (ref->term == st->view.term && ref->leader_id != st->view.leader)) &&
+      ref->issue_step >= st->view_since_step)
+    ref = nullptr;
   out->state.slot_id = ref ? ref->slot_id : -1;
   if (ref) st->flown_slot = ref->slot_id >= 0 ? ref->slot_id : st->id;
   // Ages are judged beyond the delay the scenario's network is known to add on the link.

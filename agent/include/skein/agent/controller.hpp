@@ -79,6 +79,7 @@ struct ControllerState {
   AvoidanceLatches avoidance;
   std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
   Leadership view;                   // who leads, in which term (leadership.hpp)
+  std::int64_t view_since_step = 0;  // the step at which `view` was adopted
   std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
   int slot_version = 0;              // bumped when `slots` changes
   int flown_slot = -1;               // following: the slot of the last reference
