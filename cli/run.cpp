@@ -23,6 +23,8 @@
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
+#include "skein/monitor/blackbox.hpp"
+#include "skein/monitor/metrics.hpp"
 #include "skein/process/process.hpp"
 
 namespace fs = std::filesystem;
@@ -45,57 +47,90 @@ Eigen::Vector3d rejoin_point(const agent::Scenario& sc, int id, double t) {
   return agent::formation_point(L, p.tangent_W, o);
 }
 
-/// After a monitor restart: the rows the first monitor(s) recorded go into the gap the new
-/// one left (its empty rows before it resumed), and summary.json lists the restart.
-void merge_monitor_parts(const fs::path& out, int parts, double lost_t_s) {
-  std::ifstream now(out / "timeseries.csv");
+/// The restarted monitor's part and the first monitors' link rows, kept as they were:
+/// OUT/monitor-<n>/ holds what monitor n recorded; OUT/link.csv is their link rows in order.
+void keep_monitor_parts(const fs::path& out, int restarts) {
+  const fs::path last = out / ("monitor-" + std::to_string(restarts + 1));
+  fs::create_directories(last);
+  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt"})
+    if (fs::exists(out / f)) fs::copy_file(out / f, last / f, fs::copy_options::overwrite_existing);
+  // link.csv: each monitor's rows, a later monitor's from after the earlier one's last step.
   std::vector<std::string> rows;
-  for (std::string line; std::getline(now, line);) rows.push_back(line);
-  if (rows.empty()) return;
-  // A gap row: no vehicle's position (the columns v<ID>_x_m are all empty).
-  auto cells = [](const std::string& r) {
-    std::vector<std::string> c;
-    std::stringstream ss(r);
-    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
-    if (!r.empty() && r.back() == ',') c.emplace_back();
-    return c;
-  };
-  const std::vector<std::string> header = cells(rows[0]);
-  std::vector<size_t> x_cols;
-  for (size_t i = 0; i < header.size(); ++i)
-    if (header[i].size() > 4 && header[i][0] == 'v' && header[i].compare(header[i].size() - 4, 4, "_x_m") == 0)
-      x_cols.push_back(i);
-  auto gap = [&](const std::string& r) {
-    const std::vector<std::string> c = cells(r);
-    for (size_t i : x_cols)
-      if (i < c.size() && !c[i].empty()) return false;
-    return true;
-  };
-  std::int64_t merged = 0;
-  for (int p = 1; p <= parts; ++p) {
-    std::ifstream old(out / ("monitor-" + std::to_string(p)) / "timeseries.csv");
+  std::int64_t last_step = -1;
+  for (int p = 1; p <= restarts + 1; ++p) {
+    std::ifstream in(p <= restarts ? out / ("monitor-" + std::to_string(p)) / "link.csv" : out / "link.csv");
     std::string line;
-    std::getline(old, line);  // header
-    for (size_t i = 1; std::getline(old, line) && i < rows.size(); ++i)
-      if (gap(rows[i]) && !gap(line)) {
-        rows[i] = line;
-        ++merged;
-      }
+    if (!std::getline(in, line)) continue;
+    if (rows.empty()) rows.push_back(line);
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // not whole
+      const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
+      if (c1 == std::string::npos) continue;
+      const std::int64_t step = std::stoll(line.substr(c1 + 1, c2 - c1 - 1));
+      if (step <= last_step) continue;
+      last_step = step;
+      rows.push_back(line);
+    }
   }
+  if (rows.empty()) return;
   {
-    std::ofstream w(out / "timeseries.csv.tmp");
+    std::ofstream w(out / "link.csv.tmp", std::ios::binary);
     for (const std::string& r : rows) w << r << '\n';
   }
-  fs::rename(out / "timeseries.csv.tmp", out / "timeseries.csv");
+  fs::rename(out / "link.csv.tmp", out / "link.csv");
+}
+
+/// After a monitor was lost: the flight's record rebuilt from every vehicle's black box
+/// (each holds every step it flew, exactly), judged whole; the monitors' own parts stay in
+/// OUT/monitor-<n>/. Returns the exit status the rebuilt record gives, or -1 when a black
+/// box could not be read (then the restarted monitor's record, with its gap, stands).
+int rebuild_after_monitor_loss(const agent::Scenario& sc, const fs::path& out, int restarts, double lost_t_s) {
+  keep_monitor_parts(out, restarts);
+  nlohmann::json restart = {{"kind", "monitor_restart"}, {"lost_t_s", lost_t_s}, {"restarts", restarts}};
   std::ifstream in(out / "summary.json");
-  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-  if (s.is_discarded()) return;
-  s["faults"].push_back({{"kind", "monitor_restart"}, {"lost_t_s", lost_t_s}, {"restarts", parts},
-                         {"resumed_from_step", s["link"].value("resumed_from_step", 0)}, {"rows_merged", merged}});
-  std::ofstream(out / "summary.json") << s.dump(2) << '\n';
-  std::ofstream(out / "summary.txt", std::ios::app)
-      << "  monitor lost at t = " << lost_t_s << " s and restarted; " << merged
-      << " rows merged from the first monitor; the metrics above are the restarted monitor's part\n";
+  nlohmann::json monitor_summary = nlohmann::json::parse(in, nullptr, false);
+  in.close();
+  if (!monitor_summary.is_discarded()) restart["resumed_from_step"] = monitor_summary["link"].value("resumed_from_step", 0);
+  monitor::BlackBoxFlight flight;
+  try {
+    for (const auto& v : sc.vehicles) {
+      const fs::path box = out / "blackbox" / ("vehicle-" + std::to_string(v.id) + ".csv");
+      std::ifstream f(box);
+      if (!f) throw std::runtime_error("cannot read " + box.string());
+      monitor::read_black_box(f, box.string(), &flight);
+    }
+  } catch (const std::exception& e) {
+    sp::log("warning: %s: the record keeps the monitor's gap", e.what());
+    if (!monitor_summary.is_discarded()) {
+      restart["rebuilt_from_black_boxes"] = false;
+      monitor_summary["faults"].push_back(restart);
+      std::ofstream(out / "summary.json") << monitor_summary.dump(2) << '\n';
+    }
+    return -1;
+  }
+  monitor::Summary s;
+  {
+    std::ofstream csv(out / "timeseries.csv.tmp", std::ios::binary);
+    monitor::FlightRecorder recorder(sc, &csv);
+    static const std::vector<agent::VehicleStateMsg> kNone;
+    for (std::int64_t k = 0; k <= sc.steps(); ++k) {
+      const auto it = flight.by_step.find(k);
+      recorder.add(k, it == flight.by_step.end() ? kNone : it->second);
+    }
+    s = recorder.finish();
+  }
+  fs::rename(out / "timeseries.csv.tmp", out / "timeseries.csv");
+  if (!monitor_summary.is_discarded()) s.link = monitor_summary["link"];
+  restart["rebuilt_from_black_boxes"] = true;
+  restart["black_box_records"] = flight.records;
+  nlohmann::json j = s.to_json();
+  j["faults"].push_back(restart);
+  std::ofstream(out / "summary.json") << j.dump(2) << '\n';
+  std::ostringstream note;
+  note << "  monitor lost at t = " << lost_t_s << " s and restarted; the record is rebuilt from the vehicles' black boxes ("
+       << flight.records << " records); each monitor's own part is in " << (out / "monitor-<n>").string() << "\n";
+  std::ofstream(out / "summary.txt") << s.to_text() << note.str();
+  return s.pass ? sp::kExitPass : sp::kExitFail;
 }
 
 std::int64_t wall_ns() {
@@ -236,7 +271,8 @@ int run_swarm(RunOptions o) {
     const std::string id = std::to_string(v.id);
     std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
                                      "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
-                                     "--wait-monitors", "1"};
+                                     "--wait-monitors", "1", "--blackbox",
+                                     (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
     const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
     alive[pid] = "agent " + id;
     pid_of[v.id] = pid;
@@ -267,7 +303,8 @@ int run_swarm(RunOptions o) {
       alive.erase(pid);
       if (pid == monitor && WIFSIGNALED(status) && o.mode == "realtime" && !forwarded && alive.size() > 0) {
         // The monitor is an observer: the swarm flies on, and a new monitor takes over the
-        // recording. The first one's rows (whole rows) are kept and merged in at the end.
+        // recording. The first one's rows (whole rows) are kept; at the end the record is
+        // rebuilt from the vehicles' black boxes.
         ++restarts;
         const fs::path part = out / ("monitor-" + std::to_string(restarts));
         fs::create_directories(part);
@@ -276,7 +313,7 @@ int run_swarm(RunOptions o) {
         if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
         monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
         sp::log("the monitor %s at t = %.2f s of flight: the swarm flies on; a new monitor records from now "
-                "(the first one's rows are in %s)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
+                "(the first one's rows are in %s; the record is rebuilt from the black boxes at the end)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
         monitor = start_monitor();
         continue;
       }
@@ -337,7 +374,8 @@ int run_swarm(RunOptions o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   for (std::thread& t : tees) t.join();
-  if (restarts > 0) merge_monitor_parts(out, restarts, monitor_lost_t);
+  int rebuilt = -1;
+  if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
   if (!o.quiet) {
     std::ifstream s(out / "summary.txt");
     if (s) std::cout << s.rdbuf();
@@ -346,6 +384,7 @@ int run_swarm(RunOptions o) {
   if (o.plot && fs::exists(out / "timeseries.csv")) plot_run(o.out, o.quiet);
   if (failed) return sp::kExitError;
   if (sp::stop_requested()) return sp::kExitInterrupted;
+  if (rebuilt >= 0) return rebuilt;
   if (WIFEXITED(monitor_status)) return WEXITSTATUS(monitor_status);
   return sp::kExitError;
 }

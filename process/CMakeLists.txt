@@ -4,5 +4,6 @@ skein_library(skein_process SOURCES src/process.cpp DEPS)
 target_compile_definitions(skein_process PRIVATE
   SKEIN_DEFAULT_DDS_CONFIG="${CMAKE_SOURCE_DIR}/dds/cyclonedds-loopback.xml")
 
-# The shared skeleton of the process shells (command line, scenario, guarded run).
-skein_library(skein_shell SOURCES src/shell.cpp DEPS skein_process skein_config CLI11::CLI11)
+# The shared skeleton of the process shells (command line, scenario, guarded run) and the
+# vehicle's black box.
+skein_library(skein_shell SOURCES src/shell.cpp src/blackbox.cpp DEPS skein_process skein_config CLI11::CLI11)

@@ -10,8 +10,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -19,6 +21,7 @@
 #include <CLI/CLI.hpp>
 
 #include "skein/agent/vehicle.hpp"
+#include "skein/process/blackbox.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
 #include "skein/dds/outbox.hpp"
@@ -44,6 +47,8 @@ struct Options {
   bool quiet = false;
   bool rejoin = false;          // join a flight under way (realtime)
   std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
+  std::string blackbox;         // this vehicle's black box ("": runs/<scenario>/blackbox/vehicle-<id>.csv)
+  bool no_blackbox = false;
 };
 
 template <class Msg>
@@ -59,7 +64,7 @@ std::string join(const std::set<int>& s) {
 
 class Agent {
  public:
-  Agent(const sa::Scenario& sc, const Options& o, sd::ClockMode mode)
+  Agent(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, sp::BlackBox* box)
       : sc_(sc),
         o_(o),
         mode_(mode),
@@ -76,7 +81,8 @@ class Agent {
         ws_(pp_),
         start_(o.from_m.size() == 3 ? std::optional<Eigen::Vector3d>(Eigen::Vector3d(o.from_m[0], o.from_m[1], o.from_m[2]))
                                     : std::nullopt),
-        vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr) {
+        vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr),
+        box_(box) {
     states_.attach(ws_);
     refs_.attach(ws_);
   }
@@ -256,6 +262,7 @@ class Agent {
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       note_mode(msg);
       if (!publish_all(msg)) return sp::kExitInterrupted;
+      record(msg, inbox);
       if (k < last) vehicle_.advance();
       states_.drop_before(net_.active() ? k - keep_ : k - 1);
       refs_.drop_before(net_.active() ? k - keep_ : k - 1);
@@ -318,6 +325,7 @@ class Agent {
       outgoing_.missed_deadlines = static_cast<std::uint32_t>(missed_);
       outgoing_.max_lateness_ms = max_late_ms_;
       async_->post(outgoing_, vehicle_.references());
+      record(outgoing_, inbox);
       if (const std::string e = async_->error(); !e.empty()) {
         sp::log("%s; stopping", e.c_str());
         return sp::kExitError;
@@ -334,6 +342,23 @@ class Agent {
       steps_ = k + 1;
     }
     return sp::kExitPass;
+  }
+
+  /// The step into the black box (its inputs' ages beside the state).
+  void record(const sa::VehicleStateMsg& m, const sa::Inbox& in) {
+    if (!box_) return;
+    sp::StepInputs s;
+    s.wall_ns = sd::wall_ns();
+    if (in.reference) s.reference_age_s = static_cast<double>(m.step - in.reference->issue_step) * sc_.control_dt_s;
+    for (const sa::VehicleStateMsg* o : in.states) {
+      s.oldest_state_age_s = std::max(s.oldest_state_age_s, static_cast<double>(m.step - o->step) * sc_.control_dt_s);
+      ++s.states_used;
+    }
+    if (!box_->write(m, s) && !box_failed_) {
+      box_failed_ = true;
+      sp::log("warning: writing the black box %s failed (%s); the flight goes on without it", box_->path().c_str(),
+              std::strerror(errno));
+    }
   }
 
   /// Logs every change of mode (tracking / extrapolating / hover) with the reference's age.
@@ -398,6 +423,8 @@ class Agent {
   std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
   double max_late_ms_ = 0.0;
   sa::VehicleStateMsg outgoing_;
+  sp::BlackBox* box_;
+  bool box_failed_ = false;
 };
 
 }  // namespace
@@ -435,6 +462,9 @@ int main(int argc, char** argv) {
   app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "
                                      "flies from --from (or its start position) to its slot");
   app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")->delimiter(',')->expected(3);
+  app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
+                                           "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
+  app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-agent " + std::to_string(o.id));
@@ -454,7 +484,13 @@ int main(int argc, char** argv) {
   sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str());
   return sp::run_guarded([&] {
-    Agent agent(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime);
+    std::optional<sp::BlackBox> box;
+    if (!o.no_blackbox) {
+      box.emplace(o.blackbox.empty() ? "runs/" + sc.name + "/blackbox/vehicle-" + std::to_string(o.id) + ".csv" : o.blackbox,
+                  o.rejoin);
+      sp::log("black box %s", box->path().c_str());
+    }
+    Agent agent(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, box ? &*box : nullptr);
     const int rc = agent.run();
     if (rc == sp::kExitInterrupted) sp::log("stopped by signal");
     return rc;

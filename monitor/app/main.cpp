@@ -179,11 +179,12 @@ class Monitor {
   void add_row(std::int64_t k, bool exact) {
     std::vector<sa::VehicleStateMsg> row;
     const std::int64_t now = sd::wall_ns();
-    if (link_) {
-      char t[32];
-      std::snprintf(t, sizeof t, "%.4f", static_cast<double>(k) * sc_.control_dt_s);
-      *link_ << t << ',' << k;
-    }
+    // link.csv's row is composed whole and written with one flush, as timeseries.csv's:
+    // a kill never leaves half a row.
+    link_row_.clear();
+    char cell[64];
+    std::snprintf(cell, sizeof cell, "%.4f,%" PRId64, static_cast<double>(k) * sc_.control_dt_s, k);
+    link_row_ += cell;
     for (int id : ids_) {
       const auto* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
       if (r && !silent_.count(id)) {
@@ -196,15 +197,18 @@ class Monitor {
           row.back().truth_p_W += r->msg.truth_v_W * (behind * sc_.control_dt_s);
         }
       }
-      if (link_) {
-        if (r)
-          *link_ << ',' << r->msg.step << ',' << skein::monitor::json_number(static_cast<double>(now - r->source_ns) * 1e-9);
-        else
-          *link_ << ",,";
-        *link_ << ',' << (silent_.count(id) ? 1 : 0);
-      }
+      if (r)
+        link_row_ += "," + std::to_string(r->msg.step) + "," +
+                     skein::monitor::json_number(static_cast<double>(now - r->source_ns) * 1e-9);
+      else
+        link_row_ += ",,";
+      link_row_ += silent_.count(id) ? ",1" : ",0";
     }
-    if (link_) *link_ << '\n';
+    link_row_ += '\n';
+    if (link_) {
+      link_->write(link_row_.data(), static_cast<std::streamsize>(link_row_.size()));
+      link_->flush();
+    }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
     show(k, rs);
   }
@@ -298,6 +302,7 @@ class Monitor {
   std::set<int> silent_;
   std::vector<Silence> silences_;
   std::int64_t shown_ns_ = 0;
+  std::string link_row_;
 };
 
 }  // namespace
