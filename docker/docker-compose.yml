@@ -13,25 +13,25 @@ services:
     networks: {skein: {ipv4_address: 10.78.0.10}}
   vehicle0:
     image: skein:local
-    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "0", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "-q"]
+    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "0", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-0.csv", "-q"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml"}
     volumes: ["./scenario.yaml:/run/scenario.yaml:ro", "./cyclonedds.xml:/run/cyclonedds.xml:ro", "./out:/out"]
     networks: {skein: {ipv4_address: 10.78.0.11}}
   vehicle1:
     image: skein:local
-    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "1", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "-q"]
+    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "1", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-1.csv", "-q"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml"}
     volumes: ["./scenario.yaml:/run/scenario.yaml:ro", "./cyclonedds.xml:/run/cyclonedds.xml:ro", "./out:/out"]
     networks: {skein: {ipv4_address: 10.78.0.12}}
   vehicle2:
     image: skein:local
-    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "2", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "-q"]
+    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "2", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-2.csv", "-q"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml"}
     volumes: ["./scenario.yaml:/run/scenario.yaml:ro", "./cyclonedds.xml:/run/cyclonedds.xml:ro", "./out:/out"]
     networks: {skein: {ipv4_address: 10.78.0.13}}
   vehicle3:
     image: skein:local
-    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "3", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "-q"]
+    entrypoint: ["/skein/bin/skein-agent", "--scenario", "/run/scenario.yaml", "--id", "3", "--mode", "lockstep", "--speed", "1", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-3.csv", "-q"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml"}
     volumes: ["./scenario.yaml:/run/scenario.yaml:ro", "./cyclonedds.xml:/run/cyclonedds.xml:ro", "./out:/out"]
     networks: {skein: {ipv4_address: 10.78.0.14}}

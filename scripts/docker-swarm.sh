@@ -50,7 +50,7 @@ compose() {
       cmd="[\"/skein/bin/skein-monitor\", \"--scenario\", \"/run/scenario.yaml\", \"--mode\", \"$mode\", \"--out\", \"/out\", \"-q\"]"
       svc=monitor
     else
-      cmd="[\"/skein/bin/skein-agent\", \"--scenario\", \"/run/scenario.yaml\", \"--id\", \"$id\", \"--mode\", \"$mode\", \"--speed\", \"$speed\", \"--wait-monitors\", \"1\", \"-q\"]"
+      cmd="[\"/skein/bin/skein-agent\", \"--scenario\", \"/run/scenario.yaml\", \"--id\", \"$id\", \"--mode\", \"$mode\", \"--speed\", \"$speed\", \"--wait-monitors\", \"1\", \"--blackbox\", \"/out/blackbox/vehicle-$id.csv\", \"-q\"]"
       svc=vehicle$id
     fi
     echo "  $svc:"

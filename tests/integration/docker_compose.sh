@@ -28,6 +28,10 @@ s="$SRC/scenarios/square_straight.yaml"
   --project "$project" --subnet "10.78.$SKEIN_SLOT" --out "$WORK/dk" > "$WORK/dk.out" 2>&1 \
   || fail "docker-compose flight failed: $(tail -n 15 "$WORK/dk.out")"
 cmp "$WORK/sim/timeseries.csv" "$WORK/dk/out/timeseries.csv" || fail "containerised CSV differs from skein sim"
+rows=$(($(wc -l < "$WORK/sim/timeseries.csv") - 1))
+for id in 0 1 2 3; do
+  [ "$(($(wc -l < "$WORK/dk/out/blackbox/vehicle-$id.csv") - 1))" = "$rows" ] || fail "vehicle $id's black box is not one line per step"
+done
 grep -q "internal: true" "$WORK/dk/docker-compose.yml" || fail "compose network is not internal"
 [ -z "$(docker ps -aq --filter "label=com.docker.compose.project=$project")" ] || fail "containers left running"
 pass "docker-compose: 5 containers, lockstep CSV identical to skein sim ($(($(wc -l < "$WORK/sim/timeseries.csv") - 1)) rows)"
