@@ -1,5 +1,6 @@
 // skein: the command-line front end.
 //   skein validate SCENARIO...     check scenario files, run nothing
+//   skein schema                   every scenario key, its type and range
 //   skein sim SCENARIO [--out DIR] run every vehicle in one process, deterministically
 //   skein run SCENARIO [...]       one skein-agent process per vehicle + a skein-monitor
 //   skein plot DIR                 figures and index.html for a run
@@ -16,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "skein/config/loader.hpp"
+#include "skein/config/schema.hpp"
 #include "launch.hpp"
 #include "sweep.hpp"
 #include "skein/process/process.hpp"
@@ -91,6 +93,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   auto* validate = app.add_subcommand("validate", "Check scenario files without running them");
   validate->add_option("SCENARIO", files, "Scenario YAML files")->required()->check(CLI::ExistingFile);
+
+  auto* schema = app.add_subcommand("schema", "Print every scenario key with its type and range (Markdown; docs/scenario-schema.md)");
 
   std::string scenario, out;
   bool quiet = false;
@@ -175,6 +179,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (*validate) return cmd_validate(files);
+    if (*schema) {
+      std::cout << skein::config::schema_markdown();
+      return 0;
+    }
     if (*sim) return cmd_sim(scenario, out, quiet, plot);
     if (*run) {
       for (const auto& k : restart_specs)

@@ -48,3 +48,16 @@ add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_sm
 set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")
 skein_add_test(test_faults SOURCES test_faults.cpp DEPS skein_sim skein_config LABELS e2e)
 skein_add_test(test_blackbox SOURCES test_blackbox.cpp DEPS skein_metrics skein_shell)
+# The scenario fuzz: 2400 seeded mutants of the shipped scenarios in two parallel halves.
+add_executable(test_fuzz_scenarios test_fuzz_scenarios.cpp)
+target_link_libraries(test_fuzz_scenarios PRIVATE skein_sim skein_config yaml-cpp nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_fuzz_scenarios PRIVATE SKEIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+skein_warnings(test_fuzz_scenarios)
+foreach(shard RANGE 1)
+  add_test(NAME test_fuzz_scenarios_${shard} COMMAND test_fuzz_scenarios --gtest_color=no
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(test_fuzz_scenarios_${shard} PROPERTIES TIMEOUT 300 LABELS "property;fuzz"
+    ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}")
+endforeach()
+skein_add_test(test_schema SOURCES test_schema.cpp DEPS skein_config yaml-cpp)

@@ -260,6 +260,7 @@ class Agent {
         }
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
+      if (diverged(msg)) return sp::kExitError;
       note_mode(msg);
       if (!publish_all(msg)) return sp::kExitInterrupted;
       record(msg, inbox);
@@ -320,6 +321,7 @@ class Agent {
         }
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
+      if (diverged(msg)) return sp::kExitError;
       note_mode(msg);
       outgoing_ = msg;  // with this process's timing so far, for the monitor's overload report
       outgoing_.missed_deadlines = static_cast<std::uint32_t>(missed_);
@@ -342,6 +344,14 @@ class Agent {
       steps_ = k + 1;
     }
     return sp::kExitPass;
+  }
+
+  /// A diverged flight stops here: nothing non-finite is published or recorded.
+  bool diverged(const sa::VehicleStateMsg& m) const {
+    if (sa::all_finite(m)) return false;
+    sp::log("error: step %" PRId64 " (t = %.2f s): this vehicle's state is not finite: the flight diverged; stopping",
+            m.step, m.t_s);
+    return true;
   }
 
   /// The step into the black box (its inputs' ages beside the state).

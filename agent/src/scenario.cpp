@@ -177,6 +177,28 @@ void Scenario::validate() const {
   for (const AltitudeSegment& s : altitude.segments)
     require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),
             "altitude.segments: a climb needs a finite target and a rate > 0, a hold hold_s >= 0");
+  // Times inside the flight.
+  const auto inside = [&](double t) { return std::isfinite(t) && t >= 0 && t < duration_s; };
+  // (path.start_s and altitude.start_s may lie beyond the end: the swarm then hovers.)
+  for (const PatternChange& c : pattern_changes)
+    require(inside(c.t_s), "formation.changes: t_s must be inside the flight, [0, duration_s)");
+  for (const ForceEvent& e : force_events) require(inside(e.t_s), "events: t_s must be inside the flight, [0, duration_s)");
+  for (const Partition& q : network.partitions)
+    require(inside(q.start_s), "network.partitions: start_s must be inside the flight, [0, duration_s)");
+  // The consensus graph names followers, and not a follower as its own neighbour.
+  for (const auto& [id, nbs] : controller.consensus.neighbours) {
+    const std::string key = "controller.consensus.graph." + std::to_string(id);
+    require(ids.count(id) && spec(id).role == Role::Follower, key + ": " + std::to_string(id) + " is not a follower");
+    for (int j : nbs) {
+      require(ids.count(j) && spec(j).role == Role::Follower, key + ": neighbour " + std::to_string(j) + " is not a follower");
+      require(j != id, key + ": a follower is not its own neighbour");
+    }
+  }
+  // Criteria that can both pass and fail.
+  require(criteria.max_vehicles_lost < static_cast<double>(vehicles.size()),
+          "criteria.max_vehicles_lost: must be fewer than the vehicles (losing every one cannot be judged)");
+  require(!criteria.max_settling_time_s || *criteria.max_settling_time_s <= duration_s,
+          "criteria.max_settling_time_s: must be at most duration_s");
   for (const FaultEvent& f : faults) {
     require(ids.count(f.vehicle), "faults: unknown vehicle " + std::to_string(f.vehicle));
     require(std::isfinite(f.t_s) && f.t_s >= 0 && f.t_s <= duration_s, "faults: t_s must be in [0, duration_s]");

@@ -1,7 +1,12 @@
 #include "skein/config/loader.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -9,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "skein/agent/feasibility.hpp"
+#include "skein/config/schema.hpp"
 
 namespace skein::config {
 namespace {
@@ -26,6 +32,25 @@ struct Ctx {
     o << ": " << (key.empty() ? "" : key + ": ") << msg;
     throw ScenarioError(o.str());
   }
+
+  /// The schema's entry for a key; a key the parser reads must have one (a programming
+  /// error otherwise, caught by the tests that load every shipped scenario).
+  const KeySpec& spec(const std::string& key) const {
+    const KeySpec* s = find_key_spec(key);
+    if (!s) throw std::logic_error("scenario key " + key + " has no entry in config/schema.cpp");
+    return *s;
+  }
+  /// v against the range of the schema key `spec_key`.
+  void check(const YAML::Mark& m, const std::string& key, const std::string& spec_key, double v) const {
+    const KeySpec& s = spec(spec_key);
+    if ((s.type == KeyType::Integer || s.type == KeyType::Integers) && v != std::floor(v))
+      fail(m, key, "expected an integer");
+    if (s.ranged() && !s.accepts(v)) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%g", v);
+      fail(m, key, std::string("value ") + b + " outside " + s.range_text());
+    }
+  }
 };
 
 std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
@@ -33,19 +58,34 @@ std::string join(const std::string& a, const std::string& b) { return a.empty() 
 template <typename T>
 T scalar(const Ctx& ctx, const YAML::Node& n, const std::string& key);
 
+/// A number must be written as one: a quoted "70" is a string.
+void require_plain(const Ctx& ctx, const YAML::Node& n, const std::string& key, const char* what) {
+  if (n.Tag() != "?" && n.Tag() != "tag:yaml.org,2002:int" && n.Tag() != "tag:yaml.org,2002:float" &&
+      n.Tag() != "tag:yaml.org,2002:bool")
+    ctx.fail(n.Mark(), key, std::string("expected ") + what + ", got the string \"" + n.Scalar() + "\"");
+}
+
 template <>
 double scalar<double>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected a number");
+  require_plain(ctx, n, key, "a number");
   double v;
   if (!YAML::convert<double>::decode(n, v)) ctx.fail(n.Mark(), key, "expected a number, got '" + n.Scalar() + "'");
   if (!std::isfinite(v)) ctx.fail(n.Mark(), key, "must be finite, got '" + n.Scalar() + "'");
   return v;
 }
 template <>
-int scalar<int>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+long long scalar<long long>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected an integer");
+  require_plain(ctx, n, key, "an integer");
   long long v;
-  if (!YAML::convert<long long>::decode(n, v) || v < -1000000000LL || v > 1000000000LL)
+  if (!YAML::convert<long long>::decode(n, v)) ctx.fail(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
+  return v;
+}
+template <>
+int scalar<int>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  const long long v = scalar<long long>(ctx, n, key);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
     ctx.fail(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
   return static_cast<int>(v);
 }
@@ -53,6 +93,7 @@ template <>
 bool scalar<bool>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
   bool v;
   if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) ctx.fail(n.Mark(), key, "expected true or false");
+  require_plain(ctx, n, key, "true or false");
   return v;
 }
 template <>
@@ -66,8 +107,11 @@ class Map {
  public:
   Map(Ctx& ctx, const YAML::Node& n, std::string path) : ctx_(ctx), n_(n), path_(std::move(path)) {
     if (!n.IsMap()) ctx.fail(n.Mark(), path_, "expected a mapping");
+    std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!it->first.IsScalar()) ctx.fail(it->first.Mark(), path_, "a key must be a plain name");
       const std::string k = it->first.Scalar();
+      if (!seen.insert(k).second) ctx.fail(it->first.Mark(), join(path_, k), "duplicate key (written twice in this mapping)");
       ctx_.marks[join(path_, k)] = it->first.Mark();
     }
   }
@@ -89,14 +133,28 @@ class Map {
   }
   template <typename T>
   void opt(const std::string& k, T* out) {
-    if (has(k)) *out = scalar<T>(ctx_, node(k), join(path_, k));
+    if (has(k)) *out = req<T>(k);
   }
+  /// The value at k, of its type and inside the schema's range for it.
   template <typename T>
   T req(const std::string& k) {
-    return scalar<T>(ctx_, need(k), join(path_, k));
+    const std::string key = join(path_, k);
+    const YAML::Node n = need(k);
+    if constexpr (std::is_same_v<T, int>) {  // the range is checked before narrowing
+      const long long v = scalar<long long>(ctx_, n, key);
+      ctx_.check(n.Mark(), key, key, static_cast<double>(v));
+      return static_cast<int>(v);
+    } else if constexpr (std::is_same_v<T, double>) {
+      const double v = scalar<double>(ctx_, n, key);
+      ctx_.check(n.Mark(), key, key, v);
+      return v;
+    } else {
+      (void)ctx_.spec(key);
+      return scalar<T>(ctx_, n, key);
+    }
   }
   void opt_deg(const std::string& k, double* out_rad) {
-    if (has(k)) *out_rad = scalar<double>(ctx_, node(k), join(path_, k)) * kDeg;
+    if (has(k)) *out_rad = req<double>(k) * kDeg;
   }
   std::string key(const std::string& k) const { return join(path_, k); }
   Ctx& ctx() { return ctx_; }
@@ -109,7 +167,9 @@ class Map {
   std::set<std::string> used_;
 };
 
-Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key, int min_size, int max_size) {
+/// A list of numbers, each inside the range of the schema key `spec_key` (default: key's).
+Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key, int min_size, int max_size,
+                    const std::string& spec_key = "") {
   if (!n.IsSequence()) ctx.fail(n.Mark(), key, "expected a list of numbers");
   const int size = static_cast<int>(n.size());
   if (size < min_size || size > max_size)
@@ -117,7 +177,11 @@ Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key,
                                                                : std::to_string(min_size) + " to " + std::to_string(max_size)) +
                                 " numbers, got " + std::to_string(size));
   Eigen::VectorXd v(size);
-  for (int i = 0; i < size; ++i) v(i) = scalar<double>(ctx, n[i], key + "[" + std::to_string(i) + "]");
+  for (int i = 0; i < size; ++i) {
+    const std::string ki = key + "[" + std::to_string(i) + "]";
+    v(i) = scalar<double>(ctx, n[i], ki);
+    ctx.check(n[i].Mark(), ki, spec_key.empty() ? key : spec_key, v(i));
+  }
   return v;
 }
 
@@ -168,7 +232,8 @@ void parse_formation(Map& root, agent::Scenario* sc) {
     for (auto jt = it->second.begin(); jt != it->second.end(); ++jt) {
       const std::string idk = jt->first.Scalar();
       const int id = scalar<int>(root.ctx(), jt->first, offs.key(idk));
-      p.offsets_m[id] = vec(root.ctx(), offs.node(idk), offs.key(idk), 3, 3);
+      if (p.offsets_m.count(id)) root.ctx().fail(jt->first.Mark(), offs.key(idk), "follower " + idk + " has two slots");
+      p.offsets_m[id] = vec(root.ctx(), offs.node(idk), offs.key(idk), 3, 3, "formation.patterns.*.*");
     }
     sc->patterns.push_back(p);
   }
@@ -191,7 +256,9 @@ void parse_path(Map& root, agent::Scenario* sc, bool* radius_given) {
   const YAML::Node wps = p.need("waypoints_m");
   if (!wps.IsSequence() || wps.size() == 0) root.ctx().fail(wps.Mark(), "path.waypoints_m", "expected a non-empty list");
   for (size_t i = 0; i < wps.size(); ++i) {
-    const Eigen::VectorXd w = vec(root.ctx(), wps[i], "path.waypoints_m[" + std::to_string(i) + "]", 2, 3);
+    const std::string key = "path.waypoints_m[" + std::to_string(i) + "]";
+    const Eigen::VectorXd w = vec(root.ctx(), wps[i], key, 2, 3, "path.waypoints_m");
+    if (w.size() == 3) root.ctx().check(wps[i][2].Mark(), key + "[2]", "path.turn_radius_m", w(2));
     sc->path.waypoints_m.emplace_back(w(0), w(1));
     sc->path.turn_radius_m.push_back(w.size() == 3 ? w(2) : std::numeric_limits<double>::quiet_NaN());
   }
@@ -409,7 +476,11 @@ std::vector<int> id_list(Map& m, const std::string& k) {
   std::vector<int> out;
   const YAML::Node n = m.node(k);
   if (!n.IsSequence()) m.ctx().fail(n.Mark(), m.key(k), "expected a list of vehicle ids");
-  for (size_t i = 0; i < n.size(); ++i) out.push_back(scalar<int>(m.ctx(), n[i], m.key(k) + "[" + std::to_string(i) + "]"));
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string ki = m.key(k) + "[" + std::to_string(i) + "]";
+    out.push_back(scalar<int>(m.ctx(), n[i], ki));
+    m.ctx().check(n[i].Mark(), ki, ki, out.back());
+  }
   return out;
 }
 
@@ -566,7 +637,15 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
   Ctx ctx{name, {}};
   YAML::Node doc;
   try {
-    doc = YAML::Load(text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1) {
+      const auto second = text.find("\n---");
+      YAML::Mark m;
+      m.line = second == std::string::npos ? -1 : static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(second) + 1, '\n'));
+      m.column = 0;
+      ctx.fail(m, "", "a second YAML document: a scenario file holds one");
+    }
+    if (!docs.empty()) doc = docs.front();
   } catch (const YAML::Exception& e) {
     ctx.fail(e.mark, "", "YAML syntax: " + e.msg);
   }
@@ -578,6 +657,13 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
   {
     Map root(ctx, doc, "");
     sc.name = root.req<std::string>("name");
+    const bool safe = !sc.name.empty() && sc.name.size() <= 64 && sc.name != "." && sc.name != ".." &&
+                      std::all_of(sc.name.begin(), sc.name.end(), [](char c) {
+                        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                      });
+    if (!safe)
+      ctx.fail(doc["name"].Mark(), "name",
+               "must be 1-64 letters, digits, '_', '-' or '.' (it names the output folder), got '" + sc.name + "'");
     root.opt("description", &sc.description);
     sc.duration_s = root.req<double>("duration_s");
     if (root.has("timing")) {
@@ -632,6 +718,25 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
       if (!has_position[i])
         sc.vehicles[i].initial_position_m = agent::formation_point(
             L.initial_position_m, path.at(0.0).tangent_W, sched.offset(sc.vehicles[i].id, 0.0));
+    auto g = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", v);
+      return std::string(b);
+    };
+    for (size_t i = 0; i < sc.vehicles.size(); ++i)
+      if (sc.vehicles[i].initial_position_m.z() < 0)
+        throw std::invalid_argument("vehicles[" + std::to_string(i) + "]" + (has_position[i] ? ".position_m" : "") +
+                                    ": vehicle " + std::to_string(sc.vehicles[i].id) + " starts below the ground (z = " +
+                                    g(sc.vehicles[i].initial_position_m.z()) + " m)");
+    if (sc.criteria.min_separation_m && sc.vehicles.size() > 1) {
+      double closest = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < sc.vehicles.size(); ++i)
+        for (size_t j = i + 1; j < sc.vehicles.size(); ++j)
+          closest = std::min(closest, (sc.vehicles[i].initial_position_m - sc.vehicles[j].initial_position_m).norm());
+      if (*sc.criteria.min_separation_m > closest)
+        throw std::invalid_argument("criteria.min_separation_m: " + g(*sc.criteria.min_separation_m) +
+                                    " m can never pass: two vehicles start " + g(closest) + " m apart");
+    }
     agent::check_feasible(sc);
   } catch (const std::invalid_argument& e) {
     fail_semantic(ctx, e.what());
@@ -640,11 +745,22 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
 }
 
 agent::Scenario load_scenario(const std::string& path) {
+  // Only a regular file of a bounded size is read (not a FIFO, a device or /dev/zero).
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st)) throw ScenarioError(path + ": cannot open the scenario file (no such file)");
+  if (!std::filesystem::is_regular_file(st)) throw ScenarioError(path + ": not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw ScenarioError(path + ": cannot read the scenario file's size");
+  if (size > kMaxScenarioBytes)
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes; a scenario file is at most " +
+                        std::to_string(kMaxScenarioBytes) + " bytes");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parse_scenario(buf.str(), path);
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return parse_scenario(text, path);
 }
 
 }  // namespace skein::config

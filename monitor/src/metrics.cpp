@@ -95,7 +95,15 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   // half a row.
   std::ostringstream row;
   std::map<int, const agent::VehicleStateMsg*> by_id;
-  for (const auto& s : states) by_id[s.vehicle_id] = &s;
+  for (const auto& s : states) {
+    if (!agent::all_finite(s)) {
+      char b[200];
+      std::snprintf(b, sizeof b, "step %lld (t = %.2f s): vehicle %d's state is not finite: the flight diverged",
+                    static_cast<long long>(k), t, s.vehicle_id);
+      throw std::runtime_error(b);
+    }
+    by_id[s.vehicle_id] = &s;
+  }
   // The leader: the vehicle leading the highest term (the lower id of a tie).
   const agent::VehicleStateMsg* L = nullptr;
   for (const auto& [id, s] : by_id)

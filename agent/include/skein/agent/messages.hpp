@@ -51,6 +51,9 @@ struct VehicleStateMsg {
   Eigen::Vector3d truth_v_W = Eigen::Vector3d::Zero();
 };
 
+/// Every number of the state is finite (a diverged flight is not).
+bool all_finite(const VehicleStateMsg& m);
+
 /// The leader's desired trajectory for one follower over the horizon.
 struct FormationRefMsg {
   std::int32_t follower_id = 0;

@@ -94,8 +94,8 @@ struct Criteria {
   std::optional<double> max_waypoint_miss_m;
   std::optional<double> max_settling_time_s;
   double max_vehicles_lost = 0;      // a lost vehicle fails a scenario that does not expect it
-  std::optional<double> max_leader_handover_s;
-  std::optional<double> max_missed_deadline_fraction;  // real time: of any process  // last sample of the old leader -> first of the new
+  std::optional<double> max_leader_handover_s;   // last sample of the old leader -> first of the new
+  std::optional<double> max_missed_deadline_fraction;  // real time: of any process
   double settle_window_s = 5.0;      // after turns, ramps, changes before "steady"
   double settled_error_m = 0.1;      // formation error that counts as settled
 };

@@ -3,6 +3,7 @@
 // semantic checks (Scenario::validate) are mapped back to the offending key's line.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -15,7 +16,11 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Reads, parses and validates a scenario file; throws ScenarioError.
+/// The largest scenario file read.
+constexpr std::uintmax_t kMaxScenarioBytes = 1 << 20;
+
+/// Reads (a regular file of at most kMaxScenarioBytes), parses and validates a scenario
+/// file; throws ScenarioError.
 agent::Scenario load_scenario(const std::string& path);
 /// The same for YAML text (name is used in messages).
 agent::Scenario parse_scenario(const std::string& yaml_text, const std::string& name);
