@@ -8,11 +8,12 @@ cd "$(dirname "$0")"
 bash scripts/bootstrap.sh
 BUILD=${SKEIN_BUILD_DIR:-build}
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$BUILD" -j"$(nproc)" >/dev/null
+echo "demo: building skein in $BUILD (the first build takes a few minutes on 2 cores)"
+cmake --build "$BUILD" -j"$(nproc)" | grep --line-buffered -E '^\[ *[0-9]+%\] (Built target|Linking)' || true
 SCENARIO=${SKEIN_DEMO_SCENARIO:-scenarios/square_turns.yaml}
 OUT=${SKEIN_DEMO_OUT:-runs/demo}
 set +e
-"$BUILD/bin/skein" run "$SCENARIO" --out "$OUT" --plot "$@"
+"$BUILD/bin/skein" run "$SCENARIO" --out "$OUT" --force --plot "$@"
 status=$?
 set -e
 echo "demo: outputs in $OUT: index.html (figures + summary), timeseries.csv, link.csv, summary.json, logs/"

@@ -22,6 +22,12 @@ inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
   }
 }
 
+/// Makes `out` ready for a new run: created when missing, used when empty. A folder holding
+/// something is refused unless force, which clears it, but only when it looks like a run
+/// folder (summary.json, timeseries.csv, logs/ or blackbox/ in it): --force never empties an
+/// arbitrary folder. Returns "" or what is wrong (exit 2 then).
+std::string prepare_output(const std::string& out, bool force);
+
 struct RunOptions {
   std::string scenario;
   std::string out;         // default runs/<scenario name>
@@ -31,6 +37,7 @@ struct RunOptions {
   double presence_timeout_s = 30.0;
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards
+  bool force = false;      // clear an existing run folder at `out`
   std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
   std::vector<std::pair<int, double>> restarts;  // --restart ID@T: start agent ID again (--rejoin) at T
 };

@@ -21,9 +21,11 @@
 #include "launch.hpp"
 #include "sweep.hpp"
 #include "skein/process/process.hpp"
+#include "skein/process/shell.hpp"
 #include "skein/sim/sim.hpp"
 
 namespace fs = std::filesystem;
+namespace sp = skein::process;
 using skein::process::kExitBadInput;
 using skein::process::kExitError;
 using skein::process::kExitFail;
@@ -45,12 +47,15 @@ int cmd_validate(const std::vector<std::string>& files) {
   return status;
 }
 
-int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot) {
+int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, bool force) {
   const std::optional<skein::agent::Scenario> loaded = skein::cli::load_or_report(file);
   if (!loaded) return kExitBadInput;
   const skein::agent::Scenario& sc = *loaded;
   if (out.empty()) out = "runs/" + sc.name;
-  fs::create_directories(out);
+  if (const std::string e = skein::cli::prepare_output(out, force); !e.empty()) {
+    std::cerr << "error: " << e << "\n";
+    return kExitBadInput;
+  }
   const fs::path csv_path = fs::path(out) / "timeseries.csv";
   std::ofstream csv(csv_path, std::ios::binary);
   if (!csv) {
@@ -102,8 +107,9 @@ int main(int argc, char** argv) {
   sim->add_option("SCENARIO", scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
   sim->add_option("--out", out, "Output folder (default runs/<scenario name>)");
   sim->add_flag("-q,--quiet", quiet, "Print nothing but errors");
-  bool plot = false;
+  bool plot = false, force = false;
   sim->add_flag("--plot", plot, "Draw the figures (skein plot) afterwards");
+  sim->add_flag("--force", force, "Clear the output folder if it holds a previous run");
 
   skein::cli::RunOptions ro;
   auto* run = app.add_subcommand("run", "Fly a scenario distributed: one skein-agent process per vehicle and a skein-monitor, on DDS over loopback");
@@ -113,15 +119,16 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   run->add_option("--speed", ro.speed, "Realtime: simulated seconds per wall second")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 1000, true))
       ->capture_default_str();
   run->add_option("--domain", ro.domain, "DDS domain id (one swarm per domain)")
       ->check(CLI::Range(0, 230))
       ->capture_default_str();
   run->add_option("--presence-timeout", ro.presence_timeout_s, "Seconds every process waits for the whole swarm")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
+  run->add_flag("--force", ro.force, "Clear the output folder if it holds a previous run");
   std::vector<std::string> kill_specs, restart_specs;
   auto id_at_time = [](bool monitor_ok) {
     return [monitor_ok](const std::string& v) -> std::string {
@@ -157,12 +164,12 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand("sweep", "Fly a scenario in skein sim over a grid of network impairments, in parallel processes; sweep.csv and degradation curves");
   sweep->add_option("SCENARIO", so.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
   sweep->add_option("--delay-ms", so.delay_ms, "One-way delays to try, ms (e.g. 0,50,100,200)")->delimiter(',')
-      ->check(CLI::Range(0.0, 10000.0));
-  sweep->add_option("--jitter-ms", so.jitter_ms, "Jitters (uniform +-), ms")->delimiter(',')->check(CLI::Range(0.0, 10000.0));
+      ->check(sp::finite_in(0, 10000));
+  sweep->add_option("--jitter-ms", so.jitter_ms, "Jitters (uniform +-), ms")->delimiter(',')->check(sp::finite_in(0, 10000));
   sweep->add_option("--loss", so.loss, "Loss rates, fractions of samples (e.g. 0,0.1,0.3)")->delimiter(',')
-      ->check(CLI::Range(0.0, 0.99));
+      ->check(sp::finite_in(0, 0.99));
   sweep->add_option("--burst", so.mean_burst, "Mean loss burst, samples (1: independent loss; > 1: Gilbert-Elliott)")
-      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+      ->check(sp::finite_in(1, 1000))->capture_default_str();
   sweep->add_option("--seeds", so.seeds, "Network seeds per grid point")->check(CLI::Range(1, 1000))->capture_default_str();
   sweep->add_option("--jobs", so.jobs, "Parallel processes")->check(CLI::Range(1, 256))->capture_default_str();
   sweep->add_option("--consensus", cons, "Consensus: on, off or on,off")->delimiter(',')->check(CLI::IsMember({"on", "off"}));
@@ -171,19 +178,14 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
   sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
   try {
     if (*validate) return cmd_validate(files);
     if (*schema) {
       std::cout << skein::config::schema_markdown();
       return 0;
     }
-    if (*sim) return cmd_sim(scenario, out, quiet, plot);
+    if (*sim) return cmd_sim(scenario, out, quiet, plot, force);
     if (*run) {
       for (const auto& k : restart_specs)
         ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));

@@ -197,6 +197,45 @@ void print_tail(const fs::path& log, int lines) {
 
 }  // namespace
 
+/// A run an agent refused (exit 2): its summary says REFUSED, not the STOPPED of the
+/// monitor that was told to stop, nor a verdict on a flight that was not flown as specified.
+void label_refused(const fs::path& out) {
+  std::ifstream in(out / "summary.json");
+  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  in.close();
+  if (s.is_discarded()) return;
+  s["outcome"] = "refused";
+  s["pass"] = false;
+  std::ofstream(out / "summary.json") << s.dump(2) << '\n';
+  std::ifstream t(out / "summary.txt");
+  std::stringstream text;
+  text << t.rdbuf();
+  t.close();
+  std::string body = text.str();
+  const auto colon = body.find(": ");
+  const auto paren = body.find(" (");
+  if (colon != std::string::npos && paren != std::string::npos && colon < paren)
+    body.replace(colon + 2, paren - colon - 2, "REFUSED");
+  std::ofstream(out / "summary.txt") << body;
+}
+
+std::string prepare_output(const std::string& out, bool force) {
+  std::error_code ec;
+  const fs::path dir(out);
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    return ec ? "cannot create the output folder " + out + ": " + ec.message() : "";
+  }
+  if (!fs::is_directory(dir, ec)) return "the output path " + out + " exists and is not a folder";
+  if (fs::is_empty(dir, ec)) return "";
+  bool run_folder = false;
+  for (const char* f : {"summary.json", "timeseries.csv", "logs", "blackbox"}) run_folder |= fs::exists(dir / f, ec);
+  if (!force) return "the output folder " + out + " is not empty (a previous run?): pass --force to clear it, or choose another --out";
+  if (!run_folder) return "the output folder " + out + " is not empty and does not look like a skein run folder: not cleared";
+  for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
+  return ec ? "cannot clear " + out + ": " + ec.message() : "";
+}
+
 int run_swarm(RunOptions o) {
   const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
   if (!loaded) return sp::kExitBadInput;
@@ -228,6 +267,10 @@ int run_swarm(RunOptions o) {
     }
   }
   if (o.out.empty()) o.out = "runs/" + sc.name;
+  if (const std::string e = prepare_output(o.out, o.force); !e.empty()) {
+    std::fprintf(stderr, "error: %s\n", e.c_str());
+    return sp::kExitBadInput;
+  }
   const fs::path out(o.out), logs = out / "logs";
   fs::create_directories(logs);
   sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
@@ -284,7 +327,7 @@ int run_swarm(RunOptions o) {
             o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
 
   int monitor_status = -1;
-  bool failed = false, forwarded = false;
+  bool failed = false, refused = false, forwarded = false;
   auto terminate_all = [&](int sig) {
     for (const auto& [pid, name] : alive) kill(pid, sig);
   };
@@ -329,6 +372,7 @@ int run_swarm(RunOptions o) {
         // signal is a fault the others ride out; the monitor reports it.)
         if (WIFEXITED(status)) {
           failed = true;
+          refused |= WEXITSTATUS(status) == sp::kExitBadInput;
           terminate_all(SIGTERM);
           forwarded = true;
           deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -376,13 +420,14 @@ int run_swarm(RunOptions o) {
   for (std::thread& t : tees) t.join();
   int rebuilt = -1;
   if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
+  if (refused) label_refused(out);
   if (!o.quiet) {
     std::ifstream s(out / "summary.txt");
     if (s) std::cout << s.rdbuf();
     std::cout << "outputs: " << out.string() << "/ (timeseries.csv, link.csv, summary.json, logs/)\n";
   }
   if (o.plot && fs::exists(out / "timeseries.csv")) plot_run(o.out, o.quiet);
-  if (failed) return sp::kExitError;
+  if (failed) return refused ? sp::kExitBadInput : sp::kExitError;
   if (sp::stop_requested()) return sp::kExitInterrupted;
   if (rebuilt >= 0) return rebuilt;
   if (WIFEXITED(monitor_status)) return WEXITSTATUS(monitor_status);

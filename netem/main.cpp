@@ -42,6 +42,7 @@
 
 #include "skein/plant/random.hpp"
 #include "skein/process/process.hpp"
+#include "skein/process/shell.hpp"
 
 namespace sp = skein::process;
 
@@ -305,24 +306,20 @@ int main(int argc, char** argv) {
   app.add_option("--interface", o.interface, "Outgoing interface whose UDP packets are impaired")->capture_default_str();
   app.add_option("--queue", o.queue, "Netfilter queue number (one per running skein-netem)")
       ->check(CLI::Range(0, 65535))->capture_default_str();
-  app.add_option("--delay-ms", o.delay_ms, "One-way delay added, ms")->check(CLI::Range(0.0, 10000.0));
-  app.add_option("--jitter-ms", o.jitter_ms, "Jitter, ms (uniform +-, or sigma with --jitter-normal)")->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--delay-ms", o.delay_ms, "One-way delay added, ms")->check(sp::finite_in(0, 10000));
+  app.add_option("--jitter-ms", o.jitter_ms, "Jitter, ms (uniform +-, or sigma with --jitter-normal)")->check(sp::finite_in(0, 10000));
   app.add_flag("--jitter-normal", o.jitter_normal, "Normal jitter instead of uniform");
   app.add_flag("--reorder", o.reorder, "Let packets overtake each other (default FIFO)");
-  app.add_option("--loss", o.loss, "Loss rate, fraction of packets")->check(CLI::Range(0.0, 0.99));
-  app.add_option("--burst", o.burst, "Mean loss burst, packets (> 1: Gilbert-Elliott)")->check(CLI::Range(1.0, 1e6));
+  app.add_option("--loss", o.loss, "Loss rate, fraction of packets")->check(sp::finite_in(0, 0.99));
+  app.add_option("--burst", o.burst, "Mean loss burst, packets (> 1: Gilbert-Elliott)")->check(sp::finite_in(1, 1e6));
   app.add_option("--partition", o.partition, "A:B - drop everything from A to B seconds after start");
-  app.add_option("--duration", o.duration_s, "Seconds to run (default: until SIGINT/SIGTERM)")->check(CLI::Range(0.0, 1e6));
+  app.add_option("--duration", o.duration_s, "Seconds to run (default: until SIGINT/SIGTERM)")->check(sp::finite_in(0, 1e6));
   app.add_option("--probe", o.probe, "Send N UDP probes through the line first and print what it added")
       ->check(CLI::Range(0, 1000000));
   app.add_option("--probe-port", o.probe_port, "UDP port of the probe on 127.0.0.1 (default 40000 + queue)");
   app.add_option("--seed", o.seed, "Seed of the draws")->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "Only the probe line and errors");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : sp::kExitBadInput;
-  }
+  if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
   if (!o.partition.empty()) {
     const auto c = o.partition.find(':');
     char* e1 = nullptr;

@@ -10,8 +10,8 @@ BIN=${SKEIN_BIN:-$SRC/build/bin}
 OUT=${1:-$SRC/runs/avoidance}
 for f in "$SRC"/scenarios/avoidance/*_off.yaml; do
   c=$(basename "$f" _off.yaml)
-  "$BIN/skein" sim "$SRC/scenarios/avoidance/${c}_off.yaml" --out "$OUT/${c}_off" -q || true  # fails on purpose
-  "$BIN/skein" sim "$SRC/scenarios/avoidance/$c.yaml" --out "$OUT/$c" -q
+  "$BIN/skein" sim "$SRC/scenarios/avoidance/${c}_off.yaml" --out "$OUT/${c}_off" --force -q || true  # fails on purpose
+  "$BIN/skein" sim "$SRC/scenarios/avoidance/$c.yaml" --out "$OUT/$c" --force -q
   "$BIN/skein" plot "$OUT/$c" --with "$OUT/${c}_off" -q
   echo "$c: $(python3 -c "import json,sys; a=json.load(open(sys.argv[1]))['metrics']['min_separation_m']; b=json.load(open(sys.argv[2]))['metrics']['min_separation_m']; print(f'min separation {b:.3f} m without, {a:.2f} m with')" "$OUT/$c/summary.json" "$OUT/${c}_off/summary.json"); figures: $OUT/$c/index.html"
 done

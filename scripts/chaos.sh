@@ -44,7 +44,7 @@ for kill in $plan; do
   rm -rf "$d"
   set +e
   setsid --wait "$BIN/skein" run "$scenario" --mode realtime --speed "$speed" --domain "$(skein_domain 5)" \
-    --kill "$kill" --out "$d" -q > "$d.log" 2>&1
+    --kill "$kill" --out "$d" --force -q > "$d.log" 2>&1
   rc=$?
   set -e
   left=$(pgrep -f -- "--domain $(skein_domain 5)( |$)" || true)  # checked, never killed by name

@@ -61,3 +61,6 @@ foreach(shard RANGE 1)
     ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}")
 endforeach()
 skein_add_test(test_schema SOURCES test_schema.cpp DEPS skein_config yaml-cpp)
+# Every program's command line, case by case (exit status and message).
+add_test(NAME tool_cli_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_cases.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_cli_cases PROPERTIES TIMEOUT 120 LABELS "tools")

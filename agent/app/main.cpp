@@ -451,19 +451,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   app.add_option("--speed", o.speed, "Realtime: simulated seconds per wall second")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 1000, true))
       ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (one swarm per domain)")
       ->check(CLI::Range(0, 230))
       ->capture_default_str();
   app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the whole swarm at start-up")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_option("--step-timeout", o.step_timeout_s, "Lockstep: seconds to wait for one step's inputs")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_option("--start-delay", o.start_delay_s, "Leader: seconds from the mission to step 0")
-      ->check(CLI::NonNegativeNumber)
+      ->check(sp::finite_in(0, 3600))
       ->capture_default_str();
   app.add_option("--wait-monitors", o.wait_monitors, "Leader: monitors that must be ready before the start")
       ->check(CLI::NonNegativeNumber)
@@ -471,7 +471,10 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
   app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "
                                      "flies from --from (or its start position) to its slot");
-  app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")->delimiter(',')->expected(3);
+  app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(sp::finite_in(-100000, 100000));
   app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
                                            "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
   app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");

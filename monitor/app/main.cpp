@@ -40,6 +40,7 @@ struct Options {
   double silent_after_s = 0.5;
   double step_timeout_s = 10.0;
   bool quiet = false;
+  bool force = false;
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -320,15 +321,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230))->capture_default_str();
   app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the mission to start")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_option("--silent-after", o.silent_after_s, "Wall seconds without a sample before a vehicle is reported silent\n(lockstep: at least --step-timeout)")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_option("--step-timeout", o.step_timeout_s, "Lockstep: seconds with every vehicle silent before giving up")
-      ->check(CLI::PositiveNumber)
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress display");
+  app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-monitor");
@@ -337,6 +339,11 @@ int main(int argc, char** argv) {
   const sa::Scenario& sc = *loaded;
   if (o.out.empty()) o.out = "runs/" + sc.name;
   std::error_code ec;
+  if (!o.force && fs::exists(fs::path(o.out) / "timeseries.csv", ec)) {
+    sp::log("error: %s already holds a run's timeseries.csv: pass --force to overwrite it, or choose another --out",
+            o.out.c_str());
+    return sp::kExitBadInput;
+  }
   fs::create_directories(o.out, ec);
   std::ofstream csv(fs::path(o.out) / "timeseries.csv", std::ios::binary);
   std::ofstream link(fs::path(o.out) / "link.csv", std::ios::binary);
@@ -352,7 +359,11 @@ int main(int argc, char** argv) {
     Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link);
     const int rc = m.run();
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
-    const skein::monitor::Summary s = m.summary();
+    skein::monitor::Summary s = m.summary();
+    if (rc == sp::kExitInterrupted) {
+      s.outcome = "stopped";
+      s.pass = false;
+    }
     std::ofstream summary(fs::path(o.out) / "summary.json"), text(fs::path(o.out) / "summary.txt");
     summary << s.to_json().dump(2) << '\n';
     text << s.to_text();

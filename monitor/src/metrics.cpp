@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -418,6 +419,7 @@ nlohmann::json Summary::to_json() const {
       {"steps", steps},
       {"duration_s", json_value(duration_s)},
       {"pass", pass},
+      {"outcome", outcome.empty() ? (pass ? "pass" : "fail") : outcome},
       {"criteria", crit},
       {"faults", faults},
       {"metrics",
@@ -449,7 +451,9 @@ nlohmann::json Summary::to_json() const {
 
 std::string Summary::to_text() const {
   std::ostringstream o;
-  o << scenario << ": " << (pass ? "PASS" : "FAIL") << " (" << steps << " steps, "
+  std::string label = outcome.empty() ? (pass ? "PASS" : "FAIL") : outcome;
+  for (char& c : label) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  o << scenario << ": " << label << " (" << steps << " steps, "
     << json_number(duration_s) << " s)\n";
   for (const auto& c : criteria)
     o << "  " << (c.pass ? "pass " : "FAIL ") << c.name << " = " << json_number(c.value)

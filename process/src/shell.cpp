@@ -1,18 +1,119 @@
 #include "skein/process/shell.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <vector>
 
 #include "skein/config/loader.hpp"
 #include "skein/process/process.hpp"
 
 namespace skein::process {
 
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return d[b.size()];
+}
+
+/// " (did you mean X?)" for the closest of names within a third of the word, else "".
+std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_d = word.size() / 3 + 2;
+  for (const std::string& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < best_d) {
+      best_d = d;
+      best = n;
+    }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+/// Every option name of app and of its parent chain ("--out", "-q").
+std::vector<std::string> option_names(const CLI::App* app) {
+  std::vector<std::string> names;
+  for (; app; app = app->get_parent())
+    for (const CLI::Option* o : app->get_options()) {
+      for (const std::string& l : o->get_lnames()) names.push_back("--" + l);
+      for (const std::string& s : o->get_snames()) names.push_back("-" + s);
+    }
+  return names;
+}
+
+/// Names an unknown subcommand or option; "" when every token is known.
+std::string unknown_token(CLI::App& app, int argc, char** argv) {
+  CLI::App* at = &app;
+  const std::vector<CLI::App*> subs = app.get_subcommands([](CLI::App*) { return true; });
+  for (int i = 1; i < argc; ++i) {
+    const std::string t = argv[i];
+    if (t == "--") break;
+    const bool option = t.size() > 1 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[t[1] == '-' ? 2 : 1]));
+    if (option) {
+      const std::string name = t.substr(0, t.find('='));
+      const std::vector<std::string> names = option_names(at);
+      if (std::find(names.begin(), names.end(), name) == names.end())
+        return "unknown option '" + name + "'" + suggestion(name, names) + "; see --help";
+    } else if (at == &app && !subs.empty() && (i == 1 || argv[i - 1][0] != '-')) {
+      // The first word names the subcommand.
+      std::vector<std::string> names;
+      for (CLI::App* s : subs) names.push_back(s->get_name());
+      const auto it = std::find(names.begin(), names.end(), t);
+      if (it == names.end()) return "unknown command '" + t + "'" + suggestion(t, names) + "; see --help";
+      at = subs[static_cast<std::size_t>(it - names.begin())];
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string version() {
+  return std::string("skein ") + SKEIN_VERSION + " (git " + SKEIN_GIT_REVISION + ")";
+}
+
+CLI::Validator finite_in(double lo, double hi, bool lo_open) {
+  char desc[96];
+  std::snprintf(desc, sizeof desc, "%s%g, %g]", lo_open ? "(" : "[", lo, hi);
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !std::isfinite(x)) return "expected a finite number, got '" + v + "'";
+        if (lo_open ? !(x > lo) : !(x >= lo)) return "'" + v + "' is outside " + desc;
+        if (!(x <= hi)) return "'" + v + "' is outside " + desc;
+        return "";
+      },
+      std::string("NUMBER in ") + desc);
+}
+
 std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
+  if (!app.get_option_no_throw("--version")) app.set_version_flag("--version", version());
+  if (const std::string bad = unknown_token(app, argc, argv); !bad.empty()) {
+    std::fprintf(stderr, "error: %s\n", bad.c_str());
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);  // prints the help, 0
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);  // prints CLI11's message

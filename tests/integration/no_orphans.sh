@@ -22,9 +22,11 @@ for how in INT KILL; do
   if [ $how = INT ]; then
     [ $rc -eq 130 ] || fail "SIGINT: exit $rc, expected 130"
     [ -s "$WORK/$how/summary.json" ] || fail "SIGINT: no summary.json"
+    grep -q '"outcome": "stopped"' "$WORK/$how/summary.json" || fail "SIGINT: the summary is not labelled stopped"
+    head -n 1 "$WORK/$how/summary.txt" | grep -q ": STOPPED (" || fail "SIGINT: summary.txt says $(head -n 1 "$WORK/$how/summary.txt")"
     rows=$(($(wc -l < "$WORK/$how/timeseries.csv") - 1))
     [ $rows -gt 20 ] || fail "SIGINT: only $rows rows"
-    pass "SIGINT: exit 130, nothing left, $rows rows and a summary kept"
+    pass "SIGINT: exit 130, nothing left, $rows rows and a STOPPED summary kept"
   else
     pass "SIGKILL of the launcher: nothing left"
   fi

@@ -118,6 +118,10 @@ struct Summary {
   double safe_radius_m = 0.0, caution_radius_m = 0.0;  // (event time, settling time; inf: never)
   std::vector<CriterionResult> criteria;
   bool pass = false;
+  // What the run came to when it did not fly to its end: "stopped" (a signal or the
+  // leader's stop command: judged on the flight so far, never a pass), "refused" (a process
+  // was refused by the swarm); empty: "pass" or "fail" by the criteria.
+  std::string outcome;
   nlohmann::json link;  // distributed runs: the monitor's message statistics (an object), else null
 
   /// summary.json (docs/metrics.md); a non-finite number is written as null.

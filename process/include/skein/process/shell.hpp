@@ -15,9 +15,18 @@
 
 namespace skein::process {
 
-/// Parses argv into app. Returns the exit status when the program must stop now (0 after
-/// --help, kExitBadInput on a usage error), nullopt to go on.
+/// Parses argv into app, after naming an unknown subcommand or option (with the closest
+/// known one) before CLI11 could report it as a missing required one. Adds --version.
+/// Returns the exit status when the program must stop now (0 after --help or --version,
+/// kExitBadInput on a usage error, with the offending token), nullopt to go on.
 std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv);
+
+/// "skein 0.6.0 (git <revision the build was configured at>)".
+std::string version();
+
+/// A number option's check: finite (no NaN, no inf) and inside [lo, hi] ((lo, hi] when
+/// lo_open).
+CLI::Validator finite_in(double lo, double hi, bool lo_open = false);
 
 /// Loads and validates a scenario; logs why not (file, line, column, key) and returns
 /// nullopt when it cannot be flown.
