@@ -286,12 +286,12 @@ int run_swarm(RunOptions o) {
   std::map<pid_t, std::string> alive;  // pid -> name
   // The monitor's stderr (progress line, silence reports) goes to the terminal and its log.
   std::vector<std::thread> tees;
-  auto start_monitor = [&]() {
+  auto start_monitor = [&](bool resume) {
     int err = -1;
-    const pid_t pid =
-        spawn({bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out, "--domain", domain,
-               "--presence-timeout", std::to_string(o.presence_timeout_s + 10)},
-              logs / "monitor.log", &err);
+    std::vector<std::string> args = {bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out,
+                                     "--domain", domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)};
+    if (resume) args.push_back("--resume");
+    const pid_t pid = spawn(args, logs / "monitor.log", &err);
     alive[pid] = "monitor";
     tees.emplace_back([&, err] {
       std::ofstream log(logs / "monitor.log", std::ios::app);
@@ -305,7 +305,7 @@ int run_swarm(RunOptions o) {
     });
     return pid;
   };
-  pid_t monitor = start_monitor();
+  pid_t monitor = start_monitor(false);
   int restarts = 0;
   double monitor_lost_t = -1.0;
   std::map<int, pid_t> pid_of;
@@ -357,7 +357,7 @@ int run_swarm(RunOptions o) {
         monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
         sp::log("the monitor %s at t = %.2f s of flight: the swarm flies on; a new monitor records from now "
                 "(the first one's rows are in %s; the record is rebuilt from the black boxes at the end)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
-        monitor = start_monitor();
+        monitor = start_monitor(true);
         continue;
       }
       if (pid == monitor) {

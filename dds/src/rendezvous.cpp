@@ -103,6 +103,17 @@ std::set<int> Rendezvous::present_vehicles() const {
   return out;
 }
 
+std::string Rendezvous::describe_peers() const {
+  std::string out;
+  for (const auto& [t, p] : peers_) {
+    if (!compatible(p)) continue;
+    out += out.empty() ? "" : ", ";
+    out += (p.monitor ? std::string("a monitor") : "vehicle " + std::to_string(p.vehicle_id)) + " (pid " +
+           std::to_string(p.pid) + " on " + p.host + ")";
+  }
+  return out.empty() ? "no process seen yet" : out;
+}
+
 std::set<int> Rendezvous::ready_vehicles() const {
   std::set<int> out;
   if (!me_.monitor && self_.ready) out.insert(me_.vehicle_id);

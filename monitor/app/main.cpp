@@ -41,6 +41,7 @@ struct Options {
   double step_timeout_s = 10.0;
   bool quiet = false;
   bool force = false;
+  bool resume = false;  // record a mission already under way (a restarted monitor)
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -127,6 +128,14 @@ class Monitor {
         rv_.announce(true);
       }
       if (const auto m = rv_.mission()) {
+        // A mission that started before this monitor did is another swarm's flight (or one
+        // this monitor was not started for): recorded only when asked to (--resume).
+        if (!o_.resume && m->start_epoch_ns < started_ns_) {
+          sp::log("error: DDS domain %d is busy: a flight of this scenario has been under way since before this "
+                  "monitor started (%s); choose another --domain, or pass --resume to record it",
+                  o_.domain, rv_.describe_peers().c_str());
+          return sp::kExitBadInput;
+        }
         mission_ = *m;
         sp::log("mission: step 0 at epoch %" PRId64 " ns, speed %.3g", m->start_epoch_ns, m->speed);
         return 0;
@@ -304,6 +313,7 @@ class Monitor {
   std::vector<Silence> silences_;
   std::int64_t shown_ns_ = 0;
   std::string link_row_;
+  std::int64_t started_ns_ = sd::wall_ns();
 };
 
 }  // namespace
@@ -331,6 +341,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress display");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
+  app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
+                                     "mission that started before this monitor is refused as a busy domain");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-monitor");
@@ -358,6 +370,12 @@ int main(int argc, char** argv) {
   return sp::run_guarded([&] {
     Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link);
     const int rc = m.run();
+    if (rc == sp::kExitBadInput) {  // refused before recording: it leaves nothing behind
+      csv.close();
+      link.close();
+      fs::remove(fs::path(o.out) / "timeseries.csv", ec);
+      fs::remove(fs::path(o.out) / "link.csv", ec);
+    }
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
     skein::monitor::Summary s = m.summary();
     if (rc == sp::kExitInterrupted) {
