@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "skein/config/loader.hpp"
 
 namespace skein::cli {
@@ -38,6 +40,7 @@ struct RunOptions {
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards
   bool force = false;      // clear an existing run folder at `out`
+  nlohmann::json made_by;  // provenance of the command (summary.json "run")
   std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
   std::vector<std::pair<int, double>> restarts;  // --restart ID@T: start agent ID again (--rejoin) at T
 };

@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "skein/config/loader.hpp"
 #include "skein/config/schema.hpp"
@@ -47,7 +48,7 @@ int cmd_validate(const std::vector<std::string>& files) {
   return status;
 }
 
-int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, bool force) {
+int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, bool force, nlohmann::json made_by) {
   const std::optional<skein::agent::Scenario> loaded = skein::cli::load_or_report(file);
   if (!loaded) return kExitBadInput;
   const skein::agent::Scenario& sc = *loaded;
@@ -69,7 +70,9 @@ int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, boo
                  static_cast<double>(k) * sc.control_dt_s);
     if (k == n) std::fputc('\n', stderr);
   };
-  const skein::monitor::Summary s = skein::sim::run(sc, &csv, progress);
+  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress);
+  made_by["mode"] = "sim";
+  s.run = std::move(made_by);
   std::ofstream summary(fs::path(out) / "summary.json"), text(fs::path(out) / "summary.txt");
   summary << s.to_json().dump(2) << '\n';
   text << s.to_text();
@@ -185,7 +188,7 @@ int main(int argc, char** argv) {
       std::cout << skein::config::schema_markdown();
       return 0;
     }
-    if (*sim) return cmd_sim(scenario, out, quiet, plot, force);
+    if (*sim) return cmd_sim(scenario, out, quiet, plot, force, sp::provenance("skein sim", argc, argv));
     if (*run) {
       for (const auto& k : restart_specs)
         ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
@@ -193,6 +196,7 @@ int main(int argc, char** argv) {
         const std::string who = k.substr(0, k.find('@'));
         ro.kills.emplace_back(who == "monitor" ? -1 : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
       }
+      ro.made_by = sp::provenance("skein run", argc, argv);
       return skein::cli::run_swarm(ro);
     }
     if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);

@@ -1,11 +1,24 @@
 // `skein plot DIR`: the figures a reader of the study looks for, drawn by gnuplot from the
-// run's CSV (columns by name), and an index.html showing them beside the summary.
+// run's CSV (columns by name), and an index.html laying them out beside the whole summary.
+// The rules every figure follows (docs/figures.md):
+//   - one colour (and dash) per vehicle id in every figure: a palette of 12, then dashes;
+//   - a minimum axis span, so that micrometre wobble is drawn flat, not as ticks "10.00000";
+//   - titles and legends are not gnuplot markup (no underscores read as subscripts);
+//   - --with OTHER draws the other run dashed wherever both runs share a quantity;
+//   - the closest-pair figures only when a pair comes within the caution radius, the
+//     encounter figures only over the encounter, the link-age figure only in real time;
+//   - a progress line per figure (gnuplot is run once per figure), and rows thinned to
+//     about 4000 per curve so that long runs draw in seconds.
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -17,6 +30,21 @@
 namespace fs = std::filesystem;
 
 namespace skein::cli {
+
+const std::vector<std::string>& vehicle_palette() {
+  // 12 colours that stay apart for the common colour-vision deficiencies (after Tol's
+  // "muted" and "bright" schemes).
+  static const std::vector<std::string> p = {"#4477AA", "#EE6677", "#228833", "#CCBB44", "#66CCEE", "#AA3377",
+                                             "#332288", "#117733", "#882255", "#DDCC77", "#44AA99", "#BBBBBB"};
+  return p;
+}
+
+std::string vehicle_style(int id) {
+  const auto& p = vehicle_palette();
+  const std::size_t n = p.size();
+  return "lc rgb '" + p[static_cast<std::size_t>(id) % n] + "' dt " + std::to_string(1 + static_cast<std::size_t>(id) / n);
+}
+
 namespace {
 
 std::vector<int> ids_matching(const std::string& header, const std::regex& re) {
@@ -35,8 +63,17 @@ std::string html_escape(const std::string& s) {
     if (c == '<') o += "&lt;";
     else if (c == '>') o += "&gt;";
     else if (c == '&') o += "&amp;";
+    else if (c == '\'') o += "&#39;";
+    else if (c == '"') o += "&quot;";
     else o += c;
   }
+  return o;
+}
+
+/// A string inside a single-quoted gnuplot string.
+std::string gp_quote(const std::string& s) {
+  std::string o;
+  for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
   return o;
 }
 
@@ -69,162 +106,339 @@ double criterion_limit(const nlohmann::json& summary, const std::string& name, d
   return fallback;
 }
 
+/// The columns of timeseries.csv the figures need to size their axes (empty cell: NaN).
+struct Columns {
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> data;
+  std::size_t rows = 0;
+  const std::vector<double>* get(const std::string& n) const {
+    const auto it = data.find(n);
+    return it == data.end() ? nullptr : &it->second;
+  }
+};
+
+Columns read_columns(const fs::path& csv, const std::vector<std::string>& wanted) {
+  Columns c;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<int> index;
+  {
+    std::stringstream ss(line);
+    for (std::string h; std::getline(ss, h, ',');) c.names.push_back(h);
+  }
+  for (const std::string& w : wanted) {
+    const auto it = std::find(c.names.begin(), c.names.end(), w);
+    index.push_back(it == c.names.end() ? -1 : static_cast<int>(it - c.names.begin()));
+    c.data[w];
+  }
+  std::vector<std::string> cells;
+  while (std::getline(in, line)) {
+    cells.clear();
+    std::size_t at = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', at);
+      cells.push_back(line.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
+      if (comma == std::string::npos) break;
+      at = comma + 1;
+    }
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      const int j = index[i];
+      const bool has = j >= 0 && static_cast<std::size_t>(j) < cells.size() && !cells[static_cast<std::size_t>(j)].empty();
+      c.data[wanted[i]].push_back(has ? std::strtod(cells[static_cast<std::size_t>(j)].c_str(), nullptr)
+                                      : std::numeric_limits<double>::quiet_NaN());
+    }
+    ++c.rows;
+  }
+  return c;
+}
+
+/// "[lo:hi]" holding every finite value of the series (times scale), at least min_span
+/// wide (centred).
+std::string range_of(const std::vector<const std::vector<double>*>& series, double min_span, double scale = 1.0) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto* s : series)
+    if (s)
+      for (double x : *s)
+        if (const double v = x * scale; std::isfinite(v)) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+  if (!std::isfinite(lo)) return "[*:*]";
+  if (hi - lo < min_span) {
+    const double mid = 0.5 * (lo + hi);
+    lo = mid - 0.5 * min_span;
+    hi = mid + 0.5 * min_span;
+  } else {
+    const double pad = 0.05 * (hi - lo);
+    lo -= pad;
+    hi += pad;
+  }
+  char b[96];
+  std::snprintf(b, sizeof b, "[%.6g:%.6g]", lo, hi);
+  return b;
+}
+
 struct Figure {
-  std::string file, title;
+  std::string file, title, script;
 };
 
 }  // namespace
 
 int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   const fs::path d(dir), csv = d / "timeseries.csv";
-  std::ifstream in(csv);
+  std::ifstream probe(csv);
   std::string header;
-  if (!in || !std::getline(in, header)) {
+  if (!probe || !std::getline(probe, header)) {
     std::cerr << "error: " << csv.string() << ": no run here (need timeseries.csv)\n";
     return 2;
   }
+  probe.close();
   const std::vector<int> vehicles = ids_matching(header, std::regex("v(\\d+)_x_m"));
   const std::vector<int> followers = ids_matching(header, std::regex("f(\\d+)_err_m"));
+  if (vehicles.empty()) {
+    std::cerr << "error: " << csv.string() << ": no vehicle columns (v<ID>_x_m)\n";
+    return 2;
+  }
   const nlohmann::json summary = read_summary(d / "summary.json");
   const double min_sep = criterion_limit(summary, "min_separation_m", 1.0);
-  const bool link = fs::exists(d / "link.csv");
+  const std::string mode = summary.contains("link") && summary["link"].is_object() ? summary["link"].value("mode", "") : "";
+  const bool link = fs::exists(d / "link.csv") && mode == "realtime";  // lockstep ages are waiting, not lag
   const nlohmann::json::json_pointer enabled("/metrics/avoidance/enabled");
   const bool avoidance = summary.contains(enabled) && summary.at(enabled).is_boolean() && summary.at(enabled).get<bool>();
   const int pa = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/0", -1));
   const int pb = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/1", -1));
-  const bool has_pair = pa >= 0 && pb >= 0;
+  const double closest = number_at(summary, "/metrics/min_separation_m", std::numeric_limits<double>::infinity());
+  const double caution = number_at(summary, "/metrics/avoidance/caution_radius_m", 3.0);
+  const bool pair = pa >= 0 && pb >= 0 && closest <= caution;  // an encounter, not a formation's spacing
   const fs::path other = with.empty() ? fs::path() : fs::path(with) / "timeseries.csv";
   if (!with.empty() && !fs::exists(other)) {
     std::cerr << "error: " << other.string() << ": no run to compare with\n";
     return 2;
   }
+  const std::string with_name = with.empty() ? "" : gp_quote(fs::path(with).filename().string());
 
-  std::ostringstream gp;
-  gp << "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
-     << "set terminal pngcairo size 1000,700 font ',10'\nset grid\nset key outside right\n"
-     << "data = '" << csv.string() << "'\n";
+  // What sizes the axes.
+  std::vector<std::string> wanted = {"t_s", "alt_ref_m"};
+  for (int v : vehicles)
+    for (const char* c : {"_x_m", "_y_m", "_z_m", "_roll_rad", "_pitch_rad"}) wanted.push_back("v" + std::to_string(v) + c);
+  const Columns cols = read_columns(csv, wanted);
+  const std::size_t every = std::max<std::size_t>(1, (cols.rows + 3999) / 4000);
+  auto series = [&](const char* suffix) {
+    std::vector<const std::vector<double>*> s;
+    for (int v : vehicles) s.push_back(cols.get("v" + std::to_string(v) + suffix));
+    return s;
+  };
+
+  const std::string preamble =
+      "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
+      "set terminal pngcairo noenhanced size 1000,700 font ',10'\nset grid\nset key outside right\n"
+      "data = '" + gp_quote(csv.string()) + "'\nother = '" + gp_quote(other.string()) + "'\n";
+  const std::string ev = " every " + std::to_string(every);
   // One curve per vehicle; each column spec is a gnuplot expression in which '@' stands
-  // for the vehicle's column prefix (v<ID>).
-  auto per_vehicle = [&](std::initializer_list<std::string> cols, const std::string& style = "lines lw 1.5") {
+  // for the vehicle's column prefix (v<ID>). With --with, the other run's curves dashed.
+  auto per_vehicle = [&](std::initializer_list<std::string> spec, bool both = true) {
     std::ostringstream p;
-    for (size_t i = 0; i < vehicles.size(); ++i) {
-      const std::string v = "v" + std::to_string(vehicles[i]);
-      p << (i ? ", " : "") << "data using ";
-      size_t c = 0;
-      for (std::string col : cols) {
-        for (size_t at; (at = col.find('@')) != std::string::npos;) col.replace(at, 1, v);
-        p << (c++ ? ":" : "") << "(" << col << ")";
+    for (const bool mine : {true, false}) {
+      if (!mine && (with.empty() || !both)) break;
+      for (size_t i = 0; i < vehicles.size(); ++i) {
+        const std::string v = "v" + std::to_string(vehicles[i]);
+        p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using ";
+        size_t c = 0;
+        for (std::string col : spec) {
+          for (size_t at; (at = col.find('@')) != std::string::npos;) col.replace(at, 1, v);
+          p << (c++ ? ":" : "") << "(" << col << ")";
+        }
+        const std::string style = vehicle_style(vehicles[i]);
+        p << " with lines lw " << (mine ? "1.5 " : "1 ") << (mine ? style : style.substr(0, style.find(" dt")) + " dt 3")
+          << " title '" << (mine ? "" : with_name + ": ") << (i == 0 ? "leader " : "") << vehicles[i] << "'";
       }
-      p << " with " << style << " title '" << (i == 0 ? "leader " : "") << vehicles[i] << "'";
     }
     return p.str();
   };
   auto vehicle_plot = [&](const std::string& y, const std::string& scale = "") {
     return per_vehicle({"column('t_s')", "column('@" + y + "')" + scale});
   };
+
   std::vector<Figure> figs;
-  // Top view: where the formation flew.
-  gp << "set output '" << (d / "topview.png").string() << "'\nset title 'Top view'\n"
-     << "set xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot "
-     << per_vehicle({"column('@_x_m')", "column('@_y_m')"}) << "\nset size noratio\n";
-  figs.push_back({"topview.png", "Top view of every vehicle's trajectory"});
-  // 3-D.
-  gp << "set output '" << (d / "trajectory3d.png").string() << "'\nset title 'Trajectories in 3-D'\n"
-     << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)'\nset view 60,30\nsplot "
-     << per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, "lines") << "\n";
-  figs.push_back({"trajectory3d.png", "Trajectories in 3-D"});
-  // Altitude.
-  gp << "set output '" << (d / "altitude.png").string() << "'\nset title 'Altitude'\n"
-     << "set xlabel 't (s)'\nset ylabel 'z (m)'\nplot " << vehicle_plot("_z_m")
-     << ", data using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'\n";
-  figs.push_back({"altitude.png", "Altitude of every vehicle and the leader's reference"});
-  // Formation error.
-  gp << "set output '" << (d / "formation_error.png").string() << "'\nset title 'Formation error (from states)'\n"
-     << "set ylabel '|e_i| (m)'\nset logscale y\nset format y '%g'\nplot ";
-  for (size_t i = 0; i < followers.size(); ++i)
-    gp << (i ? ", " : "") << "data using 't_s':(column('f" << followers[i]
-       << "_err_m') > 1e-6 ? column('f" << followers[i] << "_err_m') : 1e-6) with lines title 'follower "
-       << followers[i] << "'";
-  gp << "\nunset logscale y\nset format y '% h'\n";
-  figs.push_back({"formation_error.png", "Formation error of each follower (log scale)"});
-  // Separation.
-  gp << "set output '" << (d / "separation.png").string() << "'\nset title 'Minimum pairwise separation'\n"
-     << "set ylabel 'distance (m)'\nset yrange [0:*]\nplot data using 't_s':'min_sep_m' with lines lw 1.5 title 'min separation', "
-     << min_sep << " with lines dt 2 lc rgb 'red' title 'limit " << min_sep << " m'\nset yrange [*:*]\n";
-  figs.push_back({"separation.png", "Minimum separation between any two vehicles"});
-  // Attitude.
-  gp << "set output '" << (d / "attitude.png").string() << "'\nset multiplot layout 2,1 title 'Attitude'\n"
-     << "set title 'roll'\nset ylabel 'deg'\nplot " << vehicle_plot("_roll_rad", "*180/pi")
-     << "\nset title 'pitch'\nplot " << vehicle_plot("_pitch_rad", "*180/pi") << "\nunset multiplot\n";
-  figs.push_back({"attitude.png", "Roll and pitch of every vehicle"});
-  if (link) {
-    gp << "set output '" << (d / "link.png").string() << "'\nset title 'Age of each vehicle''s latest sample at the monitor'\n"
-       << "set ylabel 'age (s, wall clock)'\nset logscale y\nplot ";
-    for (size_t i = 0; i < vehicles.size(); ++i)
-      gp << (i ? ", " : "") << "'" << (d / "link.csv").string() << "' using 't_s':'v" << vehicles[i]
-         << "_age_s' with lines title '" << vehicles[i] << "'";
-    gp << "\nunset logscale y\n";
-    figs.push_back({"link.png", "Age of each vehicle's latest state sample at the monitor"});
+  auto figure = [&](const std::string& file, const std::string& title, const std::string& body) {
+    figs.push_back({file, title, "set output '" + gp_quote((d / file).string()) + "'\n" + body + "\n"});
+  };
+  // Top view, equal scales: where the formation flew.
+  figure("topview.png", "Top view of every vehicle's trajectory",
+         "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot " +
+             per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
+  // 3-D, with the height axis at least 2 m: a level flight is drawn level.
+  const std::string zr = range_of(series("_z_m"), 2.0);
+  figure("trajectory3d.png", "Trajectories in 3-D",
+         "set title 'Trajectories in 3-D'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel offset 2\n"
+         "set format z '%g'\nset zrange " + zr + "\nset view 60,30\nsplot " +
+             per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
+  // Altitude, at least 2 m of axis.
+  std::vector<const std::vector<double>*> alt = series("_z_m");
+  alt.push_back(cols.get("alt_ref_m"));
+  figure("altitude.png", "Altitude of every vehicle and the leader's reference",
+         "set title 'Altitude'\nset xlabel 't (s)'\nset ylabel 'z (m)'\nset format y '%g'\nset yrange " + range_of(alt, 2.0) +
+             "\nplot " + vehicle_plot("_z_m") + ", data" + ev +
+             " using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'");
+  // Formation error, each follower in its vehicle's colour.
+  {
+    std::ostringstream p;
+    for (const bool mine : {true, false}) {
+      if (!mine && with.empty()) break;
+      for (size_t i = 0; i < followers.size(); ++i) {
+        const std::string f = "f" + std::to_string(followers[i]) + "_err_m";
+        const std::string style = vehicle_style(followers[i]);
+        p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using 't_s':(column('" << f
+          << "') > 1e-6 ? column('" << f << "') : 1e-6) with lines "
+          << (mine ? style : style.substr(0, style.find(" dt")) + " dt 3") << " title '"
+          << (mine ? "" : with_name + ": ") << "follower " << followers[i] << "'";
+      }
+    }
+    if (!followers.empty())
+      figure("formation_error.png", "Formation error of each follower (log scale)",
+             "set title 'Formation error (from true states)'\nset xlabel 't (s)'\nset ylabel '|e_i| (m)'\nset logscale y\n"
+             "set format y '%g'\nplot " + p.str());
   }
-  if (has_pair) {
-    // The closest pair: their distance against the safe radius, and (avoidance runs) the
-    // geometry of the encounter while within the caution radius.
-    const std::string A = "v" + std::to_string(pa), B = "v" + std::to_string(pb);
+  // Separation.
+  figure("separation.png", "Minimum separation between any two vehicles",
+         "set title 'Minimum pairwise separation'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data" +
+             ev + " using 't_s':'min_sep_m' with lines lw 1.5 lc rgb 'black' title 'min separation'" +
+             (with.empty() ? "" : ", other" + ev + " using 't_s':'min_sep_m' with lines dt 3 lc rgb 'gray40' title '" +
+                                      with_name + "'") +
+             ", " + std::to_string(min_sep) + " with lines dt 2 lc rgb 'red' title 'limit'");
+  // Attitude, at least 1 degree of axis.
+  const std::string roll_r = range_of(series("_roll_rad"), 1.0, 180.0 / M_PI),
+                    pitch_r = range_of(series("_pitch_rad"), 1.0, 180.0 / M_PI);
+  figure("attitude.png", "Roll and pitch of every vehicle",
+         "set multiplot layout 2,1 title 'Attitude'\nset xlabel 't (s)'\nset title 'roll'\nset ylabel 'deg'\nset yrange " +
+             roll_r + "\nplot " + vehicle_plot("_roll_rad", "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
+             "\nplot " + vehicle_plot("_pitch_rad", "*180/pi") + "\nunset multiplot");
+  if (link) {
+    std::ostringstream p;
+    for (size_t i = 0; i < vehicles.size(); ++i)
+      p << (i ? ", " : "") << "'" << gp_quote((d / "link.csv").string()) << "'" << ev << " using 't_s':'v" << vehicles[i]
+        << "_age_s' with lines " << vehicle_style(vehicles[i]) << " title '" << vehicles[i] << "'";
+    figure("link.png", "Age of each vehicle's latest state sample at the monitor (wall clock)",
+           "set title 'Age of each vehicle''s latest sample at the monitor'\nset xlabel 't (s)'\n"
+           "set ylabel 'age (s, wall clock)'\nset logscale y\nplot " + p.str());
+  }
+  if (pair) {
+    // The closest pair within the caution radius: their distance against the safe radius,
+    // the encounter's geometry, and their paths relative to the leader, zoomed on it.
+    const std::string A = "v" + std::to_string(pa), B = "v" + std::to_string(pb), L = "v" + std::to_string(vehicles.front());
     const double safe = avoidance ? number_at(summary, "/metrics/avoidance/safe_radius_m", min_sep) : min_sep;
-    const double caution = number_at(summary, "/metrics/avoidance/caution_radius_m", 3.0);
-    gp << "rho(x) = sqrt((column('" << B << "_x_m') - column('" << A << "_x_m'))**2 + (column('" << B
-       << "_y_m') - column('" << A << "_y_m'))**2)\n";
-    gp << "set output '" << (d / "pair.png").string() << "'\nset title 'Closest pair: vehicles " << pa << " and " << pb
-       << "'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data using 't_s':(rho(0)) with lines lw 1.5 title 'this run'";
-    if (!with.empty()) gp << ", '" << other.string() << "' using 't_s':(rho(0)) with lines dt 3 title '" << with << "'";
-    gp << ", " << safe << " with lines dt 2 lc rgb 'red' title 'safe radius'\nset yrange [*:*]\n";
-    figs.push_back({"pair.png", "Distance between the closest pair over time, with the safe radius"});
+    const Columns pc = read_columns(csv, {"t_s", A + "_x_m", A + "_y_m", B + "_x_m", B + "_y_m", L + "_x_m", L + "_y_m"});
+    const auto& t = pc.data.at("t_s");
+    double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
+    std::vector<double> rx, ry;  // the pair relative to the leader, during the encounter
+    for (std::size_t i = 0; i < pc.rows; ++i) {
+      const double dx = pc.data.at(B + "_x_m")[i] - pc.data.at(A + "_x_m")[i];
+      const double dy = pc.data.at(B + "_y_m")[i] - pc.data.at(A + "_y_m")[i];
+      if (!(std::hypot(dx, dy) <= caution)) continue;
+      t0 = std::min(t0, t[i]);
+      t1 = std::max(t1, t[i]);
+      for (const std::string& v : {A, B}) {
+        rx.push_back(pc.data.at(v + "_x_m")[i] - pc.data.at(L + "_x_m")[i]);
+        ry.push_back(pc.data.at(v + "_y_m")[i] - pc.data.at(L + "_y_m")[i]);
+      }
+    }
+    char window[96];
+    std::snprintf(window, sizeof window, "[%.6g:%.6g]", t0 - 2.0, t1 + 2.0);
+    const std::string rho = "rho(x) = sqrt((column('" + B + "_x_m') - column('" + A + "_x_m'))**2 + (column('" + B +
+                            "_y_m') - column('" + A + "_y_m'))**2)\n";
+    figure("pair.png", "Distance between the closest pair over time, with the safe radius",
+           rho + "set title 'Closest pair: vehicles " + std::to_string(pa) + " and " + std::to_string(pb) +
+               "'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data" + ev +
+               " using 't_s':(rho(0)) with lines lw 1.5 lc rgb 'black' title 'this run'" +
+               (with.empty() ? "" : ", other" + ev + " using 't_s':(rho(0)) with lines dt 3 lc rgb 'gray40' title '" +
+                                        with_name + "'") +
+               ", " + std::to_string(safe) + " with lines dt 2 lc rgb 'red' title 'safe radius', " +
+               std::to_string(caution) + " with lines dt 4 lc rgb 'orange' title 'caution radius'");
     if (avoidance) {
       // lambda: angle from the LOS (A to B) to A's velocity relative to B; beta: cone half-angle.
-      gp << "lam(x) = (rx = column('" << B << "_x_m') - column('" << A << "_x_m'), ry = column('" << B << "_y_m') - column('"
-         << A << "_y_m'), Vx = column('" << A << "_vx_mps') - column('" << B << "_vx_mps'), Vy = column('" << A
-         << "_vy_mps') - column('" << B << "_vy_mps'), atan2(rx*Vy - ry*Vx, rx*Vx + ry*Vy) * 180/pi)\n";
-      gp << "set output '" << (d / "angles.png").string() << "'\nset title 'Encounter geometry of vehicles " << pa << " and "
-         << pb << " within the caution radius (" << caution << " m)'\nset ylabel 'angle (deg)'\nplot data using 't_s':(rho(0) <= "
-         << caution << " ? lam(0) : NaN) with lines lw 1.5 title 'lambda (LOS to relative velocity)', data using 't_s':(rho(0) <= "
-         << caution << " ? asin(" << safe << "/rho(0) < 1 ? " << safe << "/rho(0) : 1)*180/pi : NaN) with lines dt 2 title '+beta (cone)', "
-         << "data using 't_s':(rho(0) <= " << caution << " ? -asin(" << safe << "/rho(0) < 1 ? " << safe
-         << "/rho(0) : 1)*180/pi : NaN) with lines dt 2 title '-beta'\n";
-      figs.push_back({"angles.png", "LOS-to-relative-velocity angle against the collision cone, within the caution radius"});
+      const std::string lam = "lam(x) = (rx = column('" + B + "_x_m') - column('" + A + "_x_m'), ry = column('" + B +
+                              "_y_m') - column('" + A + "_y_m'), Vx = column('" + A + "_vx_mps') - column('" + B +
+                              "_vx_mps'), Vy = column('" + A + "_vy_mps') - column('" + B +
+                              "_vy_mps'), atan2(rx*Vy - ry*Vx, rx*Vx + ry*Vy) * 180/pi)\n";
+      const std::string c = std::to_string(caution), s = std::to_string(safe);
+      figure("angles.png", "LOS-to-relative-velocity angle against the collision cone, over the encounter",
+             rho + lam + "set title 'Encounter of vehicles " + std::to_string(pa) + " and " + std::to_string(pb) +
+                 " within the caution radius (" + c + " m)'\nset xlabel 't (s)'\nset xrange " + window +
+                 "\nset ylabel 'angle (deg)'\nplot data using 't_s':(rho(0) <= " + c +
+                 " ? lam(0) : NaN) with lines lw 1.5 lc rgb 'black' title 'lambda (LOS to relative velocity)', "
+                 "data using 't_s':(rho(0) <= " + c + " ? asin(" + s + "/rho(0) < 1 ? " + s +
+                 "/rho(0) : 1)*180/pi : NaN) with lines dt 2 lc rgb 'red' title '+beta (cone)', data using 't_s':(rho(0) <= " +
+                 c + " ? -asin(" + s + "/rho(0) < 1 ? " + s + "/rho(0) : 1)*180/pi : NaN) with lines dt 2 lc rgb 'red' title '-beta'");
     }
-    // The pair seen from the leader (positions minus the leader's): the swap paths and the
-    // dodge, in this run and (--with) the other.
-    const std::string L = "v" + std::to_string(vehicles.front());
-    gp << "set output '" << (d / "pair_paths.png").string() << "'\nset title 'Vehicles " << pa << " and " << pb
-       << " relative to the leader" << (with.empty() ? std::string() : ": this run (solid), " + with + " (dashed)")
-       << "' noenhanced\nset xlabel 'x - x(leader) (m)'\nset ylabel 'y - y(leader) (m)'\nset xtics 0.5\nset size ratio -1\nplot ";
+    // Paths relative to the leader, on equal axes around the encounter.
+    std::vector<const std::vector<double>*> xs = {&rx}, ys = {&ry};
+    std::string xr = range_of(xs, 2.0), yr = range_of(ys, 2.0);
+    {  // equal spans, so that the geometry is not squashed
+      double x0, x1, y0, y1;
+      std::sscanf(xr.c_str(), "[%lf:%lf]", &x0, &x1);
+      std::sscanf(yr.c_str(), "[%lf:%lf]", &y0, &y1);
+      const double span = std::max(x1 - x0, y1 - y0), cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+      char b[128];
+      std::snprintf(b, sizeof b, "[%.6g:%.6g]", cx - span / 2, cx + span / 2);
+      xr = b;
+      std::snprintf(b, sizeof b, "[%.6g:%.6g]", cy - span / 2, cy + span / 2);
+      yr = b;
+    }
+    std::ostringstream p;
     for (const std::string& v : {A, B}) {
+      const int id = std::stoi(v.substr(1));
       auto rel = [&](const std::string& src) {
         return src + " using (column('" + v + "_x_m') - column('" + L + "_x_m')):(column('" + v + "_y_m') - column('" + L +
                "_y_m'))";
       };
-      gp << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 title '" << v << "'";
-      if (!with.empty()) gp << ", " << rel("'" + other.string() + "'") << " with lines dt 3 title '" << v << " (other)'";
+      const std::string style = vehicle_style(id);
+      p << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 " << style << " title 'vehicle " << id << "'";
+      if (!with.empty())
+        p << ", " << rel("other") << " with lines " << style.substr(0, style.find(" dt")) << " dt 3 title '" << with_name
+          << ": vehicle " << id << "'";
     }
-    gp << "\nset size noratio\nset xtics autofreq\n";
-    figs.push_back({"pair_paths.png", "The closest pair's paths relative to the leader"});
+    figure("pair_paths.png", "The closest pair's paths relative to the leader, around the encounter",
+           "set title 'Vehicles " + std::to_string(pa) + " and " + std::to_string(pb) + " relative to the leader" +
+               (with.empty() ? std::string() : ": this run (solid), " + with_name + " (dotted)") +
+               "'\nset xlabel 'x - x(leader) (m)'\nset ylabel 'y - y(leader) (m)'\nset size ratio -1\nset xrange " + xr +
+               "\nset yrange " + yr + "\nplot " + p.str());
   }
-  const fs::path script = d / "plots.gp";
-  std::ofstream(script) << gp.str();
-  const std::string cmd = "gnuplot '" + script.string() + "' 2> '" + (d / "plots.log").string() + "'";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::cerr << "error: gnuplot failed (" << (d / "plots.log").string() << "):\n" << slurp(d / "plots.log");
-    return 3;
+  // Each figure by its own gnuplot run, with a progress line.
+  std::ofstream(d / "plots.gp") << preamble;
+  for (std::size_t i = 0; i < figs.size(); ++i) {
+    if (!quiet) std::fprintf(stderr, "plot: %zu/%zu %s\n", i + 1, figs.size(), figs[i].file.c_str());
+    const fs::path script = d / ("plot-" + figs[i].file + ".gp");
+    std::ofstream(script) << preamble << figs[i].script;
+    std::ofstream(d / "plots.gp", std::ios::app) << "\n# " << figs[i].file << "\n" << figs[i].script;
+    const std::string cmd = "gnuplot '" + script.string() + "' 2>> '" + (d / "plots.log").string() + "'";
+    const int rc = std::system(cmd.c_str());
+    fs::remove(script);
+    if (rc != 0) {
+      std::cerr << "error: gnuplot failed on " << figs[i].file << " (" << (d / "plots.log").string() << "):\n"
+                << slurp(d / "plots.log");
+      return 3;
+    }
   }
+  // index.html: the figures in a grid, the whole summary, and what made the run.
+  const nlohmann::json made = summary.value("run", nlohmann::json::object());
   std::ofstream html(d / "index.html");
   html << "<!doctype html><html><head><meta charset='utf-8'><title>skein run " << html_escape(d.filename().string())
-       << "</title><style>body{font-family:sans-serif;margin:2em}img{max-width:48%;margin:1%}"
-          "pre{background:#f4f4f4;padding:1em;float:right;width:40%;overflow:auto}</style></head><body>"
-       << "<h1>skein run: " << html_escape(d.string()) << "</h1><pre>" << html_escape(slurp(d / "summary.txt"))
-       << "\n" << html_escape(summary.dump(2)) << "</pre>";
-  for (const auto& f : figs) html << "<figure><img src='" << f.file << "' alt='" << f.title << "'><figcaption>" << f.title << "</figcaption></figure>";
-  html << "</body></html>\n";
+       << "</title><style>body{font-family:sans-serif;margin:2em}"
+          ".grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(480px,1fr));gap:1em}"
+          "figure{margin:0}img{width:100%}pre{background:#f4f4f4;padding:1em;white-space:pre-wrap}"
+          "details{margin:1em 0}</style></head><body>"
+       << "<h1>skein run: " << html_escape(d.string()) << "</h1>";
+  if (!made.empty())
+    html << "<p>Made by <code>" << html_escape(made.value("program", "?")) << "</code> (" << html_escape(made.value("version", "?"))
+         << ") on " << html_escape(made.value("host", "?")) << " at " << html_escape(made.value("start_utc", "?"))
+         << ":<br><code>" << html_escape(made.value("command", "?")) << "</code></p>";
+  html << "<pre>" << html_escape(slurp(d / "summary.txt")) << "</pre><div class='grid'>";
+  for (const auto& f : figs)
+    html << "<figure><img src='" << html_escape(f.file) << "' alt='" << html_escape(f.title) << "'><figcaption>"
+         << html_escape(f.title) << "</figcaption></figure>";
+  html << "</div><details><summary>summary.json</summary><pre>" << html_escape(summary.dump(2)) << "</pre></details>"
+       << "</body></html>\n";
   if (!quiet) std::cout << "figures: " << (d / "index.html").string() << "\n";
   return 0;
 }

@@ -197,6 +197,21 @@ void print_tail(const fs::path& log, int lines) {
 
 }  // namespace
 
+/// summary.json says skein run made the run (the monitor's own provenance kept beside).
+void record_provenance(const fs::path& out, const RunOptions& o) {
+  std::ifstream in(out / "summary.json");
+  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  in.close();
+  if (s.is_discarded() || o.made_by.is_null()) return;
+  nlohmann::json run = o.made_by;
+  run["mode"] = o.mode;
+  run["speed"] = o.speed;
+  run["domain"] = o.domain;
+  if (s.contains("run")) run["monitor"] = s["run"];
+  s["run"] = run;
+  std::ofstream(out / "summary.json") << s.dump(2) << '\n';
+}
+
 /// A run an agent refused (exit 2): its summary says REFUSED, not the STOPPED of the
 /// monitor that was told to stop, nor a verdict on a flight that was not flown as specified.
 void label_refused(const fs::path& out) {
@@ -291,6 +306,7 @@ int run_swarm(RunOptions o) {
     std::vector<std::string> args = {bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out,
                                      "--domain", domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)};
     if (resume) args.push_back("--resume");
+    if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
     const pid_t pid = spawn(args, logs / "monitor.log", &err);
     alive[pid] = "monitor";
     tees.emplace_back([&, err] {
@@ -299,7 +315,7 @@ int run_swarm(RunOptions o) {
       for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) {
         log.write(buf, n);
         log.flush();
-        if (tty) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
+        if (!o.quiet) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
       }
       close(err);
     });
@@ -421,6 +437,7 @@ int run_swarm(RunOptions o) {
   int rebuilt = -1;
   if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
   if (refused) label_refused(out);
+  record_provenance(out, o);
   if (!o.quiet) {
     std::ifstream s(out / "summary.txt");
     if (s) std::cout << s.rdbuf();

@@ -6,7 +6,7 @@ target_compile_definitions(skein_process PRIVATE
 
 # The shared skeleton of the process shells (command line, scenario, guarded run) and the
 # vehicle's black box.
-skein_library(skein_shell SOURCES src/shell.cpp src/blackbox.cpp DEPS skein_process skein_config CLI11::CLI11)
+skein_library(skein_shell SOURCES src/shell.cpp src/blackbox.cpp DEPS skein_process skein_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The version every program prints (--version): the project's, and the git revision the
 # build was configured at.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

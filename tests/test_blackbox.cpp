@@ -48,6 +48,7 @@ agent::VehicleStateMsg random_message(plant::Rng& g) {
   m.max_lateness_ms = d();
   m.avoiding_id = static_cast<std::int32_t>(g.next_u64() % 20) - 1;
   m.avoid_accel_mps2 = Eigen::Vector2d(d(), d());
+  m.consensus_m = Eigen::Vector2d(d(), d());
   m.truth_p_W = v3();
   m.truth_v_W = v3();
   return m;
@@ -82,6 +83,8 @@ void expect_equal(const agent::VehicleStateMsg& a, const agent::VehicleStateMsg&
   EXPECT_EQ(a.avoiding_id, b.avoiding_id);
   EXPECT_TRUE(same_bits(a.avoid_accel_mps2(0), b.avoid_accel_mps2(0)));
   EXPECT_TRUE(same_bits(a.avoid_accel_mps2(1), b.avoid_accel_mps2(1)));
+  EXPECT_TRUE(same_bits(a.consensus_m(0), b.consensus_m(0)));
+  EXPECT_TRUE(same_bits(a.consensus_m(1), b.consensus_m(1)));
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ agent::VehicleStateMsg sample_state() {
   m.formation_error_m << 0.001, -0.002, 0.0003;
   m.avoiding_id = 4;
   m.avoid_accel_mps2 << -1.25, 0.5;
+  m.consensus_m << 0.125, -0.0625;
   return m;
 }
 }  // namespace
@@ -66,6 +67,7 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.formation_error_m, m.formation_error_m);
   EXPECT_EQ(back.avoiding_id, m.avoiding_id);
   EXPECT_EQ(back.avoid_accel_mps2, m.avoid_accel_mps2);
+  EXPECT_EQ(back.consensus_m, m.consensus_m);
 }
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {

@@ -360,6 +360,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   } else if (age_s > sc_.controller.reference_timeout_s + 1e-9) {
     mode = Mode::Extrapolating;
   }
+  out->state.consensus_m.setZero();
   if (mode == Mode::Hover) {
     if (!st->hovering) st->hover_point_W = x.p_W;
     st->hovering = true;
@@ -386,6 +387,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     out->state.formation_error_m = e;
     const double scale = out->avoidance.threats > 0 ? sc_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
     const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, sc_.controller.consensus);
+    out->state.consensus_m = c;
     for (int m = 0; m < Np; ++m) {
       ref->sample(k + m + 1, &p, &v);
       ws->refs_x.col(m) << p.x() + c.x(), v.x();

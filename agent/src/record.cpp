@@ -41,6 +41,7 @@ void visit(M& m, F&& f) {
   f("max_lateness_ms", m.max_lateness_ms);
   f("avoiding_id", m.avoiding_id);
   vec("avoid_a", "_mps2", m.avoid_accel_mps2, 2);
+  vec("consensus_", "_m", m.consensus_m, 2);
   vec("truth_", "_m", m.truth_p_W, 3);
   vec("truth_v", "_mps", m.truth_v_W, 3);
 }

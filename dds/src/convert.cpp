@@ -36,6 +36,7 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->max_lateness_ms = m.max_lateness_ms;
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
+  w->consensus_W_m = skein_msg_Vec3{m.consensus_m.x(), m.consensus_m.y(), 0.0};
   w->truth_p_W_m = v3(m.truth_p_W);
   w->truth_v_W_mps = v3(m.truth_v_W);
 }
@@ -49,7 +50,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
                                   &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
-                                  &w.truth_p_W_m, &w.truth_v_W_mps})
+                                  &w.consensus_W_m, &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0)
@@ -77,6 +78,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->truth_v_W = v3(w.truth_v_W_mps);
   m->avoiding_id = w.avoiding_id;
   m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
+  m->consensus_m = Eigen::Vector2d(w.consensus_W_m.x, w.consensus_W_m.y);
   return {};
 }
 

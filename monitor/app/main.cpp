@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -42,6 +43,7 @@ struct Options {
   bool quiet = false;
   bool force = false;
   bool resume = false;  // record a mission already under way (a restarted monitor)
+  bool live = false;    // the redrawn live line even when stderr is not a terminal
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -76,7 +78,7 @@ class Monitor {
         ws_(pp_),
         recorder_(sc, csv),
         link_(link),
-        tty_(isatty(STDERR_FILENO) && !o.quiet) {
+        tty_((isatty(STDERR_FILENO) || o.live) && !o.quiet) {
     states_.attach(ws_);
     refs_.attach(ws_);
     if (link_) {
@@ -220,25 +222,52 @@ class Monitor {
       link_->flush();
     }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
-    show(k, rs);
+    show(k, rs, row);
   }
 
-  void show(std::int64_t k, const skein::monitor::RowSummary& rs) {
+  /// The live line: on a terminal (or with --live, when skein run shows it on its own) a
+  /// line redrawn four times a second; otherwise a log line every 10 % of the flight. Each
+  /// says the flight time, percentage, ETA, the worst formation error and closest pair
+  /// since the last line, the vehicles not tracking, and the silent ones.
+  void show(std::int64_t k, const skein::monitor::RowSummary& rs, const std::vector<sa::VehicleStateMsg>& row) {
     const std::int64_t last = sc_.steps();
     const std::int64_t now = sd::wall_ns();
-    if (tty_) {
-      if (now - shown_ns_ < 250'000'000 && k != last) return;
-      shown_ns_ = now;
-      std::string silent;
-      for (int id : silent_) silent += (silent.empty() ? "" : ",") + std::to_string(id);
-      std::fprintf(stderr, "\r%s %5.1f%% t=%6.1f s  min sep %5.2f m (%d-%d)  max form err %.3f m  silent [%s]   ",
-                   sc_.name.c_str(), 100.0 * static_cast<double>(k) / static_cast<double>(last), rs.t_s,
-                   rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m, silent.c_str());
-      std::fflush(stderr);
-    } else if (!o_.quiet && (k % std::max<std::int64_t>(1, last / 10) == 0 || k == last)) {
-      sp::log("t = %.1f s: min separation %.2f m (%d-%d), max formation error %.3f m", rs.t_s,
-              rs.min_separation_m, rs.pair[0], rs.pair[1], rs.max_formation_error_m);
+    if (first_row_ns_ == 0) first_row_ns_ = now;
+    worst_err_ = std::max(worst_err_, rs.max_formation_error_m);
+    if (rs.min_separation_m < closest_) {
+      closest_ = rs.min_separation_m;
+      closest_pair_[0] = rs.pair[0];
+      closest_pair_[1] = rs.pair[1];
     }
+    for (const sa::VehicleStateMsg& m : row)
+      if (m.mode != sa::Mode::Tracking) not_tracking_[m.vehicle_id] = m.mode;
+    const bool due = tty_ ? now - shown_ns_ >= 250'000'000 || k == last
+                          : !o_.quiet && (k % std::max<std::int64_t>(1, last / 10) == 0 || k == last);
+    if (!due) return;
+    shown_ns_ = now;
+    const double done = last > 0 ? static_cast<double>(k) / static_cast<double>(last) : 1.0;
+    const double elapsed_s = static_cast<double>(now - first_row_ns_) * 1e-9;
+    const double eta_s = done > 0.01 ? elapsed_s * (1.0 - done) / done : 0.0;
+    std::string silent, modes;
+    for (int id : silent_) silent += (silent.empty() ? "" : ",") + std::to_string(id);
+    for (const auto& [id, m] : not_tracking_) modes += (modes.empty() ? "" : " ") + std::to_string(id) + ":" + sa::to_string(m);
+    char closest[48] = "-";
+    if (std::isfinite(closest_))
+      std::snprintf(closest, sizeof closest, "%.2f m (%d-%d)", closest_, closest_pair_[0], closest_pair_[1]);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%s %5.1f%% t=%6.1f s ETA %4.0f s | closest %s | worst form err %.3f m | not tracking [%s] | silent [%s]",
+                  sc_.name.c_str(), 100.0 * done, rs.t_s, eta_s, closest, worst_err_, modes.c_str(), silent.c_str());
+    if (tty_) {
+      std::fprintf(stderr, "\r%s\033[K", line);
+      std::fflush(stderr);
+    } else {
+      sp::log("%s", line);
+    }
+    worst_err_ = 0.0;
+    closest_ = std::numeric_limits<double>::infinity();
+    closest_pair_[0] = closest_pair_[1] = -1;
+    not_tracking_.clear();
   }
 
   int record() {
@@ -314,6 +343,11 @@ class Monitor {
   std::int64_t shown_ns_ = 0;
   std::string link_row_;
   std::int64_t started_ns_ = sd::wall_ns();
+  // The live line's accumulators since its last update.
+  std::int64_t first_row_ns_ = 0;
+  double worst_err_ = 0.0, closest_ = std::numeric_limits<double>::infinity();
+  int closest_pair_[2] = {-1, -1};
+  std::map<int, sa::Mode> not_tracking_;
 };
 
 }  // namespace
@@ -340,6 +374,7 @@ int main(int argc, char** argv) {
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress display");
+  app.add_flag("--live", o.live, "The redrawn live line even when stderr is not a terminal (skein run on a terminal)");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
                                      "mission that started before this monitor is refused as a busy domain");
@@ -378,6 +413,9 @@ int main(int argc, char** argv) {
     }
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
     skein::monitor::Summary s = m.summary();
+    s.run = sp::provenance("skein-monitor", argc, argv);
+    s.run["mode"] = o.mode;
+    s.run["speed"] = s.link.value("speed", nlohmann::json());
     if (rc == sp::kExitInterrupted) {
       s.outcome = "stopped";
       s.pass = false;

@@ -19,7 +19,8 @@ void put(std::ostream& os, double v) {
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
-                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term"};
+                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term",
+                              "consensus_x_m", "consensus_y_m"};
 
 }  // namespace
 
@@ -86,8 +87,9 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   for (int id : ids_)
     for (const char* c : kVehicleCols) os << ",v" << id << '_' << c;
   for (int id : followers_)
-    os << ",f" << id << "_err_x_m,f" << id << "_err_y_m,f" << id << "_err_z_m,f" << id << "_err_m";
-  os << ",alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
+    os << ",f" << id << "_err_x_m,f" << id << "_err_y_m,f" << id << "_err_z_m,f" << id << "_err_m,f" << id
+       << "_des_x_m,f" << id << "_des_y_m,f" << id << "_des_z_m";
+  os << ",path_ref_x_m,path_ref_y_m,alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
 }
 
 RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
@@ -146,7 +148,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   const bool turn_window = window_has(turning_, k) && !recovering;
   const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
-  heading_ = path_.at(t).tangent_W;
+  const agent::PathSample reference = path_.at(t);
+  heading_ = reference.tangent_W;
   if (csv_) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.4f", t);
@@ -172,6 +175,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(row, s.avoid_accel_mps2.y());
       put(row, (s.p_W - s.truth_p_W).norm());
       row << ',' << agent::to_string(s.role) << ',' << s.term;
+      put(row, s.consensus_m.x());
+      put(row, s.consensus_m.y());
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
@@ -193,7 +198,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const int id = followers_[i];
     const auto it = by_id.find(id);
     if (!L || it == by_id.end() || it->second == L) {
-      if (csv_) row << ",,,,";
+      if (csv_) row << ",,,,,,,";
       continue;
     }
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
@@ -214,6 +219,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     if (csv_) {
       for (int c = 0; c < 3; ++c) put(row, e(c));
       put(row, en);
+      for (int c = 0; c < 3; ++c) put(row, des(c));
     }
   }
   t_series_.push_back(t);
@@ -251,6 +257,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     running_.min_separation_t_s = t;
   }
   if (csv_) {
+    put(row, reference.p_W.x());
+    put(row, reference.p_W.y());
     put(row, as.z_m);
     if (std::isfinite(alt_err)) put(row, alt_err); else row << ',';
     if (pa >= 0) {
@@ -446,6 +454,7 @@ nlohmann::json Summary::to_json() const {
           {"caution_radius_m", json_value(caution_radius_m)},
           {"vehicles", av}}}}}};
   if (!link.is_null()) out["link"] = link;
+  if (!run.is_null()) out["run"] = run;
   return out;
 }
 

@@ -1,6 +1,9 @@
 #include "skein/process/shell.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <ctime>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -84,6 +87,30 @@ std::string unknown_token(CLI::App& app, int argc, char** argv) {
 
 std::string version() {
   return std::string("skein ") + SKEIN_VERSION + " (git " + SKEIN_GIT_REVISION + ")";
+}
+
+nlohmann::json provenance(const std::string& program, int argc, char** argv) {
+  std::string command;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                                         "_-./=,:@+") == std::string::npos;
+    if (!plain) {
+      std::string q = "'";
+      for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      a = q + "'";
+    }
+    command += (i ? " " : "") + a;
+  }
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  char when[32] = "";
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return {{"program", program},     {"version", version()}, {"command", command},
+          {"host", std::string(host)}, {"start_utc", when},    {"pid", static_cast<long long>(getpid())}};
 }
 
 CLI::Validator finite_in(double lo, double hi, bool lo_open) {

@@ -45,6 +45,7 @@ struct VehicleStateMsg {
   double max_lateness_ms = 0.0;
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
+  Eigen::Vector2d consensus_m = Eigen::Vector2d::Zero();         // followers: the consensus term added to the reference, world x, y
   // The simulation's ground truth, for the monitor and the metrics only: no controller
   // reads these (p_W and v_W above are what the vehicle believes).
   Eigen::Vector3d truth_p_W = Eigen::Vector3d::Zero();

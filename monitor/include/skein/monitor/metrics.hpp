@@ -123,6 +123,7 @@ struct Summary {
   // was refused by the swarm); empty: "pass" or "fail" by the criteria.
   std::string outcome;
   nlohmann::json link;  // distributed runs: the monitor's message statistics (an object), else null
+  nlohmann::json run;   // what made the run (program, version, command, mode, speed, host, start), or null
 
   /// summary.json (docs/metrics.md); a non-finite number is written as null.
   nlohmann::json to_json() const;

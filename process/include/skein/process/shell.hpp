@@ -10,6 +10,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "skein/agent/scenario.hpp"
 
@@ -23,6 +24,10 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv);
 
 /// "skein 0.6.0 (git <revision the build was configured at>)".
 std::string version();
+
+/// What made a run, for its summary.json ("run"): program, version, command line (argv
+/// joined, each argument quoted when it needs it), host, start time (UTC, ISO 8601), pid.
+nlohmann::json provenance(const std::string& program, int argc, char** argv);
 
 /// A number option's check: finite (no NaN, no inf) and inside [lo, hi] ((lo, hi] when
 /// lo_open).
