@@ -272,7 +272,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   const std::string zr = range_of(series("_z_m"), 2.0);
   figure("trajectory3d.png", "Trajectories in 3-D",
          "set title 'Trajectories in 3-D'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel offset 2\n"
-         "set format z '%g'\nset zrange " + zr + "\nset view 60,30\nsplot " +
+         "set format z '%g'\nset zrange " + zr + "\nset ticslevel 0\nset view 60,30\nsplot " +
              per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
   // Altitude, at least 2 m of axis.
   std::vector<const std::vector<double>*> alt = series("_z_m");

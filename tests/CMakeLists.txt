@@ -64,3 +64,6 @@ skein_add_test(test_schema SOURCES test_schema.cpp DEPS skein_config yaml-cpp)
 # Every program's command line, case by case (exit status and message).
 add_test(NAME tool_cli_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_cases.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_cli_cases PROPERTIES TIMEOUT 120 LABELS "tools")
+# skein plot: the figures a run calls for, one colour per vehicle across them.
+add_test(NAME tool_plot_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_figures.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_plot_figures PROPERTIES TIMEOUT 180 LABELS "tools")

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# skein plot on shipped runs: every figure the run calls for is drawn (a PNG that is not
+# empty) and only those (no pair figures for a formation that never comes within the
+# caution radius, no link ages for a lockstep or sim run); one colour and dash per vehicle
+# id across every figure, distinct ids distinct (read from the gnuplot script); legends are
+# not gnuplot markup; index.html names every figure with an escaped alt text.
+set -euo pipefail
+BIN=${1:?usage: plot_figures.sh BUILD_BIN_DIR}
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+"$BIN/skein" sim "$SRC/scenarios/ring12_circuit.yaml" --out "$WORK/ring" -q || true
+"$BIN/skein" sim "$SRC/scenarios/avoidance/headon_off.yaml" --out "$WORK/off" -q || true
+"$BIN/skein" sim "$SRC/scenarios/avoidance/headon.yaml" --out "$WORK/on" -q
+"$BIN/skein" plot "$WORK/ring" -q
+"$BIN/skein" plot "$WORK/on" --with "$WORK/off" -q
+python3 - "$WORK" <<'PY'
+import os, re, sys
+w = sys.argv[1]
+base = ["topview.png", "trajectory3d.png", "altitude.png", "formation_error.png", "separation.png", "attitude.png"]
+expect = {"ring": base, "on": base + ["pair.png", "angles.png", "pair_paths.png"]}
+styles = {}
+for run, figs in expect.items():
+    d = os.path.join(w, run)
+    drawn = sorted(f for f in os.listdir(d) if f.endswith(".png"))
+    assert drawn == sorted(figs), (run, drawn)
+    for f in figs:
+        assert os.path.getsize(os.path.join(d, f)) > 5000, (run, f, "empty figure")
+    gp = open(os.path.join(d, "plots.gp")).read()
+    assert "noenhanced" in gp, "legends must not be gnuplot markup"
+    for m in re.finditer(r"lc rgb '(#[0-9A-Fa-f]{6})' dt (\d+) title '(?:leader |follower |vehicle )?(\d+)'", gp):
+        colour, dt, vid = m.group(1).upper(), m.group(2), int(m.group(3))
+        styles.setdefault(vid, set()).add((colour, dt))
+    html = open(os.path.join(d, "index.html")).read()
+    for f in figs:
+        assert f"src='{f}'" in html, (run, f, "not in index.html")
+    assert "alt='Top view of every vehicle&#39;s trajectory'" in html, "alt text not escaped"
+assert len(styles) >= 12, sorted(styles)
+for vid, s in styles.items():
+    assert len(s) == 1, (vid, s, "a vehicle changes colour between figures")
+pairs = [next(iter(s)) for s in styles.values()]
+assert len(set(pairs)) == len(pairs), "two vehicles share a colour and dash"
+print(f"ok: {len(styles)} vehicles, one style each across every figure; figures as expected")
+PY
