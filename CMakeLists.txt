@@ -37,10 +37,11 @@ find_package(CycloneDDS REQUIRED)
 add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
-add_subdirectory(monitor/app)  # skein-monitor
-add_subdirectory(cli)          # skein: validate, sim, run, plot, sweep
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the monitor's live view (--http)
+add_subdirectory(monitor/app)  # skein-monitor
+add_subdirectory(cli)          # skein: validate, sim, run, plot, sweep
 add_subdirectory(netem)        # skein-netem: a netfilter-queue delay line for real packets
 
 if(SKEIN_BUILD_TESTS)

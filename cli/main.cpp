@@ -132,6 +132,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
   run->add_flag("--force", ro.force, "Clear the output folder if it holds a previous run");
+  run->add_option("--http", ro.http_port, "Serve the monitor's live view at http://127.0.0.1:PORT/ (a browser's top view of the swarm)")
+      ->check(CLI::Range(1, 65535));
   std::vector<std::string> kill_specs, restart_specs;
   auto id_at_time = [](bool monitor_ok) {
     return [monitor_ok](const std::string& v) -> std::string {

@@ -305,8 +305,9 @@ int run_swarm(RunOptions o) {
     int err = -1;
     std::vector<std::string> args = {bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out,
                                      "--domain", domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)};
-    if (resume) args.push_back("--resume");
+    if (resume) args.insert(args.end(), {"--resume", "--force"});  // the first one's files were moved aside
     if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
+    if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
     const pid_t pid = spawn(args, logs / "monitor.log", &err);
     alive[pid] = "monitor";
     tees.emplace_back([&, err] {

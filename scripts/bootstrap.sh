@@ -9,6 +9,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps python3 nftables iptables libnetfilter-queue-dev
+  libcpp-httplib-dev                # the monitor's live view (--http)
+  chromium                          # the live view's test loads the page headless
   docker.io docker-compose          # the docker-compose test starts its own engine
 )
 

@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <cinttypes>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +27,9 @@
 #include "skein/dds/rendezvous.hpp"
 #include "skein/dds/sample_history.hpp"
 #include "skein/monitor/metrics.hpp"
+#include "live_page.hpp"
+// Last: httplib.h pulls in <resolv.h>, whose `_res` macro would break Eigen's headers.
+#include <httplib.h>
 
 namespace fs = std::filesystem;
 namespace sd = skein::dds;
@@ -44,6 +50,7 @@ struct Options {
   bool force = false;
   bool resume = false;  // record a mission already under way (a restarted monitor)
   bool live = false;    // the redrawn live line even when stderr is not a terminal
+  std::string http;     // the live view: HOST:PORT or PORT (host 127.0.0.1); empty: none
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -59,10 +66,72 @@ nlohmann::json stats_json(const sd::TopicStats& s) {
             {"max", json_value(s.latency_percentile_us(1.0))}}}};
 }
 
+/// The live view (--http): a loopback web server with the page (live_page.hpp), the newest
+/// snapshot at /state and every new one at /events (server-sent events). The recording
+/// thread only swaps a string under a mutex; the server's own threads do the rest.
+class LiveView {
+ public:
+  LiveView(const std::string& host, int port) {
+    srv_.Get("/", [](const httplib::Request&, httplib::Response& r) {
+      r.set_content(skein::monitor_app::kLivePage, "text/html; charset=utf-8");
+    });
+    srv_.Get("/state", [this](const httplib::Request&, httplib::Response& r) {
+      std::lock_guard<std::mutex> lock(m_);
+      r.set_content(snapshot_.empty() ? "{}" : snapshot_, "application/json");
+    });
+    srv_.Get("/events", [this](const httplib::Request&, httplib::Response& r) {
+      r.set_header("Cache-Control", "no-cache");
+      r.set_chunked_content_provider("text/event-stream", [this, seen = std::uint64_t{0}](size_t, httplib::DataSink& sink) mutable {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_ || version_ != seen; });
+        if (stopping_) {
+          sink.done();
+          return false;
+        }
+        if (version_ == seen) return sink.write(": idle\n\n", 9);  // a comment keeps the stream alive
+        seen = version_;
+        const std::string event = "data: " + snapshot_ + "\n\n";
+        lock.unlock();
+        return sink.write(event.data(), event.size());
+      });
+    });
+    if (!srv_.bind_to_port(host, port)) throw std::runtime_error("--http: cannot listen on " + host + ":" + std::to_string(port));
+    thread_ = std::thread([this] { srv_.listen_after_bind(); });
+  }
+  ~LiveView() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    srv_.stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  void publish(std::string json) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      snapshot_ = std::move(json);
+      ++version_;
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  httplib::Server srv_;
+  std::thread thread_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::string snapshot_;
+  std::uint64_t version_ = 0;
+  bool stopping_ = false;
+};
+
 class Monitor {
  public:
-  Monitor(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, std::ostream* csv, std::ostream* link)
-      : sc_(sc),
+  Monitor(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, std::ostream* csv, std::ostream* link,
+          LiveView* live)
+      : live_(live),
+        sc_(sc),
         o_(o),
         mode_(mode),
         pp_(o.domain),
@@ -223,6 +292,48 @@ class Monitor {
     }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
     show(k, rs, row);
+    if (live_) publish_live(k, rs, row, now);
+  }
+
+  /// The live view's snapshot, ten times a wall second at most (live_page.hpp reads it).
+  void publish_live(std::int64_t k, const skein::monitor::RowSummary& rs, const std::vector<sa::VehicleStateMsg>& row,
+                    std::int64_t now) {
+    if (now - live_ns_ < 100'000'000 && k != sc_.steps()) return;
+    live_ns_ = now;
+    nlohmann::json vs = nlohmann::json::array();
+    for (int id : ids_) {
+      const auto* r = states_.latest(id);
+      nlohmann::json v = {{"id", id}, {"silent", silent_.count(id) > 0}};
+      for (const sa::VehicleStateMsg& m : row)
+        if (m.vehicle_id == id) {
+          v["x"] = m.truth_p_W.x();
+          v["y"] = m.truth_p_W.y();
+          v["z"] = m.truth_p_W.z();
+          v["yaw"] = m.euler_rad.z();
+          v["mode"] = sa::to_string(m.mode);
+          v["role"] = sa::to_string(m.role);
+          v["term"] = m.term;
+          v["avoiding"] = m.avoiding_id;
+          if (m.has_slot && m.role == sa::Role::Follower) {
+            const Eigen::Vector3d slot = m.truth_p_W - m.formation_error_m;
+            v["slot"] = {slot.x(), slot.y()};
+          }
+        }
+      v["age_s"] = r ? skein::monitor::json_value(static_cast<double>(now - r->source_ns) * 1e-9) : nlohmann::json();
+      if (v.contains("x")) vs.push_back(v);
+    }
+    const std::int64_t last = sc_.steps();
+    live_->publish(nlohmann::json{{"scenario", sc_.name},
+                                  {"t_s", rs.t_s},
+                                  {"step", k},
+                                  {"percent", last > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(last) : 100.0},
+                                  {"min_separation_m", skein::monitor::json_value(rs.min_separation_m)},
+                                  {"pair", {rs.pair[0], rs.pair[1]}},
+                                  {"max_formation_error_m", rs.max_formation_error_m},
+                                  {"safe_radius_m", sc_.avoidance.safe_radius_m},
+                                  {"min_separation_limit_m", sc_.criteria.min_separation_m.value_or(0.0)},
+                                  {"vehicles", vs}}
+                       .dump());
   }
 
   /// The live line: on a terminal (or with --live, when skein run shows it on its own) a
@@ -324,6 +435,8 @@ class Monitor {
     return 0;
   }
 
+  LiveView* live_;
+  std::int64_t live_ns_ = 0;
   const sa::Scenario& sc_;
   Options o_;
   sd::ClockMode mode_;
@@ -374,6 +487,8 @@ int main(int argc, char** argv) {
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress display");
+  app.add_option("--http", o.http, "Serve the live view (top view, strip charts, vehicles) at HOST:PORT, or PORT on\n"
+                                   "127.0.0.1 (loopback unless a host is named)");
   app.add_flag("--live", o.live, "The redrawn live line even when stderr is not a terminal (skein run on a terminal)");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
@@ -403,7 +518,22 @@ int main(int argc, char** argv) {
   sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str(), o.out.c_str());
   return sp::run_guarded([&] {
-    Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link);
+    std::optional<LiveView> live;
+    if (!o.http.empty()) {
+      const auto colon = o.http.rfind(':');
+      const std::string host = colon == std::string::npos ? "127.0.0.1" : o.http.substr(0, colon);
+      const std::string port_text = colon == std::string::npos ? o.http : o.http.substr(colon + 1);
+      char* end = nullptr;
+      const long port = std::strtol(port_text.c_str(), &end, 10);
+      if (port_text.empty() || *end || port < 1 || port > 65535) {
+        sp::log("error: --http: expected HOST:PORT or PORT (1-65535), got '%s'", o.http.c_str());
+        return sp::kExitBadInput;
+      }
+      live.emplace(host, static_cast<int>(port));
+      sp::log("live view: http://%s:%ld/", host.c_str(), port);
+    }
+    Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link,
+              live ? &*live : nullptr);
     const int rc = m.run();
     if (rc == sp::kExitBadInput) {  // refused before recording: it leaves nothing behind
       csv.close();

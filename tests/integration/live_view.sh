@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The live view in a browser: a real-time flight under `skein run --http PORT`, inside a
+# network namespace this test creates with only its loopback (so neither the swarm nor the
+# browser can reach anything else), loaded in headless Chromium mid-flight. Asserts: the
+# page and /state are served, /state holds every vehicle, and the screenshot shows every
+# vehicle, each as a dot of its own palette colour (a pixel check of the PNG).
+# Needs root, `ip netns` and chromium; exits 77 (skipped) without them.
+source "$(dirname "$0")/lib.sh"
+[ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
+command -v chromium >/dev/null || { echo "SKIP: no chromium"; exit 77; }
+NS=skn$SKEIN_SLOT-web
+PORT=$((18000 + SKEIN_SLOT))
+ip netns del $NS 2>/dev/null || true
+ip netns add $NS 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
+web_cleanup() {
+  for p in $(ip netns pids $NS 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
+  ip netns del $NS 2>/dev/null || true
+}
+EXTRA_CLEANUP+=(web_cleanup)
+ip -n $NS link set lo up
+in_ns() { ip netns exec $NS "$@"; }
+ip netns exec $NS "$BIN/skein" run "$SRC/scenarios/square_straight.yaml" --mode realtime --speed 1 --domain "$(skein_domain 7)" \
+  --out "$WORK/web" --http $PORT -q > "$WORK/run.out" 2>&1 &
+run=$!
+PIDS+=($run)
+state() { in_ns python3 -c "import urllib.request,sys; print(urllib.request.urlopen('http://127.0.0.1:$PORT/state', timeout=2).read().decode())" 2>/dev/null; }
+for _ in $(seq 150); do
+  [ "$(state | python3 -c 'import json,sys; print(len(json.load(sys.stdin).get("vehicles", [])))' 2>/dev/null)" = 4 ] && break
+  sleep 0.1
+done
+state > "$WORK/state.json"
+python3 - "$WORK/state.json" <<'PY' || fail "/state does not hold every vehicle: $(head -c 300 "$WORK/state.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert sorted(v["id"] for v in s["vehicles"]) == [0, 1, 2, 3], s
+assert all(v["mode"] in ("tracking", "extrapolating", "hover") for v in s["vehicles"]), s
+PY
+in_ns python3 -c "import urllib.request; assert b'<canvas id=\"top\"' in urllib.request.urlopen('http://127.0.0.1:$PORT/', timeout=2).read()" \
+  || fail "the page is not served"
+sleep 2  # a few seconds of flight: trails and strip charts have data
+timeout 60 ip netns exec $NS chromium --headless=new --no-sandbox --disable-gpu --disable-dev-shm-usage --no-first-run \
+  --disable-background-networking --disable-component-update --disable-sync --disable-default-apps --disable-extensions \
+  --no-default-browser-check --user-data-dir="$WORK/chrome" --timeout=4000 --window-size=1280,900 \
+  --screenshot="$WORK/live.png" "http://127.0.0.1:$PORT/" > "$WORK/chrome.log" 2>&1 || true
+[ -s "$WORK/live.png" ] || fail "no screenshot: $(tail -n 5 "$WORK/chrome.log")"
+python3 - "$WORK/live.png" <<'PY' || fail "the screenshot does not show every vehicle"
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+assert data[:8] == b"\x89PNG\r\n\x1a\n"
+pos, idat, w = 8, b"", 0
+while pos < len(data):
+    n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+    body = data[pos + 8:pos + 8 + n]
+    if kind == b"IHDR":
+        w, h, depth, ctype = struct.unpack(">IIBB", body[:10])
+        assert depth == 8 and ctype in (2, 6), (depth, ctype)
+        bpp = 3 if ctype == 2 else 4
+    elif kind == b"IDAT":
+        idat += body
+    pos += 12 + n
+raw, stride = zlib.decompress(idat), w * bpp
+rows, prev = [], bytearray(stride)
+for y in range(h):
+    f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+    for i in range(stride):
+        a = line[i - bpp] if i >= bpp else 0
+        b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+        if f == 1: line[i] = (line[i] + a) & 255
+        elif f == 2: line[i] = (line[i] + b) & 255
+        elif f == 3: line[i] = (line[i] + (a + b) // 2) & 255
+        elif f == 4:
+            p = a + b - c
+            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+    rows.append(bytes(line))
+    prev = line
+count = {}
+for line in rows:
+    for x in range(0, stride, bpp):
+        count[line[x:x + 3]] = count.get(line[x:x + 3], 0) + 1
+palette = ["4477AA", "EE6677", "228833", "CCBB44"]  # vehicles 0-3 (skein plot's palette)
+seen = {c: count.get(bytes.fromhex(c), 0) for c in palette}
+print("pixels of each vehicle's colour:", seen)
+assert all(n >= 40 for n in seen.values()), seen
+PY
+kill -TERM $run
+wait_for $run 30 || true
+pass "live view: every vehicle on the page and in /state, in headless Chromium inside $NS"
