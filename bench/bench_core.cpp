@@ -1,9 +1,14 @@
 // Google Benchmark: the numbers in docs/performance.md.
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <benchmark/benchmark.h>
 
 #include "skein/agent/bus.hpp"
 #include "skein/agent/vehicle.hpp"
 #include "skein/config/loader.hpp"
+#include "skein/process/blackbox.hpp"
 #include "skein/sim/sim.hpp"
 
 using namespace skein;
@@ -111,6 +116,25 @@ static void BM_PlantPeriod(benchmark::State& st) {
   for (auto _ : st) v.advance();
 }
 BENCHMARK(BM_PlantPeriod);
+
+// One step into a vehicle's black box: the record formed and handed to the kernel
+// (write(2) into the page cache of a file in /tmp), as skein-agent does every step.
+static void BM_BlackBoxStep(benchmark::State& st) {
+  const agent::Scenario sc = load("square_turns");
+  agent::Vehicle v(sc, 1);
+  agent::InMemoryBus bus;
+  agent::VehicleStateMsg m = v.control(0, bus.inbox_for(1));
+  const std::string path = "/tmp/skein_bench_blackbox_" + std::to_string(getpid()) + ".csv";
+  {
+    process::BlackBox box(path, false);
+    for (auto _ : st) {
+      ++m.step;
+      benchmark::DoNotOptimize(box.write(m, process::StepInputs{0.02, 0.02, 3, m.step}));
+    }
+  }
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_BlackBoxStep);
 
 static void BM_ComprehensiveManeuver(benchmark::State& st) {
   const agent::Scenario sc = load("comprehensive");

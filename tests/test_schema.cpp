@@ -117,3 +117,14 @@ TEST(Schema, KeysInsideListsAndNamedOnesAreFound) {
   EXPECT_NE(config::find_key_spec("network.links[2].bursty.loss_bad"), nullptr);
   EXPECT_EQ(config::find_key_spec("controller.no_such_key"), nullptr);
 }
+
+TEST(Schema, ALeaderAloneNeedsNoFormation) {
+  const std::string solo = R"(name: solo
+duration_s: 20
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+path:
+  waypoints_m: [[0, 0], [20, 0]]
+)";
+  EXPECT_EQ(error_of(solo), "");
+}

@@ -1,6 +1,7 @@
 #include "skein/agent/record.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
@@ -47,9 +48,9 @@ void visit(M& m, F&& f) {
 }
 
 void put(std::string* s, double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  *s += b;
+  char b[32];  // the shortest text that reads back as the same double
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  s->append(b, r.ptr);
 }
 void put(std::string* s, std::int64_t v) { *s += std::to_string(v); }
 void put(std::string* s, std::int32_t v) { *s += std::to_string(v); }

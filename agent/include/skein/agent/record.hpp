@@ -1,6 +1,7 @@
 // A vehicle's state message as one line of CSV text, and back: the black-box record each
-// agent writes of its own flight (docs/faults.md). Numbers are written with 17 significant
-// digits, so that a message read back equals the one written, bit for bit; the launcher
+// agent writes of its own flight (docs/faults.md). Numbers are written as the shortest text
+// that reads back as the same double, so that a message read back equals the one written,
+// bit for bit; the launcher
 // rebuilds a flight's record from these lines when a monitor missed part of it.
 #pragma once
 
