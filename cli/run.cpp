@@ -120,7 +120,13 @@ int rebuild_after_monitor_loss(const agent::Scenario& sc, const fs::path& out, i
     s = recorder.finish();
   }
   fs::rename(out / "timeseries.csv.tmp", out / "timeseries.csv");
-  if (!monitor_summary.is_discarded()) s.link = monitor_summary["link"];
+  if (!monitor_summary.is_discarded()) {
+    s.link = monitor_summary["link"];
+    if (monitor_summary.value("outcome", "") == "stopped") {  // a stopped flight stays stopped
+      s.outcome = "stopped";
+      s.pass = false;
+    }
+  }
   restart["rebuilt_from_black_boxes"] = true;
   restart["black_box_records"] = flight.records;
   nlohmann::json j = s.to_json();
