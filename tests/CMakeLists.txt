@@ -68,3 +68,4 @@ set_tests_properties(tool_cli_cases PROPERTIES TIMEOUT 120 LABELS "tools")
 # skein plot: the figures a run calls for, one colour per vehicle across them.
 add_test(NAME tool_plot_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_figures.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_plot_figures PROPERTIES TIMEOUT 180 LABELS "tools")
+skein_add_test(test_plausibility SOURCES test_plausibility.cpp DEPS skein_agent skein_config LABELS e2e)

@@ -85,6 +85,8 @@ class Agent {
         box_(box) {
     states_.attach(ws_);
     refs_.attach(ws_);
+    states_.check_plausible(&plausibility_);
+    refs_.check_plausible(&plausibility_);
   }
 
   std::size_t history_depth(sd::ClockMode mode) const {
@@ -289,6 +291,8 @@ class Agent {
       // Until step k is due, take samples as they arrive (their reception time is then
       // true, and the step starts with the newest).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
+      states_.set_now_step(k);  // samples from further ahead than plausible are refused
+      refs_.set_now_step(k);
       for (std::int64_t now = sd::wall_ns(); now < t_k; now = sd::wall_ns()) {
         if (sp::stop_requested()) return sp::kExitInterrupted;
         if (inputs_.empty() && !follower())
@@ -398,6 +402,9 @@ class Agent {
     const sd::TopicStats s = states_.stats(), r = refs_.stats();
     for (const auto& why : states_.rejections()) sp::log("%s", why.c_str());
     for (const auto& why : refs_.rejections()) sp::log("%s", why.c_str());
+    for (const sd::TopicStats* t : {&s, &r})
+      for (const auto& [reason, n] : t->rejected_by_reason)
+        sp::log("%s: %" PRId64 " samples rejected: %s", t->topic.c_str(), n, reason.c_str());
     sp::log("done: %" PRId64 " steps; missed deadlines %" PRId64 " (%.2f%%); dropped writes %" PRId64
             "; superseded posts %" PRId64 "; states received %" PRId64 " rejected %" PRId64 " lost %" PRId64
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
@@ -435,6 +442,7 @@ class Agent {
   sa::VehicleStateMsg outgoing_;
   sp::BlackBox* box_;
   bool box_failed_ = false;
+  const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
 };
 
 }  // namespace

@@ -55,12 +55,16 @@ int SampleHistory<Msg>::poll() {
       if (!info.valid_data) return;
       Received<Msg> r;
       r.received_ns = wall_ns();
-      std::string why = from_wire(w, &r.msg);
-      if (why.empty() && w.scenario_hash != hash_)
+      std::string why = from_wire(w, &r.msg), reason = why;  // reason: a fixed phrase, for counting
+      if (why.empty() && w.scenario_hash != hash_) {
         why = "scenario hash " + hash_text(w.scenario_hash) + ", expected " + hash_text(hash_);
-      if (why.empty() && Stream<Msg>::id(w) != src->id) why = "id differs from the topic's";
+        reason = "another scenario";
+      }
+      if (why.empty() && Stream<Msg>::id(w) != src->id) why = reason = "id differs from the topic's";
+      if (why.empty() && plausibility_) why = reason = plausibility_->check(r.msg, now_step_);
       if (!why.empty()) {
         ++stats_.rejected;
+        ++stats_.rejected_by_reason[reason];
         if (rejections_.size() < kMaxRejectionsLogged)
           rejections_.push_back(src->reader.topic() + ": rejected sample: " + why);
         return;

@@ -58,6 +58,7 @@ nlohmann::json stats_json(const sd::TopicStats& s) {
   return {{"topic", s.topic},
           {"received", s.received},
           {"rejected", s.rejected},
+          {"rejected_by_reason", s.rejected_by_reason},
           {"lost", s.lost},
           {"latency_us",
            {{"p50", json_value(s.latency_percentile_us(0.5))},
@@ -150,6 +151,8 @@ class Monitor {
         tty_((isatty(STDERR_FILENO) || o.live) && !o.quiet) {
     states_.attach(ws_);
     refs_.attach(ws_);
+    states_.check_plausible(&plausibility_);
+    refs_.check_plausible(&plausibility_);
     if (link_) {
       *link_ << "t_s,step";
       for (int id : ids_) *link_ << ",v" << id << "_step,v" << id << "_age_s,v" << id << "_silent";
@@ -420,6 +423,10 @@ class Monitor {
     for (std::int64_t k = resumed_from_; k <= last; ++k) {
       // Take samples as they arrive (so latencies are true) until the row is due.
       const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
+      // The step the flight is at by the wall clock (this monitor's rows lag it).
+      const std::int64_t flying = std::max<std::int64_t>(0, (sd::wall_ns() - mission_.start_epoch_ns) / period_ns);
+      states_.set_now_step(flying);
+      refs_.set_now_step(flying);
       for (std::int64_t now = sd::wall_ns(); now < t_row; now = sd::wall_ns()) {
         if (sp::stop_requested()) return sp::kExitInterrupted;
         ws_.wait(std::min<std::int64_t>(t_row - now, DDS_MSECS(50)));
@@ -438,6 +445,7 @@ class Monitor {
   LiveView* live_;
   std::int64_t live_ns_ = 0;
   const sa::Scenario& sc_;
+  const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
   Options o_;
   sd::ClockMode mode_;
   sd::Participant pp_;

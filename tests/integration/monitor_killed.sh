@@ -24,7 +24,8 @@ assert restart[0]["rebuilt_from_black_boxes"], restart
 header, *rows = list(csv.reader(open(d + "/timeseries.csv")))
 assert len(rows) == s["steps"], (len(rows), s["steps"])
 assert all(len(r) == len(header) for r in rows), "a row is not whole"
-ids = [h[1:-4] for h in header if h.startswith("v") and h.endswith("_x_m")]
+import re
+ids = [m.group(1) for h in header for m in [re.fullmatch(r"v(\d+)_x_m", h)] if m]
 x = [header.index(f"v{i}_x_m") for i in ids]
 assert all(all(r[c] != "" for c in x) for r in rows), "a vehicle is missing from a row"
 checked = 0

@@ -29,21 +29,28 @@ pass "scenario mismatch: $(grep refused "$WORK/hash.log" | sed 's/^[^ ]* //')"
 kill -0 "$first" || fail "the first process did not survive"
 kill "$first"; wait_for "$first" 10 || true
 
-# A second swarm on a busy domain: its monitor refuses to record the first swarm's flight,
-# naming the processes it met; its agents are refused; the run says REFUSED, exit 2.
+# A second swarm on a busy domain: its agents are refused and its monitor does not record
+# the first swarm's flight; whichever notices first names the first swarm's processes (the
+# monitor: "busy"; an agent: the id "already claimed" by the first swarm's pid); the run
+# exits 2 and says REFUSED.
 d=$(skein_domain 6)
 "$BIN/skein" run "$s" --mode realtime --speed 1 --domain $d --out "$WORK/busy1" -q > "$WORK/busy1.out" 2>&1 &
 PIDS+=($!)
 busy=$!
 # (until the first swarm flies: its monitor has recorded rows)
-for _ in $(seq 300); do [ "$(wc -l < "$WORK/busy1/timeseries.csv" 2>/dev/null || echo 0)" -gt 10 ] && break; sleep 0.1; done
+for _ in $(seq 300); do [ "$( (cat "$WORK/busy1/timeseries.csv" 2>/dev/null || true) | wc -l)" -gt 10 ] && break; sleep 0.1; done
 set +e
 "$BIN/skein" run "$s" --mode realtime --speed 1 --domain $d --out "$WORK/busy2" -q --presence-timeout 10 > "$WORK/busy2.out" 2>&1
 rc=$?
 set -e
 [ $rc -eq 2 ] || fail "busy domain: exit $rc, expected 2 ($(cat "$WORK/busy2.out"))"
-grep -q "DDS domain $d is busy: .*vehicle 0 (pid [0-9]* on " "$WORK/busy2/logs/monitor.log" \
-  || fail "busy domain: the monitor did not name the other swarm: $(cat "$WORK/busy2/logs/monitor.log")"
-[ ! -e "$WORK/busy2/timeseries.csv" ] || fail "busy domain: the second monitor recorded the first swarm"
-pass "busy domain: $(grep -o 'DDS domain.*started' "$WORK/busy2/logs/monitor.log" | head -n 1 | cut -c1-120)..."
+named=$(grep -ho "DDS domain $d is busy: .*vehicle [0-9] (pid [0-9]* on [^)]*)\|already claimed by vehicle [0-9] (pid [0-9]* on [^)]*)" \
+  "$WORK/busy2/logs/"*.log | head -n 1 || true)
+[ -n "$named" ] || fail "busy domain: nobody named the other swarm: $(tail -n 3 "$WORK/busy2/logs/"*.log; cat "$WORK/busy2.out")"
+rows=$( (cat "$WORK/busy2/timeseries.csv" 2>/dev/null || true) | wc -l)
+[ "$rows" -le 1 ] || fail "busy domain: the second monitor recorded $((rows - 1)) rows of the first swarm"
+if [ -s "$WORK/busy2/summary.txt" ]; then
+  head -n 1 "$WORK/busy2/summary.txt" | grep -q ": REFUSED (" || fail "busy domain: summary says $(head -n 1 "$WORK/busy2/summary.txt")"
+fi
+pass "busy domain: exit 2, REFUSED; $(cut -c1-110 <<< "$named")"
 kill -INT "$busy"; wait_for "$busy" 20 || true

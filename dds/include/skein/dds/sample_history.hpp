@@ -12,6 +12,7 @@
 
 #include "skein.h"
 #include "skein/agent/messages.hpp"
+#include "skein/agent/plausibility.hpp"
 #include "skein/dds/convert.hpp"
 #include "skein/dds/entity.hpp"
 #include "skein/dds/qos.hpp"
@@ -22,7 +23,8 @@ namespace skein::dds {
 struct TopicStats {
   std::string topic;
   std::int64_t received = 0;   // valid samples accepted
-  std::int64_t rejected = 0;   // malformed, non-finite or from another scenario: never used
+  std::int64_t rejected = 0;   // malformed, non-finite, from another scenario or implausible: never used
+  std::map<std::string, std::int64_t> rejected_by_reason;
   std::int64_t lost = 0;       // sequence numbers skipped
   std::vector<float> latency_us;  // publication (source clock) to reception, first 1e6
   void add(std::int64_t source_ns, std::int64_t now_ns);
@@ -71,6 +73,12 @@ class SampleHistory {
         std::size_t history_steps);
   /// Takes what has arrived; returns the number of accepted samples.
   int poll();
+  /// From now on, samples are also checked against p (plausibility.hpp), a sample's step
+  /// against the receiver's step now_step (the wall clock's in real time; in lockstep pass
+  /// kNoStepBound: a peer that does not wait for this process may run ahead).
+  void check_plausible(const agent::Plausibility* p) { plausibility_ = p; }
+  void set_now_step(std::int64_t now_step) { now_step_ = now_step; }
+  static constexpr std::int64_t kNoStepBound = INT64_MAX / 4;
   const Received<Msg>* at(int id, std::int64_t step) const;
   /// The sample of step, or the newest before it (nullptr: none).
   const Received<Msg>* at_or_before(int id, std::int64_t step) const;
@@ -104,6 +112,8 @@ class SampleHistory {
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
+  const agent::Plausibility* plausibility_ = nullptr;
+  std::int64_t now_step_ = kNoStepBound;
   std::vector<std::unique_ptr<Source>> sources_;
   TopicStats stats_;
   std::vector<std::string> rejections_;  // the first few, for the log
