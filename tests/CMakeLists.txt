@@ -17,7 +17,7 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
-          live_view readme_examples)
+          live_view readme_examples hostile)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
@@ -69,3 +69,7 @@ set_tests_properties(tool_cli_cases PROPERTIES TIMEOUT 120 LABELS "tools")
 add_test(NAME tool_plot_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_figures.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_plot_figures PROPERTIES TIMEOUT 180 LABELS "tools")
 skein_add_test(test_plausibility SOURCES test_plausibility.cpp DEPS skein_agent skein_config LABELS e2e)
+# The tests' adversary: forged commands and samples on a swarm's domain (never installed).
+add_executable(skein-hostile hostile/main.cpp)
+target_link_libraries(skein-hostile PRIVATE skein_dds skein_config CLI11::CLI11)
+skein_warnings(skein-hostile)

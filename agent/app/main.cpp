@@ -126,6 +126,7 @@ class Agent {
   int leader() const { return vehicle_.controller_state().view.leader; }
 
   int check_swarm() {
+    rv_.set_leader(vehicle_.controller_state().view.leader);  // the only one whose stop is obeyed
     if (const std::string refusal = rv_.poll(); !refusal.empty()) {
       sp::log("%s", refusal.c_str());
       return sp::kExitBadInput;
@@ -402,6 +403,9 @@ class Agent {
     const sd::TopicStats s = states_.stats(), r = refs_.stats();
     for (const auto& why : states_.rejections()) sp::log("%s", why.c_str());
     for (const auto& why : refs_.rejections()) sp::log("%s", why.c_str());
+    if (rv_.refused_commands() > 0)
+      sp::log("mission commands refused (forged origin, or a stop not from the leader): %" PRId64,
+              rv_.refused_commands());
     for (const sd::TopicStats* t : {&s, &r})
       for (const auto& [reason, n] : t->rejected_by_reason)
         sp::log("%s: %" PRId64 " samples rejected: %s", t->topic.c_str(), n, reason.c_str());

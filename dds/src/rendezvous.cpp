@@ -11,6 +11,19 @@
 namespace skein::dds {
 namespace {
 
+/// The DDS participant of the writer of a sample a reader took (zero when unknown).
+dds_guid_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_guid_t g{};
+  if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, publication)) {
+    g = e->participant_key;
+    dds_builtintopic_free_endpoint(e);
+  }
+  return g;
+}
+
+bool same(const dds_guid_t& a, const dds_guid_t& b) { return std::memcmp(a.v, b.v, sizeof a.v) == 0; }
+bool known(const dds_guid_t& a) { return !same(a, dds_guid_t{}); }
+
 std::string describe(bool monitor, int id, std::int64_t pid, const std::string& host) {
   return (monitor ? std::string("monitor") : "vehicle " + std::to_string(id)) + " (pid " +
          std::to_string(pid) + " on " + host + ")";
@@ -39,6 +52,7 @@ Rendezvous::Rendezvous(const Participant& p, const Identity& me)
   self_.started_ns = wall_ns();
   self_.scenario_hash = me.scenario_hash;
   self_.clock_mode = static_cast<uint8_t>(me.mode);
+  dds_get_guid(p.get(), &own_participant_);
 }
 
 Rendezvous::~Rendezvous() {
@@ -69,12 +83,14 @@ std::string Rendezvous::poll() {
     p.hash = s.scenario_hash;
     p.mode = static_cast<ClockMode>(s.clock_mode);
     p.ready = s.ready;
+    p.participant = writer_participant(presence_reader_.get(), info.publication_handle);
   });
   for (const auto& [token, p] : peers_) {
-    const bool earlier = p.started_ns < self_.started_ns ||
+    bool earlier = p.started_ns < self_.started_ns ||
                          (p.started_ns == self_.started_ns && token < self_.token);
     // Messages are only built for a conflict that refuses us or that is new.
     const auto who = [&p = p] { return describe(p.monitor, p.vehicle_id, p.pid, p.host); };
+    if (mission_) earlier = false;  // flying: the incumbent wins, a later claim only warns
     if (!compatible(p)) {
       if (!earlier && warned_.count(token)) continue;
       const std::string what = who() + " flies scenario " + hash_text(p.hash) + " in " +
@@ -137,6 +153,20 @@ void Rendezvous::publish_mission(const Mission& m) {
   c.start_epoch_ns = m.start_epoch_ns;
   c.stop = m.stop;
   mission_writer_.write(c);
+  if (m.stop) {
+    // A stop is obeyed only from a writer the receivers can still trace to this process
+    // (mission()): stay until every reader has it, and a little longer, so that each takes
+    // it while this participant is still matched (they poll about five times a second).
+    dds_wait_for_acks(mission_writer_.get(), DDS_MSECS(300));
+    usleep(300000);
+  }
+}
+
+void Rendezvous::refuse_command(const Command& c, const std::string& why) {
+  ++refused_commands_;
+  if (refused_commands_ <= 5)  // logged with a limit: a flood of forgeries is counted, not printed
+    warnings_.push_back("refused a " + std::string(c.c.stop ? "stop" : "mission") + " command claiming vehicle " +
+                        std::to_string(c.c.origin_id) + ": " + why);
 }
 
 std::optional<Mission> Rendezvous::mission() {
@@ -149,12 +179,40 @@ std::optional<Mission> Rendezvous::mission() {
                           to_string(static_cast<ClockMode>(c.clock_mode & 1)) + " mode");
       return;
     }
-    if (c.stop) {
-      stop_ = true;
-      return;
-    }
-    mission_ = Mission{c.start_epoch_ns, static_cast<ClockMode>(c.clock_mode), c.speed, false};
+    pending_.push_back(Command{c, writer_participant(mission_reader_.get(), info.publication_handle)});
   });
+  // Each command is bound to the writer of its origin's Presence; one whose origin is not
+  // heard yet waits (the two topics need not arrive in order), a bounded number of them.
+  std::vector<Command> waiting;
+  for (const Command& cmd : pending_) {
+    const int origin = cmd.c.origin_id;
+    bool bound = !me_.monitor && origin == me_.vehicle_id && same(cmd.participant, own_participant_);
+    bool heard = bound;
+    for (const auto& [token, p] : peers_)
+      if (!p.monitor && p.vehicle_id == origin && compatible(p) && known(p.participant)) {
+        heard = true;
+        bound = bound || same(p.participant, cmd.participant);
+      }
+    if (!heard) {
+      if (waiting.size() < 64) waiting.push_back(cmd);
+      continue;
+    }
+    if (!bound) {
+      refuse_command(cmd, "its writer is not that vehicle's process (a forged origin)");
+      continue;
+    }
+    if (cmd.c.stop) {
+      if (leader_ >= 0 && origin != leader_) {
+        refuse_command(cmd, "only the leader this process follows (vehicle " + std::to_string(leader_) +
+                                ") may stop the swarm");
+        continue;
+      }
+      stop_ = true;
+      continue;
+    }
+    mission_ = Mission{cmd.c.start_epoch_ns, static_cast<ClockMode>(cmd.c.clock_mode), cmd.c.speed, false};
+  }
+  pending_ = std::move(waiting);
   return mission_;
 }
 

@@ -177,6 +177,7 @@ class Monitor {
               {"speed", skein::monitor::json_value(mission_.speed)},
               {"rows", recorder_.rows()},
               {"topics", {stats_json(states_.stats()), stats_json(refs_.stats())}},
+              {"refused_commands", rv_.refused_commands()},
               {"silent", silent}};
     return s;
   }
@@ -229,6 +230,7 @@ class Monitor {
 
   /// True once the leader has published the stop command (then the record ends).
   bool swarm_stopped() {
+    rv_.set_leader(leader_);
     rv_.mission();
     if (!rv_.stop_commanded()) return false;
     if (tty_) std::fputc('\n', stderr);
@@ -294,6 +296,11 @@ class Monitor {
       link_->flush();
     }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
+    for (const sa::VehicleStateMsg& m : row)  // the leader of the highest term, whose stop counts
+      if (m.role == sa::Role::Leader && m.term >= leader_term_) {
+        leader_term_ = m.term;
+        leader_ = m.vehicle_id;
+      }
     show(k, rs, row);
     if (live_) publish_live(k, rs, row, now);
   }
@@ -446,6 +453,8 @@ class Monitor {
   std::int64_t live_ns_ = 0;
   const sa::Scenario& sc_;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
+  int leader_ = sc_.leader_id();
+  std::uint32_t leader_term_ = 0;
   Options o_;
   sd::ClockMode mode_;
   sd::Participant pp_;

@@ -34,7 +34,11 @@ struct Mission {
 /// says ready once its readers have matched their writers. The leader publishes the
 /// mission (common epoch) once every vehicle, and the monitors it waits for, are ready.
 /// An id claimed by an earlier process, or an earlier process flying another scenario or
-/// clock, makes the later process refuse (refusal()).
+/// clock, makes the later process refuse (refusal()) while it gathers; once it flies, a
+/// conflicting Presence only warns: the process already flying wins (docs/security.md).
+/// A mission command is bound to its writer: it is taken only from the DDS participant
+/// whose Presence claims the command's origin id, and a stop only from the leader this
+/// process follows (set_leader). Commands whose origin has not been heard yet wait.
 class Rendezvous {
  public:
   Rendezvous(const Participant& p, const Identity& me);
@@ -52,6 +56,10 @@ class Rendezvous {
   std::optional<Mission> mission();
   /// True once the leader has published a stop (after mission(), which takes it).
   bool stop_commanded() const { return stop_; }
+  /// The vehicle this process follows as leader: the only one whose stop it obeys.
+  void set_leader(int id) { leader_ = id; }
+  /// Mission commands refused (forged origin, or a stop not from the leader).
+  std::int64_t refused_commands() const { return refused_commands_; }
   /// Warnings about other processes (printed by the caller once each).
   std::vector<std::string> take_warnings() { return std::exchange(warnings_, {}); }
 
@@ -65,7 +73,13 @@ class Rendezvous {
     std::uint64_t hash = 0;
     ClockMode mode = ClockMode::Lockstep;
     bool ready = false;
+    dds_guid_t participant{};  // of the Presence's writer
   };
+  struct Command {
+    skein_msg_MissionCommand c;
+    dds_guid_t participant;  // of the command's writer
+  };
+  void refuse_command(const Command& c, const std::string& why);
   bool compatible(const Peer& p) const { return p.hash == me_.scenario_hash && p.mode == me_.mode; }
   Identity me_;
   Topic presence_topic_, mission_topic_;
@@ -79,6 +93,10 @@ class Rendezvous {
   std::vector<std::string> warnings_;
   std::optional<Mission> mission_;
   bool stop_ = false;
+  dds_guid_t own_participant_{};
+  std::vector<Command> pending_;
+  int leader_ = -1;
+  std::int64_t refused_commands_ = 0;
 };
 
 }  // namespace skein::dds
