@@ -30,6 +30,7 @@
 namespace fs = std::filesystem;
 
 namespace skein::cli {
+namespace {
 
 const std::vector<std::string>& vehicle_palette() {
   // 12 colours that stay apart for the common colour-vision deficiencies (after Tol's
@@ -44,8 +45,6 @@ std::string vehicle_style(int id) {
   const std::size_t n = p.size();
   return "lc rgb '" + p[static_cast<std::size_t>(id) % n] + "' dt " + std::to_string(1 + static_cast<std::size_t>(id) / n);
 }
-
-namespace {
 
 std::vector<int> ids_matching(const std::string& header, const std::regex& re) {
   std::vector<int> ids;

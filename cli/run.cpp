@@ -201,8 +201,6 @@ void print_tail(const fs::path& log, int lines) {
     std::cerr << "    " << all[i] << "\n";
 }
 
-}  // namespace
-
 /// summary.json says skein run made the run (the monitor's own provenance kept beside).
 void record_provenance(const fs::path& out, const RunOptions& o) {
   std::ifstream in(out / "summary.json");
@@ -239,6 +237,8 @@ void label_refused(const fs::path& out) {
     body.replace(colon + 2, paren - colon - 2, "REFUSED");
   std::ofstream(out / "summary.txt") << body;
 }
+
+}  // namespace
 
 std::string prepare_output(const std::string& out, bool force) {
   std::error_code ec;
