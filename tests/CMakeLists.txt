@@ -33,15 +33,8 @@ endif()
 skein_add_test(test_atmosphere SOURCES test_atmosphere.cpp DEPS skein_plant)
 skein_add_test(test_estimator SOURCES test_estimator.cpp DEPS skein_sim skein_config)
 # The avoidance property over 200 seeded scenarios, in four shards that ctest runs in parallel.
-add_executable(test_avoidance_property test_avoidance_property.cpp)
-target_link_libraries(test_avoidance_property PRIVATE skein_sim skein_config GTest::gtest GTest::gtest_main)
-skein_warnings(test_avoidance_property)
-foreach(shard RANGE 3)
-  add_test(NAME test_avoidance_property_${shard} COMMAND test_avoidance_property --gtest_color=no
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(test_avoidance_property_${shard} PROPERTIES TIMEOUT 600 LABELS "e2e;property"
-    ENVIRONMENT "GTEST_TOTAL_SHARDS=4;GTEST_SHARD_INDEX=${shard}")
-endforeach()
+skein_add_test(test_avoidance_property SOURCES test_avoidance_property.cpp DEPS skein_sim skein_config
+               LABELS e2e property TIMEOUT 600 SHARDS 4)
 skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_agent skein_config)
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_agent)
 # skein sweep on a bounded, seeded grid.
@@ -50,17 +43,8 @@ set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")
 skein_add_test(test_faults SOURCES test_faults.cpp DEPS skein_sim skein_config LABELS e2e)
 skein_add_test(test_blackbox SOURCES test_blackbox.cpp DEPS skein_metrics skein_shell)
 # The scenario fuzz: 2400 seeded mutants of the shipped scenarios in two parallel halves.
-add_executable(test_fuzz_scenarios test_fuzz_scenarios.cpp)
-target_link_libraries(test_fuzz_scenarios PRIVATE skein_sim skein_config yaml-cpp nlohmann_json::nlohmann_json
-                      GTest::gtest GTest::gtest_main)
-target_compile_definitions(test_fuzz_scenarios PRIVATE SKEIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-skein_warnings(test_fuzz_scenarios)
-foreach(shard RANGE 1)
-  add_test(NAME test_fuzz_scenarios_${shard} COMMAND test_fuzz_scenarios --gtest_color=no
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(test_fuzz_scenarios_${shard} PROPERTIES TIMEOUT 300 LABELS "property;fuzz"
-    ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}")
-endforeach()
+skein_add_test(test_fuzz_scenarios SOURCES test_fuzz_scenarios.cpp
+               DEPS skein_sim skein_config yaml-cpp nlohmann_json::nlohmann_json LABELS property fuzz SHARDS 2)
 skein_add_test(test_schema SOURCES test_schema.cpp DEPS skein_config yaml-cpp)
 # Every program's command line, case by case (exit status and message).
 add_test(NAME tool_cli_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_cases.sh ${CMAKE_BINARY_DIR}/bin)

@@ -14,8 +14,8 @@ namespace {
 template <class M, class F>
 void visit(M& m, F&& f) {
   static const char* const xyz[3] = {"x", "y", "z"};
-  auto vec = [&](const char* prefix, const char* unit, auto& v, int n) {
-    for (int i = 0; i < n; ++i) f(std::string(prefix) + xyz[i] + unit, v(i));
+  auto vec = [&](const char* prefix, const char* unit, auto& v) {
+    for (Eigen::Index i = 0; i < v.size(); ++i) f(std::string(prefix) + xyz[i] + unit, v(i));
   };
   f("vehicle_id", m.vehicle_id);
   f("step", m.step);
@@ -23,28 +23,28 @@ void visit(M& m, F&& f) {
   f("sequence", m.sequence);
   f("role", m.role);
   f("mode", m.mode);
-  vec("", "_m", m.p_W, 3);
-  vec("v", "_mps", m.v_W, 3);
+  vec("", "_m", m.p_W);
+  vec("v", "_mps", m.v_W);
   f("roll_rad", m.euler_rad(0));
   f("pitch_rad", m.euler_rad(1));
   f("yaw_rad", m.euler_rad(2));
-  vec("w", "_radps", m.w_B, 3);
+  vec("w", "_radps", m.w_B);
   f("thrust_N", m.thrust_N);
   f("roll_cmd_rad", m.attitude_cmd_rad(0));
   f("pitch_cmd_rad", m.attitude_cmd_rad(1));
   f("yaw_cmd_rad", m.attitude_cmd_rad(2));
   f("az_cmd_mps2", m.accel_z_cmd_mps2);
-  vec("err_", "_m", m.formation_error_m, 3);
+  vec("err_", "_m", m.formation_error_m);
   f("has_slot", m.has_slot);
   f("term", m.term);
   f("slot_id", m.slot_id);
   f("missed_deadlines", m.missed_deadlines);
   f("max_lateness_ms", m.max_lateness_ms);
   f("avoiding_id", m.avoiding_id);
-  vec("avoid_a", "_mps2", m.avoid_accel_mps2, 2);
-  vec("consensus_", "_m", m.consensus_m, 2);
-  vec("truth_", "_m", m.truth_p_W, 3);
-  vec("truth_v", "_mps", m.truth_v_W, 3);
+  vec("avoid_a", "_mps2", m.avoid_accel_mps2);
+  vec("consensus_", "_m", m.consensus_m);
+  vec("truth_", "_m", m.truth_p_W);
+  vec("truth_v", "_mps", m.truth_v_W);
 }
 
 void put(std::string* s, double v) {

@@ -29,6 +29,29 @@ pass() { echo "ok: $*"; }
 # Processes of this test's group whose command line names a DDS domain (what must not survive).
 survivors() { pgrep -g $$ -f -- "--domain $1( |\$)" || true; }
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+# new_netns NAME...: network namespaces for this test, each with its loopback up (a crashed
+# run's of the same names removed first); at the end everything in them is killed and they
+# are removed. Skips the test (exit 77) when not root or when namespaces cannot be made.
+NETNS=()
+netns_cleanup() {
+  local ns p
+  for ns in "${NETNS[@]:-}"; do
+    [ -n "$ns" ] || continue
+    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
+    ip netns del "$ns" 2>/dev/null || true
+  done
+}
+new_netns() {
+  [ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
+  local ns
+  for ns in "$@"; do
+    ip netns del "$ns" 2>/dev/null || true
+    ip netns add "$ns" 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
+    [ ${#NETNS[@]} -gt 0 ] || EXTRA_CLEANUP+=(netns_cleanup)
+    NETNS+=("$ns")
+    ip -n "$ns" link set lo up
+  done
+}
 # wait_for PID SECONDS: waits for a child with a bound; its exit status, or fails on time-out.
 wait_for() {
   local pid=$1 limit=$2 t=0

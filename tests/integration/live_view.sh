@@ -6,18 +6,10 @@
 # vehicle, each as a dot of its own palette colour (a pixel check of the PNG).
 # Needs root, `ip netns` and chromium; exits 77 (skipped) without them.
 source "$(dirname "$0")/lib.sh"
-[ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
 command -v chromium >/dev/null || { echo "SKIP: no chromium"; exit 77; }
 NS=skn$SKEIN_SLOT-web
 PORT=$((18000 + SKEIN_SLOT))
-ip netns del $NS 2>/dev/null || true
-ip netns add $NS 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
-web_cleanup() {
-  for p in $(ip netns pids $NS 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
-  ip netns del $NS 2>/dev/null || true
-}
-EXTRA_CLEANUP+=(web_cleanup)
-ip -n $NS link set lo up
+new_netns $NS
 in_ns() { ip netns exec $NS "$@"; }
 ip netns exec $NS "$BIN/skein" run "$SRC/scenarios/square_straight.yaml" --mode realtime --speed 1 --domain "$(skein_domain 7)" \
   --out "$WORK/web" --http $PORT -q > "$WORK/run.out" 2>&1 &

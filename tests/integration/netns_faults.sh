@@ -13,25 +13,13 @@
 # extrapolates then hovers during the cut and tracks again after it; every row is recorded.
 # Needs root and `ip netns`; exits 77 (skipped) without them.
 source "$(dirname "$0")/lib.sh"
-[ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
 # Names from this run's slot (scripts/slot.sh): another suite's namespaces are never touched.
 P=skn$SKEIN_SLOT
-NS=($P-br $P-h0 $P-h1 $P-h2)
-for ns in "${NS[@]}"; do ip netns del "$ns" 2>/dev/null || true; done  # a crashed run of this slot
-ip netns add $P-br 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
-netns_cleanup() {
-  for ns in "${NS[@]}"; do
-    for p in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
-    ip netns del "$ns" 2>/dev/null || true
-  done
-}
-EXTRA_CLEANUP+=(netns_cleanup)
+new_netns $P-br $P-h0 $P-h1 $P-h2
 ip -n $P-br link add sk${SKEIN_SLOT}br type bridge
 ip -n $P-br link set sk${SKEIN_SLOT}br up
 peers=()
 for h in 0 1 2; do
-  ip netns add $P-h$h
-  ip -n $P-h$h link set lo up
   ip link add sk${SKEIN_SLOT}v$h netns $P-h$h type veth peer name sk${SKEIN_SLOT}b$h netns $P-br
   ip -n $P-h$h addr add 10.77.0.$((h + 1))/24 dev sk${SKEIN_SLOT}v$h
   ip -n $P-h$h link set sk${SKEIN_SLOT}v$h up

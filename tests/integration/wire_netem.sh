@@ -9,17 +9,9 @@
 #   4. its rules are gone afterwards.
 # Needs root and `ip netns`; exits 77 (skipped) without them.
 source "$(dirname "$0")/lib.sh"
-[ "$(id -u)" = 0 ] || { echo "SKIP: needs root for ip netns"; exit 77; }
 NS=skn$SKEIN_SLOT-nt
 Q=$((100 + SKEIN_SLOT))
-ip netns del $NS 2>/dev/null || true
-ip netns add $NS 2>/dev/null || { echo "SKIP: cannot create network namespaces"; exit 77; }
-netns_cleanup() {
-  for p in $(ip netns pids $NS 2>/dev/null); do kill -KILL "$p" 2>/dev/null || true; done
-  ip netns del $NS 2>/dev/null || true
-}
-EXTRA_CLEANUP+=(netns_cleanup)
-ip -n $NS link set lo up
+new_netns $NS
 netem() { timeout 60 "$BIN/skein-netem" --netns $NS --queue $Q "$@"; }
 
 set +e
