@@ -3,7 +3,9 @@
 // LiveView in main.cpp) and draws the top view of the swarm (each vehicle with its id,
 // heading, slot and trail, its safe-radius circle, avoidance pairs in red), strip charts of
 // the worst formation error and the closest pair, and a table of each vehicle's role, mode
-// and link age. Vehicle colours are skein plot's palette (docs/figures.md).
+// and link age. Vehicle colours are skein plot's palette (docs/figures.md). The server
+// writes the newest snapshot into the page in place of /*SNAPSHOT*/null, so the first
+// frame is drawn while the page loads, with no request of its own.
 #pragma once
 
 namespace skein::monitor_app {
@@ -92,7 +94,8 @@ function render(s){
     (isFinite(s.min_separation_m)?s.min_separation_m.toFixed(2)+" m ("+s.pair.join("-")+")":"-")+"  worst formation error "+s.max_formation_error_m.toFixed(3)+" m";
   drawTop(s);strip("err",errs,"worst formation error");strip("sep",seps,"closest pair",s.min_separation_limit_m);table(s);
 }
-fetch("state").then(r=>r.json()).then(s=>{if(s.vehicles)show(s);}).catch(()=>{});
+const initial=/*SNAPSHOT*/null;  // the newest snapshot, written in by the server
+if(initial&&initial.vehicles)show(initial);
 const es=new EventSource("events");
 es.onmessage=e=>show(JSON.parse(e.data));
 es.onerror=()=>{document.getElementById("note").textContent="the monitor is gone (the flight has ended, or it died)";};

@@ -73,8 +73,12 @@ nlohmann::json stats_json(const sd::TopicStats& s) {
 class LiveView {
  public:
   LiveView(const std::string& host, int port) {
-    srv_.Get("/", [](const httplib::Request&, httplib::Response& r) {
-      r.set_content(skein::monitor_app::kLivePage, "text/html; charset=utf-8");
+    srv_.Get("/", [this](const httplib::Request&, httplib::Response& r) {
+      std::string page = skein::monitor_app::kLivePage;
+      const std::string mark = "/*SNAPSHOT*/null";
+      std::lock_guard<std::mutex> lock(m_);
+      if (!snapshot_.empty()) page.replace(page.find(mark), mark.size(), snapshot_);
+      r.set_content(page, "text/html; charset=utf-8");
     });
     srv_.Get("/state", [this](const httplib::Request&, httplib::Response& r) {
       std::lock_guard<std::mutex> lock(m_);
