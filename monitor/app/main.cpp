@@ -234,7 +234,7 @@ class Monitor {
 
   /// True once the leader has published the stop command (then the record ends).
   bool swarm_stopped() {
-    rv_.set_leader(leader_);
+    rv_.set_leader(recorder_.leader());
     rv_.mission();
     if (!rv_.stop_commanded()) return false;
     if (tty_) std::fputc('\n', stderr);
@@ -300,11 +300,6 @@ class Monitor {
       link_->flush();
     }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
-    for (const sa::VehicleStateMsg& m : row)  // the leader of the highest term, whose stop counts
-      if (m.role == sa::Role::Leader && m.term >= leader_term_) {
-        leader_term_ = m.term;
-        leader_ = m.vehicle_id;
-      }
     show(k, rs, row);
     if (live_) publish_live(k, rs, row, now);
   }
@@ -457,8 +452,6 @@ class Monitor {
   std::int64_t live_ns_ = 0;
   const sa::Scenario& sc_;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
-  int leader_ = sc_.leader_id();
-  std::uint32_t leader_term_ = 0;
   Options o_;
   sd::ClockMode mode_;
   sd::Participant pp_;

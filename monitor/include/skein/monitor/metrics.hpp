@@ -153,6 +153,9 @@ class FlightRecorder {
   RowSummary add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states);
   Summary finish() const;
   std::int64_t rows() const { return rows_; }
+  /// The leader of the rows so far: the vehicle leading the highest term (the scenario's
+  /// leader before any row).
+  int leader() const { return leader_; }
 
 
  private:
