@@ -124,8 +124,7 @@ std::string Rendezvous::describe_peers() const {
   for (const auto& [t, p] : peers_) {
     if (!compatible(p)) continue;
     out += out.empty() ? "" : ", ";
-    out += (p.monitor ? std::string("a monitor") : "vehicle " + std::to_string(p.vehicle_id)) + " (pid " +
-           std::to_string(p.pid) + " on " + p.host + ")";
+    out += describe(p.monitor, p.vehicle_id, p.pid, p.host);
   }
   return out.empty() ? "no process seen yet" : out;
 }
