@@ -34,6 +34,7 @@ add_subdirectory(process)  # process helpers and the shells' skeleton: no middle
 
 # The DDS edge and the processes.
 find_package(CycloneDDS REQUIRED)
+find_package(OpenSSL 3 REQUIRED)  # DDS Security credentials checked before joining (dds/security.hpp)
 add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(agent/app)    # skein-agent: one vehicle, one process

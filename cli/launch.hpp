@@ -41,6 +41,7 @@ struct RunOptions {
   bool plot = false;       // run `skein plot` on the output afterwards
   bool force = false;      // clear an existing run folder at `out`
   int http_port = 0;       // the monitor's live view on 127.0.0.1:PORT (0: none)
+  std::string security;    // DDS Security key folder (skein keys): every process joins with its identity
   nlohmann::json made_by;  // provenance of the command (summary.json "run")
   std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
   std::vector<std::pair<int, double>> restarts;  // --restart ID@T: start agent ID again (--rejoin) at T

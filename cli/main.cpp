@@ -5,6 +5,7 @@
 //   skein run SCENARIO [...]       one skein-agent process per vehicle + a skein-monitor
 //   skein plot DIR                 figures and index.html for a run
 //   skein sweep SCENARIO [...]     a grid of network impairments, in parallel processes
+//   skein keys DIR --scenario F    DDS Security credentials for a swarm (--check: verify them)
 // Exit status: 0 pass, 1 a pass criterion failed, 2 bad input (scenario, usage), 3 error,
 // 130 interrupted.
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include "skein/config/schema.hpp"
 #include "launch.hpp"
 #include "sweep.hpp"
+#include "keys.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
 #include "skein/sim/sim.hpp"
@@ -155,6 +157,8 @@ int main(int argc, char** argv) {
                   "ID@T: start vehicle ID's agent again at flight time T s, rejoining from 4 m above its slot (realtime; repeatable)")
       ->check(id_at_time(false));
   run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
+  run->add_option("--secure", ro.security, "Fly with DDS Security: the key folder of `skein keys` for this scenario")
+      ->check(CLI::ExistingDirectory);
 
   std::string plot_dir;
   auto* plot_cmd = app.add_subcommand("plot", "Draw a run's figures (PNG, with gnuplot) and an index.html beside its summary");
@@ -183,8 +187,26 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
   sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
 
+  std::string keys_dir;
+  int keys_days = 365;
+  bool keys_check = false;
+  auto* keys = app.add_subcommand("keys", "Make a swarm's DDS Security credentials: two CAs, an identity per process, the signed\n"
+                                          "governance and least-privilege permissions (docs/security.md)");
+  keys->add_option("DIR", keys_dir, "Key folder to create (the CA keys go into DIR/ca-private, never deployed)")->required();
+  keys->add_option("--scenario", scenario, "The scenario the credentials are for (its vehicles and leader)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  keys->add_option("--days", keys_days, "Validity of the certificates and permissions, days")
+      ->check(CLI::Range(1, 3650))
+      ->capture_default_str();
+  keys->add_flag("--force", force, "Replace the keys in DIR (only a folder that holds skein keys)");
+  keys->add_flag("--check", keys_check, "Check the credentials in DIR instead of making them (exit 2 on a problem)");
+
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
   try {
+    if (*keys)
+      return keys_check ? skein::cli::check_keys(keys_dir, scenario, false)
+                        : skein::cli::make_keys(keys_dir, scenario, keys_days, force);
     if (*validate) return cmd_validate(files);
     if (*schema) {
       std::cout << skein::config::schema_markdown();

@@ -23,6 +23,7 @@
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
+#include "skein/dds/security.hpp"
 #include "skein/monitor/blackbox.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "skein/process/process.hpp"
@@ -287,6 +288,15 @@ int run_swarm(RunOptions o) {
       return sp::kExitBadInput;
     }
   }
+  if (!o.security.empty())  // every process's credentials, before anything starts
+    for (const dds::Grant& g : dds::grants_for(sc)) {
+      dds::Credentials c;
+      if (const std::string e = dds::load_credentials(o.security, g.name, &c); !e.empty()) {
+        std::fprintf(stderr, "error: --secure: %s (make the keys for this scenario with skein keys %s --scenario %s)\n",
+                     e.c_str(), o.security.c_str(), o.scenario.c_str());
+        return sp::kExitBadInput;
+      }
+    }
   if (o.out.empty()) o.out = "runs/" + sc.name;
   if (const std::string e = prepare_output(o.out, o.force); !e.empty()) {
     std::fprintf(stderr, "error: %s\n", e.c_str());
@@ -314,6 +324,7 @@ int run_swarm(RunOptions o) {
     if (resume) args.insert(args.end(), {"--resume", "--force"});  // the first one's files were moved aside
     if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
     if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
+    if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
     const pid_t pid = spawn(args, logs / "monitor.log", &err);
     alive[pid] = "monitor";
     tees.emplace_back([&, err] {
@@ -339,6 +350,7 @@ int run_swarm(RunOptions o) {
                                      "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
                                      "--wait-monitors", "1", "--blackbox",
                                      (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
+    if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
     const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
     alive[pid] = "agent " + id;
     pid_of[v.id] = pid;

@@ -10,6 +10,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps python3 nftables iptables libnetfilter-queue-dev
   libcpp-httplib-dev                # the monitor's live view (--http)
+  libssl-dev openssl                # DDS Security: credentials checked (libcrypto), made by skein keys
   chromium                          # the live view's test loads the page headless
   docker.io docker-compose          # the docker-compose test starts its own engine
 )

@@ -27,6 +27,7 @@
 #include "skein/dds/outbox.hpp"
 #include "skein/dds/rendezvous.hpp"
 #include "skein/dds/sample_history.hpp"
+#include "skein/dds/security.hpp"
 
 namespace sd = skein::dds;
 namespace sp = skein::process;
@@ -49,6 +50,8 @@ struct Options {
   std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
   std::string blackbox;         // this vehicle's black box ("": runs/<scenario>/blackbox/vehicle-<id>.csv)
   bool no_blackbox = false;
+  std::string security;         // DDS Security key folder (skein keys); "": plain DDS
+  sd::Credentials credentials;  // this vehicle's, from it
 };
 
 template <class Msg>
@@ -68,8 +71,8 @@ class Agent {
       : sc_(sc),
         o_(o),
         mode_(mode),
-        pp_(o.domain),
-        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode}),
+        pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
+        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.spec(o.id).role == sa::Role::Leader || sc.controller.election}),
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s),
@@ -87,6 +90,9 @@ class Agent {
     refs_.attach(ws_);
     states_.check_plausible(&plausibility_);
     refs_.check_plausible(&plausibility_);
+    const auto owner = [this](int id) { return rv_.owner(id); };
+    states_.bind_writers(owner);
+    refs_.bind_writers(owner);
   }
 
   std::size_t history_depth(sd::ClockMode mode) const {
@@ -490,6 +496,8 @@ int main(int argc, char** argv) {
   app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
                                            "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
   app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");
+  app.add_option("--security", o.security, "Fly with DDS Security: the key folder of `skein keys` (this vehicle's\n"
+                                          "identity vehicle-<id>, the CAs, governance and permissions)");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-agent " + std::to_string(o.id));
@@ -504,10 +512,15 @@ int main(int argc, char** argv) {
     sp::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
     return sp::kExitBadInput;
   }
+  if (!o.security.empty())
+    if (const std::string e = sd::load_credentials(o.security, sd::vehicle_identity(o.id), &o.credentials); !e.empty()) {
+      sp::log("error: --security: %s", e.c_str());
+      return sp::kExitBadInput;
+    }
   const std::string uri = sp::use_default_dds_config();
   sp::install_stop_handlers();
-  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s", sc.name.c_str(), sc.hash,
-          o.domain, uri.c_str());
+  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, %s", sc.name.c_str(), sc.hash, o.domain,
+          uri.c_str(), o.security.empty() ? "no DDS Security" : ("DDS Security as " + o.credentials.name).c_str());
   return sp::run_guarded([&] {
     std::optional<sp::BlackBox> box;
     if (!o.no_blackbox) {

@@ -2,6 +2,8 @@
 
 #include <ctime>
 
+#include "skein/dds/security.hpp"
+
 namespace skein::dds {
 
 DdsError::DdsError(const std::string& what, dds_return_t rc)
@@ -12,9 +14,13 @@ dds_return_t check(dds_return_t rc, const char* what) {
   return rc;
 }
 
-Participant::Participant(dds_domainid_t domain)
-    : e_(dds_create_participant(domain, nullptr, nullptr),
-         "dds_create_participant (is CYCLONEDDS_URI a valid configuration?)") {}
+Participant::Participant(dds_domainid_t domain, const Credentials* security) {
+  Qos qos;
+  if (security) apply_credentials(*security, const_cast<dds_qos_t*>(qos.get()));
+  e_ = Entity(dds_create_participant(domain, qos.get(), nullptr),
+              security ? "dds_create_participant with DDS Security (the credentials were checked: see Cyclone's log)"
+                       : "dds_create_participant (is CYCLONEDDS_URI a valid configuration?)");
+}
 
 Topic::Topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name,
              const Qos& qos)
@@ -32,6 +38,15 @@ void WaitSet::attach(dds_entity_t reader) {
 
 bool WaitSet::wait(dds_duration_t timeout) {
   return check(dds_waitset_wait(ws_.get(), nullptr, 0, timeout), "dds_waitset_wait") > 0;
+}
+
+dds_guid_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_guid_t g{};
+  if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, publication)) {
+    g = e->participant_key;
+    dds_builtintopic_free_endpoint(e);
+  }
+  return g;
 }
 
 std::int64_t wall_ns() {

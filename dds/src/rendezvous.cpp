@@ -7,22 +7,10 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 
 namespace skein::dds {
 namespace {
-
-/// The DDS participant of the writer of a sample a reader took (zero when unknown).
-dds_guid_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication) {
-  dds_guid_t g{};
-  if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, publication)) {
-    g = e->participant_key;
-    dds_builtintopic_free_endpoint(e);
-  }
-  return g;
-}
-
-bool same(const dds_guid_t& a, const dds_guid_t& b) { return std::memcmp(a.v, b.v, sizeof a.v) == 0; }
-bool known(const dds_guid_t& a) { return !same(a, dds_guid_t{}); }
 
 std::string describe(bool monitor, int id, std::int64_t pid, const std::string& host) {
   return (monitor ? std::string("monitor") : "vehicle " + std::to_string(id)) + " (pid " +
@@ -40,7 +28,6 @@ Rendezvous::Rendezvous(const Participant& p, const Identity& me)
       mission_topic_(p, &skein_msg_MissionCommand_desc, "skein_mission", control_qos()),
       presence_writer_(p, presence_topic_, control_qos()),
       presence_reader_(p, presence_topic_, control_qos()),
-      mission_writer_(p, mission_topic_, control_qos()),
       mission_reader_(p, mission_topic_, control_qos()) {
   std::random_device rd;
   self_.token = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
@@ -53,6 +40,7 @@ Rendezvous::Rendezvous(const Participant& p, const Identity& me)
   self_.scenario_hash = me.scenario_hash;
   self_.clock_mode = static_cast<uint8_t>(me.mode);
   dds_get_guid(p.get(), &own_participant_);
+  if (me.commands) mission_writer_.emplace(p, mission_topic_, control_qos());
 }
 
 Rendezvous::~Rendezvous() {
@@ -67,7 +55,7 @@ void Rendezvous::announce(bool ready) {
   presence_writer_.write(self_);
 }
 
-std::string Rendezvous::poll() {
+void Rendezvous::take_presence() {
   presence_reader_.take([&](const skein_msg_Presence& s, const dds_sample_info_t& info) {
     if (!info.valid_data) {
       if (info.instance_state != DDS_IST_ALIVE) peers_.erase(s.token);
@@ -84,7 +72,30 @@ std::string Rendezvous::poll() {
     p.mode = static_cast<ClockMode>(s.clock_mode);
     p.ready = s.ready;
     p.participant = writer_participant(presence_reader_.get(), info.publication_handle);
+    if (p.heard == 0) p.heard = ++heard_;
   });
+}
+
+const Rendezvous::Peer* Rendezvous::incumbent(int id) const {
+  const Peer* best = nullptr;
+  for (const auto& [token, p] : peers_)
+    if (!p.monitor && p.vehicle_id == id && compatible(p) && known(p.participant) && (!best || p.heard < best->heard))
+      best = &p;
+  return best;
+}
+
+dds_guid_t Rendezvous::owner(int id) {
+  if (!me_.monitor && id == me_.vehicle_id) return own_participant_;
+  const Peer* p = incumbent(id);
+  if (!p) {
+    take_presence();
+    p = incumbent(id);
+  }
+  return p ? p->participant : dds_guid_t{};
+}
+
+std::string Rendezvous::poll() {
+  take_presence();
   for (const auto& [token, p] : peers_) {
     bool earlier = p.started_ns < self_.started_ns ||
                          (p.started_ns == self_.started_ns && token < self_.token);
@@ -151,12 +162,13 @@ void Rendezvous::publish_mission(const Mission& m) {
   c.speed = m.speed;
   c.start_epoch_ns = m.start_epoch_ns;
   c.stop = m.stop;
-  mission_writer_.write(c);
+  if (!mission_writer_) throw std::logic_error("publish_mission: this process does not command the swarm");
+  mission_writer_->write(c);
   if (m.stop) {
     // A stop is obeyed only from a writer the receivers can still trace to this process
     // (mission()): stay until every reader has it, and a little longer, so that each takes
     // it while this participant is still matched (they poll about five times a second).
-    dds_wait_for_acks(mission_writer_.get(), DDS_MSECS(300));
+    dds_wait_for_acks(mission_writer_->get(), DDS_MSECS(300));
     usleep(300000);
   }
 }

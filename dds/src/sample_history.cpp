@@ -43,7 +43,7 @@ SampleHistory<Msg>::SampleHistory(const Participant& p, const std::vector<int>& 
   for (int id : ids) {
     Topic t(p, Stream<Msg>::descriptor(), Stream<Msg>::topic(id), Stream<Msg>::qos(mode));
     Reader<typename Stream<Msg>::Wire> r(p, t, Stream<Msg>::qos(mode));
-    sources_.push_back(std::unique_ptr<Source>(new Source{id, std::move(t), std::move(r), {}, 0, false}));
+    sources_.push_back(std::unique_ptr<Source>(new Source{id, std::move(t), std::move(r), {}, 0, false, {}}));
   }
 }
 
@@ -62,6 +62,10 @@ int SampleHistory<Msg>::poll() {
       }
       if (why.empty() && Stream<Msg>::id(w) != src->id) why = reason = "id differs from the topic's";
       if (why.empty() && plausibility_) why = reason = plausibility_->check(r.msg, now_step_);
+      if (why.empty() && owner_ && !bound(*src, info.publication_handle, Stream<Msg>::author(w))) {
+        why = "its writer is not the process of vehicle " + std::to_string(Stream<Msg>::author(w));
+        reason = "forged writer";
+      }
       if (!why.empty()) {
         ++stats_.rejected;
         ++stats_.rejected_by_reason[reason];
@@ -81,6 +85,20 @@ int SampleHistory<Msg>::poll() {
     while (src->history.size() > history_steps_) src->history.erase(src->history.begin());
   }
   return accepted;
+}
+
+template <class Msg>
+bool SampleHistory<Msg>::bound(Source& src, dds_instance_handle_t publication, int author) {
+  dds_guid_t writer{};
+  const auto it = std::find_if(src.writers.begin(), src.writers.end(), [&](const auto& w) { return w.first == publication; });
+  if (it != src.writers.end()) {
+    writer = it->second;
+  } else {
+    writer = writer_participant(src.reader.get(), publication);
+    if (known(writer) && src.writers.size() < 64) src.writers.emplace_back(publication, writer);
+  }
+  const dds_guid_t owner = owner_(author);
+  return known(owner) && same(writer, owner);
 }
 
 template <class Msg>

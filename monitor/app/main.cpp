@@ -26,6 +26,7 @@
 #include "skein/dds/outbox.hpp"
 #include "skein/dds/rendezvous.hpp"
 #include "skein/dds/sample_history.hpp"
+#include "skein/dds/security.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "live_page.hpp"
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro would break Eigen's headers.
@@ -51,6 +52,8 @@ struct Options {
   bool resume = false;  // record a mission already under way (a restarted monitor)
   bool live = false;    // the redrawn live line even when stderr is not a terminal
   std::string http;     // the live view: HOST:PORT or PORT (host 127.0.0.1); empty: none
+  std::string security;         // DDS Security key folder (skein keys); "": plain DDS
+  sd::Credentials credentials;  // the monitor's, from it
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -139,7 +142,7 @@ class Monitor {
         sc_(sc),
         o_(o),
         mode_(mode),
-        pp_(o.domain),
+        pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
         rv_(pp_, sd::Identity{true, -1, sc.hash, mode}),
         ids_([&] {
           std::vector<int> v;
@@ -157,6 +160,9 @@ class Monitor {
     refs_.attach(ws_);
     states_.check_plausible(&plausibility_);
     refs_.check_plausible(&plausibility_);
+    const auto owner = [this](int id) { return rv_.owner(id); };
+    states_.bind_writers(owner);
+    refs_.bind_writers(owner);
     if (link_) {
       *link_ << "t_s,step";
       for (int id : ids_) *link_ << ",v" << id << "_step,v" << id << "_age_s,v" << id << "_silent";
@@ -234,6 +240,7 @@ class Monitor {
 
   /// True once the leader has published the stop command (then the record ends).
   bool swarm_stopped() {
+    rv_.poll();  // presence: who owns each id (a restarted vehicle); a monitor is never refused
     rv_.set_leader(recorder_.leader());
     rv_.mission();
     if (!rv_.stop_commanded()) return false;
@@ -507,9 +514,15 @@ int main(int argc, char** argv) {
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
                                      "mission that started before this monitor is refused as a busy domain");
+  app.add_option("--security", o.security, "Join with DDS Security: the key folder of `skein keys` (identity monitor)");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-monitor");
+  if (!o.security.empty())
+    if (const std::string e = sd::load_credentials(o.security, "monitor", &o.credentials); !e.empty()) {
+      sp::log("error: --security: %s", e.c_str());
+      return sp::kExitBadInput;
+    }
   const std::optional<sa::Scenario> loaded = sp::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
@@ -529,8 +542,8 @@ int main(int argc, char** argv) {
   }
   const std::string uri = sp::use_default_dds_config();
   sp::install_stop_handlers();
-  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s", sc.name.c_str(), sc.hash,
-          o.domain, uri.c_str(), o.out.c_str());
+  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s, %s", sc.name.c_str(), sc.hash,
+          o.domain, uri.c_str(), o.out.c_str(), o.security.empty() ? "no DDS Security" : "DDS Security as monitor");
   return sp::run_guarded([&] {
     std::optional<LiveView> live;
     if (!o.http.empty()) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -88,9 +89,13 @@ class Qos {
   dds_qos_t* q_;
 };
 
+struct Credentials;
+
 class Participant {
  public:
-  explicit Participant(dds_domainid_t domain);
+  /// With credentials (security.hpp), a DDS Security participant: authenticated, access-
+  /// controlled and encrypted as the governance says; without, a plain one.
+  explicit Participant(dds_domainid_t domain, const Credentials* security = nullptr);
   dds_entity_t get() const { return e_.get(); }
 
  private:
@@ -195,6 +200,11 @@ class WaitSet {
   Entity ws_;
   std::vector<Entity> conditions_;
 };
+
+/// The DDS participant of the writer of a sample a reader took (zero when unknown).
+dds_guid_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication);
+inline bool same(const dds_guid_t& a, const dds_guid_t& b) { return std::memcmp(a.v, b.v, sizeof a.v) == 0; }
+inline bool known(const dds_guid_t& a) { return !same(a, dds_guid_t{}); }
 
 /// Wall clock (CLOCK_REALTIME) in ns: the clock the swarm's common epoch is given in.
 std::int64_t wall_ns();

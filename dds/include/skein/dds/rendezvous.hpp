@@ -21,6 +21,7 @@ struct Identity {
   int vehicle_id = -1;
   std::uint64_t scenario_hash = 0;
   ClockMode mode = ClockMode::Lockstep;
+  bool commands = false;  // may publish the mission and the stop (the leader, or any heir)
 };
 
 struct Mission {
@@ -58,6 +59,10 @@ class Rendezvous {
   bool stop_commanded() const { return stop_; }
   /// The vehicle this process follows as leader: the only one whose stop it obeys.
   void set_leader(int id) { leader_ = id; }
+  /// The DDS participant that owns vehicle id's samples: this process for its own id, else
+  /// the process whose compatible Presence for id was heard first and is still alive (the
+  /// incumbent). Zero when nobody claims id. Takes new Presence samples on a miss.
+  dds_guid_t owner(int id);
   /// Mission commands refused (forged origin, or a stop not from the leader).
   std::int64_t refused_commands() const { return refused_commands_; }
   /// Warnings about other processes (printed by the caller once each).
@@ -74,21 +79,25 @@ class Rendezvous {
     ClockMode mode = ClockMode::Lockstep;
     bool ready = false;
     dds_guid_t participant{};  // of the Presence's writer
+    std::uint64_t heard = 0;   // order of first hearing
   };
   struct Command {
     skein_msg_MissionCommand c;
     dds_guid_t participant;  // of the command's writer
   };
+  void take_presence();
+  const Peer* incumbent(int id) const;
   void refuse_command(const Command& c, const std::string& why);
   bool compatible(const Peer& p) const { return p.hash == me_.scenario_hash && p.mode == me_.mode; }
   Identity me_;
   Topic presence_topic_, mission_topic_;
   Writer<skein_msg_Presence> presence_writer_;
   Reader<skein_msg_Presence> presence_reader_;
-  Writer<skein_msg_MissionCommand> mission_writer_;
+  std::optional<Writer<skein_msg_MissionCommand>> mission_writer_;  // only a process that commands
   Reader<skein_msg_MissionCommand> mission_reader_;
   skein_msg_Presence self_{};
   std::map<std::uint64_t, Peer> peers_;
+  std::uint64_t heard_ = 0;
   std::set<std::uint64_t> warned_;
   std::vector<std::string> warnings_;
   std::optional<Mission> mission_;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -50,6 +51,7 @@ struct Stream<agent::VehicleStateMsg> {
   static constexpr const char* kTopics = "skein_state_*";
   static Qos qos(ClockMode m) { return state_qos(m); }
   static std::int32_t id(const Wire& w) { return w.vehicle_id; }
+  static std::int32_t author(const Wire& w) { return w.vehicle_id; }  // whose process writes it
   static std::int64_t step(const agent::VehicleStateMsg& m) { return m.step; }
 };
 template <>
@@ -60,6 +62,7 @@ struct Stream<agent::FormationRefMsg> {
   static constexpr const char* kTopics = "skein_ref_*";
   static Qos qos(ClockMode m) { return ref_qos(m); }
   static std::int32_t id(const Wire& w) { return w.follower_id; }
+  static std::int32_t author(const Wire& w) { return w.leader_id; }
   static std::int64_t step(const agent::FormationRefMsg& m) { return m.issue_step; }  // issue step
 };
 
@@ -78,6 +81,10 @@ class SampleHistory {
   /// kNoStepBound: a peer that does not wait for this process may run ahead).
   void check_plausible(const agent::Plausibility* p) { plausibility_ = p; }
   void set_now_step(std::int64_t now_step) { now_step_ = now_step; }
+  /// From now on, a sample is taken only from the DDS participant owner(author) names: a
+  /// state from the process that owns its vehicle id, a reference from its leader's
+  /// (Rendezvous::owner). Writers are resolved once per publication handle.
+  void bind_writers(std::function<dds_guid_t(int)> owner) { owner_ = std::move(owner); }
   static constexpr std::int64_t kNoStepBound = INT64_MAX / 4;
   const Received<Msg>* at(int id, std::int64_t step) const;
   /// The sample of step, or the newest before it (nullptr: none).
@@ -108,11 +115,14 @@ class SampleHistory {
     std::map<std::int64_t, Received<Msg>> history;
     std::uint32_t last_seq = 0;
     bool any = false;
+    std::vector<std::pair<dds_instance_handle_t, dds_guid_t>> writers;  // publication -> participant
   };
+  bool bound(Source& src, dds_instance_handle_t publication, int author);
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
   const agent::Plausibility* plausibility_ = nullptr;
+  std::function<dds_guid_t(int)> owner_;
   std::int64_t now_step_ = kNoStepBound;
   std::vector<std::unique_ptr<Source>> sources_;
   TopicStats stats_;
