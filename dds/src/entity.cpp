@@ -3,6 +3,7 @@
 #include <ctime>
 
 #include "skein/dds/security.hpp"
+#include "skein/process/process.hpp"
 
 namespace skein::dds {
 
@@ -15,6 +16,9 @@ dds_return_t check(dds_return_t rc, const char* what) {
 }
 
 Participant::Participant(dds_domainid_t domain, const Credentials* security) {
+  // Never Cyclone's built-in default (multicast on the external interface): without a
+  // CYCLONEDDS_URI every participant of skein uses the shipped loopback configuration.
+  process::use_default_dds_config();
   Qos qos;
   if (security) apply_credentials(*security, const_cast<dds_qos_t*>(qos.get()));
   e_ = Entity(dds_create_participant(domain, qos.get(), nullptr),

@@ -94,7 +94,8 @@ struct Credentials;
 class Participant {
  public:
   /// With credentials (security.hpp), a DDS Security participant: authenticated, access-
-  /// controlled and encrypted as the governance says; without, a plain one.
+  /// controlled and encrypted as the governance says; without, a plain one. Without a
+  /// CYCLONEDDS_URI it sets the shipped loopback configuration first (process.hpp).
   explicit Participant(dds_domainid_t domain, const Credentials* security = nullptr);
   dds_entity_t get() const { return e_.get(); }
 
