@@ -291,9 +291,8 @@ int run_swarm(RunOptions o) {
   if (!o.security.empty())  // every process's credentials, before anything starts
     for (const dds::Grant& g : dds::grants_for(sc)) {
       dds::Credentials c;
-      if (const std::string e = dds::load_credentials(o.security, g.name, &c); !e.empty()) {
-        std::fprintf(stderr, "error: --secure: %s (make the keys for this scenario with skein keys %s --scenario %s)\n",
-                     e.c_str(), o.security.c_str(), o.scenario.c_str());
+      if (const std::string e = dds::load_credentials(o.security, g.name, &c, sc.name); !e.empty()) {
+        std::fprintf(stderr, "error: --secure: %s\n", e.c_str());
         return sp::kExitBadInput;
       }
     }

@@ -513,7 +513,7 @@ int main(int argc, char** argv) {
     return sp::kExitBadInput;
   }
   if (!o.security.empty())
-    if (const std::string e = sd::load_credentials(o.security, sd::vehicle_identity(o.id), &o.credentials); !e.empty()) {
+    if (const std::string e = sd::load_credentials(o.security, sd::vehicle_identity(o.id), &o.credentials, sc.name); !e.empty()) {
       sp::log("error: --security: %s", e.c_str());
       return sp::kExitBadInput;
     }

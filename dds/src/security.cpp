@@ -283,9 +283,18 @@ std::string check_credentials(const Credentials& c, std::int64_t now_s) {
   }
 }
 
-std::string load_credentials(const std::string& dir, const std::string& name, Credentials* out) {
+std::string load_credentials(const std::string& dir, const std::string& name, Credentials* out,
+                             const std::string& scenario) {
   *out = credentials_in(dir, name);
-  return check_credentials(*out, static_cast<std::int64_t>(std::time(nullptr)));
+  if (std::string e = check_credentials(*out, static_cast<std::int64_t>(std::time(nullptr))); !e.empty()) return e;
+  if (scenario.empty()) return {};
+  const std::vector<std::string> parts = name_parts(subject_of(read_cert(out->certificate).get()));
+  const auto ou = std::find_if(parts.begin(), parts.end(), [](const std::string& p) { return p.rfind("OU=", 0) == 0; });
+  const std::string made_for = ou == parts.end() ? "" : ou->substr(3);
+  if (made_for != scenario)
+    return out->certificate + ": made for scenario \"" + made_for + "\", not \"" + scenario +
+           "\" (skein keys DIR --scenario FILE makes a swarm's keys)";
+  return {};
 }
 
 void apply_credentials(const Credentials& c, dds_qos_t* qos) {

@@ -518,14 +518,14 @@ int main(int argc, char** argv) {
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-monitor");
-  if (!o.security.empty())
-    if (const std::string e = sd::load_credentials(o.security, "monitor", &o.credentials); !e.empty()) {
-      sp::log("error: --security: %s", e.c_str());
-      return sp::kExitBadInput;
-    }
   const std::optional<sa::Scenario> loaded = sp::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
+  if (!o.security.empty())
+    if (const std::string e = sd::load_credentials(o.security, "monitor", &o.credentials, sc.name); !e.empty()) {
+      sp::log("error: --security: %s", e.c_str());
+      return sp::kExitBadInput;
+    }
   if (o.out.empty()) o.out = "runs/" + sc.name;
   std::error_code ec;
   if (!o.force && fs::exists(fs::path(o.out) / "timeseries.csv", ec)) {

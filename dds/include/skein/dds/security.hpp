@@ -62,7 +62,9 @@ std::string governance_xml();
 std::string permissions_xml(const Grant& g, const std::string& subject, std::int64_t from_s, std::int64_t to_s);
 
 /// credentials_in(dir, name) checked now: "" and *out set, or what check_credentials says.
-std::string load_credentials(const std::string& dir, const std::string& name, Credentials* out);
+/// With a scenario name, the certificate must also have been made for it (its OU).
+std::string load_credentials(const std::string& dir, const std::string& name, Credentials* out,
+                             const std::string& scenario = "");
 
 /// Sets the dds.sec.* properties on a participant QoS (Cyclone's plugins, these files).
 void apply_credentials(const Credentials& c, dds_qos_t* qos);
