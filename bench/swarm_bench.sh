@@ -6,12 +6,17 @@
 #      each other for the consensus) and to the monitor, realtime x1;
 #   3. vehicle processes in real time at the default rates (50 Hz control, 1 kHz plant):
 #      missed control deadlines for N = 24, 48, 64 (ring consensus graph) and 24 all-to-all;
-#   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles.
-# usage: bench/swarm_bench.sh [BUILD_BIN_DIR]   (default build/bin)
+#   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles;
+#   5. DDS Security against plain DDS, side by side: the swarm of 2., flown alternately
+#      plain and secure (skein keys), three times each: one-way state latency between the
+#      followers, CPU per vehicle process and its peak RSS.
+# usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-$SRC/build/bin}
+SECTIONS=${*:2}
+want() { [ -z "$SECTIONS" ] || [[ " $SECTIONS " == *" $1 "* ]]; }
 export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"
 WORK=$(mktemp -d /tmp/skein-bench.XXXXXX)
 source "$SRC/scripts/slot.sh"   # DDS domains of this run's slot: other swarms are not disturbed
@@ -21,18 +26,23 @@ json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(date -u +%F)"
 
+if want 1; then
 echo "== 1. ddsperf ping-pong (round trip, 12-byte samples, 5 s)"
 ddsperf -i "$(skein_domain 0)" -D 7 pong > /dev/null 2>&1 &
 pong=$!
 ddsperf -i "$(skein_domain 0)" -D 5 ping 2>&1 | grep -E ' size 12 ' | tail -1 | sed 's/^.*size/  size/'
 kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
+fi
 
+if want 2; then
 echo "== 2. one way, agent process -> agent process and -> monitor (leader + 2 followers reading each other, realtime x1, 20 s)"
 python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/s3.yaml"
 "$BIN/skein" run "$WORK/s3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/s3" -q
 grep -h "latency, publication to take" "$WORK/s3/logs/agent-1.log" "$WORK/s3/logs/agent-2.log" | sed 's/^.*skein-agent/  follower/'
 json "$WORK/s3/summary.json" '"  monitor, states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
+fi
 
+if want 3; then
 echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
 for spec in "24 ring" "48 ring" "64 ring" "24 all"; do
   set -- $spec
@@ -58,7 +68,9 @@ print(f"  N={n:3d} {graph:4s}: exit {rc}, missed {missed} of {steps} deadlines (
       f" criteria {'pass' if s and s['pass'] else 'FAIL'}, state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")
 PY
 done
+fi
 
+if want 4; then
 echo "== 4. lockstep speed"
 for s in square_straight ring12_circuit; do
   start=$(date +%s.%N)
@@ -69,3 +81,32 @@ d = json.load(open('$WORK/ls-$s/summary.json'))
 wall = time.time() - $start
 print('  %-16s %2d vehicles: %5.0f s simulated in %5.1f s wall = %5.1f sim-s per wall-s (start-up included)' % ('$s', len(d['metrics']['followers']) + 1, d['duration_s'], wall, d['duration_s'] / wall))"
 done
+fi
+
+if want 5; then
+echo "== 5. DDS Security against plain DDS (the swarm of 2., realtime x1, 20 s; alternately, 3 runs each)"
+python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/sec3.yaml"
+"$BIN/skein" keys "$WORK/keys" --scenario "$WORK/sec3.yaml" > /dev/null
+for round in 1 2 3; do
+  for kind in plain secure; do
+    "$BIN/skein" run "$WORK/sec3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/sec-$kind-$round" -q \
+      $([ $kind = secure ] && echo --secure "$WORK/keys")
+    python3 - "$WORK/sec-$kind-$round" "$kind" "$round" <<'PY'
+import glob, re, sys
+d, kind, rnd = sys.argv[1:4]
+lat, cpu, rss = [], [], []
+for f in sorted(glob.glob(d + "/logs/agent-*.log")):
+    t = open(f).read()
+    m = re.search(r"states p50 (\d+) p99 (\d+)", t)
+    if m and not f.endswith("agent-0.log"):
+        lat.append((int(m.group(1)), int(m.group(2))))
+    m = re.search(r"= ([\d.]+) ms per wall s; max rss ([\d.]+) MB", t)
+    if m:
+        cpu.append(float(m.group(1))); rss.append(float(m.group(2)))
+p50 = sum(a for a, _ in lat) / len(lat); p99 = sum(b for _, b in lat) / len(lat)
+print(f"  {kind:6s} round {rnd}: follower states p50 {p50:4.0f} us p99 {p99:5.0f} us; "
+      f"cpu per vehicle {sum(cpu) / len(cpu):5.1f} ms per s (max {max(cpu):5.1f}); max rss {max(rss):5.1f} MB")
+PY
+  done
+done
+fi

@@ -5,15 +5,18 @@
 #
 # usage: scripts/docker-swarm.sh SCENARIO [--mode lockstep|realtime] [--speed X]
 #                                [--out DIR] [--build DIR] [--project NAME] [--subnet A.B.C]
-#                                [--print-compose]
+#                                [--secure KEYS] [--print-compose]
 #   --project NAME    compose project name (default skein<pid>): its containers and network
 #   --subnet A.B.C    the compose network's /24 (default 10.78.0); two swarms at once need two
+#   --secure KEYS     fly with DDS Security: the key folder of `skein keys` for this scenario;
+#                     each container gets the CA certificates, the governance and only its
+#                     own identity folder (never another's key, never ca-private/)
 #   --print-compose   write the compose file to stdout and run nothing
 # Needs a running Docker engine and docker-compose (Debian: docker.io, docker-compose).
 # The image is built FROM scratch out of this build's binaries and their libraries.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/.." && pwd)
-scenario="" mode=lockstep speed=1 out="" build="$SRC/build" print=0 project=skein$$ subnet=10.78.0
+scenario="" mode=lockstep speed=1 out="" build="$SRC/build" print=0 project=skein$$ subnet=10.78.0 keys=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --mode) mode=$2; shift 2 ;;
@@ -22,6 +25,7 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --project) project=$2; shift 2 ;;
     --subnet) subnet=$2; shift 2 ;;
+    --secure) keys=$(cd "$2" && pwd); shift 2 ;;
     --print-compose) print=1; shift ;;
     -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "docker-swarm.sh: unknown option '$1'" >&2; exit 2 ;;
@@ -33,6 +37,9 @@ done
 name=$(sed -n 's/^name: *//p' "$scenario" | head -1)
 ids=$(python3 -c "import re,sys; print(' '.join(re.findall(r'id: *(\d+)', open(sys.argv[1]).read().split('formation:')[0])))" "$scenario")
 out=${out:-$SRC/runs/docker-$name}
+if [ -n "$keys" ]; then
+  "$build/bin/skein" keys "$keys" --scenario "$scenario" --check > /dev/null || exit 2
+fi
 
 compose() {
   local peers=() i=10
@@ -47,17 +54,23 @@ compose() {
   i=10
   for id in monitor $ids; do
     if [ "$id" = monitor ]; then
-      cmd="[\"/skein/bin/skein-monitor\", \"--scenario\", \"/run/scenario.yaml\", \"--mode\", \"$mode\", \"--out\", \"/out\", \"-q\"]"
-      svc=monitor
+      cmd="[\"/skein/bin/skein-monitor\", \"--scenario\", \"/run/scenario.yaml\", \"--mode\", \"$mode\", \"--out\", \"/out\", \"-q\""
+      svc=monitor who=monitor
     else
-      cmd="[\"/skein/bin/skein-agent\", \"--scenario\", \"/run/scenario.yaml\", \"--id\", \"$id\", \"--mode\", \"$mode\", \"--speed\", \"$speed\", \"--wait-monitors\", \"1\", \"--blackbox\", \"/out/blackbox/vehicle-$id.csv\", \"-q\"]"
-      svc=vehicle$id
+      cmd="[\"/skein/bin/skein-agent\", \"--scenario\", \"/run/scenario.yaml\", \"--id\", \"$id\", \"--mode\", \"$mode\", \"--speed\", \"$speed\", \"--wait-monitors\", \"1\", \"--blackbox\", \"/out/blackbox/vehicle-$id.csv\", \"-q\""
+      svc=vehicle$id who=vehicle-$id
     fi
+    vols="\"./scenario.yaml:/run/scenario.yaml:ro\", \"./cyclonedds.xml:/run/cyclonedds.xml:ro\", \"./out:/out\""
+    if [ -n "$keys" ]; then
+      cmd="$cmd, \"--security\", \"/keys\""
+      for f in identity_ca.pem permissions_ca.pem governance.p7s $who; do vols="$vols, \"$keys/$f:/keys/$f:ro\""; done
+    fi
+    cmd="$cmd]"
     echo "  $svc:"
     echo "    image: skein:local"
     echo "    entrypoint: $cmd"
     echo "    environment: {CYCLONEDDS_URI: \"file:///run/cyclonedds.xml\"}"
-    echo "    volumes: [\"./scenario.yaml:/run/scenario.yaml:ro\", \"./cyclonedds.xml:/run/cyclonedds.xml:ro\", \"./out:/out\"]"
+    echo "    volumes: [$vols]"
     echo "    networks: {skein: {ipv4_address: $subnet.$i}}"
     i=$((i + 1))
   done
@@ -73,7 +86,9 @@ trap 'rm -rf "$stage"' EXIT
 root="$stage/rootfs"
 mkdir -p "$root/skein/bin" "$root/tmp" "$root/out" "$root/run"
 cp "$build/bin/skein" "$build/bin/skein-agent" "$build/bin/skein-monitor" "$root/skein/bin/"
-for lib in $(ldd "$build"/bin/skein* | awk '/=> \//{print $3} /^[ \t]*\/lib/{print $1}' | sort -u); do
+# Cyclone's DDS Security plugins are loaded at run time (not in ldd): they and what they link.
+plugins=$(ls /usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_*.so 2>/dev/null || true)
+for lib in $plugins $(ldd "$build"/bin/skein* $plugins | awk '/=> \//{print $3} /^[ \t]*\/lib/{print $1}' | sort -u); do
   mkdir -p "$root$(dirname "$lib")"
   cp -L "$lib" "$root$lib"
 done

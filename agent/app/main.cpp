@@ -7,6 +7,7 @@
 //              same trajectories as `skein sim`, as fast as the processes go.
 //   realtime   step k at epoch + k dt / speed on the wall clock with the latest samples;
 //              stale inputs are handled by the controller's timeouts (mode in the state).
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -420,6 +421,13 @@ class Agent {
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    const double wall_s = static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9;
+    sp::log("resources: cpu %.3f s (user + system) over %.3f s wall = %.1f ms per wall s; max rss %.1f MB", cpu_s, wall_s,
+            1e3 * cpu_s / std::max(1e-9, wall_s), static_cast<double>(ru.ru_maxrss) / 1024.0);
     if (steps_ > 0 && 100 * missed_ > steps_)
       sp::log("warning: missed %.1f%% of the control deadlines (worst %.1f ms late): this machine is overloaded "
               "for this swarm at this speed",
@@ -450,6 +458,7 @@ class Agent {
   std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
   double max_late_ms_ = 0.0;
   sa::VehicleStateMsg outgoing_;
+  const std::int64_t started_ns_ = sd::wall_ns();
   sp::BlackBox* box_;
   bool box_failed_ = false;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
