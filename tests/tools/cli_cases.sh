@@ -36,7 +36,7 @@ expect 2 "--speed: '0' is outside \(0, 1000\]" "$BIN/skein" run "$S" --speed 0
 expect 2 "--from: expected a finite number, got 'nan'" "$BIN/skein-agent" --scenario "$S" --id 1 --rejoin --from 1,nan,3
 expect 2 "--delay-ms: expected a finite number" "$BIN/skein-netem" --delay-ms nan
 expect 2 "--domain" "$BIN/skein-agent" --scenario "$S" --id 1 --domain 999
-expect 2 "--security: .*/nokeys/vehicle-1/cert.pem: missing" "$BIN/skein-agent" --scenario "$S" --id 1 --security "$WORK/nokeys"
+expect 2 "--security: .*/nokeys/identity_ca.pem: missing" "$BIN/skein-agent" --scenario "$S" --id 1 --security "$WORK/nokeys"
 expect 2 "--secure: Directory does not exist" "$BIN/skein" run "$S" --secure "$WORK/nokeys"
 expect 2 "--scenario is required" "$BIN/skein" keys "$WORK/k"
 for p in skein skein-agent skein-monitor skein-netem; do
