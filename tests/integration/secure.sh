@@ -9,7 +9,10 @@
 #        agents count no rejection and no refused command);
 #      - a credentialed follower (vehicle-2's identity) is denied by access control when it
 #        tries to publish a reference for follower 1, a stop, or vehicle 1's state;
-#   4. bad credentials start nothing, exit 2, and name the file and the reason: a private
+#   4. with leadership free to move (controller.election), the leader's process is killed
+#      mid-flight in a secure swarm: the heir's grant lets it publish references, it takes
+#      the lead with term 2 and the swarm passes, with nothing rejected;
+#   5. bad credentials start nothing, exit 2, and name the file and the reason: a private
 #      key readable by others, a folder made for another scenario, a missing identity.
 source "$(dirname "$0")/lib.sh"
 s="$SRC/scenarios/secure/square_fixed_leader.yaml"
@@ -68,7 +71,26 @@ print(f"ok: outsider matched {sum(m.values())} endpoints and read {out['samples_
       f"swarm rejected 0, min separation {s['metrics']['min_separation_m']:.3f} m")
 PY
 
-# 4. Bad credentials: nothing starts, exit 2, the file and the reason named.
+# 4. A secure handover: the heir publishes references under its own grant.
+L="$SRC/scenarios/faults/leader_lost.yaml"
+"$BIN/skein" keys "$WORK/keys-lost" --scenario "$L" > /dev/null
+set +e
+"$BIN/skein" run "$L" --secure "$WORK/keys-lost" --mode realtime --speed 8 --domain $D --out "$WORK/lost" -q
+rc=$?
+set -e
+[ $rc -eq 0 ] || fail "secure leader loss: exit $rc: $(cat "$WORK/lost/summary.txt" 2>/dev/null)"
+grep -q "took the lead with term 2" "$WORK/lost/logs/agent-1.log" || fail "secure leader loss: agent 1 did not take the lead"
+python3 - "$WORK/lost/summary.json" <<'PY' || fail "secure leader loss: checks failed"
+import json, sys
+s = json.load(open(sys.argv[1]))
+change = [f for f in s["faults"] if f["kind"] == "leader_change"]
+assert len(change) == 1 and change[0]["to"] == 1 and change[0]["term"] == 2, s["faults"]
+assert all(t["rejected"] == 0 for t in s["link"]["topics"]), s["link"]["topics"]
+print(f"ok: secure handover to vehicle 1 (term 2) in {change[0]['handover_s']:.2f} s; "
+      f"min separation {s['metrics']['min_separation_m']:.2f} m, nothing rejected")
+PY
+
+# 5. Bad credentials: nothing starts, exit 2, the file and the reason named.
 bad() {  # bad NAME EXPECTED-TEXT COMMAND...
   local name=$1 want=$2
   shift 2
