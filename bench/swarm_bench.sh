@@ -9,7 +9,9 @@
 #   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles;
 #   5. DDS Security against plain DDS, side by side: the swarm of 2., flown alternately
 #      plain and secure (skein keys), three times each: one-way state latency between the
-#      followers, CPU per vehicle process and its peak RSS.
+#      followers, CPU per vehicle process and its peak RSS;
+#   6. against the swarm's size N = 4, 12, 50, 100, 200: single-process skein sim speed, and
+#      the leader's bytes per second in both reference modes (bench_leader_bytes).
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -109,4 +111,25 @@ print(f"  {kind:6s} round {rnd}: follower states p50 {p50:4.0f} us p99 {p99:5.0f
 PY
   done
 done
+fi
+
+if want 6; then
+echo "== 6. against N: skein sim speed (20 s simulated, one process) and the leader's output in both reference modes"
+files=()
+for n in 4 12 50 100 200; do
+  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/size$n.yaml"
+  files+=("$WORK/size$n.yaml")
+  start=$(date +%s.%N)
+  "$BIN/skein" sim "$WORK/size$n.yaml" --out "$WORK/sim$n" -q || true
+  python3 -c "
+import time
+wall = time.time() - $start
+print('  N=%3d: skein sim 20 s simulated in %6.2f s wall = %7.1f x real time' % ($n, wall, 20.0 / wall))"
+done
+"$BIN/bench_leader_bytes" --domain "$(skein_domain 4)" "${files[@]}" | python3 -c "
+import csv, sys
+for r in csv.DictReader(sys.stdin):
+    print('  N=%3s leader output: per_follower %3s samples, %8s B/step = %6.2f MB/s;  trajectory 1 sample, %5s B/step = %5.3f MB/s' % (
+        r['vehicles'], r['per_follower_samples'], r['per_follower_bytes_per_step'], float(r['per_follower_bytes_per_s']) / 1e6,
+        r['trajectory_bytes_per_step'], float(r['trajectory_bytes_per_s']) / 1e6))"
 fi

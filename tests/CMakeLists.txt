@@ -53,6 +53,7 @@ set_tests_properties(tool_cli_cases PROPERTIES TIMEOUT 120 LABELS "tools")
 add_test(NAME tool_plot_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_figures.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_plot_figures PROPERTIES TIMEOUT 180 LABELS "tools")
 skein_add_test(test_plausibility SOURCES test_plausibility.cpp DEPS skein_agent skein_config LABELS e2e)
+skein_add_test(test_reference_mode SOURCES test_reference_mode.cpp DEPS skein_sim skein_config LABELS e2e)
 skein_add_test(test_security SOURCES test_security.cpp DEPS skein_dds skein_config)
 add_dependencies(test_security skein)
 # The tests' adversary: forged commands and samples on a swarm's domain (never installed).

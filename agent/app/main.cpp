@@ -81,12 +81,15 @@ class Agent {
         states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
         // Every vehicle may follow (after stepping down) when leadership can change.
         refs_(pp_, sc.spec(o.id).role == sa::Role::Follower || sc.controller.election ? std::vector<int>{o.id} : std::vector<int>{},
-              mode, sc.hash, history_depth(mode)),
+              mode, sc.hash, history_depth(mode), !sc.controller.trajectory_references),
         ws_(pp_),
         start_(o.from_m.size() == 3 ? std::optional<Eigen::Vector3d>(Eigen::Vector3d(o.from_m[0], o.from_m[1], o.from_m[2]))
                                     : std::nullopt),
         vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr),
         box_(box) {
+    // reference_mode trajectory: this follower makes its reference from the leader's trajectory.
+    if (sc.controller.trajectory_references && (sc.spec(o.id).role == sa::Role::Follower || sc.controller.election))
+      refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
     states_.attach(ws_);
     refs_.attach(ws_);
     states_.check_plausible(&plausibility_);
@@ -203,6 +206,12 @@ class Agent {
   bool publish_all(const sa::VehicleStateMsg& m) {
     while (!out_.publish(m))
       if (sp::stop_requested()) return false;
+    if (out_.trajectory_mode()) {
+      if (const sa::LeaderTrajectoryMsg* t = vehicle_.trajectory())
+        while (!out_.publish(*t))
+          if (sp::stop_requested()) return false;
+      return true;
+    }
     for (const auto& r : vehicle_.references())
       while (!out_.publish(r))
         if (sp::stop_requested()) return false;
@@ -221,6 +230,7 @@ class Agent {
     sd::sleep_until_wall(mission_.start_epoch_ns);
     const std::int64_t last = sc_.steps();
     for (std::int64_t k = 0; k <= last; ++k) {
+      const std::int64_t t_step = sd::wall_ns();  // the wait for this step's inputs begins
       sa::Inbox inbox;
       if (k > 0) {
         const std::int64_t t_wait = sd::wall_ns();
@@ -269,10 +279,16 @@ class Agent {
           for (std::size_t i = 0; i < inputs_.size(); ++i) inbox.states.push_back(&states_.at(inputs_[i], k - 1)->msg);
         }
       }
+      const std::int64_t t_inputs = sd::wall_ns();
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       if (diverged(msg)) return sp::kExitError;
       note_mode(msg);
+      const std::int64_t t_control = sd::wall_ns();
       if (!publish_all(msg)) return sp::kExitInterrupted;
+      const std::int64_t t_published = sd::wall_ns();
+      path_.wait_ns += t_inputs - t_step;
+      path_.control_ns += t_control - t_inputs;
+      path_.publish_ns += t_published - t_control;
       record(msg, inbox);
       if (k < last) vehicle_.advance();
       states_.drop_before(net_.active() ? k - keep_ : k - 1);
@@ -280,6 +296,7 @@ class Agent {
       progress(k, last);
       if (k % 200 == 0)
         if (const int rc = check_swarm(); rc != 0) return rc;
+      path_.rest_ns += sd::wall_ns() - t_published;  // black box, plant, bookkeeping
       steps_ = k + 1;
     }
     return sp::kExitPass;
@@ -338,7 +355,7 @@ class Agent {
       outgoing_ = msg;  // with this process's timing so far, for the monitor's overload report
       outgoing_.missed_deadlines = static_cast<std::uint32_t>(missed_);
       outgoing_.max_lateness_ms = max_late_ms_;
-      async_->post(outgoing_, vehicle_.references());
+      async_->post(outgoing_, vehicle_.references(), vehicle_.trajectory());
       record(outgoing_, inbox);
       if (const std::string e = async_->error(); !e.empty()) {
         sp::log("%s; stopping", e.c_str());
@@ -421,6 +438,17 @@ class Agent {
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+    if (mode_ == sd::ClockMode::Lockstep && steps_ > 0) {
+      // The per-step critical path as this vehicle saw it: waiting for the others' samples
+      // (their control, publication and the DDS hop), its own control, its publication.
+      const double flight_s = static_cast<double>(sd::wall_ns() - mission_.start_epoch_ns) * 1e-9;
+      const double n = static_cast<double>(steps_);
+      sp::log("lockstep: %" PRId64 " steps in %.3f s wall = %.1f simulated s per wall s; per step: waiting for "
+              "inputs %.1f us, control %.1f us, publishing %.1f us, black box and plant %.1f us",
+              steps_, flight_s, n * sc_.control_dt_s / std::max(1e-9, flight_s), 1e-3 * static_cast<double>(path_.wait_ns) / n,
+              1e-3 * static_cast<double>(path_.control_ns) / n, 1e-3 * static_cast<double>(path_.publish_ns) / n,
+              1e-3 * static_cast<double>(path_.rest_ns) / n);
+    }
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
@@ -459,6 +487,9 @@ class Agent {
   double max_late_ms_ = 0.0;
   sa::VehicleStateMsg outgoing_;
   const std::int64_t started_ns_ = sd::wall_ns();
+  struct {
+    std::int64_t wait_ns = 0, control_ns = 0, publish_ns = 0, rest_ns = 0;  // lockstep, summed over the steps
+  } path_;
   sp::BlackBox* box_;
   bool box_failed_ = false;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);

@@ -334,6 +334,23 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
     r.issue_t_s = t;
     r.sequence = st->ref_sequence;
   }
+  // The same inputs, once, for the trajectory mode (reference_from makes the same values).
+  LeaderTrajectoryMsg& m = out->trajectory;
+  m.leader_id = st->id;
+  m.issue_step = k;
+  m.issue_t_s = t;
+  m.dt_s = dt;
+  m.sequence = st->ref_sequence;
+  m.term = st->view.term;
+  m.rebase_slot = st->rebase_slot;
+  m.p_W.resize(static_cast<size_t>(Np + 1));
+  m.v_W.resize(static_cast<size_t>(Np + 1));
+  for (int j = 0; j <= Np; ++j) {
+    m.p_W[static_cast<size_t>(j)] = Eigen::Vector3d(traj.x(0, j), traj.y(0, j), traj.z(0, j));
+    m.v_W[static_cast<size_t>(j)] = Eigen::Vector3d(traj.x(1, j), traj.y(1, j), traj.z(1, j));
+  }
+  m.tangent_W = ws->tangents;  // same size every step: no allocation after the first
+  m.slots = st->slots;
 }
 
 void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,

@@ -1,14 +1,19 @@
 #include "skein/agent/formation_reference.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "skein/plant/rotation.hpp"
 
 namespace skein::agent {
 
-void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vector2d>& tangents,
-                         double t0, double dt, const FormationSchedule& schedule,
-                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws, int rebase_slot) {
+namespace {
+
+/// generate_references on refs[0..nf): each reference is computed on its own, so one made
+/// alone has exactly the values it has among all.
+void generate(const LeaderTrajectory& L, const std::vector<Eigen::Vector2d>& tangents, double t0, double dt,
+              const FormationSchedule& schedule, FormationRefMsg* refs, size_t nf, ReferenceWorkspace* ws,
+              int rebase_slot) {
   const size_t n = static_cast<size_t>(L.samples());
   if (tangents.size() != n) throw std::invalid_argument("generate_references: one tangent per sample");
   // Heading rate of the tangential frame, by central differences of its angle.
@@ -24,13 +29,12 @@ void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vec
   }
   // Sample by sample, every follower: each leader sample and its rotation are read once.
   const bool fixed = schedule.fixed_over(t0, t0 + static_cast<double>(n) * dt);
-  const size_t nf = refs->size();
   std::vector<const std::vector<Eigen::Vector3d>*>& slots = ws->slots;
   std::vector<Eigen::Vector3d>& o = ws->offsets;
   slots.resize(nf);
   o.resize(nf);
   for (size_t f = 0; f < nf; ++f) {
-    FormationRefMsg& r = (*refs)[f];
+    FormationRefMsg& r = refs[f];
     r.p_W.resize(n);
     r.v_W.resize(n);
     slots[f] = &schedule.slots(r.slot_id >= 0 ? r.slot_id : r.follower_id);
@@ -52,11 +56,46 @@ void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vec
     for (size_t f = 0; f < nf; ++f) {
       // (1)-(2) written out: rel = a t + c n, n = (-t_y, t_x).
       const double rx = o[f].x() * tx - o[f].y() * ty, ry = o[f].x() * ty + o[f].y() * tx;
-      FormationRefMsg& r = (*refs)[f];
+      FormationRefMsg& r = refs[f];
       r.p_W[j] = Eigen::Vector3d(px + rx, py + ry, pz + o[f].z());
       r.v_W[j] = Eigen::Vector3d(vx - w * ry, vy + w * rx, vz);
     }
   }
+}
+
+}  // namespace
+
+void generate_references(const LeaderTrajectory& L, const std::vector<Eigen::Vector2d>& tangents,
+                         double t0, double dt, const FormationSchedule& schedule,
+                         std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws, int rebase_slot) {
+  generate(L, tangents, t0, dt, schedule, refs->data(), refs->size(), ws, rebase_slot);
+}
+
+
+
+bool reference_from(const LeaderTrajectoryMsg& m, int follower, const FormationSchedule& schedule,
+                    FormationRefMsg* out, ReferenceWorkspace* ws, LeaderTrajectory* L) {
+  int slot = follower;
+  if (m.slots.empty()) {
+    if (follower == m.leader_id) return false;
+  } else {
+    const auto it = std::find_if(m.slots.begin(), m.slots.end(), [&](const auto& s) { return s.first == follower; });
+    if (it == m.slots.end()) return false;
+    slot = it->second;
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(m.p_W.size());
+  L->resize(n);
+  for (Eigen::Index j = 0; j < n; ++j) L->set(j, m.p_W[static_cast<size_t>(j)], m.v_W[static_cast<size_t>(j)]);
+  out->follower_id = follower;
+  out->leader_id = m.leader_id;
+  out->slot_id = slot;
+  out->dt_s = m.dt_s;
+  out->term = m.term;
+  out->issue_step = m.issue_step;
+  out->issue_t_s = m.issue_t_s;
+  out->sequence = m.sequence;
+  generate(*L, m.tangent_W, m.issue_t_s, m.dt_s, schedule, out, 1, ws, m.rebase_slot);
+  return true;
 }
 
 }  // namespace skein::agent

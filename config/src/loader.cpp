@@ -332,6 +332,12 @@ void parse_controller(Map& root, agent::Scenario* sc) {
       c.ctx().fail(c.yaml()["formation_heading"].Mark(), c.key("formation_heading"), "expected path or velocity, got '" + h + "'");
     p.heading_from_velocity = h == "velocity";
   }
+  if (c.has("reference_mode")) {
+    const std::string m = c.req<std::string>("reference_mode");
+    if (m != "per_follower" && m != "trajectory")
+      c.ctx().fail(c.yaml()["reference_mode"].Mark(), c.key("reference_mode"), "expected per_follower or trajectory, got '" + m + "'");
+    p.trajectory_references = m == "trajectory";
+  }
   c.opt("tilt_kp_per_s2", &p.attitude.tilt_kp_per_s2);
   c.opt("tilt_kd_per_s", &p.attitude.tilt_kd_per_s);
   c.opt("yaw_kp_per_s2", &p.attitude.yaw_kp_per_s2);

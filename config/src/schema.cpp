@@ -90,6 +90,9 @@ std::vector<KeySpec> build() {
       plain("controller.disturbance_feedforward", T::Bool),
       plain("controller.delay_compensation", T::Bool),
       plain("controller.formation_heading", T::String, "path or velocity"),
+      plain("controller.reference_mode", T::String,
+            "per_follower (the study: the leader sends each follower its reference) or trajectory (the leader "
+            "sends its trajectory once; each follower makes the same reference itself)"),
       num("controller.tilt_kp_per_s2", "(]", 0, 10000),
       num("controller.tilt_kd_per_s", "(]", 0, 1000),
       num("controller.yaw_kp_per_s2", "(]", 0, 10000),

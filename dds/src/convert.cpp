@@ -138,4 +138,77 @@ std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRef
   return {};
 }
 
+WireTrajectory::WireTrajectory(std::uint32_t samples, std::uint32_t vehicles) {
+  msg_.p_W_m._buffer = dds_sequence_skein_msg_Vec3_allocbuf(samples);
+  msg_.p_W_m._maximum = samples;
+  msg_.p_W_m._release = true;
+  msg_.v_W_mps._buffer = dds_sequence_skein_msg_Vec3_allocbuf(samples);
+  msg_.v_W_mps._maximum = samples;
+  msg_.v_W_mps._release = true;
+  msg_.tangent_W._buffer = dds_sequence_skein_msg_Vec2_allocbuf(samples);
+  msg_.tangent_W._maximum = samples;
+  msg_.tangent_W._release = true;
+  msg_.slots._buffer = dds_sequence_skein_msg_SlotOf_allocbuf(vehicles);
+  msg_.slots._maximum = vehicles;
+  msg_.slots._release = true;
+}
+
+WireTrajectory::~WireTrajectory() { skein_msg_LeaderTrajectory_free(&msg_, DDS_FREE_CONTENTS); }
+
+void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_LeaderTrajectory* w) {
+  w->leader_id = m.leader_id;
+  w->issue_step = m.issue_step;
+  w->issue_t_s = m.issue_t_s;
+  w->source_time_ns = s.source_time_ns;
+  w->dt_s = m.dt_s;
+  w->sequence_no = m.sequence;
+  w->scenario_hash = s.scenario_hash;
+  w->term = m.term;
+  w->rebase_slot = m.rebase_slot;
+  const auto n = static_cast<std::uint32_t>(std::min<size_t>(m.p_W.size(), w->p_W_m._maximum));
+  w->p_W_m._length = w->v_W_mps._length = w->tangent_W._length = n;
+  for (std::uint32_t j = 0; j < n; ++j) {
+    w->p_W_m._buffer[j] = v3(m.p_W[j]);
+    w->v_W_mps._buffer[j] = v3(m.v_W[j]);
+    w->tangent_W._buffer[j] = skein_msg_Vec2{m.tangent_W[j].x(), m.tangent_W[j].y()};
+  }
+  w->slots._length = static_cast<std::uint32_t>(std::min<size_t>(m.slots.size(), w->slots._maximum));
+  for (std::uint32_t i = 0; i < w->slots._length; ++i)
+    w->slots._buffer[i] = skein_msg_SlotOf{m.slots[i].first, m.slots[i].second};
+}
+
+std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajectoryMsg* m) {
+  if (w.leader_id < 0 || w.leader_id > 999) return "id outside [0, 999]";
+  if (w.rebase_slot < -1 || w.rebase_slot > 999) return "rebase_slot outside [-1, 999]";
+  if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length || w.p_W_m._length != w.tangent_W._length)
+    return "empty horizon or position/velocity/tangent lengths differ";
+  if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
+  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j)
+    if (!finite(w.p_W_m._buffer[j]) || !finite(w.v_W_mps._buffer[j]) || !std::isfinite(w.tangent_W._buffer[j].x) ||
+        !std::isfinite(w.tangent_W._buffer[j].y))
+      return "non-finite sample";
+  for (std::uint32_t i = 0; i < w.slots._length; ++i)
+    if (w.slots._buffer[i].vehicle_id < 0 || w.slots._buffer[i].vehicle_id > 999 || w.slots._buffer[i].slot_id < 0 ||
+        w.slots._buffer[i].slot_id > 999)
+      return "slot assignment id outside [0, 999]";
+  m->leader_id = w.leader_id;
+  m->issue_step = w.issue_step;
+  m->issue_t_s = w.issue_t_s;
+  m->dt_s = w.dt_s;
+  m->sequence = w.sequence_no;
+  m->term = w.term;
+  m->rebase_slot = w.rebase_slot;
+  m->p_W.resize(w.p_W_m._length);
+  m->v_W.resize(w.p_W_m._length);
+  m->tangent_W.resize(w.p_W_m._length);
+  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j) {
+    m->p_W[j] = v3(w.p_W_m._buffer[j]);
+    m->v_W[j] = v3(w.v_W_mps._buffer[j]);
+    m->tangent_W[j] = Eigen::Vector2d(w.tangent_W._buffer[j].x, w.tangent_W._buffer[j].y);
+  }
+  m->slots.resize(w.slots._length);
+  for (std::uint32_t i = 0; i < w.slots._length; ++i) m->slots[i] = {w.slots._buffer[i].vehicle_id, w.slots._buffer[i].slot_id};
+  return {};
+}
+
 }  // namespace skein::dds

@@ -15,8 +15,21 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     const std::vector<int> in = sc.state_inputs(v.id);
     state_readers_needed_ += std::count(in.begin(), in.end(), id) > 0 ? 1 : 0;
   }
-  // The leader writes every follower's references; when leadership can change, every
-  // vehicle can (a follower that takes over writes to every other vehicle).
+  // The leader writes every follower's references (or, in the trajectory mode, its
+  // trajectory once); when leadership can change, every vehicle can (a follower that
+  // takes over writes to every other vehicle).
+  const bool may_lead = sc.controller.election || sc.spec(id).role == agent::Role::Leader;
+  trajectories_ = sc.controller.trajectory_references;
+  if (trajectories_) {
+    if (may_lead) {
+      Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
+      Writer<skein_msg_LeaderTrajectory> w(p, t, ref_qos(mode));
+      traj_.reset(new TrajWriter{std::move(t), std::move(w),
+                                 WireTrajectory(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1),
+                                                static_cast<std::uint32_t>(sc.vehicles.size()))});
+    }
+    return;
+  }
   std::vector<int> to;
   if (sc.controller.election) {
     for (const agent::VehicleSpec& v : sc.vehicles)
@@ -45,8 +58,24 @@ bool Outbox::publish(const agent::FormationRefMsg& m) {
   return rw.writer.write(*rw.wire->get());
 }
 
+bool Outbox::publish(const agent::LeaderTrajectoryMsg& m) {
+  to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get());
+  return traj_->writer.write(*traj_->wire.get());
+}
+
+int Outbox::publish_leading(const std::vector<agent::FormationRefMsg>& refs, const agent::LeaderTrajectoryMsg* traj) {
+  int failed = 0;
+  if (trajectories_) {
+    if (traj && traj_) failed += publish(*traj) ? 0 : 1;
+  } else {
+    for (const auto& r : refs) failed += publish(r) ? 0 : 1;
+  }
+  return failed;
+}
+
 bool Outbox::all_matched() const {
   if (state_writer_.matched() < state_readers_needed_) return false;
+  if (traj_ && traj_->writer.matched() == 0) return false;
   return std::all_of(refs_.begin(), refs_.end(), [](const auto& r) { return r.second->writer.matched() > 0; });
 }
 
@@ -70,15 +99,19 @@ AsyncOutbox::Post AsyncOutbox::take_spare() {
   return p;
 }
 
-void AsyncOutbox::post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs) {
+void AsyncOutbox::post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs,
+                       const agent::LeaderTrajectoryMsg* traj) {
   Post p;
   {
     std::lock_guard<std::mutex> lock(mu_);
     p = take_spare();
   }
   p.state = state;  // the copy, outside the lock (vectors keep their capacity)
-  p.refs.resize(refs.size());
-  for (std::size_t i = 0; i < refs.size(); ++i) p.refs[i] = refs[i];
+  const bool by_trajectory = out_.trajectory_mode();
+  p.refs.resize(by_trajectory ? 0 : refs.size());
+  for (std::size_t i = 0; i < p.refs.size(); ++i) p.refs[i] = refs[i];
+  p.has_traj = by_trajectory && traj;
+  if (p.has_traj) p.traj = *traj;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (queue_.size() >= kQueue) {
@@ -119,7 +152,7 @@ void AsyncOutbox::loop() {
     std::int64_t failed = 0;
     try {
       failed += out_.publish(p.state) ? 0 : 1;
-      for (const auto& r : p.refs) failed += out_.publish(r) ? 0 : 1;
+      failed += out_.publish_leading(p.refs, p.has_traj ? &p.traj : nullptr);
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(mu_);
       error_ = std::string("publication failed: ") + e.what();

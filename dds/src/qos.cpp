@@ -14,6 +14,7 @@ const char* to_string(ClockMode m) { return m == ClockMode::Lockstep ? "lockstep
 
 std::string state_topic(int id) { return "skein_state_" + std::to_string(id); }
 std::string ref_topic(int id) { return "skein_ref_" + std::to_string(id); }
+const char* trajectory_topic() { return "skein_traj"; }
 
 Qos state_qos(ClockMode m) {
   Qos q;

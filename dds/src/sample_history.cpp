@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <stdexcept>
+#include <type_traits>
 
 namespace skein::dds {
 namespace {
@@ -37,53 +39,97 @@ double TopicStats::latency_percentile_us(double p) const {
 
 template <class Msg>
 SampleHistory<Msg>::SampleHistory(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
-                  std::size_t history_steps)
+                                  std::size_t history_steps, bool per_id)
     : hash_(hash), history_steps_(std::max<std::size_t>(1, history_steps)) {
   stats_.topic = Stream<Msg>::kTopics;
   for (int id : ids) {
-    Topic t(p, Stream<Msg>::descriptor(), Stream<Msg>::topic(id), Stream<Msg>::qos(mode));
-    Reader<typename Stream<Msg>::Wire> r(p, t, Stream<Msg>::qos(mode));
-    sources_.push_back(std::unique_ptr<Source>(new Source{id, std::move(t), std::move(r), {}, 0, false, {}}));
+    auto src = std::make_unique<Source>();
+    src->id = id;
+    if (per_id) {
+      src->topic.emplace(p, Stream<Msg>::descriptor(), Stream<Msg>::topic(id), Stream<Msg>::qos(mode));
+      src->reader.emplace(p, *src->topic, Stream<Msg>::qos(mode));
+    }
+    sources_.push_back(std::move(src));
   }
+}
+
+template <class Msg>
+void SampleHistory<Msg>::take_trajectories(const Participant& p, ClockMode mode, agent::ReferenceMaker maker) {
+  if constexpr (std::is_same_v<Msg, agent::FormationRefMsg>) {
+    Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
+    Reader<skein_msg_LeaderTrajectory> r(p, t, ref_qos(mode));
+    trajectories_.reset(new Trajectories{std::move(t), std::move(r), std::move(maker), {}});
+    if (sources_.empty() || !sources_.front()->reader) stats_.topic = trajectory_topic();
+  } else {
+    throw std::logic_error("take_trajectories: only references are made from trajectories");
+  }
+}
+
+template <class Msg>
+bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, const Facts& f) {
+  std::string reason = why;  // a fixed phrase, for counting
+  if (why.empty() && f.hash != hash_) {
+    why = "scenario hash " + hash_text(f.hash) + ", expected " + hash_text(hash_);
+    reason = "another scenario";
+  }
+  if (why.empty() && !f.own) why = reason = "id differs from the topic's";
+  if (why.empty() && plausibility_) why = reason = plausibility_->check(r.msg, now_step_);
+  if (why.empty() && owner_ && !bound(src, f.publication, f.author)) {
+    why = "its writer is not the process of vehicle " + std::to_string(f.author);
+    reason = "forged writer";
+  }
+  if (!why.empty()) {
+    ++stats_.rejected;
+    ++stats_.rejected_by_reason[reason];
+    if (rejections_.size() < kMaxRejectionsLogged) rejections_.push_back(*f.topic + ": rejected sample: " + why);
+    return false;
+  }
+  if (src.any && f.sequence > src.last_seq + 1) stats_.lost += f.sequence - src.last_seq - 1;
+  if (!src.any || f.sequence > src.last_seq) src.last_seq = f.sequence;
+  src.any = true;
+  stats_.add(f.source_ns, r.received_ns);
+  r.source_ns = f.source_ns;
+  const std::int64_t step = Stream<Msg>::step(r.msg);
+  src.history[step] = std::move(r);
+  return true;
 }
 
 template <class Msg>
 int SampleHistory<Msg>::poll() {
   int accepted = 0;
   for (auto& src : sources_) {
-    src->reader.take([&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info) {
+    if (!src->reader) continue;
+    src->reader->take([&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info) {
       if (!info.valid_data) return;
       Received<Msg> r;
       r.received_ns = wall_ns();
-      std::string why = from_wire(w, &r.msg), reason = why;  // reason: a fixed phrase, for counting
-      if (why.empty() && w.scenario_hash != hash_) {
-        why = "scenario hash " + hash_text(w.scenario_hash) + ", expected " + hash_text(hash_);
-        reason = "another scenario";
-      }
-      if (why.empty() && Stream<Msg>::id(w) != src->id) why = reason = "id differs from the topic's";
-      if (why.empty() && plausibility_) why = reason = plausibility_->check(r.msg, now_step_);
-      if (why.empty() && owner_ && !bound(*src, info.publication_handle, Stream<Msg>::author(w))) {
-        why = "its writer is not the process of vehicle " + std::to_string(Stream<Msg>::author(w));
-        reason = "forged writer";
-      }
-      if (!why.empty()) {
-        ++stats_.rejected;
-        ++stats_.rejected_by_reason[reason];
-        if (rejections_.size() < kMaxRejectionsLogged)
-          rejections_.push_back(src->reader.topic() + ": rejected sample: " + why);
-        return;
-      }
-      if (src->any && w.sequence_no > src->last_seq + 1) stats_.lost += w.sequence_no - src->last_seq - 1;
-      if (!src->any || w.sequence_no > src->last_seq) src->last_seq = w.sequence_no;
-      src->any = true;
-      stats_.add(w.source_time_ns, r.received_ns);
-      r.source_ns = w.source_time_ns;
-      const std::int64_t step = Stream<Msg>::step(r.msg);
-      src->history[step] = std::move(r);
-      ++accepted;
+      std::string why = from_wire(w, &r.msg);
+      accepted += admit(*src, std::move(r), std::move(why),
+                        Facts{w.scenario_hash, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
+                              w.source_time_ns, info.publication_handle, &src->reader->topic()})
+                      ? 1
+                      : 0;
     });
-    while (src->history.size() > history_steps_) src->history.erase(src->history.begin());
   }
+  if constexpr (std::is_same_v<Msg, agent::FormationRefMsg>) {
+    if (Trajectories* t = trajectories_.get())
+      t->reader.take([&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info) {
+        if (!info.valid_data) return;
+        const std::int64_t now = wall_ns();
+        const std::string why = from_wire(w, &t->scratch);
+        const Facts f{w.scenario_hash, true, w.leader_id, w.sequence_no, w.source_time_ns, info.publication_handle,
+                      &t->reader.topic()};
+        for (auto& src : sources_) {
+          Received<Msg> r;
+          r.received_ns = now;
+          // A trajectory that gives this id no slot (its own, while it leads) is not for it.
+          if (why.empty() && !t->maker.make(t->scratch, src->id, &r.msg)) continue;
+          accepted += admit(*src, std::move(r), why, f) ? 1 : 0;
+        }
+      });
+  }
+  for (auto& src : sources_)
+    while (src->history.size() > history_steps_) src->history.erase(src->history.begin());
   return accepted;
 }
 
@@ -94,7 +140,7 @@ bool SampleHistory<Msg>::bound(Source& src, dds_instance_handle_t publication, i
   if (it != src.writers.end()) {
     writer = it->second;
   } else {
-    writer = writer_participant(src.reader.get(), publication);
+    writer = writer_participant(src.reader ? src.reader->get() : trajectories_->reader.get(), publication);
     if (known(writer) && src.writers.size() < 64) src.writers.emplace_back(publication, writer);
   }
   const dds_guid_t owner = owner_(author);
@@ -140,12 +186,15 @@ void SampleHistory<Msg>::drop_before(std::int64_t step) {
 
 template <class Msg>
 bool SampleHistory<Msg>::all_matched() const {
-  return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return s->reader.matched() > 0; });
+  if (trajectories_ && trajectories_->reader.matched() == 0) return false;
+  return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return !s->reader || s->reader->matched() > 0; });
 }
 
 template <class Msg>
 void SampleHistory<Msg>::attach(WaitSet& ws) const {
-  for (const auto& s : sources_) ws.attach(s->reader.get());
+  for (const auto& s : sources_)
+    if (s->reader) ws.attach(s->reader->get());
+  if (trajectories_) ws.attach(trajectories_->reader.get());
 }
 
 template class SampleHistory<agent::VehicleStateMsg>;

@@ -196,8 +196,8 @@ std::vector<Grant> grants_for(const agent::Scenario& sc) {
   for (const auto& v : sc.vehicles) {
     const bool may_lead = v.role == agent::Role::Leader || sc.controller.election;
     Grant g{vehicle_identity(v.id), {state_topic(v.id), "skein_presence"},
-            {"skein_state_*", "skein_presence", "skein_mission", may_lead ? "skein_ref_*" : ref_topic(v.id)}};
-    if (may_lead) g.publish.insert(g.publish.end(), {"skein_mission", "skein_ref_*"});
+            {"skein_state_*", "skein_presence", "skein_mission", may_lead ? "skein_ref_*" : ref_topic(v.id), trajectory_topic()}};
+    if (may_lead) g.publish.insert(g.publish.end(), {"skein_mission", "skein_ref_*", trajectory_topic()});
     out.push_back(std::move(g));
   }
   out.push_back(Grant{"monitor", {"skein_presence"}, {"skein_*"}});

@@ -151,11 +151,12 @@ class Monitor {
           return v;
         }()),
         states_(pp_, ids_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 64u),
-        refs_(pp_, sc.follower_ids(), mode, sc.hash, 4),  // for the statistics only
+        refs_(pp_, sc.follower_ids(), mode, sc.hash, 4, !sc.controller.trajectory_references),  // statistics only
         ws_(pp_),
         recorder_(sc, csv),
         link_(link),
         tty_((isatty(STDERR_FILENO) || o.live) && !o.quiet) {
+    if (sc.controller.trajectory_references) refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
     states_.attach(ws_);
     refs_.attach(ws_);
     states_.check_plausible(&plausibility_);

@@ -19,6 +19,11 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
   const std::int64_t last = sc.steps();
   const std::int64_t every = std::max<std::int64_t>(1, last / 20);
   std::vector<bool> lost(vehicles.size(), false);
+  // reference_mode trajectory: each follower makes its reference from the leader's
+  // trajectory on reception, as skein-agent does; the bus carries the result on the same
+  // leader -> follower link, so the network model treats both modes alike.
+  agent::ReferenceMaker maker(sc.schedule());
+  agent::FormationRefMsg made;
   for (std::int64_t k = 0; k <= last; ++k) {
     const double t = static_cast<double>(k) * sc.control_dt_s;
     for (size_t i = 0; i < vehicles.size(); ++i)
@@ -31,7 +36,12 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
       if (lost[i]) continue;
       agent::Vehicle& v = vehicles[i];
       bus.publish(v.control(k, bus.inbox_for(v.id())));
-      for (const auto& r : v.references()) bus.publish(r);
+      if (!sc.controller.trajectory_references) {
+        for (const auto& r : v.references()) bus.publish(r);
+      } else if (const agent::LeaderTrajectoryMsg* tr = v.trajectory()) {
+        for (const auto& spec : sc.vehicles)
+          if (maker.make(*tr, spec.id, &made)) bus.publish(made);
+      }
     }
     bus.commit();
     recorder.add(k, bus.states());

@@ -22,3 +22,16 @@ for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 network/square
   [ -z "$(survivors $domain)" ] || fail "$s: processes left behind"
   pass "$s: $rows rows identical to skein sim (${took} s wall)"
 done
+# The O(1) reference mode (controller.reference_mode: trajectory): the leader publishes its
+# trajectory once a step and each follower makes its own reference; the 12-vehicle flight
+# writes exactly the CSV of the per-follower mode in skein sim.
+s=ring12_circuit
+{ cat "$SRC/scenarios/$s.yaml"; printf 'controller:\n  reference_mode: trajectory\n'; } > "$WORK/traj.yaml"
+domain=$(skein_domain 11)
+"$BIN/skein" run "$WORK/traj.yaml" --mode lockstep --domain $domain --out "$WORK/run-traj" -q \
+  || fail "trajectory mode: skein run exited $? (logs: $WORK/run-traj/logs)"
+cmp "$WORK/sim-$s/timeseries.csv" "$WORK/run-traj/timeseries.csv" \
+  || fail "trajectory mode: the distributed CSV differs from the per-follower skein sim"
+grep -q "skein_traj" "$WORK/run-traj/summary.json" || fail "trajectory mode: the monitor saw no trajectories"
+[ -z "$(survivors $domain)" ] || fail "trajectory mode: processes left behind"
+pass "reference_mode trajectory: $s distributed equals the per-follower skein sim"

@@ -102,6 +102,7 @@ struct ControllerOutput {
   AvoidanceCommand avoidance;
   VehicleStateMsg state;
   std::vector<FormationRefMsg> references;  // leading: one per other follower, else empty
+  LeaderTrajectoryMsg trajectory;            // leading: what every reference is made from (valid while leading)
 };
 
 class FormationController;

@@ -9,6 +9,8 @@
 // where angle(a, b) = atan2(a x b, a . b) needs no unwrapping.
 #pragma once
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,6 +38,23 @@ struct LeaderTrajectory {
   }
 };
 
+/// The O(1) reference mode (controller.reference_mode: trajectory, docs/architecture.md):
+/// the leader publishes this once per step instead of one reference per follower, and each
+/// follower makes its own reference from it with reference_from(): the inputs of
+/// generate_references, carried exactly.
+struct LeaderTrajectoryMsg {
+  std::int32_t leader_id = 0;
+  std::int64_t issue_step = 0;   // sample j is for step issue_step + j
+  double issue_t_s = 0.0;
+  double dt_s = 0.0;
+  std::uint32_t sequence = 0;
+  std::uint32_t term = 0;
+  std::int32_t rebase_slot = -1;               // the slot the leader flies itself (-1: none)
+  std::vector<Eigen::Vector3d> p_W, v_W;       // the leader's trajectory, j = 0..Np
+  std::vector<Eigen::Vector2d> tangent_W;      // the formation's tangent per sample
+  std::vector<std::pair<int, int>> slots;      // after a takeover: vehicle -> whose slot; empty: its own
+};
+
 /// The caller's scratch for generate_references (sized on first use; no allocation after).
 struct ReferenceWorkspace {
   std::vector<double> psi_dot;                                  // heading rate per sample
@@ -50,6 +69,27 @@ struct ReferenceWorkspace {
 void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
                          double t0_s, double dt_s, const FormationSchedule& schedule,
                          std::vector<FormationRefMsg>* refs, ReferenceWorkspace* ws, int rebase_slot = -1);
+/// Follower `follower`'s reference from a leader's trajectory: exactly the values the leader
+/// computes for it in the per-follower mode (generate_references on that one reference).
+/// False when the trajectory gives it no slot (it is the leader, or not in the assignment).
+bool reference_from(const LeaderTrajectoryMsg& m, int follower, const FormationSchedule& schedule,
+                    FormationRefMsg* out, ReferenceWorkspace* ws, LeaderTrajectory* scratch);
+
+/// reference_from with a schedule and scratch of its own: what a follower (or the sim, for
+/// each follower) holds to make references from trajectories. No allocation after the first.
+class ReferenceMaker {
+ public:
+  explicit ReferenceMaker(FormationSchedule schedule) : schedule_(std::move(schedule)) {}
+  bool make(const LeaderTrajectoryMsg& m, int follower, FormationRefMsg* out) {
+    return reference_from(m, follower, schedule_, out, &ws_, &scratch_);
+  }
+
+ private:
+  FormationSchedule schedule_;
+  ReferenceWorkspace ws_;
+  LeaderTrajectory scratch_;
+};
+
 /// The same with a workspace of its own (allocates: tests and one-off uses).
 inline void generate_references(const LeaderTrajectory& leader, const std::vector<Eigen::Vector2d>& tangents,
                                 double t0_s, double dt_s, const FormationSchedule& schedule,

@@ -62,6 +62,7 @@ struct ControllerParams {
   // the leader's velocity does not rotate the pattern) or, as in the study, its predicted
   // velocity direction (the path tangent below tangent_min_speed_mps).
   bool heading_from_velocity = false;
+  bool trajectory_references = false;  // reference_mode: trajectory (formation_reference.hpp)
   // Account for the age of other vehicles' samples: propagate their positions by velocity
   // over the age before avoidance judges them, and judge ages beyond the delay the
   // scenario's network is known to add (docs/network.md). false: take samples as they are.

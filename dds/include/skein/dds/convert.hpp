@@ -7,6 +7,7 @@
 #include <string>
 
 #include "skein.h"
+#include "skein/agent/formation_reference.hpp"
 #include "skein/agent/messages.hpp"
 
 namespace skein::dds {
@@ -23,6 +24,23 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* o
 /// out->p_W_m / v_W_mps must have capacity for m's horizon (see WireReference).
 void to_wire(const agent::FormationRefMsg& m, const WireStamp& stamp, skein_msg_FormationReference* out);
 std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* out);
+
+/// out's sequences must have capacity for m (see WireTrajectory).
+void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& stamp, skein_msg_LeaderTrajectory* out);
+std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajectoryMsg* out);
+
+/// Owns the sequence buffers of one outgoing LeaderTrajectory.
+class WireTrajectory {
+ public:
+  WireTrajectory(std::uint32_t samples, std::uint32_t vehicles);
+  ~WireTrajectory();
+  WireTrajectory(const WireTrajectory&) = delete;
+  WireTrajectory& operator=(const WireTrajectory&) = delete;
+  skein_msg_LeaderTrajectory* get() { return &msg_; }
+
+ private:
+  skein_msg_LeaderTrajectory msg_{};
+};
 
 /// Owns the sequence buffers of one outgoing FormationReference.
 class WireReference {

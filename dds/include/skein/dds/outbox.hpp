@@ -28,6 +28,11 @@ class Outbox {
   /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
   bool publish(const agent::VehicleStateMsg& m);
   bool publish(const agent::FormationRefMsg& m);
+  bool publish(const agent::LeaderTrajectoryMsg& m);
+  /// Leading: what this vehicle sends of the step: its trajectory once (reference_mode
+  /// trajectory) or one reference per follower. Returns the writes that stayed blocked.
+  int publish_leading(const std::vector<agent::FormationRefMsg>& refs, const agent::LeaderTrajectoryMsg* traj);
+  bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
 
@@ -42,6 +47,13 @@ class Outbox {
     std::unique_ptr<WireReference> wire;
   };
   std::map<int, std::unique_ptr<RefWriter>> refs_;
+  struct TrajWriter {
+    Topic topic;
+    Writer<skein_msg_LeaderTrajectory> writer;
+    WireTrajectory wire;
+  };
+  std::unique_ptr<TrajWriter> traj_;  // reference_mode trajectory, in a vehicle that may lead
+  bool trajectories_ = false;          // reference_mode trajectory
 };
 
 /// Realtime publication off the control thread: the control loop posts its step's samples
@@ -60,7 +72,9 @@ class AsyncOutbox {
   void finish();
   AsyncOutbox(const AsyncOutbox&) = delete;
   AsyncOutbox& operator=(const AsyncOutbox&) = delete;
-  void post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs);
+  /// The step's samples: the state and what leading sends (Outbox::publish_leading).
+  void post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs,
+            const agent::LeaderTrajectoryMsg* traj);
   std::int64_t superseded() const;
   std::int64_t dropped() const;  // writes that stayed blocked past their limit
   /// Empty while the writer thread is well; else what stopped it.
@@ -70,6 +84,8 @@ class AsyncOutbox {
   struct Post {
     agent::VehicleStateMsg state;
     std::vector<agent::FormationRefMsg> refs;
+    agent::LeaderTrajectoryMsg traj;
+    bool has_traj = false;
   };
   void loop();
   Post take_spare();  // under mu_

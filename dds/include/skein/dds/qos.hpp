@@ -20,6 +20,8 @@ const char* to_string(ClockMode m);
 
 std::string state_topic(int vehicle_id);
 std::string ref_topic(int follower_id);
+/// The leaders' trajectories (controller.reference_mode: trajectory): one topic, keyed by leader.
+const char* trajectory_topic();
 Qos state_qos(ClockMode m);
 Qos ref_qos(ClockMode m);
 Qos control_qos();  // presence and mission

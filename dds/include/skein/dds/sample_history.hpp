@@ -8,10 +8,12 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "skein.h"
+#include "skein/agent/formation_reference.hpp"
 #include "skein/agent/messages.hpp"
 #include "skein/agent/plausibility.hpp"
 #include "skein/dds/convert.hpp"
@@ -72,8 +74,9 @@ struct Stream<agent::FormationRefMsg> {
 template <class Msg>
 class SampleHistory {
  public:
+  /// per_id false: no per-id topic is read (the samples come from take_trajectories).
   SampleHistory(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
-        std::size_t history_steps);
+                std::size_t history_steps, bool per_id = true);
   /// Takes what has arrived; returns the number of accepted samples.
   int poll();
   /// From now on, samples are also checked against p (plausibility.hpp), a sample's step
@@ -81,6 +84,11 @@ class SampleHistory {
   /// kNoStepBound: a peer that does not wait for this process may run ahead).
   void check_plausible(const agent::Plausibility* p) { plausibility_ = p; }
   void set_now_step(std::int64_t now_step) { now_step_ = now_step; }
+  /// Also (or only, with per_id false: no per-id topics are read) make this history's
+  /// samples from the leaders' trajectories on skein_traj (controller.reference_mode:
+  /// trajectory): each becomes, through maker, the reference of each id this history is
+  /// for, and is then checked like a received one. References histories only.
+  void take_trajectories(const Participant& p, ClockMode mode, agent::ReferenceMaker maker);
   /// From now on, a sample is taken only from the DDS participant owner(author) names: a
   /// state from the process that owns its vehicle id, a reference from its leader's
   /// (Rendezvous::owner). Writers are resolved once per publication handle.
@@ -110,14 +118,33 @@ class SampleHistory {
  private:
   struct Source {
     int id;
-    Topic topic;
-    Reader<typename Stream<Msg>::Wire> reader;
+    std::optional<Topic> topic;  // none when made from trajectories only
+    std::optional<Reader<typename Stream<Msg>::Wire>> reader;
     std::map<std::int64_t, Received<Msg>> history;
     std::uint32_t last_seq = 0;
     bool any = false;
     std::vector<std::pair<dds_instance_handle_t, dds_guid_t>> writers;  // publication -> participant
   };
   bool bound(Source& src, dds_instance_handle_t publication, int author);
+  /// What the wire said beside the message, for admit().
+  struct Facts {
+    std::uint64_t hash;
+    bool own;  // the id is the topic's
+    int author;
+    std::uint32_t sequence;
+    std::int64_t source_ns;
+    dds_instance_handle_t publication;
+    const std::string* topic;
+  };
+  /// The checks after decoding; stores r when they pass. Returns whether it did.
+  bool admit(Source& src, Received<Msg>&& r, std::string why, const Facts& f);
+  struct Trajectories {
+    Topic topic;
+    Reader<skein_msg_LeaderTrajectory> reader;
+    agent::ReferenceMaker maker;
+    agent::LeaderTrajectoryMsg scratch;
+  };
+  std::unique_ptr<Trajectories> trajectories_;
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
