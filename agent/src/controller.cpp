@@ -48,6 +48,8 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
     m.role = v.role;
     m.p_W = m.truth_p_W = v.initial_position_m;
     m.term = 1;
+    if (static_cast<size_t>(v.id) >= s.heard_at.size()) s.heard_at.resize(static_cast<size_t>(v.id) + 1, -1);
+    s.heard_at[static_cast<size_t>(v.id)] = static_cast<int>(s.heard.size());
     s.heard.push_back(m);
   }
   s.view = Leadership{sc.leader_id(), 1};
@@ -114,9 +116,12 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
   // What was last heard of every vehicle is remembered, from its start position on.
-  for (const VehicleStateMsg* o : received.states)
-    for (VehicleStateMsg& h : st->heard)
-      if (h.vehicle_id == o->vehicle_id && o->step >= h.step) h = *o;
+  for (const VehicleStateMsg* o : received.states) {
+    const auto id = static_cast<size_t>(o->vehicle_id);
+    if (id >= st->heard_at.size() || st->heard_at[id] < 0) continue;  // not a vehicle of the scenario
+    VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
+    if (o->step >= h.step) h = *o;
+  }
   out->event = LeadershipEvent::None;
   if (sc_.controller.election) {
     ws->heard.clear();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -10,10 +11,13 @@
 namespace skein::monitor {
 namespace {
 
+/// ",v" as printf's %.10g writes it (std::to_chars with a precision is specified as printf
+/// in the C locale), without printf's cost: a third of a large swarm's skein sim was here.
 void put(std::ostream& os, double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  os << ',' << buf;
+  char buf[40];
+  buf[0] = ',';
+  const auto r = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 10);
+  os.write(buf, r.ptr - buf);
 }
 
 const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",

@@ -78,6 +78,7 @@ struct ControllerState {
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
   std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
+  std::vector<int> heard_at;           // vehicle id -> its index in `heard` (-1: no such vehicle)
   Leadership view;                   // who leads, in which term (leadership.hpp)
   std::int64_t view_since_step = 0;  // the step at which `view` was adopted
   std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
