@@ -11,7 +11,11 @@
 #      plain and secure (skein keys), three times each: one-way state latency between the
 #      followers, CPU per vehicle process and its peak RSS;
 #   6. against the swarm's size N = 4, 12, 50, 100, 200: single-process skein sim speed, and
-#      the leader's bytes per second in both reference modes (bench_leader_bytes).
+#      the leader's bytes per second in both reference modes (bench_leader_bytes);
+#   7. one-way latency against Cyclone's own: ddsperf ping 50Hz size 256 / pong (one way =
+#      half the round trip) and the state samples between two skein followers at 50 Hz,
+#      alternately, three rounds. With BASELINE_BIN=DIR, a second build's agents fly too
+#      (before and after a change, in alternating processes).
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -132,4 +136,37 @@ for r in csv.DictReader(sys.stdin):
     print('  N=%3s leader output: per_follower %3s samples, %8s B/step = %6.2f MB/s;  trajectory 1 sample, %5s B/step = %5.3f MB/s' % (
         r['vehicles'], r['per_follower_samples'], r['per_follower_bytes_per_step'], float(r['per_follower_bytes_per_s']) / 1e6,
         r['trajectory_bytes_per_step'], float(r['trajectory_bytes_per_s']) / 1e6))"
+fi
+
+if want 7; then
+echo "== 7. one-way latency: ddsperf (50 Hz, 256 B, half the round trip) against skein followers' states (50 Hz, realtime x1, 20 s)"
+python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/lat3.yaml"
+bins=("$BIN")
+[ -n "${BASELINE_BIN:-}" ] && bins=("$BASELINE_BIN" "$BIN")
+for round in 1 2 3; do
+  ddsperf -i "$(skein_domain 0)" -D 12 pong > /dev/null 2>&1 &
+  pong=$!
+  ddsperf -i "$(skein_domain 0)" -D 10 ping 50Hz size 256 2>&1 | grep -E ' size 256 ' | tail -5 | python3 -c "
+import re, sys
+p50, p99 = [], []
+for l in sys.stdin:
+    m = re.search(r'50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us', l)
+    if m: p50.append(float(m.group(1))); p99.append(float(m.group(2)))
+print('  round $round ddsperf        : one way p50 %4.0f us p99 %5.0f us (half the round trip, median of %d one-second windows)' % (
+    sorted(p50)[len(p50) // 2] / 2, sorted(p99)[len(p99) // 2] / 2, len(p50)))"
+  kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
+  for b in "${bins[@]}"; do
+    "$b/skein" run "$WORK/lat3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/lat-$round" -q --force
+    label=$([ "$b" = "$BIN" ] && echo "skein" || echo "skein baseline")
+    python3 - "$WORK/lat-$round" "$label" "$round" <<'PY'
+import glob, re, sys
+d, label, rnd = sys.argv[1:4]
+lat = []
+for f in sorted(glob.glob(d + "/logs/agent-[12].log")):
+    m = re.search(r"states p50 (\d+) p99 (\d+)", open(f).read())
+    if m: lat.append((int(m.group(1)), int(m.group(2))))
+print(f"  round {rnd} {label:15s}: one way p50 {sum(a for a, _ in lat) / len(lat):4.0f} us p99 {sum(b for _, b in lat) / len(lat):5.0f} us (follower states, mean of 2)")
+PY
+  done
+done
 fi
