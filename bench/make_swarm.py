@@ -3,12 +3,18 @@
 for the process-count and lockstep benchmarks.  Consensus on a ring graph (each follower
 reads its two grid neighbours) unless --all-to-all.
 
-usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all]
+usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all] [--no-avoidance] [--no-election]
+  --no-avoidance: collision avoidance off, so that each follower reads only its consensus
+  neighbours and the leader (with avoidance on, every vehicle reads every other's state).
+  --no-election: a fixed leader; with the election on, every vehicle reads every other's
+  state too (the heartbeats the election counts).
 """
 import sys
 
 n, duration, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
 all_to_all = "--all-to-all" in sys.argv
+no_avoidance = "--no-avoidance" in sys.argv
+no_election = "--no-election" in sys.argv
 followers = list(range(1, n))
 cols = max(1, round((n - 1) ** 0.5))
 lines = [f"name: swarm{n}", f"description: Benchmark swarm, leader + {n - 1} followers on a 3 m grid, level flight.",
@@ -26,5 +32,9 @@ else:
     graph = ", ".join(f"{f}: [{followers[i - 1]}, {followers[(i + 1) % len(followers)]}]"
                       for i, f in enumerate(followers))
     lines += ["controller:", f"  consensus: {{gain: 0.3, graph: {{{graph}}}}}"]
+if no_election:
+    lines += ["  election: false"]
+if no_avoidance:
+    lines += ["avoidance:", "  enabled: false"]
 lines += ["criteria:", "  steady_rms_formation_error_m: 0.01", "  min_separation_m: 1.0"]
 open(out, "w").write("\n".join(lines) + "\n")

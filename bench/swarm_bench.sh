@@ -5,15 +5,18 @@
 #   2. one-way latency of a state sample between agent processes (two followers that read
 #      each other for the consensus) and to the monitor, realtime x1;
 #   3. vehicle processes in real time at the default rates (50 Hz control, 1 kHz plant):
-#      missed control deadlines for N = 24, 48, 64 (ring consensus graph) and 24 all-to-all;
+#      missed control deadlines, CPU per agent and its peak RSS, for N = 24, 48, 56, 64 on a
+#      ring consensus graph with avoidance and election on (so every vehicle reads every
+#      other's state: all-to-all traffic), and N = 64, 96 on a true ring (fixed leader,
+#      avoidance off: each follower reads its two neighbours and its reference);
 #   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles;
 #   5. DDS Security against plain DDS, side by side: the swarm of 2., flown alternately
-#      plain and secure (skein keys), three times each: one-way state latency between the
-#      followers, CPU per vehicle process and its peak RSS;
+#      plain and secure (skein keys), three times each: one-way state latency to the
+#      monitor, CPU per vehicle process and its peak RSS;
 #   6. against the swarm's size N = 4, 12, 50, 100, 200: single-process skein sim speed, and
 #      the leader's bytes per second in both reference modes (bench_leader_bytes);
 #   7. one-way latency against Cyclone's own: ddsperf ping 50Hz size 256 / pong (one way =
-#      half the round trip) and the state samples between two skein followers at 50 Hz,
+#      half the round trip) and the state samples of skein agents to the monitor at 50 Hz,
 #      alternately, three rounds. With BASELINE_BIN=DIR, a second build's agents fly too
 #      (before and after a change, in alternating processes).
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
@@ -41,19 +44,20 @@ kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
 fi
 
 if want 2; then
-echo "== 2. one way, agent process -> agent process and -> monitor (leader + 2 followers reading each other, realtime x1, 20 s)"
+echo "== 2. one way to the monitor (it takes on arrival), and the followers' age at use (they take once a step); leader + 2 followers, realtime x1, 20 s"
 python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/s3.yaml"
 "$BIN/skein" run "$WORK/s3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/s3" -q
-grep -h "latency, publication to take" "$WORK/s3/logs/agent-1.log" "$WORK/s3/logs/agent-2.log" | sed 's/^.*skein-agent/  follower/'
+grep -h "age at use" "$WORK/s3/logs/agent-1.log" "$WORK/s3/logs/agent-2.log" | sed 's/^.*skein-agent/  follower/'
 json "$WORK/s3/summary.json" '"  monitor, states: %d samples, p50 %.0f us, p90 %.0f us, p99 %.0f us, max %.0f us" % tuple([d["link"]["topics"][0]["received"]] + [d["link"]["topics"][0]["latency_us"][k] for k in ("p50", "p90", "p99", "max")])'
 fi
 
 if want 3; then
 echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
-for spec in "24 ring" "48 ring" "64 ring" "24 all"; do
+for spec in "24 ring" "48 ring" "56 ring" "64 ring" "64 truering" "96 truering"; do
   set -- $spec
   n=$1
-  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([ "$2" = all ] && echo --all-to-all)
+  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([ "$2" = all ] && echo --all-to-all) \
+    $([ "$2" = truering ] && echo --no-avoidance --no-election)
   start=$(date +%s.%N)
   set +e
   "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --presence-timeout 120
@@ -64,14 +68,22 @@ for spec in "24 ring" "48 ring" "64 ring" "24 all"; do
 import glob, re, sys, json
 d, n, graph, rc = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 missed = steps = 0
+cpu, rss = [], []
 for f in glob.glob(d + "/logs/agent-*.log"):
-    m = re.search(r"done: (\d+) steps; missed deadlines (\d+)", open(f).read())
+    t = open(f).read()
+    m = re.search(r"done: (\d+) steps; missed deadlines (\d+)", t)
     if m:
         steps += int(m.group(1)); missed += int(m.group(2))
+    m = re.search(r"= ([\d.]+) ms per wall s; max rss ([\d.]+) MB", t)
+    if m:
+        cpu.append(float(m.group(1))); rss.append(float(m.group(2)))
+rss.sort()
 s = json.load(open(d + "/summary.json")) if rc in (0, 1) else None
 lat = s["link"]["topics"][0]["latency_us"] if s else {}
-print(f"  N={n:3d} {graph:4s}: exit {rc}, missed {missed} of {steps} deadlines ({100.0 * missed / max(1, steps):.2f}%),"
-      f" criteria {'pass' if s and s['pass'] else 'FAIL'}, state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")
+print(f"  N={n:3d} {graph:8s}: exit {rc}, missed {missed} of {steps} deadlines ({100.0 * missed / max(1, steps):.2f}%),"
+      f" criteria {'pass' if s and s['pass'] else 'FAIL'}; cpu per agent {sum(cpu) / max(1, len(cpu)):.1f} ms per s;"
+      f" rss median {rss[len(rss) // 2] if rss else float('nan'):.1f} MB max {rss[-1] if rss else float('nan'):.1f} MB;"
+      f" monitor's state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")
 PY
 done
 fi
@@ -98,19 +110,17 @@ for round in 1 2 3; do
     "$BIN/skein" run "$WORK/sec3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/sec-$kind-$round" -q \
       $([ $kind = secure ] && echo --secure "$WORK/keys")
     python3 - "$WORK/sec-$kind-$round" "$kind" "$round" <<'PY'
-import glob, re, sys
+import glob, json, re, sys
 d, kind, rnd = sys.argv[1:4]
-lat, cpu, rss = [], [], []
+cpu, rss = [], []
+states = next(t for t in json.load(open(d + "/summary.json"))["link"]["topics"] if t["topic"] == "skein_state_*")
+p50, p99 = states["latency_us"]["p50"], states["latency_us"]["p99"]
 for f in sorted(glob.glob(d + "/logs/agent-*.log")):
     t = open(f).read()
-    m = re.search(r"states p50 (\d+) p99 (\d+)", t)
-    if m and not f.endswith("agent-0.log"):
-        lat.append((int(m.group(1)), int(m.group(2))))
     m = re.search(r"= ([\d.]+) ms per wall s; max rss ([\d.]+) MB", t)
     if m:
         cpu.append(float(m.group(1))); rss.append(float(m.group(2)))
-p50 = sum(a for a, _ in lat) / len(lat); p99 = sum(b for _, b in lat) / len(lat)
-print(f"  {kind:6s} round {rnd}: follower states p50 {p50:4.0f} us p99 {p99:5.0f} us; "
+print(f"  {kind:6s} round {rnd}: states to the monitor p50 {p50:4.0f} us p99 {p99:5.0f} us; "
       f"cpu per vehicle {sum(cpu) / len(cpu):5.1f} ms per s (max {max(cpu):5.1f}); max rss {max(rss):5.1f} MB")
 PY
   done
@@ -139,7 +149,7 @@ for r in csv.DictReader(sys.stdin):
 fi
 
 if want 7; then
-echo "== 7. one-way latency: ddsperf (50 Hz, 256 B, half the round trip) against skein followers' states (50 Hz, realtime x1, 20 s)"
+echo "== 7. one-way latency: ddsperf (50 Hz, 256 B, half the round trip) against skein states to the monitor (50 Hz, realtime x1, 20 s)"
 python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/lat3.yaml"
 bins=("$BIN")
 [ -n "${BASELINE_BIN:-}" ] && bins=("$BASELINE_BIN" "$BIN")
@@ -159,13 +169,11 @@ print('  round $round ddsperf        : one way p50 %4.0f us p99 %5.0f us (half t
     "$b/skein" run "$WORK/lat3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/lat-$round" -q --force
     label=$([ "$b" = "$BIN" ] && echo "skein" || echo "skein baseline")
     python3 - "$WORK/lat-$round" "$label" "$round" <<'PY'
-import glob, re, sys
+import glob, json, re, sys
 d, label, rnd = sys.argv[1:4]
-lat = []
-for f in sorted(glob.glob(d + "/logs/agent-[12].log")):
-    m = re.search(r"states p50 (\d+) p99 (\d+)", open(f).read())
-    if m: lat.append((int(m.group(1)), int(m.group(2))))
-print(f"  round {rnd} {label:15s}: one way p50 {sum(a for a, _ in lat) / len(lat):4.0f} us p99 {sum(b for _, b in lat) / len(lat):5.0f} us (follower states, mean of 2)")
+states = next(t for t in json.load(open(d + "/summary.json"))["link"]["topics"] if t["topic"] == "skein_state_*")
+l = states["latency_us"]
+print(f"  round {rnd} {label:15s}: one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us (states of 3 agents to the monitor, which takes on arrival)")
 PY
   done
 done

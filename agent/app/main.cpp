@@ -313,19 +313,17 @@ class Agent {
         o_.rejoin ? std::clamp<std::int64_t>((sd::wall_ns() - mission_.start_epoch_ns) / period_ns + 1, 0, last) : 0;
     if (first > 0) sp::log("rejoining the flight at step %" PRId64 " (t = %.2f s)", first, static_cast<double>(first) * sc_.control_dt_s);
     for (std::int64_t k = first; k <= last; ++k) {
-      // Until step k is due, take samples as they arrive (their reception time is then
-      // true, and the step starts with the newest).
+      // One wake-up per step: the step uses the newest sample of each input at t_k, so it
+      // sleeps until then and takes what has come. (Waking on every arrival, as it did, cost
+      // a context switch and a take of every reader per sample: in a 24-vehicle swarm that
+      // was most of an agent's CPU, issue 15.) A sample's latency here is its age at use;
+      // the monitor still takes on arrival and measures the hop (docs/performance.md).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
       states_.set_now_step(k);  // samples from further ahead than plausible are refused
       refs_.set_now_step(k);
-      for (std::int64_t now = sd::wall_ns(); now < t_k; now = sd::wall_ns()) {
+      while (sd::wall_ns() < t_k) {
         if (sp::stop_requested()) return sp::kExitInterrupted;
-        if (inputs_.empty() && !follower())
-          sd::sleep_until_wall(t_k);  // the leader reads nothing
-        else
-          ws_.wait(t_k - now);
-        states_.poll();
-        refs_.poll();
+        sd::sleep_until_wall(t_k);
       }
       if (sp::stop_requested()) return sp::kExitInterrupted;
       states_.poll();
@@ -461,7 +459,7 @@ class Agent {
               "for this swarm at this speed",
               100.0 * static_cast<double>(missed_) / static_cast<double>(steps_), max_late_ms_);
     if (s.received > 0 || r.received > 0)
-      sp::log("latency, publication to take (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
+      sp::log("age at use, publication to the step that takes it (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
               s.latency_percentile_us(0.5), s.latency_percentile_us(0.99), r.latency_percentile_us(0.5),
               r.latency_percentile_us(0.99));
   }
