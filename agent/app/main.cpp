@@ -55,6 +55,13 @@ struct Options {
   sd::Credentials credentials;  // this vehicle's, from it
 };
 
+/// Whether vehicle id ever reads a reference: a follower, or any vehicle that may step down
+/// under another leader (an election among more than one vehicle). A lone leader has
+/// nobody to follow: a reader for its own references would never be matched.
+bool may_follow(const sa::Scenario& sc, int id) {
+  return sc.spec(id).role == sa::Role::Follower || (sc.controller.election && sc.vehicles.size() > 1);
+}
+
 template <class Msg>
 const Msg* msg_of(const sd::Received<Msg>* r) {
   return r ? &r->msg : nullptr;
@@ -80,7 +87,7 @@ class Agent {
         keep_(sc.network_retention_steps()),
         states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
         // Every vehicle may follow (after stepping down) when leadership can change.
-        refs_(pp_, sc.spec(o.id).role == sa::Role::Follower || sc.controller.election ? std::vector<int>{o.id} : std::vector<int>{},
+        refs_(pp_, may_follow(sc, o.id) ? std::vector<int>{o.id} : std::vector<int>{},
               mode, sc.hash, history_depth(mode), !sc.controller.trajectory_references),
         ws_(pp_),
         start_(o.from_m.size() == 3 ? std::optional<Eigen::Vector3d>(Eigen::Vector3d(o.from_m[0], o.from_m[1], o.from_m[2]))
@@ -88,7 +95,7 @@ class Agent {
         vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr),
         box_(box) {
     // reference_mode trajectory: this follower makes its reference from the leader's trajectory.
-    if (sc.controller.trajectory_references && (sc.spec(o.id).role == sa::Role::Follower || sc.controller.election))
+    if (sc.controller.trajectory_references && may_follow(sc, o.id))
       refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
     states_.attach(ws_);
     refs_.attach(ws_);

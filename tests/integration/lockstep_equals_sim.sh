@@ -4,6 +4,7 @@
 # swap through the centre with collision avoidance (every vehicle reads every other), and
 # the square formation under the scenario network model (200 ms delay with 20 ms jitter;
 # 30 % bursty loss): the receiving agents hold each sample until the model delivers it.
+# Also the 12 vehicles in the O(1) reference mode, and a lone leader.
 source "$(dirname "$0")/lib.sh"
 for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 network/square_turns_delay200:17 \
             network/square_turns_bursty30:18; do
@@ -35,3 +36,24 @@ cmp "$WORK/sim-$s/timeseries.csv" "$WORK/run-traj/timeseries.csv" \
 grep -q "skein_traj" "$WORK/run-traj/summary.json" || fail "trajectory mode: the monitor saw no trajectories"
 [ -z "$(survivors $domain)" ] || fail "trajectory mode: processes left behind"
 pass "reference_mode trajectory: $s distributed equals the per-follower skein sim"
+# A lone leader (one vehicle and the monitor): nobody can lead it, so it holds no reader
+# for references of its own, and the swarm starts (it once waited for one forever).
+cat > "$WORK/solo.yaml" <<'EOF'
+name: solo
+description: One vehicle with its monitor.
+duration_s: 20
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+path:
+  waypoints_m: [[0, 0], [100, 0]]
+  cruise_speed_mps: 2.0
+  accel_mps2: 0.5
+  start_s: 2
+altitude:
+  initial_m: 10
+EOF
+"$BIN/skein" sim "$WORK/solo.yaml" --out "$WORK/sim-solo" -q || fail "solo: skein sim failed"
+"$BIN/skein" run "$WORK/solo.yaml" --mode lockstep --domain "$(skein_domain 11)" --out "$WORK/run-solo" -q --presence-timeout 20 \
+  || fail "solo: skein run exited $? ($(tail -n 2 "$WORK/run-solo/logs/agent-0.log"))"
+cmp "$WORK/sim-solo/timeseries.csv" "$WORK/run-solo/timeseries.csv" || fail "solo: the distributed CSV differs from skein sim"
+pass "a lone leader flies distributed, identical to skein sim"
