@@ -6,3 +6,7 @@ skein_warnings(bench_core)
 add_executable(bench_leader_bytes leader_bytes.cpp)
 target_link_libraries(bench_leader_bytes PRIVATE skein_dds skein_config CLI11::CLI11)
 skein_warnings(bench_leader_bytes)
+# One state sample's hop split into arrival (receive thread) and take (waitset wake-up).
+add_executable(bench_hop hop.cpp)
+target_link_libraries(bench_hop PRIVATE skein_dds CLI11::CLI11)
+skein_warnings(bench_hop)

@@ -18,7 +18,10 @@
 #   7. one-way latency against Cyclone's own: ddsperf ping 50Hz size 256 / pong (one way =
 #      half the round trip) and the state samples of skein agents to the monitor at 50 Hz,
 #      alternately, three rounds. With BASELINE_BIN=DIR, a second build's agents fly too
-#      (before and after a change, in alternating processes).
+#      (before and after a change, in alternating processes);
+#   8. one state sample's hop split in parts (bench_hop, 10 s at 50 Hz, three rounds): the
+#      write call, arrival in the reader (a listener in Cyclone's receive thread) and the
+#      application's take after its waitset wakes; and a second write right after the first.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -176,5 +179,18 @@ l = states["latency_us"]
 print(f"  round {rnd} {label:15s}: one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us (states of 3 agents to the monitor, which takes on arrival)")
 PY
   done
+done
+fi
+
+if want 8; then
+echo "== 8. one state sample's hop in parts (bench_hop: skein's type, topic and QoS; 50 Hz, 10 s; three rounds)"
+for round in 1 2 3 warm; do
+  "$BIN/bench_hop" sub --domain "$(skein_domain 1)" --seconds 11 > "$WORK/hop-sub.txt" &
+  sub=$!
+  sleep 0.5
+  # The last round also writes a second sample right after each: its own line only.
+  "$BIN/bench_hop" pub --domain "$(skein_domain 1)" --seconds 10 $([ $round = warm ] && echo --twice) | sed "s/^/  round $round: /"
+  wait "$sub"
+  [ $round = warm ] || sed "s/^/  round $round: /" "$WORK/hop-sub.txt"
 done
 fi
