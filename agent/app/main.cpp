@@ -55,13 +55,6 @@ struct Options {
   sd::Credentials credentials;  // this vehicle's, from it
 };
 
-/// Whether vehicle id ever reads a reference: a follower, or any vehicle that may step down
-/// under another leader (an election among more than one vehicle). A lone leader has
-/// nobody to follow: a reader for its own references would never be matched.
-bool may_follow(const sa::Scenario& sc, int id) {
-  return sc.spec(id).role == sa::Role::Follower || (sc.controller.election && sc.vehicles.size() > 1);
-}
-
 template <class Msg>
 const Msg* msg_of(const sd::Received<Msg>* r) {
   return r ? &r->msg : nullptr;
@@ -80,14 +73,15 @@ class Agent {
         o_(o),
         mode_(mode),
         pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
-        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.spec(o.id).role == sa::Role::Leader || sc.controller.election}),
+        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id)}),
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s),
         keep_(sc.network_retention_steps()),
         states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
-        // Every vehicle may follow (after stepping down) when leadership can change.
-        refs_(pp_, may_follow(sc, o.id) ? std::vector<int>{o.id} : std::vector<int>{},
+        // Every vehicle may follow (after stepping down) when leadership can change; a lone
+        // leader never does, and a reader for its own references would never be matched.
+        refs_(pp_, sc.may_follow(o.id) ? std::vector<int>{o.id} : std::vector<int>{},
               mode, sc.hash, history_depth(mode), !sc.controller.trajectory_references),
         ws_(pp_),
         start_(o.from_m.size() == 3 ? std::optional<Eigen::Vector3d>(Eigen::Vector3d(o.from_m[0], o.from_m[1], o.from_m[2]))
@@ -95,10 +89,12 @@ class Agent {
         vehicle_(sc, o.id, nullptr, nullptr, start_ ? &*start_ : nullptr),
         box_(box) {
     // reference_mode trajectory: this follower makes its reference from the leader's trajectory.
-    if (sc.controller.trajectory_references && may_follow(sc, o.id))
+    if (sc.controller.trajectory_references && sc.may_follow(o.id))
       refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
-    states_.attach(ws_);
-    refs_.attach(ws_);
+    if (mode == sd::ClockMode::Lockstep) {  // in real time a step takes what has come: no waiting on data
+      states_.attach(ws_);
+      refs_.attach(ws_);
+    }
     states_.check_plausible(&plausibility_);
     refs_.check_plausible(&plausibility_);
     const auto owner = [this](int id) { return rv_.owner(id); };

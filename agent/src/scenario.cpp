@@ -76,6 +76,12 @@ std::vector<int> Scenario::follower_ids() const {
   return ids;
 }
 
+bool Scenario::may_lead(int id) const { return spec(id).role == Role::Leader || controller.election; }
+
+bool Scenario::may_follow(int id) const {
+  return spec(id).role == Role::Follower || (controller.election && vehicles.size() > 1);
+}
+
 std::vector<int> Scenario::state_inputs(int id) const {
   std::vector<int> out;
   if (avoidance.enabled || controller.election) {  // every vehicle watches every other one

@@ -10,6 +10,45 @@ skein_msg_Vec3 v3(const Eigen::Vector3d& v) { return skein_msg_Vec3{v.x(), v.y()
 Eigen::Vector3d v3(const skein_msg_Vec3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
 bool finite(const skein_msg_Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
+/// Gives a sequence a buffer of its own for n elements (freed with its message).
+template <class Seq, class T>
+void own(Seq* seq, std::uint32_t n, T* buffer) {
+  seq->_buffer = buffer;
+  seq->_maximum = n;
+  seq->_release = true;
+}
+
+/// A horizon (positions and velocities) into two sequences, as much as they hold; returns
+/// the number of samples written.
+std::uint32_t put_horizon(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& v,
+                          dds_sequence_skein_msg_Vec3* ps, dds_sequence_skein_msg_Vec3* vs) {
+  const auto n = static_cast<std::uint32_t>(std::min<size_t>(p.size(), ps->_maximum));
+  ps->_length = vs->_length = n;
+  for (std::uint32_t j = 0; j < n; ++j) {
+    ps->_buffer[j] = v3(p[j]);
+    vs->_buffer[j] = v3(v[j]);
+  }
+  return n;
+}
+
+/// What is wrong with a received horizon ("" when nothing).
+std::string horizon_problem(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein_msg_Vec3& vs) {
+  if (ps._length == 0 || ps._length != vs._length) return "empty horizon or position/velocity lengths differ";
+  for (std::uint32_t j = 0; j < ps._length; ++j)
+    if (!finite(ps._buffer[j]) || !finite(vs._buffer[j])) return "non-finite sample";
+  return {};
+}
+
+void get_horizon(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein_msg_Vec3& vs,
+                 std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v) {
+  p->resize(ps._length);
+  v->resize(ps._length);
+  for (std::uint32_t j = 0; j < ps._length; ++j) {
+    (*p)[j] = v3(ps._buffer[j]);
+    (*v)[j] = v3(vs._buffer[j]);
+  }
+}
+
 }  // namespace
 
 void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) {
@@ -83,12 +122,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
 }
 
 WireReference::WireReference(std::uint32_t capacity) {
-  msg_.p_W_m._buffer = dds_sequence_skein_msg_Vec3_allocbuf(capacity);
-  msg_.p_W_m._maximum = capacity;
-  msg_.p_W_m._release = true;
-  msg_.v_W_mps._buffer = dds_sequence_skein_msg_Vec3_allocbuf(capacity);
-  msg_.v_W_mps._maximum = capacity;
-  msg_.v_W_mps._release = true;
+  own(&msg_.p_W_m, capacity, dds_sequence_skein_msg_Vec3_allocbuf(capacity));
+  own(&msg_.v_W_mps, capacity, dds_sequence_skein_msg_Vec3_allocbuf(capacity));
 }
 
 WireReference::~WireReference() { skein_msg_FormationReference_free(&msg_, DDS_FREE_CONTENTS); }
@@ -104,23 +139,15 @@ void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_Form
   w->term = m.term;
   w->slot_id = m.slot_id;
   w->scenario_hash = s.scenario_hash;
-  const auto n = static_cast<std::uint32_t>(std::min<size_t>(m.p_W.size(), w->p_W_m._maximum));
-  w->p_W_m._length = w->v_W_mps._length = n;
-  for (std::uint32_t j = 0; j < n; ++j) {
-    w->p_W_m._buffer[j] = v3(m.p_W[j]);
-    w->v_W_mps._buffer[j] = v3(m.v_W[j]);
-  }
+  put_horizon(m.p_W, m.v_W, &w->p_W_m, &w->v_W_mps);
 }
 
 std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* m) {
   if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   if (w.follower_id < 0 || w.follower_id > 999 || w.leader_id < 0 || w.leader_id > 999)
     return "id outside [0, 999]";
-  if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length)
-    return "empty horizon or position/velocity lengths differ";
+  if (std::string why = horizon_problem(w.p_W_m, w.v_W_mps); !why.empty()) return why;
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
-  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j)
-    if (!finite(w.p_W_m._buffer[j]) || !finite(w.v_W_mps._buffer[j])) return "non-finite sample";
   m->follower_id = w.follower_id;
   m->leader_id = w.leader_id;
   m->issue_step = w.issue_step;
@@ -129,28 +156,15 @@ std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRef
   m->sequence = w.sequence_no;
   m->term = w.term;
   m->slot_id = w.slot_id;
-  m->p_W.resize(w.p_W_m._length);
-  m->v_W.resize(w.p_W_m._length);
-  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j) {
-    m->p_W[j] = v3(w.p_W_m._buffer[j]);
-    m->v_W[j] = v3(w.v_W_mps._buffer[j]);
-  }
+  get_horizon(w.p_W_m, w.v_W_mps, &m->p_W, &m->v_W);
   return {};
 }
 
 WireTrajectory::WireTrajectory(std::uint32_t samples, std::uint32_t vehicles) {
-  msg_.p_W_m._buffer = dds_sequence_skein_msg_Vec3_allocbuf(samples);
-  msg_.p_W_m._maximum = samples;
-  msg_.p_W_m._release = true;
-  msg_.v_W_mps._buffer = dds_sequence_skein_msg_Vec3_allocbuf(samples);
-  msg_.v_W_mps._maximum = samples;
-  msg_.v_W_mps._release = true;
-  msg_.tangent_W._buffer = dds_sequence_skein_msg_Vec2_allocbuf(samples);
-  msg_.tangent_W._maximum = samples;
-  msg_.tangent_W._release = true;
-  msg_.slots._buffer = dds_sequence_skein_msg_SlotOf_allocbuf(vehicles);
-  msg_.slots._maximum = vehicles;
-  msg_.slots._release = true;
+  own(&msg_.p_W_m, samples, dds_sequence_skein_msg_Vec3_allocbuf(samples));
+  own(&msg_.v_W_mps, samples, dds_sequence_skein_msg_Vec3_allocbuf(samples));
+  own(&msg_.tangent_W, samples, dds_sequence_skein_msg_Vec2_allocbuf(samples));
+  own(&msg_.slots, vehicles, dds_sequence_skein_msg_SlotOf_allocbuf(vehicles));
 }
 
 WireTrajectory::~WireTrajectory() { skein_msg_LeaderTrajectory_free(&msg_, DDS_FREE_CONTENTS); }
@@ -165,13 +179,9 @@ void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_
   w->scenario_hash = s.scenario_hash;
   w->term = m.term;
   w->rebase_slot = m.rebase_slot;
-  const auto n = static_cast<std::uint32_t>(std::min<size_t>(m.p_W.size(), w->p_W_m._maximum));
-  w->p_W_m._length = w->v_W_mps._length = w->tangent_W._length = n;
-  for (std::uint32_t j = 0; j < n; ++j) {
-    w->p_W_m._buffer[j] = v3(m.p_W[j]);
-    w->v_W_mps._buffer[j] = v3(m.v_W[j]);
-    w->tangent_W._buffer[j] = skein_msg_Vec2{m.tangent_W[j].x(), m.tangent_W[j].y()};
-  }
+  const std::uint32_t n = put_horizon(m.p_W, m.v_W, &w->p_W_m, &w->v_W_mps);
+  w->tangent_W._length = n;
+  for (std::uint32_t j = 0; j < n; ++j) w->tangent_W._buffer[j] = skein_msg_Vec2{m.tangent_W[j].x(), m.tangent_W[j].y()};
   w->slots._length = static_cast<std::uint32_t>(std::min<size_t>(m.slots.size(), w->slots._maximum));
   for (std::uint32_t i = 0; i < w->slots._length; ++i)
     w->slots._buffer[i] = skein_msg_SlotOf{m.slots[i].first, m.slots[i].second};
@@ -183,10 +193,9 @@ std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajecto
   if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length || w.p_W_m._length != w.tangent_W._length)
     return "empty horizon or position/velocity/tangent lengths differ";
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
-  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j)
-    if (!finite(w.p_W_m._buffer[j]) || !finite(w.v_W_mps._buffer[j]) || !std::isfinite(w.tangent_W._buffer[j].x) ||
-        !std::isfinite(w.tangent_W._buffer[j].y))
-      return "non-finite sample";
+  if (std::string why = horizon_problem(w.p_W_m, w.v_W_mps); !why.empty()) return why;
+  for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
+    if (!std::isfinite(w.tangent_W._buffer[j].x) || !std::isfinite(w.tangent_W._buffer[j].y)) return "non-finite sample";
   for (std::uint32_t i = 0; i < w.slots._length; ++i)
     if (w.slots._buffer[i].vehicle_id < 0 || w.slots._buffer[i].vehicle_id > 999 || w.slots._buffer[i].slot_id < 0 ||
         w.slots._buffer[i].slot_id > 999)
@@ -198,14 +207,10 @@ std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajecto
   m->sequence = w.sequence_no;
   m->term = w.term;
   m->rebase_slot = w.rebase_slot;
-  m->p_W.resize(w.p_W_m._length);
-  m->v_W.resize(w.p_W_m._length);
-  m->tangent_W.resize(w.p_W_m._length);
-  for (std::uint32_t j = 0; j < w.p_W_m._length; ++j) {
-    m->p_W[j] = v3(w.p_W_m._buffer[j]);
-    m->v_W[j] = v3(w.v_W_mps._buffer[j]);
+  get_horizon(w.p_W_m, w.v_W_mps, &m->p_W, &m->v_W);
+  m->tangent_W.resize(w.tangent_W._length);
+  for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
     m->tangent_W[j] = Eigen::Vector2d(w.tangent_W._buffer[j].x, w.tangent_W._buffer[j].y);
-  }
   m->slots.resize(w.slots._length);
   for (std::uint32_t i = 0; i < w.slots._length; ++i) m->slots[i] = {w.slots._buffer[i].vehicle_id, w.slots._buffer[i].slot_id};
   return {};

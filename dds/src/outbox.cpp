@@ -18,7 +18,7 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
   // The leader writes every follower's references (or, in the trajectory mode, its
   // trajectory once); when leadership can change, every vehicle can (a follower that
   // takes over writes to every other vehicle).
-  const bool may_lead = sc.controller.election || sc.spec(id).role == agent::Role::Leader;
+  const bool may_lead = sc.may_lead(id);
   trajectories_ = sc.controller.trajectory_references;
   if (trajectories_) {
     if (may_lead) {
@@ -30,19 +30,14 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     }
     return;
   }
-  std::vector<int> to;
-  if (sc.controller.election) {
-    for (const agent::VehicleSpec& v : sc.vehicles)
-      if (v.id != id) to.push_back(v.id);
-  } else if (sc.spec(id).role == agent::Role::Leader) {
-    to = sc.follower_ids();
-  }
-  for (int f : to) {
-      Topic t(p, &skein_msg_FormationReference_desc, ref_topic(f), ref_qos(mode));
-      Writer<skein_msg_FormationReference> w(p, t, ref_qos(mode));
-      refs_[f] = std::unique_ptr<RefWriter>(new RefWriter{
-          std::move(t), std::move(w),
-          std::make_unique<WireReference>(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1))});
+  if (!may_lead) return;
+  for (const agent::VehicleSpec& v : sc.vehicles) {  // the others: the followers, or every heir's
+    if (v.id == id) continue;
+    Topic t(p, &skein_msg_FormationReference_desc, ref_topic(v.id), ref_qos(mode));
+    Writer<skein_msg_FormationReference> w(p, t, ref_qos(mode));
+    refs_[v.id] = std::unique_ptr<RefWriter>(new RefWriter{
+        std::move(t), std::move(w),
+        std::make_unique<WireReference>(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1))});
   }
 }
 

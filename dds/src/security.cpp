@@ -134,7 +134,9 @@ std::int64_t xml_time(const std::string& s) {
   return static_cast<std::int64_t>(timegm(&tm));
 }
 
-void check(const Credentials& c, std::int64_t now_s) {
+/// Throws Bad for the first problem; scenario: when not empty, the certificate must also
+/// have been made for it (its OU).
+void check(const Credentials& c, std::int64_t now_s, const std::string& scenario) {
   const X509Ptr id_ca = read_cert(c.identity_ca), perm_ca = read_cert(c.permissions_ca);
   check_dates(c.identity_ca, id_ca.get(), now_s);
   check_dates(c.permissions_ca, perm_ca.get(), now_s);
@@ -168,6 +170,22 @@ void check(const Credentials& c, std::int64_t now_s) {
   if (not_before < 0 || not_after < 0) throw Bad{c.permissions + ": its validity dates are malformed"};
   if (now_s < not_before) throw Bad{c.permissions + ": not valid before " + element(perms, "not_before")};
   if (now_s > not_after) throw Bad{c.permissions + ": expired on " + element(perms, "not_after")};
+  if (scenario.empty()) return;
+  const std::vector<std::string> parts = name_parts(subject_of(cert.get()));
+  const auto ou = std::find_if(parts.begin(), parts.end(), [](const std::string& p) { return p.rfind("OU=", 0) == 0; });
+  const std::string made_for = ou == parts.end() ? "" : ou->substr(3);
+  if (made_for != scenario)
+    throw Bad{c.certificate + ": made for scenario \"" + made_for + "\", not \"" + scenario +
+              "\" (skein keys DIR --scenario FILE makes a swarm's keys)"};
+}
+
+std::string problem(const Credentials& c, std::int64_t now_s, const std::string& scenario) {
+  try {
+    check(c, now_s, scenario);
+    return {};
+  } catch (const Bad& b) {
+    return b.what;
+  }
 }
 
 std::string xml_time_text(std::int64_t t_s) {
@@ -194,7 +212,7 @@ constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max><
 std::vector<Grant> grants_for(const agent::Scenario& sc) {
   std::vector<Grant> out;
   for (const auto& v : sc.vehicles) {
-    const bool may_lead = v.role == agent::Role::Leader || sc.controller.election;
+    const bool may_lead = sc.may_lead(v.id);
     Grant g{vehicle_identity(v.id), {state_topic(v.id), "skein_presence"},
             {"skein_state_*", "skein_presence", "skein_mission", may_lead ? "skein_ref_*" : ref_topic(v.id), trajectory_topic()}};
     if (may_lead) g.publish.insert(g.publish.end(), {"skein_mission", "skein_ref_*", trajectory_topic()});
@@ -274,27 +292,12 @@ Credentials credentials_in(const std::string& dir, const std::string& name) {
                      own + "cert.pem",       own + "key.pem",           own + "permissions.p7s", name};
 }
 
-std::string check_credentials(const Credentials& c, std::int64_t now_s) {
-  try {
-    check(c, now_s);
-    return {};
-  } catch (const Bad& b) {
-    return b.what;
-  }
-}
+std::string check_credentials(const Credentials& c, std::int64_t now_s) { return problem(c, now_s, ""); }
 
 std::string load_credentials(const std::string& dir, const std::string& name, Credentials* out,
                              const std::string& scenario) {
   *out = credentials_in(dir, name);
-  if (std::string e = check_credentials(*out, static_cast<std::int64_t>(std::time(nullptr))); !e.empty()) return e;
-  if (scenario.empty()) return {};
-  const std::vector<std::string> parts = name_parts(subject_of(read_cert(out->certificate).get()));
-  const auto ou = std::find_if(parts.begin(), parts.end(), [](const std::string& p) { return p.rfind("OU=", 0) == 0; });
-  const std::string made_for = ou == parts.end() ? "" : ou->substr(3);
-  if (made_for != scenario)
-    return out->certificate + ": made for scenario \"" + made_for + "\", not \"" + scenario +
-           "\" (skein keys DIR --scenario FILE makes a swarm's keys)";
-  return {};
+  return problem(*out, static_cast<std::int64_t>(std::time(nullptr)), scenario);
 }
 
 void apply_credentials(const Credentials& c, dds_qos_t* qos) {

@@ -131,6 +131,12 @@ struct Scenario {
   int leader_id() const;
   std::vector<int> follower_ids() const;
   const VehicleSpec& spec(int id) const;  // throws std::out_of_range
+  /// Whether vehicle id may ever lead, and so publish references and commands: the
+  /// scenario's leader, or any vehicle when leadership can change (controller.election).
+  bool may_lead(int id) const;
+  /// Whether vehicle id may ever follow a reference: a follower, or any vehicle that may
+  /// step down under another leader (an election among more than one vehicle).
+  bool may_follow(int id) const;
   /// The vehicles whose state messages vehicle id's controller reads (its consensus
   /// neighbours; every other vehicle when collision avoidance is on), ascending. A transport need deliver only these (plus the leader's
   /// reference to a follower).
