@@ -20,7 +20,7 @@ cols = max(1, round((n - 1) ** 0.5))
 lines = [f"name: swarm{n}", f"description: Benchmark swarm, leader + {n - 1} followers on a 3 m grid, level flight.",
          f"duration_s: {duration}", "vehicles:", "  - {id: 0, role: leader, position_m: [0, 0, 10]}"]
 lines += [f"  - {{id: {f}, role: follower}}" for f in followers]
-lines += ["formation:", "  initial: grid", "  patterns:", "    grid:"]
+lines += ["formation:", "  initial: grid", "  patterns:", "    grid:" if followers else "    grid: {}"]
 for i, f in enumerate(followers):
     row, col = divmod(i, cols)
     lines.append(f"      {f}: [{-3.0 * (row + 1)}, {3.0 * (col - (cols - 1) / 2)}, 0]")

@@ -15,10 +15,11 @@
 #      monitor, CPU per vehicle process and its peak RSS;
 #   6. against the swarm's size N = 4, 12, 50, 100, 200: single-process skein sim speed, and
 #      the leader's bytes per second in both reference modes (bench_leader_bytes);
-#   7. one-way latency against Cyclone's own: ddsperf ping 50Hz size 256 / pong (one way =
-#      half the round trip) and the state samples of skein agents to the monitor at 50 Hz,
-#      alternately, three rounds. With BASELINE_BIN=DIR, a second build's agents fly too
-#      (before and after a change, in alternating processes);
+#   7. one-way latency against Cyclone's own, like with like: ddsperf ping 50Hz size 256 /
+#      pong (one way = half the round trip) in its listener and its waitset mode, against
+#      the state samples of 1 and of 3 skein agents at the monitor, timed on arrival (a
+#      listener) and at the take (after a waitset wake-up); alternately, three rounds. With
+#      BASELINE_BIN=DIR, a second build's agents fly too (before and after a change);
 #   8. one state sample's hop split in parts (bench_hop, 10 s at 50 Hz, three rounds): the
 #      write call, arrival in the reader (a listener in Cyclone's receive thread) and the
 #      application's take after its waitset wakes; and a second write right after the first.
@@ -152,32 +153,43 @@ for r in csv.DictReader(sys.stdin):
 fi
 
 if want 7; then
-echo "== 7. one-way latency: ddsperf (50 Hz, 256 B, half the round trip) against skein states to the monitor (50 Hz, realtime x1, 20 s)"
+echo "== 7. one-way latency against Cyclone's own, like with like (50 Hz, 256 B; realtime x1, 20 s; three rounds)"
+echo "   ddsperf's one way is half its round trip; skein's is measured at the monitor two ways:"
+echo "   arrival (a listener in the receive thread, as ddsperf's listener mode) and take (after"
+echo "   the waitset wakes the application thread, as ddsperf's waitset mode); 1 agent alone, 3 at once"
 python3 "$SRC/bench/make_swarm.py" 3 20 "$WORK/lat3.yaml"
+python3 "$SRC/bench/make_swarm.py" 1 20 "$WORK/lat1.yaml"
 bins=("$BIN")
 [ -n "${BASELINE_BIN:-}" ] && bins=("$BASELINE_BIN" "$BIN")
 for round in 1 2 3; do
-  ddsperf -i "$(skein_domain 0)" -D 12 pong > /dev/null 2>&1 &
-  pong=$!
-  ddsperf -i "$(skein_domain 0)" -D 10 ping 50Hz size 256 2>&1 | grep -E ' size 256 ' | tail -5 | python3 -c "
+  for trigger in listener waitset; do
+    ddsperf -i "$(skein_domain 0)" -D 12 pong $trigger > /dev/null 2>&1 &
+    pong=$!
+    ddsperf -i "$(skein_domain 0)" -D 10 ping 50Hz size 256 $trigger 2>&1 | grep -E ' size 256 ' | tail -5 | python3 -c "
 import re, sys
 p50, p99 = [], []
 for l in sys.stdin:
     m = re.search(r'50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us', l)
     if m: p50.append(float(m.group(1))); p99.append(float(m.group(2)))
-print('  round $round ddsperf        : one way p50 %4.0f us p99 %5.0f us (half the round trip, median of %d one-second windows)' % (
-    sorted(p50)[len(p50) // 2] / 2, sorted(p99)[len(p99) // 2] / 2, len(p50)))"
-  kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
+print('  round $round ddsperf %-8s         : one way p50 %4.0f us p99 %5.0f us (half the round trip, median of %d one-second windows)' % (
+    '$trigger', sorted(p50)[len(p50) // 2] / 2, sorted(p99)[len(p99) // 2] / 2, len(p50)))"
+    kill "$pong" 2>/dev/null || true; wait "$pong" 2>/dev/null || true; pong=""
+  done
   for b in "${bins[@]}"; do
-    "$b/skein" run "$WORK/lat3.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/lat-$round" -q --force
-    label=$([ "$b" = "$BIN" ] && echo "skein" || echo "skein baseline")
-    python3 - "$WORK/lat-$round" "$label" "$round" <<'PY'
-import glob, json, re, sys
-d, label, rnd = sys.argv[1:4]
+    for n in 1 3; do
+      # A lone leader has no formation to judge (its criteria are null: exit 1); the
+      # latencies are in summary.json either way.
+      "$b/skein" run "$WORK/lat$n.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/lat-$round" -q --force || [ $? -eq 1 ]
+      label=$([ "$b" = "$BIN" ] && echo "skein" || echo "baseline")
+      python3 - "$WORK/lat-$round" "$label" "$round" "$n" <<'PY'
+import json, sys
+d, label, rnd, n = sys.argv[1:5]
 states = next(t for t in json.load(open(d + "/summary.json"))["link"]["topics"] if t["topic"] == "skein_state_*")
-l = states["latency_us"]
-print(f"  round {rnd} {label:15s}: one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us (states of 3 agents to the monitor, which takes on arrival)")
+a, l = states["arrival_latency_us"], states["latency_us"]
+print(f"  round {rnd} {label} {n} agent{'s' if n != '1' else ' '}, arrival : one way p50 {a['p50']:4.0f} us p99 {a['p99']:5.0f} us")
+print(f"  round {rnd} {label} {n} agent{'s' if n != '1' else ' '}, take    : one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us")
 PY
+    done
   done
 done
 fi

@@ -97,6 +97,37 @@ TEST_F(Dds, BadSamplesAreRejectedAndCountedNeverDelivered) {
   EXPECT_NE(inbox.rejections()[2].find("scenario hash"), std::string::npos);
 }
 
+// Each sample is timed twice: on arrival in the reader (a listener in Cyclone's receive
+// thread) and when the application takes it, later. Every sample's arrival comes before its
+// take, so each arrival percentile is at most the take's; arrival counts every valid sample,
+// before any check, so the foreign one too.
+TEST_F(Dds, ArrivalIsTimedBeforeTheTakeForEverySample) {
+  const std::uint64_t hash = 0x1234;
+  dds::Participant pp(kDomain);
+  dds::StateHistory inbox(pp, {3}, dds::ClockMode::Lockstep, hash, 1000);
+  inbox.time_arrivals();
+  dds::Topic t(pp, &skein_msg_VehicleState_desc, dds::state_topic(3), dds::state_qos(dds::ClockMode::Lockstep));
+  dds::Writer<skein_msg_VehicleState> w(pp, t, dds::state_qos(dds::ClockMode::Lockstep));
+  ASSERT_TRUE(eventually([&] { return inbox.all_matched() && w.matched() > 0; }));
+  for (std::uint32_t seq = 1; seq <= 20; ++seq) w.write(valid_wire(hash, seq));
+  w.write(valid_wire(hash + 1, 21));
+  ASSERT_TRUE(eventually([&] { return inbox.stats().arrival_us.size() == 21; }));
+  usleep(20000);  // the takes come later than the arrivals
+  inbox.poll();
+  const dds::TopicStats s = inbox.stats();
+  EXPECT_EQ(s.received, 20);
+  EXPECT_EQ(s.rejected, 1);
+  EXPECT_EQ(s.arrival_us.size(), 21u);
+  for (double p : {0.0, 0.5, 0.9, 1.0}) {
+    EXPECT_GT(s.arrival_percentile_us(p), 0.0);
+    EXPECT_LE(s.arrival_percentile_us(p), s.latency_percentile_us(p)) << "p = " << p;
+  }
+  EXPECT_GE(s.latency_percentile_us(0.0), 20000.0);  // taken after the 20 ms wait
+  dds::StateHistory untimed(pp, {3}, dds::ClockMode::Lockstep, hash, 1000);
+  EXPECT_TRUE(untimed.stats().arrival_us.empty());
+  EXPECT_TRUE(std::isnan(untimed.stats().arrival_percentile_us(0.5)));
+}
+
 TEST_F(Dds, RendezvousRefusesTheLaterDuplicateAndForeignScenario) {
   dds::Participant pp(kDomain);
   dds::Rendezvous first(pp, dds::Identity{false, 1, 0xabc, dds::ClockMode::Lockstep});

@@ -270,6 +270,7 @@ class Agent {
             return sp::kExitError;
           }
           ws_.wait(DDS_MSECS(50));
+          ++path_.wakeups;
         }
         if (net_.active()) {
           std::int64_t wanted = 0;
@@ -445,9 +446,9 @@ class Agent {
       const double flight_s = static_cast<double>(sd::wall_ns() - mission_.start_epoch_ns) * 1e-9;
       const double n = static_cast<double>(steps_);
       sp::log("lockstep: %" PRId64 " steps in %.3f s wall = %.1f simulated s per wall s; per step: waiting for "
-              "inputs %.1f us, control %.1f us, publishing %.1f us, black box and plant %.1f us",
+              "inputs %.1f us (%.2f wake-ups), control %.1f us, publishing %.1f us, black box and plant %.1f us",
               steps_, flight_s, n * sc_.control_dt_s / std::max(1e-9, flight_s), 1e-3 * static_cast<double>(path_.wait_ns) / n,
-              1e-3 * static_cast<double>(path_.control_ns) / n, 1e-3 * static_cast<double>(path_.publish_ns) / n,
+              static_cast<double>(path_.wakeups) / n, 1e-3 * static_cast<double>(path_.control_ns) / n, 1e-3 * static_cast<double>(path_.publish_ns) / n,
               1e-3 * static_cast<double>(path_.rest_ns) / n);
     }
     rusage ru{};
@@ -455,8 +456,9 @@ class Agent {
     const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
                          1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     const double wall_s = static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9;
-    sp::log("resources: cpu %.3f s (user + system) over %.3f s wall = %.1f ms per wall s; max rss %.1f MB", cpu_s, wall_s,
-            1e3 * cpu_s / std::max(1e-9, wall_s), static_cast<double>(ru.ru_maxrss) / 1024.0);
+    sp::log("resources: cpu %.3f s (user + system) over %.3f s wall = %.1f ms per wall s; max rss %.1f MB; "
+            "context switches %ld voluntary, %ld involuntary", cpu_s, wall_s, 1e3 * cpu_s / std::max(1e-9, wall_s),
+            static_cast<double>(ru.ru_maxrss) / 1024.0, ru.ru_nvcsw, ru.ru_nivcsw);
     if (steps_ > 0 && 100 * missed_ > steps_)
       sp::log("warning: missed %.1f%% of the control deadlines (worst %.1f ms late): this machine is overloaded "
               "for this swarm at this speed",
@@ -489,7 +491,7 @@ class Agent {
   sa::VehicleStateMsg outgoing_;
   const std::int64_t started_ns_ = sd::wall_ns();
   struct {
-    std::int64_t wait_ns = 0, control_ns = 0, publish_ns = 0, rest_ns = 0;  // lockstep, summed over the steps
+    std::int64_t wait_ns = 0, control_ns = 0, publish_ns = 0, rest_ns = 0, wakeups = 0;  // lockstep, summed over the steps
   } path_;
   sp::BlackBox* box_;
   bool box_failed_ = false;

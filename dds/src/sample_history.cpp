@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <type_traits>
@@ -18,6 +19,40 @@ constexpr std::size_t kMaxLatencySamples = 1000000;
 
 }  // namespace
 
+/// Arrival latencies, written by Cyclone's receive threads, read by the owner's stats().
+struct ArrivalLog {
+  mutable std::mutex mu;
+  std::vector<float> us;
+};
+
+namespace {
+
+/// The data-available listener of time_arrivals: reads (marking read) what is new, with
+/// loans, and logs each valid sample's age; the owner's take comes later and takes all.
+template <class Wire>
+void on_arrival(dds_entity_t reader, void* arg) {
+  const std::int64_t now = wall_ns();
+  auto* log = static_cast<ArrivalLog*>(arg);
+  constexpr int kBatch = 16;
+  for (;;) {
+    void* samples[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n = dds_read_mask(reader, samples, infos, kBatch, kBatch, DDS_NOT_READ_SAMPLE_STATE);
+    if (n <= 0) return;
+    {
+      std::lock_guard<std::mutex> lock(log->mu);
+      for (int i = 0; i < n; ++i)
+        if (infos[i].valid_data && log->us.size() < kMaxLatencySamples)
+          log->us.push_back(static_cast<float>(
+              static_cast<double>(now - static_cast<const Wire*>(samples[i])->source_time_ns) * 1e-3));
+    }
+    dds_return_loan(reader, samples, n);
+    if (n < kBatch) return;
+  }
+}
+
+}  // namespace
+
 
 // ---- statistics -------------------------------------------------------------------
 
@@ -27,9 +62,8 @@ void TopicStats::add(std::int64_t source_ns, std::int64_t now_ns) {
     latency_us.push_back(static_cast<float>(static_cast<double>(now_ns - source_ns) * 1e-3));
 }
 
-double TopicStats::latency_percentile_us(double p) const {
-  if (latency_us.empty()) return std::nan("");
-  std::vector<float> v = latency_us;
+double TopicStats::percentile(std::vector<float> v, double p) {
+  if (v.empty()) return std::nan("");
   const auto i = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
   return v[i];
@@ -188,6 +222,27 @@ template <class Msg>
 bool SampleHistory<Msg>::all_matched() const {
   if (trajectories_ && trajectories_->reader.matched() == 0) return false;
   return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return !s->reader || s->reader->matched() > 0; });
+}
+
+template <class Msg>
+void SampleHistory<Msg>::time_arrivals() {
+  if (arrivals_) return;
+  arrivals_ = std::make_shared<ArrivalLog>();
+  dds_listener_t* l = dds_create_listener(arrivals_.get());
+  dds_lset_data_available(l, on_arrival<typename Stream<Msg>::Wire>);
+  for (const auto& s : sources_)
+    if (s->reader) check(dds_set_listener(s->reader->get(), l), "dds_set_listener");
+  dds_delete_listener(l);
+}
+
+template <class Msg>
+TopicStats SampleHistory<Msg>::stats() const {
+  TopicStats s = stats_;
+  if (arrivals_) {
+    std::lock_guard<std::mutex> lock(arrivals_->mu);
+    s.arrival_us = arrivals_->us;
+  }
+  return s;
 }
 
 template <class Msg>

@@ -67,7 +67,12 @@ nlohmann::json stats_json(const sd::TopicStats& s) {
            {{"p50", json_value(s.latency_percentile_us(0.5))},
             {"p90", json_value(s.latency_percentile_us(0.9))},
             {"p99", json_value(s.latency_percentile_us(0.99))},
-            {"max", json_value(s.latency_percentile_us(1.0))}}}};
+            {"max", json_value(s.latency_percentile_us(1.0))}}},
+          {"arrival_latency_us",
+           {{"p50", json_value(s.arrival_percentile_us(0.5))},
+            {"p90", json_value(s.arrival_percentile_us(0.9))},
+            {"p99", json_value(s.arrival_percentile_us(0.99))},
+            {"max", json_value(s.arrival_percentile_us(1.0))}}}};
 }
 
 /// The live view (--http): a loopback web server with the page (live_page.hpp), the newest
@@ -164,6 +169,9 @@ class Monitor {
     const auto owner = [this](int id) { return rv_.owner(id); };
     states_.bind_writers(owner);
     refs_.bind_writers(owner);
+    // The hop measured two ways (summary.json): to the take, and to the arrival.
+    states_.time_arrivals();
+    refs_.time_arrivals();
     if (link_) {
       *link_ << "t_s,step";
       for (int id : ids_) *link_ << ",v" << id << "_step,v" << id << "_age_s,v" << id << "_silent";

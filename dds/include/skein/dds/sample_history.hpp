@@ -29,10 +29,15 @@ struct TopicStats {
   std::int64_t rejected = 0;   // malformed, non-finite, from another scenario or implausible: never used
   std::map<std::string, std::int64_t> rejected_by_reason;
   std::int64_t lost = 0;       // sequence numbers skipped
-  std::vector<float> latency_us;  // publication (source clock) to reception, first 1e6
+  std::vector<float> latency_us;  // publication (source clock) to the take, first 1e6
+  std::vector<float> arrival_us;  // publication to arrival in the reader, first 1e6 (time_arrivals)
   void add(std::int64_t source_ns, std::int64_t now_ns);
-  double latency_percentile_us(double p) const;  // NaN when empty
+  double latency_percentile_us(double p) const { return percentile(latency_us, p); }
+  double arrival_percentile_us(double p) const { return percentile(arrival_us, p); }
+  static double percentile(std::vector<float> v, double p);  // NaN when empty
 };
+
+struct ArrivalLog;  // sample_history.cpp
 
 /// One received sample with its reception facts.
 template <class Msg>
@@ -93,6 +98,12 @@ class SampleHistory {
   /// state from the process that owns its vehicle id, a reference from its leader's
   /// (Rendezvous::owner). Writers are resolved once per publication handle.
   void bind_writers(std::function<dds_guid_t(int)> owner) { owner_ = std::move(owner); }
+  /// From now on, also time each sample's arrival: a data-available listener, run by
+  /// Cyclone's receive thread the moment a sample is in this process's reader, records
+  /// publication to arrival (what ddsperf measures in its default listener mode), before
+  /// any check (stats().arrival_us). The take's latency (stats().latency_us) adds this
+  /// process's wake-up and take: ddsperf's waitset mode. Per-id topics only.
+  void time_arrivals();
   static constexpr std::int64_t kNoStepBound = INT64_MAX / 4;
   const Received<Msg>* at(int id, std::int64_t step) const;
   /// The sample of step, or the newest before it (nullptr: none).
@@ -112,7 +123,7 @@ class SampleHistory {
   void drop_before(std::int64_t step);
   bool all_matched() const;
   void attach(WaitSet& ws) const;
-  const TopicStats& stats() const { return stats_; }
+  TopicStats stats() const;
   const std::vector<std::string>& rejections() const { return rejections_; }
 
  private:
@@ -151,6 +162,7 @@ class SampleHistory {
   const agent::Plausibility* plausibility_ = nullptr;
   std::function<dds_guid_t(int)> owner_;
   std::int64_t now_step_ = kNoStepBound;
+  std::shared_ptr<ArrivalLog> arrivals_;  // before sources_: it outlives the readers' listeners
   std::vector<std::unique_ptr<Source>> sources_;
   TopicStats stats_;
   std::vector<std::string> rejections_;  // the first few, for the log
