@@ -8,7 +8,7 @@
 //              sample is in the reader (it reads, marking the sample read);
 //     take     the application's path: a waitset wakes the main thread, which takes.
 // The subscriber prints, in µs from the stamp: arrival p50/p99 and take p50/p99; the
-// publisher prints the write call's own duration.
+// publisher prints the write call's own duration and, of it, the conversion's (to_wire).
 #include <unistd.h>
 
 #include <algorithm>
@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     skein::agent::VehicleStateMsg m;
     m.vehicle_id = 1;
     std::uint32_t seq = 0;
-    std::vector<double> write_us, second_us;
+    std::vector<double> write_us, convert_us, second_us;
     for (std::int64_t next = sd::wall_ns() + 500'000'000; next < end; next += 20'000'000) {
       sd::sleep_until_wall(next);
       m.step = seq;
@@ -80,8 +80,10 @@ int main(int argc, char** argv) {
       skein_msg_VehicleState wire{};
       const std::int64_t t0 = sd::wall_ns();
       sd::to_wire(m, sd::WireStamp{0, t0}, &wire);
+      const std::int64_t t_converted = sd::wall_ns();
       w.write(wire);
       write_us.push_back(static_cast<double>(sd::wall_ns() - t0) * 1e-3);
+      convert_us.push_back(static_cast<double>(t_converted - t0) * 1e-3);
       if (twice) {
         m.sequence = ++seq;
         const std::int64_t t1 = sd::wall_ns();
@@ -90,8 +92,8 @@ int main(int argc, char** argv) {
         second_us.push_back(static_cast<double>(sd::wall_ns() - t1) * 1e-3);
       }
     }
-    std::printf("write call (to_wire + dds_write): p50 %.1f us p99 %.1f us, %zu samples\n", pct(write_us, 0.5),
-                pct(write_us, 0.99), write_us.size());
+    std::printf("write call (to_wire + dds_write): p50 %.1f us p99 %.1f us, %zu samples; to_wire alone p50 %.1f us\n",
+                pct(write_us, 0.5), pct(write_us, 0.99), write_us.size(), pct(convert_us, 0.5));
     if (!second_us.empty()) std::printf("second write right after: p50 %.1f us p99 %.1f us\n", pct(second_us, 0.5), pct(second_us, 0.99));
     return 0;
   }
