@@ -185,9 +185,10 @@ print('  round $round ddsperf %-8s         : one way p50 %4.0f us p99 %5.0f us (
 import json, sys
 d, label, rnd, n = sys.argv[1:5]
 states = next(t for t in json.load(open(d + "/summary.json"))["link"]["topics"] if t["topic"] == "skein_state_*")
-a, l = states["arrival_latency_us"], states["latency_us"]
-print(f"  round {rnd} {label} {n} agent{'s' if n != '1' else ' '}, arrival : one way p50 {a['p50']:4.0f} us p99 {a['p99']:5.0f} us")
-print(f"  round {rnd} {label} {n} agent{'s' if n != '1' else ' '}, take    : one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us")
+who = f"{label} {n} agent{'s' if n != '1' else ' '}"
+for how, key in (("arrival", "arrival_latency_us"), ("take   ", "latency_us")):
+    l = states[key]
+    print(f"  round {rnd} {who}, {how} : one way p50 {l['p50']:4.0f} us p99 {l['p99']:5.0f} us")
 PY
     done
   done

@@ -58,21 +58,19 @@ struct Options {
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
   using skein::monitor::json_value;
+  const auto percentiles = [](const std::vector<float>& us) {
+    return nlohmann::json{{"p50", json_value(sd::TopicStats::percentile(us, 0.5))},
+                          {"p90", json_value(sd::TopicStats::percentile(us, 0.9))},
+                          {"p99", json_value(sd::TopicStats::percentile(us, 0.99))},
+                          {"max", json_value(sd::TopicStats::percentile(us, 1.0))}};
+  };
   return {{"topic", s.topic},
           {"received", s.received},
           {"rejected", s.rejected},
           {"rejected_by_reason", s.rejected_by_reason},
           {"lost", s.lost},
-          {"latency_us",
-           {{"p50", json_value(s.latency_percentile_us(0.5))},
-            {"p90", json_value(s.latency_percentile_us(0.9))},
-            {"p99", json_value(s.latency_percentile_us(0.99))},
-            {"max", json_value(s.latency_percentile_us(1.0))}}},
-          {"arrival_latency_us",
-           {{"p50", json_value(s.arrival_percentile_us(0.5))},
-            {"p90", json_value(s.arrival_percentile_us(0.9))},
-            {"p99", json_value(s.arrival_percentile_us(0.99))},
-            {"max", json_value(s.arrival_percentile_us(1.0))}}}};
+          {"latency_us", percentiles(s.latency_us)},
+          {"arrival_latency_us", percentiles(s.arrival_us)}};
 }
 
 /// The live view (--http): a loopback web server with the page (live_page.hpp), the newest
