@@ -11,6 +11,9 @@ skein_claim_slot() {
   local want=${SKEIN_SLOT:-} n i
   if [ -n "$want" ]; then
     [[ "$want" =~ ^([0-9]|10)$ ]] || { echo "SKEIN_SLOT must be 0..10, got '$want'" >&2; return 2; }
+    # Already held by this shell (or the suite that started it): a second flock on a new
+    # descriptor would wait on our own lock.
+    [ "${SKEIN_SLOT_HELD:-}" = "$want" ] && return 0
     exec {SKEIN_SLOT_FD}> "/tmp/skein-slot-$want.lock"
     flock -w 600 "$SKEIN_SLOT_FD" || { echo "slot $want stayed taken for 10 minutes" >&2; return 3; }
     export SKEIN_SLOT=$want SKEIN_SLOT_HELD=$want
