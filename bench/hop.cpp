@@ -2,7 +2,8 @@
 // skein's own type, topic, QoS and conversion (bench/swarm_bench.sh section 8).
 //   bench_hop pub --domain D --seconds S   writes a VehicleState on skein_state_1 at 50 Hz,
 //                                          stamped (source_time_ns) just before dds_write;
-//                                          --twice: and another right after it, timed apart
+//                                          --twice: and another right after it, timed apart;
+//                                          --unheld: dds_write without the instance held
 //   bench_hop sub --domain D --seconds S   reads them two ways at once:
 //     arrival  a data-available listener, run by Cyclone's receive thread the moment the
 //              sample is in the reader (it reads, marking the sample read);
@@ -60,8 +61,11 @@ int main(int argc, char** argv) {
   app.add_option("ROLE", role, "pub or sub")->required()->check(CLI::IsMember({"pub", "sub"}));
   app.add_option("--domain", domain, "A DDS domain of this run's slot (scripts/slot.sh)")->required();
   app.add_option("--seconds", seconds, "How long")->capture_default_str();
-  bool twice = false;
+  bool twice = false, unheld = false;
   app.add_flag("--twice", twice, "pub: write a second sample right after each one and time it too (a warm write)");
+  app.add_flag("--unheld", unheld,
+               "pub: call dds_write directly, without the instance registered (as skein did before: Cyclone then "
+               "creates and frees the instance on every write)");
   CLI11_PARSE(app, argc, argv);
   sd::Participant pp(domain);
   const sd::Qos q = sd::state_qos(sd::ClockMode::Realtime);
@@ -73,6 +77,12 @@ int main(int argc, char** argv) {
     m.vehicle_id = 1;
     std::uint32_t seq = 0;
     std::vector<double> write_us, convert_us, second_us;
+    auto write = [&](const skein_msg_VehicleState& wire) {
+      if (unheld)
+        sd::check(dds_write(w.get(), &wire), "dds_write");
+      else
+        w.write(wire);
+    };
     for (std::int64_t next = sd::wall_ns() + 500'000'000; next < end; next += 20'000'000) {
       sd::sleep_until_wall(next);
       m.step = seq;
@@ -81,14 +91,14 @@ int main(int argc, char** argv) {
       const std::int64_t t0 = sd::wall_ns();
       sd::to_wire(m, sd::WireStamp{0, t0}, &wire);
       const std::int64_t t_converted = sd::wall_ns();
-      w.write(wire);
+      write(wire);
       write_us.push_back(static_cast<double>(sd::wall_ns() - t0) * 1e-3);
       convert_us.push_back(static_cast<double>(t_converted - t0) * 1e-3);
       if (twice) {
         m.sequence = ++seq;
         const std::int64_t t1 = sd::wall_ns();
         sd::to_wire(m, sd::WireStamp{0, t1}, &wire);
-        w.write(wire);
+        write(wire);
         second_us.push_back(static_cast<double>(sd::wall_ns() - t1) * 1e-3);
       }
     }

@@ -3,11 +3,13 @@
 for the process-count and lockstep benchmarks.  Consensus on a ring graph (each follower
 reads its two grid neighbours) unless --all-to-all.
 
-usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all] [--no-avoidance] [--no-election]
+usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all] [--no-avoidance] [--no-election] [--trajectory]
   --no-avoidance: collision avoidance off, so that each follower reads only its consensus
   neighbours and the leader (with avoidance on, every vehicle reads every other's state).
   --no-election: a fixed leader; with the election on, every vehicle reads every other's
   state too (the heartbeats the election counts).
+  --trajectory: reference_mode trajectory (the leader publishes its trajectory once a step
+  and each follower derives its own reference) instead of one reference per follower.
 """
 import sys
 
@@ -15,6 +17,7 @@ n, duration, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
 all_to_all = "--all-to-all" in sys.argv
 no_avoidance = "--no-avoidance" in sys.argv
 no_election = "--no-election" in sys.argv
+trajectory = "--trajectory" in sys.argv
 followers = list(range(1, n))
 cols = max(1, round((n - 1) ** 0.5))
 lines = [f"name: swarm{n}", f"description: Benchmark swarm, leader + {n - 1} followers on a 3 m grid, level flight.",
@@ -34,6 +37,8 @@ else:
     lines += ["controller:", f"  consensus: {{gain: 0.3, graph: {{{graph}}}}}"]
 if no_election:
     lines += ["  election: false"]
+if trajectory:
+    lines += ["  reference_mode: trajectory"]
 if no_avoidance:
     lines += ["avoidance:", "  enabled: false"]
 lines += ["criteria:", "  steady_rms_formation_error_m: 0.01", "  min_separation_m: 1.0"]

@@ -57,11 +57,14 @@ fi
 
 if want 3; then
 echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
-for spec in "24 ring" "48 ring" "56 ring" "64 ring" "64 truering" "96 truering"; do
+# RT_SWARMS="N GRAPH,..." replaces the list; a GRAPH ending in -traj flies the trajectory
+# reference mode.
+IFS=, read -r -a swarms <<< "${RT_SWARMS:-24 ring,48 ring,48 ring-traj,56 ring,56 ring-traj,64 ring,64 ring-traj,64 truering,96 truering}"
+for spec in "${swarms[@]}"; do
   set -- $spec
   n=$1
-  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([ "$2" = all ] && echo --all-to-all) \
-    $([ "$2" = truering ] && echo --no-avoidance --no-election)
+  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/n$n$2.yaml" $([[ "$2" = truering* ]] && echo --no-avoidance --no-election) \
+    $([[ "$2" = *-traj ]] && echo --trajectory)
   start=$(date +%s.%N)
   set +e
   "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --presence-timeout 120
@@ -84,7 +87,7 @@ for f in glob.glob(d + "/logs/agent-*.log"):
 rss.sort()
 s = json.load(open(d + "/summary.json")) if rc in (0, 1) else None
 lat = s["link"]["topics"][0]["latency_us"] if s else {}
-print(f"  N={n:3d} {graph:8s}: exit {rc}, missed {missed} of {steps} deadlines ({100.0 * missed / max(1, steps):.2f}%),"
+print(f"  N={n:3d} {graph:13s}: exit {rc}, missed {missed} of {steps} deadlines ({100.0 * missed / max(1, steps):.2f}%),"
       f" criteria {'pass' if s and s['pass'] else 'FAIL'}; cpu per agent {sum(cpu) / max(1, len(cpu)):.1f} ms per s;"
       f" rss median {rss[len(rss) // 2] if rss else float('nan'):.1f} MB max {rss[-1] if rss else float('nan'):.1f} MB;"
       f" monitor's state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")

@@ -154,3 +154,29 @@ TEST_F(Dds, RendezvousRefusesTheLaterDuplicateAndForeignScenario) {
   EXPECT_TRUE(first.poll().empty());
   EXPECT_EQ(first.present_vehicles(), (std::set<int>{1}));
 }
+
+// A Writer holds the instance it writes (issue 15). Cyclone 0.10 frees the key-map entry
+// of an unheld instance after each write of a writer that keeps no history (realtime
+// states: best-effort, volatile), which wakes its gc thread every time. The oracle is
+// Cyclone's own instance lookup: a held instance is still known after the write; the raw
+// dds_write beside it shows the cause (if a Cyclone release stops freeing, that half fails
+// and this workaround can go).
+TEST_F(Dds, WriterHoldsItsInstanceBetweenWrites) {
+  dds::Participant pp(kDomain);
+  const dds::Qos q = dds::state_qos(dds::ClockMode::Realtime);
+  dds::Topic held_topic(pp, &skein_msg_VehicleState_desc, dds::state_topic(3), q);
+  dds::Topic raw_topic(pp, &skein_msg_VehicleState_desc, dds::state_topic(4), q);
+  dds::Writer<skein_msg_VehicleState> held(pp, held_topic, q);
+  dds::Writer<skein_msg_VehicleState> raw(pp, raw_topic, q);
+  // The key map is the domain's, by type and key: the two must differ in key.
+  const skein_msg_VehicleState s = valid_wire(1, 1);
+  skein_msg_VehicleState r = s;
+  r.vehicle_id = 4;
+  EXPECT_EQ(dds_lookup_instance(held.get(), &s), DDS_HANDLE_NIL);  // nothing written yet
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(held.write(s));
+    ASSERT_EQ(dds_write(raw.get(), &r), DDS_RETCODE_OK);
+    EXPECT_NE(dds_lookup_instance(held.get(), &s), DDS_HANDLE_NIL) << "write " << i;
+    EXPECT_EQ(dds_lookup_instance(raw.get(), &r), DDS_HANDLE_NIL) << "write " << i;
+  }
+}

@@ -124,13 +124,28 @@ class Writer {
         topic_(t.name()) {}
   /// Writes one sample. A reliable writer may block on a full history up to its
   /// max_blocking_time; returns false on that timeout (the caller decides to retry).
+  /// The first write registers the sample's instance, and the writer holds it from then
+  /// on. Unheld, Cyclone (0.10) creates the instance's key-map entry on each write of a
+  /// writer that keeps no history (volatile best-effort) and frees it after, and the free
+  /// wakes its gc thread: three futex calls and a context switch per write (issue 15,
+  /// docs/performance.md). Every skein writer writes one instance, so one is held; another
+  /// key written is merely not held.
   bool write(const T& sample) {
+    if (!held_) {
+      dds_instance_handle_t h = 0;
+      check(dds_register_instance(e_.get(), &h, &sample), ("dds_register_instance on " + topic_).c_str());
+      held_ = true;
+    }
     const dds_return_t rc = dds_write(e_.get(), &sample);
     if (rc == DDS_RETCODE_TIMEOUT) return false;
     check(rc, ("dds_write on " + topic_).c_str());
     return true;
   }
-  void unregister(const T& sample) { dds_unregister_instance(e_.get(), &sample); }
+  /// Unregisters (and, by the default lifecycle, disposes) the sample's instance.
+  void unregister(const T& sample) {
+    dds_unregister_instance(e_.get(), &sample);
+    held_ = false;
+  }
   /// Number of readers currently matched.
   int matched() const {
     dds_publication_matched_status_t st;
@@ -142,6 +157,7 @@ class Writer {
  private:
   Entity e_;
   std::string topic_;
+  bool held_ = false;  // the instance of the first write is registered
 };
 
 template <class T>
