@@ -7,9 +7,11 @@
 #   3. vehicle processes in real time at the default rates (50 Hz control, 1 kHz plant):
 #      missed control deadlines, CPU per agent and its peak RSS, for N = 24, 48, 56, 64 on a
 #      ring consensus graph with avoidance and election on (so every vehicle reads every
-#      other's state: all-to-all traffic), and N = 64, 96 on a true ring (fixed leader,
-#      avoidance off: each follower reads its two neighbours and its reference);
-#   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles;
+#      other's state: all-to-all traffic), in both reference modes at 48 to 64, and N = 64,
+#      96 on a true ring (fixed leader, avoidance off: each follower reads its two
+#      neighbours and its reference); RT_SWARMS="N GRAPH,..." flies another list;
+#   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles, under SCHED_BATCH
+#      (what lockstep uses) and the default policy, alternately, three rounds;
 #   5. DDS Security against plain DDS, side by side: the swarm of 2., flown alternately
 #      plain and secure (skein keys), three times each: one-way state latency to the
 #      monitor, CPU per vehicle process and its peak RSS;
@@ -96,15 +98,24 @@ done
 fi
 
 if want 4; then
-echo "== 4. lockstep speed"
+echo "== 4. lockstep speed, under the scheduling policy lockstep uses (batch) and the default (normal), alternately"
 for s in square_straight ring12_circuit; do
-  start=$(date +%s.%N)
-  "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain "$(skein_domain 3)" --out "$WORK/ls-$s" -q
-  python3 -c "
-import time, json
-d = json.load(open('$WORK/ls-$s/summary.json'))
-wall = time.time() - $start
-print('  %-16s %2d vehicles: %5.0f s simulated in %5.1f s wall = %5.1f sim-s per wall-s (start-up included)' % ('$s', len(d['metrics']['followers']) + 1, d['duration_s'], wall, d['duration_s'] / wall))"
+  for round in 1 2 3; do
+    for sched in normal batch; do
+      start=$(date +%s.%N)
+      SKEIN_LOCKSTEP_SCHED=$sched "$BIN/skein" run "$SRC/scenarios/$s.yaml" --mode lockstep --domain "$(skein_domain 3)" --out "$WORK/ls-$s" -q --force
+      python3 - "$WORK/ls-$s" "$s" "$sched" "$start" "$round" <<'PY'
+import json, re, sys, time
+d, s, sched, start, rnd = sys.argv[1:6]
+wall = time.time() - float(start)
+summary = json.load(open(d + "/summary.json"))
+m = re.search(r"lockstep: .*= ([\d.]+) simulated s per wall s; per step: waiting for inputs ([\d.]+) us.*publishing ([\d.]+) us",
+              open(d + "/logs/agent-0.log").read())
+print(f"  round {rnd} {s:16s} {len(summary['metrics']['followers']) + 1:2d} vehicles, {sched:6s}: {summary['duration_s'] / wall:5.1f}x"
+      f" start-up included; flight {m.group(1)}x, the leader waiting {m.group(2)} us and publishing {m.group(3)} us a step")
+PY
+    done
+  done
 done
 fi
 

@@ -548,6 +548,8 @@ int main(int argc, char** argv) {
     return sp::kExitError;
   }
   const std::string uri = sp::use_default_dds_config();
+  if (o.mode == "lockstep")
+    if (const std::string e = sp::schedule_lockstep(); !e.empty()) sp::log("warning: %s", e.c_str());
   sp::install_stop_handlers();
   sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s, %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str(), o.out.c_str(), o.security.empty() ? "no DDS Security" : "DDS Security as monitor");

@@ -1,6 +1,10 @@
 #include "skein/process/process.hpp"
 
+#include <sched.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -30,6 +34,16 @@ std::string use_default_dds_config() {
   const std::string uri = "file://" + path;
   setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   return uri;
+}
+
+std::string schedule_lockstep() {
+  const char* env = std::getenv("SKEIN_LOCKSTEP_SCHED");
+  const std::string want = env && *env ? env : "batch";
+  if (want == "normal") return {};
+  if (want != "batch") return "SKEIN_LOCKSTEP_SCHED must be batch or normal, got '" + want + "'; keeping the default policy";
+  const sched_param p{};  // SCHED_BATCH has the one static priority 0
+  if (sched_setscheduler(0, SCHED_BATCH, &p) != 0) return std::string("SCHED_BATCH: ") + std::strerror(errno);
+  return {};
 }
 
 void install_stop_handlers() {

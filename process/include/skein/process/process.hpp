@@ -24,6 +24,15 @@ std::string executable_dir();
 /// then in the source tree. Returns the configuration in use.
 std::string use_default_dds_config();
 
+/// Lockstep is a throughput mode: this process and the threads it starts from now on
+/// (Cyclone's among them, so call it before the first DDS entity) run under SCHED_BATCH,
+/// which a woken thread does not preempt. A lockstep step is a burst of sends, each of
+/// which wakes a reader in another process; without it, those wake-ups preempt the sender
+/// part-way through its burst (docs/performance.md, issue 15). No privilege is needed.
+/// SKEIN_LOCKSTEP_SCHED=normal keeps the default policy (for comparisons). Returns an
+/// empty string, or a warning to log (the policy could not be set, or an unknown value).
+std::string schedule_lockstep();
+
 /// SIGINT/SIGTERM set a flag (checked by the loops); SIGPIPE is ignored.
 void install_stop_handlers();
 bool stop_requested();
