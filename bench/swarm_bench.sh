@@ -24,7 +24,8 @@
 #      BASELINE_BIN=DIR, a second build's agents fly too (before and after a change);
 #   8. one state sample's hop split in parts (bench_hop, 10 s at 50 Hz, three rounds): the
 #      write call, arrival in the reader (a listener in Cyclone's receive thread) and the
-#      application's take after its waitset wakes; and a second write right after the first.
+#      application's take after its waitset wakes; with the writer's instance held (as skein
+#      writes) and unheld, alternately; and a second write right after the first.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -210,14 +211,19 @@ done
 fi
 
 if want 8; then
-echo "== 8. one state sample's hop in parts (bench_hop: skein's type, topic and QoS; 50 Hz, 10 s; three rounds)"
+echo "== 8. one state sample's hop in parts (bench_hop: skein's type, topic and QoS; 50 Hz, 10 s; three rounds,"
+echo "   each with the instance held, as skein writes, and unheld, as it wrote before, alternately)"
 for round in 1 2 3 warm; do
-  "$BIN/bench_hop" sub --domain "$(skein_domain 1)" --seconds 11 > "$WORK/hop-sub.txt" &
-  sub=$!
-  sleep 0.5
-  # The last round also writes a second sample right after each: its own line only.
-  "$BIN/bench_hop" pub --domain "$(skein_domain 1)" --seconds 10 $([ $round = warm ] && echo --twice) | sed "s/^/  round $round: /"
-  wait "$sub"
-  [ $round = warm ] || sed "s/^/  round $round: /" "$WORK/hop-sub.txt"
+  for how in held unheld; do
+    [ $round = warm ] && [ $how = unheld ] && continue
+    "$BIN/bench_hop" sub --domain "$(skein_domain 1)" --seconds 11 > "$WORK/hop-sub.txt" &
+    sub=$!
+    sleep 0.5
+    # The last round also writes a second sample right after each: its own line only.
+    "$BIN/bench_hop" pub --domain "$(skein_domain 1)" --seconds 10 $([ $round = warm ] && echo --twice) \
+      $([ $how = unheld ] && echo --unheld) | sed "s/^/  round $round $how: /"
+    wait "$sub"
+    [ $round = warm ] || sed "s/^/  round $round $how: /" "$WORK/hop-sub.txt"
+  done
 done
 fi
