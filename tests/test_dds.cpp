@@ -1,10 +1,13 @@
 // The DDS layer on real Cyclone entities (loopback config, a test-only domain): malformed,
 // non-finite or foreign samples are rejected and counted, never delivered; sequence gaps
-// count as losses; the rendezvous refuses a duplicate id and a foreign scenario.
+// count as losses; the rendezvous refuses a duplicate id and a foreign scenario; writers hold
+// their instance; lockstep processes run under SCHED_BATCH.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <thread>
 
 #include "skein/config/loader.hpp"
 #include "skein/dds/outbox.hpp"
@@ -179,4 +182,29 @@ TEST_F(Dds, WriterHoldsItsInstanceBetweenWrites) {
     EXPECT_NE(dds_lookup_instance(held.get(), &s), DDS_HANDLE_NIL) << "write " << i;
     EXPECT_EQ(dds_lookup_instance(raw.get(), &r), DDS_HANDLE_NIL) << "write " << i;
   }
+}
+
+// Lockstep's scheduling (process::schedule_lockstep, issue 15), read back from the kernel.
+// sched_setscheduler(0) sets the calling thread's policy, so each case runs on a thread of
+// its own and leaves the test's threads as they were.
+TEST(LockstepScheduling, BatchByDefaultNormalOnRequestAndAnUnknownValueWarns) {
+  const auto policy_after = [](const char* env, std::string* warning) {
+    int policy = -1;
+    std::thread([&] {
+      if (env) setenv("SKEIN_LOCKSTEP_SCHED", env, 1);
+      else unsetenv("SKEIN_LOCKSTEP_SCHED");
+      *warning = process::schedule_lockstep();
+      policy = sched_getscheduler(0);
+    }).join();
+    unsetenv("SKEIN_LOCKSTEP_SCHED");
+    return policy;
+  };
+  std::string warning;
+  EXPECT_EQ(policy_after(nullptr, &warning), SCHED_BATCH);
+  EXPECT_EQ(warning, "");
+  EXPECT_EQ(policy_after("batch", &warning), SCHED_BATCH);
+  EXPECT_EQ(policy_after("normal", &warning), SCHED_OTHER);
+  EXPECT_EQ(warning, "");
+  EXPECT_EQ(policy_after("fifo", &warning), SCHED_OTHER);
+  EXPECT_NE(warning.find("SKEIN_LOCKSTEP_SCHED must be batch or normal, got 'fifo'"), std::string::npos) << warning;
 }
