@@ -15,6 +15,7 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 [ "$(wc -l < "$WORK/out/link.csv")" -gt 100 ] || fail "the swarm did not start"
+before=$(($(wc -l < "$WORK/out/timeseries.csv") - 1))  # rows recorded before the stop: all must be kept
 kill -INT $leader
 t0=$(date +%s.%N)
 for p in $leader $f1 $f2 $f3 $mon; do
@@ -26,5 +27,5 @@ python3 -c "import sys; sys.exit(0 if $took < 1.0 else 1)" || fail "the swarm to
 grep -q "the leader stopped the swarm" "$WORK/a2.log" || fail "follower 2 did not hear the stop"
 [ -s "$WORK/out/summary.json" ] || fail "no summary after the stop"
 rows=$(($(wc -l < "$WORK/out/timeseries.csv") - 1))
-[ $rows -gt 100 ] && [ $rows -lt 3501 ] || fail "$rows rows recorded"
+[ $rows -ge $before ] && [ $rows -gt 90 ] && [ $rows -lt 3501 ] || fail "$rows rows recorded ($before before the stop)"
 pass "leader stopped by SIGINT: the whole swarm stopped in $took s, $rows rows kept"
