@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "dds/ddsi/ddsi_serdata.h"
+
 namespace skein::dds {
 namespace {
 
@@ -27,26 +29,28 @@ struct ArrivalLog {
 
 namespace {
 
-/// The data-available listener of time_arrivals: reads (marking read) what is new, with
-/// loans, and logs each valid sample's age; the owner's take comes later and takes all.
-template <class Wire>
+/// The data-available listener of time_arrivals: reads (marking read) what is new, in
+/// serialized form, so that nothing is deserialized twice (the owner's take comes later,
+/// takes all and converts), and logs each valid sample's age from the writer's source
+/// timestamp. Cyclone stamps it as dds_write begins, after skein's own stamp
+/// (source_time_ns, from which the take is timed) and the conversion: under a µs later.
 void on_arrival(dds_entity_t reader, void* arg) {
   const std::int64_t now = wall_ns();
   auto* log = static_cast<ArrivalLog*>(arg);
   constexpr int kBatch = 16;
   for (;;) {
-    void* samples[kBatch] = {nullptr};
+    ddsi_serdata* samples[kBatch] = {nullptr};
     dds_sample_info_t infos[kBatch];
-    const dds_return_t n = dds_read_mask(reader, samples, infos, kBatch, kBatch, DDS_NOT_READ_SAMPLE_STATE);
+    const dds_return_t n = dds_readcdr(reader, samples, kBatch, infos, DDS_NOT_READ_SAMPLE_STATE);
     if (n <= 0) return;
     {
       std::lock_guard<std::mutex> lock(log->mu);
       for (int i = 0; i < n; ++i)
         if (infos[i].valid_data && log->us.size() < kMaxLatencySamples)
-          log->us.push_back(static_cast<float>(
-              static_cast<double>(now - static_cast<const Wire*>(samples[i])->source_time_ns) * 1e-3));
+          log->us.push_back(static_cast<float>(static_cast<double>(now - infos[i].source_timestamp) * 1e-3));
     }
-    dds_return_loan(reader, samples, n);
+    for (int i = 0; i < n; ++i)
+      if (samples[i]) ddsi_serdata_unref(samples[i]);
     if (n < kBatch) return;
   }
 }
@@ -229,7 +233,7 @@ void SampleHistory<Msg>::time_arrivals() {
   if (arrivals_) return;
   arrivals_ = std::make_shared<ArrivalLog>();
   dds_listener_t* l = dds_create_listener(arrivals_.get());
-  dds_lset_data_available(l, on_arrival<typename Stream<Msg>::Wire>);
+  dds_lset_data_available(l, on_arrival);
   for (const auto& s : sources_)
     if (s->reader) check(dds_set_listener(s->reader->get(), l), "dds_set_listener");
   dds_delete_listener(l);
