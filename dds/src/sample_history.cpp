@@ -14,12 +14,6 @@
 #include "dds/ddsi/ddsi_serdata.h"
 
 namespace skein::dds {
-namespace {
-
-constexpr std::size_t kMaxRejectionsLogged = 10;
-constexpr std::size_t kMaxLatencySamples = 1000000;
-
-}  // namespace
 
 /// Arrival latencies, written by Cyclone's receive threads, read by the owner's stats().
 struct ArrivalLog {
@@ -28,6 +22,9 @@ struct ArrivalLog {
 };
 
 namespace {
+
+constexpr std::size_t kMaxRejectionsLogged = 10;
+constexpr std::size_t kMaxLatencySamples = 1000000;
 
 /// The data-available listener of time_arrivals: reads (marking read) what is new, in
 /// serialized form, so that nothing is deserialized twice (the owner's take comes later,
@@ -56,7 +53,6 @@ void on_arrival(dds_entity_t reader, void* arg) {
 }
 
 }  // namespace
-
 
 // ---- statistics -------------------------------------------------------------------
 
