@@ -184,6 +184,38 @@ TEST_F(Dds, WriterHoldsItsInstanceBetweenWrites) {
   }
 }
 
+// Per-follower references with the election on: the scenario's leader holds a writer for
+// every other vehicle from the start; an heir creates its writers when it first leads, so a
+// swarm holds N reference writers, not N(N - 1) (issue 15). The oracle is the followers'
+// side: how many writers a reader of skein_ref_2 has matched.
+TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
+  const agent::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/faults/leader_lost.yaml");
+  ASSERT_TRUE(sc.controller.election);
+  ASSERT_FALSE(sc.controller.trajectory_references);
+  ASSERT_EQ(sc.spec(0).role, agent::Role::Leader);
+  dds::Participant pp(kDomain);
+  const dds::Qos q = dds::ref_qos(dds::ClockMode::Realtime);
+  dds::Topic t(pp, &skein_msg_FormationReference_desc, dds::ref_topic(2), q);
+  dds::Reader<skein_msg_FormationReference> follower(pp, t, q);
+  dds::Outbox leader(pp, sc, 0, dds::ClockMode::Realtime);
+  dds::Outbox heir(pp, sc, 1, dds::ClockMode::Realtime);
+  ASSERT_TRUE(eventually([&] { return follower.matched() == 1; }));
+  usleep(100000);
+  EXPECT_EQ(follower.matched(), 1) << "the heir has a writer before it leads";
+
+  agent::FormationRefMsg ref;
+  ref.follower_id = 2;
+  ref.leader_id = 1;
+  ref.term = 2;
+  ref.dt_s = sc.control_dt_s;
+  ref.p_W.assign(static_cast<std::size_t>(sc.controller.horizon_steps + 1), Eigen::Vector3d(1, 2, 10));
+  ref.v_W.assign(ref.p_W.size(), Eigen::Vector3d::Zero());
+  EXPECT_TRUE(heir.publish(ref));
+  EXPECT_TRUE(eventually([&] { return follower.matched() == 2; }));
+  ref.follower_id = 1;
+  EXPECT_THROW(heir.publish(ref), std::logic_error);  // never to itself
+}
+
 // Lockstep's scheduling (process::schedule_lockstep, issue 15), read back from the kernel.
 // sched_setscheduler(0) sets the calling thread's policy, so each case runs on a thread of
 // its own and leaves the test's threads as they were.

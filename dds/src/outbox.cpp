@@ -1,13 +1,19 @@
 #include "skein/dds/outbox.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace skein::dds {
 
 // ---- outbox -----------------------------------------------------------------------
 
 Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMode mode)
-    : hash_(sc.hash),
+    : participant_(p),
+      mode_(mode),
+      id_(id),
+      horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
+      hash_(sc.hash),
       state_topic_(p, &skein_msg_VehicleState_desc, state_topic(id), state_qos(mode)),
       state_writer_(p, state_topic_, state_qos(mode)),
       state_readers_needed_(0) {
@@ -18,27 +24,37 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
   // The leader writes every follower's references (or, in the trajectory mode, its
   // trajectory once); when leadership can change, every vehicle can (a follower that
   // takes over writes to every other vehicle).
-  const bool may_lead = sc.may_lead(id);
+  may_lead_ = sc.may_lead(id);
   trajectories_ = sc.controller.trajectory_references;
   if (trajectories_) {
-    if (may_lead) {
+    if (may_lead_) {
       Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
       Writer<skein_msg_LeaderTrajectory> w(p, t, ref_qos(mode));
       traj_.reset(new TrajWriter{std::move(t), std::move(w),
-                                 WireTrajectory(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1),
-                                                static_cast<std::uint32_t>(sc.vehicles.size()))});
+                                 WireTrajectory(horizon_samples_, static_cast<std::uint32_t>(sc.vehicles.size()))});
     }
     return;
   }
-  if (!may_lead) return;
-  for (const agent::VehicleSpec& v : sc.vehicles) {  // the others: the followers, or every heir's
-    if (v.id == id) continue;
-    Topic t(p, &skein_msg_FormationReference_desc, ref_topic(v.id), ref_qos(mode));
-    Writer<skein_msg_FormationReference> w(p, t, ref_qos(mode));
-    refs_[v.id] = std::unique_ptr<RefWriter>(new RefWriter{
-        std::move(t), std::move(w),
-        std::make_unique<WireReference>(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1))});
-  }
+  // Per-follower references: the scenario's leader creates its writers now (it leads from
+  // step 0, and the rendezvous waits for them to match); an heir creates them when it
+  // takes over (ref_writer), so that a swarm with the election on holds N reference
+  // writers, not N(N - 1), and every process discovers that many fewer endpoints.
+  if (sc.spec(id).role == agent::Role::Leader)
+    for (const agent::VehicleSpec& v : sc.vehicles)
+      if (v.id != id) ref_writer(v.id);
+}
+
+Outbox::RefWriter& Outbox::ref_writer(int follower) {
+  auto it = refs_.find(follower);
+  if (it != refs_.end()) return *it->second;
+  if (!may_lead_ || follower == id_)
+    throw std::logic_error("vehicle " + std::to_string(id_) + " has no reference writer for vehicle " +
+                   std::to_string(follower) + " (it may not lead, or that is itself)");
+  Topic t(participant_, &skein_msg_FormationReference_desc, ref_topic(follower), ref_qos(mode_));
+  Writer<skein_msg_FormationReference> w(participant_, t, ref_qos(mode_));
+  auto rw = std::unique_ptr<RefWriter>(
+      new RefWriter{std::move(t), std::move(w), std::make_unique<WireReference>(horizon_samples_)});
+  return *refs_.emplace(follower, std::move(rw)).first->second;
 }
 
 bool Outbox::publish(const agent::VehicleStateMsg& m) {
@@ -48,7 +64,7 @@ bool Outbox::publish(const agent::VehicleStateMsg& m) {
 }
 
 bool Outbox::publish(const agent::FormationRefMsg& m) {
-  RefWriter& rw = *refs_.at(m.follower_id);
+  RefWriter& rw = ref_writer(m.follower_id);
   to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get());
   return rw.writer.write(*rw.wire->get());
 }

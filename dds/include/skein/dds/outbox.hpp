@@ -22,6 +22,7 @@
 namespace skein::dds {
 
 /// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
+/// Not thread-safe: one thread publishes (the control thread, or AsyncOutbox's).
 class Outbox {
  public:
   Outbox(const Participant& p, const agent::Scenario& sc, int vehicle_id, ClockMode mode);
@@ -37,6 +38,11 @@ class Outbox {
   bool all_matched() const;
 
  private:
+  const Participant& participant_;
+  ClockMode mode_;
+  int id_;
+  std::uint32_t horizon_samples_;
+  bool may_lead_ = false;
   std::uint64_t hash_;
   Topic state_topic_;
   Writer<skein_msg_VehicleState> state_writer_;
@@ -46,7 +52,10 @@ class Outbox {
     Writer<skein_msg_FormationReference> writer;
     std::unique_ptr<WireReference> wire;
   };
-  std::map<int, std::unique_ptr<RefWriter>> refs_;
+  /// The writer of `follower`'s references, created at its first use (throws
+  /// std::logic_error if this vehicle may not lead).
+  RefWriter& ref_writer(int follower);
+  std::map<int, std::unique_ptr<RefWriter>> refs_;  // per-follower mode: the followers written to so far
   struct TrajWriter {
     Topic topic;
     Writer<skein_msg_LeaderTrajectory> writer;
