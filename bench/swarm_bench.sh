@@ -25,10 +25,13 @@
 #   8. one state sample's hop split in parts (bench_hop, 10 s at 50 Hz, three rounds): the
 #      write call, arrival in the reader (a listener in Cyclone's receive thread) and the
 #      application's take after its waitset wakes; with the writer's instance held (as skein
-#      writes) and unheld, alternately; and a second write right after the first.
+#      writes) and unheld, alternately; and a second write right after the first;
+#   9. what a lockstep step costs (make_swarm.py swarms of 4 and 12, all-to-all, trajectory
+#      mode and a true ring): UDP datagrams, CPU of every process and wall time per step, in
+#      a network namespace of the run's own (root only). SWARMS9 replaces the list.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
-case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,/^# usage/p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${1:-$SRC/build/bin}
 SECTIONS=${*:2}
@@ -226,4 +229,47 @@ for round in 1 2 3 warm; do
     [ $round = warm ] || sed "s/^/  round $round $how: /" "$WORK/hop-sub.txt"
   done
 done
+fi
+
+if want 9; then
+echo "== 9. what a lockstep step costs: UDP datagrams and CPU (every process, user + system) per step, and the"
+echo "   flight's wall time per step; the difference of a 30 s and a 10 s flight (start-up cancels), in a network"
+echo "   namespace of this run's own so that its UDP counters count this swarm only (needs root; skipped without)"
+ns="skn${SKEIN_SLOT}-cost"
+if ip netns add "$ns" 2>/dev/null; then
+  trap '[ -n "$pong" ] && kill "$pong" 2>/dev/null; ip netns del "'"$ns"'" 2>/dev/null; rm -rf "$WORK"' EXIT
+  ip netns exec "$ns" ip link set lo up
+  # SWARMS9="N [make_swarm options],..." replaces the list.
+  IFS=, read -r -a swarms <<< "${SWARMS9:-4,4 --trajectory,4 --no-avoidance --no-election,12,12 --trajectory,12 --no-avoidance --no-election}"
+  for spec in "${swarms[@]}"; do
+    set -- $spec
+    for dur in 10 30; do
+      python3 "$SRC/bench/make_swarm.py" "$1" "$dur" "$WORK/c.yaml" "${@:2}"
+      udp() { ip netns exec "$ns" awk '/^Udp:/ { getline; print $2 }' /proc/net/snmp; }
+      before=$(udp)
+      # bash's time: user and system CPU of the launcher and every process it waited for
+      TIMEFORMAT='%U %S'
+      { time ip netns exec "$ns" "$BIN/skein" run "$WORK/c.yaml" --mode lockstep --domain "$(skein_domain 3)" \
+          --out "$WORK/c$dur" -q --force > /dev/null 2>&1 || true; } 2> "$WORK/cpu$dur.txt"
+      echo "$(( $(udp) - before )) $(cat "$WORK/cpu$dur.txt")" > "$WORK/c$dur.txt"
+    done
+    python3 - "$WORK" "$spec" <<'PY'
+import glob, re, sys
+w, spec = sys.argv[1], sys.argv[2]
+def one(dur):
+    dg, user, system = open(f"{w}/c{dur}.txt").read().split()
+    # the swarm's flight ends with its slowest agent (a leader that reads nothing runs ahead)
+    wall = max(float(re.search(r"in ([\d.]+) s wall", open(f).read()).group(1)) for f in glob.glob(f"{w}/c{dur}/logs/agent-*.log"))
+    return int(dg), float(user) + float(system), wall
+(d1, c1, w1), (d3, c3, w3) = one(10), one(30)
+steps = 1000  # 30 s - 10 s at 50 Hz
+dg, cpu_us, wall_us = (d3 - d1) / steps, (c3 - c1) / steps * 1e6, (w3 - w1) / steps * 1e6
+print(f"  {spec:34s}: {dg:6.1f} datagrams, cpu {cpu_us:6.0f} us ({cpu_us / dg:4.1f} us per datagram), wall {wall_us:5.0f} us"
+      f" = {20000 / wall_us:5.1f}x; cpu / (2 cores x wall) = {cpu_us / (2 * wall_us):.2f}")
+PY
+  done
+  ip netns del "$ns"
+else
+  echo "  skipped: cannot create a network namespace (not root?)"
+fi
 fi
