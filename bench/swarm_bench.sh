@@ -73,7 +73,7 @@ for spec in "${swarms[@]}"; do
     $([[ "$2" = *-traj ]] && echo --trajectory)
   start=$(date +%s.%N)
   set +e
-  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --presence-timeout 120
+  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --force --presence-timeout 120
   rc=$?
   set -e
   cpu=$(ps -o cputime= $$ >/dev/null; echo)
