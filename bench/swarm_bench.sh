@@ -237,7 +237,7 @@ echo "   flight's wall time per step; the difference of a 30 s and a 10 s flight
 echo "   namespace of this run's own so that its UDP counters count this swarm only (needs root; skipped without)"
 ns="skn${SKEIN_SLOT}-cost"
 if ip netns add "$ns" 2>/dev/null; then
-  trap '[ -n "$pong" ] && kill "$pong" 2>/dev/null; ip netns del "'"$ns"'" 2>/dev/null; rm -rf "$WORK"' EXIT
+  trap '[ -n "$pong" ] && kill "$pong" 2>/dev/null; ip netns del "'"$ns"'" 2>/dev/null || true; rm -rf "$WORK"' EXIT
   ip netns exec "$ns" ip link set lo up
   # SWARMS9="N [make_swarm options],..." replaces the list.
   IFS=, read -r -a swarms <<< "${SWARMS9:-4,4 --trajectory,4 --no-avoidance --no-election,12,12 --trajectory,12 --no-avoidance --no-election}"
