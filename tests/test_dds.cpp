@@ -214,6 +214,8 @@ TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
   EXPECT_TRUE(eventually([&] { return follower.matched() == 2; }));
   ref.follower_id = 1;
   EXPECT_THROW(heir.publish(ref), std::logic_error);  // never to itself
+  ref.follower_id = 99;
+  EXPECT_THROW(heir.publish(ref), std::logic_error);  // nor to a vehicle the scenario does not have
 }
 
 // Lockstep's scheduling (process::schedule_lockstep, issue 15), read back from the kernel.

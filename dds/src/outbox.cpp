@@ -24,10 +24,10 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
   // The leader writes every follower's references (or, in the trajectory mode, its
   // trajectory once); when leadership can change, every vehicle can (a follower that
   // takes over writes to every other vehicle).
-  may_lead_ = sc.may_lead(id);
+  const bool may_lead = sc.may_lead(id);
   trajectories_ = sc.controller.trajectory_references;
   if (trajectories_) {
-    if (may_lead_) {
+    if (may_lead) {
       Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
       Writer<skein_msg_LeaderTrajectory> w(p, t, ref_qos(mode));
       traj_.reset(new TrajWriter{std::move(t), std::move(w),
@@ -39,17 +39,19 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
   // step 0, and the rendezvous waits for them to match); an heir creates them when it
   // takes over (ref_writer), so that a swarm with the election on holds N reference
   // writers, not N(N - 1), and every process discovers that many fewer endpoints.
-  if (sc.spec(id).role == agent::Role::Leader)
+  if (may_lead)
     for (const agent::VehicleSpec& v : sc.vehicles)
-      if (v.id != id) ref_writer(v.id);
+      if (v.id != id) may_write_.insert(v.id);
+  if (sc.spec(id).role == agent::Role::Leader)
+    for (int follower : may_write_) ref_writer(follower);
 }
 
 Outbox::RefWriter& Outbox::ref_writer(int follower) {
   auto it = refs_.find(follower);
   if (it != refs_.end()) return *it->second;
-  if (!may_lead_ || follower == id_)
-    throw std::logic_error("vehicle " + std::to_string(id_) + " has no reference writer for vehicle " +
-                   std::to_string(follower) + " (it may not lead, or that is itself)");
+  if (!may_write_.count(follower))
+    throw std::logic_error("vehicle " + std::to_string(id_) + " may not write references to vehicle " +
+                           std::to_string(follower) + " (it may not lead, or that is itself or no vehicle of the scenario)");
   Topic t(participant_, &skein_msg_FormationReference_desc, ref_topic(follower), ref_qos(mode_));
   Writer<skein_msg_FormationReference> w(participant_, t, ref_qos(mode_));
   auto rw = std::unique_ptr<RefWriter>(

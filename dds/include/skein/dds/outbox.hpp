@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -42,7 +43,7 @@ class Outbox {
   ClockMode mode_;
   int id_;
   std::uint32_t horizon_samples_;
-  bool may_lead_ = false;
+  std::set<int> may_write_;  // per-follower mode: the vehicles whose references this one may write
   std::uint64_t hash_;
   Topic state_topic_;
   Writer<skein_msg_VehicleState> state_writer_;
@@ -53,7 +54,7 @@ class Outbox {
     std::unique_ptr<WireReference> wire;
   };
   /// The writer of `follower`'s references, created at its first use (throws
-  /// std::logic_error if this vehicle may not lead).
+  /// std::logic_error if `follower` is not in may_write_).
   RefWriter& ref_writer(int follower);
   std::map<int, std::unique_ptr<RefWriter>> refs_;  // per-follower mode: the followers written to so far
   struct TrajWriter {
