@@ -167,9 +167,10 @@ class Agent {
       const std::int64_t now = sd::wall_ns();
       // Rejoining a flight under way: some peers may be gone for good, so their topics never
       // match; the mission (transient-local) is all it needs.
-      // The scenario's leader reads its own references only after stepping down, from an heir
-      // whose writers do not exist before it takes over (Outbox): nothing to match at the start.
-      const bool refs_ready = scenario_leader() || refs_.all_matched();
+      // In real time the scenario's leader reads its own references only after stepping down,
+      // from an heir whose writers do not exist before it takes over (Outbox): nothing to
+      // match at the start. In lockstep every heir's writers exist from the start.
+      const bool refs_ready = (scenario_leader() && mode_ == sd::ClockMode::Realtime) || refs_.all_matched();
       if (ready_at == 0 && (o_.rejoin || (states_.all_matched() && refs_ready && out_.all_matched()))) {
         ready_at = now;
         rv_.announce(true);

@@ -35,14 +35,18 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     }
     return;
   }
-  // Per-follower references: the scenario's leader creates its writers now (it leads from
-  // step 0, and the rendezvous waits for them to match); an heir creates them when it
-  // takes over (ref_writer), so that a swarm with the election on holds N reference
-  // writers, not N(N - 1), and every process discovers that many fewer endpoints.
+  // Per-follower references. In real time, an heir creates its writers when it takes over
+  // (ref_writer), so that a swarm with the election on holds N reference writers, not
+  // N(N - 1), and every process discovers that many fewer endpoints; the scenario's leader
+  // creates its own now (it leads from step 0, and the rendezvous waits for them to match).
+  // In lockstep every vehicle that may lead creates them now: a follower waits for exactly
+  // the reference the network model delivers, so a takeover's first reference must not
+  // race the new writer's discovery (it would, and the flight would no longer be skein
+  // sim's).
   if (may_lead)
     for (const agent::VehicleSpec& v : sc.vehicles)
       if (v.id != id) may_write_.insert(v.id);
-  if (sc.spec(id).role == agent::Role::Leader)
+  if (sc.spec(id).role == agent::Role::Leader || mode == ClockMode::Lockstep)
     for (int follower : may_write_) ref_writer(follower);
 }
 
