@@ -239,16 +239,15 @@ ns="skn${SKEIN_SLOT}-cost"
 if ip netns add "$ns" 2>/dev/null; then
   trap '[ -n "$pong" ] && kill "$pong" 2>/dev/null; ip netns del "'"$ns"'" 2>/dev/null || true; rm -rf "$WORK"' EXIT
   ip netns exec "$ns" ip link set lo up
+  udp() { ip netns exec "$ns" awk '/^Udp:/ { getline; print $2 }' /proc/net/snmp; }
+  TIMEFORMAT='%U %S'  # bash's time: user and system CPU of the launcher and every process it waited for
   # SWARMS9="N [make_swarm options],..." replaces the list.
   IFS=, read -r -a swarms <<< "${SWARMS9:-4,4 --trajectory,4 --no-avoidance --no-election,12,12 --trajectory,12 --no-avoidance --no-election}"
   for spec in "${swarms[@]}"; do
     set -- $spec
     for dur in 10 30; do
       python3 "$SRC/bench/make_swarm.py" "$1" "$dur" "$WORK/c.yaml" "${@:2}"
-      udp() { ip netns exec "$ns" awk '/^Udp:/ { getline; print $2 }' /proc/net/snmp; }
       before=$(udp)
-      # bash's time: user and system CPU of the launcher and every process it waited for
-      TIMEFORMAT='%U %S'
       { time ip netns exec "$ns" "$BIN/skein" run "$WORK/c.yaml" --mode lockstep --domain "$(skein_domain 3)" \
           --out "$WORK/c$dur" -q --force > /dev/null 2>&1 || true; } 2> "$WORK/cpu$dur.txt"
       echo "$(( $(udp) - before )) $(cat "$WORK/cpu$dur.txt")" > "$WORK/c$dur.txt"

@@ -159,6 +159,12 @@ class Agent {
     const auto deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
     std::int64_t ready_at = 0;
     bool published = false;
+    // The references this vehicle may read come from a writer that exists before the flight
+    // only if another vehicle creates one then (sd::writes_references_from_start); the
+    // scenario's leader in real time reads its own only from an heir that has taken over.
+    const bool refs_writer_at_start = std::any_of(sc_.vehicles.begin(), sc_.vehicles.end(), [&](const sa::VehicleSpec& v) {
+      return v.id != o_.id && sd::writes_references_from_start(sc_, v.id, mode_);
+    });
     sp::log("vehicle %d (%s) waiting for the swarm: vehicles %s, %s mode", o_.id,
             sa::to_string(sc_.spec(o_.id).role), join(all).c_str(), sd::to_string(mode_));
     for (;;) {
@@ -167,11 +173,8 @@ class Agent {
       const std::int64_t now = sd::wall_ns();
       // Rejoining a flight under way: some peers may be gone for good, so their topics never
       // match; the mission (transient-local) is all it needs.
-      // In real time the scenario's leader reads its own references only after stepping down,
-      // from an heir whose writers do not exist before it takes over (Outbox): nothing to
-      // match at the start. In lockstep every heir's writers exist from the start.
-      const bool refs_ready = (scenario_leader() && mode_ == sd::ClockMode::Realtime) || refs_.all_matched();
-      if (ready_at == 0 && (o_.rejoin || (states_.all_matched() && refs_ready && out_.all_matched()))) {
+      if (ready_at == 0 && (o_.rejoin || (states_.all_matched() && (!refs_writer_at_start || refs_.all_matched()) &&
+                                          out_.all_matched()))) {
         ready_at = now;
         rv_.announce(true);
       }

@@ -8,6 +8,12 @@ namespace skein::dds {
 
 // ---- outbox -----------------------------------------------------------------------
 
+bool writes_references_from_start(const agent::Scenario& sc, int id, ClockMode mode) {
+  if (!sc.may_lead(id)) return false;
+  return sc.controller.trajectory_references || sc.spec(id).role == agent::Role::Leader ||
+         mode == ClockMode::Lockstep;
+}
+
 Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMode mode)
     : participant_(p),
       mode_(mode),
@@ -23,7 +29,8 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
   }
   // The leader writes every follower's references (or, in the trajectory mode, its
   // trajectory once); when leadership can change, every vehicle can (a follower that
-  // takes over writes to every other vehicle).
+  // takes over writes to every other vehicle), from the start or from its first
+  // publication to a follower (writes_references_from_start).
   const bool may_lead = sc.may_lead(id);
   trajectories_ = sc.controller.trajectory_references;
   if (trajectories_) {
@@ -35,18 +42,10 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     }
     return;
   }
-  // Per-follower references. In real time, an heir creates its writers when it takes over
-  // (ref_writer), so that a swarm with the election on holds N reference writers, not
-  // N(N - 1), and every process discovers that many fewer endpoints; the scenario's leader
-  // creates its own now (it leads from step 0, and the rendezvous waits for them to match).
-  // In lockstep every vehicle that may lead creates them now: a follower waits for exactly
-  // the reference the network model delivers, so a takeover's first reference must not
-  // race the new writer's discovery (it would, and the flight would no longer be skein
-  // sim's).
   if (may_lead)
     for (const agent::VehicleSpec& v : sc.vehicles)
       if (v.id != id) may_write_.insert(v.id);
-  if (sc.spec(id).role == agent::Role::Leader || mode == ClockMode::Lockstep)
+  if (writes_references_from_start(sc, id, mode))
     for (int follower : may_write_) ref_writer(follower);
 }
 

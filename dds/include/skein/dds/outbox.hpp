@@ -22,6 +22,15 @@
 
 namespace skein::dds {
 
+/// Whether vehicle `id` holds its reference writers from before the flight: in the
+/// trajectory mode every vehicle that may lead (one writer each); per follower, the
+/// scenario's leader, and in lockstep every vehicle that may lead. In real time any other
+/// vehicle that may lead creates a follower's writer when it first publishes to it
+/// (Outbox::ref_writer): N writers in an election swarm instead of N(N - 1). Lockstep
+/// makes them all up front because a follower there waits for exactly the reference the
+/// network model delivers, which must not race a new writer's discovery.
+bool writes_references_from_start(const agent::Scenario& sc, int id, ClockMode mode);
+
 /// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
 /// Not thread-safe: one thread publishes (the control thread, or AsyncOutbox's).
 class Outbox {
