@@ -1,7 +1,8 @@
 // skein-netem: delay, jitter, loss and partitions on real UDP packets, for kernels without
 // tc netem (docs/network.md, "On the wire"). A userspace delay line on a netfilter queue:
-// an iptables rule (chain SKEIN_NETEM_<N>) in the chosen network namespace sends the
-// interface's outgoing UDP packets to queue N; each packet waits for its drawn delay before
+// an iptables rule (chain SKEIN_NETEM_<N>, jumped to from INPUT) in the chosen network
+// namespace sends the
+// interface's incoming UDP packets (optionally only those from --from) to queue N; each packet waits for its drawn delay before
 // its verdict (accept), or is dropped. The rule has --queue-bypass: if this program dies,
 // packets flow unimpaired, never stall. The chain is removed on every exit path this process controls
 // (normal end, --duration, SIGINT/SIGTERM, errors).
@@ -51,6 +52,7 @@ namespace {
 struct Options {
   std::string netns;            // empty: the current namespace
   std::string interface = "lo";
+  std::string from;             // only packets from this source (address or CIDR); "": all
   int queue = 0;
   double delay_ms = 0, jitter_ms = 0, loss = 0, burst = 1;
   bool jitter_normal = false, reorder = false;
@@ -91,15 +93,17 @@ int iptables(std::vector<std::string> args, bool quiet = false) {
 }
 
 void remove_rules(const std::string& chain) {
-  iptables({"-D", "OUTPUT", "-j", chain}, true);
+  iptables({"-D", "INPUT", "-j", chain}, true);
   iptables({"-F", chain}, true);
   iptables({"-X", chain}, true);
 }
 
 struct Held {
   std::int64_t due_ns;
+  std::int64_t order;  // arrival order: FIFO holds many packets to one due time, and a heap
+                       // alone would release those in any order (a reordering not drawn)
   std::uint32_t id;
-  bool operator>(const Held& o) const { return due_ns > o.due_ns; }
+  bool operator>(const Held& o) const { return due_ns != o.due_ns ? due_ns > o.due_ns : order > o.order; }
 };
 
 class DelayLine {
@@ -163,7 +167,7 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   const std::uint32_t id = ntohl(ph->packet_id);
   const std::int64_t due = ctx->line->decide();
   if (due < 0) return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
-  ctx->held.push(Held{due, id});
+  ctx->held.push(Held{due, ctx->line->seen(), id});
   return 0;
 }
 
@@ -194,13 +198,21 @@ int run(const Options& o) {
   }
   nfq_set_mode(ctx.qh, NFQNL_COPY_META, 0);
   nfq_set_queue_maxlen(ctx.qh, 65536);
-  // One chain of our own, jumped to from OUTPUT: removed as a whole.
+  // The kernel hands a queued packet to us by netlink: a burst larger than the socket's
+  // buffer would be dropped there, unseen by the line, so the buffer is made large.
+  nfnl_rcvbufsiz(nfq_nfnlh(h), 16u << 20);
+  // One chain of our own, jumped to from INPUT: removed as a whole. Packets are held on
+  // their way in, not out: by then the sending socket has let go of them (loopback and veth
+  // orphan a packet as they pass it on), as a kernel netem qdisc orphans what it delays.
+  // Held on the way out, every delayed packet stayed charged to its sender's socket, whose
+  // send buffer filled at a few hundred milliseconds of delay and blocked its writes: an
+  // artefact of the line that no radio link has.
   const std::string chain = chain_name(o.queue);
   remove_rules(chain);  // a crashed run of this queue
-  if (iptables({"-N", chain}) != 0 ||
-      iptables({"-A", chain, "-o", o.interface, "-p", "udp", "-j", "NFQUEUE", "--queue-num", std::to_string(o.queue),
-                "--queue-bypass"}) != 0 ||
-      iptables({"-I", "OUTPUT", "-j", chain}) != 0) {
+  std::vector<std::string> rule{"-A", chain, "-i", o.interface, "-p", "udp"};
+  if (!o.from.empty()) rule.insert(rule.end(), {"-s", o.from});
+  rule.insert(rule.end(), {"-j", "NFQUEUE", "--queue-num", std::to_string(o.queue), "--queue-bypass"});
+  if (iptables({"-N", chain}) != 0 || iptables(rule) != 0 || iptables({"-I", "INPUT", "-j", chain}) != 0) {
     remove_rules(chain);
     sp::log("iptables could not install the NFQUEUE rule on %s", o.interface.c_str());
     nfq_destroy_queue(ctx.qh);
@@ -243,6 +255,7 @@ int run(const Options& o) {
   std::int64_t probe_done = 0;
   const int fd = nfq_fd(h);
   std::vector<char> buf(1 << 16);
+  std::int64_t overruns = 0;
   for (;;) {
     const std::int64_t now = now_ns();
     if (sp::stop_requested() || (end && now >= end)) break;
@@ -283,15 +296,20 @@ int run(const Options& o) {
     if (poll(pfd, probe_fd >= 0 ? 2 : 1, ms) > 0 && (pfd[0].revents & POLLIN)) {
       for (;;) {
         const ssize_t n = recv(fd, buf.data(), buf.size(), MSG_DONTWAIT);
+        if (n < 0 && errno == ENOBUFS) {  // the kernel could not hand us packets: lost unseen
+          ++overruns;
+          continue;
+        }
         if (n <= 0) break;
         nfq_handle_packet(h, buf.data(), static_cast<int>(n));
       }
     }
   }
   if (!o.quiet)
-    sp::log("done: %lld packets, %lld dropped (%.2f%%)", static_cast<long long>(line.seen()),
+    sp::log("done: %lld packets, %lld dropped (%.2f%%); netlink overruns %lld", static_cast<long long>(line.seen()),
             static_cast<long long>(line.dropped()),
-            line.seen() ? 100.0 * static_cast<double>(line.dropped()) / static_cast<double>(line.seen()) : 0.0);
+            line.seen() ? 100.0 * static_cast<double>(line.dropped()) / static_cast<double>(line.seen()) : 0.0,
+            static_cast<long long>(overruns));
   cleanup();
   return 0;
 }
@@ -303,7 +321,8 @@ int main(int argc, char** argv) {
                "(for kernels without tc netem). Needs root. Exit status: 0 done, 2 bad input, 3 error, 130 stopped."};
   Options o;
   app.add_option("--netns", o.netns, "Network namespace to impair (ip netns name); default: this one");
-  app.add_option("--interface", o.interface, "Outgoing interface whose UDP packets are impaired")->capture_default_str();
+  app.add_option("--interface", o.interface, "Interface whose incoming UDP packets are impaired")->capture_default_str();
+  app.add_option("--from", o.from, "Only packets from this source address (or CIDR): one link's impairment");
   app.add_option("--queue", o.queue, "Netfilter queue number (one per running skein-netem)")
       ->check(CLI::Range(0, 65535))->capture_default_str();
   app.add_option("--delay-ms", o.delay_ms, "One-way delay added, ms")->check(sp::finite_in(0, 10000));

@@ -48,7 +48,10 @@ TEST(Assignment, EqualsBruteForceOnSmallSets) {
 TEST(Election, FollowsTheRuleOverATableOfCases) {
   // Vehicles 0 (leader, term 1), 1, 2, 3; now k = 100, live within 25 steps.
   const std::int64_t k = 100, live = 25;
-  auto h = [](int id, Role r, std::uint32_t term, std::int64_t step) { return Heard{id, r, term, step}; };
+  // A follower in a case says it has lost the leader (its pre-vote) when its step is 99;
+  // `lost` cases say otherwise.
+  auto h = [](int id, Role r, std::uint32_t term, std::int64_t step) { return Heard{id, r, term, step, false}; };
+  auto lost = [](int id, std::uint32_t term, std::int64_t step) { return Heard{id, Role::Follower, term, step, true}; };
   struct Case {
     const char* what;
     int self;
@@ -61,15 +64,21 @@ TEST(Election, FollowsTheRuleOverATableOfCases) {
   const Role F = Role::Follower, L = Role::Leader;
   const std::vector<Case> cases{
       {"leader live: nothing changes", 2, F, {0, 1}, {h(0, L, 1, 99), h(1, F, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
-      {"leader silent: the lowest live follower takes over", 1, F, {0, 1}, {h(0, L, 1, 50), h(2, F, 1, 99), h(3, F, 1, 99)}, L, {1, 2}},
-      {"leader silent: a higher id waits", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
+      {"leader silent: the lowest live follower takes over", 1, F, {0, 1}, {h(0, L, 1, 50), lost(2, 1, 99), lost(3, 1, 99)}, L, {1, 2}},
+      {"leader silent, a majority lost it: one other and itself of four are not more than half", 1, F, {0, 1},
+       {h(0, L, 1, 50), lost(2, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
+      {"leader silent to it alone (the others hear it): no term is started", 1, F, {0, 1},
+       {h(0, L, 1, 50), h(2, F, 1, 99), h(3, F, 1, 99)}, F, {0, 1}},
+      {"a pre-vote of another term does not count", 1, F, {0, 1}, {h(0, L, 1, 50), lost(2, 1, 99), lost(3, 0, 99)}, F, {0, 1}},
+      {"a silent follower's pre-vote does not count", 1, F, {0, 1}, {h(0, L, 1, 50), lost(2, 1, 99), lost(3, 1, 40)}, F, {0, 1}},
+      {"leader silent: a higher id waits", 2, F, {0, 1}, {h(0, L, 1, 50), lost(1, 1, 99), lost(3, 1, 99)}, F, {0, 1}},
       {"leader and 1 silent: 2 and 3 are no majority of 4", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 60), h(3, F, 1, 99)}, F, {0, 1}},
       {"a higher term is adopted", 3, F, {0, 1}, {h(0, L, 1, 99), h(1, L, 2, 99), h(2, F, 2, 99)}, F, {1, 2}},
       {"a stale leader steps down", 0, L, {0, 1}, {h(1, L, 2, 99), h(2, F, 2, 99)}, F, {1, 2}},
       {"a tie of terms: the lower id leads", 2, L, {2, 3}, {h(1, L, 3, 99)}, F, {1, 3}},
       {"a tie of terms: the lower id stays", 1, L, {1, 3}, {h(2, L, 3, 99)}, L, {1, 3}},
       {"a silent higher-term leader is not adopted", 3, F, {0, 1}, {h(0, L, 1, 99), h(1, L, 2, 10)}, F, {0, 1}},
-      {"never heard counts as silent", 1, F, {0, 1}, {h(0, L, 1, -1), h(2, F, 1, 99), h(3, F, 1, 99)}, L, {1, 2}},
+      {"never heard counts as silent", 1, F, {0, 1}, {h(0, L, 1, -1), lost(2, 1, 99), lost(3, 1, 99)}, L, {1, 2}},
       {"no quorum: a follower cut off alone holds", 3, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 50), h(2, F, 1, 50)}, F, {0, 1}},
       {"no quorum: two of four are not a majority", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 50), h(3, F, 1, 99)}, F, {0, 1}},
   };
@@ -80,6 +89,11 @@ TEST(Election, FollowsTheRuleOverATableOfCases) {
     EXPECT_EQ(r.view.term, c.view_after.term) << c.what;
     EXPECT_EQ(r.took_over, c.role == F && c.role_after == L) << c.what;
     EXPECT_EQ(r.stepped_down, c.role == L && c.role_after == F) << c.what;
+    // The pre-vote it publishes: a follower of a leader it does not hear.
+    const bool leader_heard = std::any_of(c.heard.begin(), c.heard.end(), [&](const Heard& x) {
+      return x.id == r.view.leader && x.step >= 0 && k - x.step <= live;
+    });
+    EXPECT_EQ(r.leader_lost, r.role == F && r.view.leader != c.self && !leader_heard) << c.what;
   }
 }
 

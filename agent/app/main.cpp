@@ -316,7 +316,6 @@ class Agent {
   int fly_realtime() {
     const std::int64_t last = sc_.steps();
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
-    const auto stale_steps = static_cast<std::int64_t>(sc_.controller.reference_timeout_s / sc_.control_dt_s);
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     async_.emplace(out_);
     // Rejoining: from the next step due on the mission's clock.
@@ -353,10 +352,9 @@ class Agent {
           if (const auto* r = states_.newest_where(j, due(j, sa::TopicClass::States))) inbox.states.push_back(&r->msg);
       } else {
         inbox.reference = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
-        for (int j : inputs_) {
-          const auto* r = states_.latest(j);
-          if (r && r->msg.step >= k - 1 - stale_steps) inbox.states.push_back(&r->msg);  // fresh only
-        }
+        // However old: the controller judges each by the latency it measures on the link.
+        for (int j : inputs_)
+          if (const auto* r = states_.latest(j)) inbox.states.push_back(&r->msg);
       }
       const sa::VehicleStateMsg& msg = vehicle_.control(k, inbox);
       if (diverged(msg)) return sp::kExitError;

@@ -52,6 +52,8 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
     s.heard_at[static_cast<size_t>(v.id)] = static_cast<int>(s.heard.size());
     s.heard.push_back(m);
   }
+  s.state_links.resize(s.heard.size());
+  s.ref_links.resize(s.heard.size());
   s.view = Leadership{sc.leader_id(), 1};
   return s;
 }
@@ -100,12 +102,23 @@ FormationController::FormationController(const Scenario& sc)
 void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const plant::QuadrotorState& x = own.x;
+  // What the links deliver, measured before anything is judged by age.
+  auto index = [&](int id) {
+    const auto i = static_cast<size_t>(id);
+    return i < st->heard_at.size() ? st->heard_at[i] : -1;
+  };
+  for (const VehicleStateMsg* o : received.states)
+    if (const int i = index(o->vehicle_id); i >= 0)
+      st->state_links[static_cast<size_t>(i)].observe(o->step, k, sc_.control_dt_s);
+  if (const FormationRefMsg* r = received.reference)
+    if (const int i = index(r->leader_id); i >= 0)
+      st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, sc_.control_dt_s);
   Inbox& inbox = ws->fresh;
   inbox.reference = received.reference;
   inbox.states.clear();
   for (const VehicleStateMsg* o : received.states)
     if (static_cast<double>(k - o->step) * sc_.control_dt_s <=
-        sc_.controller.state_timeout_s + tolerated_delay_s(o->vehicle_id, st->id, TopicClass::States) + 1e-9)
+        sc_.controller.state_timeout_s + tolerance_s(*st, o->vehicle_id, TopicClass::States) + 1e-9)
       inbox.states.push_back(o);
   // The incremental MPC differences successive states: a fix's correction moves the
   // remembered previous state with it (estimator.hpp).
@@ -126,14 +139,17 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   if (sc_.controller.election) {
     ws->heard.clear();
     for (const VehicleStateMsg& h : st->heard)
-      if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step});
+      if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost});
     if (const FormationRefMsg* r = received.reference)  // a reference is the leader's heartbeat too
-      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step});
-    const double tol = tolerated_delay_s(st->view.leader, st->id, TopicClass::States);
+      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step, false});
+    // The leader's heartbeats come on both of its links: the wider margin.
+    const double tol = std::max(tolerance_s(*st, st->view.leader, TopicClass::States),
+                                tolerance_s(*st, st->view.leader, TopicClass::References));
     const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
     const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(sc_.vehicles.size()));
     if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
     st->view = e.view;
+    st->leader_lost = e.leader_lost;
     if (e.took_over) {
       // Re-based on itself: the new leader keeps flying its slot along the path, and the
       // formation keeps its shape around the old leader's place (docs/faults.md).
@@ -201,6 +217,8 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.vehicle_id = st->id;
   msg.role = st->role;
   msg.term = st->view.term;
+  msg.leader_lost = st->leader_lost;
+  msg.link_latency_s = st->role == Role::Leader ? 0.0 : tolerance_s(*st, st->view.leader, TopicClass::References);
   msg.step = k;
   msg.t_s = t;
   msg.sequence = ++st->state_sequence;
@@ -248,10 +266,11 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
   ++st->slot_version;
 }
 
-double FormationController::tolerated_delay_s(int from, int to, TopicClass c) const {
-  if (!sc_.controller.delay_compensation) return 0.0;
-  const Impairment& m = sc_.network.impairment(from, to, c);
-  return m.delay_s + m.jitter_s;
+double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {
+  const auto i = static_cast<size_t>(from);
+  if (!sc_.controller.delay_compensation || i >= st.heard_at.size() || st.heard_at[i] < 0) return 0.0;
+  const std::vector<LinkEstimate>& links = c == TopicClass::States ? st.state_links : st.ref_links;
+  return links[static_cast<size_t>(st.heard_at[i])].tolerance_s();
 }
 
 void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const {
@@ -372,10 +391,10 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     ref = nullptr;
   out->state.slot_id = ref ? ref->slot_id : -1;
   if (ref) st->flown_slot = ref->slot_id >= 0 ? ref->slot_id : st->id;
-  // Ages are judged beyond the delay the scenario's network is known to add on the link.
-  const double age_s = ref ? static_cast<double>(k - ref->issue_step) * dt -
-                                 tolerated_delay_s(ref->leader_id, st->id, TopicClass::References)
-                           : 1e300;
+  // Ages are judged beyond the margin measured on the link.
+  const double age_s =
+      ref ? static_cast<double>(k - ref->issue_step) * dt - tolerance_s(*st, ref->leader_id, TopicClass::References)
+          : 1e300;
   Mode mode = Mode::Tracking;
   if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s || blind) {
     mode = Mode::Hover;

@@ -25,18 +25,21 @@ ElectionResult elect(int self, Role role, Leadership view, const std::vector<Hea
     bool leader_live = false;
     for (const Heard& h : heard)
       if (h.id == view.leader && live(h)) leader_live = true;
-    if (!leader_live && view.leader != self) {
-      int candidate = self, live_count = 1;
+    r.leader_lost = !leader_live && view.leader != self;
+    if (r.leader_lost) {
+      int candidate = self, live_count = 1, lost_count = 1;
       std::vector<int> counted;
       for (const Heard& h : heard) {
         if (!live(h) || std::find(counted.begin(), counted.end(), h.id) != counted.end()) continue;
         counted.push_back(h.id);
         ++live_count;
         if (h.id != view.leader && h.role == Role::Follower && h.id < candidate) candidate = h.id;
+        if (h.role == Role::Follower && h.leader_lost && h.term == view.term) ++lost_count;
       }
-      if (candidate == self && 2 * live_count > swarm_size) {
+      if (candidate == self && 2 * live_count > swarm_size && 2 * lost_count > swarm_size) {
         r.role = Role::Leader;
         r.took_over = true;
+        r.leader_lost = false;
         view = Leadership{self, view.term + 1};
       }
     }

@@ -38,6 +38,8 @@ void visit(M& m, F&& f) {
   f("has_slot", m.has_slot);
   f("term", m.term);
   f("slot_id", m.slot_id);
+  f("leader_lost", m.leader_lost);
+  f("link_latency_s", m.link_latency_s);
   f("missed_deadlines", m.missed_deadlines);
   f("max_lateness_ms", m.max_lateness_ms);
   f("avoiding_id", m.avoiding_id);

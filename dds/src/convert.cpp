@@ -71,6 +71,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->has_slot = m.has_slot;
   w->term = m.term;
   w->slot_id = m.slot_id;
+  w->leader_lost = m.leader_lost;
+  w->link_latency_s = m.link_latency_s;
   w->missed_deadlines = m.missed_deadlines;
   w->max_lateness_ms = m.max_lateness_ms;
   w->avoiding_id = m.avoiding_id;
@@ -92,7 +94,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
                                   &w.consensus_W_m, &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
-      !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0)
+      !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
+      w.link_latency_s < 0)
     return "non-finite scalar field";
   m->vehicle_id = w.vehicle_id;
   m->step = w.step;
@@ -111,6 +114,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->has_slot = w.has_slot;
   m->term = w.term;
   m->slot_id = w.slot_id;
+  m->leader_lost = w.leader_lost;
+  m->link_latency_s = w.link_latency_s;
   m->missed_deadlines = w.missed_deadlines;
   m->max_lateness_ms = w.max_lateness_ms;
   m->truth_p_W = v3(w.truth_p_W_m);

@@ -29,8 +29,10 @@ Qos ref_qos(ClockMode m) {
   Qos q;
   if (m == ClockMode::Lockstep)
     q.reliable(DDS_SECS(1)).keep_all();
-  else  // 4: an agent takes once a step, so a late reference is not overwritten before it is taken
-    q.reliable(DDS_MSECS(100)).keep_last(4);
+  else  // best effort: the newest wins, and nothing waits on a round trip (docs/architecture.md,
+        // "Topics and QoS"); 4: an agent takes once a step, so a late reference is not
+        // overwritten before it is taken
+    q.best_effort().keep_last(4);
   return q;
 }
 

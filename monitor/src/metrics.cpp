@@ -24,7 +24,7 @@ const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
                               "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term",
-                              "consensus_x_m", "consensus_y_m"};
+                              "consensus_x_m", "consensus_y_m", "link_latency_s"};
 
 }  // namespace
 
@@ -181,6 +181,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       row << ',' << agent::to_string(s.role) << ',' << s.term;
       put(row, s.consensus_m.x());
       put(row, s.consensus_m.y());
+      put(row, s.link_latency_s);
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.

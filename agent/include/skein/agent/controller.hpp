@@ -15,7 +15,8 @@
 //                         the state message, and (leading) one reference per follower.
 //
 // Control step k (t = k dt), from the state x_k the caller gives (measured or estimated):
-//   both:      other vehicles' states older than controller.state_timeout_s are set aside;
+//   both:      every link's latency is measured (link.hpp); other vehicles' states older
+//              than controller.state_timeout_s beyond their link's margin are set aside;
 //              collision avoidance against the inbox's states (avoidance.hpp), except pairs
 //              that both hold slots far enough apart: min |o_i - o_j| - |e_i| - |e_j| >= R_safe
 //              (o the scheduled offsets over the next horizon, 0 for the leader; e the last
@@ -26,8 +27,8 @@
 //   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
 //              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
 //              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
-//   follower:  the leader's reference for this vehicle, aged by step index less the delay
-//              the scenario's network is known to add (delay + jitter): fresh ->
+//   follower:  the leader's reference for this vehicle, aged by step index less the margin
+//              measured on its link (link.hpp): fresh ->
 //              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
 //              forward), older than hover_timeout_s or none -> hover at the point where it
 //              began, and hover too while blind (avoidance on: a vehicle within twice the
@@ -56,6 +57,7 @@
 #include "skein/agent/estimator.hpp"
 #include "skein/agent/formation_reference.hpp"
 #include "skein/agent/leadership.hpp"
+#include "skein/agent/link.hpp"
 #include "skein/agent/lqt.hpp"
 #include "skein/agent/messages.hpp"
 #include "skein/agent/mpc.hpp"
@@ -79,8 +81,12 @@ struct ControllerState {
   AvoidanceLatches avoidance;
   std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
   std::vector<int> heard_at;           // vehicle id -> its index in `heard` (-1: no such vehicle)
+  // What this vehicle measured of each link to it (link.hpp), by the index of `heard`: the
+  // vehicle's states, and the references it issued to this one.
+  std::vector<LinkEstimate> state_links, ref_links;
   Leadership view;                   // who leads, in which term (leadership.hpp)
   std::int64_t view_since_step = 0;  // the step at which `view` was adopted
+  bool leader_lost = false;          // the pre-vote of the last step (leadership.hpp)
   std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
   int slot_version = 0;              // bumped when `slots` changes
   int flown_slot = -1;               // following: the slot of the last reference
@@ -151,9 +157,9 @@ class FormationController {
   void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
   /// A takeover: every other vehicle to a slot of the pattern by least total distance.
   void assign_slots(std::int64_t k, ControllerState* st) const;
-  /// The delay the scenario's network model adds on the link (its delay + jitter): ages
-  /// of samples are judged beyond it (docs/network.md).
-  double tolerated_delay_s(int from, int to, TopicClass c) const;
+  /// The margin this vehicle measured on the link from `from` (link.hpp): ages of its
+  /// samples are judged beyond it (0 without controller.delay_compensation).
+  double tolerance_s(const ControllerState& st, int from, TopicClass c) const;
   void lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
             ControllerWorkspace* ws, ControllerOutput* out) const;
   void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,

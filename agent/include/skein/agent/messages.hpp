@@ -39,6 +39,11 @@ struct VehicleStateMsg {
   bool has_slot = false;  // formation_error_m is measured against a slot (the leader: always)
   std::uint32_t term = 0;      // the leadership term this vehicle follows (or leads)
   std::int32_t slot_id = -1;   // followers: whose pattern slot they fly (-1: their own)
+  // The election's pre-vote (leadership.hpp): this vehicle has not heard the leader of its
+  // view within its liveness bound. A takeover needs a majority of the swarm saying so.
+  bool leader_lost = false;
+  // Followers: the margin measured on the link of its reference (link.hpp), s.
+  double link_latency_s = 0.0;
   // Real time: the process's control deadlines missed so far and the worst lateness (set by
   // skein-agent; 0 in skein sim and lockstep).
   std::uint32_t missed_deadlines = 0;

@@ -1,7 +1,8 @@
 // The swarm's topics and their QoS, in one table (docs/architecture.md has the reasons):
 //   topic              type                lockstep                 realtime
 //   skein_state_<id>   VehicleState        reliable, keep-all       best-effort, keep-last 16
-//   skein_ref_<id>     FormationReference  reliable, keep-all       reliable, keep-last 1, 100 ms blocking
+//   skein_ref_<id>     FormationReference  reliable, keep-all       best-effort, keep-last 4
+//   skein_traj         LeaderTrajectory    reliable, keep-all       best-effort, keep-last 4
 //   skein_presence     Presence            reliable, transient-local, keep-last 1 (per process)
 //   skein_mission      MissionCommand      reliable, transient-local, keep-last 1
 // One topic per vehicle, so a process receives only what it reads: the leader reads no
