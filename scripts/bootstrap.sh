@@ -13,6 +13,7 @@ PACKAGES=(
   libssl-dev openssl                # DDS Security: credentials checked (libcrypto), made by skein keys
   chromium                          # the live view's test loads the page headless
   docker.io docker-compose          # the docker-compose test starts its own engine
+  faketime                          # the clock-offset test moves one agent's wall clock
 )
 
 missing=()

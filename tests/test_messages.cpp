@@ -29,11 +29,14 @@ VehicleStateMsg state(int id, std::int64_t k) {
 }
 }  // namespace
 
-TEST(FormationRefMsg, SampleHoldsBeforeReadsInsideAndExtrapolatesBeyond) {
+TEST(FormationRefMsg, SampleExtrapolatesBeforeReadsInsideAndExtrapolatesBeyond) {
   const FormationRefMsg r = reference();
   Eigen::Vector3d p, v;
-  r.sample(90, &p, &v);  // before the issue step: the first sample
+  r.sample(100, &p, &v);  // the issue step: the first sample
   EXPECT_EQ(p, Eigen::Vector3d(0, 0, 5));
+  EXPECT_EQ(v, Eigen::Vector3d(1, 0.5, -0.25));
+  r.sample(90, &p, &v);  // 10 steps before the issue step: p_0 - 10 dt v_0
+  EXPECT_NEAR((p - Eigen::Vector3d(-10 * 0.02 * 1, -10 * 0.02 * 0.5, 5 + 10 * 0.02 * 0.25)).norm(), 0.0, 1e-12);
   EXPECT_EQ(v, Eigen::Vector3d(1, 0.5, -0.25));
   r.sample(103, &p, &v);  // inside: sample 3
   EXPECT_EQ(p, Eigen::Vector3d(3, 30, 5));

@@ -183,8 +183,11 @@ class Agent {
       const bool settled = ready_at != 0 && now - ready_at > 300'000'000;
       if (settled && scenario_leader() && !o_.rejoin && !published && rv_.ready_vehicles() == all &&
           rv_.ready_monitors() >= o_.wait_monitors) {
-        rv_.publish_mission(sd::Mission{now + static_cast<std::int64_t>(o_.start_delay_s * 1e9),
-                                        mode_, o_.speed});
+        // The mission must reach everyone before its epoch: over a slow link, twice the
+        // slowest latency heard (offsets included) plus 0.2 s, when that is longer.
+        const std::int64_t delay_ns = std::max(static_cast<std::int64_t>(o_.start_delay_s * 1e9),
+                                               2 * rv_.slowest_peer_latency_ns() + 200'000'000);
+        rv_.publish_mission(sd::Mission{now + delay_ns, mode_, o_.speed});
         published = true;
       }
       if (settled) {

@@ -27,8 +27,8 @@ void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d
   const std::int64_t n = static_cast<std::int64_t>(p_W.size());
   const std::int64_t j = k - issue_step;
   if (j <= 0) {
-    *p = p_W.front();
     *v = v_W.front();
+    *p = p_W.front() + static_cast<double>(j) * dt_s * v_W.front();
   } else if (j < n) {
     *p = p_W[j];
     *v = v_W[j];

@@ -73,7 +73,15 @@ void Rendezvous::take_presence() {
     p.ready = s.ready;
     p.participant = writer_participant(presence_reader_.get(), info.publication_handle);
     if (p.heard == 0) p.heard = ++heard_;
+    p.latency_ns = std::min(p.latency_ns, wall_ns() - info.source_timestamp);
   });
+}
+
+std::int64_t Rendezvous::slowest_peer_latency_ns() const {
+  std::int64_t slowest = 0;
+  for (const auto& [token, p] : peers_)
+    if (compatible(p) && p.latency_ns != INT64_MAX) slowest = std::max(slowest, p.latency_ns);
+  return slowest;
 }
 
 const Rendezvous::Peer* Rendezvous::incumbent(int id) const {

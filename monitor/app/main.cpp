@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "skein/agent/link.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
 #include "skein/dds/outbox.hpp"
@@ -265,10 +266,12 @@ class Monitor {
       const std::int64_t since = r ? r->received_ns : mission_.start_epoch_ns;
       const double quiet_s = static_cast<double>(now - since) * 1e-9;
       // Lockstep has no wall-clock meaning: a vehicle slowed by a busy machine is not
-      // silent until it has been quiet as long as the agents wait for a step.
-      const double limit_s =
-          mode_ == sd::ClockMode::Lockstep ? std::max(o_.silent_after_s, o_.step_timeout_s) : o_.silent_after_s;
-      if (behind && quiet_s > limit_s && now > mission_.start_epoch_ns && !silent_.count(id)) {
+      // silent until it has been quiet as long as the agents wait for a step. In real time
+      // a slow link is not a silent one: the quiet is judged beyond the slowest link's
+      // measured margin, and not before anything at all has come.
+      const double limit_s = mode_ == sd::ClockMode::Lockstep ? std::max(o_.silent_after_s, o_.step_timeout_s)
+                                                              : o_.silent_after_s + slowest_s_;
+      if (behind && quiet_s > limit_s && now > mission_.start_epoch_ns && heard_any_ && !silent_.count(id)) {
         silent_.insert(id);
         silences_.push_back(Silence{id, r ? r->msg.step : -1, quiet_s});
         if (tty_) std::fputc('\n', stderr);
@@ -404,8 +407,26 @@ class Monitor {
     not_tracking_.clear();
   }
 
+  static constexpr std::int64_t kMaxLagNs = 10'000'000'000;      // rows wait for a link at most this long
+  static constexpr std::int64_t kStartGraceNs = 10'000'000'000;  // and for the first sample of all
+
+  /// Real time: each vehicle's newest sample measures its link (link.hpp, in wall seconds
+  /// here); slowest_s_ is the widest margin.
+  void measure_links(std::int64_t period_ns) {
+    const double period_s = static_cast<double>(period_ns) * 1e-9;
+    slowest_s_ = 0.0;
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      if (const auto* r = states_.latest(ids_[i])) {
+        heard_any_ = true;
+        links_[i].observe(r->msg.step, (r->received_ns - mission_.start_epoch_ns) / period_ns, period_s);
+      }
+      slowest_s_ = std::max(slowest_s_, links_[i].tolerance_s());
+    }
+  }
+
   int record() {
     const std::int64_t last = sc_.steps();
+    links_.assign(ids_.size(), sa::LinkEstimate{});
     if (mode_ == sd::ClockMode::Lockstep) {
       for (std::int64_t k = 0; k <= last; ++k) {
         std::int64_t waited_since = sd::wall_ns();
@@ -433,7 +454,14 @@ class Monitor {
       return 0;
     }
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
-    const std::int64_t lag_ns = std::max<std::int64_t>(3 * period_ns, 10'000'000);
+    // A row is due `lag` after its step: at least 3 periods, and the slowest link's
+    // measured margin plus 2 periods (so a slow link's rows are made of its samples, not
+    // dead reckoning from older ones), at most kMaxLag.
+    const std::int64_t base_lag_ns = std::max<std::int64_t>(3 * period_ns, 10'000'000);
+    auto lag = [&] {
+      return std::min(kMaxLagNs, std::max(base_lag_ns, static_cast<std::int64_t>(slowest_s_ * 1e9) + 2 * period_ns));
+    };
+    const std::int64_t lag_ns = lag();
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
     // A monitor started after the mission (a restart): the steps already flown are a gap,
     // recorded as empty rows, not judged, and nobody is reported silent for them.
@@ -441,18 +469,21 @@ class Monitor {
     if (resumed_from_ > 0) sp::log("the mission is under way: recording from step %" PRId64 " (the steps before are a gap)", resumed_from_);
     for (std::int64_t k = 0; k < std::min(resumed_from_, last + 1); ++k) recorder_.add(k, {});
     for (std::int64_t k = resumed_from_; k <= last; ++k) {
-      // Take samples as they arrive (so latencies are true) until the row is due.
-      const std::int64_t t_row = mission_.start_epoch_ns + k * period_ns + lag_ns;
+      // Take samples as they arrive (so latencies are true) until the row is due; before
+      // anything has come at all (a slow wire at the start), for up to kStartGraceNs more.
+      // The due time follows what is measured meanwhile.
+      auto due = [&] { return mission_.start_epoch_ns + k * period_ns + lag() + (heard_any_ ? 0 : kStartGraceNs); };
       // The step the flight is at by the wall clock (this monitor's rows lag it).
       const std::int64_t flying = std::max<std::int64_t>(0, (sd::wall_ns() - mission_.start_epoch_ns) / period_ns);
       states_.set_now_step(flying);
       refs_.set_now_step(flying);
-      for (std::int64_t now = sd::wall_ns(); now < t_row; now = sd::wall_ns()) {
+      for (std::int64_t now = sd::wall_ns(); now < due(); now = sd::wall_ns()) {
         if (sp::stop_requested()) return sp::kExitInterrupted;
-        ws_.wait(std::min<std::int64_t>(t_row - now, DDS_MSECS(50)));
+        ws_.wait(std::min<std::int64_t>(due() - now, DDS_MSECS(50)));
         states_.poll();
         refs_.poll();
         refs_.drop_before(std::numeric_limits<std::int64_t>::max());
+        measure_links(period_ns);
       }
       if (sp::stop_requested() || (k % check_every == 0 && swarm_stopped())) return sp::kExitInterrupted;
       states_.poll();
@@ -480,6 +511,9 @@ class Monitor {
   sd::Mission mission_;
   std::int64_t resumed_from_ = 0;
   std::set<int> silent_;
+  std::vector<sa::LinkEstimate> links_;  // real time: by index of ids_
+  double slowest_s_ = 0.0;               // the widest margin measured, wall s
+  bool heard_any_ = false;               // any vehicle's sample has come
   std::vector<Silence> silences_;
   std::int64_t shown_ns_ = 0;
   std::string link_row_;

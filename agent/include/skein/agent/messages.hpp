@@ -73,8 +73,9 @@ struct FormationRefMsg {
   std::vector<Eigen::Vector3d> p_W;  // j = 0..Np
   std::vector<Eigen::Vector3d> v_W;
 
-  /// Sample for step k, extrapolated with the last velocity beyond the horizon and held
-  /// at the first sample before it.
+  /// Sample for step k, extrapolated with the last velocity beyond the horizon and with
+  /// the first before it (a receiver whose clock runs behind the leader's holds references
+  /// issued at steps it has not reached).
   void sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const;
 };
 

@@ -63,6 +63,10 @@ class Rendezvous {
   /// the process whose compatible Presence for id was heard first and is still alive (the
   /// incumbent). Zero when nobody claims id. Takes new Presence samples on a miss.
   dds_guid_t owner(int id);
+  /// The one-way latency (its own clock's offset included) of the slowest peer heard: per
+  /// peer the least of (arrival - source timestamp) over its Presence samples, a historical
+  /// sample being only ever later than a fresh one. 0 when none is heard.
+  std::int64_t slowest_peer_latency_ns() const;
   /// Mission commands refused (forged origin, or a stop not from the leader).
   std::int64_t refused_commands() const { return refused_commands_; }
   /// Warnings about other processes (printed by the caller once each).
@@ -80,6 +84,7 @@ class Rendezvous {
     bool ready = false;
     dds_guid_t participant{};  // of the Presence's writer
     std::uint64_t heard = 0;   // order of first hearing
+    std::int64_t latency_ns = INT64_MAX;  // the least arrival - source timestamp
   };
   struct Command {
     skein_msg_MissionCommand c;
