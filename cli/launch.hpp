@@ -2,6 +2,9 @@
 // figures of a run. Both are process shells; what they start does the work.
 #pragma once
 
+#include <sys/types.h>
+
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -29,6 +32,11 @@ inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
 /// folder (summary.json, timeseries.csv, logs/ or blackbox/ in it): --force never empties an
 /// arbitrary folder. Returns "" or what is wrong (exit 2 then).
 std::string prepare_output(const std::string& out, bool force);
+
+/// fork + exec of argv with stdout and stderr into log (stderr into a pipe instead, whose
+/// read end is returned in *stderr_pipe, when that is given). The child gets
+/// PR_SET_PDEATHSIG = SIGTERM: it never outlives the caller. Throws std::runtime_error.
+pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log, int* stderr_pipe = nullptr);
 
 struct RunOptions {
   std::string scenario;

@@ -186,6 +186,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}));
   sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
   sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
+  sweep->add_flag("--wire", so.wire,
+                  "Also fly every grid point on real packets, one at a time: skein run --mode realtime --speed 1 in a\n"
+                  "network namespace of the sweep's own, skein-netem impairing every packet (jitter uniform, loss\n"
+                  "bursty with --burst). Needs root and netfilter queues; each run is bounded by its flight plus\n"
+                  "120 s; the namespace is deleted on every exit but SIGKILL. The scenario must have no network:");
+  sweep->add_option("--netns", so.netns, "--wire: the network namespace to create (default skein-sweep-<pid>)");
+  sweep->add_option("--domain", so.domain, "--wire: the DDS domain of the runs (default 200 + pid % 30)")->check(CLI::Range(0, 230));
+  sweep->add_option("--queue", so.queue, "--wire: skein-netem's netfilter queue number (default 1000 + pid % 1000)")
+      ->check(CLI::Range(0, 65535));
 
   std::string keys_dir;
   int keys_days = 365;

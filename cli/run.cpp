@@ -157,37 +157,6 @@ std::int64_t mission_epoch(const fs::path& log) {
   return 0;
 }
 
-/// fork + exec with stdout/stderr into log (and stderr to the terminal too when tee_fd >= 0
-/// is given: the child's stderr then goes into a pipe read by the launcher).
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int* stderr_pipe) {
-  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + log.string() + ": " + std::strerror(errno));
-  int p[2] = {-1, -1};
-  if (stderr_pipe && pipe2(p, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    // The child dies with the launcher, however the launcher ends.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(sp::kExitError);
-    dup2(fd, STDOUT_FILENO);
-    dup2(stderr_pipe ? p[1] : fd, STDERR_FILENO);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
-    _exit(127);
-  }
-  close(fd);
-  if (stderr_pipe) {
-    close(p[1]);
-    *stderr_pipe = p[0];
-  }
-  return pid;
-}
-
 std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
@@ -240,6 +209,35 @@ void label_refused(const fs::path& out) {
 }
 
 }  // namespace
+
+pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& log, int* stderr_pipe) {
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + log.string() + ": " + std::strerror(errno));
+  int p[2] = {-1, -1};
+  if (stderr_pipe && pipe2(p, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    // The child dies with the launcher, however the launcher ends.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(sp::kExitError);
+    dup2(fd, STDOUT_FILENO);
+    dup2(stderr_pipe ? p[1] : fd, STDERR_FILENO);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(fd);
+  if (stderr_pipe) {
+    close(p[1]);
+    *stderr_pipe = p[0];
+  }
+  return pid;
+}
 
 std::string prepare_output(const std::string& out, bool force) {
   std::error_code ec;

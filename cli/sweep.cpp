@@ -6,9 +6,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -16,6 +19,7 @@
 #include <sstream>
 
 #include "launch.hpp"
+#include "skein/agent/network.hpp"
 #include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -28,11 +32,16 @@ struct Run {
   double delay_ms, jitter_ms, loss;
   bool consensus, compensation;
   int seed;
+  bool wire;  // on real packets (skein run in a namespace, skein-netem), else in the model (skein sim)
 };
 
-const char* kColumns =
-    "delay_ms,jitter_ms,loss,mean_burst,consensus,compensation,seed,pass,steady_rms_formation_error_m,"
-    "max_turn_formation_error_m,max_formation_error_m,min_separation_m,tracking_s,extrapolating_s,hover_s";
+// sweep.csv: what makes the run, then pass, then what it measured (kMeasured, in order).
+const char* kRunColumns = "source,delay_ms,jitter_ms,loss,mean_burst,consensus,compensation,seed,pass";
+const std::vector<std::string> kMeasured{
+    "steady_rms_formation_error_m", "max_turn_formation_error_m", "max_formation_error_m", "min_separation_m",
+    "tracking_s", "extrapolating_s", "hover_s", "leader_changes",
+    "states_lost", "references_lost",  // the receivers' sequence gaps (wire only)
+    "line_loss"};                      // the fraction of packets skein-netem dropped (wire only)
 
 std::string num(double v) {
   if (!std::isfinite(v)) return "";
@@ -65,14 +74,136 @@ agent::Scenario variant(const agent::Scenario& base, const Run& r, double burst)
   return sc;
 }
 
-std::string row(const Run& r, double burst, const monitor::Summary& s) {
+/// A run's summary.json (docs/metrics.md) as the row's measured values, in kMeasured order;
+/// line_loss is the wire's (NaN in the model).
+std::vector<double> measured(const nlohmann::json& summary, double line_loss) {
+  auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+  const nlohmann::json& m = summary.at("metrics");
+  std::vector<double> v;
+  for (const char* k : {"steady_rms_formation_error_m", "max_turn_formation_error_m", "max_formation_error_m",
+                        "min_separation_m"})
+    v.push_back(number(m.value(k, nlohmann::json())));
+  for (const char* k : {"tracking", "extrapolating", "hover"}) v.push_back(number(m.at("mode_time_s").value(k, nlohmann::json())));
+  double changes = 0;
+  for (const auto& f : summary.value("faults", nlohmann::json::array())) changes += f.value("kind", "") == "leader_change";
+  v.push_back(changes);
+  double lost[2] = {NAN, NAN};  // states, references (or the trajectories they are made from)
+  if (summary.contains("link"))
+    for (const auto& t : summary["link"].value("topics", nlohmann::json::array())) {
+      const std::string topic = t.value("topic", "");
+      lost[topic.rfind("skein_state", 0) == 0 ? 0 : 1] = number(t.value("lost", nlohmann::json()));
+    }
+  v.push_back(lost[0]);
+  v.push_back(lost[1]);
+  v.push_back(line_loss);
+  return v;
+}
+
+std::string row(const Run& r, double burst, bool pass, const std::vector<double>& values) {
   std::ostringstream o;
-  o << num(r.delay_ms) << ',' << num(r.jitter_ms) << ',' << num(r.loss) << ',' << num(burst) << ','
-    << (r.consensus ? "on" : "off") << ',' << (r.compensation ? "on" : "off") << ',' << r.seed << ','
-    << (s.pass ? 1 : 0) << ',' << num(s.steady_rms_formation_error_m) << ',' << num(s.max_turn_formation_error_m)
-    << ',' << num(s.max_formation_error_m) << ',' << num(s.min_separation_m) << ',' << num(s.mode_time_s[0]) << ','
-    << num(s.mode_time_s[1]) << ',' << num(s.mode_time_s[2]);
+  o << (r.wire ? "wire" : "model") << ',' << num(r.delay_ms) << ',' << num(r.jitter_ms) << ',' << num(r.loss) << ','
+    << num(burst) << ',' << (r.consensus ? "on" : "off") << ',' << (r.compensation ? "on" : "off") << ',' << r.seed
+    << ',' << (pass ? 1 : 0);
+  for (double v : values) o << ',' << num(v);
   return o.str();
+}
+
+std::string describe(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
+  return "ended";
+}
+
+/// Runs argv (no shell) to completion with its output into log; its exit status, or -1.
+int run_to_end(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t pid = spawn(argv, log);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string find_program(const std::string& name) {
+  for (const char* d : {"/usr/sbin/", "/sbin/", "/usr/bin/", "/bin/"})
+    if (access((std::string(d) + name).c_str(), X_OK) == 0) return d + name;
+  return name;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream o;
+  o << in.rdbuf();
+  return o.str();
+}
+
+/// Waits for a child for at most limit_s (0: no bound); on the bound or a stop request it
+/// is sent SIGTERM, then SIGKILL 5 s later. Its wait status, or -1 when it had to be stopped.
+int wait_bounded(pid_t pid, double limit_s, bool* stopped) {
+  const auto t0 = std::chrono::steady_clock::now();
+  bool termed = false;
+  for (;;) {
+    int status = 0;
+    const pid_t got = waitpid(pid, &status, WNOHANG);
+    if (got == pid) return termed ? -1 : status;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!termed && ((limit_s > 0 && el > limit_s) || process::stop_requested())) {
+      *stopped = process::stop_requested();
+      kill(pid, SIGTERM);
+      termed = true;
+    }
+    if (termed && el > limit_s + 5.0) kill(pid, SIGKILL);
+    usleep(20000);
+  }
+}
+
+/// The wire: a network namespace of the sweep's own, with skein-netem on its loopback and
+/// one real-time distributed run (skein run) inside it at a time (docs/network.md).
+struct Wire {
+  std::string netns, bin, ip;
+  int domain = 0, queue = 0;
+};
+
+/// One grid point on real packets, in folder out. "" or why it could not be flown.
+std::string fly_wire(const Wire& w, const std::string& scenario, double duration_s, const Run& r, double burst,
+                     const fs::path& out, nlohmann::json* summary, double* line_loss, bool* stopped) {
+  fs::create_directories(out);
+  std::vector<std::string> netem{w.bin + "/skein-netem", "--netns", w.netns, "--queue", std::to_string(w.queue),
+                                 "--delay-ms", num(r.delay_ms), "--jitter-ms", num(r.jitter_ms), "--seed",
+                                 std::to_string(r.seed), "--duration", num(duration_s + 180)};
+  if (r.loss > 0) netem.insert(netem.end(), {"--loss", num(r.loss), "--burst", num(burst)});
+  const pid_t line = spawn(netem, out / "netem.log");
+  // The rule is in once the line says where it queues; a line that ends first failed.
+  for (int i = 0; read_text(out / "netem.log").find(" on lo") == std::string::npos; ++i) {
+    int status = 0;
+    if (waitpid(line, &status, WNOHANG) == line || i > 500) {
+      if (i > 500) kill(line, SIGKILL), waitpid(line, &status, 0);
+      return "skein-netem did not start: " + read_text(out / "netem.log");
+    }
+    usleep(10000);
+  }
+  const pid_t run = spawn({w.ip, "netns", "exec", w.netns, w.bin + "/skein", "run", scenario, "--mode", "realtime",
+                           "--speed", "1", "--domain", std::to_string(w.domain), "--out", (out / "run").string(),
+                           "--force", "-q"},
+                          out / "run.log");
+  const int status = wait_bounded(run, duration_s + 120, stopped);
+  kill(line, SIGTERM);
+  int line_status = 0;
+  waitpid(line, &line_status, 0);
+  if (status < 0) return *stopped ? "stopped" : "the run did not end within the flight plus 120 s (run.log)";
+  if (!WIFEXITED(status) || WEXITSTATUS(status) > 1)
+    return "skein run " + describe(status) + " (" + (out / "run.log").string() + ")";
+  const std::string log = read_text(out / "netem.log");
+  long long packets = 0, dropped = 0;
+  const auto at = log.find("done: ");
+  if (at == std::string::npos || std::sscanf(log.c_str() + at, "done: %lld packets, %lld dropped", &packets, &dropped) != 2)
+    return "skein-netem did not report what it dropped (" + (out / "netem.log").string() + ")";
+  *line_loss = packets > 0 ? static_cast<double>(dropped) / static_cast<double>(packets) : NAN;
+  try {
+    *summary = nlohmann::json::parse(read_text(out / "run" / "summary.json"));
+  } catch (const std::exception& e) {
+    return std::string("no summary.json from the run: ") + e.what();
+  }
+  return "";
 }
 
 double median(std::vector<double> v) {
@@ -98,9 +229,9 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
       {"max_formation_error_m", "max formation error (m)", true, c.max_formation_error_m.value_or(NAN)},
       {"min_separation_m", "min separation (m)", false, c.min_separation_m.value_or(NAN)},
       {"hover_s", "time in hover per follower (s)", true, NAN}};
-  const std::vector<std::string> cols{"steady_rms_formation_error_m", "max_turn_formation_error_m", "max_formation_error_m",
-                                      "min_separation_m", "tracking_s", "extrapolating_s", "hover_s"};
-  auto col = [&](const char* name) { return static_cast<size_t>(std::find(cols.begin(), cols.end(), name) - cols.begin()); };
+  auto col = [&](const char* name) {
+    return static_cast<size_t>(std::find(kMeasured.begin(), kMeasured.end(), name) - kMeasured.begin());
+  };
   double min_delay = 1e300, min_loss = 1e300, min_jitter = 1e300;
   for (const Run& r : runs) {
     min_delay = std::min(min_delay, r.delay_ms);
@@ -117,8 +248,8 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
     for (size_t i = 0; i < runs.size(); ++i) {
       const Run& r = runs[i];
       if (r.jitter_ms != min_jitter || (by_delay ? r.loss != min_loss : r.delay_ms != min_delay)) continue;
-      const std::string v = std::string("consensus ") + (r.consensus ? "on" : "off") + ", compensation " +
-                            (r.compensation ? "on" : "off");
+      const std::string v = std::string(r.wire ? "wire" : "model") + ", consensus " + (r.consensus ? "on" : "off") +
+                            ", compensation " + (r.compensation ? "on" : "off");
       groups[v][by_delay ? r.delay_ms : r.loss].push_back(i);
     }
     size_t xs = 0;
@@ -181,12 +312,15 @@ int run_sweep(const SweepOptions& o) {
   if (!loaded) return process::kExitBadInput;
   const agent::Scenario& base = *loaded;
   std::vector<Run> runs;
-  for (bool cons : o.consensus)
-    for (bool comp : o.compensation)
-      for (double d : o.delay_ms)
-        for (double j : o.jitter_ms)
-          for (double l : o.loss)
-            for (int s = 1; s <= o.seeds; ++s) runs.push_back(Run{d, j, l, cons, comp, s});
+  for (bool wire : {false, true}) {
+    if (wire && !o.wire) continue;
+    for (bool cons : o.consensus)
+      for (bool comp : o.compensation)
+        for (double d : o.delay_ms)
+          for (double j : o.jitter_ms)
+            for (double l : o.loss)
+              for (int s = 1; s <= o.seeds; ++s) runs.push_back(Run{d, j, l, cons, comp, s, wire});
+  }
   // Check every variant before flying any: a bad grid runs nothing.
   for (const Run& r : runs) {
     try {
@@ -197,12 +331,49 @@ int run_sweep(const SweepOptions& o) {
       return process::kExitBadInput;
     }
   }
+  Wire wire;
+  if (o.wire) {
+    // The wire flies the scenario file as it is: only the impairment changes, on the packets.
+    if (geteuid() != 0) {
+      std::cerr << "error: --wire needs root (it creates a network namespace and a netfilter queue)\n";
+      return process::kExitBadInput;
+    }
+    if (agent::Network(base.network, base.control_dt_s).active()) {
+      std::cerr << "error: " << o.scenario << ": network: the scenario models an impaired network, which would add to "
+                << "the wire's impairment; --wire needs a scenario without one\n";
+      return process::kExitBadInput;
+    }
+    if (o.consensus != std::vector<bool>{true} || o.compensation != std::vector<bool>{true}) {
+      std::cerr << "error: --consensus and --compensation vary the scenario in the model only; --wire flies it as it is\n";
+      return process::kExitBadInput;
+    }
+    wire.bin = process::executable_dir();
+    wire.ip = find_program("ip");
+    wire.netns = o.netns.empty() ? "skein-sweep-" + std::to_string(getpid()) : o.netns;
+    wire.domain = o.domain >= 0 ? o.domain : 200 + getpid() % 30;
+    wire.queue = o.queue >= 0 ? o.queue : 1000 + getpid() % 1000;
+  }
   const fs::path dir = o.out.empty() ? fs::path("runs") / ("sweep-" + base.name) : fs::path(o.out);
   fs::create_directories(dir / "rows");
+  if (o.wire) {
+    run_to_end({wire.ip, "netns", "del", wire.netns}, dir / "netns.log");  // a crashed sweep's of the same name
+    if (run_to_end({wire.ip, "netns", "add", wire.netns}, dir / "netns.log") != 0 ||
+        run_to_end({wire.ip, "-n", wire.netns, "link", "set", "lo", "up"}, dir / "netns.log") != 0) {
+      std::cerr << "error: cannot create the network namespace " << wire.netns << ": " << read_text(dir / "netns.log");
+      return process::kExitError;
+    }
+  }
+  // The namespace goes with the sweep, however it ends (but SIGKILL).
+  struct NetnsGuard {
+    const Wire* w;
+    fs::path log;
+    ~NetnsGuard() {
+      if (w) run_to_end({w->ip, "netns", "del", w->netns}, log);
+    }
+  } guard{o.wire ? &wire : nullptr, dir / "netns.log"};
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   const auto t0 = std::chrono::steady_clock::now();
-  std::map<pid_t, size_t> running;
-  size_t next = 0, done = 0, crashed = 0;
+  size_t done = 0, crashed = 0;
   auto report = [&](bool final) {
     if (o.quiet) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -211,15 +382,22 @@ int run_sweep(const SweepOptions& o) {
       std::fprintf(stderr, "%ssweep: %zu/%zu runs (%.0f%%), %.0f s, ETA %.0f s%s", tty ? "\r" : "", done, runs.size(),
                    100.0 * static_cast<double>(done) / static_cast<double>(runs.size()), el, eta, tty && !final ? "" : "\n");
   };
-  while (done < runs.size()) {
+  auto interrupted = [&] {
+    std::cerr << "\nsweep: interrupted after " << done << " of " << runs.size() << " runs\n";
+    return process::kExitInterrupted;
+  };
+  // The model's runs, in parallel processes.
+  std::map<pid_t, size_t> running;
+  size_t next = 0;
+  const size_t model_runs = static_cast<size_t>(std::count_if(runs.begin(), runs.end(), [](const Run& r) { return !r.wire; }));
+  while (done < model_runs) {
     if (process::stop_requested()) {
       for (const auto& [pid, i] : running) kill(pid, SIGTERM);
       while (wait(nullptr) > 0) {
       }
-      std::cerr << "\nsweep: interrupted after " << done << " of " << runs.size() << " runs\n";
-      return process::kExitInterrupted;
+      return interrupted();
     }
-    while (next < runs.size() && running.size() < static_cast<size_t>(o.jobs)) {
+    while (next < model_runs && running.size() < static_cast<size_t>(o.jobs)) {
       const pid_t pid = fork();
       if (pid < 0) {
         std::cerr << "error: fork failed\n";
@@ -229,7 +407,7 @@ int run_sweep(const SweepOptions& o) {
         const Run& r = runs[next];
         const monitor::Summary s = sim::run(variant(base, r, o.mean_burst), nullptr);
         std::ofstream f(dir / "rows" / (std::to_string(next) + ".csv"));
-        f << row(r, o.mean_burst, s) << "\n";
+        f << row(r, o.mean_burst, s.pass, measured(s.to_json(), NAN)) << "\n";
         f.close();
         _exit(f ? 0 : 3);
       }
@@ -245,10 +423,32 @@ int run_sweep(const SweepOptions& o) {
     ++done;
     report(done == runs.size());
   }
-  // Collect the rows in grid order.
+  // The wire's, one at a time: real time on the wall clock.
+  for (size_t i = model_runs; i < runs.size(); ++i) {
+    nlohmann::json summary;
+    double line_loss = NAN;
+    bool stopped = false;
+    const std::string why = fly_wire(wire, o.scenario, base.duration_s, runs[i], o.mean_burst,
+                                     dir / "wire" / std::to_string(i - model_runs), &summary, &line_loss, &stopped);
+    if (stopped || process::stop_requested()) return interrupted();
+    if (!why.empty()) {
+      std::cerr << (tty ? "\n" : "") << "sweep: wire run " << i - model_runs << " (delay " << runs[i].delay_ms
+                << " ms, loss " << runs[i].loss << "): " << why << "\n";
+      ++crashed;
+    } else {
+      std::ofstream(dir / "rows" / (std::to_string(i) + ".csv"))
+          << row(runs[i], o.mean_burst, summary.value("pass", false), measured(summary, line_loss)) << "\n";
+    }
+    ++done;
+    report(done == runs.size());
+  }
+  // Collect the rows in grid order, each read by the header's names.
   std::ofstream csv(dir / "sweep.csv");
-  csv << kColumns << "\n";
-  std::vector<std::vector<double>> values(runs.size());
+  csv << kRunColumns;
+  for (const std::string& m : kMeasured) csv << ',' << m;
+  csv << "\n";
+  const size_t first_measured = static_cast<size_t>(std::count(kRunColumns, kRunColumns + std::strlen(kRunColumns), ',')) + 1;
+  std::vector<std::vector<double>> values(runs.size(), std::vector<double>(kMeasured.size(), NAN));
   int failing = 0;
   for (size_t i = 0; i < runs.size(); ++i) {
     std::ifstream f(dir / "rows" / (std::to_string(i) + ".csv"));
@@ -258,9 +458,10 @@ int run_sweep(const SweepOptions& o) {
     std::stringstream ss(line);
     std::vector<std::string> cells;
     for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    cells.resize(15);
-    failing += cells[7] != "1";
-    for (size_t c = 8; c < 15; ++c) values[i].push_back(cells[c].empty() ? NAN : std::stod(cells[c]));
+    cells.resize(first_measured + kMeasured.size());
+    failing += cells[first_measured - 1] != "1";
+    for (size_t c = 0; c < kMeasured.size(); ++c)
+      values[i][c] = cells[first_measured + c].empty() ? NAN : std::stod(cells[first_measured + c]);
   }
   csv.close();
   fs::remove_all(dir / "rows");
@@ -269,7 +470,11 @@ int run_sweep(const SweepOptions& o) {
   html << "<!doctype html><meta charset='utf-8'><title>sweep " << base.name << "</title><h1>Sweep: " << base.name
        << "</h1><p>" << runs.size() << " runs (" << failing << " failing their criteria, " << crashed
        << " crashed); one row per run in <a href='sweep.csv'>sweep.csv</a>; mean burst " << o.mean_burst
-       << " samples; medians solid, worst over " << o.seeds << " seeds dashed.</p>\n";
+       << " samples; medians solid, worst over " << o.seeds << " seeds dashed."
+       << (o.wire ? " Model: skein sim under the scenario's network model; wire: skein run (real time, one process per "
+                    "vehicle) on real packets impaired by skein-netem, the same grid, side by side."
+                  : "")
+       << "</p>\n";
   for (const std::string& p : pngs) html << "<p><img src='" << p << "' alt='" << p << "'></p>\n";
   if (!o.quiet)
     std::cout << "sweep " << base.name << ": " << runs.size() << " runs, " << failing << " failing their criteria, "
