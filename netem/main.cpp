@@ -230,8 +230,8 @@ int run(const Options& o) {
     nfq_close(h);
   };
   if (!o.quiet)
-    sp::log("queue %d on %s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s", o.queue, o.interface.c_str(),
-            o.netns.empty() ? "" : " in ", o.netns.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "",
+    sp::log("queue %d on %s%s%s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s", o.queue, o.interface.c_str(),
+            o.netns.empty() ? "" : " in ", o.netns.c_str(), o.from.empty() ? "" : " from ", o.from.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "",
             o.loss, o.burst > 1 ? " bursty" : "", o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str());
 
   // The probe: UDP datagrams to ourselves through the interface, one-way delay measured.
