@@ -114,7 +114,28 @@ class Agent {
   auto impaired_at(const History& h, int topic_id, int from, sa::TopicClass c, std::int64_t k, std::int64_t* wanted) {
     *wanted = net_.newest_visible(from, o_.id, c, k);
     if (*wanted < k - keep_) *wanted = -1;  // older than any controller uses: as good as none
-    return *wanted >= 0 ? h.at(topic_id, *wanted) : nullptr;
+    return *wanted >= 0 ? h.at(topic_id, *wanted, from) : nullptr;
+  }
+
+  /// Lockstep under the network model: the reference this follower reads at step k, the
+  /// one the model delivers on the link from the leader of its view (as skein sim's bus).
+  /// That leader published one at that step only if its state of the step says it led
+  /// (with the election on; else the only leader always does): *pending while the state
+  /// or the reference is still to come.
+  const sa::FormationRefMsg* lockstep_reference(std::int64_t k, bool* pending) {
+    std::int64_t wanted = 0;
+    const auto* r = impaired_at(refs_, o_.id, leader(), sa::TopicClass::References, k, &wanted);
+    *pending = false;
+    if (r || wanted < 0) return msg_of(r);
+    if (sc_.controller.election) {
+      const auto* s = states_.at(leader(), wanted);
+      if (!s || s->msg.role != sa::Role::Leader) {
+        *pending = !s;
+        return nullptr;
+      }
+    }
+    *pending = true;
+    return nullptr;
   }
 
   int run() {
@@ -258,8 +279,9 @@ class Agent {
               waiting.insert(j);
           if (follower()) {
             if (net_.active()) {
-              if (!impaired_at(refs_, o_.id, leader(), sa::TopicClass::References, k, &wanted) && wanted >= 0)
-                waiting.insert(leader());
+              bool pending = false;
+              lockstep_reference(k, &pending);
+              if (pending) waiting.insert(leader());
             } else {
               const sa::FormationRefMsg* ref = msg_of(refs_.at_or_before(o_.id, k - 1));
               if (!ref || ref->issue_step != k - 1) waiting.insert(leader());
@@ -284,8 +306,8 @@ class Agent {
         }
         if (net_.active()) {
           std::int64_t wanted = 0;
-          if (follower())
-            inbox.reference = msg_of(impaired_at(refs_, o_.id, leader(), sa::TopicClass::References, k, &wanted));
+          bool pending = false;
+          if (follower()) inbox.reference = lockstep_reference(k, &pending);
           for (int j : inputs_)
             if (const auto* r = impaired_at(states_, j, j, sa::TopicClass::States, k, &wanted)) inbox.states.push_back(&r->msg);
         } else {
@@ -350,11 +372,13 @@ class Agent {
             return v >= 0 && v <= k;
           };
         };
-        inbox.reference = follower() ? msg_of(refs_.newest_where(o_.id, due(leader(), sa::TopicClass::References))) : nullptr;
+        inbox.reference =
+            follower() ? msg_of(refs_.newest_where(o_.id, due(leader(), sa::TopicClass::References), leader())) : nullptr;
         for (int j : inputs_)
           if (const auto* r = states_.newest_where(j, due(j, sa::TopicClass::States))) inbox.states.push_back(&r->msg);
       } else {
-        inbox.reference = follower() ? msg_of(refs_.latest(o_.id)) : nullptr;
+        // The view's leader's newest (two may publish while a partition lasts).
+        inbox.reference = follower() ? msg_of(refs_.newest_where(o_.id, [](std::int64_t) { return true; }, leader())) : nullptr;
         // However old: the controller judges each by the latency it measures on the link.
         for (int j : inputs_)
           if (const auto* r = states_.latest(j)) inbox.states.push_back(&r->msg);

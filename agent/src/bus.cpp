@@ -18,7 +18,11 @@ void InMemoryBus::commit() {
       retain(&state_history_[id], m, keep_);
       next_step_ = std::max(next_step_, m.step + 1);
     }
-    for (const auto& [id, m] : pending_refs_) retain(&ref_history_[id], m, keep_);
+    for (const auto& [key, m] : pending_refs_) {
+      auto& h = ref_history_[key];
+      h[m.issue_step] = m;
+      while (static_cast<std::int64_t>(h.size()) > keep_) h.erase(h.begin());
+    }
   }
   for (auto& [id, m] : pending_states_) states_[id] = m;
   for (auto& [id, m] : pending_refs_) refs_[id] = std::move(m);
@@ -32,7 +36,7 @@ void InMemoryBus::remove(int id) {
   state_history_.erase(id);
 }
 
-Inbox InMemoryBus::inbox_for(int id) const {
+Inbox InMemoryBus::inbox_for(int id, int leader) const {
   Inbox in;
   if (impaired()) {
     const std::int64_t k = next_step_;
@@ -41,19 +45,31 @@ Inbox InMemoryBus::inbox_for(int id) const {
       const std::int64_t s = net_->newest_visible(other, id, TopicClass::States, k);
       if (s >= h.front().step && s <= h.back().step) in.states.push_back(&h[static_cast<size_t>(s - h.front().step)]);
     }
-    const auto r = ref_history_.find(id);
-    if (r != ref_history_.end() && !r->second.empty()) {
-      const auto& h = r->second;
-      const std::int64_t s = net_->newest_visible(h.back().leader_id, id, TopicClass::References, k);
-      if (s >= h.front().issue_step && s <= h.back().issue_step) in.reference = &h[static_cast<size_t>(s - h.front().issue_step)];
+    const int author = author_for(id, leader);
+    const auto r = ref_history_.find({id, author});
+    if (r != ref_history_.end()) {
+      const auto at = r->second.find(net_->newest_visible(author, id, TopicClass::References, k));
+      if (at != r->second.end()) in.reference = &at->second;
     }
     return in;
   }
-  const auto it = refs_.find(id);
+  const auto it = refs_.find({id, author_for(id, leader)});
   if (it != refs_.end()) in.reference = &it->second;
   for (const auto& [other, m] : states_)
     if (other != id) in.states.push_back(&m);
   return in;
+}
+
+int InMemoryBus::author_for(int id, int leader) const {
+  if (leader >= 0) return leader;
+  int author = -1;
+  std::int64_t newest = -1;
+  for (const auto& [key, m] : refs_)
+    if (key.first == id && m.issue_step > newest) {
+      newest = m.issue_step;
+      author = key.second;
+    }
+  return author;
 }
 
 std::vector<VehicleStateMsg> InMemoryBus::states() const {

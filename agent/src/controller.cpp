@@ -113,8 +113,16 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   if (const FormationRefMsg* r = received.reference)
     if (const int i = index(r->leader_id); i >= 0)
       st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, sc_.control_dt_s);
+  // The last reference given is held: a follower whose view has moved to a new leader
+  // flies it until that leader's first one comes (transports read only the view leader's
+  // link), as it would fly it on through a loss.
+  if (const FormationRefMsg* r = received.reference)
+    if (!st->has_held_ref || r->issue_step != st->held_ref.issue_step || r->leader_id != st->held_ref.leader_id) {
+      st->held_ref = *r;  // same horizon length every time: no allocation after the first
+      st->has_held_ref = true;
+    }
   Inbox& inbox = ws->fresh;
-  inbox.reference = received.reference;
+  inbox.reference = received.reference ? received.reference : st->has_held_ref ? &st->held_ref : nullptr;
   inbox.states.clear();
   for (const VehicleStateMsg* o : received.states)
     if (static_cast<double>(k - o->step) * sc_.control_dt_s <=

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -123,8 +124,8 @@ bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, 
   src.any = true;
   stats_.add(f.source_ns, r.received_ns);
   r.source_ns = f.source_ns;
-  const std::int64_t step = Stream<Msg>::step(r.msg);
-  src.history[step] = std::move(r);
+  const std::pair<std::int64_t, int> key{Stream<Msg>::step(r.msg), Stream<Msg>::author(r.msg)};
+  src.history[key] = std::move(r);
   return true;
 }
 
@@ -192,7 +193,15 @@ template <class Msg>
 const Received<Msg>* SampleHistory<Msg>::at(int id, std::int64_t step) const {
   const Source* src = find(id);
   if (!src) return nullptr;
-  const auto it = src->history.find(step);
+  const auto it = src->history.lower_bound({step, INT_MIN});
+  return it == src->history.end() || it->first.first != step ? nullptr : &it->second;
+}
+
+template <class Msg>
+const Received<Msg>* SampleHistory<Msg>::at(int id, std::int64_t step, int author) const {
+  const Source* src = find(id);
+  if (!src) return nullptr;
+  const auto it = src->history.find({step, author});
   return it == src->history.end() ? nullptr : &it->second;
 }
 
@@ -200,7 +209,7 @@ template <class Msg>
 const Received<Msg>* SampleHistory<Msg>::at_or_before(int id, std::int64_t step) const {
   const Source* src = find(id);
   if (!src) return nullptr;
-  const auto it = src->history.upper_bound(step);
+  const auto it = src->history.upper_bound({step, INT_MAX});
   return it == src->history.begin() ? nullptr : &std::prev(it)->second;
 }
 
@@ -213,7 +222,7 @@ const Received<Msg>* SampleHistory<Msg>::latest(int id) const {
 template <class Msg>
 void SampleHistory<Msg>::drop_before(std::int64_t step) {
   for (auto& src : sources_) {
-    const auto it = src->history.upper_bound(step);
+    const auto it = src->history.upper_bound({step, INT_MAX});
     if (it != src->history.begin()) src->history.erase(src->history.begin(), std::prev(it));
   }
 }

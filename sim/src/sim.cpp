@@ -35,7 +35,7 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
     for (size_t i = 0; i < vehicles.size(); ++i) {
       if (lost[i]) continue;
       agent::Vehicle& v = vehicles[i];
-      bus.publish(v.control(k, bus.inbox_for(v.id())));
+      bus.publish(v.control(k, bus.inbox_for(v.id(), v.controller_state().view.leader)));
       if (!sc.controller.trajectory_references) {
         for (const auto& r : v.references()) bus.publish(r);
       } else if (const agent::LeaderTrajectoryMsg* tr = v.trajectory()) {

@@ -23,6 +23,21 @@ for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 network/square
   [ -z "$(survivors $domain)" ] || fail "$s: processes left behind"
   pass "$s: $rows rows identical to skein sim (${took} s wall)"
 done
+# A takeover under the model: a partition cuts the leader off for 4 s under 200 ms +- 20 ms,
+# follower 1 takes the lead and the old leader steps down when it heals. Each follower
+# reads the reference of the leader of its own view, in both (agent/bus.hpp).
+sed -e 's/^duration_s: .*/duration_s: 30/' -e '/max_waypoint_miss_m/d' \
+    -e 's/^criteria:/network:\n  delay_ms: 200\n  jitter_ms: 20\n  partitions:\n    - {start_s: 10, end_s: 14, a: [0], b: [1, 2, 3]}\ncriteria:/' \
+    "$SRC/scenarios/square_straight.yaml" > "$WORK/takeover.yaml"
+domain=$(skein_domain 12)
+"$BIN/skein" sim "$WORK/takeover.yaml" --out "$WORK/sim-takeover" -q || true
+"$BIN/skein" run "$WORK/takeover.yaml" --mode lockstep --domain $domain --out "$WORK/run-takeover" -q || true
+grep -q "took the lead with term 2" "$WORK/run-takeover/logs/agent-1.log" || fail "takeover: vehicle 1 did not take the lead"
+grep -q "stepped down" "$WORK/run-takeover/logs/agent-0.log" || fail "takeover: the old leader did not step down"
+cmp "$WORK/sim-takeover/timeseries.csv" "$WORK/run-takeover/timeseries.csv" \
+  || fail "takeover: the distributed CSV differs from skein sim"
+[ -z "$(survivors $domain)" ] || fail "takeover: processes left behind"
+pass "a takeover under the network model: lockstep identical to skein sim"
 # The O(1) reference mode (controller.reference_mode: trajectory): the leader publishes its
 # trajectory once a step and each follower makes its own reference; the 12-vehicle flight
 # writes exactly the CSV of the per-follower mode in skein sim.

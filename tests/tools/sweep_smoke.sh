@@ -25,7 +25,9 @@ done
 python3 - "$WORK/a/sweep.csv" "$WORK/sim/summary.json" <<'PY'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-assert len(rows[0]) == 15, rows[0].keys()
+assert len(rows[0]) == 20, rows[0].keys()
+assert {r["source"] for r in rows} == {"model"}, "no wire runs without --wire"
+assert all(r["states_lost"] == "" and r["line_loss"] == "" for r in rows), "the model measures no wire loss"
 base = [r for r in rows if r["delay_ms"] == "0" and r["loss"] == "0" and r["compensation"] == "on"]
 m = json.load(open(sys.argv[2]))["metrics"]
 for r in base:

@@ -26,29 +26,36 @@ class Bus {
 /// commit(), so the order in which vehicles step does not matter. With an active Network
 /// (network.hpp) each receiver reads, per sender, the newest sample the network has
 /// delivered to it by the current step, out of the last keep_steps the bus retains.
+/// References are kept per follower and author: a follower reads the one of the leader
+/// of its own view, on that leader's link, as skein-agent does (two leaders may publish
+/// to it while a partition lasts).
 class InMemoryBus final : public Bus {
  public:
   InMemoryBus() = default;
   InMemoryBus(Network* network, std::int64_t keep_steps) : net_(network), keep_(keep_steps) {}
   void publish(const VehicleStateMsg& msg) override { pending_states_[msg.vehicle_id] = msg; }
-  void publish(const FormationRefMsg& msg) override { pending_refs_[msg.follower_id] = msg; }
+  void publish(const FormationRefMsg& msg) override { pending_refs_[{msg.follower_id, msg.leader_id}] = msg; }
   void commit();
   /// A lost vehicle: its state is no longer delivered. References it issued stay with
   /// their followers (what a follower has received, it keeps).
   void remove(int id);
-  /// The committed samples vehicle `id` may read (everything but its own state).
-  Inbox inbox_for(int id) const;
+  /// The committed samples vehicle `id` may read (everything but its own state); its
+  /// reference from `leader`, the leader of its view (-1: from whoever issued the newest).
+  Inbox inbox_for(int id, int leader = -1) const;
   /// The committed state samples, ordered by vehicle id.
   std::vector<VehicleStateMsg> states() const;
 
  private:
   std::map<int, VehicleStateMsg> states_, pending_states_;
-  std::map<int, FormationRefMsg> refs_, pending_refs_;
+  using RefKey = std::pair<int, int>;  // follower, author
+  std::map<RefKey, FormationRefMsg> refs_, pending_refs_;
   Network* net_ = nullptr;
   std::int64_t keep_ = 0;
   std::int64_t next_step_ = 0;  // the step the committed samples are read at
   std::map<int, std::deque<VehicleStateMsg>> state_history_;  // network: consecutive steps
-  std::map<int, std::deque<FormationRefMsg>> ref_history_;
+  std::map<RefKey, std::map<std::int64_t, FormationRefMsg>> ref_history_;  // network: by issue step
+  /// The author vehicle `id` reads its reference from: `leader`, or (-1) the newest's.
+  int author_for(int id, int leader) const;
   bool impaired() const { return net_ && net_->active(); }
 };
 

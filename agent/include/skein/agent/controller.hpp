@@ -96,6 +96,8 @@ struct ControllerState {
   double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
   std::uint32_t state_sequence = 0;  // of the last state message
   std::uint32_t ref_sequence = 0;    // of the last references
+  FormationRefMsg held_ref;          // following: the last reference given (flown when none comes)
+  bool has_held_ref = false;
 
   /// A vehicle of the scenario before its first step.
   static ControllerState initial(const Scenario& sc, int id);

@@ -60,6 +60,7 @@ struct Stream<agent::VehicleStateMsg> {
   static std::int32_t id(const Wire& w) { return w.vehicle_id; }
   static std::int32_t author(const Wire& w) { return w.vehicle_id; }  // whose process writes it
   static std::int64_t step(const agent::VehicleStateMsg& m) { return m.step; }
+  static int author(const agent::VehicleStateMsg& m) { return m.vehicle_id; }
 };
 template <>
 struct Stream<agent::FormationRefMsg> {
@@ -71,10 +72,12 @@ struct Stream<agent::FormationRefMsg> {
   static std::int32_t id(const Wire& w) { return w.follower_id; }
   static std::int32_t author(const Wire& w) { return w.leader_id; }
   static std::int64_t step(const agent::FormationRefMsg& m) { return m.issue_step; }  // issue step
+  static int author(const agent::FormationRefMsg& m) { return m.leader_id; }
 };
 
 /// Subscribes to one topic per vehicle id (skein_state_<id> or skein_ref_<id>) and keeps a
-/// per-step history of what arrived. Samples that fail from_wire(), carry another scenario
+/// history of what arrived by step and author (two leaders may publish references of one
+/// step to a follower while a partition lasts; a state has one author, its vehicle). Samples that fail from_wire(), carry another scenario
 /// hash or an id other than their topic's are rejected, counted and never stored.
 template <class Msg>
 class SampleHistory {
@@ -105,17 +108,18 @@ class SampleHistory {
   /// process's wake-up and take: ddsperf's waitset mode. Per-id topics only.
   void time_arrivals();
   static constexpr std::int64_t kNoStepBound = INT64_MAX / 4;
-  const Received<Msg>* at(int id, std::int64_t step) const;
+  const Received<Msg>* at(int id, std::int64_t step) const;  // any author's
+  const Received<Msg>* at(int id, std::int64_t step, int author) const;
   /// The sample of step, or the newest before it (nullptr: none).
   const Received<Msg>* at_or_before(int id, std::int64_t step) const;
   const Received<Msg>* latest(int id) const;
-  /// The newest sample whose step satisfies keep(step) (nullptr: none).
+  /// The newest sample of `author` (-1: any) whose step satisfies keep(step) (nullptr: none).
   template <class Pred>
-  const Received<Msg>* newest_where(int id, Pred keep) const {
+  const Received<Msg>* newest_where(int id, Pred keep, int author = -1) const {
     const Source* src = find(id);
     if (!src) return nullptr;
     for (auto it = src->history.rbegin(); it != src->history.rend(); ++it)
-      if (keep(it->first)) return &it->second;
+      if ((author < 0 || it->first.second == author) && keep(it->first.first)) return &it->second;
     return nullptr;
   }
   /// Forgets what is older than the newest sample at or before step (that one stays: it
@@ -131,7 +135,7 @@ class SampleHistory {
     int id;
     std::optional<Topic> topic;  // none when made from trajectories only
     std::optional<Reader<typename Stream<Msg>::Wire>> reader;
-    std::map<std::int64_t, Received<Msg>> history;
+    std::map<std::pair<std::int64_t, int>, Received<Msg>> history;  // by (step, author)
     std::uint32_t last_seq = 0;
     bool any = false;
     std::vector<std::pair<dds_instance_handle_t, dds_guid_t>> writers;  // publication -> participant
