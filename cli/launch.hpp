@@ -43,7 +43,7 @@ struct RunOptions {
   std::string out;         // default runs/<scenario name>
   std::string mode = "lockstep";
   double speed = 1.0;
-  int domain = 0;
+  int domain = -1;         // -1: the first of 0..9 no other skein run on this machine holds
   double presence_timeout_s = 30.0;
   bool quiet = false;
   bool plot = false;       // run `skein plot` on the output afterwards

@@ -126,9 +126,9 @@ int main(int argc, char** argv) {
   run->add_option("--speed", ro.speed, "Realtime: simulated seconds per wall second")
       ->check(sp::finite_in(0, 1000, true))
       ->capture_default_str();
-  run->add_option("--domain", ro.domain, "DDS domain id (one swarm per domain)")
-      ->check(CLI::Range(0, 230))
-      ->capture_default_str();
+  run->add_option("--domain", ro.domain, "DDS domain id (one swarm per domain; default: the first of 0-9 that no\n"
+                                         "other skein run on this machine holds, printed)")
+      ->check(CLI::Range(0, 230));
   run->add_option("--presence-timeout", ro.presence_timeout_s, "Seconds every process waits for the whole swarm")
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
@@ -223,6 +223,10 @@ int main(int argc, char** argv) {
     }
     if (*sim) return cmd_sim(scenario, out, quiet, plot, force, sp::provenance("skein sim", argc, argv));
     if (*run) {
+      if (ro.mode != "realtime" && run->count("--speed") > 0) {
+        std::cerr << "error: --speed: lockstep runs as fast as the processes go; --speed is for --mode realtime\n";
+        return kExitBadInput;
+      }
       for (const auto& k : restart_specs)
         ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
       for (const auto& k : kill_specs) {

@@ -263,10 +263,25 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   auto figure = [&](const std::string& file, const std::string& title, const std::string& body) {
     figs.push_back({file, title, "set output '" + gp_quote((d / file).string()) + "'\n" + body + "\n"});
   };
-  // Top view, equal scales: where the formation flew.
-  figure("topview.png", "Top view of every vehicle's trajectory",
-         "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nplot " +
-             per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
+  // Top view, equal scales: where the formation flew. Neither axis spans less than 0.4 of
+  // the other's flown span (a third of it once range_of has padded that by 5 % a side), so a
+  // long straight flight is not drawn as a thin strip.
+  {
+    auto span = [](const std::vector<const std::vector<double>*>& ss) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const auto* s : ss)
+        if (s)
+          for (double x : *s)
+            if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+      return std::isfinite(lo) ? hi - lo : 0.0;
+    };
+    const auto xs = series("_x_m"), ys = series("_y_m");
+    const double sx = span(xs), sy = span(ys);
+    figure("topview.png", "Top view of every vehicle's trajectory",
+           "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nset xrange " +
+               range_of(xs, std::max(2.0, 0.4 * sy)) + "\nset yrange " + range_of(ys, std::max(2.0, 0.4 * sx)) +
+               "\nplot " + per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
+  }
   // 3-D, with the height axis at least 2 m: a level flight is drawn level.
   const std::string zr = range_of(series("_z_m"), 2.0);
   figure("trajectory3d.png", "Trajectories in 3-D",
@@ -280,7 +295,8 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
          "set title 'Altitude'\nset xlabel 't (s)'\nset ylabel 'z (m)'\nset format y '%g'\nset yrange " + range_of(alt, 2.0) +
              "\nplot " + vehicle_plot("_z_m") + ", data" + ev +
              " using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'");
-  // Formation error, each follower in its vehicle's colour.
+  // Formation error, each follower in its vehicle's colour; the first drawn widest, so that
+  // followers with the same error (a symmetric pattern) are not hidden under the last one.
   {
     std::ostringstream p;
     for (const bool mine : {true, false}) {
@@ -288,8 +304,11 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       for (size_t i = 0; i < followers.size(); ++i) {
         const std::string f = "f" + std::to_string(followers[i]) + "_err_m";
         const std::string style = vehicle_style(followers[i]);
+        char lw[32];
+        std::snprintf(lw, sizeof lw, "lw %.2g ", 1.0 + 2.5 * static_cast<double>(followers.size() - 1 - i) /
+                                                       static_cast<double>(std::max<size_t>(1, followers.size() - 1)));
         p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using 't_s':(column('" << f
-          << "') > 1e-6 ? column('" << f << "') : 1e-6) with lines "
+          << "') > 1e-6 ? column('" << f << "') : 1e-6) with lines " << (mine ? lw : "")
           << (mine ? style : style.substr(0, style.find(" dt")) + " dt 3") << " title '"
           << (mine ? "" : with_name + ": ") << "follower " << followers[i] << "'";
       }
@@ -361,9 +380,11 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
                               "_vx_mps'), Vy = column('" + A + "_vy_mps') - column('" + B +
                               "_vy_mps'), atan2(rx*Vy - ry*Vx, rx*Vx + ry*Vy) * 180/pi)\n";
       const std::string c = std::to_string(caution), s = std::to_string(safe);
+      char shown[32];  // the title's number as a person writes it (3 m, not 3.000000 m)
+      std::snprintf(shown, sizeof shown, "%g", caution);
       figure("angles.png", "LOS-to-relative-velocity angle against the collision cone, over the encounter",
              rho + lam + "set title 'Encounter of vehicles " + std::to_string(pa) + " and " + std::to_string(pb) +
-                 " within the caution radius (" + c + " m)'\nset xlabel 't (s)'\nset xrange " + window +
+                 " within the caution radius (" + shown + " m)'\nset xlabel 't (s)'\nset xrange " + window +
                  "\nset ylabel 'angle (deg)'\nplot data using 't_s':(rho(0) <= " + c +
                  " ? lam(0) : NaN) with lines lw 1.5 lc rgb 'black' title 'lambda (LOS to relative velocity)', "
                  "data using 't_s':(rho(0) <= " + c + " ? asin(" + s + "/rho(0) < 1 ? " + s +
@@ -427,7 +448,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
           ".grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(480px,1fr));gap:1em}"
           "figure{margin:0}img{width:100%}pre{background:#f4f4f4;padding:1em;white-space:pre-wrap}"
           "details{margin:1em 0}</style></head><body>"
-       << "<h1>skein run: " << html_escape(d.string()) << "</h1>";
+       << "<h1>" << html_escape(made.value("program", std::string("skein"))) << ": " << html_escape(d.string()) << "</h1>";
   if (!made.empty())
     html << "<p>Made by <code>" << html_escape(made.value("program", "?")) << "</code> (" << html_escape(made.value("version", "?"))
          << ") on " << html_escape(made.value("host", "?")) << " at " << html_escape(made.value("start_utc", "?"))

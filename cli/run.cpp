@@ -1,4 +1,5 @@
 #include <fcntl.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -171,6 +172,21 @@ void print_tail(const fs::path& log, int lines) {
     std::cerr << "    " << all[i] << "\n";
 }
 
+/// Why the swarm refused a run: the first refusal or busy-domain line of its processes'
+/// logs, without its time and program prefix.
+std::string refusal_reason(const fs::path& logs) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(logs, ec)) {
+    std::ifstream in(e.path());
+    for (std::string l; std::getline(in, l);) {
+      if (l.find("refused:") == std::string::npos && l.find("is busy") == std::string::npos) continue;
+      const auto colon = l.find(": ");
+      return colon == std::string::npos ? l : l.substr(colon + 2);
+    }
+  }
+  return "a process was refused by the swarm (see " + logs.string() + ")";
+}
+
 /// summary.json says skein run made the run (the monitor's own provenance kept beside).
 void record_provenance(const fs::path& out, const RunOptions& o) {
   std::ifstream in(out / "summary.json");
@@ -285,6 +301,11 @@ int run_swarm(RunOptions o) {
                    d.t_s, d.id);
       return sp::kExitBadInput;
     }
+    if (!(d.t_s >= 0.0 && d.t_s < sc.duration_s)) {  // it would never happen
+      std::fprintf(stderr, "error: --%s %d@%g: %g s is outside the flight, [0, %g) s\n", d.restart ? "restart" : "kill",
+                   d.id, d.t_s, d.t_s, sc.duration_s);
+      return sp::kExitBadInput;
+    }
   }
   if (!o.security.empty())  // every process's credentials, before anything starts
     for (const dds::Grant& g : dds::grants_for(sc)) {
@@ -298,6 +319,22 @@ int run_swarm(RunOptions o) {
   if (const std::string e = prepare_output(o.out, o.force); !e.empty()) {
     std::fprintf(stderr, "error: %s\n", e.c_str());
     return sp::kExitBadInput;
+  }
+  // One swarm per domain: without --domain, the first of 0..9 that no other skein run on
+  // this machine holds (a lock file in /tmp, held for the run; the suites use 10 and up).
+  if (o.domain < 0) {
+    for (int d = 0; d < 10 && o.domain < 0; ++d) {
+      const int fd = open(("/tmp/skein-domain-" + std::to_string(d) + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0)
+        o.domain = d;  // the descriptor stays open, and the lock held, until this process ends
+      else if (fd >= 0)
+        close(fd);
+    }
+    if (o.domain < 0) {
+      std::fprintf(stderr, "error: DDS domains 0-9 are all held by other skein runs on this machine; pass --domain\n");
+      return sp::kExitBadInput;
+    }
+    if (!o.quiet) sp::log("DDS domain %d (the first free of 0-9; --domain chooses another)", o.domain);
   }
   const fs::path out(o.out), logs = out / "logs";
   fs::create_directories(logs);
@@ -452,12 +489,21 @@ int run_swarm(RunOptions o) {
   for (std::thread& t : tees) t.join();
   int rebuilt = -1;
   if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
+  // Refused by the swarm: an agent exited 2, or the monitor (a busy domain).
+  refused |= WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) == sp::kExitBadInput;
   if (refused) label_refused(out);
   record_provenance(out, o);
   if (!o.quiet) {
-    std::ifstream s(out / "summary.txt");
-    if (s) std::cout << s.rdbuf();
-    std::cout << "outputs: " << out.string() << "/ (timeseries.csv, link.csv, summary.json, logs/)\n";
+    if (refused) {  // only why: no verdict on a flight that did not fly
+      std::cout << sc.name << ": REFUSED: " << refusal_reason(logs) << "\n";
+    } else {
+      std::ifstream s(out / "summary.txt");
+      if (s) std::cout << s.rdbuf();
+    }
+    std::string listed;
+    for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "logs/", "blackbox/"})
+      if (fs::exists(out / f)) listed += (listed.empty() ? "" : ", ") + std::string(f);
+    std::cout << "outputs: " << out.string() << "/ (" << listed << ")\n";
   }
   if (o.plot && fs::exists(out / "timeseries.csv")) plot_run(o.out, o.quiet);
   if (failed) return refused ? sp::kExitBadInput : sp::kExitError;

@@ -232,24 +232,20 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
   auto col = [&](const char* name) {
     return static_cast<size_t>(std::find(kMeasured.begin(), kMeasured.end(), name) - kMeasured.begin());
   };
-  double min_delay = 1e300, min_loss = 1e300, min_jitter = 1e300;
-  for (const Run& r : runs) {
-    min_delay = std::min(min_delay, r.delay_ms);
-    min_loss = std::min(min_loss, r.loss);
-    min_jitter = std::min(min_jitter, r.jitter_ms);
-  }
-  // One data block per (axis, consensus, compensation): x, then median and worst per metric.
+  // One data block per (axis, slice): x, then median and worst per metric.
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,700 noenhanced\nset datafile separator ','\nset grid\nset key below\n";
   std::vector<std::string> pngs;
   for (const char* axis : {"delay", "loss"}) {
     const bool by_delay = std::string(axis) == "delay";
     std::map<std::string, std::map<double, std::vector<size_t>>> groups;  // variant -> x -> runs
+    // One curve per slice of the other axes, named by it: every run is on a curve of each figure.
     for (size_t i = 0; i < runs.size(); ++i) {
       const Run& r = runs[i];
-      if (r.jitter_ms != min_jitter || (by_delay ? r.loss != min_loss : r.delay_ms != min_delay)) continue;
-      const std::string v = std::string(r.wire ? "wire" : "model") + ", consensus " + (r.consensus ? "on" : "off") +
-                            ", compensation " + (r.compensation ? "on" : "off");
+      std::string v = std::string(r.wire ? "wire" : "model") + (by_delay ? ", loss " + num(r.loss) : ", delay " + num(r.delay_ms) + " ms");
+      if (r.jitter_ms > 0) v += ", jitter " + num(r.jitter_ms) + " ms";
+      if (!r.consensus) v += ", consensus off";
+      if (!r.compensation) v += ", compensation off";
       groups[v][by_delay ? r.delay_ms : r.loss].push_back(i);
     }
     size_t xs = 0;
@@ -284,7 +280,7 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
          << sc.name << ")'\n";
       gp << "set xlabel '" << (by_delay ? "delay (ms)" : "loss (fraction of samples)") << "'\nset ylabel '" << m.label << "'\n";
       const bool logy = std::string(m.column) != "min_separation_m" && std::string(m.column) != "hover_s";
-      gp << (logy ? "set logscale y\n" : "unset logscale y\n");
+      gp << (logy ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% g'\n");
       gp << "plot ";
       for (size_t b = 0; b < names.size(); ++b) {
         const int cm = 2 + 2 * static_cast<int>(mi), cw = cm + 1;

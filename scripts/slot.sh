@@ -4,6 +4,9 @@
 #   DDS domains       10 + 20 SKEIN_SLOT ... + 19   (skein_domain N gives the N-th)
 #   network namespaces, veths   skn<slot>-*, sk<slot>*
 #   compose project and subnet  skein-it<slot>-<pid>, 10.78.<slot>.0/24
+#   three-host testbed subnet   10.79.<slot>.0/24 (scripts/three_hosts.sh)
+#   netfilter queues            100 + slot (wire_netem), 120 + slot (the wire sweep),
+#                               130 + 3 slot .. + 2 (three hosts)
 # Unset, the slot is derived from the process id and moved on to the first one no other run
 # holds; the run holds it (a lock file in /tmp) until it exits. Set, it is used as given
 # (and held the same way, waiting up to 10 minutes if another run holds it).

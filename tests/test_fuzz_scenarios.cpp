@@ -163,7 +163,12 @@ TEST_P(Fuzz, EveryMutantIsRefusedWithItsPlaceOrFliesFinite) {
       sc = config::parse_scenario(m.second, base.name);
     } catch (const config::ScenarioError& e) {
       ++refused;
-      EXPECT_TRUE(std::regex_match(std::string(e.what()), placed)) << what << ": " << e.what();
+      // One error a line (every independent one the file has): each placed.
+      const std::string all = e.what();
+      for (std::size_t a = 0, b = 0; a <= all.size(); a = b + 8) {
+        b = std::min(all.find("\nerror: ", a), all.size());
+        EXPECT_TRUE(std::regex_match(all.substr(a, b - a), placed)) << what << ": " << all;
+      }
       continue;
     } catch (const std::exception& e) {
       ADD_FAILURE() << what << ": parse threw " << e.what();

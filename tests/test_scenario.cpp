@@ -59,7 +59,11 @@ TEST(Scenario, BaseParsesWithDerivedDefaults) {
 }
 
 TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
-  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ndurration_s: 5"), 3, {"durration_s", "unknown key"});
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ndurration_s: 5"), 3,
+               {"durration_s", "unknown key (did you mean 'duration_s'?)"});
+  // A misspelt required key is named where it is written, not as a missing one at 1:1.
+  expect_error(replace(kBase, "duration_s: 10", "durration_s: 10"), 2,
+               {"durration_s", "unknown key (did you mean 'duration_s'?); duration_s is required"});
   expect_error(replace(kBase, "  waypoints_m:", "  speed: 3\n  waypoints_m:"), 12, {"path.speed", "unknown key"});
 }
 
@@ -94,6 +98,19 @@ TEST(Scenario, NanIsAnError) {
 
 TEST(Scenario, TwoFollowersOnOneSlotIsAnError) {
   expect_error(replace(kBase, "2: [-3, -3, 0]", "2: [-3, 3, 0]"), 10, {"share a slot"});
+  // Independent errors are all reported, each on its line, in the order they are read: a
+  // value out of range is read on as the nearest one inside, an unknown key is passed over;
+  // the checks across keys (a shared slot) wait until those are fixed.
+  const std::string several = replace(replace(replace(kBase, "2: [-3, -3, 0]", "2: [-3, 3, 0]"), "duration_s: 10",
+                                              "duration_s: 1e9"), "  waypoints_m:", "  sped: 3\n  waypoints_m:");
+  expect_error(several, 2, {"case.yaml:2:13: duration_s: value 1e+09 outside (0, 3600]",
+                            "\nerror: case.yaml:12:3: path.sped: unknown key"});
+  try {
+    parse_scenario(several, "case.yaml");
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()).find("share a slot"), std::string::npos) << e.what();
+  }
+  expect_error(replace(several, "duration_s: 1e9", "duration_s: 10"), 12, {"path.sped: unknown key"});
 }
 
 TEST(Scenario, OtherSemanticErrors) {

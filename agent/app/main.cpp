@@ -495,10 +495,16 @@ class Agent {
       sp::log("warning: missed %.1f%% of the control deadlines (worst %.1f ms late): this machine is overloaded "
               "for this swarm at this speed",
               100.0 * static_cast<double>(missed_) / static_cast<double>(steps_), max_late_ms_);
+    // What a vehicle never receives (a leader's references) is "none", not a NaN.
+    auto ages = [](const sd::TopicStats& t) {
+      if (t.latency_us.empty()) return std::string("none");
+      char b[64];
+      std::snprintf(b, sizeof b, "p50 %.0f p99 %.0f", t.latency_percentile_us(0.5), t.latency_percentile_us(0.99));
+      return std::string(b);
+    };
     if (s.received > 0 || r.received > 0)
-      sp::log("age at use, publication to the step that takes it (us): states p50 %.0f p99 %.0f; references p50 %.0f p99 %.0f",
-              s.latency_percentile_us(0.5), s.latency_percentile_us(0.99), r.latency_percentile_us(0.5),
-              r.latency_percentile_us(0.99));
+      sp::log("age at use, publication to the step that takes it (us): states %s; references %s", ages(s).c_str(),
+              ages(r).c_str());
   }
 
   const sa::Scenario& sc_;

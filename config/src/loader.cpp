@@ -1,4 +1,5 @@
 #include "skein/config/loader.hpp"
+#include "skein/config/suggest.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -24,13 +25,34 @@ constexpr double kDeg = M_PI / 180.0;
 struct Ctx {
   std::string file;
   std::map<std::string, YAML::Mark> marks;  // key path -> where it was written
+  // Errors after which the file is still read (a value out of range, read on as the nearest
+  // one inside; an unknown key), reported together with whatever comes next.
+  mutable std::vector<std::string> errors;
+  static constexpr std::size_t kMaxErrors = 20;
 
-  [[noreturn]] void fail(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
+  std::string where(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
     std::ostringstream o;
     o << file;
     if (m.line >= 0) o << ':' << m.line + 1 << ':' << m.column + 1;
     o << ": " << (key.empty() ? "" : key + ": ") << msg;
-    throw ScenarioError(o.str());
+    return o.str();
+  }
+  /// An error the reading goes on after.
+  void note(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
+    errors.push_back(where(m, key, msg));
+    if (errors.size() >= kMaxErrors) raise();
+  }
+  [[noreturn]] void fail(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
+    errors.push_back(where(m, key, msg));
+    raise();
+  }
+  /// Every error so far, one per line (each printed after "error: "), in the file's order
+  /// of reading.
+  [[noreturn]] void raise() const {
+    std::string all;
+    for (std::size_t i = 0; i < errors.size(); ++i) all += (i ? "\nerror: " : "") + errors[i];
+    if (errors.size() >= kMaxErrors) all += "\nerror: " + file + ": (stopped after " + std::to_string(kMaxErrors) + " errors)";
+    throw ScenarioError(all);
   }
 
   /// The schema's entry for a key; a key the parser reads must have one (a programming
@@ -40,16 +62,20 @@ struct Ctx {
     if (!s) throw std::logic_error("scenario key " + key + " has no entry in config/schema.cpp");
     return *s;
   }
-  /// v against the range of the schema key `spec_key`.
-  void check(const YAML::Mark& m, const std::string& key, const std::string& spec_key, double v) const {
+  /// v against the range of the schema key `spec_key`: v, or after noting that it is outside,
+  /// the nearest value inside (the file is read on, to find its other errors).
+  double check(const YAML::Mark& m, const std::string& key, const std::string& spec_key, double v) const {
     const KeySpec& s = spec(spec_key);
     if ((s.type == KeyType::Integer || s.type == KeyType::Integers) && v != std::floor(v))
       fail(m, key, "expected an integer");
     if (s.ranged() && !s.accepts(v)) {
       char b[40];
       std::snprintf(b, sizeof b, "%g", v);
-      fail(m, key, std::string("value ") + b + " outside " + s.range_text());
+      note(m, key, std::string("value ") + b + " outside " + s.range_text());
+      const double lo = s.lo_open ? std::nextafter(s.lo, s.hi) : s.lo, hi = s.hi_open ? std::nextafter(s.hi, s.lo) : s.hi;
+      return std::clamp(v, lo, hi);
     }
+    return v;
   }
 };
 
@@ -117,9 +143,18 @@ class Map {
   }
   ~Map() noexcept(false) {
     if (std::uncaught_exceptions()) return;
+    // What this mapping may hold: what it read, and every key the schema has under it.
+    std::vector<std::string> known(used_.begin(), used_.end());
+    const std::string here = schema_key(path_);
+    for (const KeySpec& s : scenario_schema()) {
+      if (!here.empty() && s.key.rfind(here + ".", 0) != 0) continue;
+      const std::string rest = s.key.substr(here.empty() ? 0 : here.size() + 1);
+      const std::string name = rest.substr(0, rest.find_first_of(".["));
+      if (!name.empty() && name != "*") known.push_back(name);
+    }
     for (auto it = n_.begin(); it != n_.end(); ++it) {
       const std::string k = it->first.Scalar();
-      if (!used_.count(k)) ctx_.fail(it->first.Mark(), join(path_, k), "unknown key");
+      if (!used_.count(k)) ctx_.note(it->first.Mark(), join(path_, k), "unknown key" + config::suggestion(k, known));
     }
   }
   bool has(const std::string& k) const { return static_cast<bool>(n_[k]); }
@@ -128,7 +163,16 @@ class Map {
     return n_[k];
   }
   YAML::Node need(const std::string& k) {
-    if (!has(k)) ctx_.fail(n_.Mark(), join(path_, k), "required key is missing");
+    if (!has(k)) {
+      // A misspelling of it is the likeliest cause: named where it is written.
+      for (auto it = n_.begin(); it != n_.end(); ++it) {
+        const std::string w = it->first.Scalar();
+        if (!used_.count(w) && config::suggestion(w, {k}) != "")
+          ctx_.fail(it->first.Mark(), join(path_, w), "unknown key" + config::suggestion(w, {k}) +
+                                                         "; " + k + " is required");
+      }
+      ctx_.fail(n_.Mark(), join(path_, k), "required key is missing");
+    }
     return node(k);
   }
   template <typename T>
@@ -142,12 +186,9 @@ class Map {
     const YAML::Node n = need(k);
     if constexpr (std::is_same_v<T, int>) {  // the range is checked before narrowing
       const long long v = scalar<long long>(ctx_, n, key);
-      ctx_.check(n.Mark(), key, key, static_cast<double>(v));
-      return static_cast<int>(v);
+      return static_cast<int>(ctx_.check(n.Mark(), key, key, static_cast<double>(v)));
     } else if constexpr (std::is_same_v<T, double>) {
-      const double v = scalar<double>(ctx_, n, key);
-      ctx_.check(n.Mark(), key, key, v);
-      return v;
+      return ctx_.check(n.Mark(), key, key, scalar<double>(ctx_, n, key));
     } else {
       (void)ctx_.spec(key);
       return scalar<T>(ctx_, n, key);
@@ -179,8 +220,7 @@ Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key,
   Eigen::VectorXd v(size);
   for (int i = 0; i < size; ++i) {
     const std::string ki = key + "[" + std::to_string(i) + "]";
-    v(i) = scalar<double>(ctx, n[i], ki);
-    ctx.check(n[i].Mark(), ki, spec_key.empty() ? key : spec_key, v(i));
+    v(i) = ctx.check(n[i].Mark(), ki, spec_key.empty() ? key : spec_key, scalar<double>(ctx, n[i], ki));
   }
   return v;
 }
@@ -257,8 +297,8 @@ void parse_path(Map& root, agent::Scenario* sc, bool* radius_given) {
   if (!wps.IsSequence() || wps.size() == 0) root.ctx().fail(wps.Mark(), "path.waypoints_m", "expected a non-empty list");
   for (size_t i = 0; i < wps.size(); ++i) {
     const std::string key = "path.waypoints_m[" + std::to_string(i) + "]";
-    const Eigen::VectorXd w = vec(root.ctx(), wps[i], key, 2, 3, "path.waypoints_m");
-    if (w.size() == 3) root.ctx().check(wps[i][2].Mark(), key + "[2]", "path.turn_radius_m", w(2));
+    Eigen::VectorXd w = vec(root.ctx(), wps[i], key, 2, 3, "path.waypoints_m");
+    if (w.size() == 3) w(2) = root.ctx().check(wps[i][2].Mark(), key + "[2]", "path.turn_radius_m", w(2));
     sc->path.waypoints_m.emplace_back(w(0), w(1));
     sc->path.turn_radius_m.push_back(w.size() == 3 ? w(2) : std::numeric_limits<double>::quiet_NaN());
   }
@@ -484,8 +524,7 @@ std::vector<int> id_list(Map& m, const std::string& k) {
   if (!n.IsSequence()) m.ctx().fail(n.Mark(), m.key(k), "expected a list of vehicle ids");
   for (size_t i = 0; i < n.size(); ++i) {
     const std::string ki = m.key(k) + "[" + std::to_string(i) + "]";
-    out.push_back(scalar<int>(m.ctx(), n[i], ki));
-    m.ctx().check(n[i].Mark(), ki, ki, out.back());
+    out.push_back(static_cast<int>(m.ctx().check(n[i].Mark(), ki, ki, scalar<int>(m.ctx(), n[i], ki))));
   }
   return out;
 }
@@ -640,7 +679,7 @@ std::uint64_t fnv1a64(const std::string& bytes) {
 }
 
 agent::Scenario parse_scenario(const std::string& text, const std::string& name) {
-  Ctx ctx{name, {}};
+  Ctx ctx{name, {}, {}};
   YAML::Node doc;
   try {
     const std::vector<YAML::Node> docs = YAML::LoadAll(text);
@@ -691,6 +730,10 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_avoidance(root, &sc);
     parse_criteria(root, &sc);
   }
+  // The checks across keys judge the values as written: after a value was read on as the
+  // nearest one inside its range, they would judge a repair (a follower "below the ground"
+  // because its offset was clamped), so they wait until these errors are fixed.
+  if (!ctx.errors.empty()) ctx.raise();
   try {
     int leader_index = -1;
     for (size_t i = 0; i < sc.vehicles.size(); ++i)

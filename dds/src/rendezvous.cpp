@@ -141,7 +141,7 @@ std::set<int> Rendezvous::present_vehicles() const {
 std::string Rendezvous::describe_peers() const {
   std::string out;
   for (const auto& [t, p] : peers_) {
-    if (!compatible(p)) continue;
+    if (!compatible(p) || p.started_ns >= self_.started_ns) continue;  // a later one is not the flight under way
     out += out.empty() ? "" : ", ";
     out += describe(p.monitor, p.vehicle_id, p.pid, p.host);
   }

@@ -14,7 +14,7 @@ inline const char* kLivePage = R"HTML(<!doctype html>
 <html><head><meta charset="utf-8"><title>skein live</title>
 <style>
 body{font-family:sans-serif;margin:0;display:grid;grid-template-columns:minmax(420px,2fr) 1fr;gap:8px;padding:8px;background:#fafafa}
-#top{width:100%;height:70vh;background:#fff;border:1px solid #ccc}
+#top{width:100%;height:58vh;background:#fff;border:1px solid #ccc}
 .strip{width:100%;height:14vh;background:#fff;border:1px solid #ccc;margin-top:6px}
 table{border-collapse:collapse;width:100%;font-size:13px}td,th{border-bottom:1px solid #ddd;padding:3px 6px;text-align:left}
 .silent{color:#b00;font-weight:bold}.hover{color:#b60}.extrapolating{color:#a80}
@@ -58,7 +58,7 @@ function drawTop(s){
     g.strokeStyle=col;g.setLineDash([6,4]);g.beginPath();g.arc(X(v.x),Y(v.y),s.safe_radius_m*k,0,7);g.stroke();g.setLineDash([]);
     g.fillStyle=col;g.beginPath();g.arc(X(v.x),Y(v.y),6,0,7);g.fill();
     g.strokeStyle=col;g.lineWidth=2;g.beginPath();g.moveTo(X(v.x),Y(v.y));
-    g.lineTo(X(v.x)+14*Math.cos(v.yaw),Y(v.y)-14*Math.sin(v.yaw));g.stroke();g.lineWidth=1;
+    g.lineTo(X(v.x)+14*Math.cos(v.heading),Y(v.y)-14*Math.sin(v.heading));g.stroke();g.lineWidth=1;
     g.fillStyle="#000";g.font="12px sans-serif";g.fillText((v.role=="leader"?"L":"")+v.id,X(v.x)+8,Y(v.y)-8);
   }
 }
@@ -95,6 +95,8 @@ function render(s){
   drawTop(s);strip("err",errs,"worst formation error");strip("sep",seps,"closest pair",s.min_separation_limit_m);table(s);
 }
 const initial=/*SNAPSHOT*/null;  // the newest snapshot, written in by the server
+const history=/*HISTORY*/[];     // and the strip charts' last 60 s: [t, error, closest]
+for(const p of history){errs.push([p[0],p[1]]);seps.push([p[0],p[2]==null?Infinity:p[2]]);}
 if(initial&&initial.vehicles)show(initial);
 const es=new EventSource("events");
 es.onmessage=e=>show(JSON.parse(e.data));

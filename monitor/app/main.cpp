@@ -7,6 +7,8 @@
 
 #include <cinttypes>
 #include <condition_variable>
+#include <deque>
+#include <tuple>
 #include <mutex>
 #include <thread>
 #include <cmath>
@@ -82,9 +84,14 @@ class LiveView {
   LiveView(const std::string& host, int port) {
     srv_.Get("/", [this](const httplib::Request&, httplib::Response& r) {
       std::string page = skein::monitor_app::kLivePage;
-      const std::string mark = "/*SNAPSHOT*/null";
+      const std::string mark = "/*SNAPSHOT*/null", hmark = "/*HISTORY*/[]";
       std::lock_guard<std::mutex> lock(m_);
       if (!snapshot_.empty()) page.replace(page.find(mark), mark.size(), snapshot_);
+      // The strip charts' last 60 s, so that a page loaded mid-flight starts filled.
+      nlohmann::json h = nlohmann::json::array();
+      for (const auto& [t, e, sep] : history_)
+        h.push_back({t, e, skein::monitor::json_value(sep)});
+      page.replace(page.find(hmark), hmark.size(), h.dump());
       r.set_content(page, "text/html; charset=utf-8");
     });
     srv_.Get("/state", [this](const httplib::Request&, httplib::Response& r) {
@@ -107,9 +114,17 @@ class LiveView {
         return sink.write(event.data(), event.size());
       });
     });
-    if (!srv_.bind_to_port(host, port)) throw std::runtime_error("--http: cannot listen on " + host + ":" + std::to_string(port));
-    thread_ = std::thread([this] { srv_.listen_after_bind(); });
+    // Address reuse but not port sharing (httplib's default also sets SO_REUSEPORT, with
+    // which a second monitor listened on the same port and the page showed either swarm).
+    srv_.set_socket_options([](socket_t sock) {
+      int yes = 1;
+      setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
+    listening_ = srv_.bind_to_port(host, port);
+    if (listening_) thread_ = std::thread([this] { srv_.listen_after_bind(); });
   }
+  /// False when the port could not be bound (in use): nothing is served.
+  bool listening() const { return listening_; }
   ~LiveView() {
     {
       std::lock_guard<std::mutex> lock(m_);
@@ -119,10 +134,14 @@ class LiveView {
     srv_.stop();
     if (thread_.joinable()) thread_.join();
   }
-  void publish(std::string json) {
+  /// The newest snapshot, and the strip charts' point of it (flight time, worst formation
+  /// error, closest pair), kept for the last 60 s of flight.
+  void publish(double t_s, double max_formation_error_m, double min_separation_m, std::string json) {
     {
       std::lock_guard<std::mutex> lock(m_);
       snapshot_ = std::move(json);
+      history_.emplace_back(t_s, max_formation_error_m, min_separation_m);
+      while (!history_.empty() && std::get<0>(history_.front()) < t_s - 60.0) history_.pop_front();
       ++version_;
     }
     cv_.notify_all();
@@ -134,8 +153,10 @@ class LiveView {
   std::mutex m_;
   std::condition_variable cv_;
   std::string snapshot_;
+  std::deque<std::tuple<double, double, double>> history_;
   std::uint64_t version_ = 0;
   bool stopping_ = false;
+  bool listening_ = false;
 };
 
 class Monitor {
@@ -180,10 +201,14 @@ class Monitor {
 
   int run() {
     if (const int rc = rendezvous(); rc != 0) return rc;
+    started_ = true;
     const int rc = record();
     if (tty_) std::fputc('\n', stderr);
     return rc;
   }
+
+  /// The mission came and recording began (else the outputs hold only their headers).
+  bool started() const { return started_; }
 
   skein::monitor::Summary summary() const {
     skein::monitor::Summary s = recorder_.finish();
@@ -292,11 +317,17 @@ class Monitor {
     char cell[64];
     std::snprintf(cell, sizeof cell, "%.4f,%" PRId64, static_cast<double>(k) * sc_.control_dt_s, k);
     link_row_ += cell;
-    for (int id : ids_) {
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      const int id = ids_[i];
       const auto* r = exact ? states_.at(id, k) : states_.at_or_before(id, k);
-      if (r && !silent_.count(id)) {
-        // Realtime: a vehicle whose step-k sample has not come is placed by dead reckoning
-        // from its newest one (link.csv says which step was used).
+      // Realtime: a vehicle whose step-k sample has not come is placed by dead reckoning
+      // from its newest one (link.csv says which step was used), as long as a controller
+      // would still use that sample (controller.state_timeout_s beyond its link's margin);
+      // older, its row is left empty and not judged: a vehicle about to be called silent
+      // is not a formation error.
+      const double age_s = r ? static_cast<double>(k - r->msg.step) * sc_.control_dt_s : 0.0;
+      const double usable_s = sc_.controller.state_timeout_s + (links_.empty() ? 0.0 : links_[i].tolerance_s());
+      if (r && !silent_.count(id) && age_s <= usable_s + 1e-9) {
         row.push_back(r->msg);
         const auto behind = static_cast<double>(k - r->msg.step);
         if (behind > 0) {
@@ -329,27 +360,33 @@ class Monitor {
     nlohmann::json vs = nlohmann::json::array();
     for (int id : ids_) {
       const auto* r = states_.latest(id);
+      // The row's state, or (a silent vehicle, not in the row) the last one heard: drawn
+      // where it was last, greyed.
+      const sa::VehicleStateMsg* m = r ? &r->msg : nullptr;
+      for (const sa::VehicleStateMsg& x : row)
+        if (x.vehicle_id == id) m = &x;
+      if (!m) continue;  // never heard
       nlohmann::json v = {{"id", id}, {"silent", silent_.count(id) > 0}};
-      for (const sa::VehicleStateMsg& m : row)
-        if (m.vehicle_id == id) {
-          v["x"] = m.truth_p_W.x();
-          v["y"] = m.truth_p_W.y();
-          v["z"] = m.truth_p_W.z();
-          v["yaw"] = m.euler_rad.z();
-          v["mode"] = sa::to_string(m.mode);
-          v["role"] = sa::to_string(m.role);
-          v["term"] = m.term;
-          v["avoiding"] = m.avoiding_id;
-          if (m.has_slot && m.role == sa::Role::Follower) {
-            const Eigen::Vector3d slot = m.truth_p_W - m.formation_error_m;
-            v["slot"] = {slot.x(), slot.y()};
-          }
-        }
+      v["x"] = m->truth_p_W.x();
+      v["y"] = m->truth_p_W.y();
+      v["z"] = m->truth_p_W.z();
+      v["yaw"] = m->euler_rad.z();
+      // The tick points where it flies (its yaw is held; below walking speed, its yaw).
+      const Eigen::Vector2d vel = m->truth_v_W.head<2>();
+      v["heading"] = vel.norm() > 0.2 ? std::atan2(vel.y(), vel.x()) : m->euler_rad.z();
+      v["mode"] = sa::to_string(m->mode);
+      v["role"] = sa::to_string(m->role);
+      v["term"] = m->term;
+      v["avoiding"] = m->avoiding_id;
+      if (m->has_slot && m->role == sa::Role::Follower) {
+        const Eigen::Vector3d slot = m->truth_p_W - m->formation_error_m;
+        v["slot"] = {slot.x(), slot.y()};
+      }
       v["age_s"] = r ? skein::monitor::json_value(static_cast<double>(now - r->source_ns) * 1e-9) : nlohmann::json();
-      if (v.contains("x")) vs.push_back(v);
+      vs.push_back(v);
     }
     const std::int64_t last = sc_.steps();
-    live_->publish(nlohmann::json{{"scenario", sc_.name},
+    live_->publish(rs.t_s, rs.max_formation_error_m, rs.min_separation_m, nlohmann::json{{"scenario", sc_.name},
                                   {"t_s", rs.t_s},
                                   {"step", k},
                                   {"percent", last > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(last) : 100.0},
@@ -365,7 +402,8 @@ class Monitor {
   /// The live line: on a terminal (or with --live, when skein run shows it on its own) a
   /// line redrawn four times a second; otherwise a log line every 10 % of the flight. Each
   /// says the flight time, percentage, ETA, the worst formation error and closest pair
-  /// since the last line, the vehicles not tracking, and the silent ones.
+  /// since the last line, the vehicles not tracking now and those that were not at some
+  /// step since the last line, and the silent ones.
   void show(std::int64_t k, const skein::monitor::RowSummary& rs, const std::vector<sa::VehicleStateMsg>& row) {
     const std::int64_t last = sc_.steps();
     const std::int64_t now = sd::wall_ns();
@@ -385,16 +423,21 @@ class Monitor {
     const double done = last > 0 ? static_cast<double>(k) / static_cast<double>(last) : 1.0;
     const double elapsed_s = static_cast<double>(now - first_row_ns_) * 1e-9;
     const double eta_s = done > 0.01 ? elapsed_s * (1.0 - done) / done : 0.0;
-    std::string silent, modes;
+    std::string silent, modes, now_modes;
     for (int id : silent_) silent += (silent.empty() ? "" : ",") + std::to_string(id);
     for (const auto& [id, m] : not_tracking_) modes += (modes.empty() ? "" : " ") + std::to_string(id) + ":" + sa::to_string(m);
+    for (const sa::VehicleStateMsg& m : row)
+      if (m.mode != sa::Mode::Tracking)
+        now_modes += (now_modes.empty() ? "" : " ") + std::to_string(m.vehicle_id) + ":" + sa::to_string(m.mode);
     char closest[48] = "-";
     if (std::isfinite(closest_))
       std::snprintf(closest, sizeof closest, "%.2f m (%d-%d)", closest_, closest_pair_[0], closest_pair_[1]);
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%s %5.1f%% t=%6.1f s ETA %4.0f s | closest %s | worst form err %.3f m | not tracking [%s] | silent [%s]",
-                  sc_.name.c_str(), 100.0 * done, rs.t_s, eta_s, closest, worst_err_, modes.c_str(), silent.c_str());
+                  "%s %5.1f%% t=%6.1f s ETA %4.0f s | closest %s | worst form err %.3f m | not tracking now [%s], "
+                  "since the last line [%s] | silent [%s]",
+                  sc_.name.c_str(), 100.0 * done, rs.t_s, eta_s, closest, worst_err_, now_modes.c_str(), modes.c_str(),
+                  silent.c_str());
     if (tty_) {
       std::fprintf(stderr, "\r%s\033[K", line);
       std::fflush(stderr);
@@ -410,18 +453,18 @@ class Monitor {
   static constexpr std::int64_t kMaxLagNs = 10'000'000'000;      // rows wait for a link at most this long
   static constexpr std::int64_t kStartGraceNs = 10'000'000'000;  // and for the first sample of all
 
-  /// Real time: each vehicle's newest sample measures its link (link.hpp, in wall seconds
-  /// here); slowest_s_ is the widest margin.
+  /// Real time: each vehicle's newest sample measures its link (link.hpp, in simulated
+  /// seconds); slowest_s_ is the widest margin in wall seconds.
   void measure_links(std::int64_t period_ns) {
-    const double period_s = static_cast<double>(period_ns) * 1e-9;
-    slowest_s_ = 0.0;
+    double slowest = 0.0;
     for (std::size_t i = 0; i < ids_.size(); ++i) {
       if (const auto* r = states_.latest(ids_[i])) {
         heard_any_ = true;
-        links_[i].observe(r->msg.step, (r->received_ns - mission_.start_epoch_ns) / period_ns, period_s);
+        links_[i].observe(r->msg.step, (r->received_ns - mission_.start_epoch_ns) / period_ns, sc_.control_dt_s);
       }
-      slowest_s_ = std::max(slowest_s_, links_[i].tolerance_s());
+      slowest = std::max(slowest, links_[i].tolerance_s());
     }
+    slowest_s_ = slowest / mission_.speed;
   }
 
   int record() {
@@ -514,6 +557,7 @@ class Monitor {
   std::vector<sa::LinkEstimate> links_;  // real time: by index of ids_
   double slowest_s_ = 0.0;               // the widest margin measured, wall s
   bool heard_any_ = false;               // any vehicle's sample has come
+  bool started_ = false;
   std::vector<Silence> silences_;
   std::int64_t shown_ns_ = 0;
   std::string link_row_;
@@ -600,12 +644,21 @@ int main(int argc, char** argv) {
         return sp::kExitBadInput;
       }
       live.emplace(host, static_cast<int>(port));
+      if (!live->listening()) {  // refused before recording: it leaves nothing behind
+        sp::log("error: --http: cannot listen on %s:%ld: the port is in use (another monitor's live view?); choose "
+                "another --http port", host.c_str(), port);
+        csv.close();
+        link.close();
+        fs::remove(fs::path(o.out) / "timeseries.csv", ec);
+        fs::remove(fs::path(o.out) / "link.csv", ec);
+        return sp::kExitBadInput;
+      }
       sp::log("live view: http://%s:%ld/", host.c_str(), port);
     }
     Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link,
               live ? &*live : nullptr);
     const int rc = m.run();
-    if (rc == sp::kExitBadInput) {  // refused before recording: it leaves nothing behind
+    if (rc != 0 && !m.started()) {  // refused, or timed out, before recording: it leaves nothing behind
       csv.close();
       link.close();
       fs::remove(fs::path(o.out) / "timeseries.csv", ec);

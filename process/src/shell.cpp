@@ -12,39 +12,30 @@
 #include <vector>
 
 #include "skein/config/loader.hpp"
+#include "skein/config/suggest.hpp"
 #include "skein/process/process.hpp"
 
 namespace skein::process {
 
 namespace {
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return d[b.size()];
-}
+using config::suggestion;
 
-/// " (did you mean X?)" for the closest of names within a third of the word, else "".
-std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
-  std::string best;
-  std::size_t best_d = word.size() / 3 + 2;
-  for (const std::string& n : names) {
-    const std::size_t d = edit_distance(word, n);
-    if (d < best_d) {
-      best_d = d;
-      best = n;
-    }
+/// A value outside a fixed set (CLI11's "--mode: reltime not in {lockstep,realtime}"): the
+/// closest member as " (did you mean X?)", else "".
+std::string member_suggestion(const std::string& message) {
+  const auto in = message.rfind(" not in {");
+  const auto colon = message.rfind(": ", in);
+  if (in == std::string::npos || colon == std::string::npos || message.back() != '}') return "";
+  const std::string word = message.substr(colon + 2, in - colon - 2);
+  std::vector<std::string> names;
+  const std::string list = message.substr(in + 9, message.size() - in - 10);
+  for (std::size_t a = 0, b; a <= list.size(); a = b + 1) {
+    b = list.find(',', a);
+    if (b == std::string::npos) b = list.size();
+    names.push_back(list.substr(a, b - a));
   }
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+  return suggestion(word, names);
 }
 
 /// Every option name of app and of its parent chain ("--out", "-q").
@@ -143,7 +134,7 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints CLI11's message
+    std::fprintf(stderr, "error: %s%s; see --help\n", e.what(), member_suggestion(e.what()).c_str());
     return kExitBadInput;
   }
   return std::nullopt;

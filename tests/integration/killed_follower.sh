@@ -30,6 +30,12 @@ steps = summary["steps"]
 assert len(rows) == steps, (len(rows), steps)               # every row is there
 alive3 = [r for r in rows if r["v3_x_m"] != ""]
 assert 500 < len(alive3) < steps, len(alive3)               # vehicle 3 up to its death only
+# Its rows end where a controller would stop using its last sample (state_timeout_s 0.5 s
+# of flight), not when the monitor calls it silent (0.5 s of wall time, 2.5 s of flight at
+# x5, in which dead reckoning made up a formation error the judge then blamed).
+last = [x for x in summary["link"]["silent"] if x["id"] == 3][0]["last_step"]
+over = float(alive3[-1]["t_s"]) - last * 0.02
+assert over <= 0.5 + 1e-6, f"vehicle 3 judged {over:.2f} s past its last sample"
 limit = next(c["limit"] for c in summary["criteria"] if c["name"] == "steady_rms_formation_error_m")
 for f in summary["metrics"]["followers"]:
     if f["id"] in (1, 2):

@@ -2,8 +2,9 @@
 # The live view in a browser: a real-time flight under `skein run --http PORT`, inside a
 # network namespace this test creates with only its loopback (so neither the swarm nor the
 # browser can reach anything else), loaded in headless Chromium mid-flight. Asserts: the
-# page and /state are served, /state holds every vehicle, and the screenshot shows every
-# vehicle, each as a dot of its own palette colour (a pixel check of the PNG).
+# page and /state are served, /state holds every vehicle, the screenshot shows every
+# vehicle, each as a dot of its own palette colour (a pixel check of the PNG), the page
+# starts with its strip charts' recent history, and a killed vehicle stays listed, silent.
 # Needs root, `ip netns` and chromium; exits 77 (skipped) without them.
 source "$(dirname "$0")/lib.sh"
 command -v chromium >/dev/null || { echo "SKIP: no chromium"; exit 77; }
@@ -74,6 +75,43 @@ palette = ["4477AA", "EE6677", "228833", "CCBB44"]  # vehicles 0-3 (skein plot's
 seen = {c: count.get(bytes.fromhex(c), 0) for c in palette}
 print("pixels of each vehicle's colour:", seen)
 assert all(n >= 40 for n in seen.values()), seen
+PY
+# A page loaded mid-flight has its strip charts' last 60 s (not an empty chart).
+in_ns python3 - $PORT <<'PY' || fail "the page holds no strip-chart history"
+import json, re, sys, urllib.request
+page = urllib.request.urlopen(f"http://127.0.0.1:{sys.argv[1]}/", timeout=2).read().decode()
+h = json.loads(re.search(r"const history=(\[.*?\]);", page).group(1))
+assert len(h) >= 20 and h[-1][0] - h[0][0] >= 2.0, h[:3]
+print(f"ok: the page starts with {len(h)} strip-chart points over {h[-1][0] - h[0][0]:.1f} s")
+PY
+# A second monitor on the same port is refused (exit 2), and leaves no outputs behind.
+set +e
+in_ns "$BIN/skein-monitor" --scenario "$SRC/scenarios/square_straight.yaml" --mode realtime --domain "$(skein_domain 8)" \
+  --out "$WORK/second" --http $PORT -q > "$WORK/second.log" 2>&1
+rc=$?
+set -e
+[ $rc = 2 ] || fail "a second monitor on port $PORT exited $rc: $(tail -2 "$WORK/second.log")"
+grep -q "port is in use" "$WORK/second.log" || fail "the second monitor did not say the port is in use"
+[ ! -e "$WORK/second/timeseries.csv" ] || fail "the refused monitor left a timeseries.csv"
+pass "a second monitor on port $PORT: refused, exit 2"
+# A killed vehicle stays on the page, drawn as silent where it was last heard.
+victim=$(pgrep -P "$run" -f -- "skein-agent .*--id 3 " || true)
+[ -n "$victim" ] || fail "agent 3 not found"
+kill -KILL "$victim"
+for _ in $(seq 50); do
+  state > "$WORK/state.json"
+  python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if [v for v in s['vehicles'] if v['id'] == 3 and v['silent']] else 1)" \
+    "$WORK/state.json" 2>/dev/null && break
+  sleep 0.1
+done
+python3 - "$WORK/state.json" <<'PY' || fail "the killed vehicle is not shown as silent: $(head -c 400 "$WORK/state.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+ids = sorted(v["id"] for v in s["vehicles"])
+three = [v for v in s["vehicles"] if v["id"] == 3]
+assert ids == [0, 1, 2, 3], ids
+assert three[0]["silent"] and "x" in three[0], three
+print("ok: vehicle 3, killed, is listed silent at its last position")
 PY
 kill -TERM $run
 wait_for $run 30 || true

@@ -52,5 +52,10 @@ rows=$( (cat "$WORK/busy2/timeseries.csv" 2>/dev/null || true) | wc -l)
 if [ -s "$WORK/busy2/summary.txt" ]; then
   head -n 1 "$WORK/busy2/summary.txt" | grep -q ": REFUSED (" || fail "busy domain: summary says $(head -n 1 "$WORK/busy2/summary.txt")"
 fi
+# It prints only why: a REFUSED line, no verdict, and only the outputs that exist.
+grep -q "^square_straight: REFUSED: " "$WORK/busy2.out" || fail "busy domain: no REFUSED line: $(cat "$WORK/busy2.out")"
+! grep -q "FAIL\|= null" "$WORK/busy2.out" || fail "busy domain: a refused run printed a verdict: $(cat "$WORK/busy2.out")"
+listed=$(sed -n 's/^outputs: .*(\(.*\))$/\1/p' "$WORK/busy2.out")
+for f in ${listed//,/ }; do [ -e "$WORK/busy2/$f" ] || fail "busy domain: outputs lists $f, which is not there"; done
 pass "busy domain: exit 2, REFUSED; $(cut -c1-110 <<< "$named")"
 kill -INT "$busy"; wait_for "$busy" 20 || true

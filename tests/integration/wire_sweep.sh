@@ -6,7 +6,8 @@
 #                    reference lost, every follower tracking but for the start;
 #   500 ms:          no leader change, separation kept, turn error within 2x of the model's;
 #   500 ms with 30 % bursty loss: separation kept, no leader change, and the samples lost are
-#                    what the line dropped, within the tolerance of a bursty binomial.
+#                    what the line dropped, within the tolerance of a bursty binomial;
+#   a killed leader at 200 ms +- 20 ms: one leader change, handed over within 1 s + 0.2 s.
 # Needs root and netfilter queues; exits 77 (skipped) without them, saying which.
 source "$(dirname "$0")/lib.sh"
 [ "$(id -u)" = 0 ] || { echo "SKIP: needs root for network namespaces and netfilter queues"; exit 77; }
@@ -14,10 +15,10 @@ NS=skn$SKEIN_SLOT-sw
 EXTRA_CLEANUP+=("ip netns del $NS 2>/dev/null")
 # The flight: 30 s with its first turn; the waypoints beyond 30 s are not judged.
 sed -e 's/^duration_s: .*/duration_s: 30/' -e '/max_waypoint_miss_m/d' "$SRC/scenarios/triangle_turns.yaml" > "$WORK/tri.yaml"
-sweep() {
-  local out=$1; shift
+sweep() {  # sweep SCENARIO OUT ARGS...
+  local scenario=$1 out=$2; shift 2
   set +e
-  "$BIN/skein" sweep "$WORK/tri.yaml" --wire --netns $NS --domain "$(skein_domain 18)" --queue $((120 + SKEIN_SLOT)) \
+  "$BIN/skein" sweep "$scenario" --wire --netns $NS --domain "$(skein_domain 18)" --queue $((120 + SKEIN_SLOT)) \
     --seeds 1 --out "$WORK/$out" -q "$@" 2> "$WORK/$out.err"
   local rc=$?
   set -e
@@ -27,8 +28,13 @@ sweep() {
     fail "skein sweep --wire exited $rc: $(cat "$WORK/$out.err")"
   fi
 }
-sweep jitter --delay-ms 200 --jitter-ms 20 --loss 0
-sweep slow --delay-ms 500 --loss 0,0.3 --burst 5
+sweep "$WORK/tri.yaml" jitter --delay-ms 200 --jitter-ms 20 --loss 0
+sweep "$WORK/tri.yaml" slow --delay-ms 500 --loss 0,0.3 --burst 5
+# A killed leader on the wire (the scenario's fault at 16 s): one leader change, and the
+# handover within 1 s plus the delay.
+sed -e 's/^duration_s: .*/duration_s: 30/' -e '/max_waypoint_miss_m/d' -e '/steady_rms_formation_error_m/d' \
+    "$SRC/scenarios/faults/leader_lost.yaml" > "$WORK/lost.yaml"
+sweep "$WORK/lost.yaml" killed --delay-ms 200 --jitter-ms 20 --loss 0
 python3 - "$WORK" <<'PY' || fail "the wire grid"
 import csv, json, math, sys
 work = sys.argv[1]
@@ -74,10 +80,14 @@ print(f"500 ms, 30 % bursty: states lost {lost:.4f}, the line dropped {p:.4f} of
 assert abs(lost - p) <= tol, (lost, p, tol)
 assert f(w, "min_separation_m") >= crit["sep"], w
 assert f(w, "leader_changes") == 0, w
+
+k = json.load(open(f"{work}/killed/wire/0/run/summary.json"))
+changes = [x for x in k["faults"] if x["kind"] == "leader_change"]
+print("a killed leader at 200 +- 20 ms:", [(c["from"], c["to"], c["handover_s"]) for c in changes])
+assert len(changes) == 1 and changes[0]["handover_s"] <= 1.0 + 0.2 + 0.02, changes
 PY
-for page in jitter slow; do
-  grep -q "wire, consensus on" "$WORK/$page/by_loss.csv" "$WORK/$page/by_delay.csv" 2>/dev/null ||
-    grep -q "Model: skein sim" "$WORK/$page/index.html" || fail "$page: the page does not show the wire beside the model"
-done
+grep -q "Model: skein sim" "$WORK/jitter/index.html" || fail "the page does not say it shows the wire beside the model"
+grep -q "^# wire, delay 500 ms" "$WORK/slow/by_loss.csv" && grep -q "^# model, delay 500 ms" "$WORK/slow/by_loss.csv" ||
+  fail "the loss figure does not draw the wire's curve beside the model's"
 ip netns list | grep -q "^$NS\b" && fail "the sweep left its namespace $NS"
 pass "the wire grid holds"

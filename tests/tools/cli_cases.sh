@@ -39,6 +39,12 @@ expect 2 "--domain" "$BIN/skein-agent" --scenario "$S" --id 1 --domain 999
 expect 2 "--security: .*/nokeys/identity_ca.pem: missing" "$BIN/skein-agent" --scenario "$S" --id 1 --security "$WORK/nokeys"
 expect 2 "--secure: Directory does not exist" "$BIN/skein" run "$S" --secure "$WORK/nokeys"
 expect 2 "--scenario is required" "$BIN/skein" keys "$WORK/k"
+# CLI11's own refusals carry the same prefix and a suggestion.
+expect 2 "^error: --mode: reltime not in \{lockstep,realtime\} \(did you mean 'realtime'\?\)" "$BIN/skein" run "$S" --mode reltime
+# Options that would be accepted and do nothing are refused, naming the range.
+expect 2 "^error: --speed: lockstep runs as fast as the processes go" "$BIN/skein" run "$S" --speed 4
+expect 2 "^error: --kill 1@500: 500 s is outside the flight, \[0, 70\) s" "$BIN/skein" run "$S" --mode realtime --kill 1@500
+expect 2 "^error: --restart 2@70: 70 s is outside the flight" "$BIN/skein" run "$S" --mode realtime --restart 2@70
 for p in skein skein-agent skein-monitor skein-netem; do
   expect 0 "^skein [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-f]+|unknown\)" "$BIN/$p" --version
   expect 0 "Usage" "$BIN/$p" --help

@@ -35,6 +35,13 @@ for run, figs in expect.items():
     for f in figs:
         assert f"src='{f}'" in html, (run, f, "not in index.html")
     assert "alt='Top view of every vehicle&#39;s trajectory'" in html, "alt text not escaped"
+    assert "<h1>skein sim: " in html, "index.html names another program than the one that made the run"
+    # The top view is no thin strip: neither axis spans less than a third of the other.
+    top = gp[gp.index("set title 'Top view'"):]
+    (x0, x1), (y0, y1) = [tuple(map(float, re.search(r"set %srange \[([-0-9.e+]+):([-0-9.e+]+)\]" % a, top).groups()))
+                          for a in "xy"]
+    assert min(x1 - x0, y1 - y0) >= max(x1 - x0, y1 - y0) / 3 - 1e-6, (run, x0, x1, y0, y1)
+    assert not re.search(r"\(\d+\.\d{6} m\)", gp), "a title prints a number as %f"
 assert len(styles) >= 12, sorted(styles)
 for vid, s in styles.items():
     assert len(s) == 1, (vid, s, "a vehicle changes colour between figures")

@@ -50,7 +50,8 @@ class Rendezvous {
   std::set<int> ready_vehicles() const;
   std::set<int> present_vehicles() const;
   int ready_monitors() const;
-  /// The processes of this scenario seen so far: "vehicle 0 (pid 123 on host), ...".
+  /// The processes of this scenario seen so far that started before this one (the flight
+  /// it met, not the processes started with it): "vehicle 0 (pid 123 on host), ...".
   std::string describe_peers() const;
   void publish_mission(const Mission& m);
   /// The mission once the leader has published it (takes new samples first).
