@@ -493,10 +493,10 @@ int run_swarm(RunOptions o) {
   refused |= WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) == sp::kExitBadInput;
   if (refused) label_refused(out);
   record_provenance(out, o);
+  // A refusal is said even with -q: only why, no verdict on a flight that did not fly.
+  if (refused) std::cout << sc.name << ": REFUSED: " << refusal_reason(logs) << "\n";
   if (!o.quiet) {
-    if (refused) {  // only why: no verdict on a flight that did not fly
-      std::cout << sc.name << ": REFUSED: " << refusal_reason(logs) << "\n";
-    } else {
+    if (!refused) {
       std::ifstream s(out / "summary.txt");
       if (s) std::cout << s.rdbuf();
     }

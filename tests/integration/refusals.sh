@@ -55,7 +55,12 @@ fi
 # It prints only why: a REFUSED line, no verdict, and only the outputs that exist.
 grep -q "^square_straight: REFUSED: " "$WORK/busy2.out" || fail "busy domain: no REFUSED line: $(cat "$WORK/busy2.out")"
 ! grep -q "FAIL\|= null" "$WORK/busy2.out" || fail "busy domain: a refused run printed a verdict: $(cat "$WORK/busy2.out")"
-listed=$(sed -n 's/^outputs: .*(\(.*\))$/\1/p' "$WORK/busy2.out")
-for f in ${listed//,/ }; do [ -e "$WORK/busy2/$f" ] || fail "busy domain: outputs lists $f, which is not there"; done
+# (and, without -q, only the outputs that exist)
+set +e
+"$BIN/skein" run "$s" --mode realtime --speed 1 --domain $d --out "$WORK/busy3" --presence-timeout 10 > "$WORK/busy3.out" 2>&1
+set -e
+listed=$(sed -n 's/^outputs: .*(\(.*\))$/\1/p' "$WORK/busy3.out")
+[ -n "$listed" ] || fail "busy domain: no outputs line: $(cat "$WORK/busy3.out")"
+for f in ${listed//,/ }; do [ -e "$WORK/busy3/$f" ] || fail "busy domain: outputs lists $f, which is not there"; done
 pass "busy domain: exit 2, REFUSED; $(cut -c1-110 <<< "$named")"
 kill -INT "$busy"; wait_for "$busy" 20 || true
