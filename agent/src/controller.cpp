@@ -27,6 +27,12 @@ LqtSettings lqt_settings(const ControllerParams& c) {
   return s;
 }
 
+/// Vehicle id's index in the heard memory (and its links), -1 when it is none of the scenario's.
+int heard_index(const ControllerState& st, int id) {
+  const auto i = static_cast<size_t>(id);
+  return id >= 0 && i < st.heard_at.size() ? st.heard_at[i] : -1;
+}
+
 Eigen::MatrixXd position_velocity_output() {
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
   C(0, 0) = 1.0;
@@ -103,15 +109,11 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const plant::QuadrotorState& x = own.x;
   // What the links deliver, measured before anything is judged by age.
-  auto index = [&](int id) {
-    const auto i = static_cast<size_t>(id);
-    return i < st->heard_at.size() ? st->heard_at[i] : -1;
-  };
   for (const VehicleStateMsg* o : received.states)
-    if (const int i = index(o->vehicle_id); i >= 0)
+    if (const int i = heard_index(*st, o->vehicle_id); i >= 0)
       st->state_links[static_cast<size_t>(i)].observe(o->step, k, sc_.control_dt_s);
   if (const FormationRefMsg* r = received.reference)
-    if (const int i = index(r->leader_id); i >= 0)
+    if (const int i = heard_index(*st, r->leader_id); i >= 0)
       st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, sc_.control_dt_s);
   // The last reference given is held: a follower whose view has moved to a new leader
   // flies it until that leader's first one comes (transports read only the view leader's
@@ -226,7 +228,10 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.role = st->role;
   msg.term = st->view.term;
   msg.leader_lost = st->leader_lost;
-  msg.link_latency_s = st->role == Role::Leader ? 0.0 : tolerance_s(*st, st->view.leader, TopicClass::References);
+  const int leader_at = heard_index(*st, st->view.leader);  // what it measured, compensating or not
+  msg.link_latency_s = st->role == Role::Leader || leader_at < 0
+                           ? 0.0
+                           : st->ref_links[static_cast<size_t>(leader_at)].tolerance_s();
   msg.step = k;
   msg.t_s = t;
   msg.sequence = ++st->state_sequence;
@@ -275,10 +280,9 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
 }
 
 double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {
-  const auto i = static_cast<size_t>(from);
-  if (!sc_.controller.delay_compensation || i >= st.heard_at.size() || st.heard_at[i] < 0) return 0.0;
-  const std::vector<LinkEstimate>& links = c == TopicClass::States ? st.state_links : st.ref_links;
-  return links[static_cast<size_t>(st.heard_at[i])].tolerance_s();
+  const int i = heard_index(st, from);
+  if (!sc_.controller.delay_compensation || i < 0) return 0.0;
+  return (c == TopicClass::States ? st.state_links : st.ref_links)[static_cast<size_t>(i)].tolerance_s();
 }
 
 void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const {
