@@ -5,7 +5,9 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <optional>
 #include <string>
 #include <utility>
@@ -32,6 +34,14 @@ inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
 /// folder (summary.json, timeseries.csv, logs/ or blackbox/ in it): --force never empties an
 /// arbitrary folder. Returns "" or what is wrong (exit 2 then).
 std::string prepare_output(const std::string& out, bool force);
+
+/// A text file's whole content ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream o;
+  o << in.rdbuf();
+  return o.str();
+}
 
 /// fork + exec of argv with stdout and stderr into log (stderr into a pipe instead, whose
 /// read end is returned in *stderr_pipe, when that is given). The child gets

@@ -76,12 +76,6 @@ std::string gp_quote(const std::string& s) {
   return o;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// summary.json of a run (an empty object when there is none or it does not parse: the
 /// figures then use their defaults).
@@ -436,7 +430,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     fs::remove(script);
     if (rc != 0) {
       std::cerr << "error: gnuplot failed on " << figs[i].file << " (" << (d / "plots.log").string() << "):\n"
-                << slurp(d / "plots.log");
+                << read_text(d / "plots.log");
       return 3;
     }
   }
@@ -453,7 +447,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     html << "<p>Made by <code>" << html_escape(made.value("program", "?")) << "</code> (" << html_escape(made.value("version", "?"))
          << ") on " << html_escape(made.value("host", "?")) << " at " << html_escape(made.value("start_utc", "?"))
          << ":<br><code>" << html_escape(made.value("command", "?")) << "</code></p>";
-  html << "<pre>" << html_escape(slurp(d / "summary.txt")) << "</pre><div class='grid'>";
+  html << "<pre>" << html_escape(read_text(d / "summary.txt")) << "</pre><div class='grid'>";
   for (const auto& f : figs)
     html << "<figure><img src='" << html_escape(f.file) << "' alt='" << html_escape(f.title) << "'><figcaption>"
          << html_escape(f.title) << "</figcaption></figure>";

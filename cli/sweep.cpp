@@ -129,12 +129,6 @@ std::string find_program(const std::string& name) {
   return name;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream o;
-  o << in.rdbuf();
-  return o.str();
-}
 
 /// Waits for a child for at most limit_s (0: no bound); on the bound or a stop request it
 /// is sent SIGTERM, then SIGKILL 5 s later. Its wait status, or -1 when it had to be stopped.
