@@ -180,8 +180,10 @@ std::string refusal_reason(const fs::path& logs) {
     std::ifstream in(e.path());
     for (std::string l; std::getline(in, l);) {
       if (l.find("refused:") == std::string::npos && l.find("is busy") == std::string::npos) continue;
-      const auto colon = l.find(": ");
-      return colon == std::string::npos ? l : l.substr(colon + 2);
+      std::string why = l.substr(l.find(": ") == std::string::npos ? 0 : l.find(": ") + 2);
+      for (const char* said : {"refused: ", "error: "})  // REFUSED says it already
+        if (why.rfind(said, 0) == 0) why = why.substr(std::strlen(said));
+      return why;
     }
   }
   return "a process was refused by the swarm (see " + logs.string() + ")";
@@ -273,6 +275,7 @@ std::string prepare_output(const std::string& out, bool force) {
 }
 
 int run_swarm(RunOptions o) {
+  const std::int64_t started_ns = wall_ns();
   const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const agent::Scenario& sc = *loaded;
@@ -339,6 +342,8 @@ int run_swarm(RunOptions o) {
   const fs::path out(o.out), logs = out / "logs";
   fs::create_directories(logs);
   sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
+  // and the run's start: of two runs started at once on one domain, the earlier flies whole.
+  setenv("SKEIN_RUN_STARTED_NS", std::to_string(started_ns).c_str(), 1);
   sp::set_log_name("skein run");
   sp::install_stop_handlers();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;

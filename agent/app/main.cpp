@@ -73,7 +73,7 @@ class Agent {
         o_(o),
         mode_(mode),
         pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
-        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id)}),
+        rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id), sp::run_started_ns()}),
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s),

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 namespace skein::dds {
 namespace {
@@ -37,6 +38,7 @@ Rendezvous::Rendezvous(const Participant& p, const Identity& me)
   self_.pid = static_cast<int32_t>(getpid());
   gethostname(self_.host, sizeof self_.host - 1);
   self_.started_ns = wall_ns();
+  self_.run_started_ns = me.run_started_ns;
   self_.scenario_hash = me.scenario_hash;
   self_.clock_mode = static_cast<uint8_t>(me.mode);
   dds_get_guid(p.get(), &own_participant_);
@@ -68,6 +70,7 @@ void Rendezvous::take_presence() {
     p.pid = s.pid;
     p.host = s.host;
     p.started_ns = s.started_ns;
+    p.run_started_ns = s.run_started_ns;
     p.hash = s.scenario_hash;
     p.mode = static_cast<ClockMode>(s.clock_mode);
     p.ready = s.ready;
@@ -102,11 +105,20 @@ dds_guid_t Rendezvous::owner(int id) {
   return p ? p->participant : dds_guid_t{};
 }
 
+bool Rendezvous::before_me(const Peer& p, std::uint64_t token) const {
+  // By its run's start, then its own, then the token: every process of a run started first
+  // is earlier than every process of one started after it, so of two runs started at once
+  // on one domain, one flies whole and the other is refused whole.
+  const auto key = [](std::int64_t run, std::int64_t own, std::uint64_t tok) {
+    return std::tuple(run ? run : own, own, tok);
+  };
+  return key(p.run_started_ns, p.started_ns, token) < key(self_.run_started_ns, self_.started_ns, self_.token);
+}
+
 std::string Rendezvous::poll() {
   take_presence();
   for (const auto& [token, p] : peers_) {
-    bool earlier = p.started_ns < self_.started_ns ||
-                         (p.started_ns == self_.started_ns && token < self_.token);
+    bool earlier = before_me(p, token);
     // Messages are only built for a conflict that refuses us or that is new.
     const auto who = [&p = p] { return describe(p.monitor, p.vehicle_id, p.pid, p.host); };
     if (mission_) earlier = false;  // flying: the incumbent wins, a later claim only warns
@@ -141,7 +153,7 @@ std::set<int> Rendezvous::present_vehicles() const {
 std::string Rendezvous::describe_peers() const {
   std::string out;
   for (const auto& [t, p] : peers_) {
-    if (!compatible(p) || p.started_ns >= self_.started_ns) continue;  // a later one is not the flight under way
+    if (!compatible(p) || !before_me(p, t)) continue;  // a later one is not the flight under way
     out += out.empty() ? "" : ", ";
     out += describe(p.monitor, p.vehicle_id, p.pid, p.host);
   }

@@ -168,7 +168,7 @@ class Monitor {
         o_(o),
         mode_(mode),
         pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
-        rv_(pp_, sd::Identity{true, -1, sc.hash, mode}),
+        rv_(pp_, sd::Identity{true, -1, sc.hash, mode, false, sp::run_started_ns()}),
         ids_([&] {
           std::vector<int> v;
           for (const auto& s : sc.vehicles) v.push_back(s.id);

@@ -27,6 +27,14 @@ std::string executable_dir() {
   return p.substr(0, p.find_last_of('/'));
 }
 
+std::int64_t run_started_ns() {
+  const char* v = std::getenv("SKEIN_RUN_STARTED_NS");
+  if (!v || !*v) return 0;
+  char* end = nullptr;
+  const long long ns = std::strtoll(v, &end, 10);
+  return *end == '\0' && ns > 0 ? ns : 0;
+}
+
 std::string use_default_dds_config() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
   std::string path = executable_dir() + "/cyclonedds-loopback.xml";

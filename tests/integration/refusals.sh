@@ -64,3 +64,31 @@ listed=$(sed -n 's/^outputs: .*(\(.*\))$/\1/p' "$WORK/busy3.out")
 for f in ${listed//,/ }; do [ -e "$WORK/busy3/$f" ] || fail "busy domain: outputs lists $f, which is not there"; done
 pass "busy domain: exit 2, REFUSED; $(cut -c1-110 <<< "$named")"
 kill -INT "$busy"; wait_for "$busy" 20 || true
+
+# Two runs started at the same moment on one domain: the run started first flies whole and
+# the other is refused whole, saying only why (the rule of who is earlier compares the
+# runs' starts before the processes').
+d=$(skein_domain 9)
+sed -e 's/^duration_s: .*/duration_s: 20/' -e '/max_waypoint_miss_m/d' "$s" > "$WORK/short.yaml"
+"$BIN/skein" run "$WORK/short.yaml" --mode realtime --speed 4 --domain $d --out "$WORK/twin1" -q > "$WORK/twin1.out" 2>&1 &
+t1=$!
+"$BIN/skein" run "$WORK/short.yaml" --mode realtime --speed 4 --domain $d --out "$WORK/twin2" -q > "$WORK/twin2.out" 2>&1 &
+t2=$!
+PIDS+=($t1 $t2)
+set +e
+wait_for $t1 90; r1=$?
+wait_for $t2 90; r2=$?
+set -e
+flew=0 refused=0
+for i in 1 2; do
+  r=$([ $i = 1 ] && echo $r1 || echo $r2)
+  if [ "$r" = 2 ]; then
+    refused=$((refused + 1))
+    grep -q "REFUSED: " "$WORK/twin$i.out" || fail "twins: run $i refused without saying why: $(cat "$WORK/twin$i.out")"
+    ! grep -q "FAIL\|= null" "$WORK/twin$i.out" || fail "twins: the refused run $i printed a verdict"
+  elif [ "$r" -le 1 ]; then
+    flew=$((flew + 1))
+  fi
+done
+[ $flew = 1 ] && [ $refused = 1 ] || fail "twins: $flew flew and $refused were refused (exits $r1, $r2): $(cat "$WORK"/twin*.out)"
+pass "two runs started at once on one domain: one flew, one was refused with its reason"

@@ -22,6 +22,7 @@ struct Identity {
   std::uint64_t scenario_hash = 0;
   ClockMode mode = ClockMode::Lockstep;
   bool commands = false;  // may publish the mission and the stop (the leader, or any heir)
+  std::int64_t run_started_ns = 0;  // its skein run's start (process::run_started_ns), 0 by hand
 };
 
 struct Mission {
@@ -80,6 +81,7 @@ class Rendezvous {
     std::int64_t pid = 0;
     std::string host;
     std::int64_t started_ns = 0;
+    std::int64_t run_started_ns = 0;
     std::uint64_t hash = 0;
     ClockMode mode = ClockMode::Lockstep;
     bool ready = false;
@@ -92,6 +94,8 @@ class Rendezvous {
     dds_guid_t participant;  // of the command's writer
   };
   void take_presence();
+  /// Whether the peer (of that Presence token) started before this process (poll()).
+  bool before_me(const Peer& p, std::uint64_t token) const;
   const Peer* incumbent(int id) const;
   void refuse_command(const Command& c, const std::string& why);
   bool compatible(const Peer& p) const { return p.hash == me_.scenario_hash && p.mode == me_.mode; }

@@ -24,6 +24,11 @@ std::string executable_dir();
 /// then in the source tree. Returns the configuration in use.
 std::string use_default_dds_config();
 
+/// The run this process belongs to, for the rendezvous's rule of who is earlier: the wall
+/// clock (ns) at which `skein run` started, which it gives its children in
+/// SKEIN_RUN_STARTED_NS; 0 for a process started by hand (its own start then counts).
+std::int64_t run_started_ns();
+
 /// Lockstep is a throughput mode: this process and the threads it starts from now on
 /// (Cyclone's among them, so call it before the first DDS entity) run under SCHED_BATCH,
 /// which a woken thread does not preempt. A lockstep step is a burst of sends, each of
