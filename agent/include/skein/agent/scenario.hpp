@@ -64,8 +64,8 @@ struct ControllerParams {
   bool heading_from_velocity = false;
   bool trajectory_references = false;  // reference_mode: trajectory (formation_reference.hpp)
   // Account for the age of other vehicles' samples: propagate their positions by velocity
-  // over the age before avoidance judges them, and judge ages beyond the delay the
-  // scenario's network is known to add (docs/network.md). false: take samples as they are.
+  // over the age before avoidance judges them, and judge ages beyond the latency each link
+  // is measured to have (link.hpp, docs/network.md). false: take samples as they are.
   bool delay_compensation = true;
   double reference_timeout_s = 0.2;  // older leader reference: extrapolate its horizon
   double hover_timeout_s = 2.0;      // older still (or none): hover in place
