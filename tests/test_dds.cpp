@@ -158,6 +158,19 @@ TEST_F(Dds, RendezvousRefusesTheLaterDuplicateAndForeignScenario) {
   EXPECT_EQ(first.present_vehicles(), (std::set<int>{1}));
 }
 
+TEST_F(Dds, RendezvousTellsAVehicleThatLeftFromOneNeverSeen) {
+  dds::Participant pp(kDomain), other(kDomain);
+  dds::Rendezvous stays(pp, dds::Identity{false, 1, 0xabc, dds::ClockMode::Realtime});
+  stays.announce(false);
+  {
+    dds::Rendezvous goes(other, dds::Identity{false, 2, 0xabc, dds::ClockMode::Realtime});
+    goes.announce(false);
+    ASSERT_TRUE(eventually([&] { return stays.poll().empty() && stays.present_vehicles().count(2) > 0; }));
+  }
+  ASSERT_TRUE(eventually([&] { return stays.poll().empty() && stays.present_vehicles().count(2) == 0; }));
+  EXPECT_EQ(stays.departed_vehicles(), (std::set<int>{2}));  // heard, then gone; 3 was never seen
+}
+
 // A Writer holds the instance it writes (issue 15). Cyclone 0.10 frees the key-map entry
 // of an unheld instance after each write of a writer that keeps no history (realtime
 // states: best-effort, volatile), which wakes its gc thread every time. The oracle is

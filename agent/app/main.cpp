@@ -222,14 +222,14 @@ class Agent {
       for (const std::string& w : rv_.take_warnings()) sp::log("%s", w.c_str());
       if (now > deadline) {
         std::set<int> missing, unready;
-        const auto present = rv_.present_vehicles(), ready = rv_.ready_vehicles();
+        const auto present = rv_.present_vehicles(), ready = rv_.ready_vehicles(), left = rv_.departed_vehicles();
         for (int i : all) {
-          if (!present.count(i)) missing.insert(i);
-          else if (!ready.count(i)) unready.insert(i);
+          if (!present.count(i) && !left.count(i)) missing.insert(i);
+          else if (present.count(i) && !ready.count(i)) unready.insert(i);
         }
-        sp::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], present but "
-                "not ready [%s], monitors ready %d of %d",
-                o_.presence_timeout_s, join(missing).c_str(), join(unready).c_str(),
+        sp::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], left (their process ended) "
+                "[%s], present but not ready [%s], monitors ready %d of %d",
+                o_.presence_timeout_s, join(missing).c_str(), join(left).c_str(), join(unready).c_str(),
                 rv_.ready_monitors(), o_.wait_monitors);
         return sp::kExitError;
       }

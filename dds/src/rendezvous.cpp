@@ -60,7 +60,11 @@ void Rendezvous::announce(bool ready) {
 void Rendezvous::take_presence() {
   presence_reader_.take([&](const skein_msg_Presence& s, const dds_sample_info_t& info) {
     if (!info.valid_data) {
-      if (info.instance_state != DDS_IST_ALIVE) peers_.erase(s.token);
+      if (info.instance_state != DDS_IST_ALIVE) {
+        const auto it = peers_.find(s.token);
+        if (it != peers_.end() && !it->second.monitor && compatible(it->second)) departed_.insert(it->second.vehicle_id);
+        peers_.erase(s.token);
+      }
       return;
     }
     if (s.token == self_.token) return;
@@ -147,6 +151,14 @@ std::set<int> Rendezvous::present_vehicles() const {
   if (!me_.monitor) out.insert(me_.vehicle_id);
   for (const auto& [t, p] : peers_)
     if (!p.monitor && compatible(p)) out.insert(p.vehicle_id);
+  return out;
+}
+
+std::set<int> Rendezvous::departed_vehicles() const {
+  std::set<int> out;
+  const std::set<int> present = present_vehicles();
+  for (int id : departed_)
+    if (!present.count(id)) out.insert(id);
   return out;
 }
 

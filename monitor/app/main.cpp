@@ -259,12 +259,14 @@ class Monitor {
         return 0;
       }
       if (sd::wall_ns() > deadline) {
-        std::string missing;
-        const auto present = rv_.present_vehicles();
-        for (int id : ids_)
-          if (!present.count(id)) missing += (missing.empty() ? "" : ",") + std::to_string(id);
-        sp::log("timed out after %.1f s waiting for the mission; missing vehicles [%s]",
-                o_.presence_timeout_s, missing.c_str());
+        std::string missing, left;
+        const auto present = rv_.present_vehicles(), departed = rv_.departed_vehicles();
+        for (int id : ids_) {
+          std::string& list = departed.count(id) ? left : missing;
+          if (!present.count(id)) list += (list.empty() ? "" : ",") + std::to_string(id);
+        }
+        sp::log("timed out after %.1f s waiting for the mission; missing vehicles [%s], left (their process ended) [%s]",
+                o_.presence_timeout_s, missing.c_str(), left.c_str());
         return sp::kExitError;
       }
       usleep(10000);

@@ -50,6 +50,8 @@ class Rendezvous {
   std::string poll();
   std::set<int> ready_vehicles() const;
   std::set<int> present_vehicles() const;
+  /// Vehicles that were present and have left (their process ended), none present now.
+  std::set<int> departed_vehicles() const;
   int ready_monitors() const;
   /// The processes of this scenario seen so far that started before this one (the flight
   /// it met, not the processes started with it): "vehicle 0 (pid 123 on host), ...".
@@ -107,6 +109,7 @@ class Rendezvous {
   Reader<skein_msg_MissionCommand> mission_reader_;
   skein_msg_Presence self_{};
   std::map<std::uint64_t, Peer> peers_;
+  std::set<int> departed_;  // vehicle ids whose process was heard and has ended
   std::uint64_t heard_ = 0;
   std::set<std::uint64_t> warned_;
   std::vector<std::string> warnings_;
