@@ -35,6 +35,9 @@ inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
 /// arbitrary folder. Returns "" or what is wrong (exit 2 then).
 std::string prepare_output(const std::string& out, bool force);
 
+/// A child's wait status in words: "exited with status 2", "killed by signal Killed".
+std::string describe_status(int status);
+
 /// A text file's whole content ("" when it cannot be read).
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);

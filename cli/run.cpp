@@ -158,11 +158,6 @@ std::int64_t mission_epoch(const fs::path& log) {
   return 0;
 }
 
-std::string describe_status(int status) {
-  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-  return "ended";
-}
 
 void print_tail(const fs::path& log, int lines) {
   std::ifstream in(log);
@@ -255,6 +250,12 @@ pid_t spawn(const std::vector<std::string>& argv, const std::filesystem::path& l
     *stderr_pipe = p[0];
   }
   return pid;
+}
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "ended";
 }
 
 std::string prepare_output(const std::string& out, bool force) {

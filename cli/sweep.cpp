@@ -108,12 +108,6 @@ std::string row(const Run& r, double burst, bool pass, const std::vector<double>
   return o.str();
 }
 
-std::string describe(int status) {
-  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
-  return "ended";
-}
-
 /// Runs argv (no shell) to completion with its output into log; its exit status, or -1.
 int run_to_end(const std::vector<std::string>& argv, const fs::path& log) {
   const pid_t pid = spawn(argv, log);
@@ -185,7 +179,7 @@ std::string fly_wire(const Wire& w, const std::string& scenario, double duration
   waitpid(line, &line_status, 0);
   if (status < 0) return *stopped ? "stopped" : "the run did not end within the flight plus 120 s (run.log)";
   if (!WIFEXITED(status) || WEXITSTATUS(status) > 1)
-    return "skein run " + describe(status) + " (" + (out / "run.log").string() + ")";
+    return "skein run " + describe_status(status) + " (" + (out / "run.log").string() + ")";
   const std::string log = read_text(out / "netem.log");
   long long packets = 0, dropped = 0;
   const auto at = log.find("done: ");
@@ -228,7 +222,10 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
   };
   // One data block per (axis, slice): x, then median and worst per metric.
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,700 noenhanced\nset datafile separator ','\nset grid\nset key below\n";
+  // One curve per slice can be many: the legend goes beside the plot, one entry per slice
+  // (its median, solid; its worst over seeds, dashed in the same colour, has no entry).
+  gp << "set terminal pngcairo size 1200,700 noenhanced\nset datafile separator ','\nset grid\n"
+        "set key outside right top font ',9'\n";
   std::vector<std::string> pngs;
   for (const char* axis : {"delay", "loss"}) {
     const bool by_delay = std::string(axis) == "delay";
@@ -271,7 +268,7 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
       pngs.push_back(png);
       gp << "set output '" << (dir / png).string() << "'\n";
       gp << "set title '" << m.label << " against " << (by_delay ? "one-way delay" : "loss rate") << " ("
-         << sc.name << ")'\n";
+         << sc.name << "; solid: median, dashed: worst over seeds)'\n";
       gp << "set xlabel '" << (by_delay ? "delay (ms)" : "loss (fraction of samples)") << "'\nset ylabel '" << m.label << "'\n";
       const bool logy = std::string(m.column) != "min_separation_m" && std::string(m.column) != "hover_s";
       gp << (logy ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% g'\n");
@@ -279,9 +276,8 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
       for (size_t b = 0; b < names.size(); ++b) {
         const int cm = 2 + 2 * static_cast<int>(mi), cw = cm + 1;
         gp << (b ? ", " : "") << "'" << dat.string() << "' index " << b << " using 1:" << cm
-           << " with linespoints lw 2 lc " << b + 1 << " title '" << names[b] << ": median', '" << dat.string()
-           << "' index " << b << " using 1:" << cw << " with linespoints dt 2 lc " << b + 1 << " title '"
-           << names[b] << ": worst'";
+           << " with linespoints lw 2 lc " << b + 1 << " title '" << names[b] << "', '" << dat.string()
+           << "' index " << b << " using 1:" << cw << " with linespoints dt 2 lc " << b + 1 << " notitle";
       }
       if (std::isfinite(m.criterion)) gp << ", " << m.criterion << " with lines lc rgb 'red' dt 3 title 'criterion'";
       gp << "\n";

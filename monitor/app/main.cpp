@@ -633,6 +633,13 @@ int main(int argc, char** argv) {
   sp::install_stop_handlers();
   sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s, %s", sc.name.c_str(), sc.hash,
           o.domain, uri.c_str(), o.out.c_str(), o.security.empty() ? "no DDS Security" : "DDS Security as monitor");
+  // Stopped before recording: it leaves nothing behind (the files hold only their headers).
+  auto discard_outputs = [&] {
+    csv.close();
+    link.close();
+    fs::remove(fs::path(o.out) / "timeseries.csv", ec);
+    fs::remove(fs::path(o.out) / "link.csv", ec);
+  };
   return sp::run_guarded([&] {
     std::optional<LiveView> live;
     if (!o.http.empty()) {
@@ -649,10 +656,7 @@ int main(int argc, char** argv) {
       if (!live->listening()) {  // refused before recording: it leaves nothing behind
         sp::log("error: --http: cannot listen on %s:%ld: the port is in use (another monitor's live view?); choose "
                 "another --http port", host.c_str(), port);
-        csv.close();
-        link.close();
-        fs::remove(fs::path(o.out) / "timeseries.csv", ec);
-        fs::remove(fs::path(o.out) / "link.csv", ec);
+        discard_outputs();
         return sp::kExitBadInput;
       }
       sp::log("live view: http://%s:%ld/", host.c_str(), port);
@@ -660,12 +664,7 @@ int main(int argc, char** argv) {
     Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link,
               live ? &*live : nullptr);
     const int rc = m.run();
-    if (rc != 0 && !m.started()) {  // refused, or timed out, before recording: it leaves nothing behind
-      csv.close();
-      link.close();
-      fs::remove(fs::path(o.out) / "timeseries.csv", ec);
-      fs::remove(fs::path(o.out) / "link.csv", ec);
-    }
+    if (rc != 0 && !m.started()) discard_outputs();  // refused, or timed out, before recording
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
     skein::monitor::Summary s = m.summary();
     s.run = sp::provenance("skein-monitor", argc, argv);
