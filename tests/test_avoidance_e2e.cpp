@@ -1,9 +1,10 @@
-// The avoidance scenarios (scenarios/avoidance/), each flown in `skein sim` with and
-// without the strategy: without it the crossing followers come closer than the safe
-// radius (the case is a real threat); with it the minimum separation stays at or above
-// the safe radius, both reach their new slots, the formation error is back at its
-// level-flight ceiling (steady-state criterion, 5 s after the swap) and the summary counts
-// the activations.
+// The avoidance scenarios (scenarios/avoidance/), each flown in `skein sim` three ways:
+// with neither the line-of-sight strategy nor the safety filter the crossing followers
+// come closer than the safe radius (the case is a real threat); with the filter alone,
+// and with both, the minimum separation stays at or above the safe radius; with both,
+// every mover reaches its new slot, the formation error is back at its level-flight
+// ceiling (steady-state criterion, 5 s after the swap) and the summary counts the
+// activations.
 #include <gtest/gtest.h>
 
 #include "skein/config/loader.hpp"
@@ -18,12 +19,14 @@ struct Case {
 };
 class AvoidanceCase : public ::testing::TestWithParam<Case> {};
 
-monitor::Summary fly(const std::string& file) {
-  return sim::run(config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + file), nullptr);
+monitor::Summary fly(const std::string& file, bool filter_only = false) {
+  agent::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + file);
+  if (filter_only) sc.safety.enabled = true;
+  return sim::run(sc, nullptr);
 }
 }  // namespace
 
-TEST_P(AvoidanceCase, WithoutItTheyCollideWithItTheyKeepTheSafeRadius) {
+TEST_P(AvoidanceCase, WithoutProtectionTheyCollideWithTheFilterOrBothTheyKeepTheSafeRadius) {
   const Case c = GetParam();
   const agent::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + c.file + ".yaml");
   const double safe = sc.avoidance.safe_radius_m;
@@ -32,6 +35,13 @@ TEST_P(AvoidanceCase, WithoutItTheyCollideWithItTheyKeepTheSafeRadius) {
   const monitor::Summary off = fly(std::string(c.file) + "_off.yaml");
   EXPECT_LT(off.min_separation_m, safe) << "without avoidance the case must be a real threat";
   for (const auto& a : off.avoidance) EXPECT_EQ(a.activations, 0);
+  for (const auto& f : off.safety) EXPECT_EQ(f.active_s, 0.0);
+
+  const monitor::Summary filtered = fly(std::string(c.file) + "_off.yaml", true);
+  EXPECT_GE(filtered.min_separation_m, safe) << "the safety filter alone keeps the safe radius";
+  double active_s = 0.0;
+  for (const auto& f : filtered.safety) active_s += f.active_s;
+  EXPECT_GT(active_s, 0.0) << "and it acted to do so";
 
   const monitor::Summary on = fly(std::string(c.file) + ".yaml");
   EXPECT_GE(on.min_separation_m, safe);

@@ -90,6 +90,7 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   references.slots.reserve(sc.vehicles.size());
   references.offsets.reserve(sc.vehicles.size());
   watched.reserve(sc.vehicles.size());
+  neighbours.reserve(sc.vehicles.size());
   heard.reserve(sc.vehicles.size() + 1);
   fresh.states.reserve(sc.vehicles.size());
 }
@@ -103,7 +104,8 @@ FormationController::FormationController(const Scenario& sc)
       path_(sc.path),
       altitude_(sc.altitude),
       schedule_(sc.schedule()),
-      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)) {}
+      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)),
+      safety_(sc.safety, sc.safety_bounds()) {}
 
 void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
@@ -214,6 +216,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     st->dodge_m += st->dodge_mps * dt;
   }
   const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
+  if (sc_.safety.enabled) observe_neighbours(k, own, st, ws);
   VehicleStateMsg& msg = out->state;
   if (st->role == Role::Leader) {
     lead(k, x, d, st, ws, out);
@@ -244,6 +247,8 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.accel_z_cmd_mps2 = cmd.accel_z_mps2;
   msg.avoiding_id = out->avoidance.against;
   msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
+  msg.safety = sc_.safety.enabled ? out->safety.state : SafetyState::Off;
+  msg.safety_accel_mps2 = out->safety.change_mps2;
   st->mode = msg.mode;
   st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();
@@ -277,6 +282,51 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
   st->slots.clear();
   for (size_t r = 0; r < rows.size(); ++r) st->slots.emplace_back(rows[r], slots[static_cast<size_t>(col[r])]);
   ++st->slot_version;
+}
+
+namespace {
+/// The world acceleration of a thrust along the tilt (tau_x, tau_y, 1) that climbs at a_z
+/// (attitude.hpp: a_xy = (g + a_z) tau).
+Eigen::Vector3d thrust_accel(const Eigen::Vector2d& tilt, double a_z, double g) {
+  return Eigen::Vector3d((g + a_z) * tilt.x(), (g + a_z) * tilt.y(), a_z);
+}
+}  // namespace
+
+void FormationController::observe_neighbours(std::int64_t k, const Estimate& own, ControllerState* st,
+                                             ControllerWorkspace* ws) const {
+  const double g = sc_.vehicle.gravity_mps2, dt = sc_.control_dt_s;
+  const Eigen::Vector3d drag = sc_.vehicle.linear_drag_kgps / sc_.vehicle.mass_kg;
+  auto priority = [](int id, Role r) { return r == Role::Leader ? -1 : id; };
+  const plant::QuadrotorState& x = own.x;
+  SafetySelf& self = ws->self;
+  self.id = st->id;
+  self.priority = priority(st->id, st->role);
+  self.p_W = x.p_W;
+  self.v_W = x.v_W;
+  // What it flies: the thrust of its present tilt and last vertical command, the drag, and
+  // the estimated disturbance (which the other vehicles nearby are taken to share).
+  self.offset_W = own.accel_disturbance_W - drag.cwiseProduct(x.v_W);
+  self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
+  ws->neighbours.clear();
+  for (const VehicleStateMsg& h : st->heard) {
+    if (h.vehicle_id == st->id) continue;
+    const double age_s = static_cast<double>(k - h.step) * dt;
+    SafetyNeighbour n;
+    n.id = h.vehicle_id;
+    n.priority = priority(h.vehicle_id, h.role);
+    n.p_W = h.p_W;
+    n.v_W = h.v_W;
+    const Eigen::Matrix3d R = plant::quaternion_from_euler(plant::Euler{h.euler_rad(0), h.euler_rad(1), h.euler_rad(2)})
+                                  .toRotationMatrix();
+    const Eigen::Vector3d b3 = R.col(2);
+    n.a_W = thrust_accel(Eigen::Vector2d(b3.x() / b3.z(), b3.y() / b3.z()), h.accel_z_cmd_mps2, g) +
+            own.accel_disturbance_W - drag.cwiseProduct(h.v_W);
+    n.age_s = age_s;
+    // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
+    n.cooperative = h.safety != SafetyState::Off &&
+                    age_s <= sc_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
+    ws->neighbours.push_back(n);
+  }
 }
 
 double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {
@@ -507,8 +557,21 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
   // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
   // the tilt limit; the MPC keeps its own command sequence in tilt_cmd.
   const AvoidanceCommand& av = out->avoidance;
-  const Eigen::Vector2d tilt_out =
+  Eigen::Vector2d tilt_out =
       av.threats > 0 ? limit_tilt(st->tilt_cmd + ff + av.accel_mps2 / g, limit) : Eigen::Vector2d(st->tilt_cmd + ff);
+  out->safety = SafetyOutcome{};
+  if (sc_.safety.enabled) {
+    const Eigen::Vector3d u_hat = thrust_accel(tilt_out, cmd.accel_z_mps2, g);
+    out->safety = safety_.filter(ws->self, u_hat, ws->neighbours, &st->safety);
+    if (out->safety.state != SafetyState::Idle) {
+      const Eigen::Vector3d& u = out->safety.accel_mps2;
+      cmd.accel_z_mps2 = u.z();
+      const Eigen::Vector2d tilt_safe = limit_tilt(u.head<2>() / std::max(g + u.z(), 0.1 * g), limit);
+      st->tilt_cmd += tilt_safe - tilt_out;  // the MPC continues from what is flown
+      tilt_out = tilt_safe;
+    }
+  }
+  st->accel_z_cmd_mps2 = cmd.accel_z_mps2;
   cmd.attitude = tilt_to_attitude(tilt_out, st->yaw_hold_rad);
 }
 

@@ -15,12 +15,22 @@ const char* to_string(Mode m) {
   return "unknown";
 }
 
+const char* to_string(SafetyState s) {
+  switch (s) {
+    case SafetyState::Off: return "off";
+    case SafetyState::Idle: return "idle";
+    case SafetyState::Active: return "active";
+    case SafetyState::Fallback: return "fallback";
+  }
+  return "unknown";
+}
+
 bool all_finite(const VehicleStateMsg& m) {
   return std::isfinite(m.t_s) && m.p_W.allFinite() && m.v_W.allFinite() && m.euler_rad.allFinite() &&
          m.w_B.allFinite() && std::isfinite(m.thrust_N) && m.attitude_cmd_rad.allFinite() &&
          std::isfinite(m.accel_z_cmd_mps2) && m.formation_error_m.allFinite() && std::isfinite(m.max_lateness_ms) &&
          m.avoid_accel_mps2.allFinite() && m.consensus_m.allFinite() && m.truth_p_W.allFinite() && m.truth_v_W.allFinite() &&
-         std::isfinite(m.link_latency_s);
+         std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite();
 }
 
 void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const {

@@ -45,6 +45,8 @@ void visit(M& m, F&& f) {
   f("avoiding_id", m.avoiding_id);
   vec("avoid_a", "_mps2", m.avoid_accel_mps2);
   vec("consensus_", "_m", m.consensus_m);
+  f("safety", m.safety);
+  vec("safety_a", "_mps2", m.safety_accel_mps2);
   vec("truth_", "_m", m.truth_p_W);
   vec("truth_v", "_mps", m.truth_v_W);
 }
@@ -60,6 +62,7 @@ void put(std::string* s, std::uint32_t v) { *s += std::to_string(v); }
 void put(std::string* s, bool v) { *s += v ? '1' : '0'; }
 void put(std::string* s, Role v) { *s += to_string(v); }
 void put(std::string* s, Mode v) { *s += to_string(v); }
+void put(std::string* s, SafetyState v) { *s += to_string(v); }
 
 bool get(const std::string& c, double* v) {
   char* end = nullptr;
@@ -94,6 +97,14 @@ bool get(const std::string& c, Role* v) {
 }
 bool get(const std::string& c, Mode* v) {
   for (Mode m : {Mode::Tracking, Mode::Extrapolating, Mode::Hover})
+    if (c == to_string(m)) {
+      *v = m;
+      return true;
+    }
+  return false;
+}
+bool get(const std::string& c, SafetyState* v) {
+  for (SafetyState m : {SafetyState::Off, SafetyState::Idle, SafetyState::Active, SafetyState::Fallback})
     if (c == to_string(m)) {
       *v = m;
       return true;

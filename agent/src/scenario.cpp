@@ -82,9 +82,22 @@ bool Scenario::may_follow(int id) const {
   return spec(id).role == Role::Follower || (controller.election && vehicles.size() > 1);
 }
 
+SafetyBounds Scenario::safety_bounds() const {
+  // One bound on every axis: the tilt limit's horizontal acceleration, or less where the
+  // thrust range (attitude.hpp clamps it to [0.1, 0.95] of its extremes) cannot climb or
+  // descend that hard at full tilt.
+  const double g = vehicle.gravity_mps2, tilt = controller.attitude.tilt_limit_rad, m = vehicle.mass_kg;
+  const double climb = 0.95 * vehicle.max_thrust_N() * std::cos(tilt) / m - g, descend = g - 0.1 * g;
+  SafetyBounds b;
+  b.accel_mps2 = std::max(0.0, std::min({g * std::tan(tilt), climb, descend}));
+  b.lag_s = controller.attitude.tilt_kd_per_s / controller.attitude.tilt_kp_per_s2;  // 2 zeta / omega_n
+  b.period_s = control_dt_s;
+  return b;
+}
+
 std::vector<int> Scenario::state_inputs(int id) const {
   std::vector<int> out;
-  if (avoidance.enabled || controller.election) {  // every vehicle watches every other one
+  if (avoidance.enabled || safety.enabled || controller.election) {  // every vehicle watches every other one
     for (const VehicleSpec& v : vehicles)
       if (v.id != id) out.push_back(v.id);
     std::sort(out.begin(), out.end());
@@ -215,6 +228,7 @@ void Scenario::validate() const {
   }
   controller.validate();
   avoidance.validate();
+  safety.validate();
   vehicle.validate();
   network.validate(control_dt_s);
   for (size_t i = 0; i < network.links.size(); ++i)

@@ -631,6 +631,21 @@ void parse_avoidance(Map& root, agent::Scenario* sc) {
   a.opt("blind_after_s", &p.blind_after_s);
 }
 
+void parse_safety(Map& root, agent::Scenario* sc) {
+  if (!root.has("safety")) return;
+  Map a(root.ctx(), root.node("safety"), "safety");
+  agent::SafetyParams& p = sc->safety;
+  a.opt("enabled", &p.enabled);
+  a.opt("radius_m", &p.radius_m);
+  a.opt("buffer_m", &p.buffer_m);
+  a.opt("brake_fraction", &p.brake_fraction);
+  a.opt("gamma_per_s", &p.gamma_per_s);
+  a.opt("max_age_s", &p.max_age_s);
+  a.opt("range_m", &p.range_m);
+  a.opt("vertical_escape", &p.vertical_escape);
+  a.opt("layer_m", &p.layer_m);
+}
+
 void parse_criteria(Map& root, agent::Scenario* sc) {
   if (!root.has("criteria")) return;
   Map c(root.ctx(), root.node("criteria"), "criteria");
@@ -728,6 +743,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_network(root, &sc);
     parse_faults(root, &sc);
     parse_avoidance(root, &sc);
+    parse_safety(root, &sc);
     parse_criteria(root, &sc);
   }
   // The checks across keys judge the values as written: after a value was read on as the

@@ -78,6 +78,8 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->avoiding_id = m.avoiding_id;
   w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
   w->consensus_W_m = skein_msg_Vec3{m.consensus_m.x(), m.consensus_m.y(), 0.0};
+  w->safety = static_cast<uint8_t>(m.safety);
+  w->safety_accel_W_mps2 = v3(m.safety_accel_mps2);
   w->truth_p_W_m = v3(m.truth_p_W);
   w->truth_v_W_mps = v3(m.truth_v_W);
 }
@@ -87,11 +89,12 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   if (w.step < 0) return "negative step";
   if (w.role > 1) return "unknown role";
   if (w.mode > 2) return "unknown mode";
+  if (w.safety > 3) return "unknown safety state";
   if (w.avoiding_id < -1 || w.avoiding_id > 999) return "avoiding_id outside [-1, 999]";
   if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
                                   &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
-                                  &w.consensus_W_m, &w.truth_p_W_m, &w.truth_v_W_mps})
+                                  &w.consensus_W_m, &w.safety_accel_W_mps2, &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
@@ -123,6 +126,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->avoiding_id = w.avoiding_id;
   m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
   m->consensus_m = Eigen::Vector2d(w.consensus_W_m.x, w.consensus_W_m.y);
+  m->safety = static_cast<agent::SafetyState>(w.safety);
+  m->safety_accel_mps2 = v3(w.safety_accel_W_mps2);
   return {};
 }
 

@@ -24,7 +24,7 @@ const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
                               "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term",
-                              "consensus_x_m", "consensus_y_m", "link_latency_s"};
+                              "consensus_x_m", "consensus_y_m", "link_latency_s", "safety", "safety_change_mps2"};
 
 }  // namespace
 
@@ -50,6 +50,7 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   avoiding_.assign(ids_.size(), false);
   for (int id : ids_) running_.avoidance.push_back(AvoidanceMetrics{id, 0, 0.0});
   for (int id : ids_) running_.estimation.push_back(EstimationMetrics{id, 0.0, 0.0});
+  for (int id : ids_) running_.safety.push_back(SafetyMetrics{id});
   est_sum2_.assign(ids_.size(), 0.0);
   est_n_.assign(ids_.size(), 0);
   const size_t nf = followers_.size();
@@ -182,6 +183,8 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(row, s.consensus_m.x());
       put(row, s.consensus_m.y());
       put(row, s.link_latency_s);
+      row << ',' << agent::to_string(s.safety);
+      put(row, s.safety_accel_mps2.norm());
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
@@ -190,6 +193,15 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const bool now = it != by_id.end() && it->second->avoiding_id >= 0;
     if (now && !avoiding_[i]) ++running_.avoidance[i].activations;
     if (now) running_.avoidance[i].time_s += sc_.control_dt_s;
+    if (it != by_id.end() && (it->second->safety == agent::SafetyState::Active ||
+                              it->second->safety == agent::SafetyState::Fallback)) {
+      SafetyMetrics& f = running_.safety[i];
+      const double change = it->second->safety_accel_mps2.norm();
+      f.active_s += sc_.control_dt_s;
+      if (it->second->safety == agent::SafetyState::Fallback) f.fallback_s += sc_.control_dt_s;
+      f.mean_change_mps2 += change;  // a sum until finish()
+      f.max_change_mps2 = std::max(f.max_change_mps2, change);
+    }
     if (it != by_id.end()) {
       avoiding_[i] = now;
       const double e = (it->second->p_W - it->second->truth_p_W).norm();
@@ -296,6 +308,10 @@ Summary FlightRecorder::finish() const {
   s.avoidance_enabled = sc_.avoidance.enabled;
   s.safe_radius_m = sc_.avoidance.safe_radius_m;
   s.caution_radius_m = sc_.avoidance.caution_radius_m;
+  s.safety_enabled = sc_.safety.enabled;
+  s.safety_radius_m = sc_.safety.radius_m;
+  for (SafetyMetrics& f : s.safety)
+    f.mean_change_mps2 = f.active_s > 0 ? f.mean_change_mps2 * sc_.control_dt_s / f.active_s : 0.0;
   s.hash = sc_.hash;
   s.steps = rows_;
   s.duration_s = rows_ > 0 ? static_cast<double>(rows_ - 1) * sc_.control_dt_s : 0.0;
@@ -413,6 +429,10 @@ nlohmann::json Summary::to_json() const {
                    {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}});
   json av = json::array();
   for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
+  json saf = json::array();
+  for (const auto& f : safety)
+    saf.push_back({{"id", f.id}, {"active_s", json_value(f.active_s)}, {"fallback_s", json_value(f.fallback_s)},
+                   {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)}});
   json faults = json::array();
   for (const auto& v : vehicles_lost) faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}});
   for (const auto& r : rejoins)
@@ -457,7 +477,8 @@ nlohmann::json Summary::to_json() const {
          {{"enabled", avoidance_enabled},
           {"safe_radius_m", json_value(safe_radius_m)},
           {"caution_radius_m", json_value(caution_radius_m)},
-          {"vehicles", av}}}}}};
+          {"vehicles", av}}},
+        {"safety", {{"enabled", safety_enabled}, {"radius_m", json_value(safety_radius_m)}, {"vehicles", saf}}}}}};
   if (!link.is_null()) out["link"] = link;
   if (!run.is_null()) out["run"] = run;
   return out;
@@ -485,6 +506,11 @@ std::string Summary::to_text() const {
   for (const auto& a : avoidance)
     if (a.activations > 0)
       o << "  vehicle " << a.id << " avoided " << a.activations << " time(s), " << json_number(a.time_s) << " s in all\n";
+  for (const auto& f : safety)
+    if (f.active_s > 0)
+      o << "  vehicle " << f.id << "'s safety filter changed its command for " << json_number(f.active_s) << " s (mean "
+        << json_number(f.mean_change_mps2) << ", max " << json_number(f.max_change_mps2) << " m/s^2"
+        << (f.fallback_s > 0 ? ", infeasible for " + json_number(f.fallback_s) + " s" : std::string()) << ")\n";
   return o.str();
 }
 

@@ -1,5 +1,5 @@
 name: avoid_crossing_off
-description: Followers 1 and 2 change slots along paths that cross at 90 degrees behind the leader, at the same moment, in level flight; collision avoidance off (the threat).
+description: Followers 1 and 2 change slots along paths that cross at 90 degrees behind the leader, at the same moment, in level flight; collision avoidance and the safety filter off (the threat).
 duration_s: 60
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -17,6 +17,7 @@ path:
   cruise_speed_mps: 2.0
   start_s: 2
 avoidance: {enabled: false}
+safety: {enabled: false}
 criteria:
   min_separation_m: 1.0
   steady_rms_formation_error_m: 0.01

@@ -1,5 +1,5 @@
 name: avoid_four_swap_off
-description: Four followers on a square behind the leader all move to the opposite corner at once, through the centre; collision avoidance off (the threat).
+description: Four followers on a square behind the leader all move to the opposite corner at once, through the centre; collision avoidance and the safety filter off (the threat).
 duration_s: 60
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -19,6 +19,7 @@ path:
   cruise_speed_mps: 2.0
   start_s: 2
 avoidance: {enabled: false}
+safety: {enabled: false}
 criteria:
   min_separation_m: 1.0
   steady_rms_formation_error_m: 0.01

@@ -35,7 +35,9 @@
 //              caution radius, not holding a distant slot, last heard more than
 //              avoidance.blind_after_s ago); + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
 //   both:      ff = -d_xy / g (the estimated disturbance), tilt = limit(tilt + du + ff) - ff,
-//              tilt_out = limit(tilt + ff + a_avoid / g) -> roll, pitch; a_z = LQT - d_z.
+//              tilt_out = limit(tilt + ff + a_avoid / g); a_z = LQT - d_z; then the safety
+//              filter (safety.hpp) against every vehicle heard, u^ = ((g + a_z) tilt_out, a_z)
+//              -> u -> roll, pitch, a_z; what it changed is also the MPC's (no wind-up).
 // Leadership (leadership.hpp): before anything else, each step updates who leads from the
 // heartbeats heard; a follower that takes over starts leading at this step, with term + 1,
 // after assigning every other vehicle a slot (assignment.hpp); a leader that hears a
@@ -62,6 +64,7 @@
 #include "skein/agent/messages.hpp"
 #include "skein/agent/mpc.hpp"
 #include "skein/agent/path.hpp"
+#include "skein/agent/safety.hpp"
 #include "skein/agent/scenario.hpp"
 #include "skein/plant/quadrotor.hpp"
 
@@ -79,6 +82,8 @@ struct ControllerState {
   bool hovering = false;
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
+  SafetyMemory safety;
+  double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
   std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
   std::vector<int> heard_at;           // vehicle id -> its index in `heard` (-1: no such vehicle)
   // What this vehicle measured of each link to it (link.hpp), by the index of `heard`: the
@@ -109,6 +114,7 @@ struct ControllerOutput {
   AttitudeCommand command;
   LeadershipEvent event = LeadershipEvent::None;  // what this step changed
   AvoidanceCommand avoidance;
+  SafetyOutcome safety;
   VehicleStateMsg state;
   std::vector<FormationRefMsg> references;  // leading: one per other follower, else empty
   LeaderTrajectoryMsg trajectory;            // leading: what every reference is made from (valid while leading)
@@ -137,6 +143,8 @@ struct ControllerWorkspace {
   int references_version = -1;     // and its slot_version
   std::vector<Heard> heard;        // election input, built from ControllerState::heard
   std::vector<const VehicleStateMsg*> watched;  // the states the avoider judges this step
+  std::vector<SafetyNeighbour> neighbours;       // every vehicle heard, as the safety filter sees it
+  SafetySelf self;                               // and the vehicle itself
   Inbox fresh;                     // the inbox without states older than state_timeout_s
 };
 
@@ -146,6 +154,7 @@ class FormationController {
 
   const Scenario& scenario() const { return sc_; }
   const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
+  const SafetyFilter& safety() const { return safety_; }
   const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
 
   /// Step k from what the vehicle believes of itself (estimator.hpp: the state, estimated
@@ -166,7 +175,9 @@ class FormationController {
             ControllerWorkspace* ws, ControllerOutput* out) const;
   void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,
               bool blind, ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const;
-  /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis.
+  /// The filter's view of this step (ws->self, ws->neighbours) from the heard memory.
+  void observe_neighbours(std::int64_t k, const Estimate& own, ControllerState* st, ControllerWorkspace* ws) const;
+  /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis, then the safety filter.
   void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
              const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
              ControllerWorkspace* ws, ControllerOutput* out) const;
@@ -178,6 +189,7 @@ class FormationController {
   AltitudeProfile altitude_;
   FormationSchedule schedule_;
   CollisionAvoider avoider_;
+  SafetyFilter safety_;
 };
 
 }  // namespace skein::agent

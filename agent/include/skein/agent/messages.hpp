@@ -18,8 +18,17 @@ enum class Mode : std::uint8_t {
   Hover = 2,          // no usable reference: holding position
 };
 
+/// What a vehicle's safety filter did with its command at one step (safety.hpp).
+enum class SafetyState : std::uint8_t {
+  Off = 0,       // no filter: a neighbour that does not filter gets no share of a constraint
+  Idle = 1,      // no barrier binds: the command passes unchanged
+  Active = 2,    // the command was changed to keep every barrier
+  Fallback = 3,  // infeasible: the least-violating command was flown
+};
+
 const char* to_string(Role r);
 const char* to_string(Mode m);
+const char* to_string(SafetyState s);
 
 struct VehicleStateMsg {
   std::int32_t vehicle_id = 0;
@@ -51,6 +60,8 @@ struct VehicleStateMsg {
   std::int32_t avoiding_id = -1;                                 // the threat avoided, -1 none
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
   Eigen::Vector2d consensus_m = Eigen::Vector2d::Zero();         // followers: the consensus term added to the reference, world x, y
+  SafetyState safety = SafetyState::Off;                         // what its safety filter did (safety.hpp)
+  Eigen::Vector3d safety_accel_mps2 = Eigen::Vector3d::Zero();   // the filter's change of the commanded acceleration, world
   // The simulation's ground truth, for the monitor and the metrics only: no controller
   // reads these (p_W and v_W above are what the vehicle believes).
   Eigen::Vector3d truth_p_W = Eigen::Vector3d::Zero();

@@ -11,6 +11,7 @@
 
 #include "skein/agent/attitude.hpp"
 #include "skein/agent/avoidance.hpp"
+#include "skein/agent/safety.hpp"
 #include "skein/agent/consensus.hpp"
 #include "skein/agent/formation.hpp"
 #include "skein/agent/messages.hpp"
@@ -119,6 +120,7 @@ struct Scenario {
   std::vector<FaultEvent> faults;
   ControllerParams controller;
   AvoidanceParams avoidance;
+  SafetyParams safety;
   plant::QuadrotorParams vehicle;
   plant::AtmosphereParams atmosphere;
   plant::SensorParams sensors;
@@ -145,6 +147,8 @@ struct Scenario {
   /// Steps of samples a transport must retain under an impaired network: the longest
   /// delay plus the oldest sample a controller still uses (network.hpp).
   std::int64_t network_retention_steps() const;
+  /// What the airframe allows the safety filter (safety.hpp).
+  SafetyBounds safety_bounds() const;
   /// Turn radius that keeps every follower flyable: see docs/control.md.
   double derived_turn_radius_m() const;
   /// Semantic checks; throws std::invalid_argument naming the key.

@@ -53,6 +53,15 @@ struct AvoidanceMetrics {
   double time_s = 0.0;  // time spent avoiding
 };
 
+/// What one vehicle's safety filter did to its commands (safety.hpp).
+struct SafetyMetrics {
+  int id = 0;
+  double active_s = 0.0;        // time with the command changed (fallbacks included)
+  double fallback_s = 0.0;      // time with every barrier not keepable at once
+  double mean_change_mps2 = 0.0;  // |u - u^| averaged over the active time
+  double max_change_mps2 = 0.0;
+};
+
 /// One real-time process's control timing, as its newest state reported it.
 struct Overload {
   int id = 0;
@@ -107,6 +116,9 @@ struct Summary {
   double max_waypoint_miss_m = 0.0;
   std::vector<std::pair<double, double>> settling;
   std::vector<AvoidanceMetrics> avoidance;  // per vehicle, by id
+  std::vector<SafetyMetrics> safety;        // per vehicle, by id
+  bool safety_enabled = false;
+  double safety_radius_m = 0.0;
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
   std::vector<VehicleLost> vehicles_lost;
   std::vector<LeaderChange> leader_changes;
