@@ -4,6 +4,7 @@ skein_add_test(test_controller SOURCES test_controller.cpp DEPS skein_agent skei
 skein_add_test(test_messages SOURCES test_messages.cpp DEPS skein_agent)
 skein_add_test(test_formation SOURCES test_formation.cpp DEPS skein_agent)
 skein_add_test(test_avoidance SOURCES test_avoidance.cpp DEPS skein_agent)
+skein_add_test(test_safety SOURCES test_safety.cpp DEPS skein_agent)
 skein_add_test(test_avoidance_e2e SOURCES test_avoidance_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
 skein_add_test(test_metrics SOURCES test_metrics.cpp DEPS skein_metrics skein_config)
 skein_add_test(test_scenario SOURCES test_scenario.cpp DEPS skein_config)

@@ -73,7 +73,7 @@ void SafetyParams::validate() const {
   if (!std::isfinite(buffer_m) || buffer_m < 0) throw std::invalid_argument("safety.buffer_m: must be >= 0");
   if (!std::isfinite(brake_fraction) || brake_fraction <= 0 || brake_fraction >= 1)
     throw std::invalid_argument("safety.brake_fraction: must be in (0, 1)");
-  positive(gamma_per_s, "gamma_per_s");
+  positive(gamma, "gamma");
   positive(max_age_s, "max_age_s");
   positive(layer_m, "layer_m");
   if (!std::isfinite(range_m) || range_m <= radius_m + buffer_m)
@@ -109,7 +109,7 @@ PairBarrier pair_barrier(const Eigen::Vector3d& dp, const Eigen::Vector3d& dv, d
   }
   const double s = std::sqrt(2.0 * A * delta);
   out.h = s + closing - sigma_mps;
-  const double c = p.gamma_per_s * out.h + A * closing / s + vt2 / std::max(out.distance_m, 1e-9);
+  const double c = p.gamma * out.h * out.h * out.h + A * closing / s + vt2 / std::max(out.distance_m, 1e-9);
   out.b = share * c + n.dot(offset_W);
   return out;
 }

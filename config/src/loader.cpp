@@ -639,7 +639,7 @@ void parse_safety(Map& root, agent::Scenario* sc) {
   a.opt("radius_m", &p.radius_m);
   a.opt("buffer_m", &p.buffer_m);
   a.opt("brake_fraction", &p.brake_fraction);
-  a.opt("gamma_per_s", &p.gamma_per_s);
+  a.opt("gamma", &p.gamma);
   a.opt("max_age_s", &p.max_age_s);
   a.opt("range_m", &p.range_m);
   a.opt("vertical_escape", &p.vertical_escape);

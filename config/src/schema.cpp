@@ -161,7 +161,7 @@ std::vector<KeySpec> build() {
       num("safety.radius_m", "(]", 0, 100),
       num("safety.buffer_m", "[]", 0, 10),
       num("safety.brake_fraction", "()", 0, 1),
-      num("safety.gamma_per_s", "(]", 0, 100),
+      num("safety.gamma", "(]", 0, 100),
       num("safety.max_age_s", "(]", 0, 60),
       num("safety.range_m", "(]", 0, 1000, "above radius_m + buffer_m"),
       plain("safety.vertical_escape", T::Bool),

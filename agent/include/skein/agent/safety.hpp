@@ -19,9 +19,10 @@
 //   h = sqrt(2 A delta) + d' - sigma   A = the pair's braking: 2 alpha_b cooperating,
 //                                      alpha_b when j is silent or does not filter
 // h >= 0: at relative deceleration A the pair stops before D even if j's sample is as
-// wrong as its age allows. Forward invariance, h' >= -gamma h, is linear in a_i - a_j:
+// wrong as its age allows. Forward invariance, h' >= -gamma h^3 (Wang's class-K function:
+// lax far from the boundary, firm near it), is linear in a_i - a_j:
 //   h' = A d' / sqrt(2 A delta) + vt^2 / d + n . (a_i - a_j)
-//   -n . (a_i - a_j) <= c = gamma h + A d' / sqrt(2 A delta) + vt^2 / d
+//   -n . (a_i - a_j) <= c = gamma h^3 + A d' / sqrt(2 A delta) + vt^2 / d
 // i takes its share s of c (1/2 cooperating, the whole when j is silent, with a_j = 0):
 //   -n . u_i <= s c + n . e_i
 // Inside (delta <= 0) the constraint asks for the braking itself: -n . u_i <= -alpha_b - n . e.
@@ -54,7 +55,7 @@ struct SafetyParams {
   double radius_m = 1.0;         // the separation kept (D_s)
   double buffer_m = 0.15;        // added to it in the barrier: sampling, lag and noise
   double brake_fraction = 0.5;   // alpha_b = this * min(alpha_h, alpha_v): braking kept in reserve
-  double gamma_per_s = 2.0;      // h' >= -gamma h
+  double gamma = 1.0;            // h' >= -gamma h^3, in s/m^2 (h in m/s)
   double max_age_s = 0.5;        // a neighbour's reachable set grows with its age up to this
   double range_m = 12.0;         // neighbours farther than this are not considered
   bool vertical_escape = true;

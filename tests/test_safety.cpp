@@ -1,0 +1,284 @@
+// The safety filter's core (agent/safety.hpp) against oracles:
+//   - the QP's exact projection against its optimality certificate (KKT: feasible, and the
+//     step back to the target a non-negative combination of the active normals);
+//   - the barrier against its closed form (a head-on pair: h = 0 exactly at the stopping
+//     distance) and its derivative against finite differences along a trajectory;
+//   - forward invariance on the model it is proved for: double integrators |a| <= alpha,
+//     many bodies crossing at once, each filtering with its half; no pair closer than the
+//     barrier's radius, at any of many seeds;
+//   - the filter passes a command that keeps every barrier unchanged, bit for bit;
+//   - the lower priority of a symmetric jam escapes vertically.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "skein/agent/safety.hpp"
+#include "skein/plant/random.hpp"
+
+using namespace skein;
+using agent::HalfSpace;
+using Eigen::Vector3d;
+
+namespace {
+
+/// The KKT certificate of min |w - target|^2 over the half-spaces and the ball: w is
+/// feasible and target - w is a non-negative combination of the normals of the constraints
+/// active at w (n_k, and w itself for the ball). Searched over every subset of the active
+/// normals, so that degenerate vertices are certified too.
+bool certified_optimal(const std::vector<HalfSpace>& hs, double radius, const Vector3d& target, const Vector3d& w) {
+  for (const HalfSpace& h : hs)
+    if (h.n.dot(w) > h.b + 1e-9) return false;
+  if (w.norm() > radius + 1e-9) return false;
+  std::vector<Vector3d> normals;
+  for (const HalfSpace& h : hs)
+    if (std::abs(h.n.dot(w) - h.b) < 1e-7) normals.push_back(h.n);
+  if (std::abs(w.norm() - radius) < 1e-7) normals.push_back(w);
+  const Vector3d g = target - w;
+  const size_t n = normals.size();
+  for (unsigned mask = 0; mask < (1u << n); ++mask) {
+    Eigen::MatrixXd A(3, 0);
+    for (size_t k = 0; k < n; ++k)
+      if (mask & (1u << k)) {
+        A.conservativeResize(3, A.cols() + 1);
+        A.col(A.cols() - 1) = normals[k];
+      }
+    if (A.cols() == 0) {
+      if (g.norm() < 1e-7) return true;
+      continue;
+    }
+    const Eigen::VectorXd lambda = A.colPivHouseholderQr().solve(g);
+    if ((A * lambda - g).norm() < 1e-7 && lambda.minCoeff() >= -1e-9) return true;
+  }
+  return false;
+}
+
+agent::SafetyParams params() {
+  agent::SafetyParams p;
+  p.radius_m = 1.0;
+  p.buffer_m = 0.0;
+  return p;
+}
+
+}  // namespace
+
+TEST(SafetyQp, TheProjectionCarriesItsOptimalityCertificate) {
+  plant::Rng r(7);
+  int feasible = 0;
+  for (int c = 0; c < 400; ++c) {
+    const int m = 1 + static_cast<int>(r.uniform() * 8);
+    const double radius = 3.0;
+    // Every half-space holds a known point, so the set is not empty.
+    const Vector3d inside(r.uniform() * 2 - 1, r.uniform() * 2 - 1, r.uniform() * 2 - 1);
+    std::vector<HalfSpace> hs;
+    for (int k = 0; k < m; ++k) {
+      const Vector3d n = Vector3d(r.normal(), r.normal(), r.normal()).normalized();
+      hs.push_back(HalfSpace{n, n.dot(inside) + 0.5 * r.uniform()});
+    }
+    const Vector3d target = 4.0 * Vector3d(r.normal(), r.normal(), r.normal());
+    Vector3d w;
+    ASSERT_TRUE(agent::project_into(hs.data(), m, radius, target, &w)) << "case " << c;
+    EXPECT_TRUE(certified_optimal(hs, radius, target, w)) << "case " << c;
+    for (const HalfSpace& h : hs) EXPECT_LE(h.n.dot(w), h.b + 1e-9);
+    EXPECT_LE(w.norm(), radius + 1e-9);
+    ++feasible;
+  }
+  EXPECT_EQ(feasible, 400);
+}
+
+TEST(SafetyQp, ContradictoryHalfSpacesAreInfeasible) {
+  const Vector3d x = Vector3d::UnitX();
+  const HalfSpace hs[2] = {{x, -1.0}, {-x, -1.0}};  // x <= -1 and x >= 1
+  Vector3d w = Vector3d::Constant(7.0);
+  EXPECT_FALSE(agent::project_into(hs, 2, 5.0, Vector3d::Zero(), &w));
+  EXPECT_EQ(w, Vector3d::Constant(7.0)) << "left unchanged";
+  const HalfSpace beyond[1] = {{x, -6.0}};  // outside the ball of radius 5
+  EXPECT_FALSE(agent::project_into(beyond, 1, 5.0, Vector3d::Zero(), &w));
+}
+
+TEST(SafetyBarrier, HeadOnIsZeroExactlyAtTheStoppingDistance) {
+  const agent::SafetyParams p = params();
+  const double A = 3.0, v = 2.0;
+  const double stop = v * v / (2 * A);  // relative deceleration A from closing speed v
+  const Vector3d dv(-v, 0, 0);           // i moves toward j (j at the origin)
+  const auto at = [&](double d) {
+    return agent::pair_barrier(Vector3d(d, 0, 0), dv, 0.0, 0.0, A, 0.5, Vector3d::Zero(), p, 1.5).h;
+  };
+  EXPECT_NEAR(at(p.radius_m + stop), 0.0, 1e-12);
+  EXPECT_GT(at(p.radius_m + stop + 0.01), 0.0);
+  EXPECT_LT(at(p.radius_m + stop - 0.01), 0.0);
+  // A ball of radius r and a velocity doubt sigma cost exactly their share.
+  const double r = 0.3, sigma = 0.5;
+  const double h = agent::pair_barrier(Vector3d(p.radius_m + r + 0.8, 0, 0), dv, r, sigma, A, 0.5, Vector3d::Zero(), p, 1.5).h;
+  EXPECT_NEAR(h, std::sqrt(2 * A * 0.8) - v - sigma, 1e-12);
+}
+
+TEST(SafetyBarrier, DerivativeMatchesFiniteDifferences) {
+  // h' = A d' / sqrt(2 A delta) + vt^2 / d + n . (a_i - a_j): the constraint's c is
+  // gamma h^3 + that expression without the acceleration term, so along any motion
+  // h' + gamma h^3 = c + n . da, which is -(a . da) + c with a = -n.
+  agent::SafetyParams p = params();
+  p.gamma = 1.7;
+  plant::Rng r(11);
+  for (int c = 0; c < 50; ++c) {
+    const double A = 1 + 3 * r.uniform();
+    Vector3d dp(3 + 3 * r.uniform(), r.normal(), 0.5 * r.normal()), dv(r.normal(), r.normal(), 0.3 * r.normal());
+    const Vector3d da(r.normal(), r.normal(), r.normal());
+    const double eps = 1e-6;
+    auto h_at = [&](double t) {
+      return agent::pair_barrier(dp + dv * t + 0.5 * da * t * t, dv + da * t, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0).h;
+    };
+    const double fd = (h_at(eps) - h_at(-eps)) / (2 * eps);
+    const agent::PairBarrier b = agent::pair_barrier(dp, dv, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0);
+    ASSERT_FALSE(b.inside);
+    EXPECT_NEAR(fd + p.gamma * b.h * b.h * b.h, b.b - b.a.dot(da), 1e-5) << "case " << c;
+  }
+}
+
+namespace {
+/// N double integrators, each flying to its goal under a saturated PD and filtering with
+/// its half of every pair; positions and velocities exchanged every step (age one period).
+double fly_double_integrators(std::vector<Vector3d> p, const std::vector<Vector3d>& goal, double alpha,
+                              const agent::SafetyParams& sp, double T_s, int* fallbacks) {
+  const int n = static_cast<int>(p.size());
+  std::vector<Vector3d> v(n, Vector3d::Zero()), a(n, Vector3d::Zero());
+  agent::SafetyBounds b;
+  b.accel_mps2 = alpha;
+  b.lag_s = 0.0;
+  const double dt = 0.005;
+  b.period_s = dt;
+  const agent::SafetyFilter f(sp, b);
+  std::vector<agent::SafetyMemory> mem(n);
+  double closest = 1e9;
+  for (double t = 0; t < T_s; t += dt) {
+    std::vector<agent::SafetyNeighbour> nb(n);
+    for (int i = 0; i < n; ++i) {
+      nb[i].id = i;
+      nb[i].priority = i;
+      nb[i].p_W = p[i];
+      nb[i].v_W = v[i];
+      nb[i].a_W = Vector3d::Zero();
+      nb[i].age_s = dt;
+    }
+    std::vector<Vector3d> u(n);
+    for (int i = 0; i < n; ++i) {
+      Vector3d nominal = 2.0 * (goal[i] - p[i]) - 2.5 * v[i];
+      if (nominal.norm() > alpha) nominal *= alpha / nominal.norm();
+      agent::SafetySelf self;
+      self.id = i;
+      self.priority = i;
+      self.p_W = p[i];
+      self.v_W = v[i];
+      const agent::SafetyOutcome o = f.filter(self, nominal, nb, &mem[i]);
+      if (o.state == agent::SafetyState::Fallback) ++*fallbacks;
+      u[i] = o.accel_mps2;
+      if (u[i].norm() > alpha * (1 + 1e-9)) u[i] *= alpha / u[i].norm();  // the airframe's bound
+    }
+    for (int i = 0; i < n; ++i) {
+      p[i] += v[i] * dt + 0.5 * u[i] * dt * dt;
+      v[i] += u[i] * dt;
+    }
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) closest = std::min(closest, (p[i] - p[j]).norm());
+  }
+  return closest;
+}
+}  // namespace
+
+TEST(SafetyInvariance, ManyDoubleIntegratorsCrossingAtOnceKeepTheRadiusWhileFeasible) {
+  // Antipodal swaps on a circle of radius 4 m (everyone through the centre) and random
+  // crossings, 2 to 12 bodies, in the plane and in 3-D. The guarantee holds while every QP
+  // is feasible: those cases must keep the radius; the others are counted and reported.
+  agent::SafetyParams sp = params();
+  sp.vertical_escape = false;  // the guarantee does not lean on it
+  plant::Rng r(3);
+  int inside = 0, outside = 0;
+  double closest_inside = 1e9, closest_outside = 1e9;
+  for (int c = 0; c < 60; ++c) {
+    const int n = 2 + c % 11;
+    std::vector<Vector3d> p, goal;
+    for (int i = 0; i < n; ++i) {
+      if (c % 2 == 0) {
+        const double th = 2 * M_PI * i / n;
+        p.emplace_back(4 * std::cos(th), 4 * std::sin(th), 0.0);
+        goal.push_back(-p.back());
+      } else {
+        // Random starts and goals at least 2.5 m apart from one another.
+        auto draw = [&](std::vector<Vector3d>* set) {
+          for (;;) {
+            const Vector3d q(10 * r.uniform() - 5, 10 * r.uniform() - 5, c % 4 == 1 ? 0.0 : 4 * r.uniform() - 2);
+            bool ok = true;
+            for (const Vector3d& o : *set) ok = ok && (o - q).norm() > 2.5;
+            if (ok) return q;
+          }
+        };
+        p.push_back(draw(&p));
+        goal.push_back(draw(&goal));
+      }
+    }
+    int fallbacks = 0;
+    const double closest = fly_double_integrators(p, goal, 3.5, sp, 12.0, &fallbacks);
+    if (fallbacks == 0) {
+      ++inside;
+      closest_inside = std::min(closest_inside, closest);
+      EXPECT_GE(closest, sp.radius_m - 1e-3) << "case " << c << " with " << n << " bodies, every QP feasible";
+    } else {
+      ++outside;
+      closest_outside = std::min(closest_outside, closest);
+    }
+  }
+  std::printf("double integrators: %d cases inside the conditions (closest %.3f m), %d with an infeasible step "
+              "(closest %.3f m)\n", inside, closest_inside, outside, closest_outside);
+  EXPECT_GE(inside, 45) << "most cases stay feasible";
+  EXPECT_GE(closest_outside, 0.9 * sp.radius_m) << "the fallback still brakes";
+}
+
+TEST(SafetyFilter, AKeptCommandPassesUnchanged) {
+  const agent::SafetyParams sp = params();
+  agent::SafetyBounds b;
+  const agent::SafetyFilter f(sp, b);
+  agent::SafetySelf self;
+  self.id = 0;
+  std::vector<agent::SafetyNeighbour> nb(1);
+  nb[0].id = 1;
+  nb[0].p_W = Vector3d(6, 0, 0);  // far, still
+  agent::SafetyMemory mem;
+  const Vector3d u(2.9, -4.1, 7.3);  // beyond the bound: the bound is the inner loop's business
+  const agent::SafetyOutcome o = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(o.state, agent::SafetyState::Idle);
+  EXPECT_EQ(o.accel_mps2, u);
+  EXPECT_EQ(o.change_mps2, Vector3d::Zero());
+  EXPECT_EQ(o.considered, 1);
+}
+
+TEST(SafetyFilter, TheLowerPriorityOfASymmetricJamEscapesVertically) {
+  agent::SafetyParams sp = params();
+  agent::SafetyBounds b;
+  const agent::SafetyFilter f(sp, b);
+  std::vector<agent::SafetyNeighbour> nb(2);
+  for (int i = 0; i < 2; ++i) {
+    nb[i].id = i;
+    nb[i].priority = i;
+    nb[i].p_W = Vector3d(i == 0 ? -0.8 : 0.8, 0, 10);
+    nb[i].v_W = Vector3d(i == 0 ? 1.0 : -1.0, 0, 0);
+    nb[i].age_s = b.period_s;
+  }
+  for (int i = 0; i < 2; ++i) {
+    agent::SafetySelf self;
+    self.id = i;
+    self.priority = i;
+    self.p_W = nb[i].p_W;
+    self.v_W = nb[i].v_W;
+    agent::SafetyMemory mem;
+    const agent::SafetyOutcome o = f.filter(self, Vector3d(i == 0 ? 2.0 : -2.0, 0, 0), nb, &mem);
+    EXPECT_EQ(o.state, agent::SafetyState::Active);
+    EXPECT_EQ(o.binding, 1 - i);
+    EXPECT_LT(o.accel_mps2.x() * (i == 0 ? 1 : -1), 0.0) << "both brake";
+    EXPECT_EQ(o.escaping, i == 1) << "only the lower priority escapes";
+    if (i == 1) {
+      EXPECT_GT(o.accel_mps2.z(), 0.0) << "upward, level with the other";
+      EXPECT_DOUBLE_EQ(mem.escape_z_m, 10.0 + sp.layer_m);
+    }
+  }
+}
