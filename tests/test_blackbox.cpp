@@ -49,6 +49,9 @@ agent::VehicleStateMsg random_message(plant::Rng& g) {
   m.avoiding_id = static_cast<std::int32_t>(g.next_u64() % 20) - 1;
   m.avoid_accel_mps2 = Eigen::Vector2d(d(), d());
   m.consensus_m = Eigen::Vector2d(d(), d());
+  m.safety = static_cast<agent::SafetyState>(g.next_u64() % 4);
+  m.safety_accel_mps2 = v3();
+  m.safety_stalest_s = d();
   m.truth_p_W = v3();
   m.truth_v_W = v3();
   return m;
@@ -85,6 +88,9 @@ void expect_equal(const agent::VehicleStateMsg& a, const agent::VehicleStateMsg&
   EXPECT_TRUE(same_bits(a.avoid_accel_mps2(1), b.avoid_accel_mps2(1)));
   EXPECT_TRUE(same_bits(a.consensus_m(0), b.consensus_m(0)));
   EXPECT_TRUE(same_bits(a.consensus_m(1), b.consensus_m(1)));
+  EXPECT_EQ(a.safety, b.safety);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(same_bits(a.safety_accel_mps2(i), b.safety_accel_mps2(i)));
+  EXPECT_TRUE(same_bits(a.safety_stalest_s, b.safety_stalest_s));
 }
 
 }  // namespace

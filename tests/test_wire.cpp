@@ -32,6 +32,9 @@ agent::VehicleStateMsg sample_state() {
   m.avoiding_id = 4;
   m.avoid_accel_mps2 << -1.25, 0.5;
   m.consensus_m << 0.125, -0.0625;
+  m.safety = agent::SafetyState::Fallback;
+  m.safety_accel_mps2 << 0.5, -2.25, 1.125;
+  m.safety_stalest_s = 0.48;
   return m;
 }
 }  // namespace
@@ -68,6 +71,9 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.avoiding_id, m.avoiding_id);
   EXPECT_EQ(back.avoid_accel_mps2, m.avoid_accel_mps2);
   EXPECT_EQ(back.consensus_m, m.consensus_m);
+  EXPECT_EQ(back.safety, m.safety);
+  EXPECT_EQ(back.safety_accel_mps2, m.safety_accel_mps2);
+  EXPECT_EQ(back.safety_stalest_s, m.safety_stalest_s);
 }
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
@@ -85,6 +91,7 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
   check([&] { w.formation_error_m.z = -INFINITY; }, "infinite error");
   check([&] { w.vehicle_id = -1; }, "negative id");
   check([&] { w.mode = 9; }, "unknown mode");
+  check([&] { w.safety = 4; }, "unknown safety state");
   check([&] { w.role = 5; }, "unknown role");
 }
 

@@ -249,6 +249,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
   msg.safety = sc_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
+  msg.safety_stalest_s = out->safety.stalest_s;
   st->mode = msg.mode;
   st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();

@@ -30,7 +30,7 @@ bool all_finite(const VehicleStateMsg& m) {
          m.w_B.allFinite() && std::isfinite(m.thrust_N) && m.attitude_cmd_rad.allFinite() &&
          std::isfinite(m.accel_z_cmd_mps2) && m.formation_error_m.allFinite() && std::isfinite(m.max_lateness_ms) &&
          m.avoid_accel_mps2.allFinite() && m.consensus_m.allFinite() && m.truth_p_W.allFinite() && m.truth_v_W.allFinite() &&
-         std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite();
+         std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite() && std::isfinite(m.safety_stalest_s);
 }
 
 void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const {

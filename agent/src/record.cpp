@@ -47,6 +47,7 @@ void visit(M& m, F&& f) {
   vec("consensus_", "_m", m.consensus_m);
   f("safety", m.safety);
   vec("safety_a", "_mps2", m.safety_accel_mps2);
+  f("safety_stalest_s", m.safety_stalest_s);
   vec("truth_", "_m", m.truth_p_W);
   vec("truth_v", "_mps", m.truth_v_W);
 }

@@ -138,7 +138,6 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     // lag), then at its velocity; what it may have done since is the ball.
     // Beyond max_age_s nothing is known of where it went: it is held at its reach then.
     const double stale_raw = std::max(0.0, o.age_s - b_.period_s);
-    if (stale_raw > p_.max_age_s) out.beyond_age = true;
     const double stale = std::min(stale_raw, p_.max_age_s);
     const double s = b_.period_s + stale + T, known = std::min(s, b_.period_s + T);
     const double r = 0.5 * alpha * stale * stale, sigma = alpha * stale;
@@ -147,6 +146,7 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     const Eigen::Vector3d dp = pi - pj;
     if (dp.norm() - r > p_.range_m) continue;
     ++out.considered;
+    out.stalest_s = std::max(out.stalest_s, stale_raw);
     const PairBarrier pb = o.cooperative ? pair_barrier(dp, vi - vj, r, sigma, 2.0 * brake, 0.5, self.offset_W, p_, brake)
                                          : pair_barrier(dp, vi - vj, r, sigma, brake, 1.0, self.offset_W, p_, brake);
     out.min_barrier = std::min(out.min_barrier, pb.h);

@@ -80,6 +80,7 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->consensus_W_m = skein_msg_Vec3{m.consensus_m.x(), m.consensus_m.y(), 0.0};
   w->safety = static_cast<uint8_t>(m.safety);
   w->safety_accel_W_mps2 = v3(m.safety_accel_mps2);
+  w->safety_stalest_s = m.safety_stalest_s;
   w->truth_p_W_m = v3(m.truth_p_W);
   w->truth_v_W_mps = v3(m.truth_v_W);
 }
@@ -98,7 +99,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
-      w.link_latency_s < 0)
+      w.link_latency_s < 0 || !std::isfinite(w.safety_stalest_s) || w.safety_stalest_s < 0)
     return "non-finite scalar field";
   m->vehicle_id = w.vehicle_id;
   m->step = w.step;
@@ -128,6 +129,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->consensus_m = Eigen::Vector2d(w.consensus_W_m.x, w.consensus_W_m.y);
   m->safety = static_cast<agent::SafetyState>(w.safety);
   m->safety_accel_mps2 = v3(w.safety_accel_W_mps2);
+  m->safety_stalest_s = w.safety_stalest_s;
   return {};
 }
 

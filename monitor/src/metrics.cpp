@@ -193,6 +193,11 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const bool now = it != by_id.end() && it->second->avoiding_id >= 0;
     if (now && !avoiding_[i]) ++running_.avoidance[i].activations;
     if (now) running_.avoidance[i].time_s += sc_.control_dt_s;
+    if (it != by_id.end()) {
+      SafetyMetrics& f = running_.safety[i];
+      f.max_stalest_s = std::max(f.max_stalest_s, it->second->safety_stalest_s);
+      if (it->second->safety_stalest_s > sc_.safety.max_age_s) f.beyond_age_s += sc_.control_dt_s;
+    }
     if (it != by_id.end() && (it->second->safety == agent::SafetyState::Active ||
                               it->second->safety == agent::SafetyState::Fallback)) {
       SafetyMetrics& f = running_.safety[i];
@@ -432,7 +437,8 @@ nlohmann::json Summary::to_json() const {
   json saf = json::array();
   for (const auto& f : safety)
     saf.push_back({{"id", f.id}, {"active_s", json_value(f.active_s)}, {"fallback_s", json_value(f.fallback_s)},
-                   {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)}});
+                   {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)},
+                   {"beyond_age_s", json_value(f.beyond_age_s)}, {"max_stalest_s", json_value(f.max_stalest_s)}});
   json faults = json::array();
   for (const auto& v : vehicles_lost) faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}});
   for (const auto& r : rejoins)

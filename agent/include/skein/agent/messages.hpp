@@ -62,6 +62,7 @@ struct VehicleStateMsg {
   Eigen::Vector2d consensus_m = Eigen::Vector2d::Zero();         // followers: the consensus term added to the reference, world x, y
   SafetyState safety = SafetyState::Off;                         // what its safety filter did (safety.hpp)
   Eigen::Vector3d safety_accel_mps2 = Eigen::Vector3d::Zero();   // the filter's change of the commanded acceleration, world
+  double safety_stalest_s = 0.0;  // the stalest neighbour it judged (beyond safety.max_age_s: outside its guarantee)
   // The simulation's ground truth, for the monitor and the metrics only: no controller
   // reads these (p_W and v_W above are what the vehicle believes).
   Eigen::Vector3d truth_p_W = Eigen::Vector3d::Zero();

@@ -56,7 +56,7 @@ struct SafetyParams {
   double buffer_m = 0.15;        // added to it in the barrier: sampling, lag and noise
   double brake_fraction = 0.5;   // alpha_b = this * min(alpha_h, alpha_v): braking kept in reserve
   double gamma = 1.0;            // h' >= -gamma h^3, in s/m^2 (h in m/s)
-  double max_age_s = 0.5;        // a neighbour's reachable set grows with its age up to this
+  double max_age_s = 1.0;        // a neighbour's reachable set grows with its staleness up to this
   double range_m = 12.0;         // neighbours farther than this are not considered
   bool vertical_escape = true;
   double layer_m = 1.5;          // the escape's vertical separation
@@ -127,7 +127,7 @@ struct SafetyOutcome {
   int considered = 0;        // neighbours within range
   double min_barrier = 0.0;  // smallest h over them (infinite with none)
   bool escaping = false;
-  bool beyond_age = false;   // a neighbour older than max_age_s: outside the stated conditions
+  double stalest_s = 0.0;    // the largest staleness among them (beyond max_age_s: outside the guarantee)
 };
 
 class SafetyFilter {
