@@ -35,9 +35,17 @@ if(SKEIN_BUILD_BENCH)
 endif()
 skein_add_test(test_atmosphere SOURCES test_atmosphere.cpp DEPS skein_plant)
 skein_add_test(test_estimator SOURCES test_estimator.cpp DEPS skein_sim skein_config)
-# The avoidance property over 200 seeded scenarios, in four shards that ctest runs in parallel.
+# The separation property over 520 seeded scenarios, in four shards that ctest runs in
+# parallel; and a bounded subset (40 cases each) under the network models at the grid's
+# corners. scripts/separation_property.sh flies the whole grid.
 skein_add_test(test_avoidance_property SOURCES test_avoidance_property.cpp DEPS skein_sim skein_config
                LABELS e2e property TIMEOUT 600 SHARDS 4)
+foreach(net delay500 bursty60)
+  add_test(NAME test_avoidance_property_${net} COMMAND test_avoidance_property --gtest_color=no
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(test_avoidance_property_${net} PROPERTIES TIMEOUT 600 LABELS "e2e;property"
+                       ENVIRONMENT "SKEIN_PROPERTY_NETWORK=${net};SKEIN_PROPERTY_CASES=40")
+endforeach()
 skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_agent skein_config)
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_agent)
 # skein sweep on a bounded, seeded grid.

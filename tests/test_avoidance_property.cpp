@@ -1,25 +1,41 @@
-// Property: collision avoidance never makes things worse. Over seeded random scenarios
-// (3 to 5 vehicles, spacings 1.1 to 4 m, slot swaps, crossings through other vehicles and
-// through the leader's position, straight paths and 90-degree turns, wind up to 5 m/s with or
-// without light turbulence), each flown in `skein sim` with avoidance on and off:
-//   min_sep(on) >= min(min_sep(off), R_safe) - tol, and
-//   min_sep(off) >= R_safe implies min_sep(on) >= R_safe - tol,
-// with tol = 2 cm (the metric is sampled once per control step, at closing speeds up to
-// 2 m/s; the worst case found, seed 9077, is 1.1 cm worse with avoidance on, both flights
-// inside the safe radius: docs/avoidance.md). Sharded by ctest
-// (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX); SKEIN_PROPERTY_CASES sets the count (default 200).
-// SKEIN_PROPERTY_DUMP=DIR also writes each case run as DIR/<case>_on.yaml and _off.yaml (the
-// real-time integration test flies a few of them distributed).
+// Property: separation holds wherever the safety filter's stated conditions hold
+// (docs/avoidance.md, "The guarantee"). Over seeded random scenarios of four families,
+//   legacy    3 to 5 vehicles, spacings 1.1 to 4 m, slot swaps, crossings through other
+//             vehicles and through the leader's position, straight paths and 90-degree turns,
+//             wind up to 5 m/s with or without light turbulence (tilt limit 40 degrees);
+//   crossing  2 to 12 followers on a grid (spacing 1.6 to 4 m) flying to a random
+//             permutation of the slots at once, up to the envelope's fastest transition;
+//   circle    4, 6 or 8 followers on a circle of radius 4 m, each to its antipodal point
+//             through the centre, from the envelope's fastest transition to twice as slow;
+//   squeeze   the legacy family with the leader's path through the middle of every swap
+//             replaced by a swap through the leader itself (a square around it);
+// each flown in `skein sim` with the line-of-sight avoidance and the safety filter on (the
+// defaults) and with both off:
+//   inside the conditions (no step with every barrier infeasible, no neighbour judged
+//   staler than safety.max_age_s, a start with every pair at rest beyond the filter's
+//   radius):  min_sep(on) >= R_safe;
+//   always:   min_sep(on) >= min(min_sep(off), R_safe) - tol  (never worse), tol = 2 cm.
+// Cases outside the conditions are counted, never dropped: each case prints one line
+// "separation-case: ..." that scripts/separation_property.sh gathers into the table of
+// docs/avoidance.md. SKEIN_PROPERTY_NETWORK flies every case under one network model
+// (delay200, delay500, delay1000, bursty30, bursty60). Sharded by ctest
+// (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX); SKEIN_PROPERTY_CASES sets the count (default
+// 520). SKEIN_PROPERTY_DUMP=DIR also writes each case as DIR/<case>_on.yaml and _off.yaml
+// (the real-time integration test flies a few of them distributed).
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "skein/agent/feasibility.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/sim/sim.hpp"
@@ -32,13 +48,24 @@ constexpr double kTol = 0.02;
 
 int case_count() {
   const char* e = std::getenv("SKEIN_PROPERTY_CASES");
-  return e ? std::max(1, std::atoi(e)) : 200;
+  return e ? std::max(1, std::atoi(e)) : 520;
 }
 
-/// One random scenario: a grid of slots with spacing s behind the leader, a pattern change
-/// that swaps two slots, sends one follower through the leader's place to the far side, or
-/// mirrors the pattern (every follower crosses); a path straight or with one turn.
-std::string random_scenario(std::uint64_t seed, bool avoidance) {
+std::string network_block() {
+  const char* e = std::getenv("SKEIN_PROPERTY_NETWORK");
+  const std::string n = e ? e : "";
+  if (n.empty()) return "";
+  if (n.rfind("delay", 0) == 0) return "network: {delay_ms: " + n.substr(5) + ", jitter_ms: 20}\n";
+  if (n.rfind("bursty", 0) == 0) return "network: {bursty: {loss: 0." + n.substr(6) + ", mean_burst: 5}}\n";
+  ADD_FAILURE() << "SKEIN_PROPERTY_NETWORK: unknown model " << n;
+  return "";
+}
+
+std::string protection(bool on) {
+  return on ? "avoidance: {enabled: true}\n" : "avoidance: {enabled: false}\nsafety: {enabled: false}\n";
+}
+
+std::string legacy_scenario(std::uint64_t seed, bool avoidance, bool through_leader) {
   plant::Rng r(seed);
   const int followers = 2 + static_cast<int>(r.uniform() * 3);  // 2..4
   const double s = 1.1 + 2.9 * r.uniform();                     // spacing, m
@@ -46,12 +73,21 @@ std::string random_scenario(std::uint64_t seed, bool avoidance) {
   const std::array<std::array<int, 2>, 6> grid{{{-1, 1}, {-1, -1}, {-2, 0}, {0, 1}, {0, -1}, {-2, 1}}};
   for (int i = 0; i < followers; ++i) slots.push_back({s * grid[static_cast<size_t>(i)][0], s * grid[static_cast<size_t>(i)][1]});
   std::vector<std::array<double, 2>> after = slots;
-  const int kind = static_cast<int>(r.uniform() * 3);
+  int kind = static_cast<int>(r.uniform() * 3);
+  if (through_leader) {
+    // A square around the leader, each follower to the opposite corner through it.
+    slots.clear();
+    const std::array<std::array<double, 2>, 4> sq{{{1, 1}, {1, -1}, {-1, -1}, {-1, 1}}};
+    for (int i = 0; i < followers; ++i) slots.push_back({s * sq[static_cast<size_t>(i)][0], s * sq[static_cast<size_t>(i)][1]});
+    after = slots;
+    for (auto& a : after) a = {-a[0], -a[1]};
+    kind = 3;
+  }
   if (kind == 0) {
     std::swap(after[0], after[1]);  // a swap across the track
   } else if (kind == 1) {
     after[0] = {s, -slots[0][1]};  // through the leader's position to the front
-  } else {
+  } else if (kind == 2) {
     for (auto& a : after) a[1] = -a[1];  // mirror: everyone crosses the track
     if (followers > 2) std::swap(after[0], after[2]);
   }
@@ -76,40 +112,143 @@ std::string random_scenario(std::uint64_t seed, bool avoidance) {
   y << "controller: {tilt_limit_deg: 40}\n";
   y << "atmosphere:\n  wind_mps: [" << wind * std::cos(heading) << ", " << wind * std::sin(heading) << ", 0]\n"
     << (turbulent ? "  turbulence: light\n" : "") << "  seed: " << (seed % 1000) + 1 << "\n";
-  y << "avoidance: {enabled: " << (avoidance ? "true" : "false") << "}\n";
+  y << protection(avoidance) << network_block();
   return y.str();
 }
 
-class AvoidanceProperty : public ::testing::TestWithParam<int> {};
+/// The fastest transition of a move of length L the envelope allows: the smoothstep's peak
+/// acceleration 6 L / T^2 plus the drag at its peak speed 1.5 L / T within what the tilt
+/// leaves (feasibility.hpp).
+double fastest_transition_s(double L, double accel_mps2, double drag_per_s) {
+  double T = 0.5;
+  while (6 * L / (T * T) + drag_per_s * 1.5 * L / T > accel_mps2) T += 0.1;
+  return T;
+}
+
+std::string pattern_text(const std::vector<std::array<double, 2>>& p) {
+  std::ostringstream o;
+  o << "{";
+  for (size_t i = 0; i < p.size(); ++i) o << (i ? ", " : "") << i + 1 << ": [" << p[i][0] << ", " << p[i][1] << ", 0]";
+  o << "}";
+  return o.str();
+}
+
+/// Followers from slots `a` to slots `b` in one transition, in level flight.
+std::string swap_scenario(const std::string& name, const std::vector<std::array<double, 2>>& a,
+                          const std::vector<std::array<double, 2>>& b, double transition_s, bool on) {
+  std::ostringstream y;
+  y << "name: " << name << "\nduration_s: " << 16 + transition_s + 12 << "\nvehicles:\n  - {id: 0, role: leader, position_m: [0, 0, 10]}\n";
+  for (size_t i = 0; i < a.size(); ++i) y << "  - {id: " << i + 1 << ", role: follower}\n";
+  y << "formation:\n  initial: a\n  patterns:\n    a: " << pattern_text(a) << "\n    b: " << pattern_text(b)
+    << "\n  changes:\n    - {t_s: 12, pattern: b, transition_s: " << transition_s << "}\n";
+  y << "path:\n  waypoints_m: [[0, 0], [200, 0]]\n  cruise_speed_mps: 1.5\n  start_s: 1\n";
+  y << protection(on) << network_block();
+  return y.str();
+}
+
+// The envelope of the default airframe at the default 20-degree tilt limit (feasibility.hpp).
+constexpr double kEnvelopeAccel = 0.8 * 9.81 * 0.36397;  // kTiltReserve g tan(20 deg)
+constexpr double kDragPerS = 0.25 / 0.468;
+
+std::string crossing_scenario(std::uint64_t seed, bool on) {
+  plant::Rng r(seed);
+  const int n = 2 + static_cast<int>(r.uniform() * 11);  // 2..12 followers
+  const double s = 1.6 + 2.4 * r.uniform();
+  std::vector<std::array<double, 2>> a;
+  const int cols = 4;
+  for (int i = 0; i < n; ++i) a.push_back({-s * (1 + i / cols), s * (i % cols - 1.5)});
+  std::vector<int> perm(static_cast<size_t>(n));
+  std::iota(perm.begin(), perm.end(), 0);
+  for (int i = n - 1; i > 0; --i) std::swap(perm[static_cast<size_t>(i)], perm[static_cast<size_t>(r.uniform() * (i + 1))]);
+  std::vector<std::array<double, 2>> b(static_cast<size_t>(n));
+  double longest = 0.1;
+  for (int i = 0; i < n; ++i) {
+    b[static_cast<size_t>(i)] = a[static_cast<size_t>(perm[static_cast<size_t>(i)])];
+    longest = std::max(longest, std::hypot(b[static_cast<size_t>(i)][0] - a[static_cast<size_t>(i)][0], b[static_cast<size_t>(i)][1] - a[static_cast<size_t>(i)][1]));
+  }
+  const double T = fastest_transition_s(longest, kEnvelopeAccel, kDragPerS) * (1.0 + r.uniform());
+  return swap_scenario("crossing_" + std::to_string(seed), a, b, T, on);
+}
+
+std::string circle_scenario(std::uint64_t seed, int index, bool on) {
+  plant::Rng r(seed);
+  const int n = 4 + 2 * (index % 3);  // 4, 6, 8 followers
+  const double R = 4.0, cx = -8.0, phase = r.uniform() * M_PI;
+  std::vector<std::array<double, 2>> a, b;
+  for (int i = 0; i < n; ++i) {
+    const double th = phase + 2 * M_PI * i / n;
+    a.push_back({cx + R * std::cos(th), R * std::sin(th)});
+    b.push_back({cx - R * std::cos(th), -R * std::sin(th)});
+  }
+  const double T = fastest_transition_s(2 * R, kEnvelopeAccel, kDragPerS) * (1.0 + r.uniform());
+  return swap_scenario("circle_" + std::to_string(seed), a, b, T, on);
+}
+
+const char* family(int c) {
+  static const char* const names[4] = {"legacy", "crossing", "circle", "squeeze"};
+  return names[c % 4];
+}
+
+std::string case_scenario(int c, bool on) {
+  const std::uint64_t seed = 9000 + static_cast<std::uint64_t>(c);
+  switch (c % 4) {
+    case 1: return crossing_scenario(seed, on);
+    case 2: return circle_scenario(seed, c / 4, on);
+    case 3: return legacy_scenario(seed, on, true);
+    default: return legacy_scenario(seed, on, false);
+  }
+}
+
+class SeparationProperty : public ::testing::TestWithParam<int> {};
 
 }  // namespace
 
-TEST_P(AvoidanceProperty, NeverMakesSeparationWorse) {
-  const std::uint64_t seed = 9000 + static_cast<std::uint64_t>(GetParam());
+TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
+  const int c = GetParam();
   if (const char* dir = std::getenv("SKEIN_PROPERTY_DUMP")) {
     for (bool on : {true, false}) {
-      std::ofstream f(std::string(dir) + "/" + std::to_string(GetParam()) + (on ? "_on.yaml" : "_off.yaml"));
-      f << random_scenario(seed, on);
+      std::ofstream f(std::string(dir) + "/" + std::to_string(c) + (on ? "_on.yaml" : "_off.yaml"));
+      f << case_scenario(c, on);
       ASSERT_TRUE(f.good()) << "cannot write to " << dir;
     }
   }
   agent::Scenario on, off;
   try {
-    on = config::parse_scenario(random_scenario(seed, true), "on.yaml");
-    off = config::parse_scenario(random_scenario(seed, false), "off.yaml");
+    on = config::parse_scenario(case_scenario(c, true), "on.yaml");
+    off = config::parse_scenario(case_scenario(c, false), "off.yaml");
   } catch (const config::ScenarioError& e) {
-    GTEST_SKIP() << "refused as unflyable: " << e.what();  // the generator stays within the envelope
+    std::printf("separation-case: case=%d family=%s refused=1\n", c, family(c));
+    GTEST_SKIP() << "refused as unflyable: " << e.what();  // counted by the script, not judged
   }
   const double R = on.avoidance.safe_radius_m;
+  const double D = on.safety.radius_m + on.safety.buffer_m;
+  // A feasible start: every pair, at rest in its first slot, beyond the filter's radius.
+  double closest_start = 1e9;
+  const agent::FormationSchedule sched = on.schedule();
+  std::vector<Eigen::Vector3d> start;
+  for (const agent::VehicleSpec& v : on.vehicles) start.push_back(v.role == agent::Role::Leader ? Eigen::Vector3d::Zero() : sched.offset(v.id, 0.0));
+  for (size_t i = 0; i < start.size(); ++i)
+    for (size_t j = i + 1; j < start.size(); ++j) closest_start = std::min(closest_start, (start[i] - start[j]).norm());
   const monitor::Summary a = sim::run(on, nullptr), b = sim::run(off, nullptr);
+  double fallback_s = 0, beyond_s = 0, active_s = 0;
+  for (const auto& f : a.safety) {
+    fallback_s += f.fallback_s;
+    beyond_s += f.beyond_age_s;
+    active_s += f.active_s;
+  }
+  const bool inside = fallback_s == 0 && beyond_s == 0 && closest_start > D;
+  std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d on=%.4f off=%.4f fallback_s=%.2f beyond_age_s=%.2f "
+              "active_s=%.2f steady=%.4f\n",
+              c, family(c), on.vehicles.size(), inside ? 1 : 0, a.min_separation_m, b.min_separation_m, fallback_s, beyond_s,
+              active_s, a.steady_rms_formation_error_m);
   RecordProperty("min_sep_on", std::to_string(a.min_separation_m));
   RecordProperty("min_sep_off", std::to_string(b.min_separation_m));
-  EXPECT_GE(a.min_separation_m, std::min(b.min_separation_m, R) - kTol)
-      << "seed " << seed << ": on " << a.min_separation_m << " off " << b.min_separation_m << "\n"
-      << random_scenario(seed, true);
-  if (b.min_separation_m >= R) {
-    EXPECT_GE(a.min_separation_m, R - kTol) << "seed " << seed;
+  RecordProperty("inside", inside ? 1 : 0);
+  if (inside) {
+    EXPECT_GE(a.min_separation_m, R) << "case " << c << " (" << family(c) << "), inside the conditions\n" << case_scenario(c, true);
   }
+  EXPECT_GE(a.min_separation_m, std::min(b.min_separation_m, R) - kTol)
+      << "case " << c << ": on " << a.min_separation_m << " off " << b.min_separation_m << "\n" << case_scenario(c, true);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeded, AvoidanceProperty, ::testing::Range(0, case_count()));
+INSTANTIATE_TEST_SUITE_P(Seeded, SeparationProperty, ::testing::Range(0, case_count()));

@@ -161,10 +161,13 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
   }
 
   // The vertical escape: toward the layer while it lasts; over once the pair is apart
-  // horizontally by the layer, or the other is gone.
+  // horizontally beyond the radius and not closing, or the other is gone.
   if (memory->escape_from >= 0) {
-    const bool apart = escape_from == nullptr ||
-                       (escape_from->p_W - self.p_W).head<2>().norm() > D + p_.layer_m;
+    bool apart = escape_from == nullptr;
+    if (!apart) {
+      const Eigen::Vector2d dp = (self.p_W - escape_from->p_W).head<2>(), dv = (self.v_W - escape_from->v_W).head<2>();
+      apart = dp.norm() > D + 0.25 && dp.dot(dv) >= 0.0;
+    }
     if (apart || !p_.vertical_escape) memory->escape_from = -1;
     else memory->escape_z_m = escape_from->p_W.z() + std::copysign(p_.layer_m, memory->escape_z_m - escape_from->p_W.z());
   }

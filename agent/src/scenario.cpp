@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -176,6 +177,24 @@ void Scenario::validate() const {
         require(id2 <= id || (o - o2).norm() > 0.5,
                 "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
                     std::to_string(id2) + " share a slot");
+    }
+    // The safety filter holds every pair beyond its radius: slots closer than that could
+    // never be flown (the leader's slot is the origin).
+    const double D = safety.radius_m + safety.buffer_m;
+    if (!safety.enabled) continue;
+    for (const auto& [id, o] : p.offsets_m) {
+      auto close = [&](const std::string& what, double d) {
+        std::ostringstream m;
+        m.precision(3);
+        m << "formation.patterns." << p.name << ": " << what << " are " << d << " m apart, inside the safety filter's "
+          << D << " m (safety.radius_m + safety.buffer_m), which would hold them apart: spread the pattern or lower "
+             "safety.radius_m";
+        return m.str();
+      };
+      require(o.norm() > D, close("follower " + std::to_string(id) + " and the leader", o.norm()));
+      for (const auto& [id2, o2] : p.offsets_m)
+        require(id2 <= id || (o - o2).norm() > D,
+                close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
     }
   }
   try {

@@ -56,7 +56,7 @@ struct SafetyParams {
   double buffer_m = 0.15;        // added to it in the barrier: sampling, lag and noise
   double brake_fraction = 0.5;   // alpha_b = this * min(alpha_h, alpha_v): braking kept in reserve
   double gamma = 1.0;            // h' >= -gamma h^3, in s/m^2 (h in m/s)
-  double max_age_s = 1.0;        // a neighbour's reachable set grows with its staleness up to this
+  double max_age_s = 0.5;        // a neighbour's reachable set grows with its staleness up to this
   double range_m = 12.0;         // neighbours farther than this are not considered
   bool vertical_escape = true;
   double layer_m = 1.5;          // the escape's vertical separation

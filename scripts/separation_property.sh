@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The separation property (tests/test_avoidance_property.cpp) in full: every family, on the
+# ideal network and under each network model, and the table of docs/avoidance.md ("The
+# property test") from the cases' own lines. Bounded: CASES cases per network (default
+# 520), two shards at a time.
+#
+#   scripts/separation_property.sh [BUILD_BIN] [NETWORKS...]
+#     BUILD_BIN  default build/bin
+#     NETWORKS   default: ideal delay200 delay500 delay1000 bursty30 bursty60
+#   CASES=N      cases per network (the suite flies 520 on the ideal network)
+#   OUT=DIR      where the raw lines go (default runs/separation_property)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=${1:-build/bin}
+shift || true
+nets=("$@")
+[ ${#nets[@]} -gt 0 ] || nets=(ideal delay200 delay500 delay1000 bursty30 bursty60)
+cases=${CASES:-520}
+out=${OUT:-runs/separation_property}
+mkdir -p "$out"
+[ -x "$bin/test_avoidance_property" ] || { echo "error: $bin/test_avoidance_property not built" >&2; exit 2; }
+for net in "${nets[@]}"; do
+  start=$(date +%s)
+  echo "$net: $cases cases ..." >&2
+  pids=()
+  for shard in 0 1 2 3; do
+    (
+      [ "$net" = ideal ] || export SKEIN_PROPERTY_NETWORK=$net
+      SKEIN_PROPERTY_CASES=$cases GTEST_TOTAL_SHARDS=4 GTEST_SHARD_INDEX=$shard \
+        "$bin/test_avoidance_property" > "$out/$net.$shard.log" 2>&1 || true
+    ) &
+    pids+=($!)
+    if [ $shard = 1 ]; then wait "${pids[@]}"; pids=(); fi
+  done
+  wait "${pids[@]}"
+  grep -h '^separation-case:' "$out/$net".?.log | sed "s/^/net=$net /" > "$out/$net.cases"
+  grep -h 'FAILED  \]' "$out/$net".?.log | sort -u > "$out/$net.failed" || true
+  echo "$net: $(wc -l < "$out/$net.cases") cases in $(( $(date +%s) - start )) s, $(grep -c '' "$out/$net.failed" || true) failed" >&2
+done
+python3 - "$out" "${nets[@]}" <<'PY'
+import sys, collections
+out, nets = sys.argv[1], sys.argv[2:]
+print("| network | family | cases | refused | inside | breaches inside | closest inside | outside | closest outside | unprotected < 1 m | at their slots |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for net in nets:
+    rows = collections.defaultdict(list)
+    for line in open(f"{out}/{net}.cases"):
+        kv = dict(f.split("=", 1) for f in line.split()[1:] if "=" in f)
+        rows[kv["family"]].append(kv)
+    for fam in ("legacy", "crossing", "circle", "squeeze"):
+        r = rows.get(fam, [])
+        flown = [x for x in r if "refused" not in x]
+        inside = [x for x in flown if x["inside"] == "1"]
+        outside = [x for x in flown if x["inside"] == "0"]
+        breaches = sum(1 for x in inside if float(x["on"]) < 1.0)
+        ci = min((float(x["on"]) for x in inside), default=float("nan"))
+        co = min((float(x["on"]) for x in outside), default=float("nan"))
+        threats = sum(1 for x in flown if float(x["off"]) < 1.0)
+        slots = sum(1 for x in flown if x["steady"] != "nan" and float(x["steady"]) <= 0.05)
+        print(f"| {net} | {fam} | {len(r)} | {len(r) - len(flown)} | {len(inside)} | {breaches} | {ci:.3f} m | {len(outside)} | "
+              f"{co:.3f} m | {threats} | {slots} |")
+PY
