@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The separation property (tests/test_avoidance_property.cpp) in full: every family, on the
 # ideal network and under each network model, and the table of docs/avoidance.md ("The
-# property test") from the cases' own lines. Bounded: CASES cases per network (default
+# property test") from the cases' own lines. "Inside" is the flight up to its first
+# excursion from the filter's conditions (a fallback, or a neighbour staler than
+# safety.max_age_s); "closest inside" the closest approach before it. Bounded: CASES cases per network (default
 # 520), two shards at a time.
 #
 #   scripts/separation_property.sh [BUILD_BIN] [NETWORKS...]
@@ -38,10 +40,10 @@ for net in "${nets[@]}"; do
   echo "$net: $(wc -l < "$out/$net.cases") cases in $(( $(date +%s) - start )) s, $(grep -c '' "$out/$net.failed" || true) failed" >&2
 done
 python3 - "$out" "${nets[@]}" <<'PY'
-import sys, collections
+import sys, collections, statistics
 out, nets = sys.argv[1], sys.argv[2:]
-print("| network | family | cases | refused | inside | breaches inside | closest inside | outside | closest outside | unprotected < 1 m | at their slots |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| network | family | flown (refused) | inside all flight | breaches inside | closest inside | with an excursion (median first at) | closest overall | unprotected < 1 m | at their slots |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for net in nets:
     rows = collections.defaultdict(list)
     for line in open(f"{out}/{net}.cases"):
@@ -50,13 +52,14 @@ for net in nets:
     for fam in ("legacy", "crossing", "circle", "squeeze"):
         r = rows.get(fam, [])
         flown = [x for x in r if "refused" not in x]
-        inside = [x for x in flown if x["inside"] == "1"]
-        outside = [x for x in flown if x["inside"] == "0"]
-        breaches = sum(1 for x in inside if float(x["on"]) < 1.0)
-        ci = min((float(x["on"]) for x in inside), default=float("nan"))
-        co = min((float(x["on"]) for x in outside), default=float("nan"))
+        whole = sum(1 for x in flown if x["inside"] == "1")
+        excursions = [float(x["inside_until_s"]) for x in flown if x["inside"] == "0"]
+        breaches = sum(1 for x in flown if float(x["closest_inside"]) < 1.0)
+        ci = min((float(x["closest_inside"]) for x in flown), default=float("nan"))
+        co = min((float(x["on"]) for x in flown), default=float("nan"))
         threats = sum(1 for x in flown if float(x["off"]) < 1.0)
         slots = sum(1 for x in flown if x["steady"] != "nan" and float(x["steady"]) <= 0.05)
-        print(f"| {net} | {fam} | {len(r)} | {len(r) - len(flown)} | {len(inside)} | {breaches} | {ci:.3f} m | {len(outside)} | "
+        med = f" ({statistics.median(excursions):.1f} s)" if excursions else ""
+        print(f"| {net} | {fam} | {len(flown)} ({len(r) - len(flown)}) | {whole} | {breaches} | {ci:.3f} m | {len(excursions)}{med} | "
               f"{co:.3f} m | {threats} | {slots} |")
 PY

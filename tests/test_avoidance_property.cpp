@@ -11,9 +11,9 @@
 //             replaced by a swap through the leader itself (a square around it);
 // each flown in `skein sim` with the line-of-sight avoidance and the safety filter on (the
 // defaults) and with both off:
-//   inside the conditions (no step with every barrier infeasible, no neighbour judged
-//   staler than safety.max_age_s, a start with every pair at rest beyond the filter's
-//   radius):  min_sep(on) >= R_safe;
+//   inside the conditions (a start with every pair at rest beyond the filter's radius, and
+//   until the first step at which any vehicle found its barriers infeasible or judged a
+//   neighbour staler than safety.max_age_s): the closest approach >= R_safe;
 //   always:   min_sep(on) >= min(min_sep(off), R_safe) - tol  (never worse), tol = 2 cm.
 // Cases outside the conditions are counted, never dropped: each case prints one line
 // "separation-case: ..." that scripts/separation_property.sh gathers into the table of
@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -199,6 +200,55 @@ std::string case_scenario(int c, bool on) {
   }
 }
 
+/// The first step at which any vehicle left the filter's conditions (a fallback, or a
+/// neighbour staler than max_age_s; infinite: never) and the closest approach before it,
+/// read from the flight's timeseries.csv.
+struct Excursion {
+  double t_s = std::numeric_limits<double>::infinity();
+  double closest_before_m = std::numeric_limits<double>::infinity();
+};
+Excursion first_excursion(std::istream& csv, double max_age_s) {
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> head = split(line);
+  struct Cols {
+    int x, y, z, safety, stalest;
+  };
+  std::vector<Cols> v;
+  for (size_t i = 0; i < head.size(); ++i)
+    if (head[i].size() > 4 && head[i][0] == 'v' && head[i].substr(head[i].find('_')) == "_x_m") {
+      const std::string p = head[i].substr(0, head[i].find('_') + 1);
+      auto at = [&](const std::string& name) {
+        return static_cast<int>(std::find(head.begin(), head.end(), p + name) - head.begin());
+      };
+      v.push_back(Cols{at("x_m"), at("y_m"), at("z_m"), at("safety"), at("safety_stalest_s")});
+    }
+  Excursion e;
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> r = split(line);
+    std::vector<Eigen::Vector3d> p;
+    bool out = false;
+    for (const Cols& c : v) {
+      if (static_cast<size_t>(c.stalest) >= r.size() || r[static_cast<size_t>(c.x)].empty()) continue;  // not heard this row
+      p.emplace_back(std::stod(r[static_cast<size_t>(c.x)]), std::stod(r[static_cast<size_t>(c.y)]), std::stod(r[static_cast<size_t>(c.z)]));
+      out = out || r[static_cast<size_t>(c.safety)] == "fallback" || std::stod(r[static_cast<size_t>(c.stalest)]) > max_age_s;
+    }
+    if (out) {
+      e.t_s = std::stod(r[0]);
+      break;
+    }
+    for (size_t i = 0; i < p.size(); ++i)
+      for (size_t j = i + 1; j < p.size(); ++j) e.closest_before_m = std::min(e.closest_before_m, (p[i] - p[j]).norm());
+  }
+  return e;
+}
+
 class SeparationProperty : public ::testing::TestWithParam<int> {};
 
 }  // namespace
@@ -229,23 +279,28 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   for (const agent::VehicleSpec& v : on.vehicles) start.push_back(v.role == agent::Role::Leader ? Eigen::Vector3d::Zero() : sched.offset(v.id, 0.0));
   for (size_t i = 0; i < start.size(); ++i)
     for (size_t j = i + 1; j < start.size(); ++j) closest_start = std::min(closest_start, (start[i] - start[j]).norm());
-  const monitor::Summary a = sim::run(on, nullptr), b = sim::run(off, nullptr);
+  std::stringstream csv;
+  const monitor::Summary a = sim::run(on, &csv), b = sim::run(off, nullptr);
   double fallback_s = 0, beyond_s = 0, active_s = 0;
   for (const auto& f : a.safety) {
     fallback_s += f.fallback_s;
     beyond_s += f.beyond_age_s;
     active_s += f.active_s;
   }
-  const bool inside = fallback_s == 0 && beyond_s == 0 && closest_start > D;
-  std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d on=%.4f off=%.4f fallback_s=%.2f beyond_age_s=%.2f "
-              "active_s=%.2f steady=%.4f\n",
-              c, family(c), on.vehicles.size(), inside ? 1 : 0, a.min_separation_m, b.min_separation_m, fallback_s, beyond_s,
-              active_s, a.steady_rms_formation_error_m);
+  // The flight is inside the conditions until its first excursion; the closest approach
+  // before it is what the guarantee speaks for.
+  const Excursion x = first_excursion(csv, on.safety.max_age_s);
+  const bool inside = closest_start > D && !std::isfinite(x.t_s);
+  std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d inside_until_s=%.2f closest_inside=%.4f on=%.4f "
+              "off=%.4f fallback_s=%.2f beyond_age_s=%.2f active_s=%.2f steady=%.4f\n",
+              c, family(c), on.vehicles.size(), inside ? 1 : 0, std::min(x.t_s, on.duration_s), x.closest_before_m,
+              a.min_separation_m, b.min_separation_m, fallback_s, beyond_s, active_s, a.steady_rms_formation_error_m);
   RecordProperty("min_sep_on", std::to_string(a.min_separation_m));
   RecordProperty("min_sep_off", std::to_string(b.min_separation_m));
   RecordProperty("inside", inside ? 1 : 0);
-  if (inside) {
-    EXPECT_GE(a.min_separation_m, R) << "case " << c << " (" << family(c) << "), inside the conditions\n" << case_scenario(c, true);
+  if (closest_start > D) {
+    EXPECT_GE(x.closest_before_m, R) << "case " << c << " (" << family(c) << "): closer than the safe radius before its first "
+                                     << "excursion at t = " << x.t_s << " s\n" << case_scenario(c, true);
   }
   EXPECT_GE(a.min_separation_m, std::min(b.min_separation_m, R) - kTol)
       << "case " << c << ": on " << a.min_separation_m << " off " << b.min_separation_m << "\n" << case_scenario(c, true);

@@ -24,7 +24,8 @@ const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps
                               "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
                               "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
                               "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term",
-                              "consensus_x_m", "consensus_y_m", "link_latency_s", "safety", "safety_change_mps2"};
+                              "consensus_x_m", "consensus_y_m", "link_latency_s", "safety", "safety_change_mps2",
+                              "safety_stalest_s"};
 
 }  // namespace
 
@@ -185,6 +186,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(row, s.link_latency_s);
       row << ',' << agent::to_string(s.safety);
       put(row, s.safety_accel_mps2.norm());
+      put(row, s.safety_stalest_s);
     }
   }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.

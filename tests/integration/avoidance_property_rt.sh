@@ -1,19 +1,19 @@
 #!/usr/bin/env bash
-# The avoidance property (tests/test_avoidance_property.cpp) for a few cases of its family
-# flown distributed in real time at --speed 10, one process per vehicle: a swap across the
-# track (case 1), a follower through the leader's position (case 10), and four followers
-# mirrored in a turn in light turbulence (case 114). Avoidance on in real time must keep at
-# least the smaller of (the same flight without avoidance in skein sim, the safe radius),
-# less 2 cm; these cases keep the safe radius in skein sim, so here too.
+# The separation property (tests/test_avoidance_property.cpp) for a few of its cases flown
+# distributed in real time at --speed 5, one process per vehicle: two followers swapping
+# across the track in a turn (case 0, the legacy family), five to a permutation of their
+# slots (case 1, crossing) and three through the leader (case 3, squeeze). Protected in real time,
+# each must keep at least the smaller of (the same flight unprotected in skein sim, the safe
+# radius), less 2 cm; these cases keep the safe radius in skein sim, so here too.
 source "$(dirname "$0")/lib.sh"
 domain=$(skein_domain 14)  # 14-16
 mkdir -p "$WORK/cases"
-SKEIN_PROPERTY_DUMP="$WORK/cases" "$BIN/test_avoidance_property" --gtest_filter='*/1:*/10:*/114' >/dev/null ||
+SKEIN_PROPERTY_DUMP="$WORK/cases" "$BIN/test_avoidance_property" --gtest_filter='*/0:*/1:*/3' >/dev/null ||
   fail "the property binary failed for the chosen cases"
-for c in 1 10 114; do
-  "$BIN/skein" sim "$WORK/cases/${c}_off.yaml" --out "$WORK/off_$c" -q || true  # collides: exit 1 is expected
+for c in 0 1 3; do
+  "$BIN/skein" sim "$WORK/cases/${c}_off.yaml" --out "$WORK/off_$c" -q || true  # unprotected it collides: exit 1 is expected
   set +e
-  "$BIN/skein" run "$WORK/cases/${c}_on.yaml" --mode realtime --speed 10 --domain $domain --out "$WORK/on_$c" -q
+  "$BIN/skein" run "$WORK/cases/${c}_on.yaml" --mode realtime --speed 5 --domain $domain --out "$WORK/on_$c" -q
   rc=$?
   set -e
   [ $rc -le 1 ] || fail "case $c: exit $rc"

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # A lockstep distributed run (one process per vehicle over DDS) writes exactly the CSV of
 # `skein sim`: the square formation, the 12-vehicle two-ring swarm, and the four-follower
-# swap through the centre with collision avoidance (every vehicle reads every other), and
+# swap through the centre and the four-follower swap through the leader, with collision
+# avoidance and the safety filter at work (every vehicle reads every other), and
 # the square formation under the scenario network model (200 ms delay with 20 ms jitter;
 # 30 % bursty loss): the receiving agents hold each sample until the model delivers it.
 # Also the 12 vehicles in the O(1) reference mode, and a lone leader.
 source "$(dirname "$0")/lib.sh"
-for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 network/square_turns_delay200:17 \
+for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 avoidance/square_swap:3 network/square_turns_delay200:17 \
             network/square_turns_bursty30:18; do
   s=${case%:*}
   domain=$(skein_domain ${case#*:})
