@@ -1,7 +1,9 @@
 // Google Benchmark: the numbers in docs/performance.md.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <benchmark/benchmark.h>
 
@@ -106,6 +108,46 @@ static void BM_ControlTick(benchmark::State& st) {
   st.SetLabel(st.range(0) == 0 ? "leader (with 3 references)" : "follower");
 }
 BENCHMARK(BM_ControlTick)->Arg(0)->Arg(1);
+
+// A follower's tick with 8 neighbours in the middle of a swap: eight followers on a circle
+// of radius 4 m crossing to the antipodes, stopped at the first step at which follower 1's
+// safety filter changes its command (arg 1) or with the filter off (arg 0).
+static void BM_ControlTickEightNeighbours(benchmark::State& st) {
+  std::string y = "name: bench8\nduration_s: 40\nvehicles:\n  - {id: 0, role: leader, position_m: [0, 0, 10]}\n";
+  std::string a, b;
+  for (int i = 0; i < 8; ++i) {
+    const double th = 2 * M_PI * i / 8, x = -8 + 4 * std::cos(th), yy = 4 * std::sin(th);
+    y += "  - {id: " + std::to_string(i + 1) + ", role: follower}\n";
+    a += (i ? ", " : "") + std::to_string(i + 1) + ": [" + std::to_string(x) + ", " + std::to_string(yy) + ", 0]";
+    b += (i ? ", " : "") + std::to_string(i + 1) + ": [" + std::to_string(-16 - x) + ", " + std::to_string(-yy) + ", 0]";
+  }
+  y += "formation:\n  initial: a\n  patterns:\n    a: {" + a + "}\n    b: {" + b + "}\n  changes:\n    - {t_s: 4, pattern: b, transition_s: 6}\n";
+  y += "path:\n  waypoints_m: [[0, 0], [200, 0]]\n  cruise_speed_mps: 1.5\n  start_s: 1\navoidance: {enabled: true}\n";
+  y += std::string("safety: {enabled: ") + (st.range(0) ? "true" : "false") + "}\n";
+  const agent::Scenario sc = config::parse_scenario(y, "bench8.yaml");
+  auto cache = std::make_shared<const agent::FormationController>(sc);
+  std::vector<agent::Vehicle> v;
+  for (const auto& s : sc.vehicles) v.emplace_back(sc, s.id, cache);
+  agent::InMemoryBus bus;
+  std::int64_t k = 0;
+  bool active = false;
+  for (; k < 1000 && !active; ++k) {
+    for (auto& x : v) {
+      const agent::VehicleStateMsg& m = x.control(k, bus.inbox_for(x.id()));
+      if (x.id() == 1 && m.safety == agent::SafetyState::Active) active = true;
+      bus.publish(m);
+      for (const auto& r : x.references()) bus.publish(r);
+    }
+    bus.commit();
+    for (auto& x : v) x.advance();
+  }
+  if (!active) k = 400;  // filter off: the same stretch of the swap
+  agent::Vehicle& who = v[1];
+  const agent::Inbox in = bus.inbox_for(who.id());
+  for (auto _ : st) benchmark::DoNotOptimize(who.control(k, in));
+  st.SetLabel(st.range(0) ? "follower, 8 neighbours, safety filter changing the command" : "follower, 8 neighbours, filter off");
+}
+BENCHMARK(BM_ControlTickEightNeighbours)->Arg(0)->Arg(1);
 
 // One control period of plant integration with the inner loop (20 RK4 steps at 1 kHz).
 static void BM_PlantPeriod(benchmark::State& st) {

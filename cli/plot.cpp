@@ -326,6 +326,15 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
          "set multiplot layout 2,1 title 'Attitude'\nset xlabel 't (s)'\nset title 'roll'\nset ylabel 'deg'\nset yrange " +
              roll_r + "\nplot " + vehicle_plot("_roll_rad", "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
              "\nplot " + vehicle_plot("_pitch_rad", "*180/pi") + "\nunset multiplot");
+  // The safety filter's cost: how much it changed each vehicle's command, when it did.
+  bool filtered = false;
+  if (summary.contains(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
+    for (const auto& v : summary.at(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
+      filtered = filtered || (v.contains("active_s") && v["active_s"].is_number() && v["active_s"].get<double>() > 0);
+  if (filtered && header.find("_safety_change_mps2") != std::string::npos)
+    figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration",
+           "set title 'Safety filter: |u - u^| (0 where the command passed unchanged)'\nset xlabel 't (s)'\n"
+           "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + vehicle_plot("_safety_change_mps2"));
   if (link) {
     std::ostringstream p;
     for (size_t i = 0; i < vehicles.size(); ++i)

@@ -46,7 +46,7 @@ foreach(net delay500 bursty60)
   set_tests_properties(test_avoidance_property_${net} PROPERTIES TIMEOUT 600 LABELS "e2e;property"
                        ENVIRONMENT "SKEIN_PROPERTY_NETWORK=${net};SKEIN_PROPERTY_CASES=40")
 endforeach()
-skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_agent skein_config)
+skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_sim skein_config)
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_agent)
 # skein sweep on a bounded, seeded grid.
 add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_smoke.sh ${CMAKE_BINARY_DIR}/bin)

@@ -18,7 +18,8 @@
 // Cases outside the conditions are counted, never dropped: each case prints one line
 // "separation-case: ..." that scripts/separation_property.sh gathers into the table of
 // docs/avoidance.md. SKEIN_PROPERTY_NETWORK flies every case under one network model
-// (delay200, delay500, delay1000, bursty30, bursty60). Sharded by ctest
+// (delay200, delay500, delay1000, bursty30, bursty60) and SKEIN_PROPERTY_SAFETY tunes its
+// filter (a flow map of safety: keys). Sharded by ctest
 // (GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX); SKEIN_PROPERTY_CASES sets the count (default
 // 520). SKEIN_PROPERTY_DUMP=DIR also writes each case as DIR/<case>_on.yaml and _off.yaml
 // (the real-time integration test flies a few of them distributed).
@@ -62,8 +63,11 @@ std::string network_block() {
   return "";
 }
 
+/// SKEIN_PROPERTY_SAFETY (a flow map, "{max_age_s: 1.1}") tunes the protected flights' filter.
 std::string protection(bool on) {
-  return on ? "avoidance: {enabled: true}\n" : "avoidance: {enabled: false}\nsafety: {enabled: false}\n";
+  const char* tune = std::getenv("SKEIN_PROPERTY_SAFETY");
+  if (!on) return "avoidance: {enabled: false}\nsafety: {enabled: false}\n";
+  return std::string("avoidance: {enabled: true}\n") + (tune ? std::string("safety: ") + tune + "\n" : "");
 }
 
 std::string legacy_scenario(std::uint64_t seed, bool avoidance, bool through_leader) {

@@ -1,6 +1,6 @@
 // The vehicle split: a follower takes the lead mid-flight with no re-construction; a
 // controller step restored from a snapshot repeats itself exactly; the control ticks of
-// both roles (with collision avoidance active) allocate nothing; the LQT reads strided
+// both roles (with collision avoidance and the safety filter active) allocate nothing; the LQT reads strided
 // previews correctly and rejects wrong sizes; a Riccati iteration that cannot converge
 // throws.
 #include <gtest/gtest.h>
@@ -210,20 +210,20 @@ TEST(Controller, TheAllocationCounterSeesNewContainersAndEigen) {
   EXPECT_GE(g_allocations, 1);
 }
 
-TEST(Controller, ControlTicksOfBothRolesWithAvoidanceActiveAllocateNothing) {
-  const agent::Scenario sc = load("avoidance/headon");  // followers cross: avoidance fires
+TEST(Controller, ControlTicksOfBothRolesWithAvoidanceAndTheSafetyFilterActiveAllocateNothing) {
+  const agent::Scenario sc = load("avoidance/square_swap");  // four through the leader: both layers act
   Swarm swarm(sc);
-  auto avoiding = [&] {
+  auto filtering = [&] {
     for (const auto& [id, v] : swarm.vehicles)
-      if (v->last_state().avoiding_id >= 0) return true;
+      if (v->last_state().safety == agent::SafetyState::Active) return true;
     return false;
   };
-  while (!avoiding() && swarm.k < sc.steps()) swarm.step();
-  ASSERT_TRUE(avoiding()) << "the head-on swap must trigger avoidance";
+  while (!filtering() && swarm.k < sc.steps()) swarm.step();
+  ASSERT_TRUE(filtering()) << "the swap through the leader must engage the safety filter";
   // Inboxes point into the bus's committed samples, which stay in place from step to step.
   std::map<int, agent::Inbox> inboxes;
   for (const auto& [id, v] : swarm.vehicles) inboxes[id] = swarm.bus.inbox_for(id);
-  long allocations = 0, ticks = 0, avoiding_ticks = 0;
+  long allocations = 0, ticks = 0, avoiding_ticks = 0, filtered_ticks = 0;
   for (int n = 0; n < 100; ++n, ++swarm.k) {
     for (auto& [id, v] : swarm.vehicles) {
       const agent::VehicleStateMsg* m = nullptr;
@@ -234,6 +234,7 @@ TEST(Controller, ControlTicksOfBothRolesWithAvoidanceActiveAllocateNothing) {
       allocations += a;
       ++ticks;
       avoiding_ticks += m->avoiding_id >= 0 ? 1 : 0;
+      filtered_ticks += m->safety == agent::SafetyState::Active ? 1 : 0;
       EXPECT_EQ(a, 0) << "vehicle " << id << " (" << agent::to_string(v->role()) << ") step " << swarm.k;
       swarm.bus.publish(*m);
       for (const auto& r : v->references()) swarm.bus.publish(r);
@@ -242,7 +243,8 @@ TEST(Controller, ControlTicksOfBothRolesWithAvoidanceActiveAllocateNothing) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(avoiding_ticks, 0) << "the measured ticks include avoiding ones";
-  EXPECT_EQ(ticks, 300);
+  EXPECT_GT(filtered_ticks, 0) << "and ones whose command the safety filter changed";
+  EXPECT_EQ(ticks, 500);
 }
 
 TEST(Lqt, ReadsAPreviewThatIsABlockOfATallerMatrix) {

@@ -1,6 +1,9 @@
 // The feasibility rule: its force balance against the steady state of the nonlinear plant,
 // and the refusals it makes (key, value and limit named).
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -8,6 +11,7 @@
 #include "skein/agent/feasibility.hpp"
 #include "skein/agent/vehicle.hpp"
 #include "skein/config/loader.hpp"
+#include "skein/sim/sim.hpp"
 
 using namespace skein;
 
@@ -49,7 +53,8 @@ TEST(Feasibility, ForceBalanceMatchesThePlantHoldingStationInWind) {
     EXPECT_LT(v.truth().p_W.head<2>().norm(), 0.01) << "held station";
     // The envelope: the highest speed is the one whose airspeed uses the tilt left.
     const agent::FlightEnvelope e = agent::flight_envelope(sc);
-    EXPECT_NEAR(k * (e.max_speed_mps + e.design_wind_mps) + sc.path.accel_mps2, e.available_accel_mps2, 1e-9);
+    // The path flies downwind: the airspeed of the fastest leg is |v - W|.
+    EXPECT_NEAR(k * std::abs(e.max_speed_mps - W) + sc.path.accel_mps2, e.available_accel_mps2, 1e-9);
     EXPECT_NEAR(e.design_wind_mps, W, 1e-12);
   }
 }
@@ -71,4 +76,50 @@ TEST(Feasibility, RefusesWhatTheVehicleCannotFlyNamingTheKeyAndTheLimit) {
   e = error_of(std::string(kBase).replace(std::string(kBase).find("[[0, 0], [100, 0]]"), 18,
                                           "[[0, 0], [100, 0, 1], [100, 100]]"));
   EXPECT_NE(e.find("path.turn_radius_m: a turn of 1 m"), std::string::npos) << e;
+}
+
+TEST(Feasibility, EachLegAndTurnIsJudgedInTheWindItMeets) {
+  // The square_turns path (legs +x, +y, +x, -y) in a steady wind along +x: the +x legs fly
+  // downwind, the others across it. Every turn meets the wind differently.
+  auto with_wind = [](double W) {
+    std::ifstream f(std::string(SKEIN_SOURCE_DIR) + "/scenarios/square_turns.yaml");
+    std::stringstream y;
+    for (std::string line; std::getline(f, line);)
+      if (line.rfind("atmosphere", 0) != 0) y << line << "\n";
+    y << "atmosphere: {wind_mps: [" << W << ", 0, 0]}\n";
+    return y.str();
+  };
+  const agent::Scenario sc = config::parse_scenario(with_wind(3.0), "w.yaml");
+  const agent::FlightEnvelope e = agent::flight_envelope(sc);
+  const double k = sc.vehicle.linear_drag_kgps.x() / sc.vehicle.mass_kg;
+  const double S = (e.available_accel_mps2 - sc.path.accel_mps2) / k;
+  EXPECT_NEAR(e.max_speed_mps, std::sqrt(S * S - 9.0), 1e-9) << "the crosswind legs are the slowest";
+  ASSERT_EQ(e.min_turn_radius_m.size(), 5u);
+  double tightest = 1e9, widest = 0;
+  for (size_t i = 1; i < 4; ++i) {
+    tightest = std::min(tightest, e.min_turn_radius_m[i]);
+    widest = std::max(widest, e.min_turn_radius_m[i]);
+  }
+  EXPECT_LT(tightest, 0.5 * widest) << "turns that meet the wind differently need different radii";
+  // The old rule, a full headwind through every turn, asked 59 m of every turn and refused
+  // this path. The plant flies it, within every criterion.
+  const monitor::Summary s = sim::run(sc, nullptr);
+  EXPECT_TRUE(s.pass) << s.to_text();
+  // Beyond the rule (4 m/s is refused: the crosswind legs need more tilt than the limit
+  // leaves), the plant flown anyway at 4.5 m/s on the same turns cannot hold the formation
+  // through them: the turn criterion fails.
+  EXPECT_NE(std::string(), [&] {
+    try {
+      config::parse_scenario(with_wind(4.0), "w.yaml");
+    } catch (const config::ScenarioError& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  }()) << "4 m/s is refused";
+  agent::Scenario beyond = sc;
+  beyond.atmosphere.wind_W_mps = Eigen::Vector3d(4.5, 0, 0);
+  const monitor::Summary b = sim::run(beyond, nullptr);
+  EXPECT_FALSE(b.pass) << b.to_text();
+  std::printf("turns at 3 m/s: %.1f, %.1f, %.1f m; flown at 4.5 m/s:\n%s", e.min_turn_radius_m[1], e.min_turn_radius_m[2],
+              e.min_turn_radius_m[3], b.to_text().c_str());
 }

@@ -23,19 +23,30 @@ double drag_per_kg(const Scenario& sc) {
   return std::max(sc.vehicle.linear_drag_kgps.x(), sc.vehicle.linear_drag_kgps.y()) / sc.vehicle.mass_kg;
 }
 
-/// The acceleration needed in a turn of radius R at speed v for the slot c outside it.
-double turn_accel(const Scenario& sc, const FlightEnvelope& e, double v, double R) {
-  const double c = e.outer_slot_m, vo = v * (R + c) / R;
-  return drag_per_kg(sc) * (vo + e.design_wind_mps) + vo * vo / (R + c);
+Eigen::Vector2d heading(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  const Eigen::Vector2d d = to - from;
+  return d.norm() > 1e-9 ? Eigen::Vector2d(d / d.norm()) : Eigen::Vector2d::UnitX();
 }
 
-std::vector<double> turn_radii(const Scenario& sc) {
-  std::vector<double> out;
-  const PathParams& p = sc.path;
-  for (size_t i = 1; i + 1 < p.waypoints_m.size(); ++i)
-    out.push_back(i < p.turn_radius_m.size() && std::isfinite(p.turn_radius_m[i]) ? p.turn_radius_m[i]
-                                                                                   : p.default_turn_radius_m);
-  return out;
+/// The highest ground speed along heading t with |v t - w| <= S (0 when not even that).
+double speed_along(const Eigen::Vector2d& t, const Eigen::Vector2d& w, double S) {
+  const double along = w.dot(t), across2 = w.squaredNorm() - along * along;
+  return S * S >= across2 ? std::max(0.0, along + std::sqrt(S * S - across2)) : 0.0;
+}
+
+/// The acceleration the outer slot needs in a turn of radius R at speed v that starts on
+/// heading t_in and sweeps `sweep` radians (> 0 counter-clockwise), in the wind it meets.
+double turn_accel(const Scenario& sc, const FlightEnvelope& e, double v, double R, const Eigen::Vector2d& t_in,
+                  double sweep) {
+  const double k = drag_per_kg(sc), c = e.outer_slot_m, vo = v * (R + c) / R, ac = vo * vo / (R + c);
+  const double psi0 = std::atan2(t_in.y(), t_in.x()), side = sweep >= 0 ? 1.0 : -1.0;
+  double worst = 0.0;
+  for (int j = 0; j <= 32; ++j) {
+    const double psi = psi0 + sweep * j / 32.0;
+    const Eigen::Vector2d t(std::cos(psi), std::sin(psi)), n(-side * std::sin(psi), side * std::cos(psi));
+    worst = std::max(worst, (ac * n + k * (vo * t - e.mean_wind_W)).norm());
+  }
+  return worst + k * e.gust_mps;
 }
 
 }  // namespace
@@ -50,28 +61,42 @@ FlightEnvelope flight_envelope(const Scenario& sc) {
   double top = sc.altitude.initial_m;
   for (const AltitudeSegment& s : sc.altitude.segments)
     if (!s.hold) top = std::max(top, s.target_m);
-  double w = 0.0;
-  for (double h : {sc.altitude.initial_m, top}) w = std::max(w, sc.atmosphere.mean_wind_W(h).head<2>().norm());
+  for (double h : {sc.altitude.initial_m, top}) {
+    const Eigen::Vector2d w = sc.atmosphere.mean_wind_W(h).head<2>();
+    if (w.norm() > e.mean_wind_W.norm()) e.mean_wind_W = w;
+  }
   double sigma = sc.atmosphere.gusts.sigma_mps;
   if (sc.atmosphere.turbulence.enabled) {
     const double su = plant::dryden_low_altitude(sc.atmosphere.turbulence.height_m, sc.atmosphere.turbulence.w20_mps).sigma_mps(0);
     sigma = std::hypot(sigma, su);
   }
-  e.design_wind_mps = w + 2.0 * sigma;
+  e.gust_mps = 2.0 * sigma;
+  e.design_wind_mps = e.mean_wind_W.norm() + e.gust_mps;
   for (const Pattern& p : sc.patterns)
     for (const auto& [id, o] : p.offsets_m) e.outer_slot_m = std::max(e.outer_slot_m, o.head<2>().norm());
-  e.max_speed_mps = std::max(0.0, (a - sc.path.accel_mps2) / drag_per_kg(sc) - e.design_wind_mps);
-  // The tightest radius at cruise: turn_accel falls with R; bisect on [c + 0.01, 1e5].
+  // Each leg at the path's acceleration, in the wind along and across it.
+  const double k = drag_per_kg(sc);
+  const double S = (a - sc.path.accel_mps2) / k - e.gust_mps;  // the airspeed the tilt can hold
+  const std::vector<Eigen::Vector2d>& wp = sc.path.waypoints_m;
+  e.max_speed_mps = wp.size() < 2 ? std::max(0.0, S - e.mean_wind_W.norm()) : std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < wp.size(); ++i)
+    e.max_speed_mps = std::min(e.max_speed_mps, S < 0 ? 0.0 : speed_along(heading(wp[i], wp[i + 1]), e.mean_wind_W, S));
+  // Each turn's tightest radius at cruise: turn_accel falls with R; bisect on [c + 0.01, 1e5].
   const double v = sc.path.cruise_speed_mps;
-  double lo = 0.01, hi = 1e5;
-  if (turn_accel(sc, e, v, hi) > a) {
-    e.min_turn_radius_m = std::numeric_limits<double>::infinity();
-  } else {
-    for (int i = 0; i < 100; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (turn_accel(sc, e, v, mid) > a ? lo : hi) = mid;
+  e.min_turn_radius_m.assign(wp.size(), 0.0);
+  for (size_t i = 1; i + 1 < wp.size(); ++i) {
+    const Eigen::Vector2d t_in = heading(wp[i - 1], wp[i]), t_out = heading(wp[i], wp[i + 1]);
+    const double sweep = std::atan2(t_in.x() * t_out.y() - t_in.y() * t_out.x(), t_in.dot(t_out));
+    double lo = 0.01, hi = 1e5;
+    if (turn_accel(sc, e, v, hi, t_in, sweep) > a) {
+      e.min_turn_radius_m[i] = std::numeric_limits<double>::infinity();
+      continue;
     }
-    e.min_turn_radius_m = hi;
+    for (int it = 0; it < 100; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (turn_accel(sc, e, v, mid, t_in, sweep) > a ? lo : hi) = mid;
+    }
+    e.min_turn_radius_m[i] = hi;
   }
   return e;
 }
@@ -87,12 +112,18 @@ void check_feasible(const Scenario& sc) {
                                 num(std::max(0.0, e.available_accel_mps2 - k * e.design_wind_mps)) + " m/s^2" + air);
   if (sc.path.cruise_speed_mps > e.max_speed_mps)
     throw std::invalid_argument("path.cruise_speed_mps: " + num(sc.path.cruise_speed_mps) +
-                                " m/s is more than the vehicle can hold: at most " + num(e.max_speed_mps) + " m/s" + air);
-  for (double R : turn_radii(sc))
-    if (R < e.min_turn_radius_m)
-      throw std::invalid_argument("path.turn_radius_m: a turn of " + num(R) + " m at " + num(sc.path.cruise_speed_mps) +
-                                  " m/s is tighter than the vehicle can fly with its outer slot " + num(e.outer_slot_m) +
-                                  " m out: at least " + num(e.min_turn_radius_m) + " m" + air);
+                                " m/s is more than the vehicle can hold on its slowest leg, in the wind along and across it: at most " +
+                                num(e.max_speed_mps) + " m/s" + air);
+  const PathParams& pp = sc.path;
+  for (size_t i = 1; i + 1 < pp.waypoints_m.size(); ++i) {
+    const double R = i < pp.turn_radius_m.size() && std::isfinite(pp.turn_radius_m[i]) ? pp.turn_radius_m[i]
+                                                                                       : pp.default_turn_radius_m;
+    if (R < e.min_turn_radius_m[i])
+      throw std::invalid_argument("path.turn_radius_m: a turn of " + num(R) + " m at waypoint " + std::to_string(i) + ", at " +
+                                  num(sc.path.cruise_speed_mps) + " m/s, is tighter than the vehicle can fly with its outer slot " +
+                                  num(e.outer_slot_m) + " m out in the wind it meets there: at least " +
+                                  num(e.min_turn_radius_m[i]) + " m" + air);
+  }
   // Start positions against the first reference: the path's start for the leader, the
   // initial slot for a follower.
   const PathReference path(sc.path);

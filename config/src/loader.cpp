@@ -760,16 +760,22 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     if (!turbulence_height_given) sc.atmosphere.turbulence.height_m = std::max(sc.altitude.initial_m, 1.0);
     sc.path.initial_heading_rad = L.initial_yaw_rad;
     if (!radius_given) {
-      // The derived radius, widened to what the vehicle can fly in the scenario's air.
-      const double flyable = agent::flight_envelope(sc).min_turn_radius_m;
-      sc.path.default_turn_radius_m =
-          std::max(sc.derived_turn_radius_m(), std::isfinite(flyable) ? std::ceil(flyable) : 0.0);
+      // The derived radius, and each turn widened to what the vehicle can fly there in the
+      // wind it meets (a turn whose radius is written keeps it).
+      sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
+      const std::vector<double> flyable = agent::flight_envelope(sc).min_turn_radius_m;
+      double widest = 0.0;
+      for (size_t i = 0; i < flyable.size() && i < sc.path.turn_radius_m.size(); ++i)
+        if (!std::isfinite(sc.path.turn_radius_m[i]) && std::isfinite(flyable[i]) && flyable[i] > sc.path.default_turn_radius_m) {
+          sc.path.turn_radius_m[i] = std::ceil(flyable[i]);
+          widest = std::max(widest, sc.path.turn_radius_m[i]);
+        }
       try {
         (void)agent::PathReference(sc.path);
       } catch (const std::invalid_argument&) {
-        if (sc.path.default_turn_radius_m > sc.derived_turn_radius_m())
-          throw std::invalid_argument("path.waypoints_m: in this air the vehicle needs turns of at least " +
-                                      std::to_string(static_cast<int>(sc.path.default_turn_radius_m)) +
+        if (widest > 0)
+          throw std::invalid_argument("path.waypoints_m: in this air the vehicle needs turns of up to " +
+                                      std::to_string(static_cast<int>(widest)) +
                                       " m (docs/feasibility.md), which these waypoints leave no room for: "
                                       "lengthen the legs, fly slower or raise controller.tilt_limit_deg");
         throw;
