@@ -46,6 +46,13 @@ std::string vehicle_style(int id) {
   return "lc rgb '" + p[static_cast<std::size_t>(id) % n] + "' dt " + std::to_string(1 + static_cast<std::size_t>(id) / n);
 }
 
+/// The other run's curve (--with): the vehicle's colour, dotted, wide enough for the dots
+/// to show the colour.
+std::string other_style(int id) {
+  const std::string s = vehicle_style(id);
+  return s.substr(0, s.find(" dt")) + " lw 2 dt 3";
+}
+
 std::vector<int> ids_matching(const std::string& header, const std::regex& re) {
   std::vector<int> ids;
   std::stringstream ss(header);
@@ -243,7 +250,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
           p << (c++ ? ":" : "") << "(" << col << ")";
         }
         const std::string style = vehicle_style(vehicles[i]);
-        p << " with lines lw " << (mine ? "1.5 " : "1 ") << (mine ? style : style.substr(0, style.find(" dt")) + " dt 3")
+        p << " with lines " << (mine ? "lw 1.5 " + style : other_style(vehicles[i]))
           << " title '" << (mine ? "" : with_name + ": ") << (i == 0 ? "leader " : "") << vehicles[i] << "'";
       }
     }
@@ -303,7 +310,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
                                                        static_cast<double>(std::max<size_t>(1, followers.size() - 1)));
         p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using 't_s':(column('" << f
           << "') > 1e-6 ? column('" << f << "') : 1e-6) with lines " << (mine ? lw : "")
-          << (mine ? style : style.substr(0, style.find(" dt")) + " dt 3") << " title '"
+          << (mine ? style : other_style(followers[i])) << " title '"
           << (mine ? "" : with_name + ": ") << "follower " << followers[i] << "'";
       }
     }
@@ -418,7 +425,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       const std::string style = vehicle_style(id);
       p << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 " << style << " title 'vehicle " << id << "'";
       if (!with.empty())
-        p << ", " << rel("other") << " with lines " << style.substr(0, style.find(" dt")) << " dt 3 title '" << with_name
+        p << ", " << rel("other") << " with lines " << other_style(id) << " title '" << with_name
           << ": vehicle " << id << "'";
     }
     figure("pair_paths.png", "The closest pair's paths relative to the leader, around the encounter",

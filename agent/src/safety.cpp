@@ -192,24 +192,24 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     }
     if (project_into(hs.data(), m, alpha, target, u)) return true;
     // Infeasible: relax every half-space by the least common slack that admits a command.
+    // At the largest shortfall of u = 0 every half-space admits u = 0; bisect below it.
     double lo = 0.0, hi = 0.0;
-    for (int i = 0; i < m; ++i) hi = std::max(hi, -hs[static_cast<size_t>(i)].b);  // u = 0 meets b + hi
+    for (int i = 0; i < m; ++i) hi = std::max(hi, -hs[static_cast<size_t>(i)].b);
     std::array<HalfSpace, kMaxConstraints> relaxed = hs;
-    Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    auto relax = [&](double slack, Eigen::Vector3d* w) {
+      for (int i = 0; i < m; ++i) relaxed[static_cast<size_t>(i)].b = hs[static_cast<size_t>(i)].b + slack;
+      return project_into(relaxed.data(), m, alpha, target, w);
+    };
+    Eigen::Vector3d best = Eigen::Vector3d::Zero(), w;
+    relax(hi, &best);
     for (int it = 0; it < 40; ++it) {
       const double mid = 0.5 * (lo + hi);
-      for (int i = 0; i < m; ++i) relaxed[static_cast<size_t>(i)].b = hs[static_cast<size_t>(i)].b + mid;
-      Eigen::Vector3d w;
-      if (project_into(relaxed.data(), m, alpha, target, &w)) {
+      if (relax(mid, &w)) {
         hi = mid;
         best = w;
       } else {
         lo = mid;
       }
-    }
-    if (hi > 0 && best.isZero()) {  // the bisection never succeeded above: hi itself admits u = 0
-      for (int i = 0; i < m; ++i) relaxed[static_cast<size_t>(i)].b = hs[static_cast<size_t>(i)].b + hi;
-      project_into(relaxed.data(), m, alpha, target, &best);
     }
     *u = best;
     return false;
