@@ -450,6 +450,13 @@ class Agent {
               r ? static_cast<double>(m.step - r->issue_step) * sc_.control_dt_s : -1.0);
     }
     flight_mode_ = m.mode;
+    // The safety filter's infeasible stretches, where its guarantee stops speaking: the
+    // first 20 are logged, all of them counted in the summary.
+    const bool fallback = m.safety == sa::SafetyState::Fallback;
+    if (fallback && !in_fallback_ && ++fallbacks_ <= 20)
+      sp::log("safety filter: barriers infeasible at step %" PRId64 " (t = %.2f s): braking along every line of sight%s",
+              m.step, m.t_s, fallbacks_ == 20 ? " (further ones are not logged)" : "");
+    in_fallback_ = fallback;
   }
 
   void report() {
@@ -524,6 +531,8 @@ class Agent {
   sa::Vehicle vehicle_;
   sd::Mission mission_;
   sa::Mode flight_mode_ = sa::Mode::Tracking;
+  bool in_fallback_ = false;
+  int fallbacks_ = 0;
   std::int64_t steps_ = 0, missed_ = 0, dropped_ = 0, superseded_ = 0;
   double max_late_ms_ = 0.0;
   sa::VehicleStateMsg outgoing_;
