@@ -171,7 +171,7 @@ TEST_F(Dds, RendezvousTellsAVehicleThatLeftFromOneNeverSeen) {
   EXPECT_EQ(stays.departed_vehicles(), (std::set<int>{2}));  // heard, then gone; 3 was never seen
 }
 
-// A Writer holds the instance it writes (issue 15). Cyclone 0.10 frees the key-map entry
+// A Writer holds the instance it writes. Cyclone 0.10 frees the key-map entry
 // of an unheld instance after each write of a writer that keeps no history (realtime
 // states: best-effort, volatile), which wakes its gc thread every time. The oracle is
 // Cyclone's own instance lookup: a held instance is still known after the write; the raw
@@ -199,7 +199,7 @@ TEST_F(Dds, WriterHoldsItsInstanceBetweenWrites) {
 
 // Per-follower references with the election on: the scenario's leader holds a writer for
 // every other vehicle from the start; an heir creates its writers when it first leads, so a
-// swarm holds N reference writers, not N(N - 1) (issue 15). The oracle is the followers'
+// swarm holds N reference writers, not N(N - 1). The oracle is the followers'
 // side: how many writers a reader of skein_ref_2 has matched.
 TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
   const agent::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/faults/leader_lost.yaml");
@@ -231,7 +231,7 @@ TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
   EXPECT_THROW(heir.publish(ref), std::logic_error);  // nor to a vehicle the scenario does not have
 }
 
-// Lockstep's scheduling (process::schedule_lockstep, issue 15), read back from the kernel.
+// Lockstep's scheduling (process::schedule_lockstep), read back from the kernel.
 // sched_setscheduler(0) sets the calling thread's policy, so each case runs on a thread of
 // its own and leaves the test's threads as they were.
 TEST(LockstepScheduling, BatchByDefaultNormalOnRequestAndAnUnknownValueWarns) {

@@ -1,6 +1,6 @@
 // Plausibility (agent/plausibility.hpp): nothing a real flight sends fails it (every state
-// and reference of every shipped scenario, flown in one process), and the forged samples of
-// issue 13 do: a far-future step, a position or speed no vehicle of the mission can have, a
+// and reference of every shipped scenario, flown in one process), and a stranger's forged
+// samples do: a far-future step, a position or speed no vehicle of the mission can have, a
 // horizon whose positions do not follow its velocities. A state 3 m off its true place is
 // plausible: only binding samples to their writers can refuse that.
 #include <filesystem>

@@ -18,7 +18,7 @@ std::string scenario_path(const std::string& name) {
   return std::string(SKEIN_SOURCE_DIR) + "/scenarios/" + name + ".yaml";
 }
 
-// Ceilings every level-flight scenario must meet (issue 2).
+// Ceilings every level-flight scenario must meet (docs/metrics.md).
 constexpr double kSteadyRmsCeiling_m = 0.05;
 constexpr double kTurnMaxCeiling_m = 0.5;
 constexpr double kLevelAltitudeCeiling_m = 0.05;

@@ -349,9 +349,9 @@ class Agent {
     if (first > 0) sp::log("rejoining the flight at step %" PRId64 " (t = %.2f s)", first, static_cast<double>(first) * sc_.control_dt_s);
     for (std::int64_t k = first; k <= last; ++k) {
       // One wake-up per step: the step uses the newest sample of each input at t_k, so it
-      // sleeps until then and takes what has come. (Waking on every arrival, as it did, cost
-      // a context switch and a take of every reader per sample: in a 24-vehicle swarm that
-      // was most of an agent's CPU, issue 15.) A sample's latency here is its age at use;
+      // sleeps until then and takes what has come. (Waking on every arrival costs a context
+      // switch and a take of every reader per sample: in a 24-vehicle swarm, most of an
+      // agent's CPU.) A sample's latency here is its age at use;
       // the monitor still takes on arrival and measures the hop (docs/performance.md).
       const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
       states_.set_now_step(k);  // samples from further ahead than plausible are refused

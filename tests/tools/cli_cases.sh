@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every program's command line, case by case: the exit status and the message that names
-# the offending token (issue 14): unknown commands and options with a suggestion, NaN and
+# the offending token: unknown commands and options with a suggestion, NaN and
 # out-of-range numbers, --version, output folders that hold a run (--force), and scenario
 # paths that are not regular files. Nothing here touches the network.
 set -uo pipefail

@@ -127,8 +127,8 @@ class Writer {
   /// The first write registers the sample's instance, and the writer holds it from then
   /// on. Unheld, Cyclone (0.10) creates the instance's key-map entry on each write of a
   /// writer that keeps no history (volatile best-effort) and frees it after, and the free
-  /// wakes its gc thread: three futex calls and a context switch per write (issue 15,
-  /// docs/performance.md). Every skein writer writes one instance, so one is held; another
+  /// wakes its gc thread: three futex calls and a context switch per write
+  /// (docs/architecture.md). Every skein writer writes one instance, so one is held; another
   /// key written is merely not held.
   bool write(const T& sample) {
     if (!held_) {

@@ -33,7 +33,7 @@ std::int64_t run_started_ns();
 /// (Cyclone's among them, so call it before the first DDS entity) run under SCHED_BATCH,
 /// which a woken thread does not preempt. A lockstep step is a burst of sends, each of
 /// which wakes a reader in another process; without it, those wake-ups preempt the sender
-/// part-way through its burst (docs/performance.md, issue 15). No privilege is needed.
+/// part-way through its burst (docs/performance.md). No privilege is needed.
 /// SKEIN_LOCKSTEP_SCHED=normal keeps the default policy (for comparisons). Returns an
 /// empty string, or a warning to log (the policy could not be set, or an unknown value).
 std::string schedule_lockstep();
