@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace skein::agent {
 namespace {
@@ -16,18 +17,23 @@ void require(bool ok, const std::string& msg) {
 
 void ControllerParams::validate() const {
   attitude.validate();
-  require(horizon_steps >= 5 && horizon_steps <= 1000, "controller.horizon_steps: must be in [5, 1000]");
+  // The ranges are config/src/schema.cpp's (docs/scenario-schema.md), for scenarios that are
+  // made in code rather than read.
+  require(horizon_steps >= 5 && horizon_steps <= 500, "controller.horizon_steps: must be in [5, 500]");
   require(control_moves >= 1 && control_moves <= horizon_steps,
           "controller.control_moves: must be in [1, horizon_steps]");
   require(block_steps >= 1 && (control_moves - 1) * block_steps < horizon_steps,
           "controller.block_steps: (control_moves - 1) * block_steps must be < horizon_steps");
-  for (auto [v, k] : {std::pair{mpc_weight_position, "mpc_weight_position"},
-                      {mpc_weight_velocity, "mpc_weight_velocity"},
-                      {lqt_weight_altitude, "lqt_weight_altitude"},
-                      {lqt_weight_climb_rate, "lqt_weight_climb_rate"}})
-    require(std::isfinite(v) && v >= 0, std::string("controller.") + k + ": must be finite and >= 0");
-  require(std::isfinite(mpc_weight_move) && mpc_weight_move > 0, "controller.mpc_weight_move: must be > 0");
-  require(std::isfinite(lqt_weight_accel) && lqt_weight_accel > 0, "controller.lqt_weight_accel: must be > 0");
+  // A weight on what is tracked (position, altitude) and on what is spent (moves,
+  // acceleration) must be positive; the rates' may be zero.
+  for (auto [v, k, zero] : {std::tuple{mpc_weight_position, "mpc_weight_position", false},
+                            {mpc_weight_velocity, "mpc_weight_velocity", true},
+                            {mpc_weight_move, "mpc_weight_move", false},
+                            {lqt_weight_altitude, "lqt_weight_altitude", false},
+                            {lqt_weight_climb_rate, "lqt_weight_climb_rate", true},
+                            {lqt_weight_accel, "lqt_weight_accel", false}})
+    require(std::isfinite(v) && (zero ? v >= 0 : v > 0) && v <= 1e6,
+            std::string("controller.") + k + (zero ? ": must be in [0, 1e6]" : ": must be in (0, 1e6]"));
   consensus.validate();
   require(std::isfinite(tangent_min_speed_mps) && tangent_min_speed_mps > 0,
           "controller.tangent_min_speed_mps: must be > 0");
