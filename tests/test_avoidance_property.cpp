@@ -70,6 +70,14 @@ std::string protection(bool on) {
   return std::string("avoidance: {enabled: true}\n") + (tune ? std::string("safety: ") + tune + "\n" : "");
 }
 
+std::string pattern_text(const std::vector<std::array<double, 2>>& p) {
+  std::ostringstream o;
+  o << "{";
+  for (size_t i = 0; i < p.size(); ++i) o << (i ? ", " : "") << i + 1 << ": [" << p[i][0] << ", " << p[i][1] << ", 0]";
+  o << "}";
+  return o.str();
+}
+
 std::string legacy_scenario(std::uint64_t seed, bool avoidance, bool through_leader) {
   plant::Rng r(seed);
   const int followers = 2 + static_cast<int>(r.uniform() * 3);  // 2..4
@@ -100,17 +108,10 @@ std::string legacy_scenario(std::uint64_t seed, bool avoidance, bool through_lea
   const double wind = 5.0 * r.uniform(), heading = 2 * M_PI * r.uniform();
   const bool turbulent = r.uniform() < 0.5;
   const double t_change = 8.0 + 4.0 * r.uniform(), transition = 4.0 + 6.0 * r.uniform();
-  auto pattern = [&](const std::vector<std::array<double, 2>>& p) {
-    std::ostringstream o;
-    o << "{";
-    for (int i = 0; i < followers; ++i) o << (i ? ", " : "") << i + 1 << ": [" << p[static_cast<size_t>(i)][0] << ", " << p[static_cast<size_t>(i)][1] << ", 0]";
-    o << "}";
-    return o.str();
-  };
   std::ostringstream y;
   y << "name: property_" << seed << "\nduration_s: 30\nvehicles:\n  - {id: 0, role: leader, position_m: [0, 0, 10]}\n";
   for (int i = 0; i < followers; ++i) y << "  - {id: " << i + 1 << ", role: follower}\n";
-  y << "formation:\n  initial: a\n  patterns:\n    a: " << pattern(slots) << "\n    b: " << pattern(after)
+  y << "formation:\n  initial: a\n  patterns:\n    a: " << pattern_text(slots) << "\n    b: " << pattern_text(after)
     << "\n  changes:\n    - {t_s: " << t_change << ", pattern: b, transition_s: " << transition << "}\n";
   y << "path:\n  waypoints_m: " << (turn ? "[[0, 0], [25, 0], [25, 40]]" : "[[0, 0], [80, 0]]")
     << "\n  cruise_speed_mps: 1.5\n  start_s: 1\n";
@@ -130,14 +131,6 @@ double fastest_transition_s(double L, double accel_mps2, double drag_per_s) {
   return T;
 }
 
-std::string pattern_text(const std::vector<std::array<double, 2>>& p) {
-  std::ostringstream o;
-  o << "{";
-  for (size_t i = 0; i < p.size(); ++i) o << (i ? ", " : "") << i + 1 << ": [" << p[i][0] << ", " << p[i][1] << ", 0]";
-  o << "}";
-  return o.str();
-}
-
 /// Followers from slots `a` to slots `b` in one transition, in level flight.
 std::string swap_scenario(const std::string& name, const std::vector<std::array<double, 2>>& a,
                           const std::vector<std::array<double, 2>>& b, double transition_s, bool on) {
@@ -151,9 +144,10 @@ std::string swap_scenario(const std::string& name, const std::vector<std::array<
   return y.str();
 }
 
-// The envelope of the default airframe at the default 20-degree tilt limit (feasibility.hpp).
-constexpr double kEnvelopeAccel = 0.8 * 9.81 * 0.36397;  // kTiltReserve g tan(20 deg)
-constexpr double kDragPerS = 0.25 / 0.468;
+// The envelope of the default airframe at the default tilt limit (feasibility.hpp).
+const plant::QuadrotorParams kAirframe;
+const double kEnvelopeAccel = agent::kTiltReserve * kAirframe.gravity_mps2 * std::tan(agent::AttitudeParams{}.tilt_limit_rad);
+const double kDragPerS = kAirframe.linear_drag_kgps.x() / kAirframe.mass_kg;
 
 std::string crossing_scenario(std::uint64_t seed, bool on) {
   plant::Rng r(seed);

@@ -47,6 +47,11 @@ Eigen::Vector4d attitude_control(const plant::QuadrotorState& s, const AttitudeC
   return plant::allocate_rotor_speeds(vp, w);
 }
 
+Eigen::Vector2d world_tilt(const Eigen::Quaterniond& q_WB) {
+  const Eigen::Vector3d b3 = q_WB.toRotationMatrix().col(2);
+  return Eigen::Vector2d(b3.x() / b3.z(), b3.y() / b3.z());
+}
+
 WorldTilt world_tilt(const plant::QuadrotorState& s) {
   const Eigen::Matrix3d R = s.q_WB.toRotationMatrix();
   const Eigen::Vector3d b3 = R.col(2);

@@ -317,11 +317,9 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     n.priority = priority(h.vehicle_id, h.role);
     n.p_W = h.p_W;
     n.v_W = h.v_W;
-    const Eigen::Matrix3d R = plant::quaternion_from_euler(plant::Euler{h.euler_rad(0), h.euler_rad(1), h.euler_rad(2)})
-                                  .toRotationMatrix();
-    const Eigen::Vector3d b3 = R.col(2);
-    n.a_W = thrust_accel(Eigen::Vector2d(b3.x() / b3.z(), b3.y() / b3.z()), h.accel_z_cmd_mps2, g) +
-            own.accel_disturbance_W - drag.cwiseProduct(h.v_W);
+    const plant::Euler e{h.euler_rad(0), h.euler_rad(1), h.euler_rad(2)};
+    n.a_W = thrust_accel(world_tilt(plant::quaternion_from_euler(e)), h.accel_z_cmd_mps2, g) + own.accel_disturbance_W -
+            drag.cwiseProduct(h.v_W);
     n.age_s = age_s;
     // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
     n.cooperative = h.safety != SafetyState::Off &&

@@ -66,18 +66,21 @@ bool on_plane(const HalfSpace& pl, const HalfSpace* hs, int m, double radius, co
 }  // namespace
 
 void SafetyParams::validate() const {
-  auto positive = [](double v, const char* key) {
-    if (!std::isfinite(v) || v <= 0) throw std::invalid_argument(std::string("safety.") + key + ": must be positive");
+  // The ranges are config/src/schema.cpp's (docs/scenario-schema.md), for parameters made
+  // in code rather than read.
+  auto in = [](double v, double lo, bool lo_open, double hi, bool hi_open, const char* key) {
+    if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || (hi_open ? v >= hi : v > hi))
+      throw std::invalid_argument(std::string("safety.") + key + ": must be in " + (lo_open ? "(" : "[") +
+                                  std::to_string(lo) + ", " + std::to_string(hi) + (hi_open ? ")" : "]"));
   };
-  positive(radius_m, "radius_m");
-  if (!std::isfinite(buffer_m) || buffer_m < 0) throw std::invalid_argument("safety.buffer_m: must be >= 0");
-  if (!std::isfinite(brake_fraction) || brake_fraction <= 0 || brake_fraction >= 1)
-    throw std::invalid_argument("safety.brake_fraction: must be in (0, 1)");
-  positive(gamma, "gamma");
-  positive(max_age_s, "max_age_s");
-  positive(layer_m, "layer_m");
-  if (!std::isfinite(range_m) || range_m <= radius_m + buffer_m)
-    throw std::invalid_argument("safety.range_m: must exceed radius_m + buffer_m");
+  in(radius_m, 0, true, 100, false, "radius_m");
+  in(buffer_m, 0, false, 10, false, "buffer_m");
+  in(brake_fraction, 0, true, 1, true, "brake_fraction");
+  in(gamma, 0, true, 100, false, "gamma");
+  in(max_age_s, 0, true, 60, false, "max_age_s");
+  in(range_m, 0, true, 1000, false, "range_m");
+  in(layer_m, 0, true, 100, false, "layer_m");
+  if (range_m <= radius_m + buffer_m) throw std::invalid_argument("safety.range_m: must exceed radius_m + buffer_m");
 }
 
 bool project_into(const HalfSpace* hs, int m, double radius, const Eigen::Vector3d& target, Eigen::Vector3d* out) {
@@ -93,12 +96,12 @@ PairBarrier pair_barrier(const Eigen::Vector3d& dp, const Eigen::Vector3d& dv, d
                          double pair_brake_mps2, double share, const Eigen::Vector3d& offset_W,
                          const SafetyParams& p, double brake_mps2) {
   PairBarrier out;
-  out.distance_m = dp.norm();
+  const double d = dp.norm();
   // Coincident: no line of sight; up is as good a way apart as any.
-  const Eigen::Vector3d n = out.distance_m > 1e-9 ? Eigen::Vector3d(dp / out.distance_m) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d n = d > 1e-9 ? Eigen::Vector3d(dp / d) : Eigen::Vector3d::UnitZ();
   const double closing = n.dot(dv);  // d', > 0 opening
   const double vt2 = std::max(0.0, dv.squaredNorm() - closing * closing);
-  const double delta = out.distance_m - p.radius_m - p.buffer_m - r_m;
+  const double delta = d - p.radius_m - p.buffer_m - r_m;
   out.a = -n;
   const double A = pair_brake_mps2;
   if (delta <= 1e-6) {
@@ -109,7 +112,7 @@ PairBarrier pair_barrier(const Eigen::Vector3d& dp, const Eigen::Vector3d& dv, d
   }
   const double s = std::sqrt(2.0 * A * delta);
   out.h = s + closing - sigma_mps;
-  const double c = p.gamma * out.h * out.h * out.h + A * closing / s + vt2 / std::max(out.distance_m, 1e-9);
+  const double c = p.gamma * out.h * out.h * out.h + A * closing / s + vt2 / std::max(d, 1e-9);
   out.b = share * c + n.dot(offset_W);
   return out;
 }
@@ -129,7 +132,6 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
   };
   std::array<Row, kMaxConstraints> rows;
   int m = 0;
-  out.min_barrier = std::numeric_limits<double>::infinity();
   const SafetyNeighbour* escape_from = nullptr;
   for (const SafetyNeighbour& o : others) {
     if (o.id == self.id) continue;
@@ -149,7 +151,6 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     out.stalest_s = std::max(out.stalest_s, stale_raw);
     const PairBarrier pb = o.cooperative ? pair_barrier(dp, vi - vj, r, sigma, 2.0 * brake, 0.5, self.offset_W, p_, brake)
                                          : pair_barrier(dp, vi - vj, r, sigma, brake, 1.0, self.offset_W, p_, brake);
-    out.min_barrier = std::min(out.min_barrier, pb.h);
     // Keep the kMaxConstraints smallest barriers, in ascending order.
     if (m == kMaxConstraints && pb.h >= rows[m - 1].barrier.h) continue;
     int at = m < kMaxConstraints ? m++ : m - 1;

@@ -52,6 +52,8 @@ struct WorldTilt {
   Eigen::Vector2d rate_per_s = Eigen::Vector2d::Zero();
 };
 WorldTilt world_tilt(const plant::QuadrotorState& s);
+/// The tangents alone, of an attitude (b3 = R_WB e3: (b3_x / b3_z, b3_y / b3_z)).
+Eigen::Vector2d world_tilt(const Eigen::Quaterniond& q_WB);
 
 /// Roll and pitch that point the thrust along (tau_x, tau_y, 1) at the given yaw.
 plant::Euler tilt_to_attitude(const Eigen::Vector2d& tilt, double yaw_rad);

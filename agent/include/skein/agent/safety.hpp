@@ -104,7 +104,6 @@ struct PairBarrier {
   double h = 0.0;
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
   double b = 0.0;
-  double distance_m = 0.0;   // d at the prediction
   bool inside = false;       // delta <= 0
 };
 PairBarrier pair_barrier(const Eigen::Vector3d& dp, const Eigen::Vector3d& dv, double r_m, double sigma_mps,
@@ -125,7 +124,6 @@ struct SafetyOutcome {
   SafetyState state = SafetyState::Idle;
   int binding = -1;          // the neighbour of the smallest barrier among those binding
   int considered = 0;        // neighbours within range
-  double min_barrier = 0.0;  // smallest h over them (infinite with none)
   bool escaping = false;
   double stalest_s = 0.0;    // the largest staleness among them (beyond max_age_s: outside the guarantee)
 };
