@@ -71,3 +71,6 @@ add_dependencies(test_security skein)
 add_executable(skein-hostile hostile/main.cpp)
 target_link_libraries(skein-hostile PRIVATE skein_dds skein_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 skein_warnings(skein-hostile)
+# The shipped scenarios fly as recorded in tests/golden/sim.sha256 (scripts/golden.sh).
+add_test(NAME tool_golden COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/golden.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_golden PROPERTIES TIMEOUT 180 LABELS "tools;e2e")
