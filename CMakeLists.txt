@@ -24,26 +24,31 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # summary.json written and read with a JSON library
 
-# Pure cores: no DDS, no clock, no files (see docs/architecture.md).
-add_subdirectory(plant)
-add_subdirectory(agent)
-add_subdirectory(monitor)
-add_subdirectory(config)
-add_subdirectory(sim)
-add_subdirectory(process)  # process helpers and the shells' skeleton: no middleware
-
-# The DDS edge and the processes.
 find_package(CycloneDDS REQUIRED)
 find_package(OpenSSL 3 REQUIRED)  # DDS Security credentials checked before joining (dds/security.hpp)
-add_subdirectory(idl)
-add_subdirectory(dds)
-add_subdirectory(agent/app)    # skein-agent: one vehicle, one process
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the monitor's live view (--http)
-add_subdirectory(monitor/app)  # skein-monitor
-add_subdirectory(cli)          # skein: validate, sim, run, plot, sweep
-add_subdirectory(netem)        # skein-netem: a netfilter-queue delay line for real packets
+
+# The rooms, lowest layer first (docs/architecture.md, "Layers"). Each library sees the
+# headers of the libraries it links and nothing else: an include of a higher layer does not
+# compile. The pure cores (plant to vehicle, metrics, sim) touch no DDS, clock or file but
+# the black box's.
+add_subdirectory(plant)    # skein_plant: the 6-DOF quadrotor, atmosphere, sensors, hover linearization
+add_subdirectory(process)  # skein_process: exit codes, signals, logging, the command-line skeleton
+add_subdirectory(link)     # skein_link: messages, bus, network model, link estimate, black box
+add_subdirectory(control)  # skein_control: the control algorithms
+add_subdirectory(mission)  # skein_mission: scenario, completion, feasibility, plausibility
+add_subdirectory(vehicle)  # skein_vehicle: airframe, estimator, controller, vehicle step
+add_subdirectory(config)   # skein_config: scenario YAML and its schema
+add_subdirectory(monitor)  # skein_metrics: judging a flight (pure); and skein-monitor
+add_subdirectory(sim)      # skein_sim: every vehicle in one process, no clock
+# The DDS edge and the processes.
+add_subdirectory(idl)      # skein_idl: the IDL's generated C
+add_subdirectory(dds)      # skein_dds: conversions, RAII over the C API, QoS, rendezvous, histories
+add_subdirectory(agent)    # skein-agent
+add_subdirectory(cli)      # skein: validate, sim, run, plot, sweep, schema, keys
+add_subdirectory(netem)    # skein-netem: a netfilter-queue delay line for real packets
 
 if(SKEIN_BUILD_TESTS)
   enable_testing()

@@ -7,16 +7,16 @@
 
 #include <benchmark/benchmark.h>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
-#include "skein/process/blackbox.hpp"
+#include "skein/link/blackbox.hpp"
 #include "skein/sim/sim.hpp"
 
 using namespace skein;
 
 namespace {
-agent::Scenario load(const char* name) {
+skein::Scenario load(const char* name) {
   return config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
 }
 }  // namespace
@@ -33,8 +33,8 @@ static void BM_PlantRk4Step(benchmark::State& st) {
 BENCHMARK(BM_PlantRk4Step);
 
 static void BM_MpcFirstMove(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  const agent::FormationController cache(sc);
+  const skein::Scenario sc = load("square_turns");
+  const skein::FormationController cache(sc);
   const Eigen::VectorXd xa = Eigen::VectorXd::Random(cache.horizontal().augmented_states());
   const Eigen::VectorXd rs = Eigen::VectorXd::Random(2 * sc.controller.horizon_steps);
   for (auto _ : st) benchmark::DoNotOptimize(cache.horizontal().first_move(xa, rs));
@@ -44,9 +44,9 @@ BENCHMARK(BM_MpcFirstMove);
 // The leader's horizontal MPC, both axes: the whole move sequences (Arg bit 0) and the
 // prediction (bit 1).
 static void BM_MpcMovesAndPrediction(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  const agent::FormationController cache(sc);
-  const agent::IncrementalMpc& mpc = cache.horizontal();
+  const skein::Scenario sc = load("square_turns");
+  const skein::FormationController cache(sc);
+  const skein::IncrementalMpc& mpc = cache.horizontal();
   const Eigen::MatrixXd X = Eigen::MatrixXd::Random(mpc.augmented_states(), 2);
   const Eigen::VectorXd x[2] = {X.col(0), X.col(1)};
   const Eigen::VectorXd rs[2] = {Eigen::VectorXd::Random(2 * sc.controller.horizon_steps),
@@ -73,13 +73,13 @@ BENCHMARK(BM_MpcMovesAndPrediction)->Arg(1)->Arg(2)->Arg(3);
 
 // The vertical LQT over its preview, without (follower) and with (leader) the prediction.
 static void BM_Lqt(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  const agent::FormationController cache(sc);
+  const skein::Scenario sc = load("square_turns");
+  const skein::FormationController cache(sc);
   const Eigen::VectorXd x = Eigen::Vector2d(9.8, 0.1);
   Eigen::MatrixXd refs(2, sc.controller.horizon_steps), pred;
   refs.row(0).setConstant(10.0);
   refs.row(1).setZero();
-  agent::Lqt::Workspace ws;
+  skein::Lqt::Workspace ws;
   for (auto _ : st) benchmark::DoNotOptimize(cache.vertical().control(x, refs, &ws, st.range(0) ? &pred : nullptr));
   st.SetLabel(st.range(0) ? "with prediction" : "first input only");
 }
@@ -88,11 +88,11 @@ BENCHMARK(BM_Lqt)->Arg(0)->Arg(1);
 // One control tick of a vehicle (outer loops, no plant integration), fed from a bus that
 // holds a real mid-flight state.
 static void BM_ControlTick(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  auto cache = std::make_shared<const agent::FormationController>(sc);
-  std::vector<agent::Vehicle> v;
+  const skein::Scenario sc = load("square_turns");
+  auto cache = std::make_shared<const skein::FormationController>(sc);
+  std::vector<skein::Vehicle> v;
   for (const auto& s : sc.vehicles) v.emplace_back(sc, s.id, cache);
-  agent::InMemoryBus bus;
+  skein::InMemoryBus bus;
   std::int64_t k = 0;
   for (; k < 1200; ++k) {  // fly into the first turn
     for (auto& x : v) {
@@ -102,8 +102,8 @@ static void BM_ControlTick(benchmark::State& st) {
     bus.commit();
     for (auto& x : v) x.advance();
   }
-  agent::Vehicle& who = v[static_cast<size_t>(st.range(0))];
-  const agent::Inbox in = bus.inbox_for(who.id());
+  skein::Vehicle& who = v[static_cast<size_t>(st.range(0))];
+  const skein::Inbox in = bus.inbox_for(who.id());
   for (auto _ : st) benchmark::DoNotOptimize(who.control(k, in));
   st.SetLabel(st.range(0) == 0 ? "leader (with 3 references)" : "follower");
 }
@@ -124,17 +124,17 @@ static void BM_ControlTickEightNeighbours(benchmark::State& st) {
   y += "formation:\n  initial: a\n  patterns:\n    a: {" + a + "}\n    b: {" + b + "}\n  changes:\n    - {t_s: 4, pattern: b, transition_s: 6}\n";
   y += "path:\n  waypoints_m: [[0, 0], [200, 0]]\n  cruise_speed_mps: 1.5\n  start_s: 1\navoidance: {enabled: true}\n";
   y += std::string("safety: {enabled: ") + (st.range(0) ? "true" : "false") + "}\n";
-  const agent::Scenario sc = config::parse_scenario(y, "bench8.yaml");
-  auto cache = std::make_shared<const agent::FormationController>(sc);
-  std::vector<agent::Vehicle> v;
+  const skein::Scenario sc = config::parse_scenario(y, "bench8.yaml");
+  auto cache = std::make_shared<const skein::FormationController>(sc);
+  std::vector<skein::Vehicle> v;
   for (const auto& s : sc.vehicles) v.emplace_back(sc, s.id, cache);
-  agent::InMemoryBus bus;
+  skein::InMemoryBus bus;
   std::int64_t k = 0;
   bool active = false;
   for (; k < 1000 && !active; ++k) {
     for (auto& x : v) {
-      const agent::VehicleStateMsg& m = x.control(k, bus.inbox_for(x.id()));
-      if (x.id() == 1 && m.safety == agent::SafetyState::Active) active = true;
+      const skein::VehicleStateMsg& m = x.control(k, bus.inbox_for(x.id()));
+      if (x.id() == 1 && m.safety == skein::SafetyState::Active) active = true;
       bus.publish(m);
       for (const auto& r : x.references()) bus.publish(r);
     }
@@ -142,8 +142,8 @@ static void BM_ControlTickEightNeighbours(benchmark::State& st) {
     for (auto& x : v) x.advance();
   }
   if (!active) k = 400;  // filter off: the same stretch of the swap
-  agent::Vehicle& who = v[1];
-  const agent::Inbox in = bus.inbox_for(who.id());
+  skein::Vehicle& who = v[1];
+  const skein::Inbox in = bus.inbox_for(who.id());
   for (auto _ : st) benchmark::DoNotOptimize(who.control(k, in));
   st.SetLabel(st.range(0) ? "follower, 8 neighbours, safety filter changing the command" : "follower, 8 neighbours, filter off");
 }
@@ -151,9 +151,9 @@ BENCHMARK(BM_ControlTickEightNeighbours)->Arg(0)->Arg(1);
 
 // One control period of plant integration with the inner loop (20 RK4 steps at 1 kHz).
 static void BM_PlantPeriod(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  agent::Vehicle v(sc, 1);
-  agent::InMemoryBus bus;
+  const skein::Scenario sc = load("square_turns");
+  skein::Vehicle v(sc, 1);
+  skein::InMemoryBus bus;
   v.control(0, bus.inbox_for(1));
   for (auto _ : st) v.advance();
 }
@@ -162,16 +162,16 @@ BENCHMARK(BM_PlantPeriod);
 // One step into a vehicle's black box: the record formed and handed to the kernel
 // (write(2) into the page cache of a file in /tmp), as skein-agent does every step.
 static void BM_BlackBoxStep(benchmark::State& st) {
-  const agent::Scenario sc = load("square_turns");
-  agent::Vehicle v(sc, 1);
-  agent::InMemoryBus bus;
-  agent::VehicleStateMsg m = v.control(0, bus.inbox_for(1));
+  const skein::Scenario sc = load("square_turns");
+  skein::Vehicle v(sc, 1);
+  skein::InMemoryBus bus;
+  skein::VehicleStateMsg m = v.control(0, bus.inbox_for(1));
   const std::string path = "/tmp/skein_bench_blackbox_" + std::to_string(getpid()) + ".csv";
   {
-    process::BlackBox box(path, false);
+    skein::BlackBox box(path, false);
     for (auto _ : st) {
       ++m.step;
-      benchmark::DoNotOptimize(box.write(m, process::StepInputs{0.02, 0.02, 3, m.step}));
+      benchmark::DoNotOptimize(box.write(m, skein::StepInputs{0.02, 0.02, 3, m.step}));
     }
   }
   std::remove(path.c_str());
@@ -179,7 +179,7 @@ static void BM_BlackBoxStep(benchmark::State& st) {
 BENCHMARK(BM_BlackBoxStep);
 
 static void BM_ComprehensiveManeuver(benchmark::State& st) {
-  const agent::Scenario sc = load("comprehensive");
+  const skein::Scenario sc = load("comprehensive");
   for (auto _ : st) benchmark::DoNotOptimize(sim::run(sc, nullptr));
   st.counters["realtime_factor"] = benchmark::Counter(
       sc.duration_s * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);

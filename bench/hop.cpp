@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
   const std::int64_t end = sd::wall_ns() + static_cast<std::int64_t>(seconds * 1e9);
   if (role == "pub") {
     sd::Writer<skein_msg_VehicleState> w(pp, t, q);
-    skein::agent::VehicleStateMsg m;
+    skein::VehicleStateMsg m;
     m.vehicle_id = 1;
     std::uint32_t seq = 0;
     std::vector<double> write_us, convert_us, second_us;

@@ -15,14 +15,14 @@
 #include <CLI/CLI.hpp>
 #include <dds/ddsi/ddsi_serdata.h>
 
-#include "skein/agent/vehicle.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/dds/convert.hpp"
 #include "skein/dds/entity.hpp"
 #include "skein/dds/qos.hpp"
 
 namespace sd = skein::dds;
-namespace sa = skein::agent;
+namespace sa = skein;
 
 namespace {
 

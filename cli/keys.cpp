@@ -72,7 +72,7 @@ void write_file(const fs::path& p, const std::string& text, fs::perms mode) {
 const fs::perms kPublic = fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read;
 const fs::perms kSecret = fs::perms::owner_read | fs::perms::owner_write;
 
-void make(const agent::Scenario& sc, const fs::path& dir, int days) {
+void make(const skein::Scenario& sc, const fs::path& dir, int days) {
   const fs::path priv = dir / "ca-private", log = priv / "openssl.log";
   fs::create_directories(priv);
   fs::permissions(priv, fs::perms::owner_all);
@@ -131,7 +131,7 @@ void make(const agent::Scenario& sc, const fs::path& dir, int days) {
 }  // namespace
 
 int make_keys(const std::string& dir, const std::string& scenario, int days, bool force) {
-  const std::optional<agent::Scenario> sc = load_or_report(scenario);
+  const std::optional<skein::Scenario> sc = load_or_report(scenario);
   if (!sc) return process::kExitBadInput;
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
@@ -165,7 +165,7 @@ int make_keys(const std::string& dir, const std::string& scenario, int days, boo
 }
 
 int check_keys(const std::string& dir, const std::string& scenario, bool quiet) {
-  const std::optional<agent::Scenario> sc = load_or_report(scenario);
+  const std::optional<skein::Scenario> sc = load_or_report(scenario);
   if (!sc) return process::kExitBadInput;
   int status = 0;
   for (const dds::Grant& g : dds::grants_for(*sc)) {

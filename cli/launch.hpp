@@ -20,7 +20,7 @@
 namespace skein::cli {
 
 /// The scenario, or nullopt after printing "error: FILE:LINE:COL: key: what" (exit 2 then).
-inline std::optional<agent::Scenario> load_or_report(const std::string& path) {
+inline std::optional<skein::Scenario> load_or_report(const std::string& path) {
   try {
     return config::load_scenario(path);
   } catch (const config::ScenarioError& e) {

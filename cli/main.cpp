@@ -51,9 +51,9 @@ int cmd_validate(const std::vector<std::string>& files) {
 }
 
 int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, bool force, nlohmann::json made_by) {
-  const std::optional<skein::agent::Scenario> loaded = skein::cli::load_or_report(file);
+  const std::optional<skein::Scenario> loaded = skein::cli::load_or_report(file);
   if (!loaded) return kExitBadInput;
-  const skein::agent::Scenario& sc = *loaded;
+  const skein::Scenario& sc = *loaded;
   if (out.empty()) out = "runs/" + sc.name;
   if (const std::string e = skein::cli::prepare_output(out, force); !e.empty()) {
     std::cerr << "error: " << e << "\n";

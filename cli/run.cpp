@@ -19,13 +19,13 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "skein/agent/formation.hpp"
-#include "skein/agent/path.hpp"
+#include "skein/control/formation.hpp"
+#include "skein/control/path.hpp"
 
 #include "launch.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/dds/security.hpp"
-#include "skein/monitor/blackbox.hpp"
+#include "skein/link/blackbox.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "skein/process/process.hpp"
 
@@ -39,14 +39,14 @@ constexpr int kMonitor = -1;  // --kill monitor@T
 
 /// Where a restarted vehicle comes back: 4 m above its slot at flight time t, in hover, so
 /// that it joins by descending into its own (free) slot and crosses nobody's path.
-Eigen::Vector3d rejoin_point(const agent::Scenario& sc, int id, double t) {
-  const agent::PathReference path(sc.path);
-  const agent::AltitudeProfile alt(sc.altitude);
-  const agent::PathSample p = path.at(t);
+Eigen::Vector3d rejoin_point(const skein::Scenario& sc, int id, double t) {
+  const skein::PathReference path(sc.path);
+  const skein::AltitudeProfile alt(sc.altitude);
+  const skein::PathSample p = path.at(t);
   const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), alt.at(t).z_m);
   Eigen::Vector3d o = sc.schedule().offset(id, t);
   o.z() += 4.0;
-  return agent::formation_point(L, p.tangent_W, o);
+  return skein::formation_point(L, p.tangent_W, o);
 }
 
 /// The restarted monitor's part and the first monitors' link rows, kept as they were:
@@ -86,20 +86,20 @@ void keep_monitor_parts(const fs::path& out, int restarts) {
 /// (each holds every step it flew, exactly), judged whole; the monitors' own parts stay in
 /// OUT/monitor-<n>/. Returns the exit status the rebuilt record gives, or -1 when a black
 /// box could not be read (then the restarted monitor's record, with its gap, stands).
-int rebuild_after_monitor_loss(const agent::Scenario& sc, const fs::path& out, int restarts, double lost_t_s) {
+int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, int restarts, double lost_t_s) {
   keep_monitor_parts(out, restarts);
   nlohmann::json restart = {{"kind", "monitor_restart"}, {"lost_t_s", lost_t_s}, {"restarts", restarts}};
   std::ifstream in(out / "summary.json");
   nlohmann::json monitor_summary = nlohmann::json::parse(in, nullptr, false);
   in.close();
   if (!monitor_summary.is_discarded()) restart["resumed_from_step"] = monitor_summary["link"].value("resumed_from_step", 0);
-  monitor::BlackBoxFlight flight;
+  skein::BlackBoxFlight flight;
   try {
     for (const auto& v : sc.vehicles) {
       const fs::path box = out / "blackbox" / ("vehicle-" + std::to_string(v.id) + ".csv");
       std::ifstream f(box);
       if (!f) throw std::runtime_error("cannot read " + box.string());
-      monitor::read_black_box(f, box.string(), &flight);
+      skein::read_black_box(f, box.string(), &flight);
     }
   } catch (const std::exception& e) {
     sp::log("warning: %s: the record keeps the monitor's gap", e.what());
@@ -114,7 +114,7 @@ int rebuild_after_monitor_loss(const agent::Scenario& sc, const fs::path& out, i
   {
     std::ofstream csv(out / "timeseries.csv.tmp", std::ios::binary);
     monitor::FlightRecorder recorder(sc, &csv);
-    static const std::vector<agent::VehicleStateMsg> kNone;
+    static const std::vector<skein::VehicleStateMsg> kNone;
     for (std::int64_t k = 0; k <= sc.steps(); ++k) {
       const auto it = flight.by_step.find(k);
       recorder.add(k, it == flight.by_step.end() ? kNone : it->second);
@@ -277,9 +277,9 @@ std::string prepare_output(const std::string& out, bool force) {
 
 int run_swarm(RunOptions o) {
   const std::int64_t started_ns = wall_ns();
-  const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
+  const std::optional<skein::Scenario> loaded = load_or_report(o.scenario);
   if (!loaded) return sp::kExitBadInput;
-  const agent::Scenario& sc = *loaded;
+  const skein::Scenario& sc = *loaded;
   // Faults, each at its flight time (realtime): the scenario's `faults:` and --kill (SIGKILL),
   // --restart (the agent started again, rejoining). Checked before anything starts.
   struct Timed {

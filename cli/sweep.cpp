@@ -19,7 +19,7 @@
 #include <sstream>
 
 #include "launch.hpp"
-#include "skein/agent/network.hpp"
+#include "skein/link/network.hpp"
 #include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -51,9 +51,9 @@ std::string num(double v) {
   return o.str();
 }
 
-agent::Scenario variant(const agent::Scenario& base, const Run& r, double burst) {
-  agent::Scenario sc = base;
-  agent::Impairment& m = sc.network.all;
+skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst) {
+  skein::Scenario sc = base;
+  skein::Impairment& m = sc.network.all;
   m.delay_s = r.delay_ms * 1e-3;
   m.jitter_s = r.jitter_ms * 1e-3;
   m.loss = 0.0;
@@ -209,9 +209,9 @@ struct Metric {
 };
 
 /// Writes the per-point aggregates and a gnuplot script; returns the PNG names.
-std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, const std::vector<Run>& runs,
+std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, const std::vector<Run>& runs,
                               const std::vector<std::vector<double>>& values, bool quiet) {
-  const agent::Criteria& c = sc.criteria;
+  const skein::Criteria& c = sc.criteria;
   const std::vector<Metric> metrics{
       {"steady_rms_formation_error_m", "steady RMS formation error (m)", true, c.steady_rms_formation_error_m.value_or(NAN)},
       {"max_formation_error_m", "max formation error (m)", true, c.max_formation_error_m.value_or(NAN)},
@@ -294,9 +294,9 @@ std::vector<std::string> draw(const fs::path& dir, const agent::Scenario& sc, co
 }  // namespace
 
 int run_sweep(const SweepOptions& o) {
-  const std::optional<agent::Scenario> loaded = load_or_report(o.scenario);
+  const std::optional<skein::Scenario> loaded = load_or_report(o.scenario);
   if (!loaded) return process::kExitBadInput;
-  const agent::Scenario& base = *loaded;
+  const skein::Scenario& base = *loaded;
   std::vector<Run> runs;
   for (bool wire : {false, true}) {
     if (wire && !o.wire) continue;
@@ -324,7 +324,7 @@ int run_sweep(const SweepOptions& o) {
       std::cerr << "error: --wire needs root (it creates a network namespace and a netfilter queue)\n";
       return process::kExitBadInput;
     }
-    if (agent::Network(base.network, base.control_dt_s).active()) {
+    if (skein::Network(base.network, base.control_dt_s).active()) {
       std::cerr << "error: " << o.scenario << ": network: the scenario models an impaired network, which would add to "
                 << "the wire's impairment; --wire needs a scenario without one\n";
       return process::kExitBadInput;

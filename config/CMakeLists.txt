@@ -1,2 +1,2 @@
-# Scenario YAML loader: the only reader of scenario files.
-skein_library(skein_config SOURCES src/loader.cpp src/schema.cpp src/suggest.cpp DEPS skein_agent yaml-cpp)
+# Scenario files: the YAML loader (the only reader of scenario files) and the key schema.
+skein_library(skein_config SOURCES src/loader.cpp src/schema.cpp DEPS skein_mission skein_process yaml-cpp)

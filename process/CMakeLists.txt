@@ -1,12 +1,10 @@
-# Process helpers every program shares (exit codes, signals, logging, the DDS configuration
-# file's location): no middleware, so the DDS-free programs link it without Cyclone.
-skein_library(skein_process SOURCES src/process.cpp DEPS)
+# The base every program shares: exit codes, signals, logging, the DDS configuration file's
+# location, "did you mean", and the command-line skeleton (--help, --version, run guarded).
+# No middleware and no scenario, so the smallest program (skein-netem) links only this.
+skein_library(skein_process SOURCES src/process.cpp src/suggest.cpp src/shell.cpp
+              DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(skein_process PRIVATE
   SKEIN_DEFAULT_DDS_CONFIG="${CMAKE_SOURCE_DIR}/dds/cyclonedds-loopback.xml")
-
-# The shared skeleton of the process shells (command line, scenario, guarded run) and the
-# vehicle's black box.
-skein_library(skein_shell SOURCES src/shell.cpp src/blackbox.cpp DEPS skein_process skein_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The version every program prints (--version): the project's, and the git revision the
 # build was configured at.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -14,5 +12,5 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_
 if(NOT SKEIN_GIT_REVISION)
   set(SKEIN_GIT_REVISION "unknown")
 endif()
-target_compile_definitions(skein_shell PRIVATE SKEIN_VERSION="${PROJECT_VERSION}"
+target_compile_definitions(skein_process PRIVATE SKEIN_VERSION="${PROJECT_VERSION}"
                            SKEIN_GIT_REVISION="${SKEIN_GIT_REVISION}")

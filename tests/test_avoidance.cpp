@@ -1,4 +1,4 @@
-// Collision avoidance (agent/avoidance.hpp): the warning condition over a table of
+// Collision avoidance (control/avoidance.hpp): the warning condition over a table of
 // geometries, mirror symmetry, silence when diverging or far, the head-on case resolved,
 // the magnitude within the tilt-limited acceleration, and the deadlock rule.
 #include <gtest/gtest.h>
@@ -6,9 +6,9 @@
 #include <cmath>
 #include <tuple>
 
-#include "skein/agent/avoidance.hpp"
+#include "skein/control/avoidance.hpp"
 
-using namespace skein::agent;
+using namespace skein;
 using V2 = Eigen::Vector2d;
 
 namespace {

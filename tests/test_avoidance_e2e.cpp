@@ -17,18 +17,18 @@ struct Case {
   const char* file;
   std::vector<int> movers;  // the followers that change slots
 };
-class AvoidanceCase : public ::testing::TestWithParam<Case> {};
+class AvoidanceScenario : public ::testing::TestWithParam<Case> {};
 
 monitor::Summary fly(const std::string& file, bool filter_only = false) {
-  agent::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + file);
+  skein::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + file);
   if (filter_only) sc.safety.enabled = true;
   return sim::run(sc, nullptr);
 }
 }  // namespace
 
-TEST_P(AvoidanceCase, WithoutProtectionTheyCollideWithTheFilterOrBothTheyKeepTheSafeRadius) {
+TEST_P(AvoidanceScenario, WithoutProtectionTheyCollideWithTheFilterOrBothTheyKeepTheSafeRadius) {
   const Case c = GetParam();
-  const agent::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + c.file + ".yaml");
+  const skein::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/avoidance/" + c.file + ".yaml");
   const double safe = sc.avoidance.safe_radius_m;
   ASSERT_TRUE(sc.avoidance.enabled);
 
@@ -57,7 +57,7 @@ TEST_P(AvoidanceCase, WithoutProtectionTheyCollideWithTheFilterOrBothTheyKeepThe
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, AvoidanceCase,
+INSTANTIATE_TEST_SUITE_P(Scenarios, AvoidanceScenario,
                          ::testing::Values(Case{"headon", {1, 2}}, Case{"crossing", {1, 2}}, Case{"turn", {1, 2}},
                                            Case{"four_swap", {1, 2, 3, 4}}),
                          [](const auto& p) { return std::string(p.param.file); });

@@ -37,7 +37,7 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/feasibility.hpp"
+#include "skein/mission/feasibility.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/sim/sim.hpp"
@@ -146,7 +146,7 @@ std::string swap_scenario(const std::string& name, const std::vector<std::array<
 
 // The envelope of the default airframe at the default tilt limit (feasibility.hpp).
 const plant::QuadrotorParams kAirframe;
-const double kEnvelopeAccel = agent::kTiltReserve * kAirframe.gravity_mps2 * std::tan(agent::AttitudeParams{}.tilt_limit_rad);
+const double kEnvelopeAccel = skein::kTiltReserve * kAirframe.gravity_mps2 * std::tan(skein::AttitudeParams{}.tilt_limit_rad);
 const double kDragPerS = kAirframe.linear_drag_kgps.x() / kAirframe.mass_kg;
 
 std::string crossing_scenario(std::uint64_t seed, bool on) {
@@ -260,7 +260,7 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
       ASSERT_TRUE(f.good()) << "cannot write to " << dir;
     }
   }
-  agent::Scenario on, off;
+  skein::Scenario on, off;
   try {
     on = config::parse_scenario(case_scenario(c, true), "on.yaml");
     off = config::parse_scenario(case_scenario(c, false), "off.yaml");
@@ -272,9 +272,9 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   const double D = on.safety.radius_m + on.safety.buffer_m;
   // A feasible start: every pair, at rest in its first slot, beyond the filter's radius.
   double closest_start = 1e9;
-  const agent::FormationSchedule sched = on.schedule();
+  const skein::FormationSchedule sched = on.schedule();
   std::vector<Eigen::Vector3d> start;
-  for (const agent::VehicleSpec& v : on.vehicles) start.push_back(v.role == agent::Role::Leader ? Eigen::Vector3d::Zero() : sched.offset(v.id, 0.0));
+  for (const skein::VehicleSpec& v : on.vehicles) start.push_back(v.role == skein::Role::Leader ? Eigen::Vector3d::Zero() : sched.offset(v.id, 0.0));
   for (size_t i = 0; i < start.size(); ++i)
     for (size_t j = i + 1; j < start.size(); ++j) closest_start = std::min(closest_start, (start[i] - start[j]).norm());
   std::stringstream csv;

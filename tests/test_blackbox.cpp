@@ -14,25 +14,25 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/record.hpp"
-#include "skein/monitor/blackbox.hpp"
+#include "skein/link/record.hpp"
+#include "skein/link/blackbox.hpp"
 #include "skein/plant/random.hpp"
-#include "skein/process/blackbox.hpp"
+#include "skein/link/blackbox.hpp"
 
 using namespace skein;
 
 namespace {
 
-agent::VehicleStateMsg random_message(plant::Rng& g) {
+skein::VehicleStateMsg random_message(plant::Rng& g) {
   auto d = [&] { return g.normal() * std::pow(10.0, static_cast<int>(g.uniform() * 12) - 6); };
   auto v3 = [&] { return Eigen::Vector3d(d(), d(), d()); };
-  agent::VehicleStateMsg m;
+  skein::VehicleStateMsg m;
   m.vehicle_id = static_cast<std::int32_t>(g.next_u64() % 200);
   m.step = static_cast<std::int64_t>(g.next_u64() % 1000000);
   m.t_s = d();
   m.sequence = static_cast<std::uint32_t>(g.next_u64());
-  m.role = g.uniform() < 0.5 ? agent::Role::Leader : agent::Role::Follower;
-  m.mode = static_cast<agent::Mode>(g.next_u64() % 3);
+  m.role = g.uniform() < 0.5 ? skein::Role::Leader : skein::Role::Follower;
+  m.mode = static_cast<skein::Mode>(g.next_u64() % 3);
   m.p_W = v3();
   m.v_W = v3();
   m.euler_rad = v3();
@@ -49,7 +49,7 @@ agent::VehicleStateMsg random_message(plant::Rng& g) {
   m.avoiding_id = static_cast<std::int32_t>(g.next_u64() % 20) - 1;
   m.avoid_accel_mps2 = Eigen::Vector2d(d(), d());
   m.consensus_m = Eigen::Vector2d(d(), d());
-  m.safety = static_cast<agent::SafetyState>(g.next_u64() % 4);
+  m.safety = static_cast<skein::SafetyState>(g.next_u64() % 4);
   m.safety_accel_mps2 = v3();
   m.safety_stalest_s = d();
   m.truth_p_W = v3();
@@ -59,7 +59,7 @@ agent::VehicleStateMsg random_message(plant::Rng& g) {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-void expect_equal(const agent::VehicleStateMsg& a, const agent::VehicleStateMsg& b) {
+void expect_equal(const skein::VehicleStateMsg& a, const skein::VehicleStateMsg& b) {
   EXPECT_EQ(a.vehicle_id, b.vehicle_id);
   EXPECT_EQ(a.step, b.step);
   EXPECT_TRUE(same_bits(a.t_s, b.t_s));
@@ -97,26 +97,26 @@ void expect_equal(const agent::VehicleStateMsg& a, const agent::VehicleStateMsg&
 
 TEST(StateRecord, ReadsBackBitForBit) {
   plant::Rng g(20261216);
-  const int columns = agent::state_record_columns();
+  const int columns = skein::state_record_columns();
   for (int n = 0; n < 500; ++n) {
-    const agent::VehicleStateMsg m = random_message(g);
+    const skein::VehicleStateMsg m = random_message(g);
     std::string line;
-    agent::append_state_record(m, &line);
+    skein::append_state_record(m, &line);
     EXPECT_EQ(static_cast<int>(std::count(line.begin(), line.end(), ',')) + 1, columns);
-    agent::VehicleStateMsg back;
-    ASSERT_TRUE(agent::parse_state_record(line, &back)) << line;
+    skein::VehicleStateMsg back;
+    ASSERT_TRUE(skein::parse_state_record(line, &back)) << line;
     expect_equal(m, back);
-    ASSERT_TRUE(agent::parse_state_record(line + ",0.5,extra", &back)) << "columns after the record are ignored";
+    ASSERT_TRUE(skein::parse_state_record(line + ",0.5,extra", &back)) << "columns after the record are ignored";
   }
-  EXPECT_EQ(static_cast<int>(std::count(agent::state_record_header().begin(), agent::state_record_header().end(), ',')) + 1,
+  EXPECT_EQ(static_cast<int>(std::count(skein::state_record_header().begin(), skein::state_record_header().end(), ',')) + 1,
             columns);
 }
 
 TEST(StateRecord, RefusesMalformedCells) {
   plant::Rng g(7);
   std::string good;
-  agent::append_state_record(random_message(g), &good);
-  agent::VehicleStateMsg m;
+  skein::append_state_record(random_message(g), &good);
+  skein::VehicleStateMsg m;
   m.vehicle_id = 99;
   auto with_cell = [&](int column, const std::string& value) {
     std::vector<std::string> cells;
@@ -127,13 +127,13 @@ TEST(StateRecord, RefusesMalformedCells) {
     for (const auto& c : cells) s += (s.empty() ? "" : ",") + c;
     return s;
   };
-  EXPECT_FALSE(agent::parse_state_record(good.substr(0, good.rfind(',')), &m)) << "a cell missing";
-  EXPECT_FALSE(agent::parse_state_record(with_cell(0, "1.5"), &m)) << "an id is an integer";
-  EXPECT_FALSE(agent::parse_state_record(with_cell(1, "12x"), &m));
-  EXPECT_FALSE(agent::parse_state_record(with_cell(4, "boss"), &m)) << "role";
-  EXPECT_FALSE(agent::parse_state_record(with_cell(5, "circling"), &m)) << "mode";
-  EXPECT_FALSE(agent::parse_state_record(with_cell(6, ""), &m)) << "an empty number";
-  EXPECT_FALSE(agent::parse_state_record(with_cell(3, "-1"), &m)) << "an unsigned sequence";
+  EXPECT_FALSE(skein::parse_state_record(good.substr(0, good.rfind(',')), &m)) << "a cell missing";
+  EXPECT_FALSE(skein::parse_state_record(with_cell(0, "1.5"), &m)) << "an id is an integer";
+  EXPECT_FALSE(skein::parse_state_record(with_cell(1, "12x"), &m));
+  EXPECT_FALSE(skein::parse_state_record(with_cell(4, "boss"), &m)) << "role";
+  EXPECT_FALSE(skein::parse_state_record(with_cell(5, "circling"), &m)) << "mode";
+  EXPECT_FALSE(skein::parse_state_record(with_cell(6, ""), &m)) << "an empty number";
+  EXPECT_FALSE(skein::parse_state_record(with_cell(3, "-1"), &m)) << "an unsigned sequence";
   EXPECT_EQ(m.vehicle_id, 99) << "a refused line leaves the message as it was";
 }
 
@@ -141,29 +141,29 @@ TEST(BlackBox, ReadsBackWhatTheWriterWroteAndSkipsACutLastLine) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("skein_bb_" + std::to_string(getpid()));
   const std::string path = (dir / "vehicle-3.csv").string();
   plant::Rng g(11);
-  std::vector<agent::VehicleStateMsg> written;
+  std::vector<skein::VehicleStateMsg> written;
   {
-    process::BlackBox box(path, false);
+    skein::BlackBox box(path, false);
     for (int k = 0; k < 50; ++k) {
-      agent::VehicleStateMsg m = random_message(g);
+      skein::VehicleStateMsg m = random_message(g);
       m.vehicle_id = 3;
       m.step = k;
-      ASSERT_TRUE(box.write(m, process::StepInputs{0.02, 0.04, 2, 123}));
+      ASSERT_TRUE(box.write(m, skein::StepInputs{0.02, 0.04, 2, 123}));
       written.push_back(m);
     }
   }
   {
-    process::BlackBox again(path, true);  // a restarted vehicle appends: no second header
-    agent::VehicleStateMsg m = written.back();
+    skein::BlackBox again(path, true);  // a restarted vehicle appends: no second header
+    skein::VehicleStateMsg m = written.back();
     m.step = 49;  // the same step again: the later record wins
     m.thrust_N = 1.25;
-    ASSERT_TRUE(again.write(m, process::StepInputs{}));
+    ASSERT_TRUE(again.write(m, skein::StepInputs{}));
     written.back() = m;
   }
   std::ofstream(path, std::ios::app) << "3,50,1.0,7,follower";  // cut short by a full disk
   std::ifstream in(path);
-  monitor::BlackBoxFlight f;
-  monitor::read_black_box(in, path, &f);
+  skein::BlackBoxFlight f;
+  skein::read_black_box(in, path, &f);
   EXPECT_EQ(f.records, 51);
   EXPECT_EQ(f.skipped, 1);
   ASSERT_EQ(f.by_step.size(), 50u);
@@ -172,6 +172,6 @@ TEST(BlackBox, ReadsBackWhatTheWriterWroteAndSkipsACutLastLine) {
     expect_equal(f.by_step[k][0], written[static_cast<size_t>(k)]);
   }
   std::istringstream other("t_s,step,v0_x_m\n0,0,1\n");
-  EXPECT_THROW(monitor::read_black_box(other, "timeseries.csv", &f), std::runtime_error);
+  EXPECT_THROW(skein::read_black_box(other, "timeseries.csv", &f), std::runtime_error);
   std::filesystem::remove_all(dir);
 }

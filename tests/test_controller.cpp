@@ -10,8 +10,8 @@
 #include <map>
 #include <vector>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 
 using namespace skein;
@@ -62,14 +62,14 @@ long allocations_in(F&& f) {
 
 namespace {
 
-agent::Scenario load(const std::string& name) {
+skein::Scenario load(const std::string& name) {
   return config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
 }
 
 /// One process's worth of vehicles on the in-memory bus, stepped as `skein sim` does.
 struct Swarm {
-  explicit Swarm(const agent::Scenario& s) : sc(s), controller(std::make_shared<const agent::FormationController>(s)) {
-    for (const auto& v : s.vehicles) vehicles.emplace(v.id, std::make_unique<agent::Vehicle>(s, v.id, controller));
+  explicit Swarm(const skein::Scenario& s) : sc(s), controller(std::make_shared<const skein::FormationController>(s)) {
+    for (const auto& v : s.vehicles) vehicles.emplace(v.id, std::make_unique<skein::Vehicle>(s, v.id, controller));
   }
   void step() {
     for (auto& [id, v] : vehicles) {
@@ -84,10 +84,10 @@ struct Swarm {
     vehicles.erase(id);
     bus.remove(id);
   }
-  const agent::Scenario& sc;
-  std::shared_ptr<const agent::FormationController> controller;
-  std::map<int, std::unique_ptr<agent::Vehicle>> vehicles;
-  agent::InMemoryBus bus;
+  const skein::Scenario& sc;
+  std::shared_ptr<const skein::FormationController> controller;
+  std::map<int, std::unique_ptr<skein::Vehicle>> vehicles;
+  skein::InMemoryBus bus;
   std::int64_t k = 0;
 };
 
@@ -100,24 +100,24 @@ constexpr double kMinSeparation_m = 1.0;
 }  // namespace
 
 TEST(Controller, AFollowerTakesTheLeadMidFlightAndTheFlightContinuesAlongThePath) {
-  const agent::Scenario sc = load("square_straight");  // leader 0, followers 1, 2, 3
+  const skein::Scenario sc = load("square_straight");  // leader 0, followers 1, 2, 3
   Swarm swarm(sc);
   const auto takeover = static_cast<std::int64_t>(kTakeoverTime_s / sc.control_dt_s);
   while (swarm.k < takeover) swarm.step();
   // The leader is lost; follower 1 takes the lead at this step boundary.
   swarm.lose(0);
-  agent::Vehicle& heir = *swarm.vehicles.at(1);
-  heir.controller_state().role = agent::Role::Leader;
-  heir.controller_state().view = agent::Leadership{1, 2};  // a handover by hand takes a higher term
-  const agent::PathReference path(sc.path);
-  const agent::AltitudeProfile altitude(sc.altitude);
-  const agent::FormationSchedule schedule = sc.schedule();
+  skein::Vehicle& heir = *swarm.vehicles.at(1);
+  heir.controller_state().role = skein::Role::Leader;
+  heir.controller_state().view = skein::Leadership{1, 2};  // a handover by hand takes a higher term
+  const skein::PathReference path(sc.path);
+  const skein::AltitudeProfile altitude(sc.altitude);
+  const skein::FormationSchedule schedule = sc.schedule();
   double min_sep = 1e9;
   const auto end = takeover + static_cast<std::int64_t>(kSettle_s / sc.control_dt_s);
   while (swarm.k < end) {
     const std::int64_t k = swarm.k;
     swarm.step();
-    ASSERT_EQ(heir.last_state().role, agent::Role::Leader);
+    ASSERT_EQ(heir.last_state().role, skein::Role::Leader);
     ASSERT_EQ(heir.references().size(), 2u) << "one reference for each remaining follower";
     for (const auto& r : heir.references()) {
       EXPECT_EQ(r.leader_id, 1);
@@ -125,7 +125,7 @@ TEST(Controller, AFollowerTakesTheLeadMidFlightAndTheFlightContinuesAlongThePath
       EXPECT_NE(r.follower_id, 1);
     }
     for (int f : {2, 3}) {
-      EXPECT_EQ(swarm.vehicles.at(f)->last_state().mode, agent::Mode::Tracking)
+      EXPECT_EQ(swarm.vehicles.at(f)->last_state().mode, skein::Mode::Tracking)
           << "follower " << f << " at step " << k << ": the new leader's references come without a gap";
       for (int g : {1, 2, 3})
         if (g != f) min_sep = std::min(min_sep, (swarm.vehicles.at(f)->truth().p_W - swarm.vehicles.at(g)->truth().p_W).norm());
@@ -140,7 +140,7 @@ TEST(Controller, AFollowerTakesTheLeadMidFlightAndTheFlightContinuesAlongThePath
   // ... and the others hold their own slots of the pattern around it; its slot stays empty.
   const Eigen::Vector2d heading = heir.truth().v_W.head<2>().normalized();
   for (int f : {2, 3}) {
-    const Eigen::Vector3d slot = agent::formation_point(p1, heading, schedule.offset(f, t));
+    const Eigen::Vector3d slot = skein::formation_point(p1, heading, schedule.offset(f, t));
     EXPECT_LT((swarm.vehicles.at(f)->truth().p_W - slot).norm(), kSettledFormationError_m) << "follower " << f;
   }
   EXPECT_GT(min_sep, kMinSeparation_m) << "the formation moves rigidly with the new leader";
@@ -150,45 +150,45 @@ TEST(Controller, AFollowerHoldsTheLostLeadersHorizonUntilTheNewLeadersFirstRefer
   // The heir's state (leading, term 2) can arrive a step before its first reference: the
   // follower adopts the new leader and holds on the lost leader's last horizon meanwhile.
   // A reference the superseded leader issues after that is a stale leader's: never flown.
-  const agent::Scenario sc = load("square_straight");
+  const skein::Scenario sc = load("square_straight");
   Swarm swarm(sc);
   while (swarm.k < static_cast<std::int64_t>(kTakeoverTime_s / sc.control_dt_s)) swarm.step();
-  agent::FormationRefMsg held;
+  skein::FormationRefMsg held;
   for (const auto& r : swarm.vehicles.at(0)->references())
     if (r.follower_id == 2) held = r;
   ASSERT_EQ(held.issue_step, swarm.k - 1);
-  agent::VehicleStateMsg heir = swarm.vehicles.at(1)->last_state();
-  heir.role = agent::Role::Leader;
+  skein::VehicleStateMsg heir = swarm.vehicles.at(1)->last_state();
+  heir.role = skein::Role::Leader;
   heir.term = 2;
-  agent::Vehicle& f = *swarm.vehicles.at(2);
-  agent::Inbox in;
+  skein::Vehicle& f = *swarm.vehicles.at(2);
+  skein::Inbox in;
   in.reference = &held;
   in.states = {&heir};
-  EXPECT_EQ(f.control(swarm.k, in).mode, agent::Mode::Tracking);
+  EXPECT_EQ(f.control(swarm.k, in).mode, skein::Mode::Tracking);
   EXPECT_EQ(f.controller_state().view.leader, 1);
   EXPECT_EQ(f.controller_state().view.term, 2u);
   f.advance();
   ++heir.step;
-  agent::FormationRefMsg stale = held;  // the old leader, still flying in term 1, issues one more
+  skein::FormationRefMsg stale = held;  // the old leader, still flying in term 1, issues one more
   stale.issue_step = swarm.k;
   in.reference = &stale;
-  EXPECT_EQ(f.control(swarm.k + 1, in).mode, agent::Mode::Hover);
+  EXPECT_EQ(f.control(swarm.k + 1, in).mode, skein::Mode::Hover);
 }
 
 TEST(Controller, AStepRestoredFromASnapshotRepeatsExactly) {
-  const agent::Scenario sc = load("square_turns");
-  const agent::FormationController c(sc);
+  const skein::Scenario sc = load("square_turns");
+  const skein::FormationController c(sc);
   Swarm swarm(sc);
   while (swarm.k < 500) swarm.step();
   // Step vehicle 2 twice from the same snapshot, once with a fresh workspace.
-  agent::Vehicle& v = *swarm.vehicles.at(2);
-  const agent::ControllerState before = v.controller_state();
-  agent::Estimate own;
+  skein::Vehicle& v = *swarm.vehicles.at(2);
+  const skein::ControllerState before = v.controller_state();
+  skein::Estimate own;
   own.x = v.truth();
-  const agent::Inbox in = swarm.bus.inbox_for(2);
-  agent::ControllerState s1 = before, s2 = before;
-  agent::ControllerWorkspace w1(c), w2(c);
-  agent::ControllerOutput o1, o2;
+  const skein::Inbox in = swarm.bus.inbox_for(2);
+  skein::ControllerState s1 = before, s2 = before;
+  skein::ControllerWorkspace w1(c), w2(c);
+  skein::ControllerOutput o1, o2;
   c.step(swarm.k, own, in, &s1, &w1, &o1);
   c.step(swarm.k, own, in, &s2, &w2, &o2);
   EXPECT_EQ(o1.command.attitude.roll_rad, o2.command.attitude.roll_rad);
@@ -211,22 +211,22 @@ TEST(Controller, TheAllocationCounterSeesNewContainersAndEigen) {
 }
 
 TEST(Controller, ControlTicksOfBothRolesWithAvoidanceAndTheSafetyFilterActiveAllocateNothing) {
-  const agent::Scenario sc = load("avoidance/square_swap");  // four through the leader: both layers act
+  const skein::Scenario sc = load("avoidance/square_swap");  // four through the leader: both layers act
   Swarm swarm(sc);
   auto filtering = [&] {
     for (const auto& [id, v] : swarm.vehicles)
-      if (v->last_state().safety == agent::SafetyState::Active) return true;
+      if (v->last_state().safety == skein::SafetyState::Active) return true;
     return false;
   };
   while (!filtering() && swarm.k < sc.steps()) swarm.step();
   ASSERT_TRUE(filtering()) << "the swap through the leader must engage the safety filter";
   // Inboxes point into the bus's committed samples, which stay in place from step to step.
-  std::map<int, agent::Inbox> inboxes;
+  std::map<int, skein::Inbox> inboxes;
   for (const auto& [id, v] : swarm.vehicles) inboxes[id] = swarm.bus.inbox_for(id);
   long allocations = 0, ticks = 0, avoiding_ticks = 0, filtered_ticks = 0;
   for (int n = 0; n < 100; ++n, ++swarm.k) {
     for (auto& [id, v] : swarm.vehicles) {
-      const agent::VehicleStateMsg* m = nullptr;
+      const skein::VehicleStateMsg* m = nullptr;
       const long a = allocations_in([&] {
         m = &v->control(swarm.k, inboxes.at(id));
         v->advance();
@@ -234,8 +234,8 @@ TEST(Controller, ControlTicksOfBothRolesWithAvoidanceAndTheSafetyFilterActiveAll
       allocations += a;
       ++ticks;
       avoiding_ticks += m->avoiding_id >= 0 ? 1 : 0;
-      filtered_ticks += m->safety == agent::SafetyState::Active ? 1 : 0;
-      EXPECT_EQ(a, 0) << "vehicle " << id << " (" << agent::to_string(v->role()) << ") step " << swarm.k;
+      filtered_ticks += m->safety == skein::SafetyState::Active ? 1 : 0;
+      EXPECT_EQ(a, 0) << "vehicle " << id << " (" << skein::to_string(v->role()) << ") step " << swarm.k;
       swarm.bus.publish(*m);
       for (const auto& r : v->references()) swarm.bus.publish(r);
     }
@@ -248,8 +248,8 @@ TEST(Controller, ControlTicksOfBothRolesWithAvoidanceAndTheSafetyFilterActiveAll
 }
 
 TEST(Lqt, ReadsAPreviewThatIsABlockOfATallerMatrix) {
-  const agent::Scenario sc = load("square_straight");
-  const agent::FormationController c(sc);
+  const skein::Scenario sc = load("square_straight");
+  const skein::FormationController c(sc);
   const int Np = sc.controller.horizon_steps;
   Eigen::MatrixXd tall(3, Np), packed(2, Np);
   for (int j = 0; j < Np; ++j) {
@@ -257,16 +257,16 @@ TEST(Lqt, ReadsAPreviewThatIsABlockOfATallerMatrix) {
     packed.col(j) = tall.col(j).head<2>();
   }
   const Eigen::Vector2d x(9.0, 0.0);
-  agent::Lqt::Workspace ws;
+  skein::Lqt::Workspace ws;
   const double from_block = c.vertical().control(x, tall.topRows(2), &ws);
   const double from_packed = c.vertical().control(x, packed, &ws);
   EXPECT_EQ(from_block, from_packed);
 }
 
 TEST(Lqt, RejectsAStateOrPreviewOfTheWrongSize) {
-  const agent::Scenario sc = load("square_straight");
-  const agent::FormationController c(sc);
-  agent::Lqt::Workspace ws;
+  const skein::Scenario sc = load("square_straight");
+  const skein::FormationController c(sc);
+  skein::Lqt::Workspace ws;
   const Eigen::MatrixXd refs = Eigen::MatrixXd::Zero(2, 10);
   EXPECT_THROW(c.vertical().control(Eigen::Vector3d(1, 2, 3), refs, &ws), std::invalid_argument);
   EXPECT_THROW(c.vertical().control(Eigen::Vector2d(1, 2), Eigen::MatrixXd::Zero(3, 10), &ws), std::invalid_argument);
@@ -278,8 +278,8 @@ TEST(Lqt, ThrowsWhenTheRiccatiIterationCannotConverge) {
   plant::LinearModel d;
   d.A = Eigen::Matrix2d::Identity() * 1.5;
   d.B = Eigen::Vector2d(0.0, 0.0);
-  agent::LqtSettings s;
+  skein::LqtSettings s;
   s.preview_steps = 10;
   s.output_weights = Eigen::Vector2d(1.0, 1.0);
-  EXPECT_THROW(agent::Lqt(d, Eigen::MatrixXd::Identity(2, 2), s), std::runtime_error);
+  EXPECT_THROW(skein::Lqt(d, Eigen::MatrixXd::Identity(2, 2), s), std::runtime_error);
 }

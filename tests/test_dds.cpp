@@ -38,7 +38,7 @@ bool eventually(Pred p, double timeout_s = 5.0) {
 }
 
 skein_msg_VehicleState valid_wire(std::uint64_t hash, std::uint32_t seq) {
-  agent::VehicleStateMsg m;
+  skein::VehicleStateMsg m;
   m.vehicle_id = 3;
   m.step = seq;
   m.sequence = seq;
@@ -202,10 +202,10 @@ TEST_F(Dds, WriterHoldsItsInstanceBetweenWrites) {
 // swarm holds N reference writers, not N(N - 1). The oracle is the followers'
 // side: how many writers a reader of skein_ref_2 has matched.
 TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
-  const agent::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/faults/leader_lost.yaml");
+  const skein::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/faults/leader_lost.yaml");
   ASSERT_TRUE(sc.controller.election);
   ASSERT_FALSE(sc.controller.trajectory_references);
-  ASSERT_EQ(sc.spec(0).role, agent::Role::Leader);
+  ASSERT_EQ(sc.spec(0).role, skein::Role::Leader);
   dds::Participant pp(kDomain);
   const dds::Qos q = dds::ref_qos(dds::ClockMode::Realtime);
   dds::Topic t(pp, &skein_msg_FormationReference_desc, dds::ref_topic(2), q);
@@ -216,7 +216,7 @@ TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
   usleep(100000);
   EXPECT_EQ(follower.matched(), 1) << "the heir has a writer before it leads";
 
-  agent::FormationRefMsg ref;
+  skein::FormationRefMsg ref;
   ref.follower_id = 2;
   ref.leader_id = 1;
   ref.term = 2;

@@ -7,8 +7,8 @@
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
-#include "skein/agent/estimator.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/vehicle/estimator.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/sim/sim.hpp"
@@ -17,8 +17,8 @@ using namespace skein;
 
 namespace {
 
-agent::Scenario hover_scenario(bool sensors) {
-  agent::Scenario sc = config::parse_scenario(R"(
+skein::Scenario hover_scenario(bool sensors) {
+  skein::Scenario sc = config::parse_scenario(R"(
 name: hover
 duration_s: 30
 vehicles:
@@ -34,11 +34,11 @@ Eigen::Vector3d normal3(plant::Rng* r) { return Eigen::Vector3d(r->normal(), r->
 }  // namespace
 
 TEST(Estimator, DiscreteModelMatchesTheClosedFormWithoutDrag) {
-  agent::Scenario sc = hover_scenario(true);
+  skein::Scenario sc = hover_scenario(true);
   sc.vehicle.linear_drag_kgps.setZero();
-  const agent::StateEstimator est(sc);
+  const skein::StateEstimator est(sc);
   const double T = sc.control_dt_s;
-  const agent::AxisKalman& f = est.axis(0);
+  const skein::AxisKalman& f = est.axis(0);
   // Triple integrator: F = [[1 T T^2/2] [0 1 T] [0 0 1]], B = [T^2/2 T 0].
   Eigen::Matrix3d F;
   F << 1, T, T * T / 2, 0, 1, T, 0, 0, 1;
@@ -57,14 +57,14 @@ TEST(Estimator, DiscreteModelMatchesTheClosedFormWithoutDrag) {
 TEST(Estimator, KalmanFilterIsConsistentWithItsModel) {
   // Monte Carlo on the filter's own model: truth s(k+1) = F s + B u + w, fixes every n steps.
   // The average NEES over M runs at a step is chi^2(3 M) / M when the filter is consistent.
-  const agent::Scenario sc = hover_scenario(true);
-  const agent::StateEstimator est(sc);
+  const skein::Scenario sc = hover_scenario(true);
+  const skein::StateEstimator est(sc);
   const int every = sc.sensors.gnss_every_steps(sc.control_dt_s);
   ASSERT_EQ(every, 5);
   const int M = 300, K = 400;
   const std::vector<int> checks{49, 50, 150, 152, 299, 399};
   for (int a = 0; a < 3; ++a) {
-    const agent::AxisKalman& f = est.axis(a);
+    const skein::AxisKalman& f = est.axis(a);
     const Eigen::Matrix3d Lq = f.Q.llt().matrixL();
     const Eigen::Matrix2d Lr = f.R.llt().matrixL();
     std::vector<double> nees(K, 0.0);
@@ -92,10 +92,10 @@ TEST(Estimator, KalmanFilterIsConsistentWithItsModel) {
 }
 
 TEST(Estimator, WithoutSensorsTheBeliefIsTheTruthAndTheFlightIsUnchanged) {
-  const agent::Scenario sc = hover_scenario(false);
-  agent::Vehicle v(sc, 0);
+  const skein::Scenario sc = hover_scenario(false);
+  skein::Vehicle v(sc, 0);
   for (std::int64_t k = 0; k < 200; ++k) {
-    v.control(k, agent::Inbox{});
+    v.control(k, skein::Inbox{});
     ASSERT_EQ(v.estimate().x.p_W, v.truth().p_W);
     ASSERT_EQ(v.estimate().x.v_W, v.truth().v_W);
     ASSERT_EQ(v.last_state().p_W, v.last_state().truth_p_W);
@@ -107,13 +107,13 @@ TEST(Estimator, DisturbanceEstimateFindsASteadyForce) {
   // A constant 0.2 N push along +y on a 0.468 kg vehicle: d_y -> 0.427 m/s^2, with and
   // without sensors; the position held within centimetres (integral action).
   for (bool sensors : {false, true}) {
-    agent::Scenario sc = hover_scenario(sensors);
+    skein::Scenario sc = hover_scenario(sensors);
     sc.force_events.push_back({0.0, 1000.0, 0, Eigen::Vector3d(0.0, 0.2, 0.0)});
-    agent::Vehicle v(sc, 0);
+    skein::Vehicle v(sc, 0);
     double d_mean = 0.0, y_max = 0.0;
     const int from = 500, to = 1500;  // after 10 s, over 20 s
     for (std::int64_t k = 0; k <= to; ++k) {
-      v.control(k, agent::Inbox{});
+      v.control(k, skein::Inbox{});
       if (k > from) {
         d_mean += v.estimate().accel_disturbance_W.y() / (to - from);
         y_max = std::max(y_max, std::abs(v.truth().p_W.y()));
@@ -126,7 +126,7 @@ TEST(Estimator, DisturbanceEstimateFindsASteadyForce) {
 }
 
 TEST(Estimator, NoisyFlightPublishesItsBeliefAndTheMonitorJudgesTheTruth) {
-  agent::Scenario sc = hover_scenario(true);
+  skein::Scenario sc = hover_scenario(true);
   sc.duration_s = 20;
   const monitor::Summary s = sim::run(sc, nullptr);
   ASSERT_EQ(s.estimation.size(), 1u);

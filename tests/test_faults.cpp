@@ -6,16 +6,16 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/assignment.hpp"
-#include "skein/agent/leadership.hpp"
+#include "skein/control/assignment.hpp"
+#include "skein/control/leadership.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/sim/sim.hpp"
 
 using namespace skein;
-using agent::Heard;
-using agent::Leadership;
-using agent::Role;
+using skein::Heard;
+using skein::Leadership;
+using skein::Role;
 
 TEST(Assignment, EqualsBruteForceOnSmallSets) {
   plant::Rng rng(5);
@@ -24,7 +24,7 @@ TEST(Assignment, EqualsBruteForceOnSmallSets) {
     Eigen::MatrixXd c(rows, cols);
     for (int i = 0; i < rows; ++i)
       for (int j = 0; j < cols; ++j) c(i, j) = trial % 3 == 0 ? std::floor(rng.uniform() * 4) : 10 * rng.uniform();
-    const std::vector<int> a = agent::min_cost_assignment(c);
+    const std::vector<int> a = skein::min_cost_assignment(c);
     ASSERT_EQ(static_cast<int>(a.size()), rows);
     std::vector<int> sorted = a;
     std::sort(sorted.begin(), sorted.end());
@@ -42,7 +42,7 @@ TEST(Assignment, EqualsBruteForceOnSmallSets) {
     } while (std::next_permutation(perm.begin(), perm.end()));
     ASSERT_NEAR(got, best, 1e-9) << "trial " << trial << "\n" << c;
   }
-  EXPECT_THROW(agent::min_cost_assignment(Eigen::MatrixXd::Zero(3, 2)), std::invalid_argument);
+  EXPECT_THROW(skein::min_cost_assignment(Eigen::MatrixXd::Zero(3, 2)), std::invalid_argument);
 }
 
 TEST(Election, FollowsTheRuleOverATableOfCases) {
@@ -83,7 +83,7 @@ TEST(Election, FollowsTheRuleOverATableOfCases) {
       {"no quorum: two of four are not a majority", 2, F, {0, 1}, {h(0, L, 1, 50), h(1, F, 1, 50), h(3, F, 1, 99)}, F, {0, 1}},
   };
   for (const Case& c : cases) {
-    const agent::ElectionResult r = agent::elect(c.self, c.role, c.view, c.heard, k, live, 4);
+    const skein::ElectionResult r = skein::elect(c.self, c.role, c.view, c.heard, k, live, 4);
     EXPECT_EQ(r.role, c.role_after) << c.what;
     EXPECT_EQ(r.view.leader, c.view_after.leader) << c.what;
     EXPECT_EQ(r.view.term, c.view_after.term) << c.what;
@@ -120,7 +120,7 @@ criteria:
   max_settling_time_s: 15
 )";
   yaml += extra;
-  const agent::Scenario sc = config::parse_scenario(yaml, "lost.yaml");
+  const skein::Scenario sc = config::parse_scenario(yaml, "lost.yaml");
   std::ostringstream out;
   const monitor::Summary s = sim::run(sc, csv ? &out : nullptr);
   if (csv) *csv = out.str();

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/feasibility.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/mission/feasibility.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -40,10 +40,10 @@ TEST(Feasibility, ForceBalanceMatchesThePlantHoldingStationInWind) {
   // balance the envelope is built on. The nonlinear plant, flown by the controllers, settles
   // there (1 % on tan theta).
   for (double W : {2.0, 5.0}) {
-    agent::Scenario sc = config::parse_scenario(std::string(kBase) + "atmosphere: {wind_mps: [" + std::to_string(W) + ", 0, 0]}\ncontroller: {tilt_limit_deg: 40}\n", "f.yaml");
-    agent::Vehicle v(sc, 0);
+    skein::Scenario sc = config::parse_scenario(std::string(kBase) + "atmosphere: {wind_mps: [" + std::to_string(W) + ", 0, 0]}\ncontroller: {tilt_limit_deg: 40}\n", "f.yaml");
+    skein::Vehicle v(sc, 0);
     for (std::int64_t k = 0; k <= 1500; ++k) {
-      v.control(k, agent::Inbox{});
+      v.control(k, skein::Inbox{});
       v.advance();
     }
     const Eigen::Vector3d b3 = v.truth().q_WB.toRotationMatrix().col(2);
@@ -52,7 +52,7 @@ TEST(Feasibility, ForceBalanceMatchesThePlantHoldingStationInWind) {
     EXPECT_NEAR(tan_theta, k * W / sc.vehicle.gravity_mps2, 0.01 * k * W / sc.vehicle.gravity_mps2) << W;
     EXPECT_LT(v.truth().p_W.head<2>().norm(), 0.01) << "held station";
     // The envelope: the highest speed is the one whose airspeed uses the tilt left.
-    const agent::FlightEnvelope e = agent::flight_envelope(sc);
+    const skein::FlightEnvelope e = skein::flight_envelope(sc);
     // The path flies downwind: the airspeed of the fastest leg is |v - W|.
     EXPECT_NEAR(k * std::abs(e.max_speed_mps - W) + sc.path.accel_mps2, e.available_accel_mps2, 1e-9);
     EXPECT_NEAR(e.design_wind_mps, W, 1e-12);
@@ -89,8 +89,8 @@ TEST(Feasibility, EachLegAndTurnIsJudgedInTheWindItMeets) {
     y << "atmosphere: {wind_mps: [" << W << ", 0, 0]}\n";
     return y.str();
   };
-  const agent::Scenario sc = config::parse_scenario(with_wind(3.0), "w.yaml");
-  const agent::FlightEnvelope e = agent::flight_envelope(sc);
+  const skein::Scenario sc = config::parse_scenario(with_wind(3.0), "w.yaml");
+  const skein::FlightEnvelope e = skein::flight_envelope(sc);
   const double k = sc.vehicle.linear_drag_kgps.x() / sc.vehicle.mass_kg;
   const double S = (e.available_accel_mps2 - sc.path.accel_mps2) / k;
   EXPECT_NEAR(e.max_speed_mps, std::sqrt(S * S - 9.0), 1e-9) << "the crosswind legs are the slowest";
@@ -116,7 +116,7 @@ TEST(Feasibility, EachLegAndTurnIsJudgedInTheWindItMeets) {
     }
     return std::string();
   }()) << "4 m/s is refused";
-  agent::Scenario beyond = sc;
+  skein::Scenario beyond = sc;
   beyond.atmosphere.wind_W_mps = Eigen::Vector3d(4.5, 0, 0);
   const monitor::Summary b = sim::run(beyond, nullptr);
   EXPECT_FALSE(b.pass) << b.to_text();

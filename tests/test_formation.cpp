@@ -1,12 +1,12 @@
 // Formation geometry, reference generators and consensus.
 #include <gtest/gtest.h>
 
-#include "skein/agent/consensus.hpp"
-#include "skein/agent/formation.hpp"
-#include "skein/agent/formation_reference.hpp"
-#include "skein/agent/path.hpp"
+#include "skein/control/consensus.hpp"
+#include "skein/control/formation.hpp"
+#include "skein/control/formation_reference.hpp"
+#include "skein/control/path.hpp"
 
-using namespace skein::agent;
+using namespace skein;
 
 namespace {
 Eigen::Vector2d rot(const Eigen::Vector2d& v, double a) {

@@ -158,7 +158,7 @@ TEST_P(Fuzz, EveryMutantIsRefusedWithItsPlaceOrFliesFinite) {
       continue;  // the mutation itself could not be formed
     }
     const std::string what = "mutant " + std::to_string(i) + " of " + base.name + " (" + m.first + ")";
-    std::optional<agent::Scenario> sc;
+    std::optional<skein::Scenario> sc;
     try {
       sc = config::parse_scenario(m.second, base.name);
     } catch (const config::ScenarioError& e) {

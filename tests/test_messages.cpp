@@ -3,10 +3,10 @@
 // bus's rule that a step's samples are visible only after commit().
 #include <gtest/gtest.h>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/messages.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/link/messages.hpp"
 
-using namespace skein::agent;
+using namespace skein;
 
 namespace {
 FormationRefMsg reference() {

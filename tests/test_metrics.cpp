@@ -6,8 +6,8 @@
 #include <functional>
 #include <sstream>
 
-#include "skein/agent/formation.hpp"
-#include "skein/agent/path.hpp"
+#include "skein/control/formation.hpp"
+#include "skein/control/path.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/monitor/metrics.hpp"
 
@@ -42,10 +42,10 @@ criteria:
   max_settling_time_s: 12
 )";
 
-agent::VehicleStateMsg state(int id, std::int64_t k, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-  agent::VehicleStateMsg m;
+skein::VehicleStateMsg state(int id, std::int64_t k, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  skein::VehicleStateMsg m;
   m.vehicle_id = id;
-  m.role = id == 0 ? agent::Role::Leader : agent::Role::Follower;
+  m.role = id == 0 ? skein::Role::Leader : skein::Role::Follower;
   m.step = k;
   m.t_s = static_cast<double>(k) * 0.02;
   m.p_W = m.truth_p_W = p;  // perfect sensing: the belief is the truth
@@ -55,7 +55,7 @@ agent::VehicleStateMsg state(int id, std::int64_t k, const Eigen::Vector3d& p, c
 
 /// Flies the hover scenario with the leader at p_L(k) and the follower at its slot plus
 /// err(k) along +y (the leader's left); returns the summary.
-monitor::Summary fly_hover(const agent::Scenario& sc, const std::function<Eigen::Vector3d(std::int64_t)>& p_L,
+monitor::Summary fly_hover(const skein::Scenario& sc, const std::function<Eigen::Vector3d(std::int64_t)>& p_L,
                            const std::function<double(std::int64_t)>& err, std::string* csv_out = nullptr,
                            std::int64_t stop_after = -1) {
   std::ostringstream csv;
@@ -82,7 +82,7 @@ Eigen::Vector3d origin(std::int64_t) { return Eigen::Vector3d(0, 0, 10); }
 }  // namespace
 
 TEST(Metrics, SteadyRmsOverTheSteadyRowsOnlyAndRmsMaxOverAll) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   ASSERT_EQ(sc.steps(), 1000);
   // 0.01 m before step 500, 0.04 m from it: rows 0..499 and 500..1000.
   const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 500 ? 0.01 : 0.04; });
@@ -102,7 +102,7 @@ TEST(Metrics, SteadyRmsOverTheSteadyRowsOnlyAndRmsMaxOverAll) {
 }
 
 TEST(Metrics, TheCsvMarksExactlyTheSteadyRows) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   std::string csv;
   fly_hover(sc, origin, [](std::int64_t) { return 0.0; }, &csv);
   std::istringstream in(csv);
@@ -120,7 +120,7 @@ TEST(Metrics, TheCsvMarksExactlyTheSteadyRows) {
 }
 
 TEST(Metrics, SettlingIsTheStartOfTheFirstFullWindowBelowTheThreshold) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   // 0.5 m until step 500 (t = 10 s), then 0.05 m (<= settled_error_m 0.1) to the end.
   const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 500 ? 0.5 : 0.05; });
   ASSERT_EQ(s.settling.size(), 1u);
@@ -133,7 +133,7 @@ TEST(Metrics, SettlingIsTheStartOfTheFirstFullWindowBelowTheThreshold) {
 }
 
 TEST(Metrics, ARunThatEndsBeforeAFullWindowHasNotSettled) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   // Below the threshold only for the last 3 s (the window is 5 s).
   const monitor::Summary s = fly_hover(sc, origin, [](std::int64_t k) { return k < 850 ? 0.5 : 0.05; });
   EXPECT_TRUE(std::isinf(s.settling[0].second)) << s.settling[0].second;
@@ -144,7 +144,7 @@ TEST(Metrics, ARunThatEndsBeforeAFullWindowHasNotSettled) {
 }
 
 TEST(Metrics, SeparationWithItsPairAndTime) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   // At step 600 the follower is 0.8 m from the leader; otherwise at its slot (sqrt(18) m).
   monitor::FlightRecorder rec(sc, nullptr);
   for (std::int64_t k = 0; k <= sc.steps(); ++k) {
@@ -162,7 +162,7 @@ TEST(Metrics, SeparationWithItsPairAndTime) {
 }
 
 TEST(Metrics, WaypointMissAndAltitudeError) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   // Leader held 0.5 m off the only waypoint (3-4-5) and 0.02 m above the altitude reference.
   const monitor::Summary s =
       fly_hover(sc, [](std::int64_t) { return Eigen::Vector3d(0.3, 0.4, 10.02); }, [](std::int64_t) { return 0.0; });
@@ -174,7 +174,7 @@ TEST(Metrics, WaypointMissAndAltitudeError) {
 }
 
 TEST(Metrics, AMissingVehicleLeavesItsColumnsEmptyAndIsNotJudged) {
-  const agent::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
   std::ostringstream csv;
   monitor::FlightRecorder rec(sc, &csv);
   rec.add(0, {state(0, 0, Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::Zero())});
@@ -195,8 +195,8 @@ TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
                                .replace(std::string(kHover).find("waypoints_m: [[0, 0]]"), 21,
                                         "waypoints_m: [[0, 0], [50, 0], [50, 50]]\n  turn_radius_m: 8")
                                .replace(std::string(kHover).find("duration_s: 20"), 14, "duration_s: 60");
-  const agent::Scenario sc = config::parse_scenario(yaml, "turn.yaml");
-  const agent::PathReference path(sc.path);
+  const skein::Scenario sc = config::parse_scenario(yaml, "turn.yaml");
+  const skein::PathReference path(sc.path);
   // By hand: cruise 2 m/s, accel 0.5 m/s^2 -> ramp Ta = pi V / (2 a) = 2 pi s covering
   // V Ta / 2 = 2 pi m; the arc (R 8, 90 deg) starts at 50 - 8 tan 45 = 42 m and is 4 pi m long.
   const double start = sc.path.start_s, Ta = 2 * M_PI;
@@ -212,10 +212,10 @@ TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
   monitor::FlightRecorder rec(sc, nullptr);
   for (std::int64_t k = 0; k <= sc.steps(); ++k) {
     const double t = static_cast<double>(k) * sc.control_dt_s;
-    const agent::PathSample p = path.at(t);
+    const skein::PathSample p = path.at(t);
     const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), 10), vL(p.v_W.x(), p.v_W.y(), 0);
     const Eigen::Vector2d heading = p.tangent_W;  // the judge's heading: the reference path's
-    const Eigen::Vector3d slot = agent::formation_point(L, heading, Eigen::Vector3d(-3, 3, 0));
+    const Eigen::Vector3d slot = skein::formation_point(L, heading, Eigen::Vector3d(-3, 3, 0));
     const Eigen::Vector3d left(-heading.y(), heading.x(), 0);
     rec.add(k, {state(0, k, L, vL), state(1, k, slot + err(t) * left, vL)});
   }

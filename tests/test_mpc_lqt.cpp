@@ -5,22 +5,22 @@
 
 #include <Eigen/QR>
 
-#include "skein/agent/attitude.hpp"
-#include "skein/agent/lqt.hpp"
-#include "skein/agent/mpc.hpp"
+#include "skein/control/attitude.hpp"
+#include "skein/control/lqt.hpp"
+#include "skein/control/mpc.hpp"
 #include "skein/plant/linearization.hpp"
 
 using namespace skein;
-using agent::IncrementalMpc;
+using skein::IncrementalMpc;
 
 namespace {
 
 plant::LinearModel vertical_discrete() {
-  return plant::discretize_zoh(agent::vertical_model({}), 0.02);
+  return plant::discretize_zoh(skein::vertical_model({}), 0.02);
 }
 
 plant::LinearModel horizontal_model(double dt = 0.02) {
-  return plant::discretize_zoh(agent::inner_loop_model({}, {}), dt);
+  return plant::discretize_zoh(skein::inner_loop_model({}, {}), dt);
 }
 
 Eigen::MatrixXd pos_vel_C() {
@@ -29,8 +29,8 @@ Eigen::MatrixXd pos_vel_C() {
   return C;
 }
 
-agent::MpcSettings settings(int Np, int Nc, int b) {
-  agent::MpcSettings s;
+skein::MpcSettings settings(int Np, int Nc, int b) {
+  skein::MpcSettings s;
   s.horizon_steps = Np;
   s.control_moves = Nc;
   s.block_steps = b;
@@ -124,7 +124,7 @@ TEST(Mpc, PrecomputedGainEqualsDirectQpSolve) {
 
 TEST(Mpc, InvalidSettingsAreRejected) {
   const auto m = horizontal_model();
-  auto bad = [&](agent::MpcSettings s) {
+  auto bad = [&](skein::MpcSettings s) {
     EXPECT_THROW(IncrementalMpc(m, pos_vel_C(), s), std::invalid_argument);
   };
   auto s = settings(100, 10, 10);
@@ -161,11 +161,11 @@ TEST(Mpc, ClosedLoopTracksAConstantReferenceWithZeroSteadyStateError) {
 
 namespace {
 // The vertical tracker with the default weights Q = diag(10, 1), R = 1.
-agent::Lqt vertical_lqt(const plant::LinearModel& d) {
-  agent::LqtSettings s;
+skein::Lqt vertical_lqt(const plant::LinearModel& d) {
+  skein::LqtSettings s;
   s.output_weights = Eigen::Vector2d(10.0, 1.0);
   s.input_weight = 1.0;
-  return agent::Lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
+  return skein::Lqt(d, Eigen::MatrixXd::Identity(2, 2), s);
 }
 
 // Structured doubling algorithm for the DARE X = A'XA - A'XB (B'XB + R)^-1 B'XA + Q.
@@ -187,7 +187,7 @@ Eigen::MatrixXd dare_sda(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 
 TEST(Lqt, SteadyStateGainEqualsDiscreteRiccatiSolution) {
   const plant::LinearModel d = vertical_discrete();
-  const agent::Lqt lqt = vertical_lqt(d);
+  const skein::Lqt lqt = vertical_lqt(d);
   const Eigen::MatrixXd X = dare_sda(d.A, d.B, Eigen::Vector2d(10.0, 1.0).asDiagonal(), 1.0);
   EXPECT_LT((lqt.riccati() - X).norm(), 1e-8 * X.norm()) << lqt.riccati() << "\n" << X;
   const Eigen::MatrixXd K = (d.B.transpose() * X * d.A) / ((d.B.transpose() * X * d.B)(0, 0) + 1.0);
@@ -196,7 +196,7 @@ TEST(Lqt, SteadyStateGainEqualsDiscreteRiccatiSolution) {
 
 TEST(Lqt, TracksAConstantAltitudeExactlyAndARampWithBoundedLag) {
   const plant::LinearModel d = vertical_discrete();
-  const agent::Lqt lqt = vertical_lqt(d);
+  const skein::Lqt lqt = vertical_lqt(d);
   Eigen::MatrixXd refs(2, 100);
   refs.row(0).setConstant(12.0);
   refs.row(1).setZero();
@@ -218,7 +218,7 @@ TEST(Lqt, TracksAConstantAltitudeExactlyAndARampWithBoundedLag) {
 
 TEST(Lqt, PredictedTrajectoryIsWhatTheTrackerWouldFly) {
   const plant::LinearModel d = vertical_discrete();
-  const agent::Lqt lqt = vertical_lqt(d);
+  const skein::Lqt lqt = vertical_lqt(d);
   for (const Eigen::Index N : {100, 37}) {  // even and odd: every tail of the two-step recursions
     Eigen::MatrixXd refs(2, N);
     for (Eigen::Index j = 0; j < N; ++j) {
@@ -247,8 +247,8 @@ TEST(Lqt, PredictedTrajectoryIsWhatTheTrackerWouldFly) {
 
 TEST(InnerLoop, ModelIsTheLinearizationWithThePdClosed) {
   const plant::QuadrotorParams vp;
-  const agent::AttitudeParams ap;
-  const plant::LinearModel m = agent::inner_loop_model(vp, ap);
+  const skein::AttitudeParams ap;
+  const plant::LinearModel m = skein::inner_loop_model(vp, ap);
   EXPECT_NEAR(m.A(1, 2), vp.gravity_mps2, 1e-12);                 // v' = g tilt
   EXPECT_NEAR(m.A(1, 1), -vp.linear_drag_kgps.x() / vp.mass_kg, 1e-12);
   EXPECT_NEAR(m.A(3, 2), -ap.tilt_kp_per_s2, 1e-9);               // tilt'' = kp (u - tilt) - kd tilt'
@@ -260,9 +260,9 @@ TEST(Attitude, TiltToAttitudeInvertsTheThrustDirection) {
   for (double yaw : {0.0, 0.8, -2.5}) {
     for (const Eigen::Vector2d& tilt : {Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(-0.3, 0.05)}) {
       plant::QuadrotorState s;
-      const plant::Euler e = agent::tilt_to_attitude(tilt, yaw);
+      const plant::Euler e = skein::tilt_to_attitude(tilt, yaw);
       s.q_WB = plant::quaternion_from_euler(e);
-      EXPECT_LT((agent::world_tilt(s).tilt - tilt).norm(), 1e-12) << "yaw " << yaw;
+      EXPECT_LT((skein::world_tilt(s).tilt - tilt).norm(), 1e-12) << "yaw " << yaw;
     }
   }
 }
@@ -274,15 +274,15 @@ TEST(Attitude, WorldTiltRateMatchesFiniteDifference) {
   const double h = 1e-6;
   plant::QuadrotorState s2 = s;
   s2.q_WB = (s.q_WB * Eigen::Quaterniond(Eigen::AngleAxisd(h * s.w_B.norm(), s.w_B.normalized())));
-  const Eigen::Vector2d fd = (agent::world_tilt(s2).tilt - agent::world_tilt(s).tilt) / h;
-  EXPECT_LT((agent::world_tilt(s).rate_per_s - fd).norm(), 1e-5);
+  const Eigen::Vector2d fd = (skein::world_tilt(s2).tilt - skein::world_tilt(s).tilt) / h;
+  EXPECT_LT((skein::world_tilt(s).rate_per_s - fd).norm(), 1e-5);
 }
 
 TEST(Attitude, LimitTiltCapsTheMagnitudeOnly) {
   const double lim = 20.0 * M_PI / 180.0;
   const Eigen::Vector2d big(1.0, 1.0);
-  const Eigen::Vector2d out = agent::limit_tilt(big, lim);
+  const Eigen::Vector2d out = skein::limit_tilt(big, lim);
   EXPECT_NEAR(out.norm(), std::tan(lim), 1e-12);
   EXPECT_NEAR(out.x(), out.y(), 1e-12);
-  EXPECT_EQ(agent::limit_tilt(Eigen::Vector2d(0.1, 0), lim), Eigen::Vector2d(0.1, 0));
+  EXPECT_EQ(skein::limit_tilt(Eigen::Vector2d(0.1, 0), lim), Eigen::Vector2d(0.1, 0));
 }

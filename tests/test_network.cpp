@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/network.hpp"
+#include "skein/link/network.hpp"
 
-using namespace skein::agent;
+using namespace skein;
 
 namespace {
 constexpr double kDt = 0.02;

@@ -1,4 +1,4 @@
-// Plausibility (agent/plausibility.hpp): nothing a real flight sends fails it (every state
+// Plausibility (mission/plausibility.hpp): nothing a real flight sends fails it (every state
 // and reference of every shipped scenario, flown in one process), and a stranger's forged
 // samples do: a far-future step, a position or speed no vehicle of the mission can have, a
 // horizon whose positions do not follow its velocities. A state 3 m off its true place is
@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/plausibility.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/mission/plausibility.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 
 using namespace skein;
@@ -21,15 +21,15 @@ TEST(Plausibility, EveryMessageOfEveryShippedFlightPasses) {
   long messages = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(SKEIN_SOURCE_DIR) + "/scenarios")) {
     if (e.path().extension() != ".yaml") continue;
-    const agent::Scenario sc = config::load_scenario(e.path().string());
-    const agent::Plausibility p = agent::Plausibility::of(sc);
-    auto shared = std::make_shared<const agent::FormationController>(sc);
-    std::map<int, std::unique_ptr<agent::Vehicle>> vs;
-    for (const auto& v : sc.vehicles) vs.emplace(v.id, std::make_unique<agent::Vehicle>(sc, v.id, shared));
-    agent::InMemoryBus bus;
+    const skein::Scenario sc = config::load_scenario(e.path().string());
+    const skein::Plausibility p = skein::Plausibility::of(sc);
+    auto shared = std::make_shared<const skein::FormationController>(sc);
+    std::map<int, std::unique_ptr<skein::Vehicle>> vs;
+    for (const auto& v : sc.vehicles) vs.emplace(v.id, std::make_unique<skein::Vehicle>(sc, v.id, shared));
+    skein::InMemoryBus bus;
     for (std::int64_t k = 0; k <= sc.steps(); ++k) {
       for (auto& [id, v] : vs) {
-        const agent::VehicleStateMsg& m = v->control(k, bus.inbox_for(id));
+        const skein::VehicleStateMsg& m = v->control(k, bus.inbox_for(id));
         ASSERT_STREQ(p.check(m, k), "") << e.path().filename() << " vehicle " << id << " step " << k;
         bus.publish(m);
         for (const auto& r : v->references()) {
@@ -48,16 +48,16 @@ TEST(Plausibility, EveryMessageOfEveryShippedFlightPasses) {
 }
 
 TEST(Plausibility, ForgedSamplesAreRefusedWithTheirReason) {
-  const agent::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/square_straight.yaml");
-  const agent::Plausibility p = agent::Plausibility::of(sc);
-  agent::Vehicle leader(sc, 0), follower(sc, 2);
-  agent::InMemoryBus bus;
-  const agent::VehicleStateMsg real = follower.control(0, bus.inbox_for(2));
+  const skein::Scenario sc = config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/square_straight.yaml");
+  const skein::Plausibility p = skein::Plausibility::of(sc);
+  skein::Vehicle leader(sc, 0), follower(sc, 2);
+  skein::InMemoryBus bus;
+  const skein::VehicleStateMsg real = follower.control(0, bus.inbox_for(2));
   leader.control(0, bus.inbox_for(0));
   ASSERT_FALSE(leader.references().empty());
-  const agent::FormationRefMsg ref = leader.references().front();
+  const skein::FormationRefMsg ref = leader.references().front();
   const std::int64_t k = 100;
-  agent::VehicleStateMsg m = real;
+  skein::VehicleStateMsg m = real;
   m.step = k + 1000000000000LL;
   EXPECT_STREQ(p.check(m, k), "step from the future");
   m = real;
@@ -75,7 +75,7 @@ TEST(Plausibility, ForgedSamplesAreRefusedWithTheirReason) {
   m.p_W.y() += 3.0;  // 3 m off: plausible, and only a writer binding can tell
   m.truth_p_W.y() += 3.0;
   EXPECT_STREQ(p.check(m, k), "");
-  agent::FormationRefMsg r = ref;
+  skein::FormationRefMsg r = ref;
   r.issue_step = k + 1000000000000LL;
   EXPECT_STREQ(p.check(r, k), "step from the future");
   r = ref;

@@ -7,12 +7,12 @@
 
 #include <sstream>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/vehicle/vehicle.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/sim/sim.hpp"
 
-namespace sa = skein::agent;
+namespace sa = skein;
 
 namespace {
 

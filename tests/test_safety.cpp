@@ -1,4 +1,4 @@
-// The safety filter's core (agent/safety.hpp) against oracles:
+// The safety filter's core (control/safety.hpp) against oracles:
 //   - the QP's exact projection against its optimality certificate (KKT: feasible, and the
 //     step back to the target a non-negative combination of the active normals);
 //   - the barrier against its closed form (a head-on pair: h = 0 exactly at the stopping
@@ -14,11 +14,11 @@
 
 #include <gtest/gtest.h>
 
-#include "skein/agent/safety.hpp"
+#include "skein/control/safety.hpp"
 #include "skein/plant/random.hpp"
 
 using namespace skein;
-using agent::HalfSpace;
+using skein::HalfSpace;
 using Eigen::Vector3d;
 
 namespace {
@@ -54,8 +54,8 @@ bool certified_optimal(const std::vector<HalfSpace>& hs, double radius, const Ve
   return false;
 }
 
-agent::SafetyParams params() {
-  agent::SafetyParams p;
+skein::SafetyParams params() {
+  skein::SafetyParams p;
   p.radius_m = 1.0;
   p.buffer_m = 0.0;
   return p;
@@ -78,7 +78,7 @@ TEST(SafetyQp, TheProjectionCarriesItsOptimalityCertificate) {
     }
     const Vector3d target = 4.0 * Vector3d(r.normal(), r.normal(), r.normal());
     Vector3d w;
-    ASSERT_TRUE(agent::project_into(hs.data(), m, radius, target, &w)) << "case " << c;
+    ASSERT_TRUE(skein::project_into(hs.data(), m, radius, target, &w)) << "case " << c;
     EXPECT_TRUE(certified_optimal(hs, radius, target, w)) << "case " << c;
     for (const HalfSpace& h : hs) EXPECT_LE(h.n.dot(w), h.b + 1e-9);
     EXPECT_LE(w.norm(), radius + 1e-9);
@@ -91,26 +91,26 @@ TEST(SafetyQp, ContradictoryHalfSpacesAreInfeasible) {
   const Vector3d x = Vector3d::UnitX();
   const HalfSpace hs[2] = {{x, -1.0}, {-x, -1.0}};  // x <= -1 and x >= 1
   Vector3d w = Vector3d::Constant(7.0);
-  EXPECT_FALSE(agent::project_into(hs, 2, 5.0, Vector3d::Zero(), &w));
+  EXPECT_FALSE(skein::project_into(hs, 2, 5.0, Vector3d::Zero(), &w));
   EXPECT_EQ(w, Vector3d::Constant(7.0)) << "left unchanged";
   const HalfSpace beyond[1] = {{x, -6.0}};  // outside the ball of radius 5
-  EXPECT_FALSE(agent::project_into(beyond, 1, 5.0, Vector3d::Zero(), &w));
+  EXPECT_FALSE(skein::project_into(beyond, 1, 5.0, Vector3d::Zero(), &w));
 }
 
 TEST(SafetyBarrier, HeadOnIsZeroExactlyAtTheStoppingDistance) {
-  const agent::SafetyParams p = params();
+  const skein::SafetyParams p = params();
   const double A = 3.0, v = 2.0;
   const double stop = v * v / (2 * A);  // relative deceleration A from closing speed v
   const Vector3d dv(-v, 0, 0);           // i moves toward j (j at the origin)
   const auto at = [&](double d) {
-    return agent::pair_barrier(Vector3d(d, 0, 0), dv, 0.0, 0.0, A, 0.5, Vector3d::Zero(), p, 1.5).h;
+    return skein::pair_barrier(Vector3d(d, 0, 0), dv, 0.0, 0.0, A, 0.5, Vector3d::Zero(), p, 1.5).h;
   };
   EXPECT_NEAR(at(p.radius_m + stop), 0.0, 1e-12);
   EXPECT_GT(at(p.radius_m + stop + 0.01), 0.0);
   EXPECT_LT(at(p.radius_m + stop - 0.01), 0.0);
   // A ball of radius r and a velocity doubt sigma cost exactly their share.
   const double r = 0.3, sigma = 0.5;
-  const double h = agent::pair_barrier(Vector3d(p.radius_m + r + 0.8, 0, 0), dv, r, sigma, A, 0.5, Vector3d::Zero(), p, 1.5).h;
+  const double h = skein::pair_barrier(Vector3d(p.radius_m + r + 0.8, 0, 0), dv, r, sigma, A, 0.5, Vector3d::Zero(), p, 1.5).h;
   EXPECT_NEAR(h, std::sqrt(2 * A * 0.8) - v - sigma, 1e-12);
 }
 
@@ -118,7 +118,7 @@ TEST(SafetyBarrier, DerivativeMatchesFiniteDifferences) {
   // h' = A d' / sqrt(2 A delta) + vt^2 / d + n . (a_i - a_j): the constraint's c is
   // gamma h^3 + that expression without the acceleration term, so along any motion
   // h' + gamma h^3 = c + n . da, which is -(a . da) + c with a = -n.
-  agent::SafetyParams p = params();
+  skein::SafetyParams p = params();
   p.gamma = 1.7;
   plant::Rng r(11);
   for (int c = 0; c < 50; ++c) {
@@ -127,10 +127,10 @@ TEST(SafetyBarrier, DerivativeMatchesFiniteDifferences) {
     const Vector3d da(r.normal(), r.normal(), r.normal());
     const double eps = 1e-6;
     auto h_at = [&](double t) {
-      return agent::pair_barrier(dp + dv * t + 0.5 * da * t * t, dv + da * t, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0).h;
+      return skein::pair_barrier(dp + dv * t + 0.5 * da * t * t, dv + da * t, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0).h;
     };
     const double fd = (h_at(eps) - h_at(-eps)) / (2 * eps);
-    const agent::PairBarrier b = agent::pair_barrier(dp, dv, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0);
+    const skein::PairBarrier b = skein::pair_barrier(dp, dv, 0.0, 0.0, A, 1.0, Vector3d::Zero(), p, 1.0);
     ASSERT_FALSE(b.inside);
     EXPECT_NEAR(fd + p.gamma * b.h * b.h * b.h, b.b - b.a.dot(da), 1e-5) << "case " << c;
   }
@@ -140,19 +140,19 @@ namespace {
 /// N double integrators, each flying to its goal under a saturated PD and filtering with
 /// its half of every pair; positions and velocities exchanged every step (age one period).
 double fly_double_integrators(std::vector<Vector3d> p, const std::vector<Vector3d>& goal, double alpha,
-                              const agent::SafetyParams& sp, double T_s, int* fallbacks) {
+                              const skein::SafetyParams& sp, double T_s, int* fallbacks) {
   const int n = static_cast<int>(p.size());
   std::vector<Vector3d> v(n, Vector3d::Zero()), a(n, Vector3d::Zero());
-  agent::SafetyBounds b;
+  skein::SafetyBounds b;
   b.accel_mps2 = alpha;
   b.lag_s = 0.0;
   const double dt = 0.005;
   b.period_s = dt;
-  const agent::SafetyFilter f(sp, b);
-  std::vector<agent::SafetyMemory> mem(n);
+  const skein::SafetyFilter f(sp, b);
+  std::vector<skein::SafetyMemory> mem(n);
   double closest = 1e9;
   for (double t = 0; t < T_s; t += dt) {
-    std::vector<agent::SafetyNeighbour> nb(n);
+    std::vector<skein::SafetyNeighbour> nb(n);
     for (int i = 0; i < n; ++i) {
       nb[i].id = i;
       nb[i].priority = i;
@@ -165,13 +165,13 @@ double fly_double_integrators(std::vector<Vector3d> p, const std::vector<Vector3
     for (int i = 0; i < n; ++i) {
       Vector3d nominal = 2.0 * (goal[i] - p[i]) - 2.5 * v[i];
       if (nominal.norm() > alpha) nominal *= alpha / nominal.norm();
-      agent::SafetySelf self;
+      skein::SafetySelf self;
       self.id = i;
       self.priority = i;
       self.p_W = p[i];
       self.v_W = v[i];
-      const agent::SafetyOutcome o = f.filter(self, nominal, nb, &mem[i]);
-      if (o.state == agent::SafetyState::Fallback) ++*fallbacks;
+      const skein::SafetyOutcome o = f.filter(self, nominal, nb, &mem[i]);
+      if (o.state == skein::SafetyState::Fallback) ++*fallbacks;
       u[i] = o.accel_mps2;
       if (u[i].norm() > alpha * (1 + 1e-9)) u[i] *= alpha / u[i].norm();  // the airframe's bound
     }
@@ -190,7 +190,7 @@ TEST(SafetyInvariance, ManyDoubleIntegratorsCrossingAtOnceKeepTheRadiusWhileFeas
   // Antipodal swaps on a circle of radius 4 m (everyone through the centre) and random
   // crossings, 2 to 12 bodies, in the plane and in 3-D. The guarantee holds while every QP
   // is feasible: those cases must keep the radius; the others are counted and reported.
-  agent::SafetyParams sp = params();
+  skein::SafetyParams sp = params();
   sp.vertical_escape = false;  // the guarantee does not lean on it
   plant::Rng r(3);
   int inside = 0, outside = 0;
@@ -235,28 +235,28 @@ TEST(SafetyInvariance, ManyDoubleIntegratorsCrossingAtOnceKeepTheRadiusWhileFeas
 }
 
 TEST(SafetyFilter, AKeptCommandPassesUnchanged) {
-  const agent::SafetyParams sp = params();
-  agent::SafetyBounds b;
-  const agent::SafetyFilter f(sp, b);
-  agent::SafetySelf self;
+  const skein::SafetyParams sp = params();
+  skein::SafetyBounds b;
+  const skein::SafetyFilter f(sp, b);
+  skein::SafetySelf self;
   self.id = 0;
-  std::vector<agent::SafetyNeighbour> nb(1);
+  std::vector<skein::SafetyNeighbour> nb(1);
   nb[0].id = 1;
   nb[0].p_W = Vector3d(6, 0, 0);  // far, still
-  agent::SafetyMemory mem;
+  skein::SafetyMemory mem;
   const Vector3d u(2.9, -4.1, 7.3);  // beyond the bound: the bound is the inner loop's business
-  const agent::SafetyOutcome o = f.filter(self, u, nb, &mem);
-  EXPECT_EQ(o.state, agent::SafetyState::Idle);
+  const skein::SafetyOutcome o = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(o.state, skein::SafetyState::Idle);
   EXPECT_EQ(o.accel_mps2, u);
   EXPECT_EQ(o.change_mps2, Vector3d::Zero());
   EXPECT_EQ(o.considered, 1);
 }
 
 TEST(SafetyFilter, TheLowerPriorityOfASymmetricJamEscapesVertically) {
-  agent::SafetyParams sp = params();
-  agent::SafetyBounds b;
-  const agent::SafetyFilter f(sp, b);
-  std::vector<agent::SafetyNeighbour> nb(2);
+  skein::SafetyParams sp = params();
+  skein::SafetyBounds b;
+  const skein::SafetyFilter f(sp, b);
+  std::vector<skein::SafetyNeighbour> nb(2);
   for (int i = 0; i < 2; ++i) {
     nb[i].id = i;
     nb[i].priority = i;
@@ -265,14 +265,14 @@ TEST(SafetyFilter, TheLowerPriorityOfASymmetricJamEscapesVertically) {
     nb[i].age_s = b.period_s;
   }
   for (int i = 0; i < 2; ++i) {
-    agent::SafetySelf self;
+    skein::SafetySelf self;
     self.id = i;
     self.priority = i;
     self.p_W = nb[i].p_W;
     self.v_W = nb[i].v_W;
-    agent::SafetyMemory mem;
-    const agent::SafetyOutcome o = f.filter(self, Vector3d(i == 0 ? 2.0 : -2.0, 0, 0), nb, &mem);
-    EXPECT_EQ(o.state, agent::SafetyState::Active);
+    skein::SafetyMemory mem;
+    const skein::SafetyOutcome o = f.filter(self, Vector3d(i == 0 ? 2.0 : -2.0, 0, 0), nb, &mem);
+    EXPECT_EQ(o.state, skein::SafetyState::Active);
     EXPECT_EQ(o.binding, 1 - i);
     EXPECT_LT(o.accel_mps2.x() * (i == 0 ? 1 : -1), 0.0) << "both brake";
     EXPECT_EQ(o.escaping, i == 1) << "only the lower priority escapes";

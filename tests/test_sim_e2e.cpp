@@ -56,7 +56,7 @@ class ShippedScenario : public ::testing::TestWithParam<const char*> {};
 }  // namespace
 
 TEST_P(ShippedScenario, MeetsItsPassCriteria) {
-  const agent::Scenario sc = config::load_scenario(scenario_path(GetParam()));
+  const skein::Scenario sc = config::load_scenario(scenario_path(GetParam()));
   const monitor::Summary s = sim::run(sc, nullptr);
   EXPECT_TRUE(s.pass) << s.to_text();
   EXPECT_FALSE(s.criteria.empty());
@@ -84,7 +84,7 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedScenario,
 class ConditionScenario : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ConditionScenario, MeetsItsPassCriteria) {
-  const agent::Scenario sc = config::load_scenario(scenario_path(GetParam()));
+  const skein::Scenario sc = config::load_scenario(scenario_path(GetParam()));
   const monitor::Summary s = sim::run(sc, nullptr);
   EXPECT_TRUE(s.pass) << s.to_text();
   EXPECT_GT(s.criteria.size(), 1u);
@@ -108,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
-  agent::Scenario sc = config::load_scenario(scenario_path("square_turns"));
+  skein::Scenario sc = config::load_scenario(scenario_path("square_turns"));
   sc.duration_s = 40;
   sc.atmosphere.gusts.sigma_mps = 0.5;  // exercise the seeded streams too
   sc.atmosphere.turbulence.enabled = true;
@@ -126,7 +126,7 @@ TEST(Sim, SameScenarioTwiceGivesByteIdenticalCsv) {
 }
 
 TEST(Sim, ACriterionThatFailsMakesTheRunFail) {
-  agent::Scenario sc = config::load_scenario(scenario_path("triangle_straight"));
+  skein::Scenario sc = config::load_scenario(scenario_path("triangle_straight"));
   sc.duration_s = 20;
   sc.criteria = {};
   sc.criteria.min_separation_m = 100.0;  // impossible
@@ -144,7 +144,7 @@ TEST(Sim, ACriterionThatFailsMakesTheRunFail) {
 // before the neighbours have heard of the gust, are the same either way).
 TEST(Sim, ConsensusKeepsTheShapeUnderAGustOnOneFollower) {
   auto shape_error = [](double gain) {
-    agent::Scenario sc = config::load_scenario(scenario_path("square_straight"));
+    skein::Scenario sc = config::load_scenario(scenario_path("square_straight"));
     sc.duration_s = 45;
     sc.force_events.push_back({25.0, 8.0, 2, Eigen::Vector3d(0.0, 1.0, 0.0)});
     sc.controller.consensus.gain = gain;

@@ -6,14 +6,14 @@
 using namespace skein;
 
 namespace {
-agent::VehicleStateMsg sample_state() {
-  agent::VehicleStateMsg m;
+skein::VehicleStateMsg sample_state() {
+  skein::VehicleStateMsg m;
   m.vehicle_id = 7;
   m.step = 1234;
   m.t_s = 24.68;
   m.sequence = 99;
-  m.role = agent::Role::Follower;
-  m.mode = agent::Mode::Extrapolating;
+  m.role = skein::Role::Follower;
+  m.mode = skein::Mode::Extrapolating;
   m.p_W << 1.0 / 3.0, -2.5e-7, 10.0;
   m.v_W << 2.0, 0.1, -0.3;
   m.truth_p_W << 1.5, -2.0, 9.5;
@@ -32,7 +32,7 @@ agent::VehicleStateMsg sample_state() {
   m.avoiding_id = 4;
   m.avoid_accel_mps2 << -1.25, 0.5;
   m.consensus_m << 0.125, -0.0625;
-  m.safety = agent::SafetyState::Fallback;
+  m.safety = skein::SafetyState::Fallback;
   m.safety_accel_mps2 << 0.5, -2.25, 1.125;
   m.safety_stalest_s = 0.48;
   return m;
@@ -40,12 +40,12 @@ agent::VehicleStateMsg sample_state() {
 }  // namespace
 
 TEST(Wire, VehicleStateRoundTripsBitForBit) {
-  const agent::VehicleStateMsg m = sample_state();
+  const skein::VehicleStateMsg m = sample_state();
   skein_msg_VehicleState w{};
   dds::to_wire(m, {0xabcdef0123456789ull, 42}, &w);
   EXPECT_EQ(w.scenario_hash, 0xabcdef0123456789ull);
   EXPECT_EQ(w.source_time_ns, 42);
-  agent::VehicleStateMsg back;
+  skein::VehicleStateMsg back;
   ASSERT_EQ(dds::from_wire(w, &back), "");
   EXPECT_EQ(back.vehicle_id, m.vehicle_id);
   EXPECT_EQ(back.step, m.step);
@@ -78,7 +78,7 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
   skein_msg_VehicleState w{};
-  agent::VehicleStateMsg out;
+  skein::VehicleStateMsg out;
   const auto check = [&](auto mutate, const char* what) {
     dds::to_wire(sample_state(), {}, &w);
     mutate();
@@ -96,7 +96,7 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
 }
 
 TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
-  agent::FormationRefMsg m;
+  skein::FormationRefMsg m;
   m.follower_id = 3;
   m.leader_id = 0;
   m.issue_step = 50;
@@ -111,7 +111,7 @@ TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
   }
   dds::WireReference w(512);
   dds::to_wire(m, {5, 6}, w.get());
-  agent::FormationRefMsg back;
+  skein::FormationRefMsg back;
   ASSERT_EQ(dds::from_wire(*w.get(), &back), "");
   EXPECT_EQ(back.follower_id, 3);
   EXPECT_EQ(back.leader_id, 0);

@@ -1,5 +1,5 @@
 #include "skein/config/loader.hpp"
-#include "skein/config/suggest.hpp"
+#include "skein/process/suggest.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -14,8 +14,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "skein/agent/feasibility.hpp"
+#include "skein/mission/feasibility.hpp"
 #include "skein/config/schema.hpp"
+#include "skein/process/process.hpp"
 
 namespace skein::config {
 namespace {
@@ -154,7 +155,7 @@ class Map {
     }
     for (auto it = n_.begin(); it != n_.end(); ++it) {
       const std::string k = it->first.Scalar();
-      if (!used_.count(k)) ctx_.note(it->first.Mark(), join(path_, k), "unknown key" + config::suggestion(k, known));
+      if (!used_.count(k)) ctx_.note(it->first.Mark(), join(path_, k), "unknown key" + process::suggestion(k, known));
     }
   }
   bool has(const std::string& k) const { return static_cast<bool>(n_[k]); }
@@ -167,8 +168,8 @@ class Map {
       // A misspelling of it is the likeliest cause: named where it is written.
       for (auto it = n_.begin(); it != n_.end(); ++it) {
         const std::string w = it->first.Scalar();
-        if (!used_.count(w) && config::suggestion(w, {k}) != "")
-          ctx_.fail(it->first.Mark(), join(path_, w), "unknown key" + config::suggestion(w, {k}) +
+        if (!used_.count(w) && process::suggestion(w, {k}) != "")
+          ctx_.fail(it->first.Mark(), join(path_, w), "unknown key" + process::suggestion(w, {k}) +
                                                          "; " + k + " is required");
       }
       ctx_.fail(n_.Mark(), join(path_, k), "required key is missing");
@@ -240,33 +241,33 @@ void for_each_item(Map& parent, const std::string& key, Each each) {
   }
 }
 
-void parse_vehicles(Map& root, agent::Scenario* sc, std::vector<bool>* has_position) {
+void parse_vehicles(Map& root, skein::Scenario* sc, std::vector<bool>* has_position) {
   Ctx& ctx = root.ctx();
   const YAML::Node list = root.need("vehicles");
   if (!list.IsSequence() || list.size() == 0) ctx.fail(list.Mark(), "vehicles", "expected a non-empty list");
   for (size_t i = 0; i < list.size(); ++i) {
     Map v(ctx, list[i], "vehicles[" + std::to_string(i) + "]");
-    agent::VehicleSpec s;
+    skein::VehicleSpec s;
     s.id = v.req<int>("id");
     const std::string role = v.req<std::string>("role");
-    if (role == "leader") s.role = agent::Role::Leader;
-    else if (role == "follower") s.role = agent::Role::Follower;
+    if (role == "leader") s.role = skein::Role::Leader;
+    else if (role == "follower") s.role = skein::Role::Follower;
     else ctx.fail(list[i]["role"].Mark(), v.key("role"), "expected leader or follower, got '" + role + "'");
     has_position->push_back(v.has("position_m"));
     if (v.has("position_m")) s.initial_position_m = vec3(v, "position_m");
-    else if (s.role == agent::Role::Leader) v.need("position_m");
+    else if (s.role == skein::Role::Leader) v.need("position_m");
     v.opt_deg("yaw_deg", &s.initial_yaw_rad);
     sc->vehicles.push_back(s);
   }
 }
 
-void parse_formation(Map& root, agent::Scenario* sc) {
+void parse_formation(Map& root, skein::Scenario* sc) {
   if (!root.has("formation")) return;
   Map f(root.ctx(), root.node("formation"), "formation");
   sc->initial_pattern = f.req<std::string>("initial");
   Map pats(root.ctx(), f.need("patterns"), "formation.patterns");
   for (auto it = pats.yaml().begin(); it != pats.yaml().end(); ++it) {
-    agent::Pattern p;
+    skein::Pattern p;
     p.name = it->first.Scalar();
     Map offs(root.ctx(), pats.node(p.name), pats.key(p.name));
     for (auto jt = it->second.begin(); jt != it->second.end(); ++jt) {
@@ -282,7 +283,7 @@ void parse_formation(Map& root, agent::Scenario* sc) {
     if (!list.IsSequence()) root.ctx().fail(list.Mark(), "formation.changes", "expected a list");
     for (size_t i = 0; i < list.size(); ++i) {
       Map c(root.ctx(), list[i], "formation.changes[" + std::to_string(i) + "]");
-      agent::PatternChange ch;
+      skein::PatternChange ch;
       ch.t_s = c.req<double>("t_s");
       ch.pattern = c.req<std::string>("pattern");
       c.opt("transition_s", &ch.transition_s);
@@ -291,7 +292,7 @@ void parse_formation(Map& root, agent::Scenario* sc) {
   }
 }
 
-void parse_path(Map& root, agent::Scenario* sc, bool* radius_given) {
+void parse_path(Map& root, skein::Scenario* sc, bool* radius_given) {
   Map p(root.ctx(), root.need("path"), "path");
   const YAML::Node wps = p.need("waypoints_m");
   if (!wps.IsSequence() || wps.size() == 0) root.ctx().fail(wps.Mark(), "path.waypoints_m", "expected a non-empty list");
@@ -309,7 +310,7 @@ void parse_path(Map& root, agent::Scenario* sc, bool* radius_given) {
   p.opt("turn_radius_m", &sc->path.default_turn_radius_m);
 }
 
-void parse_altitude(Map& root, agent::Scenario* sc, bool* initial_given) {
+void parse_altitude(Map& root, skein::Scenario* sc, bool* initial_given) {
   *initial_given = false;
   if (!root.has("altitude")) return;
   Map a(root.ctx(), root.node("altitude"), "altitude");
@@ -322,7 +323,7 @@ void parse_altitude(Map& root, agent::Scenario* sc, bool* initial_given) {
   if (!list.IsSequence()) root.ctx().fail(list.Mark(), "altitude.segments", "expected a list");
   for (size_t i = 0; i < list.size(); ++i) {
     Map s(root.ctx(), list[i], "altitude.segments[" + std::to_string(i) + "]");
-    agent::AltitudeSegment seg;
+    skein::AltitudeSegment seg;
     if (s.has("hold_s")) {
       seg.hold = true;
       seg.hold_s = s.req<double>("hold_s");
@@ -334,9 +335,9 @@ void parse_altitude(Map& root, agent::Scenario* sc, bool* initial_given) {
   }
 }
 
-void parse_events(Map& root, agent::Scenario* sc) {
+void parse_events(Map& root, skein::Scenario* sc) {
   for_each_item(root, "events", [&](Map& e) {
-    agent::ForceEvent f;
+    skein::ForceEvent f;
     f.t_s = e.req<double>("t_s");
     f.vehicle = e.req<int>("vehicle");
     e.opt("duration_s", &f.duration_s);
@@ -345,10 +346,10 @@ void parse_events(Map& root, agent::Scenario* sc) {
   });
 }
 
-void parse_controller(Map& root, agent::Scenario* sc) {
+void parse_controller(Map& root, skein::Scenario* sc) {
   if (!root.has("controller")) return;
   Map c(root.ctx(), root.node("controller"), "controller");
-  agent::ControllerParams& p = sc->controller;
+  skein::ControllerParams& p = sc->controller;
   c.opt("horizon_steps", &p.horizon_steps);
   c.opt("control_moves", &p.control_moves);
   c.opt("block_steps", &p.block_steps);
@@ -407,7 +408,7 @@ void parse_controller(Map& root, agent::Scenario* sc) {
   }
 }
 
-void parse_plant(Map& root, agent::Scenario* sc) {
+void parse_plant(Map& root, skein::Scenario* sc) {
   if (!root.has("plant")) return;
   Map p(root.ctx(), root.node("plant"), "plant");
   plant::QuadrotorParams& q = sc->vehicle;
@@ -424,7 +425,7 @@ void parse_plant(Map& root, agent::Scenario* sc) {
   p.opt("rotor_gyroscopic", &q.rotor_gyroscopic);
 }
 
-void parse_atmosphere(Map& root, agent::Scenario* sc, bool* turbulence_height_given) {
+void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_given) {
   if (root.has("disturbance"))
     root.ctx().fail(root.yaml()["disturbance"].Mark(), "disturbance",
                     "this section was split into `atmosphere` (wind, gusts, turbulence) and `sensors` "
@@ -485,7 +486,7 @@ void parse_atmosphere(Map& root, agent::Scenario* sc, bool* turbulence_height_gi
   p.seed = static_cast<std::uint64_t>(seed);
 }
 
-void parse_sensors(Map& root, agent::Scenario* sc) {
+void parse_sensors(Map& root, skein::Scenario* sc) {
   if (root.has("sensors")) {
     Ctx& ctx = root.ctx();
     Map s(ctx, root.node("sensors"), "sensors");
@@ -511,7 +512,7 @@ void parse_sensors(Map& root, agent::Scenario* sc) {
   }
   if (root.has("estimator")) {
     Map e(root.ctx(), root.node("estimator"), "estimator");
-    agent::EstimatorParams& p = sc->estimator;
+    skein::EstimatorParams& p = sc->estimator;
     e.opt("accel_noise_mps2", &p.accel_noise_mps2);
     e.opt("disturbance_rate_mps3", &p.disturbance_rate_mps3);
     e.opt("disturbance_time_constant_s", &p.disturbance_time_constant_s);
@@ -529,7 +530,7 @@ std::vector<int> id_list(Map& m, const std::string& k) {
   return out;
 }
 
-void parse_impairment(Map& m, agent::Impairment* p) {
+void parse_impairment(Map& m, skein::Impairment* p) {
   double ms = 0;
   if (m.has("delay_ms")) {
     m.opt("delay_ms", &ms);
@@ -569,14 +570,14 @@ void parse_impairment(Map& m, agent::Impairment* p) {
   }
 }
 
-void parse_network(Map& root, agent::Scenario* sc) {
+void parse_network(Map& root, skein::Scenario* sc) {
   if (!root.has("network")) return;
   Ctx& ctx = root.ctx();
   Map n(ctx, root.node("network"), "network");
-  agent::NetworkParams& p = sc->network;
+  skein::NetworkParams& p = sc->network;
   parse_impairment(n, &p.all);
   for_each_item(n, "links", [&](Map& l) {
-    agent::LinkRule r;
+    skein::LinkRule r;
     if (l.has("from")) r.from = id_list(l, "from");
     if (l.has("to")) r.to = id_list(l, "to");
     if (l.has("topics")) {
@@ -584,8 +585,8 @@ void parse_network(Map& root, agent::Scenario* sc) {
       if (!t.IsSequence()) ctx.fail(t.Mark(), l.key("topics"), "expected a list of states, references");
       for (size_t j = 0; j < t.size(); ++j) {
         const std::string c = scalar<std::string>(ctx, t[j], l.key("topics"));
-        if (c == "states") r.classes.push_back(agent::TopicClass::States);
-        else if (c == "references") r.classes.push_back(agent::TopicClass::References);
+        if (c == "states") r.classes.push_back(skein::TopicClass::States);
+        else if (c == "references") r.classes.push_back(skein::TopicClass::References);
         else ctx.fail(t[j].Mark(), l.key("topics"), "expected states or references, got '" + c + "'");
       }
     }
@@ -594,7 +595,7 @@ void parse_network(Map& root, agent::Scenario* sc) {
     p.links.push_back(r);
   });
   for_each_item(n, "partitions", [&](Map& w) {
-    agent::Partition q;
+    skein::Partition q;
     q.start_s = w.req<double>("start_s");
     q.end_s = w.req<double>("end_s");
     q.a = id_list(w, "a");
@@ -606,19 +607,19 @@ void parse_network(Map& root, agent::Scenario* sc) {
   p.seed = static_cast<std::uint64_t>(seed);
 }
 
-void parse_faults(Map& root, agent::Scenario* sc) {
+void parse_faults(Map& root, skein::Scenario* sc) {
   for_each_item(root, "faults", [&](Map& f) {
-    agent::FaultEvent e;
+    skein::FaultEvent e;
     e.t_s = f.req<double>("t_s");
     e.vehicle = f.req<int>("lose");
     sc->faults.push_back(e);
   });
 }
 
-void parse_avoidance(Map& root, agent::Scenario* sc) {
+void parse_avoidance(Map& root, skein::Scenario* sc) {
   if (!root.has("avoidance")) return;
   Map a(root.ctx(), root.node("avoidance"), "avoidance");
-  agent::AvoidanceParams& p = sc->avoidance;
+  skein::AvoidanceParams& p = sc->avoidance;
   a.opt("enabled", &p.enabled);
   a.opt("safe_radius_m", &p.safe_radius_m);
   a.opt("caution_radius_m", &p.caution_radius_m);
@@ -631,10 +632,10 @@ void parse_avoidance(Map& root, agent::Scenario* sc) {
   a.opt("blind_after_s", &p.blind_after_s);
 }
 
-void parse_safety(Map& root, agent::Scenario* sc) {
+void parse_safety(Map& root, skein::Scenario* sc) {
   if (!root.has("safety")) return;
   Map a(root.ctx(), root.node("safety"), "safety");
-  agent::SafetyParams& p = sc->safety;
+  skein::SafetyParams& p = sc->safety;
   a.opt("enabled", &p.enabled);
   a.opt("radius_m", &p.radius_m);
   a.opt("buffer_m", &p.buffer_m);
@@ -646,10 +647,10 @@ void parse_safety(Map& root, agent::Scenario* sc) {
   a.opt("layer_m", &p.layer_m);
 }
 
-void parse_criteria(Map& root, agent::Scenario* sc) {
+void parse_criteria(Map& root, skein::Scenario* sc) {
   if (!root.has("criteria")) return;
   Map c(root.ctx(), root.node("criteria"), "criteria");
-  agent::Criteria& k = sc->criteria;
+  skein::Criteria& k = sc->criteria;
   auto o = [&](const char* key, std::optional<double>* out) {
     if (c.has(key)) *out = c.req<double>(key);
   };
@@ -693,7 +694,7 @@ std::uint64_t fnv1a64(const std::string& bytes) {
   return h;
 }
 
-agent::Scenario parse_scenario(const std::string& text, const std::string& name) {
+skein::Scenario parse_scenario(const std::string& text, const std::string& name) {
   Ctx ctx{name, {}, {}};
   YAML::Node doc;
   try {
@@ -709,7 +710,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
   } catch (const YAML::Exception& e) {
     ctx.fail(e.mark, "", "YAML syntax: " + e.msg);
   }
-  agent::Scenario sc;
+  skein::Scenario sc;
   sc.source = name;
   sc.hash = fnv1a64(text);
   std::vector<bool> has_position;
@@ -753,9 +754,9 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
   try {
     int leader_index = -1;
     for (size_t i = 0; i < sc.vehicles.size(); ++i)
-      if (sc.vehicles[i].role == agent::Role::Leader) leader_index = static_cast<int>(i);
+      if (sc.vehicles[i].role == skein::Role::Leader) leader_index = static_cast<int>(i);
     if (leader_index < 0) throw std::invalid_argument("vehicles: the swarm has no leader");
-    const agent::VehicleSpec& L = sc.vehicles[leader_index];
+    const skein::VehicleSpec& L = sc.vehicles[leader_index];
     if (!altitude_given) sc.altitude.initial_m = L.initial_position_m.z();
     if (!turbulence_height_given) sc.atmosphere.turbulence.height_m = std::max(sc.altitude.initial_m, 1.0);
     sc.path.initial_heading_rad = L.initial_yaw_rad;
@@ -763,7 +764,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
       // The derived radius, and each turn widened to what the vehicle can fly there in the
       // wind it meets (a turn whose radius is written keeps it).
       sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
-      const std::vector<double> flyable = agent::flight_envelope(sc).min_turn_radius_m;
+      const std::vector<double> flyable = skein::flight_envelope(sc).min_turn_radius_m;
       double widest = 0.0;
       for (size_t i = 0; i < flyable.size() && i < sc.path.turn_radius_m.size(); ++i)
         if (!std::isfinite(sc.path.turn_radius_m[i]) && std::isfinite(flyable[i]) && flyable[i] > sc.path.default_turn_radius_m) {
@@ -771,7 +772,7 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
           widest = std::max(widest, sc.path.turn_radius_m[i]);
         }
       try {
-        (void)agent::PathReference(sc.path);
+        (void)skein::PathReference(sc.path);
       } catch (const std::invalid_argument&) {
         if (widest > 0)
           throw std::invalid_argument("path.waypoints_m: in this air the vehicle needs turns of up to " +
@@ -783,11 +784,11 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
     }
     // Followers without a position start on their slot of the initial pattern.
     sc.validate();
-    const agent::PathReference path(sc.path);
-    const agent::FormationSchedule sched = sc.schedule();
+    const skein::PathReference path(sc.path);
+    const skein::FormationSchedule sched = sc.schedule();
     for (size_t i = 0; i < sc.vehicles.size(); ++i)
       if (!has_position[i])
-        sc.vehicles[i].initial_position_m = agent::formation_point(
+        sc.vehicles[i].initial_position_m = skein::formation_point(
             L.initial_position_m, path.at(0.0).tangent_W, sched.offset(sc.vehicles[i].id, 0.0));
     auto g = [](double v) {
       char b[32];
@@ -808,14 +809,14 @@ agent::Scenario parse_scenario(const std::string& text, const std::string& name)
         throw std::invalid_argument("criteria.min_separation_m: " + g(*sc.criteria.min_separation_m) +
                                     " m can never pass: two vehicles start " + g(closest) + " m apart");
     }
-    agent::check_feasible(sc);
+    skein::check_feasible(sc);
   } catch (const std::invalid_argument& e) {
     fail_semantic(ctx, e.what());
   }
   return sc;
 }
 
-agent::Scenario load_scenario(const std::string& path) {
+skein::Scenario load_scenario(const std::string& path) {
   // Only a regular file of a bounded size is read (not a FIFO, a device or /dev/zero).
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);
@@ -832,6 +833,15 @@ agent::Scenario load_scenario(const std::string& path) {
   in.read(text.data(), static_cast<std::streamsize>(size));
   text.resize(static_cast<size_t>(in.gcount()));
   return parse_scenario(text, path);
+}
+
+std::optional<skein::Scenario> load_scenario_or_log(const std::string& path) {
+  try {
+    return load_scenario(path);
+  } catch (const ScenarioError& e) {
+    process::log("error: %s", e.what());
+    return std::nullopt;
+  }
 }
 
 }  // namespace skein::config

@@ -51,7 +51,7 @@ void get_horizon(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein
 
 }  // namespace
 
-void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) {
+void to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) {
   w->vehicle_id = m.vehicle_id;
   w->step = m.step;
   w->t_s = m.t_s;
@@ -85,7 +85,7 @@ void to_wire(const agent::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
   w->truth_v_W_mps = v3(m.truth_v_W);
 }
 
-std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m) {
+std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) {
   if (w.vehicle_id < 0 || w.vehicle_id > 999) return "vehicle_id outside [0, 999]";
   if (w.step < 0) return "negative step";
   if (w.role > 1) return "unknown role";
@@ -105,8 +105,8 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->step = w.step;
   m->t_s = w.t_s;
   m->sequence = w.sequence_no;
-  m->role = static_cast<agent::Role>(w.role);
-  m->mode = static_cast<agent::Mode>(w.mode);
+  m->role = static_cast<skein::Role>(w.role);
+  m->mode = static_cast<skein::Mode>(w.mode);
   m->p_W = v3(w.p_W_m);
   m->v_W = v3(w.v_W_mps);
   m->euler_rad = v3(w.euler_rad);
@@ -127,7 +127,7 @@ std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* m
   m->avoiding_id = w.avoiding_id;
   m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
   m->consensus_m = Eigen::Vector2d(w.consensus_W_m.x, w.consensus_W_m.y);
-  m->safety = static_cast<agent::SafetyState>(w.safety);
+  m->safety = static_cast<skein::SafetyState>(w.safety);
   m->safety_accel_mps2 = v3(w.safety_accel_W_mps2);
   m->safety_stalest_s = w.safety_stalest_s;
   return {};
@@ -140,7 +140,7 @@ WireReference::WireReference(std::uint32_t capacity) {
 
 WireReference::~WireReference() { skein_msg_FormationReference_free(&msg_, DDS_FREE_CONTENTS); }
 
-void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_FormationReference* w) {
+void to_wire(const skein::FormationRefMsg& m, const WireStamp& s, skein_msg_FormationReference* w) {
   w->follower_id = m.follower_id;
   w->leader_id = m.leader_id;
   w->issue_step = m.issue_step;
@@ -154,7 +154,7 @@ void to_wire(const agent::FormationRefMsg& m, const WireStamp& s, skein_msg_Form
   put_horizon(m.p_W, m.v_W, &w->p_W_m, &w->v_W_mps);
 }
 
-std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* m) {
+std::string from_wire(const skein_msg_FormationReference& w, skein::FormationRefMsg* m) {
   if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
   if (w.follower_id < 0 || w.follower_id > 999 || w.leader_id < 0 || w.leader_id > 999)
     return "id outside [0, 999]";
@@ -181,7 +181,7 @@ WireTrajectory::WireTrajectory(std::uint32_t samples, std::uint32_t vehicles) {
 
 WireTrajectory::~WireTrajectory() { skein_msg_LeaderTrajectory_free(&msg_, DDS_FREE_CONTENTS); }
 
-void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_LeaderTrajectory* w) {
+void to_wire(const skein::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_LeaderTrajectory* w) {
   w->leader_id = m.leader_id;
   w->issue_step = m.issue_step;
   w->issue_t_s = m.issue_t_s;
@@ -199,7 +199,7 @@ void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_
     w->slots._buffer[i] = skein_msg_SlotOf{m.slots[i].first, m.slots[i].second};
 }
 
-std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajectoryMsg* m) {
+std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajectoryMsg* m) {
   if (w.leader_id < 0 || w.leader_id > 999) return "id outside [0, 999]";
   if (w.rebase_slot < -1 || w.rebase_slot > 999) return "rebase_slot outside [-1, 999]";
   if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length || w.p_W_m._length != w.tangent_W._length)

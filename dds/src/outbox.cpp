@@ -8,13 +8,13 @@ namespace skein::dds {
 
 // ---- outbox -----------------------------------------------------------------------
 
-bool writes_references_from_start(const agent::Scenario& sc, int id, ClockMode mode) {
+bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode mode) {
   if (!sc.may_lead(id)) return false;
-  return sc.controller.trajectory_references || sc.spec(id).role == agent::Role::Leader ||
+  return sc.controller.trajectory_references || sc.spec(id).role == skein::Role::Leader ||
          mode == ClockMode::Lockstep;
 }
 
-Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMode mode)
+Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMode mode)
     : participant_(p),
       mode_(mode),
       id_(id),
@@ -23,7 +23,7 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
       state_topic_(p, &skein_msg_VehicleState_desc, state_topic(id), state_qos(mode)),
       state_writer_(p, state_topic_, state_qos(mode)),
       state_readers_needed_(0) {
-  for (const agent::VehicleSpec& v : sc.vehicles) {
+  for (const skein::VehicleSpec& v : sc.vehicles) {
     const std::vector<int> in = sc.state_inputs(v.id);
     state_readers_needed_ += std::count(in.begin(), in.end(), id) > 0 ? 1 : 0;
   }
@@ -43,7 +43,7 @@ Outbox::Outbox(const Participant& p, const agent::Scenario& sc, int id, ClockMod
     return;
   }
   if (may_lead)
-    for (const agent::VehicleSpec& v : sc.vehicles)
+    for (const skein::VehicleSpec& v : sc.vehicles)
       if (v.id != id) may_write_.insert(v.id);
   if (writes_references_from_start(sc, id, mode))
     for (int follower : may_write_) ref_writer(follower);
@@ -62,24 +62,24 @@ Outbox::RefWriter& Outbox::ref_writer(int follower) {
   return *refs_.emplace(follower, std::move(rw)).first->second;
 }
 
-bool Outbox::publish(const agent::VehicleStateMsg& m) {
+bool Outbox::publish(const skein::VehicleStateMsg& m) {
   skein_msg_VehicleState w{};
   to_wire(m, WireStamp{hash_, wall_ns()}, &w);
   return state_writer_.write(w);
 }
 
-bool Outbox::publish(const agent::FormationRefMsg& m) {
+bool Outbox::publish(const skein::FormationRefMsg& m) {
   RefWriter& rw = ref_writer(m.follower_id);
   to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get());
   return rw.writer.write(*rw.wire->get());
 }
 
-bool Outbox::publish(const agent::LeaderTrajectoryMsg& m) {
+bool Outbox::publish(const skein::LeaderTrajectoryMsg& m) {
   to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get());
   return traj_->writer.write(*traj_->wire.get());
 }
 
-int Outbox::publish_leading(const std::vector<agent::FormationRefMsg>& refs, const agent::LeaderTrajectoryMsg* traj) {
+int Outbox::publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj) {
   int failed = 0;
   if (trajectories_) {
     if (traj && traj_) failed += publish(*traj) ? 0 : 1;
@@ -115,8 +115,8 @@ AsyncOutbox::Post AsyncOutbox::take_spare() {
   return p;
 }
 
-void AsyncOutbox::post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs,
-                       const agent::LeaderTrajectoryMsg* traj) {
+void AsyncOutbox::post(const skein::VehicleStateMsg& state, const std::vector<skein::FormationRefMsg>& refs,
+                       const skein::LeaderTrajectoryMsg* traj) {
   Post p;
   {
     std::lock_guard<std::mutex> lock(mu_);

@@ -89,8 +89,8 @@ SampleHistory<Msg>::SampleHistory(const Participant& p, const std::vector<int>& 
 }
 
 template <class Msg>
-void SampleHistory<Msg>::take_trajectories(const Participant& p, ClockMode mode, agent::ReferenceMaker maker) {
-  if constexpr (std::is_same_v<Msg, agent::FormationRefMsg>) {
+void SampleHistory<Msg>::take_trajectories(const Participant& p, ClockMode mode, skein::ReferenceMaker maker) {
+  if constexpr (std::is_same_v<Msg, skein::FormationRefMsg>) {
     Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
     Reader<skein_msg_LeaderTrajectory> r(p, t, ref_qos(mode));
     trajectories_.reset(new Trajectories{std::move(t), std::move(r), std::move(maker), {}});
@@ -146,7 +146,7 @@ int SampleHistory<Msg>::poll() {
                       : 0;
     });
   }
-  if constexpr (std::is_same_v<Msg, agent::FormationRefMsg>) {
+  if constexpr (std::is_same_v<Msg, skein::FormationRefMsg>) {
     if (Trajectories* t = trajectories_.get())
       t->reader.take([&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info) {
         if (!info.valid_data) return;
@@ -261,7 +261,7 @@ void SampleHistory<Msg>::attach(WaitSet& ws) const {
   if (trajectories_) ws.attach(trajectories_->reader.get());
 }
 
-template class SampleHistory<agent::VehicleStateMsg>;
-template class SampleHistory<agent::FormationRefMsg>;
+template class SampleHistory<skein::VehicleStateMsg>;
+template class SampleHistory<skein::FormationRefMsg>;
 
 }  // namespace skein::dds

@@ -209,7 +209,7 @@ constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max><
 
 }  // namespace
 
-std::vector<Grant> grants_for(const agent::Scenario& sc) {
+std::vector<Grant> grants_for(const skein::Scenario& sc) {
   std::vector<Grant> out;
   for (const auto& v : sc.vehicles) {
     const bool may_lead = sc.may_lead(v.id);

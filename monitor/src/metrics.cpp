@@ -36,7 +36,7 @@ std::string json_number(double v) {
   return buf;
 }
 
-FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
+FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv)
     : sc_(sc),
       csv_(csv),
       path_(sc.path),
@@ -70,8 +70,8 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   for (auto* v : {&unsteady_, &turning_, &climbing_}) v->assign(n + 1, 0);
   for (std::int64_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * sc.control_dt_s;
-    const agent::PathSample ps = path_.at(t);
-    const agent::AltitudeSample as = altitude_.at(t);
+    const skein::PathSample ps = path_.at(t);
+    const skein::AltitudeSample as = altitude_.at(t);
     for (size_t w = 0; w < wp_best.size() && k <= sc.steps(); ++w) {
       const double d = (ps.p_W - path_.pass_points()[w]).norm();
       if (d < wp_best[w]) {
@@ -98,14 +98,14 @@ FlightRecorder::FlightRecorder(const agent::Scenario& sc, std::ostream* csv)
   os << ",path_ref_x_m,path_ref_y_m,alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
 }
 
-RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states) {
+RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states) {
   const double t = static_cast<double>(k) * sc_.control_dt_s;
   // The row is composed whole and written with one flush: a reader (or a kill) never sees
   // half a row.
   std::ostringstream row;
-  std::map<int, const agent::VehicleStateMsg*> by_id;
+  std::map<int, const skein::VehicleStateMsg*> by_id;
   for (const auto& s : states) {
-    if (!agent::all_finite(s)) {
+    if (!skein::all_finite(s)) {
       char b[200];
       std::snprintf(b, sizeof b, "step %lld (t = %.2f s): vehicle %d's state is not finite: the flight diverged",
                     static_cast<long long>(k), t, s.vehicle_id);
@@ -114,9 +114,9 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     by_id[s.vehicle_id] = &s;
   }
   // The leader: the vehicle leading the highest term (the lower id of a tie).
-  const agent::VehicleStateMsg* L = nullptr;
+  const skein::VehicleStateMsg* L = nullptr;
   for (const auto& [id, s] : by_id)
-    if (s->role == agent::Role::Leader && (!L || s->term > L->term)) L = s;
+    if (s->role == skein::Role::Leader && (!L || s->term > L->term)) L = s;
   // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
   // vehicle's row from an older sample, whose step stays).
   if (!by_id.empty() && first_judged_ < 0) first_judged_ = k;
@@ -148,13 +148,13 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
 
   // Windows from the scenario's reference (not from any controller); after a handover the
   // formation is recovering, neither steady nor in a turn, for kRecoveryS.
-  const agent::AltitudeSample as = altitude_.at(t);
+  const skein::AltitudeSample as = altitude_.at(t);
   const bool recovering = k < recover_until_;
   const bool steady = k >= back_steps_ && !window_has(unsteady_, k) && !recovering;
   const bool turn_window = window_has(turning_, k) && !recovering;
   const bool level = k >= back_steps_ && !window_has(climbing_, k);
 
-  const agent::PathSample reference = path_.at(t);
+  const skein::PathSample reference = path_.at(t);
   heading_ = reference.tangent_W;
   if (csv_) {
     char buf[32];
@@ -166,7 +166,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
         for (size_t c = 0; c < std::size(kVehicleCols); ++c) row << ',';
         continue;
       }
-      const agent::VehicleStateMsg& s = *it->second;
+      const skein::VehicleStateMsg& s = *it->second;
       for (int i = 0; i < 3; ++i) put(row, s.truth_p_W(i));
       for (int i = 0; i < 3; ++i) put(row, s.truth_v_W(i));
       for (int i = 0; i < 3; ++i) put(row, s.euler_rad(i));
@@ -174,17 +174,17 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       put(row, s.attitude_cmd_rad(0));
       put(row, s.attitude_cmd_rad(1));
       put(row, s.accel_z_cmd_mps2);
-      row << ',' << agent::to_string(s.mode);
+      row << ',' << skein::to_string(s.mode);
       put(row, s.formation_error_m.norm());
       row << ',' << s.avoiding_id;
       put(row, s.avoid_accel_mps2.x());
       put(row, s.avoid_accel_mps2.y());
       put(row, (s.p_W - s.truth_p_W).norm());
-      row << ',' << agent::to_string(s.role) << ',' << s.term;
+      row << ',' << skein::to_string(s.role) << ',' << s.term;
       put(row, s.consensus_m.x());
       put(row, s.consensus_m.y());
       put(row, s.link_latency_s);
-      row << ',' << agent::to_string(s.safety);
+      row << ',' << skein::to_string(s.safety);
       put(row, s.safety_accel_mps2.norm());
       put(row, s.safety_stalest_s);
     }
@@ -200,12 +200,12 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
       f.max_stalest_s = std::max(f.max_stalest_s, it->second->safety_stalest_s);
       if (it->second->safety_stalest_s > sc_.safety.max_age_s) f.beyond_age_s += sc_.control_dt_s;
     }
-    if (it != by_id.end() && (it->second->safety == agent::SafetyState::Active ||
-                              it->second->safety == agent::SafetyState::Fallback)) {
+    if (it != by_id.end() && (it->second->safety == skein::SafetyState::Active ||
+                              it->second->safety == skein::SafetyState::Fallback)) {
       SafetyMetrics& f = running_.safety[i];
       const double change = it->second->safety_accel_mps2.norm();
       f.active_s += sc_.control_dt_s;
-      if (it->second->safety == agent::SafetyState::Fallback) f.fallback_s += sc_.control_dt_s;
+      if (it->second->safety == skein::SafetyState::Fallback) f.fallback_s += sc_.control_dt_s;
       f.mean_change_mps2 += change;  // a sum until finish()
       f.max_change_mps2 = std::max(f.max_change_mps2, change);
     }
@@ -229,7 +229,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
     const int slot = it->second->slot_id >= 0 ? it->second->slot_id : id;  // re-assigned after a handover
     // A leader flying a slot of its own (after a takeover): the pattern re-based on it.
     const Eigen::Vector3d base = L->slot_id >= 0 ? schedule_.offset(L->slot_id, t) : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d des = agent::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t) - base);
+    const Eigen::Vector3d des = skein::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t) - base);
     const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
     max_err = std::max(max_err, en);
@@ -252,7 +252,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<agent::VehicleS
   double alt_err = std::numeric_limits<double>::quiet_NaN();
   if (L) {
     // The formation's origin: the leader, or the place its slot is taken from after a takeover.
-    const Eigen::Vector3d origin = L->slot_id >= 0 ? agent::formation_point(L->truth_p_W, heading_, -schedule_.offset(L->slot_id, t))
+    const Eigen::Vector3d origin = L->slot_id >= 0 ? skein::formation_point(L->truth_p_W, heading_, -schedule_.offset(L->slot_id, t))
                                                    : L->truth_p_W;
     alt_err = std::abs(origin.z() - as.z_m);
     alt_max_ = std::max(alt_max_, alt_err);
@@ -357,7 +357,7 @@ Summary FlightRecorder::finish() const {
       s.vehicles_lost.push_back(VehicleLost{id, it == last_seen_.end() ? 0.0 : static_cast<double>(it->second) * sc_.control_dt_s});
   }
   // Settling after the start, after each pattern change and after each handover.
-  const agent::Criteria& c = sc_.criteria;
+  const skein::Criteria& c = sc_.criteria;
   std::vector<double> events{0.0};
   for (const auto& ch : sc_.pattern_changes) events.push_back(ch.t_s);
   for (const auto& h : s.leader_changes) events.push_back(h.t_s);

@@ -11,15 +11,13 @@
 #include <exception>
 #include <vector>
 
-#include "skein/config/loader.hpp"
-#include "skein/config/suggest.hpp"
+#include "skein/process/suggest.hpp"
 #include "skein/process/process.hpp"
 
 namespace skein::process {
 
 namespace {
 
-using config::suggestion;
 
 /// A value outside a fixed set (CLI11's "--mode: reltime not in {lockstep,realtime}"): the
 /// closest member as " (did you mean X?)", else "".
@@ -138,15 +136,6 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
     return kExitBadInput;
   }
   return std::nullopt;
-}
-
-std::optional<agent::Scenario> load_scenario_or_log(const std::string& path) {
-  try {
-    return config::load_scenario(path);
-  } catch (const config::ScenarioError& e) {
-    log("error: %s", e.what());
-    return std::nullopt;
-  }
 }
 
 int run_guarded(const std::function<int()>& body) {

@@ -2,19 +2,19 @@
 
 #include <memory>
 
-#include "skein/agent/bus.hpp"
-#include "skein/agent/vehicle.hpp"
+#include "skein/link/bus.hpp"
+#include "skein/vehicle/vehicle.hpp"
 
 namespace skein::sim {
 
-monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progress& progress) {
-  auto cache = std::make_shared<const agent::FormationController>(sc);
-  std::vector<agent::Vehicle> vehicles;
+monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress) {
+  auto cache = std::make_shared<const skein::FormationController>(sc);
+  std::vector<skein::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
-  const auto field = agent::turbulence_field(sc);  // one frozen field for the flight, shared
+  const auto field = skein::turbulence_field(sc);  // one frozen field for the flight, shared
   for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache, field);
-  agent::Network network(sc.network, sc.control_dt_s);
-  agent::InMemoryBus bus(&network, sc.network_retention_steps());
+  skein::Network network(sc.network, sc.control_dt_s);
+  skein::InMemoryBus bus(&network, sc.network_retention_steps());
   monitor::FlightRecorder recorder(sc, csv);
   const std::int64_t last = sc.steps();
   const std::int64_t every = std::max<std::int64_t>(1, last / 20);
@@ -22,23 +22,23 @@ monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progres
   // reference_mode trajectory: each follower makes its reference from the leader's
   // trajectory on reception, as skein-agent does; the bus carries the result on the same
   // leader -> follower link, so the network model treats both modes alike.
-  agent::ReferenceMaker maker(sc.schedule());
-  agent::FormationRefMsg made;
+  skein::ReferenceMaker maker(sc.schedule());
+  skein::FormationRefMsg made;
   for (std::int64_t k = 0; k <= last; ++k) {
     const double t = static_cast<double>(k) * sc.control_dt_s;
     for (size_t i = 0; i < vehicles.size(); ++i)
-      for (const agent::FaultEvent& f : sc.faults)
+      for (const skein::FaultEvent& f : sc.faults)
         if (!lost[i] && f.vehicle == vehicles[i].id() && t >= f.t_s - 1e-9) {
           lost[i] = true;  // its process is gone: it neither flies nor publishes again
           bus.remove(f.vehicle);
         }
     for (size_t i = 0; i < vehicles.size(); ++i) {
       if (lost[i]) continue;
-      agent::Vehicle& v = vehicles[i];
+      skein::Vehicle& v = vehicles[i];
       bus.publish(v.control(k, bus.inbox_for(v.id(), v.controller_state().view.leader)));
       if (!sc.controller.trajectory_references) {
         for (const auto& r : v.references()) bus.publish(r);
-      } else if (const agent::LeaderTrajectoryMsg* tr = v.trajectory()) {
+      } else if (const skein::LeaderTrajectoryMsg* tr = v.trajectory()) {
         for (const auto& spec : sc.vehicles)
           if (maker.make(*tr, spec.id, &made)) bus.publish(made);
       }

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   app.add_option("--security", security, "Join with DDS Security from this key folder (a credentialed member)");
   app.add_option("--as", as, "The identity to join as (e.g. vehicle-2)")->needs("--security");
   CLI11_PARSE(app, argc, argv);
-  const skein::agent::Scenario sc = skein::config::load_scenario(scenario);
+  const skein::Scenario sc = skein::config::load_scenario(scenario);
   sd::Credentials cred;
   if (!security.empty())
     if (const std::string e = sd::load_credentials(security, as, &cred); !e.empty()) {
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   int read = 0, sent = 0, copies = 0;
   skein_msg_VehicleState last_state{};
   bool have_state = false;
-  std::optional<skein::agent::FormationRefMsg> last_ref;
+  std::optional<skein::FormationRefMsg> last_ref;
   for (int r = 0; r < repeat; ++r) {
     if (sr) sr->take([&](const skein_msg_VehicleState& s, const dds_sample_info_t& i) {
       if (!i.valid_data) return;
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
     if (rr) rr->take([&](const skein_msg_FormationReference& w, const dds_sample_info_t& i) {
       if (!i.valid_data) return;
       ++read;
-      skein::agent::FormationRefMsg m;
+      skein::FormationRefMsg m;
       if (sd::from_wire(w, &m).empty()) last_ref = m;
     });
     if (mw) {
@@ -134,10 +134,10 @@ int main(int argc, char** argv) {
       ++sent;
     }
     if (sw) {
-      skein::agent::VehicleStateMsg m;
+      skein::VehicleStateMsg m;
       m.vehicle_id = 1;
       m.step = 1000000000000LL;
-      m.role = skein::agent::Role::Follower;
+      m.role = skein::Role::Follower;
       m.p_W = m.truth_p_W = Eigen::Vector3d(0, 0, 10);
       m.term = 1;
       skein_msg_VehicleState w{};
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
       }
     }
     if (rw && last_ref) {  // follower 2's horizon, as follower 1's: it would fly one into the other
-      skein::agent::FormationRefMsg m = *last_ref;
+      skein::FormationRefMsg m = *last_ref;
       m.follower_id = 1;
       m.issue_step += 1;
       sd::WireReference buf(static_cast<std::uint32_t>(m.p_W.size()));

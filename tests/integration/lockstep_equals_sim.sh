@@ -26,7 +26,7 @@ for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 avoidance/squa
 done
 # A takeover under the model: a partition cuts the leader off for 4 s under 200 ms +- 20 ms,
 # follower 1 takes the lead and the old leader steps down when it heals. Each follower
-# reads the reference of the leader of its own view, in both (agent/bus.hpp).
+# reads the reference of the leader of its own view, in both (link/bus.hpp).
 sed -e 's/^duration_s: .*/duration_s: 30/' -e '/max_waypoint_miss_m/d' \
     -e 's/^criteria:/network:\n  delay_ms: 200\n  jitter_ms: 20\n  partitions:\n    - {start_s: 10, end_s: 14, a: [0], b: [1, 2, 3]}\ncriteria:/' \
     "$SRC/scenarios/square_straight.yaml" > "$WORK/takeover.yaml"

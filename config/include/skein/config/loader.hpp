@@ -4,10 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
-#include "skein/agent/scenario.hpp"
+#include "skein/mission/scenario.hpp"
 
 namespace skein::config {
 
@@ -21,9 +22,13 @@ constexpr std::uintmax_t kMaxScenarioBytes = 1 << 20;
 
 /// Reads (a regular file of at most kMaxScenarioBytes), parses and validates a scenario
 /// file; throws ScenarioError.
-agent::Scenario load_scenario(const std::string& path);
+skein::Scenario load_scenario(const std::string& path);
 /// The same for YAML text (name is used in messages).
-agent::Scenario parse_scenario(const std::string& yaml_text, const std::string& name);
+skein::Scenario parse_scenario(const std::string& yaml_text, const std::string& name);
+
+/// load_scenario for a process shell: logs why the file cannot be flown (file, line, column,
+/// key) and returns nullopt instead of throwing.
+std::optional<skein::Scenario> load_scenario_or_log(const std::string& path);
 
 /// FNV-1a 64-bit hash of bytes.
 std::uint64_t fnv1a64(const std::string& bytes);

@@ -1,4 +1,4 @@
-// The one place where domain messages (agent/messages.hpp) meet the IDL structs.
+// The one place where domain messages (link/messages.hpp) meet the IDL structs.
 // from_wire() rejects malformed or non-finite samples: they are counted by the caller and
 // never flown.
 #pragma once
@@ -7,8 +7,8 @@
 #include <string>
 
 #include "skein.h"
-#include "skein/agent/formation_reference.hpp"
-#include "skein/agent/messages.hpp"
+#include "skein/control/formation_reference.hpp"
+#include "skein/link/messages.hpp"
 
 namespace skein::dds {
 
@@ -17,17 +17,17 @@ struct WireStamp {
   std::int64_t source_time_ns = 0;
 };
 
-void to_wire(const agent::VehicleStateMsg& m, const WireStamp& stamp, skein_msg_VehicleState* out);
+void to_wire(const skein::VehicleStateMsg& m, const WireStamp& stamp, skein_msg_VehicleState* out);
 /// Returns an empty string when the sample is valid, otherwise what is wrong with it.
-std::string from_wire(const skein_msg_VehicleState& w, agent::VehicleStateMsg* out);
+std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* out);
 
 /// out->p_W_m / v_W_mps must have capacity for m's horizon (see WireReference).
-void to_wire(const agent::FormationRefMsg& m, const WireStamp& stamp, skein_msg_FormationReference* out);
-std::string from_wire(const skein_msg_FormationReference& w, agent::FormationRefMsg* out);
+void to_wire(const skein::FormationRefMsg& m, const WireStamp& stamp, skein_msg_FormationReference* out);
+std::string from_wire(const skein_msg_FormationReference& w, skein::FormationRefMsg* out);
 
 /// out's sequences must have capacity for m (see WireTrajectory).
-void to_wire(const agent::LeaderTrajectoryMsg& m, const WireStamp& stamp, skein_msg_LeaderTrajectory* out);
-std::string from_wire(const skein_msg_LeaderTrajectory& w, agent::LeaderTrajectoryMsg* out);
+void to_wire(const skein::LeaderTrajectoryMsg& m, const WireStamp& stamp, skein_msg_LeaderTrajectory* out);
+std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajectoryMsg* out);
 
 /// Owns the sequence buffers of one outgoing LeaderTrajectory.
 class WireTrajectory {

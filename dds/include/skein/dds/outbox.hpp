@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "skein.h"
-#include "skein/agent/messages.hpp"
-#include "skein/agent/scenario.hpp"
+#include "skein/link/messages.hpp"
+#include "skein/mission/scenario.hpp"
 #include "skein/dds/convert.hpp"
 #include "skein/dds/entity.hpp"
 #include "skein/dds/qos.hpp"
@@ -29,20 +29,20 @@ namespace skein::dds {
 /// (Outbox::ref_writer): N writers in an election swarm instead of N(N - 1). Lockstep
 /// makes them all up front because a follower there waits for exactly the reference the
 /// network model delivers, which must not race a new writer's discovery.
-bool writes_references_from_start(const agent::Scenario& sc, int id, ClockMode mode);
+bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode mode);
 
 /// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
 /// Not thread-safe: one thread publishes (the control thread, or AsyncOutbox's).
 class Outbox {
  public:
-  Outbox(const Participant& p, const agent::Scenario& sc, int vehicle_id, ClockMode mode);
+  Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode);
   /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
-  bool publish(const agent::VehicleStateMsg& m);
-  bool publish(const agent::FormationRefMsg& m);
-  bool publish(const agent::LeaderTrajectoryMsg& m);
+  bool publish(const skein::VehicleStateMsg& m);
+  bool publish(const skein::FormationRefMsg& m);
+  bool publish(const skein::LeaderTrajectoryMsg& m);
   /// Leading: what this vehicle sends of the step: its trajectory once (reference_mode
   /// trajectory) or one reference per follower. Returns the writes that stayed blocked.
-  int publish_leading(const std::vector<agent::FormationRefMsg>& refs, const agent::LeaderTrajectoryMsg* traj);
+  int publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj);
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
@@ -92,8 +92,8 @@ class AsyncOutbox {
   AsyncOutbox(const AsyncOutbox&) = delete;
   AsyncOutbox& operator=(const AsyncOutbox&) = delete;
   /// The step's samples: the state and what leading sends (Outbox::publish_leading).
-  void post(const agent::VehicleStateMsg& state, const std::vector<agent::FormationRefMsg>& refs,
-            const agent::LeaderTrajectoryMsg* traj);
+  void post(const skein::VehicleStateMsg& state, const std::vector<skein::FormationRefMsg>& refs,
+            const skein::LeaderTrajectoryMsg* traj);
   std::int64_t superseded() const;
   std::int64_t dropped() const;  // writes that stayed blocked past their limit
   /// Empty while the writer thread is well; else what stopped it.
@@ -101,9 +101,9 @@ class AsyncOutbox {
 
  private:
   struct Post {
-    agent::VehicleStateMsg state;
-    std::vector<agent::FormationRefMsg> refs;
-    agent::LeaderTrajectoryMsg traj;
+    skein::VehicleStateMsg state;
+    std::vector<skein::FormationRefMsg> refs;
+    skein::LeaderTrajectoryMsg traj;
     bool has_traj = false;
   };
   void loop();

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "skein.h"
-#include "skein/agent/formation_reference.hpp"
-#include "skein/agent/messages.hpp"
-#include "skein/agent/plausibility.hpp"
+#include "skein/control/formation_reference.hpp"
+#include "skein/link/messages.hpp"
+#include "skein/mission/plausibility.hpp"
 #include "skein/dds/convert.hpp"
 #include "skein/dds/entity.hpp"
 #include "skein/dds/qos.hpp"
@@ -51,7 +51,7 @@ struct Received {
 template <class Msg>
 struct Stream;
 template <>
-struct Stream<agent::VehicleStateMsg> {
+struct Stream<skein::VehicleStateMsg> {
   using Wire = skein_msg_VehicleState;
   static const dds_topic_descriptor_t* descriptor() { return &skein_msg_VehicleState_desc; }
   static std::string topic(int id) { return state_topic(id); }
@@ -59,11 +59,11 @@ struct Stream<agent::VehicleStateMsg> {
   static Qos qos(ClockMode m) { return state_qos(m); }
   static std::int32_t id(const Wire& w) { return w.vehicle_id; }
   static std::int32_t author(const Wire& w) { return w.vehicle_id; }  // whose process writes it
-  static std::int64_t step(const agent::VehicleStateMsg& m) { return m.step; }
-  static int author(const agent::VehicleStateMsg& m) { return m.vehicle_id; }
+  static std::int64_t step(const skein::VehicleStateMsg& m) { return m.step; }
+  static int author(const skein::VehicleStateMsg& m) { return m.vehicle_id; }
 };
 template <>
-struct Stream<agent::FormationRefMsg> {
+struct Stream<skein::FormationRefMsg> {
   using Wire = skein_msg_FormationReference;
   static const dds_topic_descriptor_t* descriptor() { return &skein_msg_FormationReference_desc; }
   static std::string topic(int id) { return ref_topic(id); }
@@ -71,8 +71,8 @@ struct Stream<agent::FormationRefMsg> {
   static Qos qos(ClockMode m) { return ref_qos(m); }
   static std::int32_t id(const Wire& w) { return w.follower_id; }
   static std::int32_t author(const Wire& w) { return w.leader_id; }
-  static std::int64_t step(const agent::FormationRefMsg& m) { return m.issue_step; }  // issue step
-  static int author(const agent::FormationRefMsg& m) { return m.leader_id; }
+  static std::int64_t step(const skein::FormationRefMsg& m) { return m.issue_step; }  // issue step
+  static int author(const skein::FormationRefMsg& m) { return m.leader_id; }
 };
 
 /// Subscribes to one topic per vehicle id (skein_state_<id> or skein_ref_<id>) and keeps a
@@ -90,13 +90,13 @@ class SampleHistory {
   /// From now on, samples are also checked against p (plausibility.hpp), a sample's step
   /// against the receiver's step now_step (the wall clock's in real time; in lockstep pass
   /// kNoStepBound: a peer that does not wait for this process may run ahead).
-  void check_plausible(const agent::Plausibility* p) { plausibility_ = p; }
+  void check_plausible(const skein::Plausibility* p) { plausibility_ = p; }
   void set_now_step(std::int64_t now_step) { now_step_ = now_step; }
   /// Also (or only, with per_id false: no per-id topics are read) make this history's
   /// samples from the leaders' trajectories on skein_traj (controller.reference_mode:
   /// trajectory): each becomes, through maker, the reference of each id this history is
   /// for, and is then checked like a received one. References histories only.
-  void take_trajectories(const Participant& p, ClockMode mode, agent::ReferenceMaker maker);
+  void take_trajectories(const Participant& p, ClockMode mode, skein::ReferenceMaker maker);
   /// From now on, a sample is taken only from the DDS participant owner(author) names: a
   /// state from the process that owns its vehicle id, a reference from its leader's
   /// (Rendezvous::owner). Writers are resolved once per publication handle.
@@ -156,14 +156,14 @@ class SampleHistory {
   struct Trajectories {
     Topic topic;
     Reader<skein_msg_LeaderTrajectory> reader;
-    agent::ReferenceMaker maker;
-    agent::LeaderTrajectoryMsg scratch;
+    skein::ReferenceMaker maker;
+    skein::LeaderTrajectoryMsg scratch;
   };
   std::unique_ptr<Trajectories> trajectories_;
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;
-  const agent::Plausibility* plausibility_ = nullptr;
+  const skein::Plausibility* plausibility_ = nullptr;
   std::function<dds_guid_t(int)> owner_;
   std::int64_t now_step_ = kNoStepBound;
   std::shared_ptr<ArrivalLog> arrivals_;  // before sources_: it outlives the readers' listeners
@@ -172,7 +172,7 @@ class SampleHistory {
   std::vector<std::string> rejections_;  // the first few, for the log
 };
 
-using StateHistory = SampleHistory<agent::VehicleStateMsg>;
-using RefHistory = SampleHistory<agent::FormationRefMsg>;
+using StateHistory = SampleHistory<skein::VehicleStateMsg>;
+using RefHistory = SampleHistory<skein::FormationRefMsg>;
 
 }  // namespace skein::dds

@@ -17,7 +17,7 @@
 
 #include <dds/dds.h>
 
-#include "skein/agent/scenario.hpp"
+#include "skein/mission/scenario.hpp"
 
 namespace skein::dds {
 
@@ -53,7 +53,7 @@ struct Grant {
 ///               so every vehicle holds this grant and may read every reference topic; the
 ///               application binds each reference to the term's leader (sample_history.hpp);
 ///   monitor     publishes only its Presence (so that the leader can wait for it); reads all.
-std::vector<Grant> grants_for(const agent::Scenario& sc);
+std::vector<Grant> grants_for(const skein::Scenario& sc);
 
 /// The governance document: authentication required, join access control on, discovery and
 /// liveliness encrypted, every skein topic access-controlled with data and metadata encrypted.

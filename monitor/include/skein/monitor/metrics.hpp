@@ -25,9 +25,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "skein/agent/messages.hpp"
-#include "skein/agent/path.hpp"
-#include "skein/agent/scenario.hpp"
+#include "skein/link/messages.hpp"
+#include "skein/control/path.hpp"
+#include "skein/mission/scenario.hpp"
 
 namespace skein::monitor {
 
@@ -162,9 +162,9 @@ struct RowSummary {
 class FlightRecorder {
  public:
   /// csv may be null (metrics only). Writes the header at once.
-  FlightRecorder(const agent::Scenario& sc, std::ostream* csv);
+  FlightRecorder(const skein::Scenario& sc, std::ostream* csv);
   /// States of every vehicle at step k, any order; a missing vehicle leaves its columns empty.
-  RowSummary add(std::int64_t k, const std::vector<agent::VehicleStateMsg>& states);
+  RowSummary add(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states);
   Summary finish() const;
   std::int64_t rows() const { return rows_; }
   /// The leader of the rows so far: the vehicle leading the highest term (the scenario's
@@ -173,11 +173,11 @@ class FlightRecorder {
 
 
  private:
-  const agent::Scenario& sc_;
+  const skein::Scenario& sc_;
   std::ostream* csv_;
-  agent::PathReference path_;
-  agent::AltitudeProfile altitude_;
-  agent::FormationSchedule schedule_;
+  skein::PathReference path_;
+  skein::AltitudeProfile altitude_;
+  skein::FormationSchedule schedule_;
   std::vector<int> ids_, followers_;
   int leader_;
   std::map<int, std::int64_t> last_seen_, last_seen_before_;

@@ -1,6 +1,8 @@
-// The skeleton every skein process shell shares (skein-agent, skein-monitor):
+// The skeleton every skein process shell shares (skein, skein-agent, skein-monitor,
+// skein-netem):
 //   parse the command line      --help: exit 0; a usage error: CLI11's message, exit 2
-//   load the scenario           a bad file: "error: file:line:col: key: what", exit 2
+//   (load the scenario          config/loader.hpp, load_scenario_or_log: a bad file is
+//                               "error: file:line:col: key: what", exit 2)
 //   run guarded                 an exception escaping the program: "error: ...", exit 3
 // so that every program means the same by its exit status (process.hpp).
 #pragma once
@@ -12,7 +14,6 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "skein/agent/scenario.hpp"
 
 namespace skein::process {
 
@@ -32,10 +33,6 @@ nlohmann::json provenance(const std::string& program, int argc, char** argv);
 /// A number option's check: finite (no NaN, no inf) and inside [lo, hi] ((lo, hi] when
 /// lo_open).
 CLI::Validator finite_in(double lo, double hi, bool lo_open = false);
-
-/// Loads and validates a scenario; logs why not (file, line, column, key) and returns
-/// nullopt when it cannot be flown.
-std::optional<agent::Scenario> load_scenario_or_log(const std::string& path);
 
 /// Runs body; an exception escaping it is logged and becomes kExitError.
 int run_guarded(const std::function<int()>& body);

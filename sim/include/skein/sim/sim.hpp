@@ -5,7 +5,7 @@
 #include <functional>
 #include <ostream>
 
-#include "skein/agent/scenario.hpp"
+#include "skein/mission/scenario.hpp"
 #include "skein/monitor/metrics.hpp"
 
 namespace skein::sim {
@@ -14,6 +14,6 @@ namespace skein::sim {
 using Progress = std::function<void(std::int64_t, std::int64_t)>;
 
 /// Runs the scenario; writes the time series to csv when given. Returns the summary.
-monitor::Summary run(const agent::Scenario& sc, std::ostream* csv, const Progress& progress = {});
+monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress = {});
 
 }  // namespace skein::sim

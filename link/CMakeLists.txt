@@ -1,0 +1,6 @@
+# What travels between vehicles and what is kept of it: the messages, the in-process bus and
+# its network model, the receiver's link estimate, and the black box (its record format,
+# writer and reader). Pure but for the black box's file.
+skein_library(skein_link
+  SOURCES src/messages.cpp src/network.cpp src/bus.cpp src/link_estimate.cpp src/record.cpp src/blackbox.cpp
+  DEPS Eigen3::Eigen)

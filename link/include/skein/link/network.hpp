@@ -1,0 +1,105 @@
+// The network between vehicles as a seeded, deterministic impairment model (docs/network.md):
+// what happens to the sample that vehicle `from` publishes at step s for vehicle `to`, on
+// one topic class. The same model runs in `skein sim` (the in-memory bus delivers each
+// sample at its drawn time) and in `skein-agent` (the receiving side holds a sample until
+// then), so one scenario file is the same experiment in both.
+//
+// Per link (from, to, class), per sample s, in order of s:
+//   partition:  dropped while t_s = s dt lies in a window that separates from and to;
+//   loss:       independent with probability p, or Gilbert-Elliott: a two-state chain
+//               good -> bad with p_gb, bad -> good with p_bg (per sample), loss
+//               probability loss_good / loss_bad in each state;
+//   delay:      d = delay + jitter x, x ~ U(-1, 1) or N(0, 1) (truncated at d >= 0);
+//   visible:    v(s) = s + max(1, ceil(d / dt)): samples of step s are first read at step
+//               v(s) (one step without delay: the lockstep rule); delays are quantized to
+//               control steps; without reordering, v(s) = max(v(s), v(s') for earlier s');
+//   duplicate:  a second copy changes nothing a receiver reads (the newest-step rule), so
+//               duplication is accepted and validated but has no effect here; skein-netem
+//               does not duplicate either.
+// At step k the receiver reads, per link, the newest sample s < k with v(s) <= k.
+// Draws come from a counter-based hash of (seed, from, to, class, s, draw), so a fate does
+// not depend on who asks first or in which order the links are asked.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace skein {
+
+enum class TopicClass : std::uint8_t { States = 0, References = 1 };
+const char* to_string(TopicClass c);
+
+struct Impairment {
+  double delay_s = 0.0;
+  double jitter_s = 0.0;
+  bool jitter_normal = false;  // false: uniform in [-jitter, jitter]; true: normal, sigma = jitter
+  bool reorder = false;        // false: FIFO per link
+  double loss = 0.0;           // independent loss probability (when not bursty)
+  bool bursty = false;         // Gilbert-Elliott instead of independent loss
+  double p_good_to_bad = 0.0, p_bad_to_good = 1.0, loss_good = 0.0, loss_bad = 1.0;
+  double duplicate = 0.0;       // no effect on what is read (see above)
+  bool any() const { return delay_s > 0 || jitter_s > 0 || loss > 0 || bursty; }
+  /// The largest delay it can draw (normal jitter: 4 sigma).
+  double max_delay_s() const { return delay_s + (jitter_normal ? 4.0 : 1.0) * jitter_s; }
+  /// Gilbert-Elliott stationary loss rate (or p).
+  double mean_loss() const;
+  void validate(const std::string& where) const;  // throws std::invalid_argument
+};
+
+struct LinkRule {
+  std::vector<int> from, to;             // empty: every vehicle
+  std::vector<TopicClass> classes;       // empty: every class
+  Impairment impairment;
+};
+
+struct Partition {
+  double start_s = 0.0, end_s = 0.0;
+  std::vector<int> a, b;  // samples between a vehicle of a and one of b are dropped
+};
+
+struct NetworkParams {
+  Impairment all;                 // every link, unless a rule matches
+  std::vector<LinkRule> links;    // the last matching rule wins
+  std::vector<Partition> partitions;
+  std::uint64_t seed = 1;
+  bool any() const;
+  double max_delay_s() const;
+  /// The impairment of the link (the last matching rule, else `all`).
+  const Impairment& impairment(int from, int to, TopicClass c) const;
+  void validate(double control_dt_s) const;  // throws std::invalid_argument naming the key
+};
+
+class Network {
+ public:
+  Network(const NetworkParams& p, double control_dt_s);
+  bool active() const { return active_; }
+  /// The step from which the sample of step s on the link is read; -1: never (lost).
+  std::int64_t visible_step(int from, int to, TopicClass c, std::int64_t s);
+  /// The newest s < k with visible_step(s) <= k (what the receiver holds at step k: it
+  /// keeps the last sample it got); -1: none yet. k must not decrease between calls on a link.
+  std::int64_t newest_visible(int from, int to, TopicClass c, std::int64_t k);
+  /// How many steps back a sample can still arrive from (max delay in steps + 1).
+  std::int64_t window() const { return window_; }
+  const Impairment& impairment(int from, int to, TopicClass c) const;
+
+ private:
+  struct Link {
+    const Impairment* imp = nullptr;
+    std::vector<std::int32_t> visible;  // per step: visible step - s, or -1 lost
+    bool bad = false;
+    std::int64_t last_visible = -1;
+    std::int64_t settled_upto = 0, settled_newest = -1;  // newest_visible's memo
+  };
+  Link& link(int from, int to, TopicClass c);
+  double u(int from, int to, TopicClass c, std::int64_t s, int draw) const;
+  NetworkParams p_;
+  double dt_;
+  bool active_;
+  std::int64_t window_;
+  std::map<std::tuple<int, int, TopicClass>, Link> links_;
+};
+
+}  // namespace skein

@@ -1,0 +1,51 @@
+#include "skein/link/messages.hpp"
+
+#include <cmath>
+
+namespace skein {
+
+const char* to_string(Role r) { return r == Role::Leader ? "leader" : "follower"; }
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::Tracking: return "tracking";
+    case Mode::Extrapolating: return "extrapolating";
+    case Mode::Hover: return "hover";
+  }
+  return "unknown";
+}
+
+const char* to_string(SafetyState s) {
+  switch (s) {
+    case SafetyState::Off: return "off";
+    case SafetyState::Idle: return "idle";
+    case SafetyState::Active: return "active";
+    case SafetyState::Fallback: return "fallback";
+  }
+  return "unknown";
+}
+
+bool all_finite(const VehicleStateMsg& m) {
+  return std::isfinite(m.t_s) && m.p_W.allFinite() && m.v_W.allFinite() && m.euler_rad.allFinite() &&
+         m.w_B.allFinite() && std::isfinite(m.thrust_N) && m.attitude_cmd_rad.allFinite() &&
+         std::isfinite(m.accel_z_cmd_mps2) && m.formation_error_m.allFinite() && std::isfinite(m.max_lateness_ms) &&
+         m.avoid_accel_mps2.allFinite() && m.consensus_m.allFinite() && m.truth_p_W.allFinite() && m.truth_v_W.allFinite() &&
+         std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite() && std::isfinite(m.safety_stalest_s);
+}
+
+void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const {
+  const std::int64_t n = static_cast<std::int64_t>(p_W.size());
+  const std::int64_t j = k - issue_step;
+  if (j <= 0) {
+    *v = v_W.front();
+    *p = p_W.front() + static_cast<double>(j) * dt_s * v_W.front();
+  } else if (j < n) {
+    *p = p_W[j];
+    *v = v_W[j];
+  } else {
+    *v = v_W.back();
+    *p = p_W.back() + static_cast<double>(j - (n - 1)) * dt_s * v_W.back();
+  }
+}
+
+}  // namespace skein

@@ -1,0 +1,157 @@
+#include "skein/link/network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace skein {
+namespace {
+
+void require(bool ok, const std::string& msg) {
+  if (!ok) throw std::invalid_argument(msg);
+}
+
+bool has(const std::vector<int>& ids, int id) { return ids.empty() || std::find(ids.begin(), ids.end(), id) != ids.end(); }
+
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+const char* to_string(TopicClass c) { return c == TopicClass::States ? "states" : "references"; }
+
+double Impairment::mean_loss() const {
+  if (!bursty) return loss;
+  const double pb = p_good_to_bad / (p_good_to_bad + p_bad_to_good);  // stationary P(bad)
+  return pb * loss_bad + (1.0 - pb) * loss_good;
+}
+
+void Impairment::validate(const std::string& w) const {
+  auto prob = [&](double v, const char* k) {
+    require(std::isfinite(v) && v >= 0 && v <= 1, w + "." + k + ": must be in [0, 1]");
+  };
+  require(std::isfinite(delay_s) && delay_s >= 0 && delay_s <= 10, w + ".delay_ms: must be in [0, 10000]");
+  require(std::isfinite(jitter_s) && jitter_s >= 0 && jitter_s <= 10, w + ".jitter_ms: must be in [0, 10000]");
+  prob(loss, "loss");
+  prob(p_good_to_bad, "bursty.p_good_to_bad");
+  prob(p_bad_to_good, "bursty.p_bad_to_good");
+  prob(loss_good, "bursty.loss_good");
+  prob(loss_bad, "bursty.loss_bad");
+  prob(duplicate, "duplicate");
+  require(!bursty || p_good_to_bad + p_bad_to_good > 0, w + ".bursty: p_good_to_bad + p_bad_to_good must be > 0");
+  require(!bursty || loss == 0, w + ".loss: give either loss or bursty, not both");
+}
+
+bool NetworkParams::any() const {
+  if (all.any() || !partitions.empty()) return true;
+  for (const LinkRule& r : links)
+    if (r.impairment.any()) return true;
+  return false;
+}
+
+double NetworkParams::max_delay_s() const {
+  double m = all.max_delay_s();
+  for (const LinkRule& r : links) m = std::max(m, r.impairment.max_delay_s());
+  return m;
+}
+
+void NetworkParams::validate(double) const {
+  all.validate("network");
+  for (size_t i = 0; i < links.size(); ++i) links[i].impairment.validate("network.links[" + std::to_string(i) + "]");
+  require(max_delay_s() <= 10.0, "network: the largest delay (delay + jitter, 4 sigma if normal) must be <= 10 s");
+  for (size_t i = 0; i < partitions.size(); ++i) {
+    const Partition& p = partitions[i];
+    const std::string w = "network.partitions[" + std::to_string(i) + "]";
+    require(std::isfinite(p.start_s) && std::isfinite(p.end_s) && p.start_s >= 0 && p.end_s > p.start_s,
+            w + ": needs 0 <= start_s < end_s");
+    require(!p.a.empty() && !p.b.empty(), w + ": needs two non-empty groups a and b");
+    for (int id : p.a) require(std::find(p.b.begin(), p.b.end(), id) == p.b.end(), w + ": vehicle " + std::to_string(id) + " is in both groups");
+  }
+}
+
+Network::Network(const NetworkParams& p, double dt) : p_(p), dt_(dt), active_(p.any()) {
+  window_ = static_cast<std::int64_t>(std::ceil(p.max_delay_s() / dt - 1e-9)) + 1;
+}
+
+const Impairment& Network::impairment(int from, int to, TopicClass c) const { return p_.impairment(from, to, c); }
+
+const Impairment& NetworkParams::impairment(int from, int to, TopicClass c) const {
+  const Impairment* imp = &all;
+  for (const LinkRule& r : links)
+    if (has(r.from, from) && has(r.to, to) &&
+        (r.classes.empty() || std::find(r.classes.begin(), r.classes.end(), c) != r.classes.end()))
+      imp = &r.impairment;
+  return *imp;
+}
+
+double Network::u(int from, int to, TopicClass c, std::int64_t s, int draw) const {
+  std::uint64_t z = p_.seed * 0x9E3779B97F4A7C15ull;
+  for (std::uint64_t v : {static_cast<std::uint64_t>(from) + 1, static_cast<std::uint64_t>(to) + 1,
+                          static_cast<std::uint64_t>(c) + 1, static_cast<std::uint64_t>(s) + 1,
+                          static_cast<std::uint64_t>(draw) + 1})
+    z = mix(z ^ (v * 0xD1B54A32D192ED03ull));
+  return (static_cast<double>(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+Network::Link& Network::link(int from, int to, TopicClass c) {
+  auto [it, fresh] = links_.try_emplace(std::make_tuple(from, to, c));
+  if (fresh) it->second.imp = &impairment(from, to, c);
+  return it->second;
+}
+
+std::int64_t Network::visible_step(int from, int to, TopicClass c, std::int64_t s) {
+  if (s < 0) return -1;
+  if (!active_) return s + 1;
+  Link& L = link(from, to, c);
+  const Impairment& m = *L.imp;
+  for (std::int64_t j = static_cast<std::int64_t>(L.visible.size()); j <= s; ++j) {
+    const double t = static_cast<double>(j) * dt_;
+    bool lost = false;
+    for (const Partition& p : p_.partitions)
+      if (t >= p.start_s && t < p.end_s &&
+          ((has(p.a, from) && has(p.b, to)) || (has(p.b, from) && has(p.a, to))) &&
+          !p.a.empty() && !p.b.empty())
+        lost = true;
+    double p_loss = m.loss;
+    if (m.bursty) {
+      L.bad = L.bad ? u(from, to, c, j, 0) >= m.p_bad_to_good : u(from, to, c, j, 0) < m.p_good_to_bad;
+      p_loss = L.bad ? m.loss_bad : m.loss_good;
+    }
+    lost = lost || u(from, to, c, j, 1) < p_loss;
+    double d = m.delay_s;
+    if (m.jitter_s > 0) {
+      double x = 2.0 * u(from, to, c, j, 2) - 1.0;
+      if (m.jitter_normal)
+        x = std::sqrt(-2.0 * std::log(u(from, to, c, j, 2))) * std::cos(2.0 * M_PI * u(from, to, c, j, 3));
+      d = std::max(0.0, d + m.jitter_s * x);
+    }
+    std::int64_t v = j + std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(d / dt_ - 1e-9)));
+    if (lost) {
+      L.visible.push_back(-1);
+      continue;
+    }
+    if (!m.reorder) v = std::max(v, L.last_visible);
+    L.last_visible = v;
+    L.visible.push_back(static_cast<std::int32_t>(v - j));
+  }
+  const std::int32_t off = L.visible[static_cast<size_t>(s)];
+  return off < 0 ? -1 : s + off;
+}
+
+std::int64_t Network::newest_visible(int from, int to, TopicClass c, std::int64_t k) {
+  Link& L = link(from, to, c);
+  // Every sample older than the window is visible by now: keep the newest delivered one.
+  const std::int64_t lo = std::max<std::int64_t>(0, k - window_);
+  for (; L.settled_upto < lo; ++L.settled_upto)
+    if (visible_step(from, to, c, L.settled_upto) >= 0) L.settled_newest = L.settled_upto;
+  for (std::int64_t s = k - 1; s >= lo; --s) {
+    const std::int64_t v = visible_step(from, to, c, s);
+    if (v >= 0 && v <= k) return s;
+  }
+  return L.settled_newest;
+}
+
+}  // namespace skein

@@ -1,0 +1,274 @@
+#include "skein/mission/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace skein {
+namespace {
+void require(bool ok, const std::string& msg) {
+  if (!ok) throw std::invalid_argument(msg);
+}
+}  // namespace
+
+void ControllerParams::validate() const {
+  attitude.validate();
+  // The ranges are config/src/schema.cpp's (docs/scenario-schema.md), for scenarios that are
+  // made in code rather than read.
+  require(horizon_steps >= 5 && horizon_steps <= 500, "controller.horizon_steps: must be in [5, 500]");
+  require(control_moves >= 1 && control_moves <= horizon_steps,
+          "controller.control_moves: must be in [1, horizon_steps]");
+  require(block_steps >= 1 && (control_moves - 1) * block_steps < horizon_steps,
+          "controller.block_steps: (control_moves - 1) * block_steps must be < horizon_steps");
+  // A weight on what is tracked (position, altitude) and on what is spent (moves,
+  // acceleration) must be positive; the rates' may be zero.
+  for (auto [v, k, zero] : {std::tuple{mpc_weight_position, "mpc_weight_position", false},
+                            {mpc_weight_velocity, "mpc_weight_velocity", true},
+                            {mpc_weight_move, "mpc_weight_move", false},
+                            {lqt_weight_altitude, "lqt_weight_altitude", false},
+                            {lqt_weight_climb_rate, "lqt_weight_climb_rate", true},
+                            {lqt_weight_accel, "lqt_weight_accel", false}})
+    require(std::isfinite(v) && (zero ? v >= 0 : v > 0) && v <= 1e6,
+            std::string("controller.") + k + (zero ? ": must be in [0, 1e6]" : ": must be in (0, 1e6]"));
+  consensus.validate();
+  require(std::isfinite(tangent_min_speed_mps) && tangent_min_speed_mps > 0,
+          "controller.tangent_min_speed_mps: must be > 0");
+  require(std::isfinite(reference_timeout_s) && reference_timeout_s > 0,
+          "controller.reference_timeout_s: must be > 0");
+  require(std::isfinite(hover_timeout_s) && hover_timeout_s > reference_timeout_s && hover_timeout_s <= 60,
+          "controller.hover_timeout_s: must be > reference_timeout_s and <= 60");
+  require(std::isfinite(state_timeout_s) && state_timeout_s > 0 && state_timeout_s <= 60,
+          "controller.state_timeout_s: must be in (0, 60]");
+  require(std::isfinite(leader_timeout_s) && leader_timeout_s > reference_timeout_s && leader_timeout_s <= 60,
+          "controller.leader_timeout_s: must be > reference_timeout_s and <= 60");
+}
+
+void EstimatorParams::validate() const {
+  require(std::isfinite(accel_noise_mps2) && accel_noise_mps2 > 0 && accel_noise_mps2 <= 100,
+          "estimator.accel_noise_mps2: must be in (0, 100]");
+  require(std::isfinite(disturbance_rate_mps3) && disturbance_rate_mps3 > 0 && disturbance_rate_mps3 <= 100,
+          "estimator.disturbance_rate_mps3: must be in (0, 100]");
+  require(std::isfinite(disturbance_time_constant_s) && disturbance_time_constant_s > 0 &&
+              disturbance_time_constant_s <= 1000,
+          "estimator.disturbance_time_constant_s: must be in (0, 1000]");
+}
+
+std::int64_t Scenario::network_retention_steps() const {
+  const double oldest = std::max(controller.hover_timeout_s, controller.state_timeout_s);
+  return Network(network, control_dt_s).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
+}
+
+int Scenario::plant_substeps() const {
+  return static_cast<int>(std::lround(control_dt_s / plant_dt_s));
+}
+
+std::int64_t Scenario::steps() const {
+  return static_cast<std::int64_t>(std::floor(duration_s / control_dt_s + 1e-9));
+}
+
+int Scenario::leader_id() const {
+  for (const VehicleSpec& v : vehicles)
+    if (v.role == Role::Leader) return v.id;
+  throw std::invalid_argument("vehicles: no leader");
+}
+
+std::vector<int> Scenario::follower_ids() const {
+  std::vector<int> ids;
+  for (const VehicleSpec& v : vehicles)
+    if (v.role == Role::Follower) ids.push_back(v.id);
+  return ids;
+}
+
+bool Scenario::may_lead(int id) const { return spec(id).role == Role::Leader || controller.election; }
+
+bool Scenario::may_follow(int id) const {
+  return spec(id).role == Role::Follower || (controller.election && vehicles.size() > 1);
+}
+
+SafetyBounds Scenario::safety_bounds() const {
+  // One bound on every axis: the tilt limit's horizontal acceleration, or less where the
+  // thrust range (attitude.hpp clamps it to [0.1, 0.95] of its extremes) cannot climb or
+  // descend that hard at full tilt.
+  const double g = vehicle.gravity_mps2, tilt = controller.attitude.tilt_limit_rad, m = vehicle.mass_kg;
+  const double climb = 0.95 * vehicle.max_thrust_N() * std::cos(tilt) / m - g, descend = g - 0.1 * g;
+  SafetyBounds b;
+  b.accel_mps2 = std::max(0.0, std::min({g * std::tan(tilt), climb, descend}));
+  b.lag_s = controller.attitude.tilt_kd_per_s / controller.attitude.tilt_kp_per_s2;  // 2 zeta / omega_n
+  b.period_s = control_dt_s;
+  return b;
+}
+
+std::vector<int> Scenario::state_inputs(int id) const {
+  std::vector<int> out;
+  if (avoidance.enabled || safety.enabled || controller.election) {  // every vehicle watches every other one
+    for (const VehicleSpec& v : vehicles)
+      if (v.id != id) out.push_back(v.id);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  const ConsensusParams& c = controller.consensus;
+  if (spec(id).role != Role::Follower || c.gain == 0.0) return out;
+  const auto nb = c.neighbours.find(id);
+  for (int f : follower_ids()) {
+    if (f == id) continue;
+    if (c.all_to_all || (nb != c.neighbours.end() &&
+                         std::find(nb->second.begin(), nb->second.end(), f) != nb->second.end()))
+      out.push_back(f);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+const VehicleSpec& Scenario::spec(int id) const {
+  for (const VehicleSpec& v : vehicles)
+    if (v.id == id) return v;
+  throw std::out_of_range("no vehicle with id " + std::to_string(id));
+}
+
+FormationSchedule Scenario::schedule() const {
+  return FormationSchedule(patterns, initial_pattern, pattern_changes);
+}
+
+double Scenario::derived_turn_radius_m() const {
+  // The inner follower's turn radius R - c_max must stay positive with margin, and the
+  // outer follower's lateral acceleration v^2 (R + c_max) / R^2 must stay below a_max:
+  // R = max(2 c_max, c_max + v^2 / a_max), with a_max = accel_mps2 * 2 (the ramp limit
+  // is the along-track acceleration; turns use twice that).
+  double c_max = 0.0;
+  for (const Pattern& p : patterns)
+    for (const auto& [id, o] : p.offsets_m) c_max = std::max(c_max, std::hypot(o.x(), o.y()));
+  const double v = path.cruise_speed_mps, a = 2.0 * path.accel_mps2;
+  return std::max({2.0 * c_max, c_max + v * v / a, 1.0});
+}
+
+void Scenario::validate() const {
+  require(!name.empty(), "name: must not be empty");
+  require(std::isfinite(duration_s) && duration_s > 0, "duration_s: must be > 0");
+  require(std::isfinite(control_dt_s) && control_dt_s > 0 && control_dt_s <= 0.1,
+          "timing.control_dt_s: must be in (0, 0.1]");
+  require(std::isfinite(plant_dt_s) && plant_dt_s > 0 && plant_dt_s <= control_dt_s,
+          "timing.plant_dt_s: must be in (0, control_dt_s]");
+  require(std::abs(plant_substeps() * plant_dt_s - control_dt_s) < 1e-9 * control_dt_s,
+          "timing.plant_dt_s: must divide control_dt_s");
+  require(!vehicles.empty(), "vehicles: at least one vehicle required");
+  std::set<int> ids;
+  int leaders = 0;
+  for (const VehicleSpec& v : vehicles) {
+    require(v.id >= 0 && v.id < 1000, "vehicles: id " + std::to_string(v.id) + " outside [0, 999]");
+    require(ids.insert(v.id).second, "vehicles: id " + std::to_string(v.id) + " appears twice");
+    require(v.initial_position_m.allFinite() && std::isfinite(v.initial_yaw_rad),
+            "vehicles: id " + std::to_string(v.id) + " has a non-finite initial state");
+    leaders += v.role == Role::Leader;
+  }
+  require(leaders == 1, leaders == 0 ? "vehicles: the swarm has no leader"
+                                     : "vehicles: more than one leader");
+  const std::vector<int> followers = follower_ids();
+  require(!patterns.empty() || followers.empty(), "formation.patterns: required with followers");
+  for (const Pattern& p : patterns) {
+    for (int f : followers)
+      require(p.offsets_m.count(f) == 1, "formation.patterns." + p.name + ": no offset for follower " +
+                                             std::to_string(f));
+    for (const auto& [id, o] : p.offsets_m) {
+      require(ids.count(id) && spec(id).role == Role::Follower,
+              "formation.patterns." + p.name + ": " + std::to_string(id) + " is not a follower");
+      require(o.allFinite(), "formation.patterns." + p.name + ": offset of " + std::to_string(id) +
+                                 " is not finite");
+      require(o.norm() > 0.5, "formation.patterns." + p.name + ": follower " + std::to_string(id) +
+                                  " sits on the leader's slot");
+      for (const auto& [id2, o2] : p.offsets_m)
+        require(id2 <= id || (o - o2).norm() > 0.5,
+                "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
+                    std::to_string(id2) + " share a slot");
+    }
+    // The safety filter holds every pair beyond its radius: slots closer than that could
+    // never be flown (the leader's slot is the origin).
+    const double D = safety.radius_m + safety.buffer_m;
+    if (!safety.enabled) continue;
+    for (const auto& [id, o] : p.offsets_m) {
+      auto close = [&](const std::string& what, double d) {
+        std::ostringstream m;
+        m.precision(3);
+        m << "formation.patterns." << p.name << ": " << what << " are " << d << " m apart, inside the safety filter's "
+          << D << " m (safety.radius_m + safety.buffer_m), which would hold them apart: spread the pattern or lower "
+             "safety.radius_m";
+        return m.str();
+      };
+      require(o.norm() > D, close("follower " + std::to_string(id) + " and the leader", o.norm()));
+      for (const auto& [id2, o2] : p.offsets_m)
+        require(id2 <= id || (o - o2).norm() > D,
+                close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
+    }
+  }
+  try {
+    (void)schedule();  // unknown pattern names and unordered changes throw here
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("formation: ") + e.what());
+  }
+  require(std::isfinite(path.cruise_speed_mps) && path.cruise_speed_mps > 0,
+          "path.cruise_speed_mps: must be > 0");
+  require(std::isfinite(path.accel_mps2) && path.accel_mps2 > 0, "path.accel_mps2: must be > 0");
+  try {
+    (void)PathReference(path);
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    throw std::invalid_argument(m.rfind("path", 0) == 0 ? m : "path: " + m);
+  }
+  require(std::isfinite(altitude.accel_mps2) && altitude.accel_mps2 > 0, "altitude.accel_mps2: must be > 0");
+  for (const AltitudeSegment& s : altitude.segments)
+    require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),
+            "altitude.segments: a climb needs a finite target and a rate > 0, a hold hold_s >= 0");
+  // Times inside the flight.
+  const auto inside = [&](double t) { return std::isfinite(t) && t >= 0 && t < duration_s; };
+  // (path.start_s and altitude.start_s may lie beyond the end: the swarm then hovers.)
+  for (const PatternChange& c : pattern_changes)
+    require(inside(c.t_s), "formation.changes: t_s must be inside the flight, [0, duration_s)");
+  for (const ForceEvent& e : force_events) require(inside(e.t_s), "events: t_s must be inside the flight, [0, duration_s)");
+  for (const Partition& q : network.partitions)
+    require(inside(q.start_s), "network.partitions: start_s must be inside the flight, [0, duration_s)");
+  // The consensus graph names followers, and not a follower as its own neighbour.
+  for (const auto& [id, nbs] : controller.consensus.neighbours) {
+    const std::string key = "controller.consensus.graph." + std::to_string(id);
+    require(ids.count(id) && spec(id).role == Role::Follower, key + ": " + std::to_string(id) + " is not a follower");
+    for (int j : nbs) {
+      require(ids.count(j) && spec(j).role == Role::Follower, key + ": neighbour " + std::to_string(j) + " is not a follower");
+      require(j != id, key + ": a follower is not its own neighbour");
+    }
+  }
+  // Criteria that can both pass and fail.
+  require(criteria.max_vehicles_lost < static_cast<double>(vehicles.size()),
+          "criteria.max_vehicles_lost: must be fewer than the vehicles (losing every one cannot be judged)");
+  require(!criteria.max_settling_time_s || *criteria.max_settling_time_s <= duration_s,
+          "criteria.max_settling_time_s: must be at most duration_s");
+  for (const FaultEvent& f : faults) {
+    require(ids.count(f.vehicle), "faults: unknown vehicle " + std::to_string(f.vehicle));
+    require(std::isfinite(f.t_s) && f.t_s >= 0 && f.t_s <= duration_s, "faults: t_s must be in [0, duration_s]");
+  }
+  for (const ForceEvent& e : force_events) {
+    require(ids.count(e.vehicle), "events: force on unknown vehicle " + std::to_string(e.vehicle));
+    require(e.force_W_N.allFinite() && e.duration_s > 0, "events: force must be finite, duration > 0");
+  }
+  controller.validate();
+  avoidance.validate();
+  safety.validate();
+  vehicle.validate();
+  network.validate(control_dt_s);
+  for (size_t i = 0; i < network.links.size(); ++i)
+    for (const std::vector<int>* g : {&network.links[i].from, &network.links[i].to})
+      for (int id : *g)
+        require(ids.count(id), "network.links[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
+  for (size_t i = 0; i < network.partitions.size(); ++i)
+    for (const std::vector<int>* g : {&network.partitions[i].a, &network.partitions[i].b})
+      for (int id : *g)
+        require(ids.count(id), "network.partitions[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
+  atmosphere.validate();
+  sensors.validate(control_dt_s);
+  estimator.validate();
+  require(estimator.disturbance_time_constant_s >= control_dt_s,
+          "estimator.disturbance_time_constant_s: must be at least timing.control_dt_s");
+}
+
+}  // namespace skein

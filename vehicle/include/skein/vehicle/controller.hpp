@@ -1,0 +1,195 @@
+// The formation controller: the outer loops of one vehicle, in either role, as a const
+// description plus a state value and a scratch workspace (Drake's System / Context split,
+// TinyMPC's cache / workspace split).
+//
+//   FormationController   const, built once from the scenario, shareable by every vehicle:
+//                         the MPC and LQT gains, the path and altitude references, the
+//                         formation schedule, the collision avoider's parameters.
+//   ControllerState       a value: everything that carries from one control step to the
+//                         next (role, previous model states, MPC command, dodge, hover
+//                         point, avoidance latches, sequence numbers). Copy it to snapshot,
+//                         assign it to restore, set `role` to change role at a step boundary.
+//   ControllerWorkspace   scratch sized once (previews, MPC/LQT workspaces, the leader's
+//                         path memo); its contents never carry meaning across steps.
+//   ControllerOutput      what one step produces: the attitude command for the airframe,
+//                         the state message, and (leading) one reference per follower.
+//
+// Control step k (t = k dt), from the state x_k the caller gives (measured or estimated):
+//   both:      every link's latency is measured (link.hpp); other vehicles' states older
+//              than controller.state_timeout_s beyond their link's margin are set aside;
+//              collision avoidance against the inbox's states (avoidance.hpp), except pairs
+//              that both hold slots far enough apart: min |o_i - o_j| - |e_i| - |e_j| >= R_safe
+//              (o the scheduled offsets over the next horizon, 0 for the leader; e the last
+//              formation errors, both tracking) cannot be closer than R_safe while they hold
+//              them, and are not judged -> tilt offset
+//              and the dodge, a reference shift d with d'' = a_avoid while avoiding, else the
+//              critically damped return d'' = -w^2 d - 2 w d';
+//   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
+//              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
+//              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
+//   follower:  the leader's reference for this vehicle, aged by step index less the margin
+//              measured on its link (link.hpp): fresh ->
+//              tracking, older than reference_timeout_s -> extrapolating (its horizon flown
+//              forward), older than hover_timeout_s or none -> hover at the point where it
+//              began, and hover too while blind (avoidance on: a vehicle within twice the
+//              caution radius, not holding a distant slot, last heard more than
+//              avoidance.blind_after_s ago); + consensus shift (consensus.hpp) -> horizontal MPC + vertical LQT;
+//   both:      ff = -d_xy / g (the estimated disturbance), tilt = limit(tilt + du + ff) - ff,
+//              tilt_out = limit(tilt + ff + a_avoid / g); a_z = LQT - d_z; then the safety
+//              filter (safety.hpp) against every vehicle heard, u^ = ((g + a_z) tilt_out, a_z)
+//              -> u -> roll, pitch, a_z; what it changed is also the MPC's (no wind-up).
+// Leadership (leadership.hpp): before anything else, each step updates who leads from the
+// heartbeats heard; a follower that takes over starts leading at this step, with term + 1,
+// after assigning every other vehicle a slot (assignment.hpp); a leader that hears a
+// stronger one steps down. References of a lower term or another leader are ignored.
+// A role change (state.role) takes effect at the next step: a follower that starts leading
+// flies the scenario's path and altitude profile from the time it takes over (the path is a
+// function of time, so it continues from where the old leader was meant to be) and issues
+// references to every other follower of the pattern; its own slot stays empty.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skein/control/attitude.hpp"
+#include "skein/control/avoidance.hpp"
+#include "skein/vehicle/estimator.hpp"
+#include "skein/control/formation_reference.hpp"
+#include "skein/control/leadership.hpp"
+#include "skein/link/link_estimate.hpp"
+#include "skein/control/lqt.hpp"
+#include "skein/link/messages.hpp"
+#include "skein/control/mpc.hpp"
+#include "skein/control/path.hpp"
+#include "skein/control/safety.hpp"
+#include "skein/mission/scenario.hpp"
+#include "skein/plant/quadrotor.hpp"
+
+namespace skein {
+
+struct ControllerState {
+  int id = 0;
+  Role role = Role::Follower;
+  double yaw_hold_rad = 0.0;
+  bool have_prev = false;                    // xm_prev holds the previous step's model states
+  std::array<Eigen::Vector4d, 2> xm_prev{};  // horizontal model [p v tilt tilt'] per axis
+  Eigen::Vector2d tilt_cmd = Eigen::Vector2d::Zero();  // the MPC's own command (world tilt)
+  Eigen::Vector2d dodge_m = Eigen::Vector2d::Zero();   // reference shift from avoiding, m
+  Eigen::Vector2d dodge_mps = Eigen::Vector2d::Zero(); // and its rate, m/s
+  bool hovering = false;
+  Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
+  AvoidanceLatches avoidance;
+  SafetyMemory safety;
+  double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
+  std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
+  std::vector<int> heard_at;           // vehicle id -> its index in `heard` (-1: no such vehicle)
+  // What this vehicle measured of each link to it (link.hpp), by the index of `heard`: the
+  // vehicle's states, and the references it issued to this one.
+  std::vector<LinkEstimate> state_links, ref_links;
+  Leadership view;                   // who leads, in which term (leadership.hpp)
+  std::int64_t view_since_step = 0;  // the step at which `view` was adopted
+  bool leader_lost = false;          // the pre-vote of the last step (leadership.hpp)
+  std::vector<std::pair<int, int>> slots;  // leading after a takeover: vehicle -> whose slot it flies
+  int slot_version = 0;              // bumped when `slots` changes
+  int flown_slot = -1;               // following: the slot of the last reference
+  int rebase_slot = -1;              // leading after a takeover: the slot it keeps flying
+  Mode mode = Mode::Tracking;        // of the last step
+  bool has_slot = false;             // of the last step
+  double formation_error_m = 0.0;    // |p - p_des| of the last step (followers)
+  std::uint32_t state_sequence = 0;  // of the last state message
+  std::uint32_t ref_sequence = 0;    // of the last references
+  FormationRefMsg held_ref;          // following: the last reference given (flown when none comes)
+  bool has_held_ref = false;
+
+  /// A vehicle of the scenario before its first step.
+  static ControllerState initial(const Scenario& sc, int id);
+};
+
+enum class LeadershipEvent { None, TookOver, SteppedDown };
+
+struct ControllerOutput {
+  AttitudeCommand command;
+  LeadershipEvent event = LeadershipEvent::None;  // what this step changed
+  AvoidanceCommand avoidance;
+  SafetyOutcome safety;
+  VehicleStateMsg state;
+  std::vector<FormationRefMsg> references;  // leading: one per other follower, else empty
+  LeaderTrajectoryMsg trajectory;            // leading: what every reference is made from (valid while leading)
+};
+
+class FormationController;
+
+struct ControllerWorkspace {
+  using Preview = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows: position, velocity
+  explicit ControllerWorkspace(const FormationController& c);
+  Preview refs_x, refs_y, refs_z;  // (2 x Np) per axis: a follower's previews, a dodge's
+  Eigen::VectorXd xa, dU;
+  Eigen::MatrixXd Xa, dUa, Y;      // leader: both horizontal axes, one per column
+  Eigen::MatrixXd z_pred;
+  Lqt::Workspace lqt;
+  ReferenceWorkspace references;
+  LeaderTrajectory traj;           // leader: measured now, then MPC (x, y) and LQT (z)
+  std::vector<Eigen::Vector2d> tangents;
+  // Leader's path memo: step s in column s mod n and again in s mod n + n, so that any n
+  // consecutive steps are contiguous (n = Np + 1). ring_step says which step a slot holds.
+  Preview ring_x, ring_y, ring_z;
+  std::vector<Eigen::Vector2d> ring_t;
+  std::vector<std::int64_t> ring_step;
+  int ring_rebase = -1;            // the rebase slot the ring was filled for
+  int references_of = -1;          // the leader id output.references are laid out for
+  int references_version = -1;     // and its slot_version
+  std::vector<Heard> heard;        // election input, built from ControllerState::heard
+  std::vector<const VehicleStateMsg*> watched;  // the states the avoider judges this step
+  std::vector<SafetyNeighbour> neighbours;       // every vehicle heard, as the safety filter sees it
+  SafetySelf self;                               // and the vehicle itself
+  Inbox fresh;                     // the inbox without states older than state_timeout_s
+};
+
+class FormationController {
+ public:
+  explicit FormationController(const Scenario& sc);
+
+  const Scenario& scenario() const { return sc_; }
+  const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
+  const SafetyFilter& safety() const { return safety_; }
+  const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
+
+  /// Step k from what the vehicle believes of itself (estimator.hpp: the state, estimated
+  /// or true; the acceleration disturbance, compensated when
+  /// controller.disturbance_feedforward; the last fix's correction) and its inbox.
+  void step(std::int64_t k, const Estimate& own, const Inbox& inbox, ControllerState* state,
+            ControllerWorkspace* ws, ControllerOutput* out) const;
+
+ private:
+  using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
+  void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
+  /// A takeover: every other vehicle to a slot of the pattern by least total distance.
+  void assign_slots(std::int64_t k, ControllerState* st) const;
+  /// The margin this vehicle measured on the link from `from` (link.hpp): ages of its
+  /// samples are judged beyond it (0 without controller.delay_compensation).
+  double tolerance_s(const ControllerState& st, int from, TopicClass c) const;
+  void lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+            ControllerWorkspace* ws, ControllerOutput* out) const;
+  void follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d, const Inbox& inbox,
+              bool blind, ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// The filter's view of this step (ws->self, ws->neighbours) from the heard memory.
+  void observe_neighbours(std::int64_t k, const Estimate& own, ControllerState* st, ControllerWorkspace* ws) const;
+  /// MPC x, y and LQT z on the previews r(k+1..k+Np) of each axis, then the safety filter.
+  void track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
+             const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+             ControllerWorkspace* ws, ControllerOutput* out) const;
+
+  const Scenario& sc_;
+  IncrementalMpc horizontal_;
+  Lqt vertical_;
+  PathReference path_;
+  AltitudeProfile altitude_;
+  FormationSchedule schedule_;
+  CollisionAvoider avoider_;
+  SafetyFilter safety_;
+};
+
+}  // namespace skein

@@ -1,0 +1,577 @@
+#include "skein/vehicle/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "skein/control/assignment.hpp"
+
+namespace skein {
+namespace {
+
+MpcSettings mpc_settings(const ControllerParams& c) {
+  MpcSettings s;
+  s.horizon_steps = c.horizon_steps;
+  s.control_moves = c.control_moves;
+  s.block_steps = c.block_steps;
+  s.output_weights = Eigen::Vector2d(c.mpc_weight_position, c.mpc_weight_velocity);
+  s.move_weight = c.mpc_weight_move;
+  return s;
+}
+
+LqtSettings lqt_settings(const ControllerParams& c) {
+  LqtSettings s;
+  s.preview_steps = c.horizon_steps;
+  s.output_weights = Eigen::Vector2d(c.lqt_weight_altitude, c.lqt_weight_climb_rate);
+  s.input_weight = c.lqt_weight_accel;
+  return s;
+}
+
+/// Vehicle id's index in the heard memory (and its links), -1 when it is none of the scenario's.
+int heard_index(const ControllerState& st, int id) {
+  const auto i = static_cast<size_t>(id);
+  return id >= 0 && i < st.heard_at.size() ? st.heard_at[i] : -1;
+}
+
+Eigen::MatrixXd position_velocity_output() {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(2, 4);
+  C(0, 0) = 1.0;
+  C(1, 1) = 1.0;
+  return C;
+}
+
+}  // namespace
+
+ControllerState ControllerState::initial(const Scenario& sc, int id) {
+  ControllerState s;
+  s.id = id;
+  s.role = sc.spec(id).role;
+  s.yaw_hold_rad = sc.spec(id).initial_yaw_rad;
+  s.avoidance.reserve(sc.vehicles.size());
+  for (const VehicleSpec& v : sc.vehicles) {
+    VehicleStateMsg m;
+    m.vehicle_id = v.id;
+    m.role = v.role;
+    m.p_W = m.truth_p_W = v.initial_position_m;
+    m.term = 1;
+    if (static_cast<size_t>(v.id) >= s.heard_at.size()) s.heard_at.resize(static_cast<size_t>(v.id) + 1, -1);
+    s.heard_at[static_cast<size_t>(v.id)] = static_cast<int>(s.heard.size());
+    s.heard.push_back(m);
+  }
+  s.state_links.resize(s.heard.size());
+  s.ref_links.resize(s.heard.size());
+  s.view = Leadership{sc.leader_id(), 1};
+  return s;
+}
+
+ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
+  const Scenario& sc = c.scenario();
+  const int Np = sc.controller.horizon_steps;
+  refs_x.resize(2, Np);
+  refs_y.resize(2, Np);
+  refs_z.resize(2, Np);
+  xa.resize(c.horizontal().augmented_states());
+  dU.resize(sc.controller.control_moves);
+  // Every vehicle can take the lead: the leader's buffers are sized for all of them.
+  traj.resize(Np + 1);
+  tangents.resize(static_cast<size_t>(Np + 1));
+  Xa.resize(c.horizontal().augmented_states(), 2);
+  dUa.resize(sc.controller.control_moves, 2);
+  Y.resize(static_cast<Eigen::Index>(Np) * c.horizontal().outputs(), 2);
+  z_pred.resize(2, Np);
+  lqt.v.resize(2, Np);
+  const Eigen::Index n = Np + 1;
+  ring_x.resize(2, 2 * n);
+  ring_y.resize(2, 2 * n);
+  ring_z.resize(2, 2 * n);
+  ring_t.resize(static_cast<size_t>(2 * n));
+  ring_step.assign(static_cast<size_t>(n), -1);
+  references.psi_dot.reserve(static_cast<size_t>(n));
+  references.slots.reserve(sc.vehicles.size());
+  references.offsets.reserve(sc.vehicles.size());
+  watched.reserve(sc.vehicles.size());
+  neighbours.reserve(sc.vehicles.size());
+  heard.reserve(sc.vehicles.size() + 1);
+  fresh.states.reserve(sc.vehicles.size());
+}
+
+FormationController::FormationController(const Scenario& sc)
+    : sc_(sc),
+      horizontal_(plant::discretize_zoh(inner_loop_model(sc.vehicle, sc.controller.attitude), sc.control_dt_s),
+                  position_velocity_output(), mpc_settings(sc.controller)),
+      vertical_(plant::discretize_zoh(vertical_model(sc.vehicle), sc.control_dt_s), Eigen::MatrixXd::Identity(2, 2),
+                lqt_settings(sc.controller)),
+      path_(sc.path),
+      altitude_(sc.altitude),
+      schedule_(sc.schedule()),
+      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)),
+      safety_(sc.safety, sc.safety_bounds()) {}
+
+void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
+                               ControllerWorkspace* ws, ControllerOutput* out) const {
+  const plant::QuadrotorState& x = own.x;
+  // What the links deliver, measured before anything is judged by age.
+  for (const VehicleStateMsg* o : received.states)
+    if (const int i = heard_index(*st, o->vehicle_id); i >= 0)
+      st->state_links[static_cast<size_t>(i)].observe(o->step, k, sc_.control_dt_s);
+  if (const FormationRefMsg* r = received.reference)
+    if (const int i = heard_index(*st, r->leader_id); i >= 0)
+      st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, sc_.control_dt_s);
+  // The last reference given is held: a follower whose view has moved to a new leader
+  // flies it until that leader's first one comes (transports read only the view leader's
+  // link), as it would fly it on through a loss.
+  if (const FormationRefMsg* r = received.reference)
+    if (!st->has_held_ref || r->issue_step != st->held_ref.issue_step || r->leader_id != st->held_ref.leader_id) {
+      st->held_ref = *r;  // same horizon length every time: no allocation after the first
+      st->has_held_ref = true;
+    }
+  Inbox& inbox = ws->fresh;
+  inbox.reference = received.reference ? received.reference : st->has_held_ref ? &st->held_ref : nullptr;
+  inbox.states.clear();
+  for (const VehicleStateMsg* o : received.states)
+    if (static_cast<double>(k - o->step) * sc_.control_dt_s <=
+        sc_.controller.state_timeout_s + tolerance_s(*st, o->vehicle_id, TopicClass::States) + 1e-9)
+      inbox.states.push_back(o);
+  // The incremental MPC differences successive states: a fix's correction moves the
+  // remembered previous state with it (estimator.hpp).
+  for (int a = 0; a < 2; ++a) {
+    st->xm_prev[a](0) += own.correction_p_W(a);
+    st->xm_prev[a](1) += own.correction_v_W(a);
+  }
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  out->avoidance = AvoidanceCommand{};
+  // What was last heard of every vehicle is remembered, from its start position on.
+  for (const VehicleStateMsg* o : received.states) {
+    const auto id = static_cast<size_t>(o->vehicle_id);
+    if (id >= st->heard_at.size() || st->heard_at[id] < 0) continue;  // not a vehicle of the scenario
+    VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
+    if (o->step >= h.step) h = *o;
+  }
+  out->event = LeadershipEvent::None;
+  if (sc_.controller.election) {
+    ws->heard.clear();
+    for (const VehicleStateMsg& h : st->heard)
+      if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost});
+    if (const FormationRefMsg* r = received.reference)  // a reference is the leader's heartbeat too
+      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step, false});
+    // The leader's heartbeats come on both of its links: the wider margin.
+    const double tol = std::max(tolerance_s(*st, st->view.leader, TopicClass::States),
+                                tolerance_s(*st, st->view.leader, TopicClass::References));
+    const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
+    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(sc_.vehicles.size()));
+    if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
+    st->view = e.view;
+    st->leader_lost = e.leader_lost;
+    if (e.took_over) {
+      // Re-based on itself: the new leader keeps flying its slot along the path, and the
+      // formation keeps its shape around the old leader's place (docs/faults.md).
+      st->role = Role::Leader;
+      st->rebase_slot = st->flown_slot;
+      assign_slots(k, st);
+      out->event = LeadershipEvent::TookOver;
+    } else if (e.stepped_down) {
+      st->role = Role::Follower;
+      st->hovering = false;
+      out->event = LeadershipEvent::SteppedDown;
+    }
+  }
+  bool blind = false;
+  if (sc_.avoidance.enabled) {
+    ws->watched.clear();
+    const bool leading = st->role == Role::Leader;
+    const bool holding = leading || st->has_slot;
+    const double e_i = leading ? 0.0 : st->formation_error_m;
+    const double horizon = sc_.controller.horizon_steps * sc_.control_dt_s;
+    auto slot = [&](int id, Role role, double when) {
+      return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : schedule_.offset(id, when);
+    };
+    const bool fixed = schedule_.fixed_over(t, t + horizon);
+    auto exempt = [&](const VehicleStateMsg& o) {
+      if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
+      // The slots' closest distance over the controller's horizon (a pattern change
+      // moves them), sampled at a tenth of the horizon; one sample when none is due.
+      double gap = std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
+        const double when = t + horizon * i / 10.0;
+        gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
+      }
+      return gap - e_i - o.formation_error_m.norm() >= sc_.avoidance.safe_radius_m;
+    };
+    for (const VehicleStateMsg* o : inbox.states)
+      if (!exempt(*o)) ws->watched.push_back(o);
+    // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
+    // be predicted (a follower then stops where it is: docs/network.md).
+    for (const VehicleStateMsg& h : st->heard)
+      if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * sc_.control_dt_s > sc_.avoidance.blind_after_s &&
+          (h.p_W - x.p_W).norm() < 2.0 * sc_.avoidance.caution_radius_m && !exempt(h))
+        blind = true;
+    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, sc_.control_dt_s, &st->avoidance,
+                                   sc_.controller.delay_compensation);
+    // The dodge: the avoidance acceleration integrated into a reference shift while
+    // avoiding, then returned to zero by a critically damped second-order law.
+    const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
+    st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
+                                                 : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
+                     dt;
+    st->dodge_m += st->dodge_mps * dt;
+  }
+  const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
+  if (sc_.safety.enabled) observe_neighbours(k, own, st, ws);
+  VehicleStateMsg& msg = out->state;
+  if (st->role == Role::Leader) {
+    lead(k, x, d, st, ws, out);
+  } else {
+    out->references.clear();
+    follow(k, x, d, inbox, blind, st, ws, out);
+  }
+  // The vehicle publishes what it knows of itself: the state it was given.
+  const AttitudeCommand& cmd = out->command;
+  const plant::Euler e = plant::euler_from_quaternion(x.q_WB);
+  msg.vehicle_id = st->id;
+  msg.role = st->role;
+  msg.term = st->view.term;
+  msg.leader_lost = st->leader_lost;
+  const int leader_at = heard_index(*st, st->view.leader);  // what it measured, compensating or not
+  msg.link_latency_s = st->role == Role::Leader || leader_at < 0
+                           ? 0.0
+                           : st->ref_links[static_cast<size_t>(leader_at)].tolerance_s();
+  msg.step = k;
+  msg.t_s = t;
+  msg.sequence = ++st->state_sequence;
+  msg.p_W = x.p_W;
+  msg.v_W = x.v_W;
+  msg.euler_rad = Eigen::Vector3d(e.roll_rad, e.pitch_rad, e.yaw_rad);
+  msg.w_B = x.w_B;
+  msg.thrust_N = collective_thrust(x, cmd.accel_z_mps2, sc_.vehicle);
+  msg.attitude_cmd_rad = Eigen::Vector3d(cmd.attitude.roll_rad, cmd.attitude.pitch_rad, cmd.attitude.yaw_rad);
+  msg.accel_z_cmd_mps2 = cmd.accel_z_mps2;
+  msg.avoiding_id = out->avoidance.against;
+  msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
+  msg.safety = sc_.safety.enabled ? out->safety.state : SafetyState::Off;
+  msg.safety_accel_mps2 = out->safety.change_mps2;
+  msg.safety_stalest_s = out->safety.stalest_s;
+  st->mode = msg.mode;
+  st->has_slot = msg.has_slot;
+  st->formation_error_m = msg.formation_error_m.norm();
+}
+
+void FormationController::assign_slots(std::int64_t k, ControllerState* st) const {
+  // Rows: every other vehicle at its last heard position; columns: the pattern's slots but
+  // the new leader's own, and the origin (the old leader's place: the scenario leader's
+  // id, whose offset is zero), around where the old leader is meant to be now.
+  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  const PathSample p = path_.at(t);
+  const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), altitude_.at(t).z_m);
+  std::vector<int> slots;
+  for (int f : sc_.follower_ids())
+    if (f != st->rebase_slot) slots.push_back(f);
+  slots.push_back(sc_.leader_id());
+  std::vector<int> rows;
+  for (const VehicleStateMsg& h : st->heard)
+    if (h.vehicle_id != st->id) rows.push_back(h.vehicle_id);
+  if (rows.size() > slots.size()) rows.resize(slots.size());
+  Eigen::MatrixXd cost(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(slots.size()));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const Eigen::Vector3d& at = std::find_if(st->heard.begin(), st->heard.end(), [&](const VehicleStateMsg& h) {
+                                  return h.vehicle_id == rows[r];
+                                })->p_W;
+    for (size_t c = 0; c < slots.size(); ++c)
+      cost(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          (at - formation_point(L, p.tangent_W, schedule_.offset(slots[c], t))).norm();
+  }
+  const std::vector<int> col = min_cost_assignment(cost);
+  st->slots.clear();
+  for (size_t r = 0; r < rows.size(); ++r) st->slots.emplace_back(rows[r], slots[static_cast<size_t>(col[r])]);
+  ++st->slot_version;
+}
+
+namespace {
+/// The world acceleration of a thrust along the tilt (tau_x, tau_y, 1) that climbs at a_z
+/// (attitude.hpp: a_xy = (g + a_z) tau).
+Eigen::Vector3d thrust_accel(const Eigen::Vector2d& tilt, double a_z, double g) {
+  return Eigen::Vector3d((g + a_z) * tilt.x(), (g + a_z) * tilt.y(), a_z);
+}
+}  // namespace
+
+void FormationController::observe_neighbours(std::int64_t k, const Estimate& own, ControllerState* st,
+                                             ControllerWorkspace* ws) const {
+  const double g = sc_.vehicle.gravity_mps2, dt = sc_.control_dt_s;
+  const Eigen::Vector3d drag = sc_.vehicle.linear_drag_kgps / sc_.vehicle.mass_kg;
+  auto priority = [](int id, Role r) { return r == Role::Leader ? -1 : id; };
+  const plant::QuadrotorState& x = own.x;
+  SafetySelf& self = ws->self;
+  self.id = st->id;
+  self.priority = priority(st->id, st->role);
+  self.p_W = x.p_W;
+  self.v_W = x.v_W;
+  // What it flies: the thrust of its present tilt and last vertical command, the drag, and
+  // the estimated disturbance (which the other vehicles nearby are taken to share).
+  self.offset_W = own.accel_disturbance_W - drag.cwiseProduct(x.v_W);
+  self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
+  ws->neighbours.clear();
+  for (const VehicleStateMsg& h : st->heard) {
+    if (h.vehicle_id == st->id) continue;
+    const double age_s = static_cast<double>(k - h.step) * dt;
+    SafetyNeighbour n;
+    n.id = h.vehicle_id;
+    n.priority = priority(h.vehicle_id, h.role);
+    n.p_W = h.p_W;
+    n.v_W = h.v_W;
+    const plant::Euler e{h.euler_rad(0), h.euler_rad(1), h.euler_rad(2)};
+    n.a_W = thrust_accel(world_tilt(plant::quaternion_from_euler(e)), h.accel_z_cmd_mps2, g) + own.accel_disturbance_W -
+            drag.cwiseProduct(h.v_W);
+    n.age_s = age_s;
+    // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
+    n.cooperative = h.safety != SafetyState::Off &&
+                    age_s <= sc_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
+    ws->neighbours.push_back(n);
+  }
+}
+
+double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {
+  const int i = heard_index(st, from);
+  if (!sc_.controller.delay_compensation || i < 0) return 0.0;
+  return (c == TopicClass::States ? st.state_links : st.ref_links)[static_cast<size_t>(i)].tolerance_s();
+}
+
+void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const {
+  const std::int64_t n = static_cast<std::int64_t>(ws->ring_step.size());
+  if (ws->ring_rebase != rebase_slot) {  // a new leader re-based on its slot: recompute
+    std::fill(ws->ring_step.begin(), ws->ring_step.end(), -1);
+    ws->ring_rebase = rebase_slot;
+  }
+  const double dt = sc_.control_dt_s;
+  for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
+    if (ws->ring_step[static_cast<size_t>(i)] == s) continue;
+    const double t = static_cast<double>(s) * dt;
+    const PathSample p = path_.at(t);
+    const AltitudeSample a = altitude_.at(t);
+    Eigen::Vector3d pos(p.p_W.x(), p.p_W.y(), a.z_m), vel(p.v_W.x(), p.v_W.y(), a.vz_mps);
+    if (rebase_slot >= 0) {
+      // Re-based on the new leader's slot: the path point plus that slot, rotated with the
+      // path's heading (whose rate gives the slot's own velocity).
+      const Eigen::Vector3d o = schedule_.offset(rebase_slot, t);
+      const Eigen::Vector3d rel = formation_point(Eigen::Vector3d::Zero(), p.tangent_W, o);
+      const Eigen::Vector2d ta = path_.at(t - dt).tangent_W, tb = path_.at(t + dt).tangent_W;
+      const double psi_dot = std::atan2(ta.x() * tb.y() - ta.y() * tb.x(), ta.dot(tb)) / (2.0 * dt);
+      pos += rel;
+      vel += Eigen::Vector3d(-psi_dot * rel.y(), psi_dot * rel.x(), 0.0);
+    }
+    for (const std::int64_t c : {i, i + n}) {
+      ws->ring_x.col(c) = Eigen::Vector2d(pos.x(), vel.x());
+      ws->ring_y.col(c) = Eigen::Vector2d(pos.y(), vel.y());
+      ws->ring_z.col(c) = Eigen::Vector2d(pos.z(), vel.z());
+      ws->ring_t[static_cast<size_t>(c)] = p.tangent_W;
+    }
+    ws->ring_step[static_cast<size_t>(i)] = s;
+  }
+}
+
+void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
+                               ControllerState* st,
+                               ControllerWorkspace* ws, ControllerOutput* out) const {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s, t = static_cast<double>(k) * dt;
+  if (ws->references_of != st->id || ws->references_version != st->slot_version) {
+    // Laid out once per leader and slot assignment (allocates only then): the scenario's
+    // followers in their own slots, or after a takeover every other vehicle in its slot.
+    out->references.clear();
+    auto add = [&](int f, int slot) {
+      FormationRefMsg r;
+      r.follower_id = f;
+      r.leader_id = st->id;
+      r.slot_id = slot;
+      r.dt_s = dt;
+      out->references.push_back(r);
+    };
+    if (st->slots.empty()) {
+      for (int f : sc_.follower_ids())
+        if (f != st->id) add(f, f);
+    } else {
+      for (const auto& [f, slot] : st->slots) add(f, slot);
+    }
+    ws->references_of = st->id;
+    ws->references_version = st->slot_version;
+  }
+  fill_ring(k, st->rebase_slot, ws);
+  const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
+  out->state.mode = Mode::Tracking;
+  out->state.formation_error_m.setZero();
+  out->state.has_slot = true;
+  out->state.slot_id = st->rebase_slot;  // the judge re-bases the pattern on it
+  track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
+        PreviewView(ws->ring_z.col(o + 1).data(), 2, Np), true, x, d, st, ws, out);
+
+  // Leader's trajectory over the horizon -> every follower's desired trajectory.
+  LeaderTrajectory& traj = ws->traj;
+  traj.set(0, x.p_W, x.v_W);
+  for (int j = 0; j <= Np; ++j)
+    ws->tangents[static_cast<size_t>(j)] =
+        sc_.controller.heading_from_velocity
+            ? formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
+                                sc_.controller.tangent_min_speed_mps)
+            : ws->ring_t[static_cast<size_t>(o + j)];
+  generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references, st->rebase_slot);
+  ++st->ref_sequence;
+  for (FormationRefMsg& r : out->references) {
+    r.term = st->view.term;
+    r.issue_step = k;
+    r.issue_t_s = t;
+    r.sequence = st->ref_sequence;
+  }
+  // The same inputs, once, for the trajectory mode (reference_from makes the same values).
+  LeaderTrajectoryMsg& m = out->trajectory;
+  m.leader_id = st->id;
+  m.issue_step = k;
+  m.issue_t_s = t;
+  m.dt_s = dt;
+  m.sequence = st->ref_sequence;
+  m.term = st->view.term;
+  m.rebase_slot = st->rebase_slot;
+  m.p_W.resize(static_cast<size_t>(Np + 1));
+  m.v_W.resize(static_cast<size_t>(Np + 1));
+  for (int j = 0; j <= Np; ++j) {
+    m.p_W[static_cast<size_t>(j)] = Eigen::Vector3d(traj.x(0, j), traj.y(0, j), traj.z(0, j));
+    m.v_W[static_cast<size_t>(j)] = Eigen::Vector3d(traj.x(1, j), traj.y(1, j), traj.z(1, j));
+  }
+  m.tangent_W = ws->tangents;  // same size every step: no allocation after the first
+  m.slots = st->slots;
+}
+
+void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
+                                 const Inbox& inbox, bool blind,
+                                 ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
+  const int Np = sc_.controller.horizon_steps;
+  const double dt = sc_.control_dt_s;
+  const FormationRefMsg* ref = inbox.reference;
+  // A reference of a superseded leader (leadership.hpp) is the last horizon to hold on
+  // until the new leader's first one arrives; one issued after the change is a stale
+  // leader's and is never flown.
+  if (ref && (ref->term < st->view.term || (ref->term == st->view.term && ref->leader_id != st->view.leader)) &&
+      ref->issue_step >= st->view_since_step)
+    ref = nullptr;
+  out->state.slot_id = ref ? ref->slot_id : -1;
+  if (ref) st->flown_slot = ref->slot_id >= 0 ? ref->slot_id : st->id;
+  // Ages are judged beyond the margin measured on the link.
+  const double age_s =
+      ref ? static_cast<double>(k - ref->issue_step) * dt - tolerance_s(*st, ref->leader_id, TopicClass::References)
+          : 1e300;
+  Mode mode = Mode::Tracking;
+  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s || blind) {
+    mode = Mode::Hover;
+  } else if (age_s > sc_.controller.reference_timeout_s + 1e-9) {
+    mode = Mode::Extrapolating;
+  }
+  out->state.consensus_m.setZero();
+  if (mode == Mode::Hover) {
+    if (!st->hovering) st->hover_point_W = x.p_W;
+    st->hovering = true;
+    const Eigen::Vector3d& h = st->hover_point_W;
+    for (int m = 0; m < Np; ++m) {
+      ws->refs_x.col(m) << h.x(), 0.0;
+      ws->refs_y.col(m) << h.y(), 0.0;
+      ws->refs_z.col(m) << h.z(), 0.0;
+    }
+    // Still measured against the slot when there is a reference (neighbours rely on it).
+    out->state.has_slot = ref && !ref->p_W.empty();
+    out->state.formation_error_m.setZero();
+    if (out->state.has_slot) {
+      Eigen::Vector3d p, v;
+      ref->sample(k, &p, &v);
+      out->state.formation_error_m = x.p_W - p;
+    }
+  } else {
+    st->hovering = false;
+    out->state.has_slot = true;
+    Eigen::Vector3d p, v;
+    ref->sample(k, &p, &v);
+    const Eigen::Vector3d e = x.p_W - p;
+    out->state.formation_error_m = e;
+    const double scale = out->avoidance.threats > 0 ? sc_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
+    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, sc_.controller.consensus);
+    out->state.consensus_m = c;
+    for (int m = 0; m < Np; ++m) {
+      ref->sample(k + m + 1, &p, &v);
+      ws->refs_x.col(m) << p.x() + c.x(), v.x();
+      ws->refs_y.col(m) << p.y() + c.y(), v.y();
+      ws->refs_z.col(m) << p.z(), v.z();
+    }
+  }
+  out->state.mode = mode;
+  track(PreviewView(ws->refs_x.data(), 2, Np), PreviewView(ws->refs_y.data(), 2, Np),
+        PreviewView(ws->refs_z.data(), 2, Np), false, x, d, st, ws, out);
+}
+
+void FormationController::track(const PreviewView& rx, const PreviewView& ry, const PreviewView& rz, bool predict,
+                                const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
+                                ControllerWorkspace* ws, ControllerOutput* out) const {
+  const WorldTilt wt = world_tilt(x);
+  Eigen::Vector2d tilt = st->tilt_cmd;
+  const double* R[2] = {rx.data(), ry.data()};  // each axis's preview, stacked y(k+1..k+Np)
+  if (!st->dodge_m.isZero() || !st->dodge_mps.isZero()) {
+    // The reference moves with the dodge, so the MPC tracks the avoidance instead of
+    // fighting it (docs/avoidance.md); previewed at constant rate.
+    ws->refs_x = rx;  // the leader's previews are its ring's; a follower's are these already
+    ws->refs_y = ry;
+    for (Eigen::Index m = 0; m < ws->refs_x.cols(); ++m) {
+      const Eigen::Vector2d shift = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * sc_.control_dt_s);
+      ws->refs_x.col(m) += Eigen::Vector2d(shift.x(), st->dodge_mps.x());
+      ws->refs_y.col(m) += Eigen::Vector2d(shift.y(), st->dodge_mps.y());
+    }
+    R[0] = ws->refs_x.data();
+    R[1] = ws->refs_y.data();
+  }
+  for (int a = 0; a < 2; ++a) {
+    const Eigen::Vector4d xm(x.p_W(a), x.v_W(a), wt.tilt(a), wt.rate_per_s(a));
+    if (!st->have_prev) st->xm_prev[a] = xm;
+    horizontal_.augment(xm, st->xm_prev[a], &ws->xa);
+    st->xm_prev[a] = xm;
+    const Eigen::Map<const Eigen::VectorXd> rs(R[a], rx.size());
+    if (predict) {
+      horizontal_.moves(ws->xa, rs, &ws->dU);
+      ws->Xa.col(a) = ws->xa;
+      ws->dUa.col(a) = ws->dU;
+    } else {
+      horizontal_.first_move(ws->xa, rs, &ws->dU);
+    }
+    tilt(a) += ws->dU(0);
+  }
+  LeaderTrajectory& traj = ws->traj;
+  if (predict) {
+    horizontal_.predict(ws->Xa, ws->dUa, &ws->Y);  // both axes at once
+    Eigen::Map<Eigen::VectorXd>(traj.x.col(1).data(), ws->Y.rows()) = ws->Y.col(0);  // the same layout, stacked
+    Eigen::Map<Eigen::VectorXd>(traj.y.col(1).data(), ws->Y.rows()) = ws->Y.col(1);
+  }
+  st->have_prev = true;
+  // The disturbance's feedforward tilt (a_xy = g tau) joins the MPC's command inside the
+  // tilt limit; the MPC's own command is what remains of the limited sum (no wind-up).
+  const double g = sc_.vehicle.gravity_mps2, limit = sc_.controller.attitude.tilt_limit_rad;
+  const Eigen::Vector2d ff = -d.head<2>() / g;
+  st->tilt_cmd = limit_tilt(tilt + ff, limit) - ff;
+
+  const Eigen::Vector2d xz(x.p_W.z(), x.v_W.z());
+  AttitudeCommand& cmd = out->command;
+  cmd.accel_z_mps2 = vertical_.control(xz, rz, &ws->lqt, predict ? &ws->z_pred : nullptr) - d.z();
+  if (predict) traj.z.rightCols(ws->z_pred.cols()) = ws->z_pred;
+  // Avoidance enters the pitch/roll module as a tilt offset (a_xy = g tau), the sum within
+  // the tilt limit; the MPC keeps its own command sequence in tilt_cmd.
+  const AvoidanceCommand& av = out->avoidance;
+  Eigen::Vector2d tilt_out =
+      av.threats > 0 ? limit_tilt(st->tilt_cmd + ff + av.accel_mps2 / g, limit) : Eigen::Vector2d(st->tilt_cmd + ff);
+  out->safety = SafetyOutcome{};
+  if (sc_.safety.enabled) {
+    const Eigen::Vector3d u_hat = thrust_accel(tilt_out, cmd.accel_z_mps2, g);
+    out->safety = safety_.filter(ws->self, u_hat, ws->neighbours, &st->safety);
+    if (out->safety.state != SafetyState::Idle) {
+      const Eigen::Vector3d& u = out->safety.accel_mps2;
+      cmd.accel_z_mps2 = u.z();
+      const Eigen::Vector2d tilt_safe = limit_tilt(u.head<2>() / std::max(g + u.z(), 0.1 * g), limit);
+      st->tilt_cmd += tilt_safe - tilt_out;  // the MPC continues from what is flown
+      tilt_out = tilt_safe;
+    }
+  }
+  st->accel_z_cmd_mps2 = cmd.accel_z_mps2;
+  cmd.attitude = tilt_to_attitude(tilt_out, st->yaw_hold_rad);
+}
+
+}  // namespace skein
