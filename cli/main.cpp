@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skein/config/loader.hpp"
-#include "skein/config/schema.hpp"
+#include "skein/mission/keys.hpp"
 #include "launch.hpp"
 #include "sweep.hpp"
 #include "keys.hpp"
@@ -218,7 +218,7 @@ int main(int argc, char** argv) {
                         : skein::cli::make_keys(keys_dir, scenario, keys_days, force);
     if (*validate) return cmd_validate(files);
     if (*schema) {
-      std::cout << skein::config::schema_markdown();
+      std::cout << skein::schema_markdown();
       return 0;
     }
     if (*sim) return cmd_sim(scenario, out, quiet, plot, force, sp::provenance("skein sim", argc, argv));

@@ -1,2 +1,2 @@
 # Scenario files: the YAML loader (the only reader of scenario files) and the key schema.
-skein_library(skein_config SOURCES src/loader.cpp src/schema.cpp DEPS skein_mission skein_process yaml-cpp)
+skein_library(skein_config SOURCES src/loader.cpp DEPS skein_mission skein_process yaml-cpp)

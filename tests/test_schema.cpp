@@ -11,7 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "skein/config/loader.hpp"
-#include "skein/config/schema.hpp"
+#include "skein/mission/keys.hpp"
 
 using namespace skein;
 
@@ -78,10 +78,10 @@ std::string error_of(const std::string& yaml) {
 
 TEST(Schema, EachKeysBoundsPassAndJustOutsideIsRefusedWithItsRange) {
   int checked = 0;
-  for (const config::KeySpec& k : config::scenario_schema()) {
-    if (!(k.type == config::KeyType::Number || k.type == config::KeyType::Integer)) continue;
+  for (const KeySpec& k : scenario_schema()) {
+    if (!(k.type == KeyType::Number || k.type == KeyType::Integer)) continue;
     if (k.key.find('[') != std::string::npos || k.key.find('*') != std::string::npos) continue;
-    const bool integer = k.type == config::KeyType::Integer;
+    const bool integer = k.type == KeyType::Integer;
     const double step_lo = integer ? 1.0 : std::max(1e-9, 1e-6 * std::abs(k.lo));
     const double step_hi = integer ? 1.0 : std::max(1e-9, 1e-6 * std::abs(k.hi));
     const double in_lo = k.lo_open ? k.lo + step_lo : k.lo, out_lo = k.lo_open ? k.lo : k.lo - step_lo;
@@ -103,19 +103,63 @@ TEST(Schema, EachKeysBoundsPassAndJustOutsideIsRefusedWithItsRange) {
   EXPECT_GE(checked, 90);
 }
 
+// The table's range lies inside each algorithm's own domain: a key at either end of its
+// range (one key changed from a valid scenario) is never refused by a rule about that key
+// alone. A rule across keys (it names another key: hover_timeout_s > reference_timeout_s)
+// may still refuse it.
+TEST(Schema, EveryKeysRangeIsInsideWhatItsAlgorithmAccepts) {
+  std::vector<std::string> names;
+  for (const KeySpec& k : scenario_schema()) names.push_back(k.name());
+  int checked = 0;
+  for (const KeySpec& k : scenario_schema()) {
+    if (!k.field || !(k.type == KeyType::Number || k.type == KeyType::Integer)) continue;
+    const bool integer = k.type == KeyType::Integer;
+    const double in_lo = k.lo_open ? k.lo + (integer ? 1.0 : std::max(1e-9, 1e-6 * std::abs(k.lo))) : k.lo;
+    const double in_hi = k.hi_open ? k.hi - (integer ? 1.0 : std::max(1e-9, 1e-6 * std::abs(k.hi))) : k.hi;
+    for (double v : {in_lo, in_hi}) {
+      const std::string e = error_of(with(k.key, text(v)));
+      const auto at = e.find(k.key + ": ");
+      if (at == std::string::npos) continue;
+      const std::string rule = e.substr(at + k.key.size() + 2);
+      bool across = false;
+      for (const std::string& n : names) across |= n != k.name() && n.size() > 3 && rule.find(n) != std::string::npos;
+      EXPECT_TRUE(across) << k.key << " = " << text(v) << " is inside " << k.range_text() << " but refused: " << e;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 90);
+}
+
+// A scenario made in code is held to the same ranges as a file (Scenario::validate).
+TEST(Schema, ACodeMadeScenarioOutsideAKeysRangeIsRefusedNamingTheKey) {
+  Scenario sc = config::parse_scenario(kBase, "s.yaml");
+  sc.controller.horizon_steps = 1000;
+  try {
+    sc.validate();
+    FAIL() << "horizon_steps 1000 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "controller.horizon_steps: value 1000 outside [5, 500] (an integer)");
+  }
+  sc = config::parse_scenario(kBase, "s.yaml");
+  sc.avoidance.tie_angle_rad = 46.0 * M_PI / 180.0;
+  EXPECT_THROW(sc.validate(), std::invalid_argument);
+  sc.avoidance.tie_angle_rad = 45.0 * M_PI / 180.0;  // the bound itself, written in degrees
+  EXPECT_NO_THROW(sc.validate());
+}
+
 TEST(Schema, TheDocsTableIsTheGeneratedOne) {
   std::ifstream in(std::string(SKEIN_SOURCE_DIR) + "/docs/scenario-schema.md");
   std::stringstream ss;
   ss << in.rdbuf();
-  EXPECT_NE(ss.str().find(config::schema_markdown()), std::string::npos)
+  EXPECT_NE(ss.str().find(schema_markdown()), std::string::npos)
       << "docs/scenario-schema.md is out of date: regenerate its table with `skein schema`";
 }
 
 TEST(Schema, KeysInsideListsAndNamedOnesAreFound) {
-  EXPECT_EQ(config::schema_key("vehicles[12].position_m"), "vehicles[].position_m");
-  EXPECT_EQ(config::schema_key("network.links[0].from[3]"), "network.links[].from[]");
-  EXPECT_NE(config::find_key_spec("network.links[2].bursty.loss_bad"), nullptr);
-  EXPECT_EQ(config::find_key_spec("controller.no_such_key"), nullptr);
+  EXPECT_EQ(schema_key("vehicles[12].position_m"), "vehicles[].position_m");
+  EXPECT_EQ(schema_key("network.links[0].from[3]"), "network.links[].from[]");
+  EXPECT_NE(find_key_spec("network.links[2].bursty.loss_bad"), nullptr);
+  EXPECT_EQ(find_key_spec("controller.no_such_key"), nullptr);
 }
 
 TEST(Schema, ALeaderAloneNeedsNoFormation) {

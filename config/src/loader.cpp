@@ -15,7 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "skein/mission/feasibility.hpp"
-#include "skein/config/schema.hpp"
+#include "skein/mission/keys.hpp"
 #include "skein/process/process.hpp"
 
 namespace skein::config {
@@ -60,7 +60,7 @@ struct Ctx {
   /// error otherwise, caught by the tests that load every shipped scenario).
   const KeySpec& spec(const std::string& key) const {
     const KeySpec* s = find_key_spec(key);
-    if (!s) throw std::logic_error("scenario key " + key + " has no entry in config/schema.cpp");
+    if (!s) throw std::logic_error("scenario key " + key + " has no entry in mission/src/keys.cpp");
     return *s;
   }
   /// v against the range of the schema key `spec_key`: v, or after noting that it is outside,
@@ -198,6 +198,9 @@ class Map {
   void opt_deg(const std::string& k, double* out_rad) {
     if (has(k)) *out_rad = req<double>(k) * kDeg;
   }
+  /// Reads every key of this mapping that the table binds to a member of *sc (keys/
+  /// mission/keys.hpp), each into its member, in the table's order.
+  void read_bound(skein::Scenario* sc);
   std::string key(const std::string& k) const { return join(path_, k); }
   Ctx& ctx() { return ctx_; }
   const YAML::Node& yaml() const { return n_; }
@@ -208,6 +211,30 @@ class Map {
   std::string path_;
   std::set<std::string> used_;
 };
+
+Eigen::Vector3d vec3(Map& m, const std::string& k);
+
+void Map::read_bound(skein::Scenario* sc) {
+  const std::string here = schema_key(path_);
+  for (const KeySpec& s : scenario_schema()) {
+    if (!s.field || s.parent() != here) continue;
+    const std::string k = s.name();
+    if (!has(k)) continue;
+    struct Read {
+      Map& m;
+      const std::string& k;
+      double scale;
+      void operator()(std::monostate) const {}
+      void operator()(double* v) const { *v = m.req<double>(k) * scale; }
+      void operator()(int* v) const { *v = m.req<int>(k); }
+      void operator()(bool* v) const { *v = m.req<bool>(k); }
+      void operator()(std::uint64_t* v) const { *v = static_cast<std::uint64_t>(m.req<int>(k)); }
+      void operator()(std::optional<double>* v) const { *v = m.req<double>(k) * scale; }
+      void operator()(Eigen::Vector3d* v) const { *v = vec3(m, k) * scale; }
+    };
+    std::visit(Read{*this, k, s.scale}, s.field(*sc));
+  }
+}
 
 /// A list of numbers, each inside the range of the schema key `spec_key` (default: key's).
 Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key, int min_size, int max_size,
@@ -303,11 +330,8 @@ void parse_path(Map& root, skein::Scenario* sc, bool* radius_given) {
     sc->path.waypoints_m.emplace_back(w(0), w(1));
     sc->path.turn_radius_m.push_back(w.size() == 3 ? w(2) : std::numeric_limits<double>::quiet_NaN());
   }
-  p.opt("cruise_speed_mps", &sc->path.cruise_speed_mps);
-  p.opt("accel_mps2", &sc->path.accel_mps2);
-  p.opt("start_s", &sc->path.start_s);
+  p.read_bound(sc);
   *radius_given = p.has("turn_radius_m");
-  p.opt("turn_radius_m", &sc->path.default_turn_radius_m);
 }
 
 void parse_altitude(Map& root, skein::Scenario* sc, bool* initial_given) {
@@ -315,9 +339,7 @@ void parse_altitude(Map& root, skein::Scenario* sc, bool* initial_given) {
   if (!root.has("altitude")) return;
   Map a(root.ctx(), root.node("altitude"), "altitude");
   *initial_given = a.has("initial_m");
-  a.opt("initial_m", &sc->altitude.initial_m);
-  a.opt("accel_mps2", &sc->altitude.accel_mps2);
-  a.opt("start_s", &sc->altitude.start_s);
+  a.read_bound(sc);
   if (!a.has("segments")) return;
   const YAML::Node list = a.node("segments");
   if (!list.IsSequence()) root.ctx().fail(list.Mark(), "altitude.segments", "expected a list");
@@ -350,23 +372,7 @@ void parse_controller(Map& root, skein::Scenario* sc) {
   if (!root.has("controller")) return;
   Map c(root.ctx(), root.node("controller"), "controller");
   skein::ControllerParams& p = sc->controller;
-  c.opt("horizon_steps", &p.horizon_steps);
-  c.opt("control_moves", &p.control_moves);
-  c.opt("block_steps", &p.block_steps);
-  c.opt("mpc_weight_position", &p.mpc_weight_position);
-  c.opt("mpc_weight_velocity", &p.mpc_weight_velocity);
-  c.opt("mpc_weight_move", &p.mpc_weight_move);
-  c.opt("lqt_weight_altitude", &p.lqt_weight_altitude);
-  c.opt("lqt_weight_climb_rate", &p.lqt_weight_climb_rate);
-  c.opt("lqt_weight_accel", &p.lqt_weight_accel);
-  c.opt("tangent_min_speed_mps", &p.tangent_min_speed_mps);
-  c.opt("reference_timeout_s", &p.reference_timeout_s);
-  c.opt("hover_timeout_s", &p.hover_timeout_s);
-  c.opt("state_timeout_s", &p.state_timeout_s);
-  c.opt("election", &p.election);
-  c.opt("leader_timeout_s", &p.leader_timeout_s);
-  c.opt("disturbance_feedforward", &p.disturbance_feedforward);
-  c.opt("delay_compensation", &p.delay_compensation);
+  c.read_bound(sc);
   if (c.has("formation_heading")) {
     const std::string h = c.req<std::string>("formation_heading");
     if (h != "path" && h != "velocity")
@@ -379,15 +385,9 @@ void parse_controller(Map& root, skein::Scenario* sc) {
       c.ctx().fail(c.yaml()["reference_mode"].Mark(), c.key("reference_mode"), "expected per_follower or trajectory, got '" + m + "'");
     p.trajectory_references = m == "trajectory";
   }
-  c.opt("tilt_kp_per_s2", &p.attitude.tilt_kp_per_s2);
-  c.opt("tilt_kd_per_s", &p.attitude.tilt_kd_per_s);
-  c.opt("yaw_kp_per_s2", &p.attitude.yaw_kp_per_s2);
-  c.opt("yaw_kd_per_s", &p.attitude.yaw_kd_per_s);
-  c.opt_deg("tilt_limit_deg", &p.attitude.tilt_limit_rad);
   if (c.has("consensus")) {
     Map k(root.ctx(), c.node("consensus"), "controller.consensus");
-    k.opt("gain", &p.consensus.gain);
-    k.opt("max_difference_m", &p.consensus.max_difference_m);
+    k.read_bound(sc);
     if (k.has("graph")) {
       const YAML::Node g = k.node("graph");
       if (g.IsScalar() && g.Scalar() == "all") {
@@ -411,18 +411,7 @@ void parse_controller(Map& root, skein::Scenario* sc) {
 void parse_plant(Map& root, skein::Scenario* sc) {
   if (!root.has("plant")) return;
   Map p(root.ctx(), root.node("plant"), "plant");
-  plant::QuadrotorParams& q = sc->vehicle;
-  p.opt("mass_kg", &q.mass_kg);
-  p.opt("gravity_mps2", &q.gravity_mps2);
-  p.opt("arm_length_m", &q.arm_length_m);
-  p.opt("thrust_coeff_Ns2", &q.thrust_coeff_Ns2);
-  p.opt("torque_coeff_Nms2", &q.torque_coeff_Nms2);
-  p.opt("rotor_inertia_kgm2", &q.rotor_inertia_kgm2);
-  if (p.has("inertia_kgm2")) q.inertia_kgm2 = vec3(p, "inertia_kgm2");
-  if (p.has("linear_drag_kgps")) q.linear_drag_kgps = vec3(p, "linear_drag_kgps");
-  p.opt("rotor_speed_max_radps", &q.rotor_speed_max_radps);
-  p.opt("motor_time_constant_s", &q.motor_time_constant_s);
-  p.opt("rotor_gyroscopic", &q.rotor_gyroscopic);
+  p.read_bound(sc);
 }
 
 void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_given) {
@@ -434,8 +423,7 @@ void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_gi
   Ctx& ctx = root.ctx();
   Map a(ctx, root.node("atmosphere"), "atmosphere");
   plant::AtmosphereParams& p = sc->atmosphere;
-  if (a.has("wind_mps")) p.wind_W_mps = vec3(a, "wind_mps");
-  a.opt("reference_height_m", &p.reference_height_m);
+  a.read_bound(sc);
   if (a.has("profile")) {
     const std::string v = a.req<std::string>("profile");
     if (v == "uniform") p.profile = plant::WindProfile::Uniform;
@@ -443,8 +431,6 @@ void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_gi
     else if (v == "power_law") p.profile = plant::WindProfile::PowerLaw;
     else ctx.fail(a.yaml()["profile"].Mark(), a.key("profile"), "expected uniform, logarithmic or power_law, got '" + v + "'");
   }
-  a.opt("roughness_length_m", &p.roughness_length_m);
-  a.opt("power_exponent", &p.power_exponent);
   if (a.has("turbulence")) {
     plant::TurbulenceParams& t = p.turbulence;
     const YAML::Node n = a.node("turbulence");
@@ -470,52 +456,26 @@ void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_gi
         t.enabled = true;
       }
       *turbulence_height_given = m.has("height_m");
-      m.opt("height_m", &t.height_m);
-      m.opt("advection_speed_mps", &t.advection_speed_mps);
+      m.read_bound(sc);
     }
   }
   if (a.has("gusts")) {
     Map g(ctx, a.node("gusts"), a.key("gusts"));
-    g.opt("sigma_mps", &p.gusts.sigma_mps);
-    p.gusts.sigma_vertical_mps = p.gusts.sigma_mps;
-    g.opt("sigma_vertical_mps", &p.gusts.sigma_vertical_mps);
-    g.opt("time_constant_s", &p.gusts.time_constant_s);
+    g.read_bound(sc);
+    if (!g.has("sigma_vertical_mps")) p.gusts.sigma_vertical_mps = p.gusts.sigma_mps;  // isotropic unless told
   }
-  int seed = 1;
-  a.opt("seed", &seed);
-  p.seed = static_cast<std::uint64_t>(seed);
 }
 
 void parse_sensors(Map& root, skein::Scenario* sc) {
   if (root.has("sensors")) {
     Ctx& ctx = root.ctx();
     Map s(ctx, root.node("sensors"), "sensors");
-    plant::SensorParams& p = sc->sensors;
-    p.enabled = true;
-    if (s.has("gnss")) {
-      Map g(ctx, s.node("gnss"), s.key("gnss"));
-      g.opt("rate_hz", &p.gnss_rate_hz);
-      g.opt("sigma_horizontal_m", &p.gnss_sigma_horizontal_m);
-      g.opt("sigma_vertical_m", &p.gnss_sigma_vertical_m);
-      g.opt("sigma_velocity_mps", &p.gnss_sigma_velocity_mps);
-    }
-    if (s.has("attitude")) {
-      Map g(ctx, s.node("attitude"), s.key("attitude"));
-      g.opt_deg("sigma_deg", &p.attitude_sigma_rad);
-      g.opt_deg("bias_sigma_deg", &p.attitude_bias_sigma_rad);
-    }
-    if (s.has("gyro")) {
-      Map g(ctx, s.node("gyro"), s.key("gyro"));
-      g.opt_deg("sigma_degps", &p.gyro_sigma_radps);
-      g.opt_deg("bias_sigma_degps", &p.gyro_bias_sigma_radps);
-    }
+    sc->sensors.enabled = true;
+    for (const char* part : {"gnss", "attitude", "gyro"})
+      if (s.has(part)) Map(ctx, s.node(part), s.key(part)).read_bound(sc);
   }
   if (root.has("estimator")) {
-    Map e(root.ctx(), root.node("estimator"), "estimator");
-    skein::EstimatorParams& p = sc->estimator;
-    e.opt("accel_noise_mps2", &p.accel_noise_mps2);
-    e.opt("disturbance_rate_mps3", &p.disturbance_rate_mps3);
-    e.opt("disturbance_time_constant_s", &p.disturbance_time_constant_s);
+    Map(root.ctx(), root.node("estimator"), "estimator").read_bound(sc);
   }
 }
 
@@ -602,9 +562,7 @@ void parse_network(Map& root, skein::Scenario* sc) {
     q.b = id_list(w, "b");
     p.partitions.push_back(q);
   });
-  int seed = 1;
-  n.opt("seed", &seed);
-  p.seed = static_cast<std::uint64_t>(seed);
+  n.read_bound(sc);
 }
 
 void parse_faults(Map& root, skein::Scenario* sc) {
@@ -616,58 +574,9 @@ void parse_faults(Map& root, skein::Scenario* sc) {
   });
 }
 
-void parse_avoidance(Map& root, skein::Scenario* sc) {
-  if (!root.has("avoidance")) return;
-  Map a(root.ctx(), root.node("avoidance"), "avoidance");
-  skein::AvoidanceParams& p = sc->avoidance;
-  a.opt("enabled", &p.enabled);
-  a.opt("safe_radius_m", &p.safe_radius_m);
-  a.opt("caution_radius_m", &p.caution_radius_m);
-  a.opt("gain", &p.gain);
-  a.opt("margin", &p.margin);
-  a.opt("return_rate_per_s", &p.return_rate_per_s);
-  a.opt_deg("tie_angle_deg", &p.tie_angle_rad);
-  a.opt("min_time_to_go_s", &p.min_time_to_go_s);
-  a.opt("consensus_scale", &p.consensus_scale);
-  a.opt("blind_after_s", &p.blind_after_s);
-}
-
-void parse_safety(Map& root, skein::Scenario* sc) {
-  if (!root.has("safety")) return;
-  Map a(root.ctx(), root.node("safety"), "safety");
-  skein::SafetyParams& p = sc->safety;
-  a.opt("enabled", &p.enabled);
-  a.opt("radius_m", &p.radius_m);
-  a.opt("buffer_m", &p.buffer_m);
-  a.opt("brake_fraction", &p.brake_fraction);
-  a.opt("gamma", &p.gamma);
-  a.opt("max_age_s", &p.max_age_s);
-  a.opt("range_m", &p.range_m);
-  a.opt("vertical_escape", &p.vertical_escape);
-  a.opt("layer_m", &p.layer_m);
-}
-
-void parse_criteria(Map& root, skein::Scenario* sc) {
-  if (!root.has("criteria")) return;
-  Map c(root.ctx(), root.node("criteria"), "criteria");
-  skein::Criteria& k = sc->criteria;
-  auto o = [&](const char* key, std::optional<double>* out) {
-    if (c.has(key)) *out = c.req<double>(key);
-  };
-  o("steady_rms_formation_error_m", &k.steady_rms_formation_error_m);
-  o("max_turn_formation_error_m", &k.max_turn_formation_error_m);
-  o("max_formation_error_m", &k.max_formation_error_m);
-  o("max_level_altitude_error_m", &k.max_level_altitude_error_m);
-  o("max_altitude_error_m", &k.max_altitude_error_m);
-  o("rms_altitude_error_m", &k.rms_altitude_error_m);
-  o("min_separation_m", &k.min_separation_m);
-  o("max_waypoint_miss_m", &k.max_waypoint_miss_m);
-  o("max_settling_time_s", &k.max_settling_time_s);
-  c.opt("settle_window_s", &k.settle_window_s);
-  c.opt("max_vehicles_lost", &k.max_vehicles_lost);
-  o("max_leader_handover_s", &k.max_leader_handover_s);
-  o("max_missed_deadline_fraction", &k.max_missed_deadline_fraction);
-  c.opt("settled_error_m", &k.settled_error_m);
+/// The sections whose every key sets one member.
+void parse_flat(Map& root, skein::Scenario* sc, const char* section) {
+  if (root.has(section)) Map(root.ctx(), root.node(section), section).read_bound(sc);
 }
 
 /// Points a semantic error at the line of the key it names.
@@ -727,11 +636,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
                "must be 1-64 letters, digits, '_', '-' or '.' (it names the output folder), got '" + sc.name + "'");
     root.opt("description", &sc.description);
     sc.duration_s = root.req<double>("duration_s");
-    if (root.has("timing")) {
-      Map t(ctx, root.node("timing"), "timing");
-      t.opt("control_dt_s", &sc.control_dt_s);
-      t.opt("plant_dt_s", &sc.plant_dt_s);
-    }
+    parse_flat(root, &sc, "timing");
     parse_vehicles(root, &sc, &has_position);
     parse_formation(root, &sc);
     parse_path(root, &sc, &radius_given);
@@ -743,9 +648,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_sensors(root, &sc);
     parse_network(root, &sc);
     parse_faults(root, &sc);
-    parse_avoidance(root, &sc);
-    parse_safety(root, &sc);
-    parse_criteria(root, &sc);
+    for (const char* section : {"avoidance", "safety", "criteria"}) parse_flat(root, &sc, section);
   }
   // The checks across keys judge the values as written: after a value was read on as the
   // nearest one inside its range, they would judge a repair (a follower "below the ground"

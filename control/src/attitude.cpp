@@ -10,7 +10,7 @@ namespace skein {
 void AttitudeParams::validate() const {
   auto pos = [](double v, const char* name) {
     if (!std::isfinite(v) || v <= 0)
-      throw std::invalid_argument(std::string("controller.attitude.") + name +
+      throw std::invalid_argument(std::string("controller.") + name +
                                   ": must be finite and > 0");
   };
   pos(tilt_kp_per_s2, "tilt_kp_per_s2");
@@ -18,7 +18,7 @@ void AttitudeParams::validate() const {
   pos(yaw_kp_per_s2, "yaw_kp_per_s2");
   pos(yaw_kd_per_s, "yaw_kd_per_s");
   if (!std::isfinite(tilt_limit_rad) || tilt_limit_rad <= 0 || tilt_limit_rad >= M_PI / 3)
-    throw std::invalid_argument("controller.attitude.tilt_limit_deg: must be in (0, 60)");
+    throw std::invalid_argument("controller.tilt_limit_deg: must be in (0, 60)");
 }
 
 double collective_thrust(const plant::QuadrotorState& s, double accel_z_mps2,

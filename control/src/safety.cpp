@@ -66,21 +66,18 @@ bool on_plane(const HalfSpace& pl, const HalfSpace* hs, int m, double radius, co
 }  // namespace
 
 void SafetyParams::validate() const {
-  // The ranges are config/src/schema.cpp's (docs/scenario-schema.md), for parameters made
-  // in code rather than read.
-  auto in = [](double v, double lo, bool lo_open, double hi, bool hi_open, const char* key) {
-    if (!std::isfinite(v) || (lo_open ? v <= lo : v < lo) || (hi_open ? v >= hi : v > hi))
-      throw std::invalid_argument(std::string("safety.") + key + ": must be in " + (lo_open ? "(" : "[") +
-                                  std::to_string(lo) + ", " + std::to_string(hi) + (hi_open ? ")" : "]"));
+  // Where the barrier's equations hold (a scenario's accepted ranges are narrower: the key
+  // table, mission/keys.hpp).
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("safety.") + what);
   };
-  in(radius_m, 0, true, 100, false, "radius_m");
-  in(buffer_m, 0, false, 10, false, "buffer_m");
-  in(brake_fraction, 0, true, 1, true, "brake_fraction");
-  in(gamma, 0, true, 100, false, "gamma");
-  in(max_age_s, 0, true, 60, false, "max_age_s");
-  in(range_m, 0, true, 1000, false, "range_m");
-  in(layer_m, 0, true, 100, false, "layer_m");
-  if (range_m <= radius_m + buffer_m) throw std::invalid_argument("safety.range_m: must exceed radius_m + buffer_m");
+  require(std::isfinite(radius_m) && radius_m > 0, "radius_m: must be > 0");
+  require(std::isfinite(buffer_m) && buffer_m >= 0, "buffer_m: must be >= 0");
+  require(brake_fraction > 0 && brake_fraction < 1, "brake_fraction: must be in (0, 1)");
+  require(std::isfinite(gamma) && gamma > 0, "gamma: must be > 0");
+  require(std::isfinite(max_age_s) && max_age_s > 0, "max_age_s: must be > 0");
+  require(std::isfinite(layer_m) && layer_m > 0, "layer_m: must be > 0");
+  require(std::isfinite(range_m) && range_m > radius_m + buffer_m, "range_m: must exceed radius_m + buffer_m");
 }
 
 bool project_into(const HalfSpace* hs, int m, double radius, const Eigen::Vector3d& target, Eigen::Vector3d* out) {

@@ -1,5 +1,7 @@
 #include "skein/mission/scenario.hpp"
 
+#include "skein/mission/keys.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -16,45 +18,15 @@ void require(bool ok, const std::string& msg) {
 }  // namespace
 
 void ControllerParams::validate() const {
+  // Each key's own range is the key table's (check_key_ranges); these are the rules across
+  // keys, and the algorithms' own domains.
   attitude.validate();
-  // The ranges are config/src/schema.cpp's (docs/scenario-schema.md), for scenarios that are
-  // made in code rather than read.
-  require(horizon_steps >= 5 && horizon_steps <= 500, "controller.horizon_steps: must be in [5, 500]");
-  require(control_moves >= 1 && control_moves <= horizon_steps,
-          "controller.control_moves: must be in [1, horizon_steps]");
-  require(block_steps >= 1 && (control_moves - 1) * block_steps < horizon_steps,
+  require(control_moves <= horizon_steps, "controller.control_moves: must be at most horizon_steps");
+  require((control_moves - 1) * block_steps < horizon_steps,
           "controller.block_steps: (control_moves - 1) * block_steps must be < horizon_steps");
-  // A weight on what is tracked (position, altitude) and on what is spent (moves,
-  // acceleration) must be positive; the rates' may be zero.
-  for (auto [v, k, zero] : {std::tuple{mpc_weight_position, "mpc_weight_position", false},
-                            {mpc_weight_velocity, "mpc_weight_velocity", true},
-                            {mpc_weight_move, "mpc_weight_move", false},
-                            {lqt_weight_altitude, "lqt_weight_altitude", false},
-                            {lqt_weight_climb_rate, "lqt_weight_climb_rate", true},
-                            {lqt_weight_accel, "lqt_weight_accel", false}})
-    require(std::isfinite(v) && (zero ? v >= 0 : v > 0) && v <= 1e6,
-            std::string("controller.") + k + (zero ? ": must be in [0, 1e6]" : ": must be in (0, 1e6]"));
   consensus.validate();
-  require(std::isfinite(tangent_min_speed_mps) && tangent_min_speed_mps > 0,
-          "controller.tangent_min_speed_mps: must be > 0");
-  require(std::isfinite(reference_timeout_s) && reference_timeout_s > 0,
-          "controller.reference_timeout_s: must be > 0");
-  require(std::isfinite(hover_timeout_s) && hover_timeout_s > reference_timeout_s && hover_timeout_s <= 60,
-          "controller.hover_timeout_s: must be > reference_timeout_s and <= 60");
-  require(std::isfinite(state_timeout_s) && state_timeout_s > 0 && state_timeout_s <= 60,
-          "controller.state_timeout_s: must be in (0, 60]");
-  require(std::isfinite(leader_timeout_s) && leader_timeout_s > reference_timeout_s && leader_timeout_s <= 60,
-          "controller.leader_timeout_s: must be > reference_timeout_s and <= 60");
-}
-
-void EstimatorParams::validate() const {
-  require(std::isfinite(accel_noise_mps2) && accel_noise_mps2 > 0 && accel_noise_mps2 <= 100,
-          "estimator.accel_noise_mps2: must be in (0, 100]");
-  require(std::isfinite(disturbance_rate_mps3) && disturbance_rate_mps3 > 0 && disturbance_rate_mps3 <= 100,
-          "estimator.disturbance_rate_mps3: must be in (0, 100]");
-  require(std::isfinite(disturbance_time_constant_s) && disturbance_time_constant_s > 0 &&
-              disturbance_time_constant_s <= 1000,
-          "estimator.disturbance_time_constant_s: must be in (0, 1000]");
+  require(hover_timeout_s > reference_timeout_s, "controller.hover_timeout_s: must be > reference_timeout_s");
+  require(leader_timeout_s > reference_timeout_s, "controller.leader_timeout_s: must be > reference_timeout_s");
 }
 
 std::int64_t Scenario::network_retention_steps() const {
@@ -147,11 +119,8 @@ double Scenario::derived_turn_radius_m() const {
 
 void Scenario::validate() const {
   require(!name.empty(), "name: must not be empty");
-  require(std::isfinite(duration_s) && duration_s > 0, "duration_s: must be > 0");
-  require(std::isfinite(control_dt_s) && control_dt_s > 0 && control_dt_s <= 0.1,
-          "timing.control_dt_s: must be in (0, 0.1]");
-  require(std::isfinite(plant_dt_s) && plant_dt_s > 0 && plant_dt_s <= control_dt_s,
-          "timing.plant_dt_s: must be in (0, control_dt_s]");
+  check_key_ranges(*this);  // every member a key sets, inside the key's range (keys.hpp)
+  require(plant_dt_s <= control_dt_s, "timing.plant_dt_s: must be at most control_dt_s");
   require(std::abs(plant_substeps() * plant_dt_s - control_dt_s) < 1e-9 * control_dt_s,
           "timing.plant_dt_s: must divide control_dt_s");
   require(!vehicles.empty(), "vehicles: at least one vehicle required");
@@ -208,16 +177,12 @@ void Scenario::validate() const {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("formation: ") + e.what());
   }
-  require(std::isfinite(path.cruise_speed_mps) && path.cruise_speed_mps > 0,
-          "path.cruise_speed_mps: must be > 0");
-  require(std::isfinite(path.accel_mps2) && path.accel_mps2 > 0, "path.accel_mps2: must be > 0");
   try {
     (void)PathReference(path);
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
     throw std::invalid_argument(m.rfind("path", 0) == 0 ? m : "path: " + m);
   }
-  require(std::isfinite(altitude.accel_mps2) && altitude.accel_mps2 > 0, "altitude.accel_mps2: must be > 0");
   for (const AltitudeSegment& s : altitude.segments)
     require(s.hold ? s.hold_s >= 0 : s.rate_mps > 0 && std::isfinite(s.target_m),
             "altitude.segments: a climb needs a finite target and a rate > 0, a hold hold_s >= 0");
@@ -266,7 +231,6 @@ void Scenario::validate() const {
         require(ids.count(id), "network.partitions[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
   atmosphere.validate();
   sensors.validate(control_dt_s);
-  estimator.validate();
   require(estimator.disturbance_time_constant_s >= control_dt_s,
           "estimator.disturbance_time_constant_s: must be at least timing.control_dt_s");
 }

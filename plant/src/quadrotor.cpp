@@ -36,7 +36,8 @@ void QuadrotorParams::validate() const {
   require(std::isfinite(motor_time_constant_s) && motor_time_constant_s >= 0,
           "motor_time_constant_s", "must be finite and >= 0");
   require(max_thrust_N() > 1.2 * hover_thrust_N(), "rotor_speed_max_radps",
-          "maximum thrust must exceed 1.2 times the weight");
+          "the maximum thrust (4 thrust_coeff_Ns2 rotor_speed_max_radps^2) must exceed 1.2 times "
+          "the weight (mass_kg gravity_mps2)");
 }
 
 double QuadrotorParams::hover_rotor_speed_radps() const {

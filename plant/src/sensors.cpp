@@ -11,21 +11,17 @@ void SensorParams::validate(double control_dt_s) const {
   auto check = [](double v, bool ok, const char* key, const char* what) {
     if (!std::isfinite(v) || !ok) throw std::invalid_argument(std::string("sensors.") + key + ": " + what);
   };
+  // Where the filter's equations hold: a GNSS fix with some noise, no faster than the
+  // control loop; a scenario's plausible ranges are its key table's (mission/keys.hpp).
   check(gnss_rate_hz, gnss_rate_hz > 0 && gnss_rate_hz * control_dt_s <= 1.0 + 1e-9, "gnss.rate_hz",
-        "must be > 0 and at most the control rate");
-  check(gnss_sigma_horizontal_m, gnss_sigma_horizontal_m > 0 && gnss_sigma_horizontal_m <= 100, "gnss.sigma_horizontal_m",
-        "must be in (0, 100]");
-  check(gnss_sigma_vertical_m, gnss_sigma_vertical_m > 0 && gnss_sigma_vertical_m <= 100, "gnss.sigma_vertical_m",
-        "must be in (0, 100]");
-  check(gnss_sigma_velocity_mps, gnss_sigma_velocity_mps > 0 && gnss_sigma_velocity_mps <= 10,
-        "gnss.sigma_velocity_mps", "must be in (0, 10]");
-  check(attitude_sigma_rad, attitude_sigma_rad >= 0 && attitude_sigma_rad <= 0.2, "attitude.sigma_deg",
-        "must be in [0, 11.5]");
-  check(attitude_bias_sigma_rad, attitude_bias_sigma_rad >= 0 && attitude_bias_sigma_rad <= 0.2,
-        "attitude.bias_sigma_deg", "must be in [0, 11.5]");
-  check(gyro_sigma_radps, gyro_sigma_radps >= 0 && gyro_sigma_radps <= 1, "gyro.sigma_degps", "must be in [0, 57]");
-  check(gyro_bias_sigma_radps, gyro_bias_sigma_radps >= 0 && gyro_bias_sigma_radps <= 1, "gyro.bias_sigma_degps",
-        "must be in [0, 57]");
+        "must be > 0 and at most 1 / timing.control_dt_s");
+  check(gnss_sigma_horizontal_m, gnss_sigma_horizontal_m > 0, "gnss.sigma_horizontal_m", "must be > 0");
+  check(gnss_sigma_vertical_m, gnss_sigma_vertical_m > 0, "gnss.sigma_vertical_m", "must be > 0");
+  check(gnss_sigma_velocity_mps, gnss_sigma_velocity_mps > 0, "gnss.sigma_velocity_mps", "must be > 0");
+  check(attitude_sigma_rad, attitude_sigma_rad >= 0, "attitude.sigma_deg", "must be >= 0");
+  check(attitude_bias_sigma_rad, attitude_bias_sigma_rad >= 0, "attitude.bias_sigma_deg", "must be >= 0");
+  check(gyro_sigma_radps, gyro_sigma_radps >= 0, "gyro.sigma_degps", "must be >= 0");
+  check(gyro_bias_sigma_radps, gyro_bias_sigma_radps >= 0, "gyro.bias_sigma_degps", "must be >= 0");
 }
 
 int SensorParams::gnss_every_steps(double control_dt_s) const {

@@ -81,7 +81,6 @@ struct EstimatorParams {
   double accel_noise_mps2 = 0.3;             // sqrt of the model acceleration's PSD, m/s^2/sqrt(Hz)
   double disturbance_rate_mps3 = 0.5;        // sqrt of the disturbance random walk's PSD
   double disturbance_time_constant_s = 0.5;  // sensors off: the disturbance observer's
-  void validate() const;
 };
 
 /// Pass criteria; an unset one is not checked. See docs/metrics.md for the windows.
