@@ -20,6 +20,7 @@
 
 #include "launch.hpp"
 #include "skein/link/network.hpp"
+#include "skein/mission/completion.hpp"
 #include "skein/process/process.hpp"
 #include "skein/sim/sim.hpp"
 
@@ -70,7 +71,7 @@ skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst)
   sc.network.seed = static_cast<std::uint64_t>(r.seed);
   if (!r.consensus) sc.controller.consensus.gain = 0.0;
   sc.controller.delay_compensation = r.compensation;
-  sc.validate();
+  skein::complete(&sc);  // what the variant changed may change what is derived from it
   return sc;
 }
 

@@ -1,10 +1,12 @@
 // Scenario loading: strict validation, one clear error naming file, line and key.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
 #include "skein/config/loader.hpp"
+#include "skein/mission/completion.hpp"
 
 using skein::config::parse_scenario;
 using skein::config::ScenarioError;
@@ -141,4 +143,36 @@ TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
   EXPECT_NE(std::system(("test -e " + dir + "/out").c_str()), 0) << "a bad scenario created outputs";
   rc = std::system((bin + " --help >/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 0);
+}
+
+// Completion is one function of the scenario: completing a loaded scenario again changes
+// nothing, and a variant made in code (as skein sweep makes them) completes to the scenario
+// the same change written in the file loads to.
+TEST(Completion, IsIdempotentAndAVariantEqualsTheFileThatWritesIt) {
+  std::ifstream f(std::string(SKEIN_SOURCE_DIR) + "/scenarios/square_turns.yaml");
+  const std::string turns((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(turns.find("atmosphere"), std::string::npos);
+  const skein::Scenario calm = parse_scenario(turns, "calm.yaml");
+  skein::Scenario again = calm;
+  skein::complete(&again);
+  EXPECT_EQ(again.path.turn_radius_m.size(), calm.path.turn_radius_m.size());
+  for (size_t i = 0; i < calm.path.turn_radius_m.size(); ++i)
+    EXPECT_TRUE(again.path.turn_radius_m[i] == calm.path.turn_radius_m[i] ||
+                (std::isnan(again.path.turn_radius_m[i]) && std::isnan(calm.path.turn_radius_m[i])));
+  EXPECT_EQ(again.path.default_turn_radius_m, calm.path.default_turn_radius_m);
+  for (size_t i = 0; i < calm.vehicles.size(); ++i)
+    EXPECT_EQ(again.vehicles[i].initial_position_m, calm.vehicles[i].initial_position_m);
+
+  // In a 3.6 m/s wind along x some turns must widen; the variant re-derives them.
+  const skein::Scenario windy_file = parse_scenario(turns + "atmosphere: {wind_mps: [3.6, 0, 0]}\n", "windy.yaml");
+  skein::Scenario windy = calm;
+  windy.atmosphere.wind_W_mps = Eigen::Vector3d(3.6, 0, 0);
+  skein::complete(&windy);
+  bool widened = false;
+  for (size_t i = 0; i < calm.path.turn_radius_m.size(); ++i) {
+    const double a = windy.path.turn_radius_m[i], b = windy_file.path.turn_radius_m[i];
+    EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << "waypoint " << i << ": " << a << " vs " << b;
+    widened |= std::isfinite(a) && !std::isfinite(calm.path.turn_radius_m[i]);
+  }
+  EXPECT_TRUE(widened) << "no turn widened in the wind: the case does not test the derivation";
 }

@@ -14,7 +14,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "skein/mission/feasibility.hpp"
+#include "skein/mission/completion.hpp"
 #include "skein/mission/keys.hpp"
 #include "skein/process/process.hpp"
 
@@ -268,7 +268,7 @@ void for_each_item(Map& parent, const std::string& key, Each each) {
   }
 }
 
-void parse_vehicles(Map& root, skein::Scenario* sc, std::vector<bool>* has_position) {
+void parse_vehicles(Map& root, skein::Scenario* sc) {
   Ctx& ctx = root.ctx();
   const YAML::Node list = root.need("vehicles");
   if (!list.IsSequence() || list.size() == 0) ctx.fail(list.Mark(), "vehicles", "expected a non-empty list");
@@ -280,7 +280,7 @@ void parse_vehicles(Map& root, skein::Scenario* sc, std::vector<bool>* has_posit
     if (role == "leader") s.role = skein::Role::Leader;
     else if (role == "follower") s.role = skein::Role::Follower;
     else ctx.fail(list[i]["role"].Mark(), v.key("role"), "expected leader or follower, got '" + role + "'");
-    has_position->push_back(v.has("position_m"));
+    sc->authored.position.push_back(v.has("position_m"));
     if (v.has("position_m")) s.initial_position_m = vec3(v, "position_m");
     else if (s.role == skein::Role::Leader) v.need("position_m");
     v.opt_deg("yaw_deg", &s.initial_yaw_rad);
@@ -319,7 +319,7 @@ void parse_formation(Map& root, skein::Scenario* sc) {
   }
 }
 
-void parse_path(Map& root, skein::Scenario* sc, bool* radius_given) {
+void parse_path(Map& root, skein::Scenario* sc) {
   Map p(root.ctx(), root.need("path"), "path");
   const YAML::Node wps = p.need("waypoints_m");
   if (!wps.IsSequence() || wps.size() == 0) root.ctx().fail(wps.Mark(), "path.waypoints_m", "expected a non-empty list");
@@ -331,14 +331,14 @@ void parse_path(Map& root, skein::Scenario* sc, bool* radius_given) {
     sc->path.turn_radius_m.push_back(w.size() == 3 ? w(2) : std::numeric_limits<double>::quiet_NaN());
   }
   p.read_bound(sc);
-  *radius_given = p.has("turn_radius_m");
+  sc->authored.turn_radius = p.has("turn_radius_m");
+  sc->authored.turn_radius_m = sc->path.turn_radius_m;
 }
 
-void parse_altitude(Map& root, skein::Scenario* sc, bool* initial_given) {
-  *initial_given = false;
+void parse_altitude(Map& root, skein::Scenario* sc) {
   if (!root.has("altitude")) return;
   Map a(root.ctx(), root.node("altitude"), "altitude");
-  *initial_given = a.has("initial_m");
+  sc->authored.altitude_initial = a.has("initial_m");
   a.read_bound(sc);
   if (!a.has("segments")) return;
   const YAML::Node list = a.node("segments");
@@ -414,7 +414,7 @@ void parse_plant(Map& root, skein::Scenario* sc) {
   p.read_bound(sc);
 }
 
-void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_given) {
+void parse_atmosphere(Map& root, skein::Scenario* sc) {
   if (root.has("disturbance"))
     root.ctx().fail(root.yaml()["disturbance"].Mark(), "disturbance",
                     "this section was split into `atmosphere` (wind, gusts, turbulence) and `sensors` "
@@ -455,7 +455,7 @@ void parse_atmosphere(Map& root, skein::Scenario* sc, bool* turbulence_height_gi
         t.w20_mps = m.req<double>("wind_at_6m_mps");
         t.enabled = true;
       }
-      *turbulence_height_given = m.has("height_m");
+      sc->authored.turbulence_height = m.has("height_m");
       m.read_bound(sc);
     }
   }
@@ -622,8 +622,8 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
   skein::Scenario sc;
   sc.source = name;
   sc.hash = fnv1a64(text);
-  std::vector<bool> has_position;
-  bool radius_given = false, altitude_given = false, turbulence_height_given = false;
+  // What completion derives unless the file writes it (mission/completion.hpp).
+  sc.authored.altitude_initial = sc.authored.turbulence_height = sc.authored.turn_radius = false;
   {
     Map root(ctx, doc, "");
     sc.name = root.req<std::string>("name");
@@ -637,14 +637,14 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
     root.opt("description", &sc.description);
     sc.duration_s = root.req<double>("duration_s");
     parse_flat(root, &sc, "timing");
-    parse_vehicles(root, &sc, &has_position);
+    parse_vehicles(root, &sc);
     parse_formation(root, &sc);
-    parse_path(root, &sc, &radius_given);
-    parse_altitude(root, &sc, &altitude_given);
+    parse_path(root, &sc);
+    parse_altitude(root, &sc);
     parse_events(root, &sc);
     parse_controller(root, &sc);
     parse_plant(root, &sc);
-    parse_atmosphere(root, &sc, &turbulence_height_given);
+    parse_atmosphere(root, &sc);
     parse_sensors(root, &sc);
     parse_network(root, &sc);
     parse_faults(root, &sc);
@@ -655,64 +655,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
   // because its offset was clamped), so they wait until these errors are fixed.
   if (!ctx.errors.empty()) ctx.raise();
   try {
-    int leader_index = -1;
-    for (size_t i = 0; i < sc.vehicles.size(); ++i)
-      if (sc.vehicles[i].role == skein::Role::Leader) leader_index = static_cast<int>(i);
-    if (leader_index < 0) throw std::invalid_argument("vehicles: the swarm has no leader");
-    const skein::VehicleSpec& L = sc.vehicles[leader_index];
-    if (!altitude_given) sc.altitude.initial_m = L.initial_position_m.z();
-    if (!turbulence_height_given) sc.atmosphere.turbulence.height_m = std::max(sc.altitude.initial_m, 1.0);
-    sc.path.initial_heading_rad = L.initial_yaw_rad;
-    if (!radius_given) {
-      // The derived radius, and each turn widened to what the vehicle can fly there in the
-      // wind it meets (a turn whose radius is written keeps it).
-      sc.path.default_turn_radius_m = sc.derived_turn_radius_m();
-      const std::vector<double> flyable = skein::flight_envelope(sc).min_turn_radius_m;
-      double widest = 0.0;
-      for (size_t i = 0; i < flyable.size() && i < sc.path.turn_radius_m.size(); ++i)
-        if (!std::isfinite(sc.path.turn_radius_m[i]) && std::isfinite(flyable[i]) && flyable[i] > sc.path.default_turn_radius_m) {
-          sc.path.turn_radius_m[i] = std::ceil(flyable[i]);
-          widest = std::max(widest, sc.path.turn_radius_m[i]);
-        }
-      try {
-        (void)skein::PathReference(sc.path);
-      } catch (const std::invalid_argument&) {
-        if (widest > 0)
-          throw std::invalid_argument("path.waypoints_m: in this air the vehicle needs turns of up to " +
-                                      std::to_string(static_cast<int>(widest)) +
-                                      " m (docs/feasibility.md), which these waypoints leave no room for: "
-                                      "lengthen the legs, fly slower or raise controller.tilt_limit_deg");
-        throw;
-      }
-    }
-    // Followers without a position start on their slot of the initial pattern.
-    sc.validate();
-    const skein::PathReference path(sc.path);
-    const skein::FormationSchedule sched = sc.schedule();
-    for (size_t i = 0; i < sc.vehicles.size(); ++i)
-      if (!has_position[i])
-        sc.vehicles[i].initial_position_m = skein::formation_point(
-            L.initial_position_m, path.at(0.0).tangent_W, sched.offset(sc.vehicles[i].id, 0.0));
-    auto g = [](double v) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%g", v);
-      return std::string(b);
-    };
-    for (size_t i = 0; i < sc.vehicles.size(); ++i)
-      if (sc.vehicles[i].initial_position_m.z() < 0)
-        throw std::invalid_argument("vehicles[" + std::to_string(i) + "]" + (has_position[i] ? ".position_m" : "") +
-                                    ": vehicle " + std::to_string(sc.vehicles[i].id) + " starts below the ground (z = " +
-                                    g(sc.vehicles[i].initial_position_m.z()) + " m)");
-    if (sc.criteria.min_separation_m && sc.vehicles.size() > 1) {
-      double closest = std::numeric_limits<double>::infinity();
-      for (size_t i = 0; i < sc.vehicles.size(); ++i)
-        for (size_t j = i + 1; j < sc.vehicles.size(); ++j)
-          closest = std::min(closest, (sc.vehicles[i].initial_position_m - sc.vehicles[j].initial_position_m).norm());
-      if (*sc.criteria.min_separation_m > closest)
-        throw std::invalid_argument("criteria.min_separation_m: " + g(*sc.criteria.min_separation_m) +
-                                    " m can never pass: two vehicles start " + g(closest) + " m apart");
-    }
-    skein::check_feasible(sc);
+    skein::complete(&sc);
   } catch (const std::invalid_argument& e) {
     fail_semantic(ctx, e.what());
   }

@@ -101,6 +101,16 @@ struct Criteria {
   double settled_error_m = 0.1;      // formation error that counts as settled
 };
 
+/// What the author wrote where completion (completion.hpp) would otherwise derive a value.
+/// A scenario made in code states everything (the defaults); the loader records the file's.
+struct Authored {
+  std::vector<bool> position;         // per vehicle (missing entries: written)
+  bool altitude_initial = true;       // altitude.initial_m
+  bool turbulence_height = true;      // atmosphere.turbulence.height_m
+  bool turn_radius = true;            // path.turn_radius_m
+  std::vector<double> turn_radius_m;  // the waypoints' radii as written (NaN: derived)
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -126,6 +136,7 @@ struct Scenario {
   EstimatorParams estimator;
   NetworkParams network;              // impairments between vehicles (network.hpp)
   Criteria criteria;
+  Authored authored;
 
   int plant_substeps() const;
   std::int64_t steps() const;
