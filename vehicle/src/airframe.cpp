@@ -19,26 +19,32 @@ std::shared_ptr<const plant::TurbulenceField> turbulence_field(const Scenario& s
 
 Airframe::Airframe(const Scenario& sc, int id, std::shared_ptr<const plant::TurbulenceField> field,
                    const Eigen::Vector3d* start_W)
-    : sc_(sc),
-      id_(id),
+    : id_(id),
+      substeps_(sc.plant_substeps()),
+      plant_dt_s_(sc.plant_dt_s),
+      control_dt_s_(sc.control_dt_s),
+      attitude_(sc.controller.attitude),
+      vehicle_(sc.vehicle),
       atmosphere_(sc.atmosphere, id, field ? std::move(field) : turbulence_field(sc)),
       truth_(plant::QuadrotorState::hover(sc.vehicle, start_W ? *start_W : sc.spec(id).initial_position_m,
                                           sc.spec(id).initial_yaw_rad)) {
+  for (const ForceEvent& f : sc.force_events)
+    if (f.vehicle == id) forces_.push_back(f);
   if (sc.sensors.enabled) sensors_.emplace(sc.sensors, sc.control_dt_s, plant::stream_seed(sc.atmosphere.seed, id, 1));
 }
 
 void Airframe::step(std::int64_t k, const AttitudeCommand& cmd) {
-  const int n = sc_.plant_substeps();
-  const double h = sc_.plant_dt_s;
-  const double t0 = static_cast<double>(k) * sc_.control_dt_s;
+  const int n = substeps_;
+  const double h = plant_dt_s_;
+  const double t0 = static_cast<double>(k) * control_dt_s_;
   for (int i = 0; i < n; ++i) {
     const double t = t0 + i * h;
     plant::Environment env;
     env.wind_W = atmosphere_.wind(t, truth_.p_W, h);
-    for (const ForceEvent& f : sc_.force_events)
-      if (f.vehicle == id_ && t >= f.t_s && t < f.t_s + f.duration_s) env.force_W += f.force_W_N;
-    const Eigen::Vector4d rotors = attitude_control(truth_, cmd, sc_.controller.attitude, sc_.vehicle);
-    truth_ = plant::step(truth_, rotors, sc_.vehicle, env, h);
+    for (const ForceEvent& f : forces_)
+      if (t >= f.t_s && t < f.t_s + f.duration_s) env.force_W += f.force_W_N;
+    const Eigen::Vector4d rotors = attitude_control(truth_, cmd, attitude_, vehicle_);
+    truth_ = plant::step(truth_, rotors, vehicle_, env, h);
   }
 }
 

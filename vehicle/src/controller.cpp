@@ -65,18 +65,18 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
 }
 
 ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
-  const Scenario& sc = c.scenario();
-  const int Np = sc.controller.horizon_steps;
+  const FormationControllerParams& p = c.params();
+  const int Np = p.controller.horizon_steps;
   refs_x.resize(2, Np);
   refs_y.resize(2, Np);
   refs_z.resize(2, Np);
   xa.resize(c.horizontal().augmented_states());
-  dU.resize(sc.controller.control_moves);
+  dU.resize(p.controller.control_moves);
   // Every vehicle can take the lead: the leader's buffers are sized for all of them.
   traj.resize(Np + 1);
   tangents.resize(static_cast<size_t>(Np + 1));
   Xa.resize(c.horizontal().augmented_states(), 2);
-  dUa.resize(sc.controller.control_moves, 2);
+  dUa.resize(p.controller.control_moves, 2);
   Y.resize(static_cast<Eigen::Index>(Np) * c.horizontal().outputs(), 2);
   z_pred.resize(2, Np);
   lqt.v.resize(2, Np);
@@ -87,25 +87,41 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   ring_t.resize(static_cast<size_t>(2 * n));
   ring_step.assign(static_cast<size_t>(n), -1);
   references.psi_dot.reserve(static_cast<size_t>(n));
-  references.slots.reserve(sc.vehicles.size());
-  references.offsets.reserve(sc.vehicles.size());
-  watched.reserve(sc.vehicles.size());
-  neighbours.reserve(sc.vehicles.size());
-  heard.reserve(sc.vehicles.size() + 1);
-  fresh.states.reserve(sc.vehicles.size());
+  references.slots.reserve(static_cast<size_t>(p.vehicle_count));
+  references.offsets.reserve(static_cast<size_t>(p.vehicle_count));
+  watched.reserve(static_cast<size_t>(p.vehicle_count));
+  neighbours.reserve(static_cast<size_t>(p.vehicle_count));
+  heard.reserve(static_cast<size_t>(p.vehicle_count) + 1);
+  fresh.states.reserve(static_cast<size_t>(p.vehicle_count));
 }
 
-FormationController::FormationController(const Scenario& sc)
-    : sc_(sc),
-      horizontal_(plant::discretize_zoh(inner_loop_model(sc.vehicle, sc.controller.attitude), sc.control_dt_s),
-                  position_velocity_output(), mpc_settings(sc.controller)),
-      vertical_(plant::discretize_zoh(vertical_model(sc.vehicle), sc.control_dt_s), Eigen::MatrixXd::Identity(2, 2),
-                lqt_settings(sc.controller)),
-      path_(sc.path),
-      altitude_(sc.altitude),
-      schedule_(sc.schedule()),
-      avoider_(sc.avoidance, sc.vehicle.gravity_mps2 * std::tan(sc.controller.attitude.tilt_limit_rad)),
-      safety_(sc.safety, sc.safety_bounds()) {}
+FormationControllerParams FormationControllerParams::from_scenario(const Scenario& sc) {
+  FormationControllerParams p;
+  p.control_dt_s = sc.control_dt_s;
+  p.controller = sc.controller;
+  p.avoidance = sc.avoidance;
+  p.safety = sc.safety;
+  p.safety_bounds = sc.safety_bounds();
+  p.vehicle = sc.vehicle;
+  p.path = sc.path;
+  p.altitude = sc.altitude;
+  p.schedule = sc.schedule();
+  p.leader_id = sc.leader_id();
+  p.follower_ids = sc.follower_ids();
+  p.vehicle_count = static_cast<int>(sc.vehicles.size());
+  return p;
+}
+
+FormationController::FormationController(FormationControllerParams params)
+    : p_(std::move(params)),
+      horizontal_(plant::discretize_zoh(inner_loop_model(p_.vehicle, p_.controller.attitude), p_.control_dt_s),
+                  position_velocity_output(), mpc_settings(p_.controller)),
+      vertical_(plant::discretize_zoh(vertical_model(p_.vehicle), p_.control_dt_s), Eigen::MatrixXd::Identity(2, 2),
+                lqt_settings(p_.controller)),
+      path_(p_.path),
+      altitude_(p_.altitude),
+      avoider_(p_.avoidance, p_.vehicle.gravity_mps2 * std::tan(p_.controller.attitude.tilt_limit_rad)),
+      safety_(p_.safety, p_.safety_bounds) {}
 
 void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
@@ -113,10 +129,10 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   // What the links deliver, measured before anything is judged by age.
   for (const VehicleStateMsg* o : received.states)
     if (const int i = heard_index(*st, o->vehicle_id); i >= 0)
-      st->state_links[static_cast<size_t>(i)].observe(o->step, k, sc_.control_dt_s);
+      st->state_links[static_cast<size_t>(i)].observe(o->step, k, p_.control_dt_s);
   if (const FormationRefMsg* r = received.reference)
     if (const int i = heard_index(*st, r->leader_id); i >= 0)
-      st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, sc_.control_dt_s);
+      st->ref_links[static_cast<size_t>(i)].observe(r->issue_step, k, p_.control_dt_s);
   // The last reference given is held: a follower whose view has moved to a new leader
   // flies it until that leader's first one comes (transports read only the view leader's
   // link), as it would fly it on through a loss.
@@ -129,8 +145,8 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   inbox.reference = received.reference ? received.reference : st->has_held_ref ? &st->held_ref : nullptr;
   inbox.states.clear();
   for (const VehicleStateMsg* o : received.states)
-    if (static_cast<double>(k - o->step) * sc_.control_dt_s <=
-        sc_.controller.state_timeout_s + tolerance_s(*st, o->vehicle_id, TopicClass::States) + 1e-9)
+    if (static_cast<double>(k - o->step) * p_.control_dt_s <=
+        p_.controller.state_timeout_s + tolerance_s(*st, o->vehicle_id, TopicClass::States) + 1e-9)
       inbox.states.push_back(o);
   // The incremental MPC differences successive states: a fix's correction moves the
   // remembered previous state with it (estimator.hpp).
@@ -138,7 +154,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     st->xm_prev[a](0) += own.correction_p_W(a);
     st->xm_prev[a](1) += own.correction_v_W(a);
   }
-  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  const double t = static_cast<double>(k) * p_.control_dt_s;
   out->avoidance = AvoidanceCommand{};
   // What was last heard of every vehicle is remembered, from its start position on.
   for (const VehicleStateMsg* o : received.states) {
@@ -148,7 +164,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     if (o->step >= h.step) h = *o;
   }
   out->event = LeadershipEvent::None;
-  if (sc_.controller.election) {
+  if (p_.controller.election) {
     ws->heard.clear();
     for (const VehicleStateMsg& h : st->heard)
       if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost});
@@ -157,8 +173,8 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     // The leader's heartbeats come on both of its links: the wider margin.
     const double tol = std::max(tolerance_s(*st, st->view.leader, TopicClass::States),
                                 tolerance_s(*st, st->view.leader, TopicClass::References));
-    const auto live = static_cast<std::int64_t>(std::ceil((sc_.controller.leader_timeout_s + tol) / sc_.control_dt_s - 1e-9));
-    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(sc_.vehicles.size()));
+    const auto live = static_cast<std::int64_t>(std::ceil((p_.controller.leader_timeout_s + tol) / p_.control_dt_s - 1e-9));
+    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, p_.vehicle_count);
     if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
     st->view = e.view;
     st->leader_lost = e.leader_lost;
@@ -176,16 +192,16 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     }
   }
   bool blind = false;
-  if (sc_.avoidance.enabled) {
+  if (p_.avoidance.enabled) {
     ws->watched.clear();
     const bool leading = st->role == Role::Leader;
     const bool holding = leading || st->has_slot;
     const double e_i = leading ? 0.0 : st->formation_error_m;
-    const double horizon = sc_.controller.horizon_steps * sc_.control_dt_s;
+    const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
     auto slot = [&](int id, Role role, double when) {
-      return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : schedule_.offset(id, when);
+      return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : p_.schedule.offset(id, when);
     };
-    const bool fixed = schedule_.fixed_over(t, t + horizon);
+    const bool fixed = p_.schedule.fixed_over(t, t + horizon);
     auto exempt = [&](const VehicleStateMsg& o) {
       if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
       // The slots' closest distance over the controller's horizon (a pattern change
@@ -195,28 +211,28 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
         const double when = t + horizon * i / 10.0;
         gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
       }
-      return gap - e_i - o.formation_error_m.norm() >= sc_.avoidance.safe_radius_m;
+      return gap - e_i - o.formation_error_m.norm() >= p_.avoidance.safe_radius_m;
     };
     for (const VehicleStateMsg* o : inbox.states)
       if (!exempt(*o)) ws->watched.push_back(o);
     // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
     // be predicted (a follower then stops where it is: docs/network.md).
     for (const VehicleStateMsg& h : st->heard)
-      if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * sc_.control_dt_s > sc_.avoidance.blind_after_s &&
-          (h.p_W - x.p_W).norm() < 2.0 * sc_.avoidance.caution_radius_m && !exempt(h))
+      if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
+          (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m && !exempt(h))
         blind = true;
-    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, sc_.control_dt_s, &st->avoidance,
-                                   sc_.controller.delay_compensation);
+    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
+                                   p_.controller.delay_compensation);
     // The dodge: the avoidance acceleration integrated into a reference shift while
     // avoiding, then returned to zero by a critically damped second-order law.
-    const double dt = sc_.control_dt_s, w = sc_.avoidance.return_rate_per_s;
+    const double dt = p_.control_dt_s, w = p_.avoidance.return_rate_per_s;
     st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
                                                  : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
                      dt;
     st->dodge_m += st->dodge_mps * dt;
   }
-  const Eigen::Vector3d d = sc_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
-  if (sc_.safety.enabled) observe_neighbours(k, own, st, ws);
+  const Eigen::Vector3d d = p_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
+  if (p_.safety.enabled) observe_neighbours(k, own, st, ws);
   VehicleStateMsg& msg = out->state;
   if (st->role == Role::Leader) {
     lead(k, x, d, st, ws, out);
@@ -242,12 +258,12 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
   msg.v_W = x.v_W;
   msg.euler_rad = Eigen::Vector3d(e.roll_rad, e.pitch_rad, e.yaw_rad);
   msg.w_B = x.w_B;
-  msg.thrust_N = collective_thrust(x, cmd.accel_z_mps2, sc_.vehicle);
+  msg.thrust_N = collective_thrust(x, cmd.accel_z_mps2, p_.vehicle);
   msg.attitude_cmd_rad = Eigen::Vector3d(cmd.attitude.roll_rad, cmd.attitude.pitch_rad, cmd.attitude.yaw_rad);
   msg.accel_z_cmd_mps2 = cmd.accel_z_mps2;
   msg.avoiding_id = out->avoidance.against;
   msg.avoid_accel_mps2 = out->avoidance.accel_mps2;
-  msg.safety = sc_.safety.enabled ? out->safety.state : SafetyState::Off;
+  msg.safety = p_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
   st->mode = msg.mode;
@@ -259,13 +275,13 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
   // Rows: every other vehicle at its last heard position; columns: the pattern's slots but
   // the new leader's own, and the origin (the old leader's place: the scenario leader's
   // id, whose offset is zero), around where the old leader is meant to be now.
-  const double t = static_cast<double>(k) * sc_.control_dt_s;
+  const double t = static_cast<double>(k) * p_.control_dt_s;
   const PathSample p = path_.at(t);
   const Eigen::Vector3d L(p.p_W.x(), p.p_W.y(), altitude_.at(t).z_m);
   std::vector<int> slots;
-  for (int f : sc_.follower_ids())
+  for (int f : p_.follower_ids)
     if (f != st->rebase_slot) slots.push_back(f);
-  slots.push_back(sc_.leader_id());
+  slots.push_back(p_.leader_id);
   std::vector<int> rows;
   for (const VehicleStateMsg& h : st->heard)
     if (h.vehicle_id != st->id) rows.push_back(h.vehicle_id);
@@ -277,7 +293,7 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
                                 })->p_W;
     for (size_t c = 0; c < slots.size(); ++c)
       cost(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
-          (at - formation_point(L, p.tangent_W, schedule_.offset(slots[c], t))).norm();
+          (at - formation_point(L, p.tangent_W, p_.schedule.offset(slots[c], t))).norm();
   }
   const std::vector<int> col = min_cost_assignment(cost);
   st->slots.clear();
@@ -295,8 +311,8 @@ Eigen::Vector3d thrust_accel(const Eigen::Vector2d& tilt, double a_z, double g) 
 
 void FormationController::observe_neighbours(std::int64_t k, const Estimate& own, ControllerState* st,
                                              ControllerWorkspace* ws) const {
-  const double g = sc_.vehicle.gravity_mps2, dt = sc_.control_dt_s;
-  const Eigen::Vector3d drag = sc_.vehicle.linear_drag_kgps / sc_.vehicle.mass_kg;
+  const double g = p_.vehicle.gravity_mps2, dt = p_.control_dt_s;
+  const Eigen::Vector3d drag = p_.vehicle.linear_drag_kgps / p_.vehicle.mass_kg;
   auto priority = [](int id, Role r) { return r == Role::Leader ? -1 : id; };
   const plant::QuadrotorState& x = own.x;
   SafetySelf& self = ws->self;
@@ -323,14 +339,14 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     n.age_s = age_s;
     // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
     n.cooperative = h.safety != SafetyState::Off &&
-                    age_s <= sc_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
+                    age_s <= p_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
     ws->neighbours.push_back(n);
   }
 }
 
 double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {
   const int i = heard_index(st, from);
-  if (!sc_.controller.delay_compensation || i < 0) return 0.0;
+  if (!p_.controller.delay_compensation || i < 0) return 0.0;
   return (c == TopicClass::States ? st.state_links : st.ref_links)[static_cast<size_t>(i)].tolerance_s();
 }
 
@@ -340,7 +356,7 @@ void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerW
     std::fill(ws->ring_step.begin(), ws->ring_step.end(), -1);
     ws->ring_rebase = rebase_slot;
   }
-  const double dt = sc_.control_dt_s;
+  const double dt = p_.control_dt_s;
   for (std::int64_t s = k, i = k % n; s <= k + n - 1; ++s, i = i + 1 == n ? 0 : i + 1) {
     if (ws->ring_step[static_cast<size_t>(i)] == s) continue;
     const double t = static_cast<double>(s) * dt;
@@ -350,7 +366,7 @@ void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerW
     if (rebase_slot >= 0) {
       // Re-based on the new leader's slot: the path point plus that slot, rotated with the
       // path's heading (whose rate gives the slot's own velocity).
-      const Eigen::Vector3d o = schedule_.offset(rebase_slot, t);
+      const Eigen::Vector3d o = p_.schedule.offset(rebase_slot, t);
       const Eigen::Vector3d rel = formation_point(Eigen::Vector3d::Zero(), p.tangent_W, o);
       const Eigen::Vector2d ta = path_.at(t - dt).tangent_W, tb = path_.at(t + dt).tangent_W;
       const double psi_dot = std::atan2(ta.x() * tb.y() - ta.y() * tb.x(), ta.dot(tb)) / (2.0 * dt);
@@ -370,8 +386,8 @@ void FormationController::fill_ring(std::int64_t k, int rebase_slot, ControllerW
 void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
                                ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
-  const int Np = sc_.controller.horizon_steps;
-  const double dt = sc_.control_dt_s, t = static_cast<double>(k) * dt;
+  const int Np = p_.controller.horizon_steps;
+  const double dt = p_.control_dt_s, t = static_cast<double>(k) * dt;
   if (ws->references_of != st->id || ws->references_version != st->slot_version) {
     // Laid out once per leader and slot assignment (allocates only then): the scenario's
     // followers in their own slots, or after a takeover every other vehicle in its slot.
@@ -385,7 +401,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
       out->references.push_back(r);
     };
     if (st->slots.empty()) {
-      for (int f : sc_.follower_ids())
+      for (int f : p_.follower_ids)
         if (f != st->id) add(f, f);
     } else {
       for (const auto& [f, slot] : st->slots) add(f, slot);
@@ -407,11 +423,11 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   traj.set(0, x.p_W, x.v_W);
   for (int j = 0; j <= Np; ++j)
     ws->tangents[static_cast<size_t>(j)] =
-        sc_.controller.heading_from_velocity
+        p_.controller.heading_from_velocity
             ? formation_tangent(Eigen::Vector2d(traj.x(1, j), traj.y(1, j)), ws->ring_t[static_cast<size_t>(o + j)],
-                                sc_.controller.tangent_min_speed_mps)
+                                p_.controller.tangent_min_speed_mps)
             : ws->ring_t[static_cast<size_t>(o + j)];
-  generate_references(traj, ws->tangents, t, dt, schedule_, &out->references, &ws->references, st->rebase_slot);
+  generate_references(traj, ws->tangents, t, dt, p_.schedule, &out->references, &ws->references, st->rebase_slot);
   ++st->ref_sequence;
   for (FormationRefMsg& r : out->references) {
     r.term = st->view.term;
@@ -441,8 +457,8 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
 void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,
                                  const Inbox& inbox, bool blind,
                                  ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
-  const int Np = sc_.controller.horizon_steps;
-  const double dt = sc_.control_dt_s;
+  const int Np = p_.controller.horizon_steps;
+  const double dt = p_.control_dt_s;
   const FormationRefMsg* ref = inbox.reference;
   // A reference of a superseded leader (leadership.hpp) is the last horizon to hold on
   // until the new leader's first one arrives; one issued after the change is a stale
@@ -457,9 +473,9 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
       ref ? static_cast<double>(k - ref->issue_step) * dt - tolerance_s(*st, ref->leader_id, TopicClass::References)
           : 1e300;
   Mode mode = Mode::Tracking;
-  if (!ref || ref->p_W.empty() || age_s > sc_.controller.hover_timeout_s || blind) {
+  if (!ref || ref->p_W.empty() || age_s > p_.controller.hover_timeout_s || blind) {
     mode = Mode::Hover;
-  } else if (age_s > sc_.controller.reference_timeout_s + 1e-9) {
+  } else if (age_s > p_.controller.reference_timeout_s + 1e-9) {
     mode = Mode::Extrapolating;
   }
   out->state.consensus_m.setZero();
@@ -487,8 +503,8 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     ref->sample(k, &p, &v);
     const Eigen::Vector3d e = x.p_W - p;
     out->state.formation_error_m = e;
-    const double scale = out->avoidance.threats > 0 ? sc_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
-    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, sc_.controller.consensus);
+    const double scale = out->avoidance.threats > 0 ? p_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
+    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, p_.controller.consensus);
     out->state.consensus_m = c;
     for (int m = 0; m < Np; ++m) {
       ref->sample(k + m + 1, &p, &v);
@@ -514,7 +530,7 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
     ws->refs_x = rx;  // the leader's previews are its ring's; a follower's are these already
     ws->refs_y = ry;
     for (Eigen::Index m = 0; m < ws->refs_x.cols(); ++m) {
-      const Eigen::Vector2d shift = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * sc_.control_dt_s);
+      const Eigen::Vector2d shift = st->dodge_m + st->dodge_mps * (static_cast<double>(m + 1) * p_.control_dt_s);
       ws->refs_x.col(m) += Eigen::Vector2d(shift.x(), st->dodge_mps.x());
       ws->refs_y.col(m) += Eigen::Vector2d(shift.y(), st->dodge_mps.y());
     }
@@ -545,7 +561,7 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
   st->have_prev = true;
   // The disturbance's feedforward tilt (a_xy = g tau) joins the MPC's command inside the
   // tilt limit; the MPC's own command is what remains of the limited sum (no wind-up).
-  const double g = sc_.vehicle.gravity_mps2, limit = sc_.controller.attitude.tilt_limit_rad;
+  const double g = p_.vehicle.gravity_mps2, limit = p_.controller.attitude.tilt_limit_rad;
   const Eigen::Vector2d ff = -d.head<2>() / g;
   st->tilt_cmd = limit_tilt(tilt + ff, limit) - ff;
 
@@ -559,7 +575,7 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
   Eigen::Vector2d tilt_out =
       av.threats > 0 ? limit_tilt(st->tilt_cmd + ff + av.accel_mps2 / g, limit) : Eigen::Vector2d(st->tilt_cmd + ff);
   out->safety = SafetyOutcome{};
-  if (sc_.safety.enabled) {
+  if (p_.safety.enabled) {
     const Eigen::Vector3d u_hat = thrust_accel(tilt_out, cmd.accel_z_mps2, g);
     out->safety = safety_.filter(ws->self, u_hat, ws->neighbours, &st->safety);
     if (out->safety.state != SafetyState::Idle) {

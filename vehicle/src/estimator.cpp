@@ -25,7 +25,11 @@ void AxisKalman::correct(const Eigen::Vector2d& z, Eigen::Vector3d* s, Eigen::Ma
   *P = IKH * *P * IKH.transpose() + K * R * K.transpose();
 }
 
-StateEstimator::StateEstimator(const Scenario& sc) : sc_(sc), sensors_(sc.sensors.enabled) {
+StateEstimator::StateEstimator(const Scenario& sc)
+    : vehicle_(sc.vehicle),
+      dt_s_(sc.control_dt_s),
+      disturbance_time_constant_s_(sc.estimator.disturbance_time_constant_s),
+      sensors_(sc.sensors.enabled) {
   const double dt = sc.control_dt_s;
   const plant::SensorParams& sp = sc.sensors;
   const EstimatorParams& ep = sc.estimator;
@@ -62,8 +66,8 @@ StateEstimator::StateEstimator(const Scenario& sc) : sc_(sc), sensors_(sc.sensor
 Eigen::Vector3d StateEstimator::thrust_accel(const Eigen::Vector3d& b3,
                                              const AttitudeCommand& cmd) const {
   // The inner loop recomputes T from the attitude at the plant rate (attitude.hpp).
-  const double f = collective_thrust(b3.z(), cmd.accel_z_mps2, sc_.vehicle) / sc_.vehicle.mass_kg;
-  return f * b3 - sc_.vehicle.gravity_mps2 * Eigen::Vector3d::UnitZ();
+  const double f = collective_thrust(b3.z(), cmd.accel_z_mps2, vehicle_) / vehicle_.mass_kg;
+  return f * b3 - vehicle_.gravity_mps2 * Eigen::Vector3d::UnitZ();
 }
 
 void StateEstimator::update(const plant::Measurement* m, const plant::QuadrotorState& truth,
@@ -75,7 +79,7 @@ void StateEstimator::update(const plant::Measurement* m, const plant::QuadrotorS
     x.w_B = m->w_B;
   }
   const Eigen::Vector3d b3 = thrust_axis(x.q_WB);
-  const double dt = sc_.control_dt_s;
+  const double dt = dt_s_;
   if (!st->started) {
     st->started = true;
     st->s.setZero();
@@ -104,7 +108,7 @@ void StateEstimator::update(const plant::Measurement* m, const plant::QuadrotorS
         st->s.col(a) = s;
       } else {
         const double d_raw = (truth.v_W(a) - f.F(1, 1) * st->v_prev(a) - f.B(1) * u(a)) / f.F(1, 2);
-        st->s(2, a) += dt / sc_.estimator.disturbance_time_constant_s * (d_raw - st->s(2, a));
+        st->s(2, a) += dt / disturbance_time_constant_s_ * (d_raw - st->s(2, a));
       }
     }
   }

@@ -46,8 +46,13 @@ class Airframe {
   void step(std::int64_t k, const AttitudeCommand& cmd);
 
  private:
-  const Scenario& sc_;
+  // What it takes from the scenario, by value.
   int id_;
+  int substeps_;
+  double plant_dt_s_, control_dt_s_;
+  std::vector<ForceEvent> forces_;  // this vehicle's, in the scenario's order
+  AttitudeParams attitude_;
+  plant::QuadrotorParams vehicle_;
   plant::Atmosphere atmosphere_;
   std::optional<plant::Sensors> sensors_;
   plant::QuadrotorState truth_;

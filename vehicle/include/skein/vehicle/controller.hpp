@@ -2,7 +2,8 @@
 // description plus a state value and a scratch workspace (Drake's System / Context split,
 // TinyMPC's cache / workspace split).
 //
-//   FormationController   const, built once from the scenario, shareable by every vehicle:
+//   FormationController   const, built once from its params (FormationControllerParams,
+//                         taken from the scenario by value), shareable by every vehicle:
 //                         the MPC and LQT gains, the path and altitude references, the
 //                         formation schedule, the collision avoider's parameters.
 //   ControllerState       a value: everything that carries from one control step to the
@@ -120,6 +121,25 @@ struct ControllerOutput {
   LeaderTrajectoryMsg trajectory;            // leading: what every reference is made from (valid while leading)
 };
 
+/// What the formation controller takes from the scenario, by value, made once
+/// (from_scenario): the controller holds these, never the Scenario.
+struct FormationControllerParams {
+  double control_dt_s = 0.02;
+  ControllerParams controller;      // MPC, LQT, attitude, consensus, timeouts, election
+  AvoidanceParams avoidance;
+  SafetyParams safety;
+  SafetyBounds safety_bounds;       // what the airframe allows the safety filter
+  plant::QuadrotorParams vehicle;   // the model the MPC and LQT are built on
+  PathParams path;
+  AltitudeParams altitude;
+  FormationSchedule schedule;
+  int leader_id = 0;                // the scenario's leader (the first view of who leads)
+  std::vector<int> follower_ids;    // the scenario's followers, in the scenario's order
+  int vehicle_count = 1;
+
+  static FormationControllerParams from_scenario(const Scenario& sc);
+};
+
 class FormationController;
 
 struct ControllerWorkspace {
@@ -150,9 +170,11 @@ struct ControllerWorkspace {
 
 class FormationController {
  public:
-  explicit FormationController(const Scenario& sc);
+  explicit FormationController(FormationControllerParams p);
+  explicit FormationController(const Scenario& sc)
+      : FormationController(FormationControllerParams::from_scenario(sc)) {}
 
-  const Scenario& scenario() const { return sc_; }
+  const FormationControllerParams& params() const { return p_; }
   const IncrementalMpc& horizontal() const { return horizontal_; }  // one world axis
   const SafetyFilter& safety() const { return safety_; }
   const Lqt& vertical() const { return vertical_; }                 // [z vz] <- a_z
@@ -182,12 +204,11 @@ class FormationController {
              const plant::QuadrotorState& x, const Eigen::Vector3d& d, ControllerState* st,
              ControllerWorkspace* ws, ControllerOutput* out) const;
 
-  const Scenario& sc_;
+  const FormationControllerParams p_;
   IncrementalMpc horizontal_;
   Lqt vertical_;
   PathReference path_;
   AltitudeProfile altitude_;
-  FormationSchedule schedule_;
   CollisionAvoider avoider_;
   SafetyFilter safety_;
 };

@@ -76,7 +76,10 @@ class StateEstimator {
 
  private:
   Eigen::Vector3d thrust_accel(const Eigen::Vector3d& b3_mean, const AttitudeCommand& cmd) const;
-  const Scenario& sc_;
+  // What it takes from the scenario, by value.
+  plant::QuadrotorParams vehicle_;
+  double dt_s_;
+  double disturbance_time_constant_s_;
   bool sensors_;
   std::array<AxisKalman, 3> axes_;
 };
