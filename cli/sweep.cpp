@@ -36,13 +36,77 @@ struct Run {
   bool wire;  // on real packets (skein run in a namespace, skein-netem), else in the model (skein sim)
 };
 
-// sweep.csv: what makes the run, then pass, then what it measured (kMeasured, in order).
-const char* kRunColumns = "source,delay_ms,jitter_ms,loss,mean_burst,consensus,compensation,seed,pass";
-const std::vector<std::string> kMeasured{
-    "steady_rms_formation_error_m", "max_turn_formation_error_m", "max_formation_error_m", "min_separation_m",
-    "tracking_s", "extrapolating_s", "hover_s", "leader_changes",
-    "states_lost", "references_lost",  // the receivers' sequence gaps (wire only)
-    "line_loss"};                      // the fraction of packets skein-netem dropped (wire only)
+/// What one run hands back to the sweep, by name: its verdict and what it measured. A child
+/// writes it as JSON (rows/<i>.json), the sweep reads it back; NaN (not measured) is null.
+struct Record {
+  bool pass = false;
+  double steady_rms_formation_error_m = NAN, max_turn_formation_error_m = NAN, max_formation_error_m = NAN,
+         min_separation_m = NAN;
+  double tracking_s = NAN, extrapolating_s = NAN, hover_s = NAN;  // time per mode, per follower
+  double leader_changes = NAN;
+  double states_lost = NAN, references_lost = NAN;  // the receivers' sequence gaps (wire only)
+  double line_loss = NAN;                           // the fraction of packets skein-netem dropped (wire only)
+};
+
+/// The measured fields, each once: its name (sweep.csv's column, the JSON key) and member.
+struct Field {
+  const char* name;
+  double Record::*member;
+};
+const Field kMeasured[] = {
+    {"steady_rms_formation_error_m", &Record::steady_rms_formation_error_m},
+    {"max_turn_formation_error_m", &Record::max_turn_formation_error_m},
+    {"max_formation_error_m", &Record::max_formation_error_m},
+    {"min_separation_m", &Record::min_separation_m},
+    {"tracking_s", &Record::tracking_s},
+    {"extrapolating_s", &Record::extrapolating_s},
+    {"hover_s", &Record::hover_s},
+    {"leader_changes", &Record::leader_changes},
+    {"states_lost", &Record::states_lost},
+    {"references_lost", &Record::references_lost},
+    {"line_loss", &Record::line_loss},
+};
+
+nlohmann::json to_json(const Record& r) {
+  nlohmann::json j{{"pass", r.pass}};
+  for (const Field& f : kMeasured) j[f.name] = std::isfinite(r.*f.member) ? nlohmann::json(r.*f.member) : nlohmann::json();
+  return j;
+}
+
+Record record_from_json(const nlohmann::json& j) {
+  Record r;
+  r.pass = j.at("pass").get<bool>();
+  for (const Field& f : kMeasured)
+    if (j.contains(f.name) && j[f.name].is_number()) r.*f.member = j[f.name].get<double>();
+  return r;
+}
+
+/// A run's record from its summary.json (docs/metrics.md); line_loss is the wire's (NaN in
+/// the model).
+Record record_from_summary(const nlohmann::json& summary, double line_loss) {
+  auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+  const nlohmann::json& m = summary.at("metrics");
+  Record r;
+  r.pass = summary.value("pass", false);
+  r.steady_rms_formation_error_m = number(m.value("steady_rms_formation_error_m", nlohmann::json()));
+  r.max_turn_formation_error_m = number(m.value("max_turn_formation_error_m", nlohmann::json()));
+  r.max_formation_error_m = number(m.value("max_formation_error_m", nlohmann::json()));
+  r.min_separation_m = number(m.value("min_separation_m", nlohmann::json()));
+  const nlohmann::json& modes = m.at("mode_time_s");
+  r.tracking_s = number(modes.value("tracking", nlohmann::json()));
+  r.extrapolating_s = number(modes.value("extrapolating", nlohmann::json()));
+  r.hover_s = number(modes.value("hover", nlohmann::json()));
+  r.leader_changes = 0;
+  for (const auto& f : summary.value("faults", nlohmann::json::array())) r.leader_changes += f.value("kind", "") == "leader_change";
+  if (summary.contains("link"))
+    for (const auto& t : summary["link"].value("topics", nlohmann::json::array())) {
+      // states, and references (or the trajectories they are made from)
+      double& lost = t.value("topic", "").rfind("skein_state", 0) == 0 ? r.states_lost : r.references_lost;
+      lost = number(t.value("lost", nlohmann::json()));
+    }
+  r.line_loss = line_loss;
+  return r;
+}
 
 std::string num(double v) {
   if (!std::isfinite(v)) return "";
@@ -75,38 +139,30 @@ skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst)
   return sc;
 }
 
-/// A run's summary.json (docs/metrics.md) as the row's measured values, in kMeasured order;
-/// line_loss is the wire's (NaN in the model).
-std::vector<double> measured(const nlohmann::json& summary, double line_loss) {
-  auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
-  const nlohmann::json& m = summary.at("metrics");
-  std::vector<double> v;
-  for (const char* k : {"steady_rms_formation_error_m", "max_turn_formation_error_m", "max_formation_error_m",
-                        "min_separation_m"})
-    v.push_back(number(m.value(k, nlohmann::json())));
-  for (const char* k : {"tracking", "extrapolating", "hover"}) v.push_back(number(m.at("mode_time_s").value(k, nlohmann::json())));
-  double changes = 0;
-  for (const auto& f : summary.value("faults", nlohmann::json::array())) changes += f.value("kind", "") == "leader_change";
-  v.push_back(changes);
-  double lost[2] = {NAN, NAN};  // states, references (or the trajectories they are made from)
-  if (summary.contains("link"))
-    for (const auto& t : summary["link"].value("topics", nlohmann::json::array())) {
-      const std::string topic = t.value("topic", "");
-      lost[topic.rfind("skein_state", 0) == 0 ? 0 : 1] = number(t.value("lost", nlohmann::json()));
-    }
-  v.push_back(lost[0]);
-  v.push_back(lost[1]);
-  v.push_back(line_loss);
-  return v;
+// sweep.csv: what makes the run, then pass, then what it measured (kMeasured, in order).
+const char* kRunColumns = "source,delay_ms,jitter_ms,loss,mean_burst,consensus,compensation,seed,pass";
+
+std::string csv_header() {
+  std::string h = kRunColumns;
+  for (const Field& f : kMeasured) h += std::string(",") + f.name;
+  return h;
 }
 
-std::string row(const Run& r, double burst, bool pass, const std::vector<double>& values) {
+std::string csv_row(const Run& r, double burst, const Record& rec) {
   std::ostringstream o;
   o << (r.wire ? "wire" : "model") << ',' << num(r.delay_ms) << ',' << num(r.jitter_ms) << ',' << num(r.loss) << ','
     << num(burst) << ',' << (r.consensus ? "on" : "off") << ',' << (r.compensation ? "on" : "off") << ',' << r.seed
-    << ',' << (pass ? 1 : 0);
-  for (double v : values) o << ',' << num(v);
+    << ',' << (rec.pass ? 1 : 0);
+  for (const Field& f : kMeasured) o << ',' << num(rec.*f.member);
   return o.str();
+}
+
+/// Writes a run's record where the sweep collects it; false when it could not.
+bool write_record(const fs::path& path, const Record& r) {
+  std::ofstream f(path);
+  f << to_json(r).dump() << "\n";
+  f.close();
+  return static_cast<bool>(f);
 }
 
 /// Runs argv (no shell) to completion with its output into log; its exit status, or -1.
@@ -204,6 +260,7 @@ double median(std::vector<double> v) {
 
 struct Metric {
   const char* column;
+  double Record::*member;
   const char* label;
   bool worst_is_max;   // the worst over seeds: the largest (errors, hover) or the smallest (separation)
   double criterion;    // NaN: none drawn
@@ -211,16 +268,15 @@ struct Metric {
 
 /// Writes the per-point aggregates and a gnuplot script; returns the PNG names.
 std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, const std::vector<Run>& runs,
-                              const std::vector<std::vector<double>>& values, bool quiet) {
+                              const std::vector<Record>& records, bool quiet) {
   const skein::Criteria& c = sc.criteria;
   const std::vector<Metric> metrics{
-      {"steady_rms_formation_error_m", "steady RMS formation error (m)", true, c.steady_rms_formation_error_m.value_or(NAN)},
-      {"max_formation_error_m", "max formation error (m)", true, c.max_formation_error_m.value_or(NAN)},
-      {"min_separation_m", "min separation (m)", false, c.min_separation_m.value_or(NAN)},
-      {"hover_s", "time in hover per follower (s)", true, NAN}};
-  auto col = [&](const char* name) {
-    return static_cast<size_t>(std::find(kMeasured.begin(), kMeasured.end(), name) - kMeasured.begin());
-  };
+      {"steady_rms_formation_error_m", &Record::steady_rms_formation_error_m, "steady RMS formation error (m)", true,
+       c.steady_rms_formation_error_m.value_or(NAN)},
+      {"max_formation_error_m", &Record::max_formation_error_m, "max formation error (m)", true,
+       c.max_formation_error_m.value_or(NAN)},
+      {"min_separation_m", &Record::min_separation_m, "min separation (m)", false, c.min_separation_m.value_or(NAN)},
+      {"hover_s", &Record::hover_s, "time in hover per follower (s)", true, NAN}};
   // One data block per (axis, slice): x, then median and worst per metric.
   std::ostringstream gp;
   // One curve per slice can be many: the legend goes beside the plot, one entry per slice
@@ -253,7 +309,7 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
         d << num(x);
         for (const Metric& m : metrics) {
           std::vector<double> vals;
-          for (size_t i : idx) vals.push_back(values[i][col(m.column)]);
+          for (size_t i : idx) vals.push_back(records[i].*m.member);
           double worst = m.worst_is_max ? -1e300 : 1e300;
           for (double x2 : vals)
             if (std::isfinite(x2)) worst = m.worst_is_max ? std::max(worst, x2) : std::min(worst, x2);
@@ -393,10 +449,7 @@ int run_sweep(const SweepOptions& o) {
       if (pid == 0) {
         const Run& r = runs[next];
         const monitor::Summary s = sim::run(variant(base, r, o.mean_burst), nullptr);
-        std::ofstream f(dir / "rows" / (std::to_string(next) + ".csv"));
-        f << row(r, o.mean_burst, s.pass, measured(s.to_json(), NAN)) << "\n";
-        f.close();
-        _exit(f ? 0 : 3);
+        _exit(write_record(dir / "rows" / (std::to_string(next) + ".json"), record_from_summary(s.to_json(), NAN)) ? 0 : 3);
       }
       running[pid] = next++;
     }
@@ -423,36 +476,32 @@ int run_sweep(const SweepOptions& o) {
                 << " ms, loss " << runs[i].loss << "): " << why << "\n";
       ++crashed;
     } else {
-      std::ofstream(dir / "rows" / (std::to_string(i) + ".csv"))
-          << row(runs[i], o.mean_burst, summary.value("pass", false), measured(summary, line_loss)) << "\n";
+      if (!write_record(dir / "rows" / (std::to_string(i) + ".json"), record_from_summary(summary, line_loss))) ++crashed;
     }
     ++done;
     report(done == runs.size());
   }
-  // Collect the rows in grid order, each read by the header's names.
+  // Collect the records in grid order; a run without one (it crashed) has no row.
   std::ofstream csv(dir / "sweep.csv");
-  csv << kRunColumns;
-  for (const std::string& m : kMeasured) csv << ',' << m;
-  csv << "\n";
-  const size_t first_measured = static_cast<size_t>(std::count(kRunColumns, kRunColumns + std::strlen(kRunColumns), ',')) + 1;
-  std::vector<std::vector<double>> values(runs.size(), std::vector<double>(kMeasured.size(), NAN));
+  csv << csv_header() << "\n";
+  std::vector<Record> records(runs.size());
   int failing = 0;
   for (size_t i = 0; i < runs.size(); ++i) {
-    std::ifstream f(dir / "rows" / (std::to_string(i) + ".csv"));
-    std::string line;
-    if (!std::getline(f, line)) continue;
-    csv << line << "\n";
-    std::stringstream ss(line);
-    std::vector<std::string> cells;
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    cells.resize(first_measured + kMeasured.size());
-    failing += cells[first_measured - 1] != "1";
-    for (size_t c = 0; c < kMeasured.size(); ++c)
-      values[i][c] = cells[first_measured + c].empty() ? NAN : std::stod(cells[first_measured + c]);
+    std::ifstream f(dir / "rows" / (std::to_string(i) + ".json"));
+    if (!f) continue;
+    try {
+      records[i] = record_from_json(nlohmann::json::parse(f));
+    } catch (const std::exception& e) {
+      std::cerr << "sweep: run " << i << ": its record is unreadable (" << e.what() << ")\n";
+      ++crashed;
+      continue;
+    }
+    csv << csv_row(runs[i], o.mean_burst, records[i]) << "\n";
+    failing += !records[i].pass;
   }
   csv.close();
   fs::remove_all(dir / "rows");
-  const std::vector<std::string> pngs = draw(dir, base, runs, values, o.quiet);
+  const std::vector<std::string> pngs = draw(dir, base, runs, records, o.quiet);
   std::ofstream html(dir / "index.html");
   html << "<!doctype html><meta charset='utf-8'><title>sweep " << base.name << "</title><h1>Sweep: " << base.name
        << "</h1><p>" << runs.size() << " runs (" << failing << " failing their criteria, " << crashed
