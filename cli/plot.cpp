@@ -19,13 +19,13 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "launch.hpp"
+#include "skein/monitor/timeseries.hpp"
 
 namespace fs = std::filesystem;
 
@@ -53,14 +53,11 @@ std::string other_style(int id) {
   return s.substr(0, s.find(" dt")) + " lw 2 dt 3";
 }
 
-std::vector<int> ids_matching(const std::string& header, const std::regex& re) {
-  std::vector<int> ids;
-  std::stringstream ss(header);
-  for (std::string col; std::getline(ss, col, ',');) {
-    std::smatch m;
-    if (std::regex_match(col, m, re)) ids.push_back(std::stoi(m[1]));
-  }
-  return ids;
+/// "_<name>" for a vehicle column of timeseries.csv, checked against its declaration
+/// (monitor/timeseries.hpp): the figures name only columns the recorder writes.
+std::string vcol(const char* name) {
+  const std::string full = monitor::vehicle_column(0, name);
+  return full.substr(full.find('_'));
 }
 
 std::string html_escape(const std::string& s) {
@@ -194,8 +191,8 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     return 2;
   }
   probe.close();
-  const std::vector<int> vehicles = ids_matching(header, std::regex("v(\\d+)_x_m"));
-  const std::vector<int> followers = ids_matching(header, std::regex("f(\\d+)_err_m"));
+  const std::vector<int> vehicles = monitor::vehicle_ids(header);
+  const std::vector<int> followers = monitor::follower_ids(header);
   if (vehicles.empty()) {
     std::cerr << "error: " << csv.string() << ": no vehicle columns (v<ID>_x_m)\n";
     return 2;
@@ -221,12 +218,12 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   // What sizes the axes.
   std::vector<std::string> wanted = {"t_s", "alt_ref_m"};
   for (int v : vehicles)
-    for (const char* c : {"_x_m", "_y_m", "_z_m", "_roll_rad", "_pitch_rad"}) wanted.push_back("v" + std::to_string(v) + c);
+    for (const char* c : {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad"}) wanted.push_back(monitor::vehicle_column(v, c));
   const Columns cols = read_columns(csv, wanted);
   const std::size_t every = std::max<std::size_t>(1, (cols.rows + 3999) / 4000);
-  auto series = [&](const char* suffix) {
+  auto series = [&](const char* name) {
     std::vector<const std::vector<double>*> s;
-    for (int v : vehicles) s.push_back(cols.get("v" + std::to_string(v) + suffix));
+    for (int v : vehicles) s.push_back(cols.get(monitor::vehicle_column(v, name)));
     return s;
   };
 
@@ -276,7 +273,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
             if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
       return std::isfinite(lo) ? hi - lo : 0.0;
     };
-    const auto xs = series("_x_m"), ys = series("_y_m");
+    const auto xs = series("x_m"), ys = series("y_m");
     const double sx = span(xs), sy = span(ys);
     figure("topview.png", "Top view of every vehicle's trajectory",
            "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nset xrange " +
@@ -284,17 +281,17 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
                "\nplot " + per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
   }
   // 3-D, with the height axis at least 2 m: a level flight is drawn level.
-  const std::string zr = range_of(series("_z_m"), 2.0);
+  const std::string zr = range_of(series("z_m"), 2.0);
   figure("trajectory3d.png", "Trajectories in 3-D",
          "set title 'Trajectories in 3-D'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel offset 2\n"
          "set format z '%g'\nset zrange " + zr + "\nset ticslevel 0\nset view 60,30\nsplot " +
              per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
   // Altitude, at least 2 m of axis.
-  std::vector<const std::vector<double>*> alt = series("_z_m");
+  std::vector<const std::vector<double>*> alt = series("z_m");
   alt.push_back(cols.get("alt_ref_m"));
   figure("altitude.png", "Altitude of every vehicle and the leader's reference",
          "set title 'Altitude'\nset xlabel 't (s)'\nset ylabel 'z (m)'\nset format y '%g'\nset yrange " + range_of(alt, 2.0) +
-             "\nplot " + vehicle_plot("_z_m") + ", data" + ev +
+             "\nplot " + vehicle_plot(vcol("z_m")) + ", data" + ev +
              " using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'");
   // Formation error, each follower in its vehicle's colour; the first drawn widest, so that
   // followers with the same error (a symmetric pattern) are not hidden under the last one.
@@ -303,7 +300,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     for (const bool mine : {true, false}) {
       if (!mine && with.empty()) break;
       for (size_t i = 0; i < followers.size(); ++i) {
-        const std::string f = "f" + std::to_string(followers[i]) + "_err_m";
+        const std::string f = monitor::follower_column(followers[i], "err_m");
         const std::string style = vehicle_style(followers[i]);
         char lw[32];
         std::snprintf(lw, sizeof lw, "lw %.2g ", 1.0 + 2.5 * static_cast<double>(followers.size() - 1 - i) /
@@ -327,21 +324,21 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
                                       with_name + "'") +
              ", " + std::to_string(min_sep) + " with lines dt 2 lc rgb 'red' title 'limit'");
   // Attitude, at least 1 degree of axis.
-  const std::string roll_r = range_of(series("_roll_rad"), 1.0, 180.0 / M_PI),
-                    pitch_r = range_of(series("_pitch_rad"), 1.0, 180.0 / M_PI);
+  const std::string roll_r = range_of(series("roll_rad"), 1.0, 180.0 / M_PI),
+                    pitch_r = range_of(series("pitch_rad"), 1.0, 180.0 / M_PI);
   figure("attitude.png", "Roll and pitch of every vehicle",
          "set multiplot layout 2,1 title 'Attitude'\nset xlabel 't (s)'\nset title 'roll'\nset ylabel 'deg'\nset yrange " +
-             roll_r + "\nplot " + vehicle_plot("_roll_rad", "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
-             "\nplot " + vehicle_plot("_pitch_rad", "*180/pi") + "\nunset multiplot");
+             roll_r + "\nplot " + vehicle_plot(vcol("roll_rad"), "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
+             "\nplot " + vehicle_plot(vcol("pitch_rad"), "*180/pi") + "\nunset multiplot");
   // The safety filter's cost: how much it changed each vehicle's command, when it did.
   bool filtered = false;
   if (summary.contains(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
     for (const auto& v : summary.at(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
       filtered = filtered || (v.contains("active_s") && v["active_s"].is_number() && v["active_s"].get<double>() > 0);
-  if (filtered && header.find("_safety_change_mps2") != std::string::npos)
+  if (filtered && header.find(vcol("safety_change_mps2")) != std::string::npos)
     figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration",
            "set title 'Safety filter: |u - u^| (0 where the command passed unchanged)'\nset xlabel 't (s)'\n"
-           "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + vehicle_plot("_safety_change_mps2"));
+           "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + vehicle_plot(vcol("safety_change_mps2")));
   if (link) {
     std::ostringstream p;
     for (size_t i = 0; i < vehicles.size(); ++i)

@@ -2,6 +2,7 @@
 // are computed by hand from the scenario's definition (docs/metrics.md), not by the recorder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "skein/control/path.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/monitor/metrics.hpp"
+#include "skein/monitor/timeseries.hpp"
 
 using namespace skein;
 
@@ -222,4 +224,27 @@ TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
   const monitor::Summary s = rec.finish();
   EXPECT_NEAR(s.max_turn_formation_error_m, 0.5, 1e-9);
   EXPECT_NEAR(s.max_formation_error_m, 0.7, 1e-9);
+}
+
+// timeseries.csv's columns come from one declaration: the header holds every declared
+// column once per vehicle and follower, readers find the ids through it, and a column the
+// declaration lacks cannot be asked for.
+TEST(Timeseries, TheHeaderIsTheDeclarationAndReadersAreHeldToIt) {
+  std::ostringstream os;
+  skein::monitor::TimeseriesWriter w(&os, {0, 3, 12}, {3, 12});
+  const std::string header = os.str().substr(0, os.str().find('\n'));
+  const size_t cells = static_cast<size_t>(std::count(header.begin(), header.end(), ',')) + 1;
+  EXPECT_EQ(cells, 2 + 3 * skein::monitor::kVehicleColumns.size() + 2 * skein::monitor::kFollowerColumns.size() +
+                       skein::monitor::kSwarmColumns.size());
+  EXPECT_EQ(skein::monitor::vehicle_ids(header), (std::vector<int>{0, 3, 12}));
+  EXPECT_EQ(skein::monitor::follower_ids(header), (std::vector<int>{3, 12}));
+  EXPECT_NE(header.find("," + skein::monitor::vehicle_column(12, "safety_stalest_s") + ","), std::string::npos);
+  EXPECT_THROW(skein::monitor::vehicle_column(0, "no_such_column"), std::logic_error);
+  EXPECT_THROW(skein::monitor::follower_column(3, "x_m"), std::logic_error);
+  // A row with one vehicle absent and no follower judged: as many cells as the header.
+  skein::VehicleStateMsg m;
+  m.vehicle_id = 3;
+  w.row(0.02, 1, {{3, &m}}, {}, skein::monitor::SwarmCells{});
+  const std::string row = os.str().substr(header.size() + 1);
+  EXPECT_EQ(static_cast<size_t>(std::count(row.begin(), row.end(), ',')) + 1, cells);
 }

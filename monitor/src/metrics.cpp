@@ -11,22 +11,6 @@
 namespace skein::monitor {
 namespace {
 
-/// ",v" as printf's %.10g writes it (std::to_chars with a precision is specified as printf
-/// in the C locale), without printf's cost: a third of a large swarm's skein sim was here.
-void put(std::ostream& os, double v) {
-  char buf[40];
-  buf[0] = ',';
-  const auto r = std::to_chars(buf + 1, buf + sizeof buf, v, std::chars_format::general, 10);
-  os.write(buf, r.ptr - buf);
-}
-
-const char* kVehicleCols[] = {"x_m",      "y_m",        "z_m",           "vx_mps",       "vy_mps",
-                              "vz_mps",   "roll_rad",   "pitch_rad",     "yaw_rad",      "thrust_N",
-                              "roll_cmd_rad", "pitch_cmd_rad", "az_cmd_mps2", "mode",
-                              "reported_err_m", "avoiding_id", "avoid_ax_mps2", "avoid_ay_mps2", "est_err_m", "role", "term",
-                              "consensus_x_m", "consensus_y_m", "link_latency_s", "safety", "safety_change_mps2",
-                              "safety_stalest_s"};
-
 }  // namespace
 
 std::string json_number(double v) {
@@ -38,7 +22,6 @@ std::string json_number(double v) {
 
 FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv)
     : sc_(sc),
-      csv_(csv),
       path_(sc.path),
       altitude_(sc.altitude),
       schedule_(sc.schedule()),
@@ -87,22 +70,11 @@ FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv)
     turning_[k + 1] = turning_[k] + (ps.in_turn ? 1 : 0);
     climbing_[k + 1] = climbing_[k] + (as.holding ? 0 : 1);
   }
-  if (!csv_) return;
-  std::ostream& os = *csv_;
-  os << "t_s,step";
-  for (int id : ids_)
-    for (const char* c : kVehicleCols) os << ",v" << id << '_' << c;
-  for (int id : followers_)
-    os << ",f" << id << "_err_x_m,f" << id << "_err_y_m,f" << id << "_err_z_m,f" << id << "_err_m,f" << id
-       << "_des_x_m,f" << id << "_des_y_m,f" << id << "_des_z_m";
-  os << ",path_ref_x_m,path_ref_y_m,alt_ref_m,alt_err_m,min_sep_m,min_sep_a,min_sep_b,steady,turn_window\n";
+  if (csv) writer_.emplace(csv, ids_, followers_);
 }
 
 RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states) {
   const double t = static_cast<double>(k) * sc_.control_dt_s;
-  // The row is composed whole and written with one flush: a reader (or a kill) never sees
-  // half a row.
-  std::ostringstream row;
   std::map<int, const skein::VehicleStateMsg*> by_id;
   for (const auto& s : states) {
     if (!skein::all_finite(s)) {
@@ -156,39 +128,6 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
 
   const skein::PathSample reference = path_.at(t);
   heading_ = reference.tangent_W;
-  if (csv_) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4f", t);
-    row << buf << ',' << k;
-    for (int id : ids_) {
-      const auto it = by_id.find(id);
-      if (it == by_id.end()) {
-        for (size_t c = 0; c < std::size(kVehicleCols); ++c) row << ',';
-        continue;
-      }
-      const skein::VehicleStateMsg& s = *it->second;
-      for (int i = 0; i < 3; ++i) put(row, s.truth_p_W(i));
-      for (int i = 0; i < 3; ++i) put(row, s.truth_v_W(i));
-      for (int i = 0; i < 3; ++i) put(row, s.euler_rad(i));
-      put(row, s.thrust_N);
-      put(row, s.attitude_cmd_rad(0));
-      put(row, s.attitude_cmd_rad(1));
-      put(row, s.accel_z_cmd_mps2);
-      row << ',' << skein::to_string(s.mode);
-      put(row, s.formation_error_m.norm());
-      row << ',' << s.avoiding_id;
-      put(row, s.avoid_accel_mps2.x());
-      put(row, s.avoid_accel_mps2.y());
-      put(row, (s.p_W - s.truth_p_W).norm());
-      row << ',' << skein::to_string(s.role) << ',' << s.term;
-      put(row, s.consensus_m.x());
-      put(row, s.consensus_m.y());
-      put(row, s.link_latency_s);
-      row << ',' << skein::to_string(s.safety);
-      put(row, s.safety_accel_mps2.norm());
-      put(row, s.safety_stalest_s);
-    }
-  }
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
   for (size_t i = 0; i < ids_.size(); ++i) {
     const auto it = by_id.find(ids_[i]);
@@ -218,13 +157,11 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
     }
   }
   double max_err = 0.0;
+  judged_.clear();
   for (size_t i = 0; i < followers_.size(); ++i) {
     const int id = followers_[i];
     const auto it = by_id.find(id);
-    if (!L || it == by_id.end() || it->second == L) {
-      if (csv_) row << ",,,,,,,";
-      continue;
-    }
+    if (!L || it == by_id.end() || it->second == L) continue;
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
     const int slot = it->second->slot_id >= 0 ? it->second->slot_id : id;  // re-assigned after a handover
     // A leader flying a slot of its own (after a takeover): the pattern re-based on it.
@@ -240,11 +177,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
       ++n_steady_[i];
     }
     if (turn_window) max_turn_[i] = std::max(max_turn_[i], en);
-    if (csv_) {
-      for (int c = 0; c < 3; ++c) put(row, e(c));
-      put(row, en);
-      for (int c = 0; c < 3; ++c) put(row, des(c));
-    }
+    if (writer_) judged_[id] = FollowerCells{e, des};
   }
   t_series_.push_back(t);
   max_err_series_.push_back(max_err);
@@ -280,23 +213,17 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
     running_.min_separation_pair[1] = pb;
     running_.min_separation_t_s = t;
   }
-  if (csv_) {
-    put(row, reference.p_W.x());
-    put(row, reference.p_W.y());
-    put(row, as.z_m);
-    if (std::isfinite(alt_err)) put(row, alt_err); else row << ',';
-    if (pa >= 0) {
-      put(row, min_sep);
-      row << ',' << pa << ',' << pb;
-    } else {
-      row << ",,,";
-    }
-    row << ',' << (steady ? 1 : 0) << ',' << (turn_window ? 1 : 0) << '\n';
-  }
-  if (csv_) {
-    const std::string line = row.str();
-    csv_->write(line.data(), static_cast<std::streamsize>(line.size()));
-    csv_->flush();
+  if (writer_) {
+    SwarmCells cells;
+    cells.path_ref_W_m = reference.p_W;
+    cells.altitude_ref_m = as.z_m;
+    cells.altitude_error_m = alt_err;
+    cells.min_separation_m = min_sep;
+    cells.pair[0] = pa;
+    cells.pair[1] = pb;
+    cells.steady = steady;
+    cells.turn_window = turn_window;
+    writer_->row(t, k, by_id, judged_, cells);
   }
   ++rows_;
   return RowSummary{t, max_err, min_sep, pa, pb, alt_err};

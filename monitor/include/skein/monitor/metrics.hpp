@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "skein/link/messages.hpp"
 #include "skein/control/path.hpp"
 #include "skein/mission/scenario.hpp"
+#include "skein/monitor/timeseries.hpp"
 
 namespace skein::monitor {
 
@@ -174,7 +176,8 @@ class FlightRecorder {
 
  private:
   const skein::Scenario& sc_;
-  std::ostream* csv_;
+  std::optional<TimeseriesWriter> writer_;  // none: metrics only
+  std::map<int, FollowerCells> judged_;     // the row's followers (scratch)
   skein::PathReference path_;
   skein::AltitudeProfile altitude_;
   skein::FormationSchedule schedule_;
