@@ -30,6 +30,7 @@
 #include "skein/dds/rendezvous.hpp"
 #include "skein/dds/sample_history.hpp"
 #include "skein/dds/security.hpp"
+#include "skein/dds/startup.hpp"
 
 namespace sd = skein::dds;
 namespace sp = skein::process;
@@ -40,9 +41,8 @@ namespace {
 struct Options {
   std::string scenario;
   int id = -1;
-  std::string mode = "lockstep";
+  sd::JoinOptions dds;  // --mode, --domain, --security
   double speed = 1.0;
-  int domain = 0;
   double presence_timeout_s = 30.0;
   double step_timeout_s = 10.0;
   double start_delay_s = 0.5;
@@ -52,8 +52,6 @@ struct Options {
   std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
   std::string blackbox;         // this vehicle's black box ("": runs/<scenario>/blackbox/vehicle-<id>.csv)
   bool no_blackbox = false;
-  std::string security;         // DDS Security key folder (skein keys); "": plain DDS
-  sd::Credentials credentials;  // this vehicle's, from it
 };
 
 template <class Msg>
@@ -73,7 +71,7 @@ class Agent {
       : sc_(sc),
         o_(o),
         mode_(mode),
-        pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
+        pp_(o.dds.domain, o.dds.credentials_or_null()),
         rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id), sp::run_started_ns()}),
         out_(pp_, sc, o.id, mode),
         inputs_(sc.state_inputs(o.id)),
@@ -556,14 +554,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", o.scenario, "Scenario file (every process of a swarm loads the same one)")
       ->required();
   app.add_option("--id", o.id, "Vehicle id to fly (a vehicle of the scenario)")->required();
-  app.add_option("--mode", o.mode, "Clock: lockstep (deterministic, = skein sim) or realtime")
-      ->check(CLI::IsMember({"lockstep", "realtime"}))
-      ->capture_default_str();
   app.add_option("--speed", o.speed, "Realtime: simulated seconds per wall second")
       ->check(sp::finite_in(0, 1000, true))
-      ->capture_default_str();
-  app.add_option("--domain", o.domain, "DDS domain id (one swarm per domain)")
-      ->check(CLI::Range(0, 230))
       ->capture_default_str();
   app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the whole swarm at start-up")
       ->check(sp::finite_in(0, 3600, true))
@@ -587,15 +579,16 @@ int main(int argc, char** argv) {
   app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
                                            "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
   app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");
-  app.add_option("--security", o.security, "Fly with DDS Security: the key folder of `skein keys` (this vehicle's\n"
-                                          "identity vehicle-<id>, the CAs, governance and permissions)");
+  sd::add_join_options(app, &o.dds, "Clock: lockstep (deterministic, = skein sim) or realtime",
+                      "Fly with DDS Security: the key folder of `skein keys` (this vehicle's\n"
+                      "identity vehicle-<id>, the CAs, governance and permissions)");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-agent " + std::to_string(o.id));
   const std::optional<sa::Scenario> loaded = skein::config::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
-  if (o.rejoin && o.mode != "realtime") {
+  if (o.rejoin && o.dds.mode != "realtime") {
     sp::log("error: --rejoin needs --mode realtime (in lockstep the others cannot wait for a vehicle that was gone)");
     return sp::kExitBadInput;
   }
@@ -603,17 +596,10 @@ int main(int argc, char** argv) {
     sp::log("error: %s: vehicle id %d is not in the scenario", o.scenario.c_str(), o.id);
     return sp::kExitBadInput;
   }
-  if (!o.security.empty())
-    if (const std::string e = sd::load_credentials(o.security, sd::vehicle_identity(o.id), &o.credentials, sc.name); !e.empty()) {
-      sp::log("error: --security: %s", e.c_str());
-      return sp::kExitBadInput;
-    }
-  const std::string uri = sp::use_default_dds_config();
-  if (o.mode == "lockstep")
-    if (const std::string e = sp::schedule_lockstep(); !e.empty()) sp::log("warning: %s", e.c_str());
-  sp::install_stop_handlers();
-  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, %s", sc.name.c_str(), sc.hash, o.domain,
-          uri.c_str(), o.security.empty() ? "no DDS Security" : ("DDS Security as " + o.credentials.name).c_str());
+  const std::optional<std::string> uri = sd::start(&o.dds, sd::vehicle_identity(o.id), sc);
+  if (!uri) return sp::kExitBadInput;
+  sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, %s", sc.name.c_str(), sc.hash, o.dds.domain,
+          uri->c_str(), o.dds.security_text().c_str());
   return sp::run_guarded([&] {
     std::optional<skein::BlackBox> box;
     if (!o.no_blackbox) {
@@ -621,7 +607,7 @@ int main(int argc, char** argv) {
                   o.rejoin);
       sp::log("black box %s", box->path().c_str());
     }
-    Agent agent(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, box ? &*box : nullptr);
+    Agent agent(sc, o, o.dds.clock(), box ? &*box : nullptr);
     const int rc = agent.run();
     if (rc == sp::kExitInterrupted) sp::log("stopped by signal");
     return rc;

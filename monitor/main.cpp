@@ -31,6 +31,7 @@
 #include "skein/dds/rendezvous.hpp"
 #include "skein/dds/sample_history.hpp"
 #include "skein/dds/security.hpp"
+#include "skein/dds/startup.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "live_page.hpp"
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro would break Eigen's headers.
@@ -46,8 +47,7 @@ namespace {
 struct Options {
   std::string scenario;
   std::string out;
-  std::string mode = "lockstep";
-  int domain = 0;
+  sd::JoinOptions dds;  // --mode, --domain, --security
   double presence_timeout_s = 60.0;
   double silent_after_s = 0.5;
   double step_timeout_s = 10.0;
@@ -56,8 +56,6 @@ struct Options {
   bool resume = false;  // record a mission already under way (a restarted monitor)
   bool live = false;    // the redrawn live line even when stderr is not a terminal
   std::string http;     // the live view: HOST:PORT or PORT (host 127.0.0.1); empty: none
-  std::string security;         // DDS Security key folder (skein keys); "": plain DDS
-  sd::Credentials credentials;  // the monitor's, from it
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -168,7 +166,7 @@ class Monitor {
         sc_(sc),
         o_(o),
         mode_(mode),
-        pp_(o.domain, o.security.empty() ? nullptr : &o.credentials),
+        pp_(o.dds.domain, o.dds.credentials_or_null()),
         rv_(pp_, sd::Identity{true, -1, sc.hash, mode, false, sp::run_started_ns()}),
         ids_([&] {
           std::vector<int> v;
@@ -252,7 +250,7 @@ class Monitor {
         if (!o_.resume && m->start_epoch_ns < started_ns_) {
           sp::log("error: DDS domain %d is busy: a flight of this scenario has been under way since before this "
                   "monitor started (%s); choose another --domain, or pass --resume to record it",
-                  o_.domain, rv_.describe_peers().c_str());
+                  o_.dds.domain, rv_.describe_peers().c_str());
           return sp::kExitBadInput;
         }
         mission_ = *m;
@@ -582,10 +580,8 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--scenario", o.scenario, "Scenario file (the one the agents fly)")->required();
   app.add_option("--out", o.out, "Output folder (default runs/<scenario name>)");
-  app.add_option("--mode", o.mode, "Clock of the swarm: lockstep or realtime")
-      ->check(CLI::IsMember({"lockstep", "realtime"}))
-      ->capture_default_str();
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230))->capture_default_str();
+  sd::add_join_options(app, &o.dds, "Clock of the swarm: lockstep or realtime",
+                      "Join with DDS Security: the key folder of `skein keys` (identity monitor)");
   app.add_option("--presence-timeout", o.presence_timeout_s, "Seconds to wait for the mission to start")
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
@@ -602,18 +598,14 @@ int main(int argc, char** argv) {
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
                                      "mission that started before this monitor is refused as a busy domain");
-  app.add_option("--security", o.security, "Join with DDS Security: the key folder of `skein keys` (identity monitor)");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
 
   sp::set_log_name("skein-monitor");
   const std::optional<sa::Scenario> loaded = skein::config::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
-  if (!o.security.empty())
-    if (const std::string e = sd::load_credentials(o.security, "monitor", &o.credentials, sc.name); !e.empty()) {
-      sp::log("error: --security: %s", e.c_str());
-      return sp::kExitBadInput;
-    }
+  const std::optional<std::string> uri = sd::start(&o.dds, "monitor", sc);
+  if (!uri) return sp::kExitBadInput;
   if (o.out.empty()) o.out = "runs/" + sc.name;
   std::error_code ec;
   if (!o.force && fs::exists(fs::path(o.out) / "timeseries.csv", ec)) {
@@ -628,12 +620,8 @@ int main(int argc, char** argv) {
     sp::log("error: cannot write into %s", o.out.c_str());
     return sp::kExitError;
   }
-  const std::string uri = sp::use_default_dds_config();
-  if (o.mode == "lockstep")
-    if (const std::string e = sp::schedule_lockstep(); !e.empty()) sp::log("warning: %s", e.c_str());
-  sp::install_stop_handlers();
   sp::log("scenario %s (%016" PRIx64 "), DDS domain %d, config %s, output %s, %s", sc.name.c_str(), sc.hash,
-          o.domain, uri.c_str(), o.out.c_str(), o.security.empty() ? "no DDS Security" : "DDS Security as monitor");
+          o.dds.domain, uri->c_str(), o.out.c_str(), o.dds.security_text().c_str());
   // Stopped before recording: it leaves nothing behind (the files hold only their headers).
   auto discard_outputs = [&] {
     csv.close();
@@ -662,14 +650,14 @@ int main(int argc, char** argv) {
       }
       sp::log("live view: http://%s:%ld/", host.c_str(), port);
     }
-    Monitor m(sc, o, o.mode == "lockstep" ? sd::ClockMode::Lockstep : sd::ClockMode::Realtime, &csv, &link,
+    Monitor m(sc, o, o.dds.clock(), &csv, &link,
               live ? &*live : nullptr);
     const int rc = m.run();
     if (rc != 0 && !m.started()) discard_outputs();  // refused, or timed out, before recording
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
     skein::monitor::Summary s = m.summary();
     s.run = sp::provenance("skein-monitor", argc, argv);
-    s.run["mode"] = o.mode;
+    s.run["mode"] = o.dds.mode;
     s.run["speed"] = s.link.value("speed", nlohmann::json());
     if (rc == sp::kExitInterrupted) {
       s.outcome = "stopped";
