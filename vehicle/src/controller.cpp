@@ -126,6 +126,24 @@ FormationController::FormationController(FormationControllerParams params)
 void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
   const plant::QuadrotorState& x = own.x;
+  const Inbox& inbox = receive(k, own, received, st, ws);
+  const double t = static_cast<double>(k) * p_.control_dt_s;
+  out->avoidance = AvoidanceCommand{};
+  update_leadership(k, received, st, ws, out);
+  const bool blind = avoid(k, t, x, inbox, st, ws, out);
+  const Eigen::Vector3d d = p_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
+  if (p_.safety.enabled) observe_neighbours(k, own, st, ws);
+  if (st->role == Role::Leader) {
+    lead(k, x, d, st, ws, out);
+  } else {
+    out->references.clear();
+    follow(k, x, d, inbox, blind, st, ws, out);
+  }
+  publish_state(k, t, x, st, out);
+}
+
+const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, const Inbox& received,
+                                          ControllerState* st, ControllerWorkspace* ws) const {
   // What the links deliver, measured before anything is judged by age.
   for (const VehicleStateMsg* o : received.states)
     if (const int i = heard_index(*st, o->vehicle_id); i >= 0)
@@ -154,8 +172,6 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     st->xm_prev[a](0) += own.correction_p_W(a);
     st->xm_prev[a](1) += own.correction_v_W(a);
   }
-  const double t = static_cast<double>(k) * p_.control_dt_s;
-  out->avoidance = AvoidanceCommand{};
   // What was last heard of every vehicle is remembered, from its start position on.
   for (const VehicleStateMsg* o : received.states) {
     const auto id = static_cast<size_t>(o->vehicle_id);
@@ -163,6 +179,11 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
     if (o->step >= h.step) h = *o;
   }
+  return inbox;
+}
+
+void FormationController::update_leadership(std::int64_t k, const Inbox& received, ControllerState* st,
+                                            ControllerWorkspace* ws, ControllerOutput* out) const {
   out->event = LeadershipEvent::None;
   if (p_.controller.election) {
     ws->heard.clear();
@@ -191,55 +212,55 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
       out->event = LeadershipEvent::SteppedDown;
     }
   }
+}
+
+bool FormationController::avoid(std::int64_t k, double t, const plant::QuadrotorState& x, const Inbox& inbox,
+                                ControllerState* st, ControllerWorkspace* ws, ControllerOutput* out) const {
+  if (!p_.avoidance.enabled) return false;
   bool blind = false;
-  if (p_.avoidance.enabled) {
-    ws->watched.clear();
-    const bool leading = st->role == Role::Leader;
-    const bool holding = leading || st->has_slot;
-    const double e_i = leading ? 0.0 : st->formation_error_m;
-    const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
-    auto slot = [&](int id, Role role, double when) {
-      return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : p_.schedule.offset(id, when);
-    };
-    const bool fixed = p_.schedule.fixed_over(t, t + horizon);
-    auto exempt = [&](const VehicleStateMsg& o) {
-      if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
-      // The slots' closest distance over the controller's horizon (a pattern change
-      // moves them), sampled at a tenth of the horizon; one sample when none is due.
-      double gap = std::numeric_limits<double>::infinity();
-      for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
-        const double when = t + horizon * i / 10.0;
-        gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
-      }
-      return gap - e_i - o.formation_error_m.norm() >= p_.avoidance.safe_radius_m;
-    };
-    for (const VehicleStateMsg* o : inbox.states)
-      if (!exempt(*o)) ws->watched.push_back(o);
-    // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
-    // be predicted (a follower then stops where it is: docs/network.md).
-    for (const VehicleStateMsg& h : st->heard)
-      if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
-          (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m && !exempt(h))
-        blind = true;
-    out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
-                                   p_.controller.delay_compensation);
-    // The dodge: the avoidance acceleration integrated into a reference shift while
-    // avoiding, then returned to zero by a critically damped second-order law.
-    const double dt = p_.control_dt_s, w = p_.avoidance.return_rate_per_s;
-    st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
-                                                 : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
-                     dt;
-    st->dodge_m += st->dodge_mps * dt;
-  }
-  const Eigen::Vector3d d = p_.controller.disturbance_feedforward ? own.accel_disturbance_W : Eigen::Vector3d::Zero();
-  if (p_.safety.enabled) observe_neighbours(k, own, st, ws);
+  ws->watched.clear();
+  const bool leading = st->role == Role::Leader;
+  const bool holding = leading || st->has_slot;
+  const double e_i = leading ? 0.0 : st->formation_error_m;
+  const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
+  auto slot = [&](int id, Role role, double when) {
+    return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : p_.schedule.offset(id, when);
+  };
+  const bool fixed = p_.schedule.fixed_over(t, t + horizon);
+  auto exempt = [&](const VehicleStateMsg& o) {
+    if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
+    // The slots' closest distance over the controller's horizon (a pattern change
+    // moves them), sampled at a tenth of the horizon; one sample when none is due.
+    double gap = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
+      const double when = t + horizon * i / 10.0;
+      gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
+    }
+    return gap - e_i - o.formation_error_m.norm() >= p_.avoidance.safe_radius_m;
+  };
+  for (const VehicleStateMsg* o : inbox.states)
+    if (!exempt(*o)) ws->watched.push_back(o);
+  // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
+  // be predicted (a follower then stops where it is: docs/network.md).
+  for (const VehicleStateMsg& h : st->heard)
+    if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
+        (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m && !exempt(h))
+      blind = true;
+  out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
+                                 p_.controller.delay_compensation);
+  // The dodge: the avoidance acceleration integrated into a reference shift while
+  // avoiding, then returned to zero by a critically damped second-order law.
+  const double dt = p_.control_dt_s, w = p_.avoidance.return_rate_per_s;
+  st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
+                                               : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
+                   dt;
+  st->dodge_m += st->dodge_mps * dt;
+  return blind;
+}
+
+void FormationController::publish_state(std::int64_t k, double t, const plant::QuadrotorState& x, ControllerState* st,
+                                        ControllerOutput* out) const {
   VehicleStateMsg& msg = out->state;
-  if (st->role == Role::Leader) {
-    lead(k, x, d, st, ws, out);
-  } else {
-    out->references.clear();
-    follow(k, x, d, inbox, blind, st, ws, out);
-  }
   // The vehicle publishes what it knows of itself: the state it was given.
   const AttitudeCommand& cmd = out->command;
   const plant::Euler e = plant::euler_from_quaternion(x.q_WB);

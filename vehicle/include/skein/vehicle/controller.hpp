@@ -187,6 +187,20 @@ class FormationController {
 
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
+  // The phases of step(), in order.
+  /// The links measured, the reference held, the inbox without stale states (returned),
+  /// the MPC's memory moved with the fix, what was heard of every vehicle remembered.
+  const Inbox& receive(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
+                       ControllerWorkspace* ws) const;
+  /// Who leads (leadership.hpp): take over, step down, or neither.
+  void update_leadership(std::int64_t k, const Inbox& received, ControllerState* st, ControllerWorkspace* ws,
+                         ControllerOutput* out) const;
+  /// Line-of-sight avoidance and the dodge (avoidance on); whether the vehicle is blind.
+  bool avoid(std::int64_t k, double t, const plant::QuadrotorState& x, const Inbox& inbox, ControllerState* st,
+             ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// The state message: what the vehicle knows of itself and what this step did.
+  void publish_state(std::int64_t k, double t, const plant::QuadrotorState& x, ControllerState* st,
+                     ControllerOutput* out) const;
   void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
   /// A takeover: every other vehicle to a slot of the pattern by least total distance.
   void assign_slots(std::int64_t k, ControllerState* st) const;
