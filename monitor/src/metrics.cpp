@@ -74,8 +74,33 @@ FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv)
 }
 
 RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states) {
-  const double t = static_cast<double>(k) * sc_.control_dt_s;
-  std::map<int, const skein::VehicleStateMsg*> by_id;
+  Row r = index_row(k, states);
+  track_presence(r);
+  judge_windows(r);
+  judge_vehicles(r);
+  const double max_err = judge_followers(r);
+  t_series_.push_back(r.t);
+  max_err_series_.push_back(max_err);
+  const double alt_err = judge_altitude(r);
+  SwarmCells cells;
+  judge_separation(r, &cells);
+  if (writer_) {
+    cells.path_ref_W_m = r.reference.p_W;
+    cells.altitude_ref_m = r.altitude.z_m;
+    cells.altitude_error_m = alt_err;
+    cells.steady = r.steady;
+    cells.turn_window = r.turn_window;
+    writer_->row(r.t, r.k, r.by_id, judged_, cells);
+  }
+  ++rows_;
+  return RowSummary{r.t, max_err, cells.min_separation_m, cells.pair[0], cells.pair[1], alt_err};
+}
+
+FlightRecorder::Row FlightRecorder::index_row(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states) {
+  Row r;
+  r.k = k;
+  r.t = static_cast<double>(k) * sc_.control_dt_s;
+  const double t = r.t;
   for (const auto& s : states) {
     if (!skein::all_finite(s)) {
       char b[200];
@@ -83,21 +108,26 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
                     static_cast<long long>(k), t, s.vehicle_id);
       throw std::runtime_error(b);
     }
-    by_id[s.vehicle_id] = &s;
+    r.by_id[s.vehicle_id] = &s;
   }
   // The leader: the vehicle leading the highest term (the lower id of a tie).
-  const skein::VehicleStateMsg* L = nullptr;
-  for (const auto& [id, s] : by_id)
-    if (s->role == skein::Role::Leader && (!L || s->term > L->term)) L = s;
+  for (const auto& [id, s] : r.by_id)
+    if (s->role == skein::Role::Leader && (!r.leader || s->term > r.leader->term)) r.leader = s;
+  r.altitude = altitude_.at(t);
+  r.reference = path_.at(t);
+  return r;
+}
+
+void FlightRecorder::track_presence(const Row& r) {
   // Last heard: the step of the vehicle's own sample (a realtime monitor dead-reckons a late
   // vehicle's row from an older sample, whose step stays).
-  if (!by_id.empty() && first_judged_ < 0) first_judged_ = k;
+  if (!r.by_id.empty() && first_judged_ < 0) first_judged_ = r.k;
   const std::int64_t gone = static_cast<std::int64_t>(std::lround(1.0 / sc_.control_dt_s));
-  for (const auto& [id, s] : by_id) {
+  for (const auto& [id, s] : r.by_id) {
     const auto before = last_seen_.find(id);
     if (before != last_seen_.end() && s->step > before->second + gone) {  // back after a silence
-      running_.rejoins.push_back(VehicleRejoined{id, t, static_cast<double>(before->second) * sc_.control_dt_s});
-      recover_until_ = k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
+      running_.rejoins.push_back(VehicleRejoined{id, r.t, static_cast<double>(before->second) * sc_.control_dt_s});
+      recover_until_ = r.k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
     }
     last_seen_[id] = std::max(last_seen_[id], s->step);
     Overload& o = timing_[id];
@@ -106,40 +136,42 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
     o.missed_deadlines = std::max<std::int64_t>(o.missed_deadlines, s->missed_deadlines);
     o.max_lateness_ms = std::max(o.max_lateness_ms, s->max_lateness_ms);
   }
-  if (L && L->vehicle_id != leader_) {
+  if (r.leader && r.leader->vehicle_id != leader_) {
     // A handover: from the old leader's last sample to the new one's first.
     if (leader_ >= 0) {
       const auto seen = last_seen_before_.find(leader_);
-      const double from_t = seen == last_seen_before_.end() ? t : static_cast<double>(seen->second) * sc_.control_dt_s;
-      running_.leader_changes.push_back(LeaderChange{t, leader_, L->vehicle_id, L->term, t - from_t});
-      recover_until_ = k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
+      const double from_t = seen == last_seen_before_.end() ? r.t : static_cast<double>(seen->second) * sc_.control_dt_s;
+      running_.leader_changes.push_back(LeaderChange{r.t, leader_, r.leader->vehicle_id, r.leader->term, r.t - from_t});
+      recover_until_ = r.k + static_cast<std::int64_t>(std::lround(kRecoveryS / sc_.control_dt_s));
     }
-    leader_ = L->vehicle_id;
+    leader_ = r.leader->vehicle_id;
   }
   last_seen_before_ = last_seen_;
+}
 
-  // Windows from the scenario's reference (not from any controller); after a handover the
-  // formation is recovering, neither steady nor in a turn, for kRecoveryS.
-  const skein::AltitudeSample as = altitude_.at(t);
-  const bool recovering = k < recover_until_;
-  const bool steady = k >= back_steps_ && !window_has(unsteady_, k) && !recovering;
-  const bool turn_window = window_has(turning_, k) && !recovering;
-  const bool level = k >= back_steps_ && !window_has(climbing_, k);
+void FlightRecorder::judge_windows(Row& r) {
+  // From the scenario's reference (not from any controller); after a handover the formation
+  // is recovering, neither steady nor in a turn, for kRecoveryS.
+  const bool recovering = r.k < recover_until_;
+  r.steady = r.k >= back_steps_ && !window_has(unsteady_, r.k) && !recovering;
+  r.turn_window = window_has(turning_, r.k) && !recovering;
+  r.level = r.k >= back_steps_ && !window_has(climbing_, r.k);
+  heading_ = r.reference.tangent_W;
+}
 
-  const skein::PathSample reference = path_.at(t);
-  heading_ = reference.tangent_W;
+void FlightRecorder::judge_vehicles(const Row& r) {
   // Avoidance: activations (clear -> avoiding) and time spent avoiding, per vehicle.
   for (size_t i = 0; i < ids_.size(); ++i) {
-    const auto it = by_id.find(ids_[i]);
-    const bool now = it != by_id.end() && it->second->avoiding_id >= 0;
+    const auto it = r.by_id.find(ids_[i]);
+    const bool now = it != r.by_id.end() && it->second->avoiding_id >= 0;
     if (now && !avoiding_[i]) ++running_.avoidance[i].activations;
     if (now) running_.avoidance[i].time_s += sc_.control_dt_s;
-    if (it != by_id.end()) {
+    if (it != r.by_id.end()) {
       SafetyMetrics& f = running_.safety[i];
       f.max_stalest_s = std::max(f.max_stalest_s, it->second->safety_stalest_s);
       if (it->second->safety_stalest_s > sc_.safety.max_age_s) f.beyond_age_s += sc_.control_dt_s;
     }
-    if (it != by_id.end() && (it->second->safety == skein::SafetyState::Active ||
+    if (it != r.by_id.end() && (it->second->safety == skein::SafetyState::Active ||
                               it->second->safety == skein::SafetyState::Fallback)) {
       SafetyMetrics& f = running_.safety[i];
       const double change = it->second->safety_accel_mps2.norm();
@@ -148,7 +180,7 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
       f.mean_change_mps2 += change;  // a sum until finish()
       f.max_change_mps2 = std::max(f.max_change_mps2, change);
     }
-    if (it != by_id.end()) {
+    if (it != r.by_id.end()) {
       avoiding_[i] = now;
       const double e = (it->second->p_W - it->second->truth_p_W).norm();
       est_sum2_[i] += e * e;
@@ -156,50 +188,58 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
       running_.estimation[i].max_m = std::max(running_.estimation[i].max_m, e);
     }
   }
+}
+
+double FlightRecorder::judge_followers(const Row& r) {
   double max_err = 0.0;
   judged_.clear();
   for (size_t i = 0; i < followers_.size(); ++i) {
     const int id = followers_[i];
-    const auto it = by_id.find(id);
-    if (!L || it == by_id.end() || it->second == L) continue;
+    const auto it = r.by_id.find(id);
+    if (!r.leader || it == r.by_id.end() || it->second == r.leader) continue;
     running_.mode_time_s[static_cast<int>(it->second->mode)] += sc_.control_dt_s / static_cast<double>(followers_.size());
     const int slot = it->second->slot_id >= 0 ? it->second->slot_id : id;  // re-assigned after a handover
     // A leader flying a slot of its own (after a takeover): the pattern re-based on it.
-    const Eigen::Vector3d base = L->slot_id >= 0 ? schedule_.offset(L->slot_id, t) : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d des = skein::formation_point(L->truth_p_W, heading_, schedule_.offset(slot, t) - base);
+    const Eigen::Vector3d base = r.leader->slot_id >= 0 ? schedule_.offset(r.leader->slot_id, r.t) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d des = skein::formation_point(r.leader->truth_p_W, heading_, schedule_.offset(slot, r.t) - base);
     const Eigen::Vector3d e = it->second->truth_p_W - des;
     const double en = e.norm();
     max_err = std::max(max_err, en);
     sum2_all_[i] += en * en;
     max_all_[i] = std::max(max_all_[i], en);
-    if (steady) {
+    if (r.steady) {
       sum2_steady_[i] += en * en;
       ++n_steady_[i];
     }
-    if (turn_window) max_turn_[i] = std::max(max_turn_[i], en);
+    if (r.turn_window) max_turn_[i] = std::max(max_turn_[i], en);
     if (writer_) judged_[id] = FollowerCells{e, des};
   }
-  t_series_.push_back(t);
-  max_err_series_.push_back(max_err);
+  return max_err;
+}
 
+double FlightRecorder::judge_altitude(const Row& r) {
   double alt_err = std::numeric_limits<double>::quiet_NaN();
-  if (L) {
+  if (r.leader) {
     // The formation's origin: the leader, or the place its slot is taken from after a takeover.
-    const Eigen::Vector3d origin = L->slot_id >= 0 ? skein::formation_point(L->truth_p_W, heading_, -schedule_.offset(L->slot_id, t))
-                                                   : L->truth_p_W;
-    alt_err = std::abs(origin.z() - as.z_m);
+    const Eigen::Vector3d origin = r.leader->slot_id >= 0 ? skein::formation_point(r.leader->truth_p_W, heading_, -schedule_.offset(r.leader->slot_id, r.t))
+                                                   : r.leader->truth_p_W;
+    alt_err = std::abs(origin.z() - r.altitude.z_m);
     alt_max_ = std::max(alt_max_, alt_err);
     alt_sum2_ += alt_err * alt_err;
     ++alt_n_;
-    if (level) alt_level_max_ = std::max(alt_level_max_, alt_err);
+    if (r.level) alt_level_max_ = std::max(alt_level_max_, alt_err);
     const auto& pp = path_.pass_points();
     for (size_t w = 0; w < pp.size(); ++w)
       wp_min_[w] = std::min(wp_min_[w], (origin.head<2>() - pp[w]).norm());
   }
+  return alt_err;
+}
+
+void FlightRecorder::judge_separation(const Row& r, SwarmCells* cells) {
   double min_sep = std::numeric_limits<double>::infinity();
   int pa = -1, pb = -1;
-  for (auto a = by_id.begin(); a != by_id.end(); ++a)
-    for (auto b = std::next(a); b != by_id.end(); ++b) {
+  for (auto a = r.by_id.begin(); a != r.by_id.end(); ++a)
+    for (auto b = std::next(a); b != r.by_id.end(); ++b) {
       const double d = (a->second->truth_p_W - b->second->truth_p_W).norm();
       if (d < min_sep) {
         min_sep = d;
@@ -211,22 +251,11 @@ RowSummary FlightRecorder::add(std::int64_t k, const std::vector<skein::VehicleS
     running_.min_separation_m = min_sep;
     running_.min_separation_pair[0] = pa;
     running_.min_separation_pair[1] = pb;
-    running_.min_separation_t_s = t;
+    running_.min_separation_t_s = r.t;
   }
-  if (writer_) {
-    SwarmCells cells;
-    cells.path_ref_W_m = reference.p_W;
-    cells.altitude_ref_m = as.z_m;
-    cells.altitude_error_m = alt_err;
-    cells.min_separation_m = min_sep;
-    cells.pair[0] = pa;
-    cells.pair[1] = pb;
-    cells.steady = steady;
-    cells.turn_window = turn_window;
-    writer_->row(t, k, by_id, judged_, cells);
-  }
-  ++rows_;
-  return RowSummary{t, max_err, min_sep, pa, pb, alt_err};
+  cells->min_separation_m = min_sep;
+  cells->pair[0] = pa;
+  cells->pair[1] = pb;
 }
 
 bool FlightRecorder::window_has(const std::vector<std::int64_t>& prefix, std::int64_t k) const {

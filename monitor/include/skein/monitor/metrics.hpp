@@ -192,6 +192,25 @@ class FlightRecorder {
   std::vector<std::int64_t> unsteady_, turning_, climbing_;
   std::int64_t back_steps_ = 0, ahead_steps_ = 0;
   bool window_has(const std::vector<std::int64_t>& prefix, std::int64_t k) const;
+
+  /// One row being judged: its vehicles by id, its leader, the reference and windows.
+  struct Row {
+    std::int64_t k = 0;
+    double t = 0.0;
+    std::map<int, const skein::VehicleStateMsg*> by_id;
+    const skein::VehicleStateMsg* leader = nullptr;  // leading the highest term
+    skein::PathSample reference;
+    skein::AltitudeSample altitude;
+    bool steady = false, turn_window = false, level = false;
+  };
+  // The phases of add(), in order.
+  Row index_row(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states);  // throws when not finite
+  void track_presence(const Row& r);   // last heard, rejoins, deadlines, handovers
+  void judge_windows(Row& r);          // steady, turn, level
+  void judge_vehicles(const Row& r);   // avoidance, safety filter, estimation
+  double judge_followers(const Row& r);  // formation errors; the row's largest
+  double judge_altitude(const Row& r);   // the formation origin's; NaN without a leader
+  void judge_separation(const Row& r, SwarmCells* cells);  // the closest pair
   std::int64_t rows_ = 0;
   std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
   std::vector<std::int64_t> n_steady_;
