@@ -180,87 +180,113 @@ struct Figure {
   std::string file, title, script;
 };
 
-}  // namespace
 
-int plot_run(const std::string& dir, bool quiet, const std::string& with) {
-  const fs::path d(dir), csv = d / "timeseries.csv";
-  std::ifstream probe(csv);
+/// A run folder as the figures see it: its vehicles and followers (timeseries.csv's
+/// header), its summary, what sizes the axes, the run to compare with, and the figures so far.
+struct PlotRun {
+  fs::path dir, csv, other;
   std::string header;
-  if (!probe || !std::getline(probe, header)) {
+  std::vector<int> vehicles, followers;
+  nlohmann::json summary;
+  double min_sep = 1.0, caution = 3.0, closest = 0.0;
+  bool link = false, avoidance = false, pair = false;
+  int pa = -1, pb = -1;
+  std::string with, with_name, ev, preamble;
+  Columns cols;
+  std::vector<Figure> figs;
+
+  /// One series per vehicle of a declared vehicle column (null where the run has none).
+  std::vector<const std::vector<double>*> series(const char* name) const {
+    std::vector<const std::vector<double>*> s;
+    for (int v : vehicles) s.push_back(cols.get(monitor::vehicle_column(v, name)));
+    return s;
+  }
+  /// One curve per vehicle; each column spec is a gnuplot expression in which '@' stands
+  /// for the vehicle's column prefix (v<ID>). With --with, the other run's curves dashed.
+  std::string per_vehicle(std::initializer_list<std::string> spec, bool both = true) const;
+  std::string vehicle_plot(const std::string& y, const std::string& scale = "") const {
+    return per_vehicle({"column('t_s')", "column('@" + y + "')" + scale});
+  }
+  void figure(const std::string& file, const std::string& title, const std::string& body) {
+    figs.push_back({file, title, "set output '" + gp_quote((dir / file).string()) + "'\n" + body + "\n"});
+  }
+};
+
+std::string PlotRun::per_vehicle(std::initializer_list<std::string> spec, bool both) const {
+  std::ostringstream p;
+  for (const bool mine : {true, false}) {
+    if (!mine && (with.empty() || !both)) break;
+    for (size_t i = 0; i < vehicles.size(); ++i) {
+      const std::string v = "v" + std::to_string(vehicles[i]);
+      p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using ";
+      size_t c = 0;
+      for (std::string col : spec) {
+        for (size_t at; (at = col.find('@')) != std::string::npos;) col.replace(at, 1, v);
+        p << (c++ ? ":" : "") << "(" << col << ")";
+      }
+      const std::string style = vehicle_style(vehicles[i]);
+      p << " with lines " << (mine ? "lw 1.5 " + style : other_style(vehicles[i]))
+        << " title '" << (mine ? "" : with_name + ": ") << (i == 0 ? "leader " : "") << vehicles[i] << "'";
+    }
+  }
+  return p.str();
+}
+
+/// Reads what the figures need of a run folder into *r; the exit status when it cannot.
+std::optional<int> open_run(const std::string& dir, const std::string& with, PlotRun* r) {
+  r->dir = dir;
+  r->csv = r->dir / "timeseries.csv";
+  const fs::path& d = r->dir;
+  const fs::path& csv = r->csv;
+  std::ifstream probe(csv);
+  if (!probe || !std::getline(probe, r->header)) {
     std::cerr << "error: " << csv.string() << ": no run here (need timeseries.csv)\n";
     return 2;
   }
   probe.close();
-  const std::vector<int> vehicles = monitor::vehicle_ids(header);
-  const std::vector<int> followers = monitor::follower_ids(header);
-  if (vehicles.empty()) {
+  r->vehicles = monitor::vehicle_ids(r->header);
+  r->followers = monitor::follower_ids(r->header);
+  if (r->vehicles.empty()) {
     std::cerr << "error: " << csv.string() << ": no vehicle columns (v<ID>_x_m)\n";
     return 2;
   }
-  const nlohmann::json summary = read_summary(d / "summary.json");
-  const double min_sep = criterion_limit(summary, "min_separation_m", 1.0);
+  r->summary = read_summary(d / "summary.json");
+  const nlohmann::json& summary = r->summary;
+  r->min_sep = criterion_limit(summary, "min_separation_m", 1.0);
   const std::string mode = summary.contains("link") && summary["link"].is_object() ? summary["link"].value("mode", "") : "";
-  const bool link = fs::exists(d / "link.csv") && mode == "realtime";  // lockstep ages are waiting, not lag
+  r->link = fs::exists(d / "link.csv") && mode == "realtime";  // lockstep ages are waiting, not lag
   const nlohmann::json::json_pointer enabled("/metrics/avoidance/enabled");
-  const bool avoidance = summary.contains(enabled) && summary.at(enabled).is_boolean() && summary.at(enabled).get<bool>();
-  const int pa = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/0", -1));
-  const int pb = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/1", -1));
-  const double closest = number_at(summary, "/metrics/min_separation_m", std::numeric_limits<double>::infinity());
-  const double caution = number_at(summary, "/metrics/avoidance/caution_radius_m", 3.0);
-  const bool pair = pa >= 0 && pb >= 0 && closest <= caution;  // an encounter, not a formation's spacing
-  const fs::path other = with.empty() ? fs::path() : fs::path(with) / "timeseries.csv";
-  if (!with.empty() && !fs::exists(other)) {
-    std::cerr << "error: " << other.string() << ": no run to compare with\n";
+  r->avoidance = summary.contains(enabled) && summary.at(enabled).is_boolean() && summary.at(enabled).get<bool>();
+  r->pa = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/0", -1));
+  r->pb = static_cast<int>(number_at(summary, "/metrics/min_separation_pair/1", -1));
+  r->closest = number_at(summary, "/metrics/min_separation_m", std::numeric_limits<double>::infinity());
+  r->caution = number_at(summary, "/metrics/avoidance/caution_radius_m", 3.0);
+  r->pair = r->pa >= 0 && r->pb >= 0 && r->closest <= r->caution;  // an encounter, not a formation's spacing
+  r->with = with;
+  r->other = with.empty() ? fs::path() : fs::path(with) / "timeseries.csv";
+  if (!with.empty() && !fs::exists(r->other)) {
+    std::cerr << "error: " << r->other.string() << ": no run to compare with\n";
     return 2;
   }
-  const std::string with_name = with.empty() ? "" : gp_quote(fs::path(with).filename().string());
+  r->with_name = with.empty() ? "" : gp_quote(fs::path(with).filename().string());
 
   // What sizes the axes.
   std::vector<std::string> wanted = {"t_s", "alt_ref_m"};
-  for (int v : vehicles)
+  for (int v : r->vehicles)
     for (const char* c : {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad"}) wanted.push_back(monitor::vehicle_column(v, c));
-  const Columns cols = read_columns(csv, wanted);
-  const std::size_t every = std::max<std::size_t>(1, (cols.rows + 3999) / 4000);
-  auto series = [&](const char* name) {
-    std::vector<const std::vector<double>*> s;
-    for (int v : vehicles) s.push_back(cols.get(monitor::vehicle_column(v, name)));
-    return s;
-  };
-
-  const std::string preamble =
+  r->cols = read_columns(csv, wanted);
+  const std::size_t every = std::max<std::size_t>(1, (r->cols.rows + 3999) / 4000);
+  r->preamble =
       "set datafile separator ','\nset datafile columnheaders\nset datafile missing ''\n"
       "set terminal pngcairo noenhanced size 1000,700 font ',10'\nset grid\nset key outside right\n"
-      "data = '" + gp_quote(csv.string()) + "'\nother = '" + gp_quote(other.string()) + "'\n";
-  const std::string ev = " every " + std::to_string(every);
-  // One curve per vehicle; each column spec is a gnuplot expression in which '@' stands
-  // for the vehicle's column prefix (v<ID>). With --with, the other run's curves dashed.
-  auto per_vehicle = [&](std::initializer_list<std::string> spec, bool both = true) {
-    std::ostringstream p;
-    for (const bool mine : {true, false}) {
-      if (!mine && (with.empty() || !both)) break;
-      for (size_t i = 0; i < vehicles.size(); ++i) {
-        const std::string v = "v" + std::to_string(vehicles[i]);
-        p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using ";
-        size_t c = 0;
-        for (std::string col : spec) {
-          for (size_t at; (at = col.find('@')) != std::string::npos;) col.replace(at, 1, v);
-          p << (c++ ? ":" : "") << "(" << col << ")";
-        }
-        const std::string style = vehicle_style(vehicles[i]);
-        p << " with lines " << (mine ? "lw 1.5 " + style : other_style(vehicles[i]))
-          << " title '" << (mine ? "" : with_name + ": ") << (i == 0 ? "leader " : "") << vehicles[i] << "'";
-      }
-    }
-    return p.str();
-  };
-  auto vehicle_plot = [&](const std::string& y, const std::string& scale = "") {
-    return per_vehicle({"column('t_s')", "column('@" + y + "')" + scale});
-  };
+      "data = '" + gp_quote(csv.string()) + "'\nother = '" + gp_quote(r->other.string()) + "'\n";
+  r->ev = " every " + std::to_string(every);
+  return std::nullopt;
+}
 
-  std::vector<Figure> figs;
-  auto figure = [&](const std::string& file, const std::string& title, const std::string& body) {
-    figs.push_back({file, title, "set output '" + gp_quote((d / file).string()) + "'\n" + body + "\n"});
-  };
+/// Where they flew: the top view, 3-D, altitude.
+void flight_figures(PlotRun& r) {
+  const std::string& ev = r.ev;
   // Top view, equal scales: where the formation flew. Neither axis spans less than 0.4 of
   // the other's flown span (a third of it once range_of has padded that by 5 % a side), so a
   // long straight flight is not drawn as a thin strip.
@@ -273,26 +299,35 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
             if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
       return std::isfinite(lo) ? hi - lo : 0.0;
     };
-    const auto xs = series("x_m"), ys = series("y_m");
+    const auto xs = r.series("x_m"), ys = r.series("y_m");
     const double sx = span(xs), sy = span(ys);
-    figure("topview.png", "Top view of every vehicle's trajectory",
+    r.figure("topview.png", "Top view of every vehicle's trajectory",
            "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nset xrange " +
                range_of(xs, std::max(2.0, 0.4 * sy)) + "\nset yrange " + range_of(ys, std::max(2.0, 0.4 * sx)) +
-               "\nplot " + per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
+               "\nplot " + r.per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
   }
   // 3-D, with the height axis at least 2 m: a level flight is drawn level.
-  const std::string zr = range_of(series("z_m"), 2.0);
-  figure("trajectory3d.png", "Trajectories in 3-D",
+  const std::string zr = range_of(r.series("z_m"), 2.0);
+  r.figure("trajectory3d.png", "Trajectories in 3-D",
          "set title 'Trajectories in 3-D'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel offset 2\n"
          "set format z '%g'\nset zrange " + zr + "\nset ticslevel 0\nset view 60,30\nsplot " +
-             per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
+             r.per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
   // Altitude, at least 2 m of axis.
-  std::vector<const std::vector<double>*> alt = series("z_m");
-  alt.push_back(cols.get("alt_ref_m"));
-  figure("altitude.png", "Altitude of every vehicle and the leader's reference",
+  std::vector<const std::vector<double>*> alt = r.series("z_m");
+  alt.push_back(r.cols.get("alt_ref_m"));
+  r.figure("altitude.png", "Altitude of every vehicle and the leader's reference",
          "set title 'Altitude'\nset xlabel 't (s)'\nset ylabel 'z (m)'\nset format y '%g'\nset yrange " + range_of(alt, 2.0) +
-             "\nplot " + vehicle_plot(vcol("z_m")) + ", data" + ev +
+             "\nplot " + r.vehicle_plot(vcol("z_m")) + ", data" + ev +
              " using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'");
+}
+
+/// How well they held the formation and apart: formation error, separation.
+void formation_figures(PlotRun& r) {
+  const std::vector<int>& followers = r.followers;
+  const std::string& with = r.with;
+  const std::string& with_name = r.with_name;
+  const std::string& ev = r.ev;
+  const double min_sep = r.min_sep;
   // Formation error, each follower in its vehicle's colour; the first drawn widest, so that
   // followers with the same error (a symmetric pattern) are not hidden under the last one.
   {
@@ -312,42 +347,69 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       }
     }
     if (!followers.empty())
-      figure("formation_error.png", "Formation error of each follower (log scale)",
+      r.figure("formation_error.png", "Formation error of each follower (log scale)",
              "set title 'Formation error (from true states)'\nset xlabel 't (s)'\nset ylabel '|e_i| (m)'\nset logscale y\n"
              "set format y '%g'\nplot " + p.str());
   }
   // Separation.
-  figure("separation.png", "Minimum separation between any two vehicles",
+  r.figure("separation.png", "Minimum separation between any two vehicles",
          "set title 'Minimum pairwise separation'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data" +
              ev + " using 't_s':'min_sep_m' with lines lw 1.5 lc rgb 'black' title 'min separation'" +
              (with.empty() ? "" : ", other" + ev + " using 't_s':'min_sep_m' with lines dt 3 lc rgb 'gray40' title '" +
                                       with_name + "'") +
              ", " + std::to_string(min_sep) + " with lines dt 2 lc rgb 'red' title 'limit'");
+}
+
+/// Roll and pitch.
+void attitude_figures(PlotRun& r) {
   // Attitude, at least 1 degree of axis.
-  const std::string roll_r = range_of(series("roll_rad"), 1.0, 180.0 / M_PI),
-                    pitch_r = range_of(series("pitch_rad"), 1.0, 180.0 / M_PI);
-  figure("attitude.png", "Roll and pitch of every vehicle",
+  const std::string roll_r = range_of(r.series("roll_rad"), 1.0, 180.0 / M_PI),
+                    pitch_r = range_of(r.series("pitch_rad"), 1.0, 180.0 / M_PI);
+  r.figure("attitude.png", "Roll and pitch of every vehicle",
          "set multiplot layout 2,1 title 'Attitude'\nset xlabel 't (s)'\nset title 'roll'\nset ylabel 'deg'\nset yrange " +
-             roll_r + "\nplot " + vehicle_plot(vcol("roll_rad"), "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
-             "\nplot " + vehicle_plot(vcol("pitch_rad"), "*180/pi") + "\nunset multiplot");
+             roll_r + "\nplot " + r.vehicle_plot(vcol("roll_rad"), "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
+             "\nplot " + r.vehicle_plot(vcol("pitch_rad"), "*180/pi") + "\nunset multiplot");
+}
+
+/// What the safety filter changed, and the samples' age at the monitor (real time).
+void filter_and_link_figures(PlotRun& r) {
+  const fs::path& d = r.dir;
+  const std::vector<int>& vehicles = r.vehicles;
+  const nlohmann::json& summary = r.summary;
+  const std::string& ev = r.ev;
+  const std::string& header = r.header;
+  const bool link = r.link;
   // The safety filter's cost: how much it changed each vehicle's command, when it did.
   bool filtered = false;
   if (summary.contains(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
     for (const auto& v : summary.at(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
       filtered = filtered || (v.contains("active_s") && v["active_s"].is_number() && v["active_s"].get<double>() > 0);
   if (filtered && header.find(vcol("safety_change_mps2")) != std::string::npos)
-    figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration",
+    r.figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration",
            "set title 'Safety filter: |u - u^| (0 where the command passed unchanged)'\nset xlabel 't (s)'\n"
-           "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + vehicle_plot(vcol("safety_change_mps2")));
+           "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + r.vehicle_plot(vcol("safety_change_mps2")));
   if (link) {
     std::ostringstream p;
     for (size_t i = 0; i < vehicles.size(); ++i)
       p << (i ? ", " : "") << "'" << gp_quote((d / "link.csv").string()) << "'" << ev << " using 't_s':'v" << vehicles[i]
         << "_age_s' with lines " << vehicle_style(vehicles[i]) << " title '" << vehicles[i] << "'";
-    figure("link.png", "Age of each vehicle's latest state sample at the monitor (wall clock)",
+    r.figure("link.png", "Age of each vehicle's latest state sample at the monitor (wall clock)",
            "set title 'Age of each vehicle''s latest sample at the monitor'\nset xlabel 't (s)'\n"
            "set ylabel 'age (s, wall clock)'\nset logscale y\nplot " + p.str());
   }
+}
+
+/// The closest pair within the caution radius: distance, geometry, paths.
+void encounter_figures(PlotRun& r) {
+  const fs::path& csv = r.csv;
+  const std::vector<int>& vehicles = r.vehicles;
+  const nlohmann::json& summary = r.summary;
+  const std::string& with = r.with;
+  const std::string& with_name = r.with_name;
+  const std::string& ev = r.ev;
+  const bool pair = r.pair, avoidance = r.avoidance;
+  const int pa = r.pa, pb = r.pb;
+  const double min_sep = r.min_sep, caution = r.caution;
   if (pair) {
     // The closest pair within the caution radius: their distance against the safe radius,
     // the encounter's geometry, and their paths relative to the leader, zoomed on it.
@@ -372,7 +434,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
     std::snprintf(window, sizeof window, "[%.6g:%.6g]", t0 - 2.0, t1 + 2.0);
     const std::string rho = "rho(x) = sqrt((column('" + B + "_x_m') - column('" + A + "_x_m'))**2 + (column('" + B +
                             "_y_m') - column('" + A + "_y_m'))**2)\n";
-    figure("pair.png", "Distance between the closest pair over time, with the safe radius",
+    r.figure("pair.png", "Distance between the closest pair over time, with the safe radius",
            rho + "set title 'Closest pair: vehicles " + std::to_string(pa) + " and " + std::to_string(pb) +
                "'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data" + ev +
                " using 't_s':(rho(0)) with lines lw 1.5 lc rgb 'black' title 'this run'" +
@@ -389,7 +451,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       const std::string c = std::to_string(caution), s = std::to_string(safe);
       char shown[32];  // the title's number as a person writes it (3 m, not 3.000000 m)
       std::snprintf(shown, sizeof shown, "%g", caution);
-      figure("angles.png", "LOS-to-relative-velocity angle against the collision cone, over the encounter",
+      r.figure("angles.png", "LOS-to-relative-velocity angle against the collision cone, over the encounter",
              rho + lam + "set title 'Encounter of vehicles " + std::to_string(pa) + " and " + std::to_string(pb) +
                  " within the caution radius (" + shown + " m)'\nset xlabel 't (s)'\nset xrange " + window +
                  "\nset ylabel 'angle (deg)'\nplot data using 't_s':(rho(0) <= " + c +
@@ -425,13 +487,19 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
         p << ", " << rel("other") << " with lines " << other_style(id) << " title '" << with_name
           << ": vehicle " << id << "'";
     }
-    figure("pair_paths.png", "The closest pair's paths relative to the leader, around the encounter",
+    r.figure("pair_paths.png", "The closest pair's paths relative to the leader, around the encounter",
            "set title 'Vehicles " + std::to_string(pa) + " and " + std::to_string(pb) + " relative to the leader" +
                (with.empty() ? std::string() : ": this run (solid), " + with_name + " (dotted)") +
                "'\nset xlabel 'x - x(leader) (m)'\nset ylabel 'y - y(leader) (m)'\nset size ratio -1\nset xrange " + xr +
                "\nset yrange " + yr + "\nplot " + p.str());
   }
-  // Each figure by its own gnuplot run, with a progress line.
+}
+
+/// Each figure by its own gnuplot run, with a progress line; all of them in plots.gp.
+int render(const PlotRun& r, bool quiet) {
+  const fs::path& d = r.dir;
+  const std::vector<Figure>& figs = r.figs;
+  const std::string& preamble = r.preamble;
   std::ofstream(d / "plots.gp") << preamble;
   for (std::size_t i = 0; i < figs.size(); ++i) {
     if (!quiet) std::fprintf(stderr, "plot: %zu/%zu %s\n", i + 1, figs.size(), figs[i].file.c_str());
@@ -447,7 +515,13 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
       return 3;
     }
   }
-  // index.html: the figures in a grid, the whole summary, and what made the run.
+  return 0;
+}
+
+/// index.html: the figures in a grid, the whole summary, and what made the run.
+void write_index(const PlotRun& r) {
+  const fs::path& d = r.dir;
+  const nlohmann::json& summary = r.summary;
   const nlohmann::json made = summary.value("run", nlohmann::json::object());
   std::ofstream html(d / "index.html");
   html << "<!doctype html><html><head><meta charset='utf-8'><title>skein run " << html_escape(d.filename().string())
@@ -461,12 +535,26 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
          << ") on " << html_escape(made.value("host", "?")) << " at " << html_escape(made.value("start_utc", "?"))
          << ":<br><code>" << html_escape(made.value("command", "?")) << "</code></p>";
   html << "<pre>" << html_escape(read_text(d / "summary.txt")) << "</pre><div class='grid'>";
-  for (const auto& f : figs)
+  for (const auto& f : r.figs)
     html << "<figure><img src='" << html_escape(f.file) << "' alt='" << html_escape(f.title) << "'><figcaption>"
          << html_escape(f.title) << "</figcaption></figure>";
   html << "</div><details><summary>summary.json</summary><pre>" << html_escape(summary.dump(2)) << "</pre></details>"
        << "</body></html>\n";
-  if (!quiet) std::cout << "figures: " << (d / "index.html").string() << "\n";
+}
+
+}  // namespace
+
+int plot_run(const std::string& dir, bool quiet, const std::string& with) {
+  PlotRun r;
+  if (const std::optional<int> rc = open_run(dir, with, &r)) return *rc;
+  flight_figures(r);
+  formation_figures(r);
+  attitude_figures(r);
+  filter_and_link_figures(r);
+  encounter_figures(r);
+  if (const int rc = render(r, quiet); rc != 0) return rc;
+  write_index(r);
+  if (!quiet) std::cout << "figures: " << (r.dir / "index.html").string() << "\n";
   return 0;
 }
 
