@@ -275,20 +275,22 @@ std::string prepare_output(const std::string& out, bool force) {
   return ec ? "cannot clear " + out + ": " + ec.message() : "";
 }
 
-int run_swarm(RunOptions o) {
-  const std::int64_t started_ns = wall_ns();
-  const std::optional<skein::Scenario> loaded = load_or_report(o.scenario);
-  if (!loaded) return sp::kExitBadInput;
-  const skein::Scenario& sc = *loaded;
-  // Faults, each at its flight time (realtime): the scenario's `faults:` and --kill (SIGKILL),
-  // --restart (the agent started again, rejoining). Checked before anything starts.
-  struct Timed {
-    int id;
-    double t_s;
-    bool restart;
-    bool done = false;
-  };
-  std::vector<Timed> due;
+namespace {
+
+/// A fault at its flight time (realtime): the scenario's `faults:` and --kill (SIGKILL),
+/// --restart (the agent started again, rejoining).
+struct Timed {
+  int id;
+  double t_s;
+  bool restart;
+  bool done = false;
+};
+
+/// Everything checked and chosen before a process starts: the faults, every process's
+/// credentials, the output folder, the DDS domain. The exit status when the run cannot start.
+std::optional<int> prepare(RunOptions& o, const skein::Scenario& sc, std::vector<Timed>* faults) {
+  // The faults, checked before anything starts.
+  std::vector<Timed>& due = *faults;
   for (const auto& f : sc.faults) due.push_back(Timed{f.vehicle, f.t_s, false});
   for (const auto& k : o.kills) due.push_back(Timed{k.first, k.second, false});
   for (const auto& r : o.restarts) due.push_back(Timed{r.first, r.second, true});
@@ -340,73 +342,176 @@ int run_swarm(RunOptions o) {
     }
     if (!o.quiet) sp::log("DDS domain %d (the first free of 0-9; --domain chooses another)", o.domain);
   }
-  const fs::path out(o.out), logs = out / "logs";
-  fs::create_directories(logs);
-  sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
-  // and the run's start: of two runs started at once on one domain, the earlier flies whole.
-  setenv("SKEIN_RUN_STARTED_NS", std::to_string(started_ns).c_str(), 1);
-  sp::set_log_name("skein run");
-  sp::install_stop_handlers();
-  const bool tty = isatty(STDERR_FILENO) && !o.quiet;
-  const std::string bin = sp::executable_dir();
-  char speed_buf[32];
-  std::snprintf(speed_buf, sizeof speed_buf, "%.15g", o.speed);
-  const std::string speed = speed_buf, domain = std::to_string(o.domain),
-                    timeout = std::to_string(o.presence_timeout_s);
+  return std::nullopt;
+}
 
+/// One distributed run under way: the processes it started and what became of them.
+class Launcher {
+ public:
+  Launcher(const RunOptions& options, const skein::Scenario& scenario, std::vector<Timed> faults)
+      : o(options), sc(scenario), due(std::move(faults)), out(options.out), logs(out / "logs") {}
+  int run();
+
+ private:
+  pid_t start_monitor(bool resume);
+  void start_agents();
+  /// A process of the run ended with status: restart a lost monitor, or judge the end.
+  void on_exit(pid_t pid, int status);
+  /// The faults due by now (their flight time on the mission's clock).
+  void apply_faults();
+  void terminate_all(int sig) {
+    for (const auto& [pid, name] : alive) kill(pid, sig);
+  }
+  /// What it leaves: the record rebuilt after a lost monitor, the labels, the provenance,
+  /// the summary printed, the figures; its exit status.
+  int finish();
+
+  const RunOptions& o;
+  const skein::Scenario& sc;
+  std::vector<Timed> due;
+  const fs::path out, logs;
+  std::string bin, speed, domain, timeout;
   std::map<pid_t, std::string> alive;  // pid -> name
-  // The monitor's stderr (progress line, silence reports) goes to the terminal and its log.
-  std::vector<std::thread> tees;
-  auto start_monitor = [&](bool resume) {
-    int err = -1;
-    std::vector<std::string> args = {bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out,
-                                     "--domain", domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)};
-    if (resume) args.insert(args.end(), {"--resume", "--force"});  // the first one's files were moved aside
-    if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
-    if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
-    if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
-    const pid_t pid = spawn(args, logs / "monitor.log", &err);
-    alive[pid] = "monitor";
-    tees.emplace_back([&, err] {
-      std::ofstream log(logs / "monitor.log", std::ios::app);
-      char buf[4096];
-      for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) {
-        log.write(buf, n);
-        log.flush();
-        if (!o.quiet) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
-      }
-      close(err);
-    });
-    return pid;
-  };
-  pid_t monitor = start_monitor(false);
+  std::vector<std::thread> tees;       // the monitors' stderr to the terminal and their logs
+  pid_t monitor = -1;
   int restarts = 0;
   double monitor_lost_t = -1.0;
   std::map<int, pid_t> pid_of;
   std::map<int, std::vector<std::string>> agent_args;
-  for (const auto& v : sc.vehicles) {
-    const std::string id = std::to_string(v.id);
-    std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
-                                     "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
-                                     "--wait-monitors", "1", "--blackbox",
-                                     (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
-    if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
-    const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
-    alive[pid] = "agent " + id;
-    pid_of[v.id] = pid;
-    agent_args[v.id] = args;
-  }
   std::int64_t epoch_ns = 0;  // step 0 on the wall clock, from an agent's log
+  int monitor_status = -1;
+  bool failed = false, refused = false, forwarded = false, tty = false;
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+};
+
+pid_t Launcher::start_monitor(bool resume) {
+  int err = -1;
+  std::vector<std::string> args = {bin + "/skein-monitor", "--scenario", o.scenario, "--mode", o.mode, "--out", o.out,
+                                   "--domain", domain, "--presence-timeout", std::to_string(o.presence_timeout_s + 10)};
+  if (resume) args.insert(args.end(), {"--resume", "--force"});  // the first one's files were moved aside
+  if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
+  if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
+  if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
+  const pid_t pid = spawn(args, logs / "monitor.log", &err);
+  alive[pid] = "monitor";
+  tees.emplace_back([&, err] {
+    std::ofstream log(logs / "monitor.log", std::ios::app);
+    char buf[4096];
+    for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) {
+      log.write(buf, n);
+      log.flush();
+      if (!o.quiet) (void)!write(STDERR_FILENO, buf, static_cast<size_t>(n));
+    }
+    close(err);
+  });
+  return pid;
+}
+
+void Launcher::start_agents() {
+for (const auto& v : sc.vehicles) {
+  const std::string id = std::to_string(v.id);
+  std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
+                                   "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
+                                   "--wait-monitors", "1", "--blackbox",
+                                   (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
+  if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
+  const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
+  alive[pid] = "agent " + id;
+  pid_of[v.id] = pid;
+  agent_args[v.id] = args;
+}
+}
+
+void Launcher::on_exit(pid_t pid, int status) {
+  const std::string name = alive[pid];
+  alive.erase(pid);
+  if (pid == monitor && WIFSIGNALED(status) && o.mode == "realtime" && !forwarded && alive.size() > 0) {
+    // The monitor is an observer: the swarm flies on, and a new monitor takes over the
+    // recording. The first one's rows (whole rows) are kept; at the end the record is
+    // rebuilt from the vehicles' black boxes.
+    ++restarts;
+    const fs::path part = out / ("monitor-" + std::to_string(restarts));
+    fs::create_directories(part);
+    for (const char* f : {"timeseries.csv", "link.csv"})
+      if (fs::exists(out / f)) fs::rename(out / f, part / f);
+    if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
+    monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
+    sp::log("the monitor %s at t = %.2f s of flight: the swarm flies on; a new monitor records from now "
+            "(the first one's rows are in %s; the record is rebuilt from the black boxes at the end)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
+    monitor = start_monitor(true);
+    return;
+  }
+  if (pid == monitor) {
+    monitor_status = status;
+    // The flight is over for the record; agents still flying are told to stop.
+    if (!alive.empty() && deadline == std::chrono::steady_clock::time_point::max())
+      deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  } else if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !forwarded) {
+    sp::log("%s %s", name.c_str(), describe_status(status).c_str());
+    print_tail(logs / ("agent-" + name.substr(6) + ".log"), 3);
+    // An agent refused or failed: the swarm cannot fly as specified. (One killed by a
+    // signal is a fault the others ride out; the monitor reports it.)
+    if (WIFEXITED(status)) {
+      failed = true;
+      refused |= WEXITSTATUS(status) == sp::kExitBadInput;
+      terminate_all(SIGTERM);
+      forwarded = true;
+      deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    }
+  }
+}
+
+void Launcher::apply_faults() {
+  if (!due.empty() && epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
+  const double flight_s = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : -1.0;
+  for (Timed& d : due) {
+    if (d.done || epoch_ns == 0 || flight_s < d.t_s) continue;
+    d.done = true;
+    const auto it = pid_of.find(d.id);
+    const pid_t running = d.id == kMonitor ? monitor : it != pid_of.end() && alive.count(it->second) ? it->second : 0;
+    if (!d.restart) {
+      if (running <= 0) continue;
+      kill(running, SIGKILL);
+      if (o.quiet) continue;
+      if (d.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
+      else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", d.id, flight_s);
+      continue;
+    }
+    if (running > 0) {
+      sp::log("--restart %d@%g: agent %d is still flying; not restarted", d.id, d.t_s, d.id);
+      continue;
+    }
+    // A replacement vehicle: 4 m above its slot of now, in hover, joining the flight.
+    const Eigen::Vector3d at = rejoin_point(sc, d.id, flight_s);
+    std::vector<std::string> args = agent_args.at(d.id);
+    char from[96];
+    std::snprintf(from, sizeof from, "%.3f,%.3f,%.3f", at.x(), at.y(), at.z());
+    args.insert(args.end(), {"--rejoin", "--from", from});
+    const pid_t again = spawn(args, logs / ("agent-" + std::to_string(d.id) + ".log"), nullptr);
+    alive[again] = "agent " + std::to_string(d.id);
+    pid_of[d.id] = again;
+    if (!o.quiet) sp::log("fault: restarted agent %d at t = %.2f s of flight, from (%s)", d.id, flight_s, from);
+  }
+}
+
+int Launcher::run() {
+  fs::create_directories(logs);
+  sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
+  sp::set_log_name("skein run");
+  sp::install_stop_handlers();
+  tty = isatty(STDERR_FILENO) && !o.quiet;
+  bin = sp::executable_dir();
+  char speed_buf[32];
+  std::snprintf(speed_buf, sizeof speed_buf, "%.15g", o.speed);
+  speed = speed_buf;
+  domain = std::to_string(o.domain);
+  timeout = std::to_string(o.presence_timeout_s);
+
+  monitor = start_monitor(false);
+  start_agents();
   if (!o.quiet)
     sp::log("%zu agents and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
             o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
-
-  int monitor_status = -1;
-  bool failed = false, refused = false, forwarded = false;
-  auto terminate_all = [&](int sig) {
-    for (const auto& [pid, name] : alive) kill(pid, sig);
-  };
-  auto deadline = std::chrono::steady_clock::time_point::max();
   while (!alive.empty()) {
     if (sp::stop_requested() && !forwarded) {
       sp::log("stopping: forwarding SIGTERM to every process");
@@ -417,74 +522,10 @@ int run_swarm(RunOptions o) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid > 0 && alive.count(pid)) {
-      const std::string name = alive[pid];
-      alive.erase(pid);
-      if (pid == monitor && WIFSIGNALED(status) && o.mode == "realtime" && !forwarded && alive.size() > 0) {
-        // The monitor is an observer: the swarm flies on, and a new monitor takes over the
-        // recording. The first one's rows (whole rows) are kept; at the end the record is
-        // rebuilt from the vehicles' black boxes.
-        ++restarts;
-        const fs::path part = out / ("monitor-" + std::to_string(restarts));
-        fs::create_directories(part);
-        for (const char* f : {"timeseries.csv", "link.csv"})
-          if (fs::exists(out / f)) fs::rename(out / f, part / f);
-        if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
-        monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
-        sp::log("the monitor %s at t = %.2f s of flight: the swarm flies on; a new monitor records from now "
-                "(the first one's rows are in %s; the record is rebuilt from the black boxes at the end)", describe_status(status).c_str(), monitor_lost_t, part.c_str());
-        monitor = start_monitor(true);
-        continue;
-      }
-      if (pid == monitor) {
-        monitor_status = status;
-        // The flight is over for the record; agents still flying are told to stop.
-        if (!alive.empty() && deadline == std::chrono::steady_clock::time_point::max())
-          deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-      } else if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !forwarded) {
-        sp::log("%s %s", name.c_str(), describe_status(status).c_str());
-        print_tail(logs / ("agent-" + name.substr(6) + ".log"), 3);
-        // An agent refused or failed: the swarm cannot fly as specified. (One killed by a
-        // signal is a fault the others ride out; the monitor reports it.)
-        if (WIFEXITED(status)) {
-          failed = true;
-          refused |= WEXITSTATUS(status) == sp::kExitBadInput;
-          terminate_all(SIGTERM);
-          forwarded = true;
-          deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-        }
-      }
+      on_exit(pid, status);
       continue;
     }
-    if (!due.empty() && epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
-    const double flight_s = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : -1.0;
-    for (Timed& d : due) {
-      if (d.done || epoch_ns == 0 || flight_s < d.t_s) continue;
-      d.done = true;
-      const auto it = pid_of.find(d.id);
-      const pid_t running = d.id == kMonitor ? monitor : it != pid_of.end() && alive.count(it->second) ? it->second : 0;
-      if (!d.restart) {
-        if (running <= 0) continue;
-        kill(running, SIGKILL);
-        if (o.quiet) continue;
-        if (d.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
-        else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", d.id, flight_s);
-        continue;
-      }
-      if (running > 0) {
-        sp::log("--restart %d@%g: agent %d is still flying; not restarted", d.id, d.t_s, d.id);
-        continue;
-      }
-      // A replacement vehicle: 4 m above its slot of now, in hover, joining the flight.
-      const Eigen::Vector3d at = rejoin_point(sc, d.id, flight_s);
-      std::vector<std::string> args = agent_args.at(d.id);
-      char from[96];
-      std::snprintf(from, sizeof from, "%.3f,%.3f,%.3f", at.x(), at.y(), at.z());
-      args.insert(args.end(), {"--rejoin", "--from", from});
-      const pid_t again = spawn(args, logs / ("agent-" + std::to_string(d.id) + ".log"), nullptr);
-      alive[again] = "agent " + std::to_string(d.id);
-      pid_of[d.id] = again;
-      if (!o.quiet) sp::log("fault: restarted agent %d at t = %.2f s of flight, from (%s)", d.id, flight_s, from);
-    }
+    apply_faults();
     if (std::chrono::steady_clock::now() > deadline) {
       sp::log("processes still running after the grace time: killing them");
       terminate_all(SIGKILL);
@@ -492,6 +533,10 @@ int run_swarm(RunOptions o) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  return finish();
+}
+
+int Launcher::finish() {
   for (std::thread& t : tees) t.join();
   int rebuilt = -1;
   if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
@@ -517,6 +562,19 @@ int run_swarm(RunOptions o) {
   if (rebuilt >= 0) return rebuilt;
   if (WIFEXITED(monitor_status)) return WEXITSTATUS(monitor_status);
   return sp::kExitError;
+}
+
+}  // namespace
+
+int run_swarm(RunOptions o) {
+  const std::int64_t started_ns = wall_ns();
+  const std::optional<skein::Scenario> loaded = load_or_report(o.scenario);
+  if (!loaded) return sp::kExitBadInput;
+  std::vector<Timed> due;
+  if (const std::optional<int> rc = prepare(o, *loaded, &due)) return *rc;
+  // Children inherit it: of two runs started at once on one domain, the earlier flies whole.
+  setenv("SKEIN_RUN_STARTED_NS", std::to_string(started_ns).c_str(), 1);
+  return Launcher(o, *loaded, std::move(due)).run();
 }
 
 }  // namespace skein::cli
