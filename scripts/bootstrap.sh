@@ -22,6 +22,11 @@ for p in "${PACKAGES[@]}"; do
     missing+=("$p")
   fi
 done
+# The MCAP test's independent reader (@mcap/core, tests/tools/mcap) runs on Node.js: Debian's,
+# unless the machine already has a node and an npm (then theirs, whatever packaged them).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  missing+=(nodejs npm)
+fi
 [ ${#missing[@]} -eq 0 ] && exit 0
 
 SUDO=""

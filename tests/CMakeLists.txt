@@ -77,3 +77,8 @@ set_tests_properties(tool_golden PROPERTIES TIMEOUT 180 LABELS "tools;e2e")
 # The layer table of docs/architecture.md against every include (CMake enforces the same).
 add_test(NAME tool_layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers.py ${CMAKE_SOURCE_DIR})
 set_tests_properties(tool_layers PROPERTIES TIMEOUT 30 LABELS "tools")
+# The MCAP writer against the specification, and its sample read by @mcap/core (npm, from
+# tests/tools/mcap's lock file).
+skein_add_test(test_mcap SOURCES test_mcap.cpp DEPS skein_link)
+add_test(NAME tool_mcap_reader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/mcap_reader.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_mcap_reader PROPERTIES TIMEOUT 180 LABELS "tools" SKIP_RETURN_CODE 77)

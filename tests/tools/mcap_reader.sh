@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# skein's MCAP files read by an independent reader: tests/test_mcap writes its sample, and
+# @mcap/core (installed here from the lock file, tests/tools/mcap) reads it through the
+# indexes and as a CRC-checked stream (read.cjs says what it checks).
+# usage: mcap_reader.sh BUILD_BIN_DIR
+set -euo pipefail
+BIN=${1:?usage: $0 BUILD_BIN_DIR}
+HERE=$(cd "$(dirname "$0")/mcap" && pwd)
+command -v node >/dev/null || { echo "SKIP: no node (scripts/bootstrap.sh installs nodejs)"; exit 77; }
+if [ ! -d "$HERE/node_modules/@mcap/core" ]; then
+  (cd "$HERE" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+WORK=$(mktemp -d /tmp/skein-mcap.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+SKEIN_MCAP_SAMPLE="$WORK/sample.mcap" "$BIN/test_mcap" --gtest_filter='Mcap.TheFrame*' >"$WORK/gtest.log" 2>&1 ||
+  { cat "$WORK/gtest.log"; exit 1; }
+node "$HERE/read.cjs" "$WORK/sample.mcap"
