@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <string>
 
 #include <unistd.h>
 
@@ -72,13 +73,22 @@ void log(const char* fmt, ...) {
   clock_gettime(CLOCK_REALTIME, &ts);
   tm t{};
   localtime_r(&ts.tv_sec, &t);
-  char msg[1024];
-  va_list ap;
+  // Whole, however long (a scenario refused with twenty errors is one message).
+  char small[1024];
+  va_list ap, again;
   va_start(ap, fmt);
-  std::vsnprintf(msg, sizeof msg, fmt, ap);
+  va_copy(again, ap);
+  const int n = std::vsnprintf(small, sizeof small, fmt, ap);
   va_end(ap);
+  std::string large;
+  if (n >= static_cast<int>(sizeof small)) {
+    large.resize(static_cast<size_t>(n) + 1);
+    std::vsnprintf(large.data(), large.size(), fmt, again);
+    large.resize(static_cast<size_t>(n));
+  }
+  va_end(again);
   std::fprintf(stderr, "%02d:%02d:%02d.%03ld %s: %s\n", t.tm_hour, t.tm_min, t.tm_sec,
-               ts.tv_nsec / 1000000, g_name.c_str(), msg);
+               ts.tv_nsec / 1000000, g_name.c_str(), large.empty() ? small : large.c_str());
 }
 
 }  // namespace skein::process
