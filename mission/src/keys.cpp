@@ -235,9 +235,10 @@ bool KeySpec::ranged() const {
   return type == T::Number || type == T::Integer || type == T::Numbers || type == T::Integers;
 }
 
-bool KeySpec::accepts(double v) const {
+bool KeySpec::accepts(double v, double unit) const {
   if (!std::isfinite(v)) return false;
-  return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  const double a = lo * unit, b = hi * unit;
+  return (lo_open ? v > a : v >= a) && (hi_open ? v < b : v <= b);
 }
 
 std::string KeySpec::range_text() const {
@@ -320,11 +321,9 @@ void check_key_ranges(const Scenario& sc) {
   for (const KeySpec& k : scenario_schema()) {
     if (!k.field || !k.ranged()) continue;
     // Compared in the stored unit, so that a bound written in degrees passes as radians.
-    const double lo = k.lo * k.scale, hi = k.hi * k.scale;
     const bool integer = k.type == KeyType::Integer || k.type == KeyType::Integers;
     for (double v : stored_values(k.field(s)))
-      if (!std::isfinite(v) || (k.lo_open ? !(v > lo) : !(v >= lo)) || (k.hi_open ? !(v < hi) : !(v <= hi)) ||
-          (integer && v != std::floor(v)))
+      if (!k.accepts(v, k.scale) || (integer && v != std::floor(v)))
         throw std::invalid_argument(k.key + ": value " + number_text(v / k.scale) + " outside " + k.range_text() +
                                     (integer ? " (an integer)" : ""));
   }

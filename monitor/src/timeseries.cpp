@@ -7,6 +7,8 @@
 
 namespace skein::monitor {
 
+// std::to_chars with a precision is specified as printf in the C locale, without printf's
+// cost: formatting was a third of a large swarm's skein sim.
 void CellWriter::number(double v) {
   char buf[40];
   buf[0] = ',';
@@ -79,7 +81,7 @@ std::vector<int> ids_with(const std::string& header, char prefix, const std::str
     const std::string tail = "_" + first;
     if (col.size() > tail.size() + 1 && col[0] == prefix && col.compare(col.size() - tail.size(), tail.size(), tail) == 0) {
       const std::string digits = col.substr(1, col.size() - tail.size() - 1);
-      if (!digits.empty() && std::all_of(digits.begin(), digits.end(), ::isdigit)) ids.push_back(std::stoi(digits));
+      if (!digits.empty() && std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) ids.push_back(std::stoi(digits));
     }
     start = end + 1;
   }

@@ -50,8 +50,6 @@ class Writer {
   /// file could not be written whole.
   void close();
 
-  std::uint64_t messages() const { return message_count_; }
-
  private:
   struct ChunkIndex {
     std::uint64_t start_ns, end_ns, offset, length, index_length, records_size;

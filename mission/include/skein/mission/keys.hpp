@@ -38,7 +38,8 @@ struct KeySpec {
   double scale = 1.0;              // stored value = written value * scale (degrees -> radians)
 
   bool ranged() const;
-  bool accepts(double v) const;
+  /// v inside the range; unit: v is in the stored unit (the bounds times scale).
+  bool accepts(double v, double unit = 1.0) const;
   /// "[lo, hi]", "(lo, hi]", ...; empty when not ranged.
   std::string range_text() const;
   /// The member's value in a default Scenario, as the file would write it; "" when unbound.

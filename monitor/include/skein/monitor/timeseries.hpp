@@ -24,8 +24,7 @@
 
 namespace skein::monitor {
 
-/// One row's cells as text, comma-separated (numbers: shortest text of 10 significant
-/// digits, in the C locale).
+/// One row's cells as text, each after a comma (numbers as printf's %.10g writes them).
 class CellWriter {
  public:
   void number(double v);
