@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "skein/process/process.hpp"
 #include "skein/config/loader.hpp"
 
 namespace skein::cli {
@@ -38,13 +39,7 @@ std::string prepare_output(const std::string& out, bool force);
 /// A child's wait status in words: "exited with status 2", "killed by signal Killed".
 std::string describe_status(int status);
 
-/// A text file's whole content ("" when it cannot be read).
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream o;
-  o << in.rdbuf();
-  return o.str();
-}
+using skein::process::read_text;
 
 /// fork + exec of argv with stdout and stderr into log (stderr into a pipe instead, whose
 /// read end is returned in *stderr_pipe, when that is given). The child gets

@@ -10,8 +10,10 @@
 // 130 interrupted.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 
@@ -25,7 +27,11 @@
 #include "keys.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
+#include "skein/dds/cdr.hpp"
+#include "skein/link/mcap.hpp"
+#include "skein/monitor/flight_mcap.hpp"
 #include "skein/sim/sim.hpp"
+#include "skein_idl_text.hpp"
 
 namespace fs = std::filesystem;
 namespace sp = skein::process;
@@ -50,45 +56,86 @@ int cmd_validate(const std::vector<std::string>& files) {
   return status;
 }
 
-int cmd_sim(const std::string& file, std::string out, bool quiet, bool plot, bool force, nlohmann::json made_by) {
-  const std::optional<skein::Scenario> loaded = skein::cli::load_or_report(file);
+struct SimOptions {
+  std::string scenario, out;
+  bool quiet = false, plot = false, force = false, mcap = true;
+};
+
+/// flight.mcap of a skein sim: each step's states, references and trajectories serialized
+/// as skein-agent puts them on the wire (dds/cdr.hpp), and the scene.
+class SimRecording {
+ public:
+  SimRecording(const std::string& path, const skein::Scenario& sc)
+      : sc_(sc), writer_(path, "skein"), flight_(&writer_, sc, skein::idl::kText) {}
+  void step(const skein::sim::StepRecord& r) {
+    using skein::monitor::FlightMcap;
+    // No wall clock in skein sim: a sample's source time is its step's flight time.
+    const skein::dds::WireStamp stamp{sc_.hash, std::llround(static_cast<double>(r.k) * sc_.control_dt_s * 1e9)};
+    for (const auto& s : r.states) flight_.state(s.vehicle_id, s.step, FlightMcap::kNoPublishTime, enc_.state(s, stamp));
+    for (const auto& f : r.references)
+      flight_.reference(f.follower_id, f.issue_step, FlightMcap::kNoPublishTime, enc_.reference(f, stamp));
+    for (const auto& t : r.trajectories)
+      flight_.trajectory(t.leader_id, t.issue_step, FlightMcap::kNoPublishTime, enc_.trajectory(t, stamp));
+    flight_.row(r.k, r.states, r.row, r.judged);
+  }
+  void finish(const std::string& scenario_text, const nlohmann::json& summary) {
+    flight_.finish(scenario_text, summary);
+    writer_.close();
+  }
+
+ private:
+  const skein::Scenario& sc_;
+  skein::mcap::Writer writer_;
+  skein::monitor::FlightMcap flight_;
+  skein::dds::CdrEncoder enc_;
+};
+
+int cmd_sim(SimOptions o, nlohmann::json made_by) {
+  const std::optional<skein::Scenario> loaded = skein::cli::load_or_report(o.scenario);
   if (!loaded) return kExitBadInput;
   const skein::Scenario& sc = *loaded;
-  if (out.empty()) out = "runs/" + sc.name;
-  if (const std::string e = skein::cli::prepare_output(out, force); !e.empty()) {
+  if (o.out.empty()) o.out = "runs/" + sc.name;
+  if (const std::string e = skein::cli::prepare_output(o.out, o.force); !e.empty()) {
     std::cerr << "error: " << e << "\n";
     return kExitBadInput;
   }
-  const fs::path csv_path = fs::path(out) / "timeseries.csv";
+  const fs::path csv_path = fs::path(o.out) / "timeseries.csv";
   std::ofstream csv(csv_path, std::ios::binary);
   if (!csv) {
     std::cerr << "error: cannot write " << csv_path << "\n";
     return kExitError;
   }
-  const bool tty = isatty(STDERR_FILENO) && !quiet;
+  std::optional<SimRecording> mcap;
+  if (o.mcap) mcap.emplace((fs::path(o.out) / "flight.mcap").string(), sc);
+  const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   auto progress = [&](std::int64_t k, std::int64_t n) {
     if (!tty) return;
     std::fprintf(stderr, "\r%s: %5.1f%% (t = %.1f s)", sc.name.c_str(), 100.0 * static_cast<double>(k) / static_cast<double>(n),
                  static_cast<double>(k) * sc.control_dt_s);
     if (k == n) std::fputc('\n', stderr);
   };
-  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress);
+  skein::sim::Observer observe;
+  if (mcap) observe = [&](const skein::sim::StepRecord& r) { mcap->step(r); };
+  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress, observe);
   made_by["mode"] = "sim";
   s.run = std::move(made_by);
-  std::ofstream summary(fs::path(out) / "summary.json"), text(fs::path(out) / "summary.txt");
-  summary << s.to_json().dump(2) << '\n';
+  const nlohmann::json summary_json = s.to_json();
+  std::ofstream summary(fs::path(o.out) / "summary.json"), text(fs::path(o.out) / "summary.txt");
+  summary << summary_json.dump(2) << '\n';
   text << s.to_text();
   csv.close();
   summary.close();
   text.close();
+  if (mcap) mcap->finish(sp::read_text(o.scenario), summary_json);
   if (!csv || !summary || !text) {
-    std::cerr << "error: writing the outputs into " << out << " failed (disk full?)\n";
+    std::cerr << "error: writing the outputs into " << o.out << " failed (disk full?)\n";
     return kExitError;
   }
-  if (plot) skein::cli::plot_run(out, quiet);
-  if (!quiet) {
+  if (o.plot) skein::cli::plot_run(o.out, o.quiet);
+  if (!o.quiet) {
     std::cout << s.to_text();
-    std::cout << "outputs: " << csv_path.string() << ", " << (fs::path(out) / "summary.json").string() << "\n";
+    std::cout << "outputs: " << csv_path.string() << ", " << (fs::path(o.out) / "summary.json").string()
+              << (mcap ? ", " + (fs::path(o.out) / "flight.mcap").string() : std::string()) << "\n";
   }
   return s.pass ? 0 : kExitFail;
 }
@@ -108,13 +155,16 @@ int main(int argc, char** argv) {
 
   std::string scenario, out;
   bool quiet = false;
+  SimOptions simo;
+  bool no_mcap = false;
   auto* sim = app.add_subcommand("sim", "Run a scenario with every vehicle in one process");
-  sim->add_option("SCENARIO", scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
-  sim->add_option("--out", out, "Output folder (default runs/<scenario name>)");
-  sim->add_flag("-q,--quiet", quiet, "Print nothing but errors");
-  bool plot = false, force = false;
-  sim->add_flag("--plot", plot, "Draw the figures (skein plot) afterwards");
-  sim->add_flag("--force", force, "Clear the output folder if it holds a previous run");
+  sim->add_option("SCENARIO", simo.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+  sim->add_option("--out", simo.out, "Output folder (default runs/<scenario name>)");
+  sim->add_flag("-q,--quiet", simo.quiet, "Print nothing but errors");
+  sim->add_flag("--plot", simo.plot, "Draw the figures (skein plot) afterwards");
+  sim->add_flag("--force", simo.force, "Clear the output folder if it holds a previous run");
+  sim->add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
+  bool force = false;
 
   skein::cli::RunOptions ro;
   auto* run = app.add_subcommand("run", "Fly a scenario distributed: one skein-agent process per vehicle and a skein-monitor, on DDS over loopback");
@@ -221,7 +271,10 @@ int main(int argc, char** argv) {
       std::cout << skein::schema_markdown();
       return 0;
     }
-    if (*sim) return cmd_sim(scenario, out, quiet, plot, force, sp::provenance("skein sim", argc, argv));
+    if (*sim) {
+      simo.mcap = !no_mcap;
+      return cmd_sim(simo, sp::provenance("skein sim", argc, argv));
+    }
     if (*run) {
       if (ro.mode != "realtime" && run->count("--speed") > 0) {
         std::cerr << "error: --speed: lockstep runs as fast as the processes go; --speed is for --mode realtime\n";

@@ -24,7 +24,7 @@ n=0
 for f in $(find scenarios -name '*.yaml' | LC_ALL=C sort); do
   d=$WORK/run
   rc=0
-  "$BIN/skein" sim -q --force --out "$d" "$f" >"$WORK/log" 2>&1 || rc=$?
+  "$BIN/skein" sim -q --no-mcap --force --out "$d" "$f" >"$WORK/log" 2>&1 || rc=$?
   # 0: passed, 1: a criterion failed (the unprotected avoidance cases are meant to).
   if [ $rc -gt 1 ]; then cat "$WORK/log" >&2; echo "golden: $f: skein sim exited $rc" >&2; exit 3; fi
   ts=$(sha256sum <"$d/timeseries.csv" | cut -d' ' -f1)

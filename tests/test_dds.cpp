@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "skein/config/loader.hpp"
+#include "skein/dds/cdr.hpp"
 #include "skein/dds/outbox.hpp"
 #include "skein/process/process.hpp"
 #include "skein/dds/rendezvous.hpp"
@@ -254,4 +255,66 @@ TEST(LockstepScheduling, BatchByDefaultNormalOnRequestAndAnUnknownValueWarns) {
   EXPECT_EQ(warning, "");
   EXPECT_EQ(policy_after("fifo", &warning), SCHED_OTHER);
   EXPECT_NE(warning.find("SKEIN_LOCKSTEP_SCHED must be batch or normal, got 'fifo'"), std::string::npos) << warning;
+}
+
+// The bytes a reader takes are the ones the writer's serializer made, and to_cdr (Cyclone's
+// serializer, called directly, as skein sim does for its MCAP files) makes the same bytes;
+// the sample decoded from them is the one written, a sequence-holding type too.
+TEST_F(Dds, CdrOfAWrittenSampleIsItsWireBytes) {
+  const std::uint64_t hash = 0x1234;
+  dds::Participant pp(kDomain);
+  const dds::Qos q = dds::state_qos(dds::ClockMode::Lockstep);
+  dds::Topic st(pp, &skein_msg_VehicleState_desc, dds::state_topic(3), q);
+  dds::Writer<skein_msg_VehicleState> sw(pp, st, q);
+  dds::Reader<skein_msg_VehicleState> sr(pp, st, q);
+  dds::Topic rt(pp, &skein_msg_FormationReference_desc, dds::ref_topic(4), q);
+  dds::Writer<skein_msg_FormationReference> rw(pp, rt, q);
+  dds::Reader<skein_msg_FormationReference> rr(pp, rt, q);
+  ASSERT_TRUE(eventually([&] { return sw.matched() > 0 && rw.matched() > 0 && sr.matched() > 0 && rr.matched() > 0; }));
+
+  skein_msg_VehicleState state = valid_wire(hash, 7);
+  state.thrust_N = 14.715;
+  state.slot_id = -1;
+  skein::FormationRefMsg ref;
+  ref.follower_id = 4;
+  ref.leader_id = 1;
+  ref.issue_step = 12;
+  ref.dt_s = 0.05;
+  for (int j = 0; j < 21; ++j) {
+    ref.p_W.emplace_back(j, -j, 10 + 0.25 * j);
+    ref.v_W.emplace_back(1, 0.5, -0.125 * j);
+  }
+  dds::WireReference wire_ref(64);
+  dds::to_wire(ref, dds::WireStamp{hash, 99}, wire_ref.get());
+  sw.write(state);
+  rw.write(*wire_ref.get());
+
+  std::string state_bytes, ref_bytes;
+  skein_msg_VehicleState got_state{};
+  skein::FormationRefMsg got_ref;
+  ASSERT_TRUE(eventually([&] {
+    sr.take_cdr([&](const skein_msg_VehicleState& s, const dds_sample_info_t& info, std::string_view b) {
+      if (!info.valid_data) return;
+      got_state = s;
+      state_bytes = b;
+    });
+    rr.take_cdr([&](const skein_msg_FormationReference& r, const dds_sample_info_t& info, std::string_view b) {
+      if (!info.valid_data) return;
+      EXPECT_EQ(dds::from_wire(r, &got_ref), "");
+      ref_bytes = b;
+    });
+    return !state_bytes.empty() && !ref_bytes.empty();
+  }));
+  EXPECT_EQ(state_bytes, dds::to_cdr(&skein_msg_VehicleState_desc, &state));
+  EXPECT_EQ(ref_bytes, dds::to_cdr(&skein_msg_FormationReference_desc, wire_ref.get()));
+  EXPECT_EQ(state_bytes.substr(0, 4), std::string("\x00\x01\x00\x00", 4));  // CDR_LE, no options
+  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &got_state), state_bytes);  // decoded as written
+  ASSERT_EQ(got_ref.p_W.size(), 21u);
+  EXPECT_EQ(got_ref.p_W[20], ref.p_W[20]);
+  EXPECT_EQ(got_ref.v_W[7], ref.v_W[7]);
+  dds::CdrEncoder enc;
+  skein::VehicleStateMsg m;
+  ASSERT_EQ(dds::from_wire(state, &m), "");
+  EXPECT_EQ(enc.state(m, dds::WireStamp{hash, state.source_time_ns}), state_bytes);
+  EXPECT_EQ(enc.reference(ref, dds::WireStamp{hash, 99}), ref_bytes);
 }

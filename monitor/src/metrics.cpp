@@ -212,7 +212,7 @@ double FlightRecorder::judge_followers(const Row& r) {
       ++n_steady_[i];
     }
     if (r.turn_window) max_turn_[i] = std::max(max_turn_[i], en);
-    if (writer_) judged_[id] = FollowerCells{e, des};
+    judged_[id] = FollowerCells{e, des};
   }
   return max_err;
 }

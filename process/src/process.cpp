@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -19,6 +20,13 @@ volatile std::sig_atomic_t g_stop = 0;
 std::string g_name = "skein";
 void on_signal(int) { g_stop = 1; }
 }  // namespace
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream o;
+  o << in.rdbuf();
+  return o.str();
+}
 
 std::string executable_dir() {
   char buf[4096];

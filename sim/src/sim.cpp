@@ -7,7 +7,7 @@
 
 namespace skein::sim {
 
-monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress) {
+monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress, const Observer& observer) {
   auto cache = std::make_shared<const skein::FormationController>(sc);
   std::vector<skein::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
@@ -24,7 +24,11 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
   // leader -> follower link, so the network model treats both modes alike.
   skein::ReferenceMaker maker(sc.schedule());
   skein::FormationRefMsg made;
+  std::vector<skein::FormationRefMsg> sent;          // this step's, for the observer
+  std::vector<skein::LeaderTrajectoryMsg> trajectories;
   for (std::int64_t k = 0; k <= last; ++k) {
+    sent.clear();
+    trajectories.clear();
     const double t = static_cast<double>(k) * sc.control_dt_s;
     for (size_t i = 0; i < vehicles.size(); ++i)
       for (const skein::FaultEvent& f : sc.faults)
@@ -37,14 +41,24 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
       skein::Vehicle& v = vehicles[i];
       bus.publish(v.control(k, bus.inbox_for(v.id(), v.controller_state().view.leader)));
       if (!sc.controller.trajectory_references) {
-        for (const auto& r : v.references()) bus.publish(r);
+        for (const auto& r : v.references()) {
+          bus.publish(r);
+          if (observer) sent.push_back(r);
+        }
       } else if (const skein::LeaderTrajectoryMsg* tr = v.trajectory()) {
         for (const auto& spec : sc.vehicles)
           if (maker.make(*tr, spec.id, &made)) bus.publish(made);
+        if (observer) trajectories.push_back(*tr);
       }
     }
     bus.commit();
-    recorder.add(k, bus.states());
+    if (observer) {
+      const std::vector<skein::VehicleStateMsg> states = bus.states();
+      const monitor::RowSummary rs = recorder.add(k, states);
+      observer(StepRecord{k, states, sent, trajectories, rs, recorder.judged()});
+    } else {
+      recorder.add(k, bus.states());
+    }
     if (k < last)
       for (size_t i = 0; i < vehicles.size(); ++i)
         if (!lost[i]) vehicles[i].advance();

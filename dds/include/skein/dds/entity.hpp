@@ -11,10 +11,12 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 namespace skein::dds {
 
@@ -188,6 +190,44 @@ class Reader {
         }
       } loan{e_.get(), samples, n};
       for (int i = 0; i < n; ++i) f(*static_cast<const T*>(samples[i]), infos[i]);
+      total += n;
+      if (n < kBatch) return total;
+    }
+  }
+  /// As take, with each sample's serialized form as it came off the wire (CDR, its
+  /// encapsulation header first): f(sample, info, bytes). Cyclone hands over the received
+  /// serialized data, and the sample is deserialized from it here.
+  template <class F>
+  int take_cdr(F&& f) {
+    constexpr int kBatch = 32;
+    int total = 0;
+    std::string bytes;
+    for (;;) {
+      ddsi_serdata* data[kBatch] = {nullptr};
+      dds_sample_info_t infos[kBatch];
+      const dds_return_t n = check(dds_takecdr(e_.get(), data, kBatch, infos, DDS_ANY_STATE),
+                                   ("dds_takecdr on " + topic_).c_str());
+      struct Refs {
+        ddsi_serdata** data;
+        dds_return_t n;
+        ~Refs() {
+          for (dds_return_t i = 0; i < n; ++i) ddsi_serdata_unref(data[i]);
+        }
+      } refs{data, n};
+      for (int i = 0; i < n; ++i) {
+        bytes.resize(ddsi_serdata_size(data[i]));
+        ddsi_serdata_to_ser(data[i], 0, bytes.size(), bytes.data());
+        T sample{};
+        struct Free {
+          const ddsi_sertype* type;
+          T* sample;
+          ~Free() { ddsi_sertype_free_sample(type, sample, DDS_FREE_CONTENTS); }
+        } free_contents{data[i]->type, &sample};
+        // A key-only sample (a disposed instance) is decoded as dds_take does: its key.
+        const bool ok = infos[i].valid_data ? ddsi_serdata_to_sample(data[i], &sample, nullptr, nullptr)
+                                            : ddsi_serdata_untyped_to_sample(data[i]->type, data[i], &sample, nullptr, nullptr);
+        if (ok) f(static_cast<const T&>(sample), infos[i], std::string_view(bytes));
+      }
       total += n;
       if (n < kBatch) return total;
     }

@@ -172,7 +172,8 @@ class FlightRecorder {
   /// The leader of the rows so far: the vehicle leading the highest term (the scenario's
   /// leader before any row).
   int leader() const { return leader_; }
-
+  /// The followers judged in the last row added: their error and desired point.
+  const std::map<int, FollowerCells>& judged() const { return judged_; }
 
  private:
   const skein::Scenario& sc_;

@@ -19,6 +19,9 @@ constexpr int kExitInterrupted = 130; // stopped by SIGINT/SIGTERM (outputs flus
 /// the shipped Cyclone configuration live together in build/bin.
 std::string executable_dir();
 
+/// A file's whole content ("" when it cannot be read).
+std::string read_text(const std::string& path);
+
 /// Points CYCLONEDDS_URI at the shipped loopback configuration unless the user has set it
 /// (children inherit it). Looks beside the executable first (the build copies it there),
 /// then in the source tree. Returns the configuration in use.

@@ -5,6 +5,7 @@
 #include <functional>
 #include <ostream>
 
+#include "skein/control/formation_reference.hpp"
 #include "skein/mission/scenario.hpp"
 #include "skein/monitor/metrics.hpp"
 
@@ -13,7 +14,21 @@ namespace skein::sim {
 /// Called now and then with (step, total steps).
 using Progress = std::function<void(std::int64_t, std::int64_t)>;
 
+/// What one step carried, for a recorder beside the CSV (skein sim's flight.mcap): the
+/// states recorded, the references and trajectories the vehicles published, and the row
+/// as the recorder judged it.
+struct StepRecord {
+  std::int64_t k;
+  const std::vector<skein::VehicleStateMsg>& states;
+  const std::vector<skein::FormationRefMsg>& references;
+  const std::vector<skein::LeaderTrajectoryMsg>& trajectories;
+  const monitor::RowSummary& row;
+  const std::map<int, monitor::FollowerCells>& judged;
+};
+using Observer = std::function<void(const StepRecord&)>;
+
 /// Runs the scenario; writes the time series to csv when given. Returns the summary.
-monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress = {});
+monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress = {},
+                     const Observer& observer = {});
 
 }  // namespace skein::sim

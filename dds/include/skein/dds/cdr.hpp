@@ -1,0 +1,33 @@
+// A sample's CDR bytes, as they travel: the 4-byte encapsulation header (representation
+// identifier, options) and the body in the representation Cyclone writes for the type.
+// Cyclone's own serializer makes them, so a sample encoded here is byte for byte what a
+// DataWriter puts on the wire (tests/test_dds: CdrOfAWrittenSampleIsItsWireBytes). This
+// is how skein sim's MCAP files carry the same payloads as skein run's.
+#pragma once
+
+#include <string>
+
+#include "skein.h"
+#include "skein/dds/convert.hpp"
+
+namespace skein::dds {
+
+/// The serialized form of sample, of the IDL type desc describes.
+std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample);
+
+/// Domain messages to their wire bytes, through to_wire (convert.hpp); its buffers hold
+/// the IDL's bounds (512 horizon samples, 1000 slots) and are reused.
+class CdrEncoder {
+ public:
+  CdrEncoder();
+  std::string state(const skein::VehicleStateMsg& m, const WireStamp& s);
+  std::string reference(const skein::FormationRefMsg& m, const WireStamp& s);
+  std::string trajectory(const skein::LeaderTrajectoryMsg& m, const WireStamp& s);
+
+ private:
+  skein_msg_VehicleState state_{};
+  WireReference ref_;
+  WireTrajectory traj_;
+};
+
+}  // namespace skein::dds
