@@ -27,11 +27,8 @@
 #include "keys.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
-#include "skein/dds/cdr.hpp"
-#include "skein/link/mcap.hpp"
-#include "skein/monitor/flight_mcap.hpp"
+#include "recording.hpp"
 #include "skein/sim/sim.hpp"
-#include "skein_idl_text.hpp"
 
 namespace fs = std::filesystem;
 namespace sp = skein::process;
@@ -61,35 +58,6 @@ struct SimOptions {
   bool quiet = false, plot = false, force = false, mcap = true;
 };
 
-/// flight.mcap of a skein sim: each step's states, references and trajectories serialized
-/// as skein-agent puts them on the wire (dds/cdr.hpp), and the scene.
-class SimRecording {
- public:
-  SimRecording(const std::string& path, const skein::Scenario& sc)
-      : sc_(sc), writer_(path, "skein"), flight_(&writer_, sc, skein::idl::kText) {}
-  void step(const skein::sim::StepRecord& r) {
-    using skein::monitor::FlightMcap;
-    // No wall clock in skein sim: a sample's source time is its step's flight time.
-    const skein::dds::WireStamp stamp{sc_.hash, std::llround(static_cast<double>(r.k) * sc_.control_dt_s * 1e9)};
-    for (const auto& s : r.states) flight_.state(s.vehicle_id, s.step, FlightMcap::kNoPublishTime, enc_.state(s, stamp));
-    for (const auto& f : r.references)
-      flight_.reference(f.follower_id, f.issue_step, FlightMcap::kNoPublishTime, enc_.reference(f, stamp));
-    for (const auto& t : r.trajectories)
-      flight_.trajectory(t.leader_id, t.issue_step, FlightMcap::kNoPublishTime, enc_.trajectory(t, stamp));
-    flight_.row(r.k, r.states, r.row, r.judged);
-  }
-  void finish(const std::string& scenario_text, const nlohmann::json& summary) {
-    flight_.finish(scenario_text, summary);
-    writer_.close();
-  }
-
- private:
-  const skein::Scenario& sc_;
-  skein::mcap::Writer writer_;
-  skein::monitor::FlightMcap flight_;
-  skein::dds::CdrEncoder enc_;
-};
-
 int cmd_sim(SimOptions o, nlohmann::json made_by) {
   const std::optional<skein::Scenario> loaded = skein::cli::load_or_report(o.scenario);
   if (!loaded) return kExitBadInput;
@@ -105,7 +73,7 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
     std::cerr << "error: cannot write " << csv_path << "\n";
     return kExitError;
   }
-  std::optional<SimRecording> mcap;
+  std::optional<skein::cli::McapRecording> mcap;
   if (o.mcap) mcap.emplace((fs::path(o.out) / "flight.mcap").string(), sc);
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   auto progress = [&](std::int64_t k, std::int64_t n) {
@@ -183,6 +151,8 @@ int main(int argc, char** argv) {
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
+  bool run_no_mcap = false;
+  run->add_flag("--no-mcap", run_no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
   run->add_flag("--force", ro.force, "Clear the output folder if it holds a previous run");
   run->add_option("--http", ro.http_port, "Serve the monitor's live view at http://127.0.0.1:PORT/ (a browser's top view of the swarm)")
       ->check(CLI::Range(1, 65535));
@@ -287,6 +257,7 @@ int main(int argc, char** argv) {
         ro.kills.emplace_back(who == "monitor" ? -1 : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
       }
       ro.made_by = sp::provenance("skein run", argc, argv);
+      ro.mcap = !run_no_mcap;
       return skein::cli::run_swarm(ro);
     }
     if (*plot_cmd) return skein::cli::plot_run(plot_dir, quiet, plot_with);

@@ -23,6 +23,7 @@
 #include "skein/control/path.hpp"
 
 #include "launch.hpp"
+#include "recording.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/dds/security.hpp"
 #include "skein/link/blackbox.hpp"
@@ -54,7 +55,7 @@ Eigen::Vector3d rejoin_point(const skein::Scenario& sc, int id, double t) {
 void keep_monitor_parts(const fs::path& out, int restarts) {
   const fs::path last = out / ("monitor-" + std::to_string(restarts + 1));
   fs::create_directories(last);
-  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt"})
+  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt", "flight.mcap"})
     if (fs::exists(out / f)) fs::copy_file(out / f, last / f, fs::copy_options::overwrite_existing);
   // link.csv: each monitor's rows, a later monitor's from after the earlier one's last step.
   std::vector<std::string> rows;
@@ -86,7 +87,8 @@ void keep_monitor_parts(const fs::path& out, int restarts) {
 /// (each holds every step it flew, exactly), judged whole; the monitors' own parts stay in
 /// OUT/monitor-<n>/. Returns the exit status the rebuilt record gives, or -1 when a black
 /// box could not be read (then the restarted monitor's record, with its gap, stands).
-int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, int restarts, double lost_t_s) {
+int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, int restarts, double lost_t_s,
+                               const RunOptions& o, std::int64_t epoch_ns) {
   keep_monitor_parts(out, restarts);
   nlohmann::json restart = {{"kind", "monitor_restart"}, {"lost_t_s", lost_t_s}, {"restarts", restarts}};
   std::ifstream in(out / "summary.json");
@@ -111,13 +113,20 @@ int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, i
     return -1;
   }
   monitor::Summary s;
+  // flight.mcap too, of the black boxes' states (they keep no references).
+  std::optional<McapRecording> mcap;
+  if (o.mcap) mcap.emplace((out / "flight.mcap.tmp").string(), sc, epoch_ns);
   {
     std::ofstream csv(out / "timeseries.csv.tmp", std::ios::binary);
     monitor::FlightRecorder recorder(sc, &csv);
     static const std::vector<skein::VehicleStateMsg> kNone;
+    static const std::vector<skein::FormationRefMsg> kNoReferences;
+    static const std::vector<skein::LeaderTrajectoryMsg> kNoTrajectories;
     for (std::int64_t k = 0; k <= sc.steps(); ++k) {
       const auto it = flight.by_step.find(k);
-      recorder.add(k, it == flight.by_step.end() ? kNone : it->second);
+      const auto& states = it == flight.by_step.end() ? kNone : it->second;
+      const monitor::RowSummary rs = recorder.add(k, states);
+      if (mcap) mcap->step(skein::sim::StepRecord{k, states, kNoReferences, kNoTrajectories, rs, recorder.judged()});
     }
     s = recorder.finish();
   }
@@ -134,6 +143,14 @@ int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, i
   nlohmann::json j = s.to_json();
   j["faults"].push_back(restart);
   std::ofstream(out / "summary.json") << j.dump(2) << '\n';
+  if (mcap) {
+    try {
+      mcap->finish(read_text(o.scenario), j);
+      fs::rename(out / "flight.mcap.tmp", out / "flight.mcap");
+    } catch (const std::exception& e) {
+      sp::log("warning: %s: flight.mcap stays the restarted monitor's", e.what());
+    }
+  }
   std::ostringstream note;
   note << "  monitor lost at t = " << lost_t_s << " s and restarted; the record is rebuilt from the vehicles' black boxes ("
        << flight.records << " records); each monitor's own part is in " << (out / "monitor-<n>").string() << "\n";
@@ -392,6 +409,7 @@ pid_t Launcher::start_monitor(bool resume) {
   if (tty) args.push_back("--live");  // its line, redrawn, on this terminal (teed below)
   if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
+  if (!o.mcap) args.push_back("--no-mcap");
   const pid_t pid = spawn(args, logs / "monitor.log", &err);
   alive[pid] = "monitor";
   tees.emplace_back([&, err] {
@@ -432,7 +450,7 @@ void Launcher::on_exit(pid_t pid, int status) {
     ++restarts;
     const fs::path part = out / ("monitor-" + std::to_string(restarts));
     fs::create_directories(part);
-    for (const char* f : {"timeseries.csv", "link.csv"})
+    for (const char* f : {"timeseries.csv", "link.csv", "flight.mcap"})
       if (fs::exists(out / f)) fs::rename(out / f, part / f);
     if (epoch_ns == 0) epoch_ns = mission_epoch(logs / ("agent-" + std::to_string(sc.vehicles.front().id) + ".log"));
     monitor_lost_t = epoch_ns ? static_cast<double>(wall_ns() - epoch_ns) * 1e-9 * o.speed : 0.0;
@@ -539,7 +557,7 @@ int Launcher::run() {
 int Launcher::finish() {
   for (std::thread& t : tees) t.join();
   int rebuilt = -1;
-  if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t);
+  if (restarts > 0) rebuilt = rebuild_after_monitor_loss(sc, out, restarts, monitor_lost_t, o, epoch_ns);
   // Refused by the swarm: an agent exited 2, or the monitor (a busy domain).
   refused |= WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) == sp::kExitBadInput;
   if (refused) label_refused(out);

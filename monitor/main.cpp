@@ -32,7 +32,10 @@
 #include "skein/dds/sample_history.hpp"
 #include "skein/dds/security.hpp"
 #include "skein/dds/startup.hpp"
+#include "skein/link/mcap.hpp"
+#include "skein/monitor/flight_mcap.hpp"
 #include "skein/monitor/metrics.hpp"
+#include "skein_idl_text.hpp"
 #include "live_page.hpp"
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro would break Eigen's headers.
 #include <httplib.h>
@@ -161,8 +164,9 @@ class LiveView {
 class Monitor {
  public:
   Monitor(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, std::ostream* csv, std::ostream* link,
-          LiveView* live)
+          skein::mcap::Writer* mcap, LiveView* live)
       : live_(live),
+        mcap_out_(mcap),
         sc_(sc),
         o_(o),
         mode_(mode),
@@ -208,6 +212,11 @@ class Monitor {
 
   /// The mission came and recording began (else the outputs hold only their headers).
   bool started() const { return started_; }
+
+  /// flight.mcap's metadata, once the flight is over.
+  void finish_recording(const std::string& scenario_text, const nlohmann::json& summary) {
+    if (mcap_) mcap_->finish(scenario_text, summary);
+  }
 
   skein::monitor::Summary summary() const {
     skein::monitor::Summary s = recorder_.finish();
@@ -349,6 +358,7 @@ class Monitor {
       link_->flush();
     }
     const skein::monitor::RowSummary rs = recorder_.add(k, row);
+    if (mcap_) mcap_->row(k, row, rs, recorder_.judged());
     show(k, rs, row);
     if (live_) publish_live(k, rs, row, now);
   }
@@ -468,9 +478,24 @@ class Monitor {
     slowest_s_ = slowest / mission_.speed;
   }
 
+  /// flight.mcap: every accepted sample in the form it came off the wire, its times on
+  /// the mission's clock.
+  void start_recording() {
+    if (!mcap_out_) return;
+    mcap_.emplace(mcap_out_, sc_, skein::idl::kText, mission_.start_epoch_ns);
+    states_.tap([this](const sd::StateHistory::Tapped& t) { mcap_->state(t.id, t.step, t.source_ns, t.cdr); });
+    refs_.tap([this](const sd::RefHistory::Tapped& t) {
+      if (t.trajectory)
+        mcap_->trajectory(t.id, t.step, t.source_ns, t.cdr);
+      else
+        mcap_->reference(t.id, t.step, t.source_ns, t.cdr);
+    });
+  }
+
   int record() {
     const std::int64_t last = sc_.steps();
     links_.assign(ids_.size(), sa::LinkEstimate{});
+    start_recording();
     if (mode_ == sd::ClockMode::Lockstep) {
       for (std::int64_t k = 0; k <= last; ++k) {
         std::int64_t waited_since = sd::wall_ns();
@@ -538,6 +563,8 @@ class Monitor {
   }
 
   LiveView* live_;
+  skein::mcap::Writer* mcap_out_;
+  std::optional<skein::monitor::FlightMcap> mcap_;
   std::int64_t live_ns_ = 0;
   const sa::Scenario& sc_;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
@@ -596,6 +623,8 @@ int main(int argc, char** argv) {
                                    "127.0.0.1 (loopback unless a host is named)");
   app.add_flag("--live", o.live, "The redrawn live line even when stderr is not a terminal (skein run on a terminal)");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
+  bool no_mcap = false;
+  app.add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
                                      "mission that started before this monitor is refused as a busy domain");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
@@ -616,6 +645,13 @@ int main(int argc, char** argv) {
   fs::create_directories(o.out, ec);
   std::ofstream csv(fs::path(o.out) / "timeseries.csv", std::ios::binary);
   std::ofstream link(fs::path(o.out) / "link.csv", std::ios::binary);
+  std::optional<skein::mcap::Writer> mcap;
+  try {
+    if (!no_mcap) mcap.emplace((fs::path(o.out) / "flight.mcap").string(), "skein");
+  } catch (const std::exception& e) {
+    sp::log("error: %s", e.what());
+    return sp::kExitError;
+  }
   if (ec || !csv || !link) {
     sp::log("error: cannot write into %s", o.out.c_str());
     return sp::kExitError;
@@ -626,8 +662,10 @@ int main(int argc, char** argv) {
   auto discard_outputs = [&] {
     csv.close();
     link.close();
+    mcap.reset();
     fs::remove(fs::path(o.out) / "timeseries.csv", ec);
     fs::remove(fs::path(o.out) / "link.csv", ec);
+    fs::remove(fs::path(o.out) / "flight.mcap", ec);
   };
   return sp::run_guarded([&] {
     std::optional<LiveView> live;
@@ -650,8 +688,7 @@ int main(int argc, char** argv) {
       }
       sp::log("live view: http://%s:%ld/", host.c_str(), port);
     }
-    Monitor m(sc, o, o.dds.clock(), &csv, &link,
-              live ? &*live : nullptr);
+    Monitor m(sc, o, o.dds.clock(), &csv, &link, mcap ? &*mcap : nullptr, live ? &*live : nullptr);
     const int rc = m.run();
     if (rc != 0 && !m.started()) discard_outputs();  // refused, or timed out, before recording
     if (rc != 0 && rc != sp::kExitInterrupted) return rc;
@@ -663,18 +700,29 @@ int main(int argc, char** argv) {
       s.outcome = "stopped";
       s.pass = false;
     }
+    const nlohmann::json summary_json = s.to_json();
     std::ofstream summary(fs::path(o.out) / "summary.json"), text(fs::path(o.out) / "summary.txt");
-    summary << s.to_json().dump(2) << '\n';
+    summary << summary_json.dump(2) << '\n';
     text << s.to_text();
     for (std::ostream* os : {static_cast<std::ostream*>(&csv), static_cast<std::ostream*>(&link),
                              static_cast<std::ostream*>(&summary), static_cast<std::ostream*>(&text)})
       os->flush();
-    if (!csv || !link || !summary || !text) {
+    bool recorded = true;
+    if (mcap) {
+      try {
+        m.finish_recording(sp::read_text(o.scenario), summary_json);
+        mcap->close();
+      } catch (const std::exception& e) {
+        sp::log("error: %s", e.what());
+        recorded = false;
+      }
+    }
+    if (!csv || !link || !summary || !text || !recorded) {
       sp::log("error: writing the outputs into %s failed (disk full?)", o.out.c_str());
       return sp::kExitError;
     }
     std::fputs(s.to_text().c_str(), stdout);
-    std::printf("outputs: %s/{timeseries.csv,link.csv,summary.json}\n", o.out.c_str());
+    std::printf("outputs: %s/{timeseries.csv,link.csv,summary.json%s}\n", o.out.c_str(), mcap ? ",flight.mcap" : "");
     if (rc == sp::kExitInterrupted) {
       sp::log("stopped by signal; outputs hold the flight so far");
       return rc;

@@ -18,7 +18,7 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
-          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts)
+          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
@@ -82,4 +82,8 @@ set_tests_properties(tool_layers PROPERTIES TIMEOUT 30 LABELS "tools")
 skein_add_test(test_mcap SOURCES test_mcap.cpp DEPS skein_link)
 add_test(NAME tool_mcap_reader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/mcap_reader.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_mcap_reader PROPERTIES TIMEOUT 180 LABELS "tools" SKIP_RETURN_CODE 77)
+# skein sim's flight.mcap decoded by @foxglove/omgidl-serialization and held to its CSV
+# (skein run's: it_mcap_run).
+add_test(NAME tool_mcap_flight COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/mcap_flight.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(tool_mcap_flight PROPERTIES TIMEOUT 300 LABELS "tools" SKIP_RETURN_CODE 77)
 skein_add_test(test_process SOURCES test_process.cpp DEPS skein_process)

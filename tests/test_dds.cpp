@@ -317,4 +317,14 @@ TEST_F(Dds, CdrOfAWrittenSampleIsItsWireBytes) {
   ASSERT_EQ(dds::from_wire(state, &m), "");
   EXPECT_EQ(enc.state(m, dds::WireStamp{hash, state.source_time_ns}), state_bytes);
   EXPECT_EQ(enc.reference(ref, dds::WireStamp{hash, 99}), ref_bytes);
+
+  // A disposed instance comes as a key-only sample: taken, and not handed over.
+  sw.unregister(state);
+  int taken = 0, handed = 0;
+  eventually([&] {
+    taken += sr.take_cdr([&](const skein_msg_VehicleState&, const dds_sample_info_t&, std::string_view) { ++handed; });
+    return taken > 0;
+  });
+  EXPECT_EQ(taken, 1);
+  EXPECT_EQ(handed, 0);
 }

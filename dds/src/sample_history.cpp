@@ -130,37 +130,53 @@ bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, 
 }
 
 template <class Msg>
+template <class Reader, class F>
+void SampleHistory<Msg>::take(Reader& reader, F&& f) {
+  if (tap_)
+    reader.take_cdr(f);
+  else
+    reader.take([&](const auto& w, const dds_sample_info_t& info) { f(w, info, std::string_view()); });
+}
+
+template <class Msg>
 int SampleHistory<Msg>::poll() {
   int accepted = 0;
   for (auto& src : sources_) {
     if (!src->reader) continue;
-    src->reader->take([&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info) {
+    take(*src->reader, [&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info, std::string_view cdr) {
       if (!info.valid_data) return;
       Received<Msg> r;
       r.received_ns = wall_ns();
       std::string why = from_wire(w, &r.msg);
-      accepted += admit(*src, std::move(r), std::move(why),
-                        Facts{w.scenario_hash, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
-                              w.source_time_ns, info.publication_handle, &src->reader->topic()})
-                      ? 1
-                      : 0;
+      const std::int64_t step = Stream<Msg>::step(r.msg);
+      if (admit(*src, std::move(r), std::move(why),
+                Facts{w.scenario_hash, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
+                      w.source_time_ns, info.publication_handle, &src->reader->topic()})) {
+        ++accepted;
+        if (tap_) tap_(Tapped{src->id, step, w.source_time_ns, cdr, false});
+      }
     });
   }
   if constexpr (std::is_same_v<Msg, skein::FormationRefMsg>) {
     if (Trajectories* t = trajectories_.get())
-      t->reader.take([&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info) {
+      take(t->reader, [&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info, std::string_view cdr) {
         if (!info.valid_data) return;
         const std::int64_t now = wall_ns();
         const std::string why = from_wire(w, &t->scratch);
         const Facts f{w.scenario_hash, true, w.leader_id, w.sequence_no, w.source_time_ns, info.publication_handle,
                       &t->reader.topic()};
+        bool any = false;
         for (auto& src : sources_) {
           Received<Msg> r;
           r.received_ns = now;
           // A trajectory that gives this id no slot (its own, while it leads) is not for it.
           if (why.empty() && !t->maker.make(t->scratch, src->id, &r.msg)) continue;
-          accepted += admit(*src, std::move(r), why, f) ? 1 : 0;
+          if (admit(*src, std::move(r), why, f)) {
+            ++accepted;
+            any = true;
+          }
         }
+        if (any && tap_) tap_(Tapped{w.leader_id, w.issue_step, w.source_time_ns, cdr, true});
       });
   }
   for (auto& src : sources_)

@@ -5,7 +5,8 @@
 # exit 0 (the criteria met, judged on the whole flight), the restart in summary.json, every
 # row present, whole and with every vehicle in it (no gap), and the oracle: wherever a
 # monitor held every vehicle's own sample of a step (link.csv), its row equals the rebuilt
-# row byte for byte; both monitors' parts are kept beside, with no half row.
+# row byte for byte; both monitors' parts are kept beside, with no half row; flight.mcap,
+# rebuilt from the black boxes too, decodes and equals the rebuilt CSV.
 source "$(dirname "$0")/lib.sh"
 s=square_straight
 set +e
@@ -45,4 +46,7 @@ assert checked >= 0.9 * len(rows), checked
 print(f"ok: monitor lost at t = {restart[0]['lost_t_s']:.2f} s; {restart[0]['black_box_records']} black-box "
       f"records; {checked} monitor rows equal the rebuilt ones")
 PY
-pass "the swarm outlived its monitor, and its record is whole"
+if command -v node >/dev/null; then  # flight.mcap rebuilt from the black boxes, equal to the rebuilt CSV
+  "$SRC/tests/tools/mcap/check_flight.sh" "$WORK/m" "$SRC/scenarios/$s.yaml" || fail "the rebuilt flight.mcap"
+fi
+pass "the swarm outlived its monitor, and its record (timeseries.csv, flight.mcap) is whole"

@@ -7,9 +7,7 @@ set -euo pipefail
 BIN=${1:?usage: $0 BUILD_BIN_DIR}
 HERE=$(cd "$(dirname "$0")/mcap" && pwd)
 command -v node >/dev/null || { echo "SKIP: no node (scripts/bootstrap.sh installs nodejs)"; exit 77; }
-if [ ! -d "$HERE/node_modules/@mcap/core" ]; then
-  (cd "$HERE" && npm ci --no-audit --no-fund --loglevel=error)
-fi
+"$HERE/install.sh"
 WORK=$(mktemp -d /tmp/skein-mcap.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 SKEIN_MCAP_SAMPLE="$WORK/sample.mcap" "$BIN/test_mcap" --gtest_filter='Mcap.TheFrame*' >"$WORK/gtest.log" 2>&1 ||

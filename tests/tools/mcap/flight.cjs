@@ -12,7 +12,8 @@
 //    lacks its message, and in lockstep no state lacks its cell;
 //  - each reference or trajectory is for its channel's vehicle, with a finite horizon;
 //  - each scene's vehicles stand where the CSV puts them (to the scene's millimetre);
-//  - the metadata: the scenario's file and the summary equal to summary.json;
+//  - the metadata: the scenario's file, and the summary equal to summary.json but for its
+//    provenance;
 //  - a seek to mid-flight reads only what lies after it.
 const fs = require("fs");
 const path = require("path");
@@ -133,11 +134,12 @@ async function main() {
   const stepCol = csv.col.get("step");
   let cells = 0, compared = 0, skipped = 0;
   const used = new Set();
-  csv.rows.forEach((row, r) => {
+  const linkRow = new Map(link ? link.rows.map((row) => [Number(row[link.col.get("step")]), row]) : []);
+  csv.rows.forEach((row) => {
     const k = Number(row[stepCol]);
     for (const id of ids) {
       if (row[csv.col.get(`v${id}_x_m`)] === "") continue;
-      if (link && Number(link.rows[r][link.col.get(`v${id}_step`)]) !== k) {
+      if (link && Number(linkRow.get(k)?.[link.col.get(`v${id}_step`)]) !== k) {
         skipped++;  // placed by dead reckoning from an older sample
         continue;
       }
@@ -179,8 +181,11 @@ async function main() {
   for await (const m of reader.readMetadata()) meta.set(m.name, m.metadata);
   if (!meta.has("scenario") || meta.get("scenario").get("file") !== fs.readFileSync(scenarioFile, "utf8"))
     fail("metadata 'scenario' does not hold the scenario's file");
+  // The summary as the recording process wrote it: skein run then names itself in the
+  // file's "run" block (provenance), so that block may differ.
   const s = JSON.parse(meta.get("summary")?.get("json") ?? "null");
-  if (JSON.stringify(s) !== JSON.stringify(summaryJson)) fail("metadata 'summary' differs from summary.json");
+  const judged = (j) => JSON.stringify({ ...j, run: undefined });
+  if (!s || judged(s) !== judged(summaryJson)) fail("metadata 'summary' differs from summary.json");
 
   // A seek to mid-flight.
   const start = reader.statistics.messageStartTime, end = reader.statistics.messageEndTime;
@@ -193,7 +198,7 @@ async function main() {
   if (after === 0 || after >= decoded) fail(`a seek to mid-flight read ${after} of ${decoded}`);
 
   console.log(`ok: ${records} records streamed with CRCs, ${reader.chunkIndexes.length} chunks indexed; ` +
-              `${decoded} messages decoded (${states.size} states, ${references} references, ${scenes.length} scenes); ` +
+              `${decoded} messages decoded (${states.size} states, ${references} references or trajectories, ${scenes.length} scenes); ` +
               `${compared} states equal to timeseries.csv (${cells} cells), ${skipped} dead-reckoned cells skipped; ` +
               `${after} messages after a seek to mid-flight`);
 }

@@ -195,8 +195,10 @@ class Reader {
     }
   }
   /// As take, with each sample's serialized form as it came off the wire (CDR, its
-  /// encapsulation header first): f(sample, info, bytes). Cyclone hands over the received
-  /// serialized data, and the sample is deserialized from it here.
+  /// encapsulation header first): f(sample, info, bytes), for samples with data only (a
+  /// key-only sample, of a disposed instance, is taken and dropped: its serialized form is
+  /// untyped, and the C API offers no reader's type to decode it with). Cyclone hands over
+  /// the received serialized data, and the sample is deserialized from it here.
   template <class F>
   int take_cdr(F&& f) {
     constexpr int kBatch = 32;
@@ -215,6 +217,7 @@ class Reader {
         }
       } refs{data, n};
       for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
         bytes.resize(ddsi_serdata_size(data[i]));
         ddsi_serdata_to_ser(data[i], 0, bytes.size(), bytes.data());
         T sample{};
@@ -223,10 +226,8 @@ class Reader {
           T* sample;
           ~Free() { ddsi_sertype_free_sample(type, sample, DDS_FREE_CONTENTS); }
         } free_contents{data[i]->type, &sample};
-        // A key-only sample (a disposed instance) is decoded as dds_take does: its key.
-        const bool ok = infos[i].valid_data ? ddsi_serdata_to_sample(data[i], &sample, nullptr, nullptr)
-                                            : ddsi_serdata_untyped_to_sample(data[i]->type, data[i], &sample, nullptr, nullptr);
-        if (ok) f(static_cast<const T&>(sample), infos[i], std::string_view(bytes));
+        if (ddsi_serdata_to_sample(data[i], &sample, nullptr, nullptr))
+          f(static_cast<const T&>(sample), infos[i], std::string_view(bytes));
       }
       total += n;
       if (n < kBatch) return total;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "skein.h"
@@ -107,6 +108,17 @@ class SampleHistory {
   /// any check (stats().arrival_us). The take's latency (stats().latency_us) adds this
   /// process's wake-up and take: ddsperf's waitset mode. Per-id topics only.
   void time_arrivals();
+  /// A sample accepted, as it came off the wire.
+  struct Tapped {
+    int id;                // the topic's vehicle id; a trajectory's leader
+    std::int64_t step;     // its step (a reference's or trajectory's issue step)
+    std::int64_t source_ns;
+    std::string_view cdr;  // its serialized form (cdr.hpp), valid during the call
+    bool trajectory;       // a leader's trajectory (take_trajectories), not a per-id sample
+  };
+  /// From now on, samples are taken in serialized form (Reader::take_cdr) and each accepted
+  /// one is handed to tap with its bytes (the monitor's flight.mcap); rejected ones are not.
+  void tap(std::function<void(const Tapped&)> tap) { tap_ = std::move(tap); }
   static constexpr std::int64_t kNoStepBound = INT64_MAX / 4;
   const Received<Msg>* at(int id, std::int64_t step) const;  // any author's
   const Received<Msg>* at(int id, std::int64_t step, int author) const;
@@ -160,6 +172,10 @@ class SampleHistory {
     skein::LeaderTrajectoryMsg scratch;
   };
   std::unique_ptr<Trajectories> trajectories_;
+  std::function<void(const Tapped&)> tap_;
+  /// reader.take, or take_cdr while tapped: f(wire sample, info, bytes or empty).
+  template <class Reader, class F>
+  void take(Reader& reader, F&& f);
   const Source* find(int id) const;
   std::uint64_t hash_;
   std::size_t history_steps_;

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# A run folder's flight.mcap checked by the independent readers (flight.cjs says what):
+#   check_flight.sh RUN_DIR SCENARIO_FILE
+# Installs the readers from the lock file on first use; exit 77 (skip) without node.
+set -euo pipefail
+HERE=$(cd "$(dirname "$0")" && pwd)
+SRC=$(cd "$HERE/../../.." && pwd)
+command -v node >/dev/null || { echo "SKIP: no node (scripts/bootstrap.sh installs nodejs)"; exit 77; }
+"$HERE/install.sh"
+node "$HERE/flight.cjs" "$1" "$SRC/idl/skein.idl" "$2"

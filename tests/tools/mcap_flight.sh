@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# skein sim's flight.mcap, read by independent readers and held to its timeseries.csv
+# (tests/tools/mcap/flight.cjs): the default scenario, the same in the O(1) reference mode
+# (trajectories instead of references), and --no-mcap writing none.
+# usage: mcap_flight.sh BUILD_BIN_DIR
+set -euo pipefail
+BIN=${1:?usage: $0 BUILD_BIN_DIR}
+SRC=$(cd "$(dirname "$0")/../.." && pwd)
+CHECK="$SRC/tests/tools/mcap/check_flight.sh"
+command -v node >/dev/null || { echo "SKIP: no node (scripts/bootstrap.sh installs nodejs)"; exit 77; }
+WORK=$(mktemp -d /tmp/skein-mcap.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+s="$SRC/scenarios/square_turns.yaml"
+"$BIN/skein" sim "$s" --out "$WORK/sim" -q
+"$CHECK" "$WORK/sim" "$s"
+{ cat "$s"; printf 'controller:\n  reference_mode: trajectory\n'; } >"$WORK/traj.yaml"
+"$BIN/skein" sim "$WORK/traj.yaml" --out "$WORK/traj" -q
+"$CHECK" "$WORK/traj" "$WORK/traj.yaml" | tee "$WORK/traj.log"
+grep -q " 0 references or trajectories" "$WORK/traj.log" && { echo "FAIL: the trajectory mode recorded no trajectory"; exit 1; }
+"$BIN/skein" sim "$s" --out "$WORK/none" -q --no-mcap
+[ ! -e "$WORK/none/flight.mcap" ] || { echo "FAIL: --no-mcap wrote flight.mcap"; exit 1; }
+echo "ok: skein sim's flight.mcap (both reference modes) decoded and equal to its CSV; --no-mcap writes none"
