@@ -101,7 +101,7 @@ Record record_from_summary(const nlohmann::json& summary, double line_loss) {
   if (summary.contains("link"))
     for (const auto& t : summary["link"].value("topics", nlohmann::json::array())) {
       // states, and references (or the trajectories they are made from)
-      double& lost = t.value("topic", "").rfind("skein_state", 0) == 0 ? r.states_lost : r.references_lost;
+      double& lost = t.value("topic", "").find("state") != std::string::npos ? r.states_lost : r.references_lost;
       lost = number(t.value("lost", nlohmann::json()));
     }
   r.line_loss = line_loss;

@@ -7,3 +7,7 @@ target_include_directories(skein_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/skein.idl)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/skein.idl SKEIN_IDL_TEXT)
 configure_file(idl_text.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/skein_idl_text.hpp @ONLY)
+# The same types under ROS 2's names (dds.naming: ros2), made from skein.idl by
+# scripts/ros2_interfaces.py (ctest tool_ros2_interfaces keeps it current).
+idlc_generate(TARGET skein_ros2_idl_generated FILES ros2/skein_msgs.idl DEFAULT_EXTENSIBILITY final)
+target_link_libraries(skein_idl PRIVATE skein_ros2_idl_generated)

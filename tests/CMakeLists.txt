@@ -18,7 +18,7 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
-          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run)
+          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
@@ -71,6 +71,9 @@ add_dependencies(test_security skein)
 add_executable(skein-hostile hostile/main.cpp)
 target_link_libraries(skein-hostile PRIVATE skein_dds skein_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 skein_warnings(skein-hostile)
+# A plain Cyclone participant listing what a domain's writers publish (it_ros2_naming).
+add_executable(skein-dds-topics tools/dds_topics.c)
+target_link_libraries(skein-dds-topics PRIVATE CycloneDDS::ddsc)
 # The shipped scenarios fly as recorded in tests/golden/sim.sha256 (scripts/golden.sh).
 add_test(NAME tool_golden COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/golden.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_golden PROPERTIES TIMEOUT 180 LABELS "tools;e2e")
@@ -86,4 +89,7 @@ set_tests_properties(tool_mcap_reader PROPERTIES TIMEOUT 180 LABELS "tools" SKIP
 # (skein run's: it_mcap_run).
 add_test(NAME tool_mcap_flight COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/mcap_flight.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_mcap_flight PROPERTIES TIMEOUT 300 LABELS "tools" SKIP_RETURN_CODE 77)
+# ros2/skein_msgs and idl/ros2 are what scripts/ros2_interfaces.py makes of idl/skein.idl.
+add_test(NAME tool_ros2_interfaces COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/ros2_interfaces.py --check)
+set_tests_properties(tool_ros2_interfaces PROPERTIES TIMEOUT 60 LABELS "tools")
 skein_add_test(test_process SOURCES test_process.cpp DEPS skein_process)

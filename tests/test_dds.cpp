@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <thread>
 
 #include "skein/config/loader.hpp"
@@ -327,4 +328,40 @@ TEST_F(Dds, CdrOfAWrittenSampleIsItsWireBytes) {
   });
   EXPECT_EQ(taken, 1);
   EXPECT_EQ(handed, 0);
+}
+
+// Under either naming a sample has the same bytes: the ROS 2 types (idl/ros2, generated
+// from the IDL) differ only in their names and in the flight data's missing key.
+TEST_F(Dds, BothNamingsPutTheSameBytesOnTheWire) {
+  skein_msg_VehicleState state = valid_wire(0x1234, 7);
+  state.slot_id = -1;
+  state.avoiding_id = 2;
+  dds::WireReference ref(8);
+  skein::FormationRefMsg r;
+  r.follower_id = 2;
+  r.p_W = {Eigen::Vector3d(1, 2, 3)};
+  r.v_W = {Eigen::Vector3d(4, 5, 6)};
+  dds::to_wire(r, dds::WireStamp{1, 2}, ref.get());
+  skein_msg_Presence presence{};
+  presence.token = 0xdeadbeef;
+  std::strcpy(presence.host, "vm");
+  skein_msg_MissionCommand mission{};
+  mission.start_epoch_ns = 42;
+  const std::pair<const void*, const char*> samples[] = {
+      {&state, "VehicleState"}, {ref.get(), "FormationReference"}, {&presence, "Presence"}, {&mission, "MissionCommand"}};
+  const dds_topic_descriptor_t* skein_types[] = {dds::state_type(), dds::ref_type(), dds::presence_type(), dds::mission_type()};
+  dds::set_naming(dds::Naming::Ros2);
+  const dds_topic_descriptor_t* ros2_types[] = {dds::state_type(), dds::ref_type(), dds::presence_type(), dds::mission_type()};
+  EXPECT_EQ(dds::state_topic(3), "rt/skein/vehicle_3/state");
+  EXPECT_EQ(dds::ref_topic(3), "rt/skein/vehicle_3/reference");
+  EXPECT_EQ(dds::trajectory_topic(), "rt/skein/trajectory");
+  dds::set_naming(dds::Naming::Skein);
+  EXPECT_EQ(dds::state_topic(3), "skein_state_3");
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(std::string(ros2_types[i]->m_typename), std::string("skein_msgs::msg::dds_::") + samples[i].second + "_");
+    EXPECT_EQ(dds::to_cdr(ros2_types[i], samples[i].first), dds::to_cdr(skein_types[i], samples[i].first)) << samples[i].second;
+  }
+  EXPECT_EQ(ros2_types[0]->m_nkeys, 0u);  // flight data: keyless, as ROS 2 messages are
+  EXPECT_EQ(ros2_types[1]->m_nkeys, 0u);
+  EXPECT_EQ(ros2_types[2]->m_nkeys, 1u);  // presence: one instance per process
 }

@@ -73,6 +73,10 @@ TEST(Scenario, WrongTypeIsAnError) {
   expect_error(replace(kBase, "duration_s: 10", "duration_s: ten"), 2, {"duration_s", "number"});
   expect_error(replace(kBase, "role: leader", "role: boss"), 4, {"role", "leader or follower"});
   expect_error(replace(kBase, "position_m: [0, 0, 10]", "position_m: [0, 10]"), 4, {"position_m", "3 numbers"});
+  expect_error(replace(kBase, "duration_s: 10", "duration_s: 10\ndds: {naming: ros}"), 3,
+               {"dds.naming", "expected skein or ros2, got 'ros'"});
+  EXPECT_FALSE(parse_scenario(kBase, "case.yaml").ros2_naming);
+  EXPECT_TRUE(parse_scenario(replace(kBase, "duration_s: 10", "duration_s: 10\ndds: {naming: ros2}"), "x").ros2_naming);
 }
 
 TEST(Scenario, MissingVehicleInAPatternIsAnError) {

@@ -530,6 +530,17 @@ void parse_impairment(Map& m, skein::Impairment* p) {
   }
 }
 
+void parse_dds(Map& root, skein::Scenario* sc) {
+  if (!root.has("dds")) return;
+  Map d(root.ctx(), root.node("dds"), "dds");
+  if (d.has("naming")) {
+    const std::string n = d.req<std::string>("naming");
+    if (n != "skein" && n != "ros2")
+      d.ctx().fail(d.yaml()["naming"].Mark(), d.key("naming"), "expected skein or ros2, got '" + n + "'");
+    sc->ros2_naming = n == "ros2";
+  }
+}
+
 void parse_network(Map& root, skein::Scenario* sc) {
   if (!root.has("network")) return;
   Ctx& ctx = root.ctx();
@@ -647,6 +658,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_atmosphere(root, &sc);
     parse_sensors(root, &sc);
     parse_network(root, &sc);
+    parse_dds(root, &sc);
     parse_faults(root, &sc);
     for (const char* section : {"avoidance", "safety", "criteria"}) parse_flat(root, &sc, section);
   }

@@ -20,8 +20,8 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       id_(id),
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
       hash_(sc.hash),
-      state_topic_(p, &skein_msg_VehicleState_desc, state_topic(id), state_qos(mode)),
-      state_writer_(p, state_topic_, state_qos(mode)),
+      state_topic_(p, state_type(), state_topic(id), state_qos(mode)),
+      state_writer_(p, state_topic_, offered(state_qos(mode))),
       state_readers_needed_(0) {
   for (const skein::VehicleSpec& v : sc.vehicles) {
     const std::vector<int> in = sc.state_inputs(v.id);
@@ -35,8 +35,8 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
   trajectories_ = sc.controller.trajectory_references;
   if (trajectories_) {
     if (may_lead) {
-      Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
-      Writer<skein_msg_LeaderTrajectory> w(p, t, ref_qos(mode));
+      Topic t(p, trajectory_type(), trajectory_topic(), ref_qos(mode));
+      Writer<skein_msg_LeaderTrajectory> w(p, t, offered(ref_qos(mode)));
       traj_.reset(new TrajWriter{std::move(t), std::move(w),
                                  WireTrajectory(horizon_samples_, static_cast<std::uint32_t>(sc.vehicles.size()))});
     }
@@ -55,8 +55,8 @@ Outbox::RefWriter& Outbox::ref_writer(int follower) {
   if (!may_write_.count(follower))
     throw std::logic_error("vehicle " + std::to_string(id_) + " may not write references to vehicle " +
                            std::to_string(follower) + " (it may not lead, or that is itself or no vehicle of the scenario)");
-  Topic t(participant_, &skein_msg_FormationReference_desc, ref_topic(follower), ref_qos(mode_));
-  Writer<skein_msg_FormationReference> w(participant_, t, ref_qos(mode_));
+  Topic t(participant_, ref_type(), ref_topic(follower), ref_qos(mode_));
+  Writer<skein_msg_FormationReference> w(participant_, t, offered(ref_qos(mode_)));
   auto rw = std::unique_ptr<RefWriter>(
       new RefWriter{std::move(t), std::move(w), std::make_unique<WireReference>(horizon_samples_)});
   return *refs_.emplace(follower, std::move(rw)).first->second;

@@ -1,6 +1,10 @@
 #include "skein/dds/qos.hpp"
 
+#include <cstddef>
 #include <cstdio>
+
+#include "skein.h"
+#include "skein_msgs.h"
 
 namespace skein::dds {
 
@@ -12,9 +16,58 @@ std::string hash_text(std::uint64_t h) {
 
 const char* to_string(ClockMode m) { return m == ClockMode::Lockstep ? "lockstep" : "realtime"; }
 
-std::string state_topic(int id) { return "skein_state_" + std::to_string(id); }
-std::string ref_topic(int id) { return "skein_ref_" + std::to_string(id); }
-const char* trajectory_topic() { return "skein_traj"; }
+namespace {
+Naming g_naming = Naming::Skein;
+constexpr bool ros2(Naming n) { return n == Naming::Ros2; }
+}  // namespace
+
+void set_naming(Naming n) { g_naming = n; }
+Naming naming() { return g_naming; }
+
+std::string state_topic(int id, Naming n) {
+  return ros2(n) ? "rt/skein/vehicle_" + std::to_string(id) + "/state" : "skein_state_" + std::to_string(id);
+}
+std::string ref_topic(int id, Naming n) {
+  return ros2(n) ? "rt/skein/vehicle_" + std::to_string(id) + "/reference" : "skein_ref_" + std::to_string(id);
+}
+std::string trajectory_topic(Naming n) { return ros2(n) ? "rt/skein/trajectory" : "skein_traj"; }
+std::string presence_topic(Naming n) { return ros2(n) ? "rt/skein/presence" : "skein_presence"; }
+std::string mission_topic(Naming n) { return ros2(n) ? "rt/skein/mission" : "skein_mission"; }
+std::string state_topics(Naming n) { return ros2(n) ? "rt/skein/vehicle_*/state" : "skein_state_*"; }
+std::string ref_topics(Naming n) { return ros2(n) ? "rt/skein/vehicle_*/reference" : "skein_ref_*"; }
+std::string all_topics(Naming n) { return ros2(n) ? "rt/skein/*" : "skein_*"; }
+
+// Both IDLs make the same C structs (idl/ros2 is generated from idl/skein.idl with the
+// same fields in the same order), so a sample of one is a sample of the other.
+static_assert(sizeof(skein_msg_VehicleState) == sizeof(skein_msgs_msg_dds__VehicleState_));
+static_assert(sizeof(skein_msg_FormationReference) == sizeof(skein_msgs_msg_dds__FormationReference_));
+static_assert(sizeof(skein_msg_LeaderTrajectory) == sizeof(skein_msgs_msg_dds__LeaderTrajectory_));
+static_assert(sizeof(skein_msg_Presence) == sizeof(skein_msgs_msg_dds__Presence_));
+static_assert(sizeof(skein_msg_MissionCommand) == sizeof(skein_msgs_msg_dds__MissionCommand_));
+static_assert(offsetof(skein_msg_VehicleState, truth_v_W_mps) == offsetof(skein_msgs_msg_dds__VehicleState_, truth_v_w_mps));
+static_assert(offsetof(skein_msg_LeaderTrajectory, slots) == offsetof(skein_msgs_msg_dds__LeaderTrajectory_, slots));
+static_assert(offsetof(skein_msg_Presence, ready) == offsetof(skein_msgs_msg_dds__Presence_, ready));
+
+const dds_topic_descriptor_t* state_type() {
+  return ros2(g_naming) ? &skein_msgs_msg_dds__VehicleState__desc : &skein_msg_VehicleState_desc;
+}
+const dds_topic_descriptor_t* ref_type() {
+  return ros2(g_naming) ? &skein_msgs_msg_dds__FormationReference__desc : &skein_msg_FormationReference_desc;
+}
+const dds_topic_descriptor_t* trajectory_type() {
+  return ros2(g_naming) ? &skein_msgs_msg_dds__LeaderTrajectory__desc : &skein_msg_LeaderTrajectory_desc;
+}
+const dds_topic_descriptor_t* presence_type() {
+  return ros2(g_naming) ? &skein_msgs_msg_dds__Presence__desc : &skein_msg_Presence_desc;
+}
+const dds_topic_descriptor_t* mission_type() {
+  return ros2(g_naming) ? &skein_msgs_msg_dds__MissionCommand__desc : &skein_msg_MissionCommand_desc;
+}
+
+Qos offered(Qos q) {
+  if (ros2(g_naming)) q.reliable(DDS_SECS(1));
+  return q;
+}
 
 Qos state_qos(ClockMode m) {
   Qos q;

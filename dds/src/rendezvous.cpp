@@ -25,8 +25,8 @@ std::string describe(bool monitor, int id, std::int64_t pid, const std::string& 
 
 Rendezvous::Rendezvous(const Participant& p, const Identity& me)
     : me_(me),
-      presence_topic_(p, &skein_msg_Presence_desc, "skein_presence", control_qos()),
-      mission_topic_(p, &skein_msg_MissionCommand_desc, "skein_mission", control_qos()),
+      presence_topic_(p, presence_type(), presence_topic(), control_qos()),
+      mission_topic_(p, mission_type(), mission_topic(), control_qos()),
       presence_writer_(p, presence_topic_, control_qos()),
       presence_reader_(p, presence_topic_, control_qos()),
       mission_reader_(p, mission_topic_, control_qos()) {

@@ -76,7 +76,7 @@ template <class Msg>
 SampleHistory<Msg>::SampleHistory(const Participant& p, const std::vector<int>& ids, ClockMode mode, std::uint64_t hash,
                                   std::size_t history_steps, bool per_id)
     : hash_(hash), history_steps_(std::max<std::size_t>(1, history_steps)) {
-  stats_.topic = Stream<Msg>::kTopics;
+  stats_.topic = Stream<Msg>::topics();
   for (int id : ids) {
     auto src = std::make_unique<Source>();
     src->id = id;
@@ -91,7 +91,7 @@ SampleHistory<Msg>::SampleHistory(const Participant& p, const std::vector<int>& 
 template <class Msg>
 void SampleHistory<Msg>::take_trajectories(const Participant& p, ClockMode mode, skein::ReferenceMaker maker) {
   if constexpr (std::is_same_v<Msg, skein::FormationRefMsg>) {
-    Topic t(p, &skein_msg_LeaderTrajectory_desc, trajectory_topic(), ref_qos(mode));
+    Topic t(p, trajectory_type(), trajectory_topic(), ref_qos(mode));
     Reader<skein_msg_LeaderTrajectory> r(p, t, ref_qos(mode));
     trajectories_.reset(new Trajectories{std::move(t), std::move(r), std::move(maker), {}});
     if (sources_.empty() || !sources_.front()->reader) stats_.topic = trajectory_topic();

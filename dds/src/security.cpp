@@ -210,15 +210,17 @@ constexpr const char* kDomains = "<domains><id_range><min>0</min><max>230</max><
 }  // namespace
 
 std::vector<Grant> grants_for(const skein::Scenario& sc) {
+  // The scenario's naming, not this process's: skein keys makes credentials for any swarm.
+  const Naming n = naming_of(sc);
   std::vector<Grant> out;
   for (const auto& v : sc.vehicles) {
     const bool may_lead = sc.may_lead(v.id);
-    Grant g{vehicle_identity(v.id), {state_topic(v.id), "skein_presence"},
-            {"skein_state_*", "skein_presence", "skein_mission", may_lead ? "skein_ref_*" : ref_topic(v.id), trajectory_topic()}};
-    if (may_lead) g.publish.insert(g.publish.end(), {"skein_mission", "skein_ref_*", trajectory_topic()});
+    Grant g{vehicle_identity(v.id), {state_topic(v.id, n), presence_topic(n)},
+            {state_topics(n), presence_topic(n), mission_topic(n), may_lead ? ref_topics(n) : ref_topic(v.id, n), trajectory_topic(n)}};
+    if (may_lead) g.publish.insert(g.publish.end(), {mission_topic(n), ref_topics(n), trajectory_topic(n)});
     out.push_back(std::move(g));
   }
-  out.push_back(Grant{"monitor", {"skein_presence"}, {"skein_*"}});
+  out.push_back(Grant{"monitor", {presence_topic(n)}, {all_topics(n)}});
   return out;
 }
 

@@ -17,6 +17,7 @@ void add_join_options(CLI::App& app, JoinOptions* o, const std::string& mode_hel
 }
 
 std::optional<std::string> start(JoinOptions* o, const std::string& identity, const Scenario& sc) {
+  set_naming(naming_of(sc));
   if (!o->security.empty())
     if (const std::string e = load_credentials(o->security, identity, &o->credentials, sc.name); !e.empty()) {
       process::log("error: --security: %s", e.c_str());

@@ -148,6 +148,9 @@ std::vector<KeySpec> build() {
       bind(num("estimator.accel_noise_mps2", "(]", 0, 100), SKEIN_FIELD(estimator.accel_noise_mps2)),
       bind(num("estimator.disturbance_rate_mps3", "(]", 0, 100), SKEIN_FIELD(estimator.disturbance_rate_mps3)),
       bind(num("estimator.disturbance_time_constant_s", "(]", 0, 10000, "at least control_dt_s"), SKEIN_FIELD(estimator.disturbance_time_constant_s)),
+      plain("dds.naming", T::String,
+            "skein (skein_state_<id>, skein::msg::VehicleState) or ros2 (rt/skein/vehicle_<id>/state, "
+            "skein_msgs::msg::dds_::VehicleState_: what ROS 2 tools see; docs/ros2.md)"),
       range("network.links[].from[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       range("network.links[].to[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       plain("network.links[].topics", T::Section, "a list of states, references (default: both)"),

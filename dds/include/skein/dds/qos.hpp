@@ -7,25 +7,59 @@
 //   skein_mission      MissionCommand      reliable, transient-local, keep-last 1
 // One topic per vehicle, so a process receives only what it reads: the leader reads no
 // state, a follower its consensus neighbours' and its own reference, the monitor all.
+//
+// Under the scenario's dds.naming: ros2, the names are rmw_cyclonedds' (docs/ros2.md):
+//   rt/skein/vehicle_<id>/state      skein_msgs::msg::dds_::VehicleState_        (keyless)
+//   rt/skein/vehicle_<id>/reference  skein_msgs::msg::dds_::FormationReference_  (keyless)
+//   rt/skein/trajectory              skein_msgs::msg::dds_::LeaderTrajectory_    (keyless)
+//   rt/skein/presence                skein_msgs::msg::dds_::Presence_            (keyed, as above)
+//   rt/skein/mission                 skein_msgs::msg::dds_::MissionCommand_      (keyed)
+// with the same fields in the same order (the same bytes, the same C layout), and every
+// writer offers reliable delivery, which a default ROS 2 subscriber asks for; skein's own
+// best-effort readers are still served best effort.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "skein/dds/entity.hpp"
+#include "skein/mission/scenario.hpp"
 
 namespace skein::dds {
 
 enum class ClockMode : std::uint8_t { Lockstep = 0, Realtime = 1 };
 const char* to_string(ClockMode m);
 
-std::string state_topic(int vehicle_id);
-std::string ref_topic(int follower_id);
-/// The leaders' trajectories (controller.reference_mode: trajectory): one topic, keyed by leader.
-const char* trajectory_topic();
+enum class Naming : std::uint8_t { Skein = 0, Ros2 = 1 };
+/// The naming of this process's topics and types: set once by start() (from the scenario's
+/// dds.naming) before any entity is made; Skein until then.
+void set_naming(Naming n);
+Naming naming();
+inline Naming naming_of(const Scenario& sc) { return sc.ros2_naming ? Naming::Ros2 : Naming::Skein; }
+
+std::string state_topic(int vehicle_id, Naming n = naming());
+std::string ref_topic(int follower_id, Naming n = naming());
+/// The leaders' trajectories (controller.reference_mode: trajectory): one topic for every leader.
+std::string trajectory_topic(Naming n = naming());
+std::string presence_topic(Naming n = naming());
+std::string mission_topic(Naming n = naming());
+/// Every state topic, every reference topic, every topic of the swarm, as DDS Security
+/// permissions and statistics name them (fnmatch patterns).
+std::string state_topics(Naming n = naming());
+std::string ref_topics(Naming n = naming());
+std::string all_topics(Naming n = naming());
+/// The IDL type of each topic under the naming (the C layout is the same in both).
+const dds_topic_descriptor_t* state_type();
+const dds_topic_descriptor_t* ref_type();
+const dds_topic_descriptor_t* trajectory_type();
+const dds_topic_descriptor_t* presence_type();
+const dds_topic_descriptor_t* mission_type();
+
 Qos state_qos(ClockMode m);
 Qos ref_qos(ClockMode m);
 Qos control_qos();  // presence and mission
+/// A writer's QoS from its topic's: under ROS 2 naming, reliable (see above).
+Qos offered(Qos q);
 
 /// A scenario hash as every log and message prints it (16 hex digits).
 std::string hash_text(std::uint64_t hash);

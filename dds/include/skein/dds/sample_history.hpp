@@ -54,9 +54,9 @@ struct Stream;
 template <>
 struct Stream<skein::VehicleStateMsg> {
   using Wire = skein_msg_VehicleState;
-  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_VehicleState_desc; }
+  static const dds_topic_descriptor_t* descriptor() { return state_type(); }
   static std::string topic(int id) { return state_topic(id); }
-  static constexpr const char* kTopics = "skein_state_*";
+  static std::string topics() { return state_topics(); }
   static Qos qos(ClockMode m) { return state_qos(m); }
   static std::int32_t id(const Wire& w) { return w.vehicle_id; }
   static std::int32_t author(const Wire& w) { return w.vehicle_id; }  // whose process writes it
@@ -66,9 +66,9 @@ struct Stream<skein::VehicleStateMsg> {
 template <>
 struct Stream<skein::FormationRefMsg> {
   using Wire = skein_msg_FormationReference;
-  static const dds_topic_descriptor_t* descriptor() { return &skein_msg_FormationReference_desc; }
+  static const dds_topic_descriptor_t* descriptor() { return ref_type(); }
   static std::string topic(int id) { return ref_topic(id); }
-  static constexpr const char* kTopics = "skein_ref_*";
+  static std::string topics() { return ref_topics(); }
   static Qos qos(ClockMode m) { return ref_qos(m); }
   static std::int32_t id(const Wire& w) { return w.follower_id; }
   static std::int32_t author(const Wire& w) { return w.leader_id; }

@@ -135,6 +135,7 @@ struct Scenario {
   plant::SensorParams sensors;
   EstimatorParams estimator;
   NetworkParams network;              // impairments between vehicles (network.hpp)
+  bool ros2_naming = false;           // dds.naming: ros2 (topics and types as ROS 2 names them)
   Criteria criteria;
   Authored authored;
 
