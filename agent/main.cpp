@@ -52,6 +52,8 @@ struct Options {
   std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
   std::string blackbox;         // this vehicle's black box ("": runs/<scenario>/blackbox/vehicle-<id>.csv)
   bool no_blackbox = false;
+  std::string ready_file;       // made once joined (sp::ReadyFile)
+  double linger_s = 0.0;        // after the flight: wait this long at most for the monitors to leave
 };
 
 template <class Msg>
@@ -148,6 +150,7 @@ class Agent {
       rv_.publish_mission(stop);
       sp::log("published the stop command to the swarm");
     }
+    linger();
     return rc;
   }
 
@@ -155,6 +158,23 @@ class Agent {
   /// The scenario's leader: it publishes the mission. Who flies as leader can change
   /// (leadership.hpp): follower() and leader() are the vehicle's current view.
   bool scenario_leader() const { return sc_.spec(o_.id).role == sa::Role::Leader; }
+
+  /// --linger: stays in the swarm (its last samples served) until no monitor is left, so
+  /// that where the first process to end stops the rest (docker compose
+  /// --abort-on-container-exit) the monitor ends first, with its record written.
+  void linger() {
+    if (o_.linger_s <= 0.0) return;
+    const std::int64_t until = sd::wall_ns() + static_cast<std::int64_t>(o_.linger_s * 1e9);
+    for (;;) {
+      rv_.poll();
+      if (rv_.present_monitors() == 0 || sp::stop_requested()) return;
+      if (sd::wall_ns() > until) {
+        sp::log("--linger: a monitor is still present after %.1f s; leaving", o_.linger_s);
+        return;
+      }
+      usleep(50000);
+    }
+  }
   bool follower() const { return vehicle_.role() == sa::Role::Follower; }
   int leader() const { return vehicle_.controller_state().view.leader; }
 
@@ -176,6 +196,7 @@ class Agent {
     std::set<int> all;
     for (const auto& v : sc_.vehicles) all.insert(v.id);
     rv_.announce(false);
+    if (const std::string e = ready_.mark(); !e.empty()) sp::log("warning: --ready-file: %s", e.c_str());
     const auto deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
     std::int64_t ready_at = 0;
     bool published = false;
@@ -518,6 +539,7 @@ class Agent {
   sd::ClockMode mode_;
   sd::Participant pp_;
   sd::Rendezvous rv_;
+  sp::ReadyFile ready_{o_.ready_file};
   sd::Outbox out_;
   std::vector<int> inputs_;
   sa::Network net_;
@@ -568,6 +590,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--wait-monitors", o.wait_monitors, "Leader: monitors that must be ready before the start")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--ready-file", o.ready_file, "Made once this agent has joined the swarm (its DDS endpoints exist and its\n"
+                                               "presence is announced), removed at exit: a container's healthcheck");
+  app.add_option("--linger", o.linger_s, "After the flight, stay until no monitor is left, at most this many seconds\n"
+                                         "(docker compose --abort-on-container-exit then ends with the monitor's status)")
+      ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
   app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "

@@ -59,6 +59,7 @@ struct Options {
   bool resume = false;  // record a mission already under way (a restarted monitor)
   bool live = false;    // the redrawn live line even when stderr is not a terminal
   std::string http;     // the live view: HOST:PORT or PORT (host 127.0.0.1); empty: none
+  std::string ready_file;  // made once joined (sp::ReadyFile)
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -242,6 +243,7 @@ class Monitor {
 
   int rendezvous() {
     rv_.announce(false);
+    if (const std::string e = ready_.mark(); !e.empty()) sp::log("warning: --ready-file: %s", e.c_str());
     bool ready = false;
     const std::int64_t deadline = sd::wall_ns() + static_cast<std::int64_t>(o_.presence_timeout_s * 1e9);
     sp::log("waiting for the swarm (%zu vehicles, %s mode)", ids_.size(), sd::to_string(mode_));
@@ -569,6 +571,7 @@ class Monitor {
   const sa::Scenario& sc_;
   const sa::Plausibility plausibility_ = sa::Plausibility::of(sc_);
   Options o_;
+  sp::ReadyFile ready_{o_.ready_file};
   sd::ClockMode mode_;
   sd::Participant pp_;
   sd::Rendezvous rv_;
@@ -623,6 +626,8 @@ int main(int argc, char** argv) {
                                    "127.0.0.1 (loopback unless a host is named)");
   app.add_flag("--live", o.live, "The redrawn live line even when stderr is not a terminal (skein run on a terminal)");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
+  app.add_option("--ready-file", o.ready_file, "Made once this monitor has joined the swarm (its DDS endpoints exist and its\n"
+                                               "presence is announced), removed at exit: a container's healthcheck");
   bool no_mcap = false;
   app.add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"

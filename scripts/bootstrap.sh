@@ -12,7 +12,9 @@ PACKAGES=(
   libcpp-httplib-dev                # the monitor's live view (--http)
   libssl-dev openssl                # DDS Security: credentials checked (libcrypto), made by skein keys
   chromium                          # the live view's test loads the page headless
-  docker.io docker-compose          # the docker-compose test starts its own engine
+  docker.io docker-compose          # the docker-compose tests start their own engine
+  debootstrap                       # the base image built here where no registry answers
+  python3-yaml                      # scripts/compose.py checks the compose files it writes
   faketime                          # the clock-offset test moves one agent's wall clock
 )
 

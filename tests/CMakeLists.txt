@@ -18,7 +18,7 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
-          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming)
+          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming docker_source)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
@@ -26,6 +26,8 @@ foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orpha
 endforeach()
 # Real-time flights of 30 s, several in a row.
 set_tests_properties(it_wire_sweep PROPERTIES TIMEOUT 600)
+# The base image (debootstrap, first time) and the image built from source.
+set_tests_properties(it_docker_source PROPERTIES TIMEOUT 1200)
 
 # The benchmark comparison tool (bench/compare.sh), on one cheap benchmark.
 if(SKEIN_BUILD_BENCH)
@@ -89,7 +91,7 @@ set_tests_properties(tool_mcap_reader PROPERTIES TIMEOUT 180 LABELS "tools" SKIP
 # (skein run's: it_mcap_run).
 add_test(NAME tool_mcap_flight COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/mcap_flight.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_mcap_flight PROPERTIES TIMEOUT 300 LABELS "tools" SKIP_RETURN_CODE 77)
-# ros2/skein_msgs and idl/ros2 are what scripts/ros2_interfaces.py makes of idl/skein.idl.
-add_test(NAME tool_ros2_interfaces COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/ros2_interfaces.py --check)
-set_tests_properties(tool_ros2_interfaces PROPERTIES TIMEOUT 60 LABELS "tools")
+# ros2/skein_msgs, idl/ros2 and docker/compose*.yaml are what their scripts make now.
+add_test(NAME tool_generated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/generated.sh)
+set_tests_properties(tool_generated PROPERTIES TIMEOUT 60 LABELS "tools")
 skein_add_test(test_process SOURCES test_process.cpp DEPS skein_process)

@@ -186,6 +186,12 @@ int Rendezvous::ready_monitors() const {
   return n;
 }
 
+int Rendezvous::present_monitors() const {
+  int n = 0;
+  for (const auto& [t, p] : peers_) n += p.monitor && compatible(p) ? 1 : 0;
+  return n;
+}
+
 void Rendezvous::publish_mission(const Mission& m) {
   skein_msg_MissionCommand c{};
   c.origin_id = me_.vehicle_id;

@@ -21,6 +21,23 @@ std::string g_name = "skein";
 void on_signal(int) { g_stop = 1; }
 }  // namespace
 
+ReadyFile::~ReadyFile() {
+  if (made_) std::remove(path_.c_str());
+}
+
+std::string ReadyFile::mark() {
+  if (path_.empty() || made_) return "";
+  const std::string tmp = path_ + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << getpid() << '\n';
+    if (!f) return "cannot write " + tmp;
+  }
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) return "cannot rename " + tmp + " to " + path_;
+  made_ = true;
+  return "";
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream o;

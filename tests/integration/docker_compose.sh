@@ -6,22 +6,7 @@
 # Starts a Docker engine for the test when none runs (and stops it after); exits 77
 # (skipped) when no engine can run here, saying why.
 source "$(dirname "$0")/lib.sh"
-command -v dockerd >/dev/null && command -v docker-compose >/dev/null \
-  || { echo "SKIP: docker.io / docker-compose not installed"; exit 77; }
-# One engine serves every suite on the machine: the test holds a machine-wide lock while it
-# uses it (or starts and stops its own), waiting at most 10 minutes for another suite's turn.
-exec {engine_lock}> /tmp/skein-docker-engine.lock
-flock -w 600 $engine_lock || fail "another suite held the Docker engine for 10 minutes"
-started=""
-if ! docker info >/dev/null 2>&1; then
-  [ "$(id -u)" = 0 ] || { echo "SKIP: no Docker engine running and not root to start one"; exit 77; }
-  dockerd --iptables=false --bridge=none > "$WORK/dockerd.log" 2>&1 &
-  started=$!
-  for _ in $(seq 100); do docker info >/dev/null 2>&1 && break; sleep 0.2; done
-  docker info >/dev/null 2>&1 || { echo "SKIP: the Docker engine does not start here: $(tail -n 2 "$WORK/dockerd.log")"; kill $started; exit 77; }
-fi
-stop_engine() { [ -n "$started" ] && { kill "$started"; wait_for "$started" 30 || true; }; }
-EXTRA_CLEANUP+=(stop_engine)
+docker_engine
 project=skein-it$SKEIN_SLOT-$$
 s="$SRC/scenarios/square_straight.yaml"
 "$BIN/skein" sim "$s" --out "$WORK/sim" -q

@@ -64,3 +64,25 @@ wait_for() {
   wait "$pid" || rc=$?
   return $rc
 }
+
+# docker_engine: a Docker engine for this test (and docker-compose): the running one, or one
+# started here (dockerd --iptables=false --bridge=none) and stopped at the end. One engine
+# serves every suite on the machine: the test holds a machine-wide lock while it uses it,
+# waiting at most 10 minutes for another suite's turn. Skips the test (exit 77), saying why,
+# where no engine can run.
+docker_engine() {
+  command -v dockerd >/dev/null && command -v docker-compose >/dev/null \
+    || { echo "SKIP: docker.io / docker-compose not installed"; exit 77; }
+  exec {engine_lock}> /tmp/skein-docker-engine.lock
+  flock -w 600 $engine_lock || fail "another suite held the Docker engine for 10 minutes"
+  DOCKERD=""
+  if ! docker info >/dev/null 2>&1; then
+    [ "$(id -u)" = 0 ] || { echo "SKIP: no Docker engine running and not root to start one"; exit 77; }
+    dockerd --iptables=false --bridge=none > "$WORK/dockerd.log" 2>&1 &
+    DOCKERD=$!
+    for _ in $(seq 100); do docker info >/dev/null 2>&1 && break; sleep 0.2; done
+    docker info >/dev/null 2>&1 || { echo "SKIP: the Docker engine does not start here: $(tail -n 2 "$WORK/dockerd.log")"; kill $DOCKERD; exit 77; }
+  fi
+  EXTRA_CLEANUP+=(stop_engine)
+}
+stop_engine() { [ -n "${DOCKERD:-}" ] && { kill "$DOCKERD"; wait_for "$DOCKERD" 30 || true; }; }

@@ -53,6 +53,8 @@ class Rendezvous {
   /// Vehicles that were present and have left (their process ended), none present now.
   std::set<int> departed_vehicles() const;
   int ready_monitors() const;
+  /// Monitors of this scenario present now (ready or not; a monitor that left is not).
+  int present_monitors() const;
   /// The processes of this scenario seen so far that started before this one (the flight
   /// it met, not the processes started with it): "vehicle 0 (pid 123 on host), ...".
   std::string describe_peers() const;

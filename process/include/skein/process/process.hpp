@@ -19,6 +19,23 @@ constexpr int kExitInterrupted = 130; // stopped by SIGINT/SIGTERM (outputs flus
 /// the shipped Cyclone configuration live together in build/bin.
 std::string executable_dir();
 
+/// A file that tells others this process has joined its swarm (container healthchecks,
+/// scripts that wait): made whole by mark() (written aside, then renamed), removed when the
+/// object is destroyed. An empty path: nothing is made.
+class ReadyFile {
+ public:
+  explicit ReadyFile(std::string path) : path_(std::move(path)) {}
+  ~ReadyFile();
+  ReadyFile(const ReadyFile&) = delete;
+  ReadyFile& operator=(const ReadyFile&) = delete;
+  /// Returns "" or why the file could not be made.
+  std::string mark();
+
+ private:
+  std::string path_;
+  bool made_ = false;
+};
+
 /// A file's whole content ("" when it cannot be read).
 std::string read_text(const std::string& path);
 
