@@ -1,5 +1,5 @@
 add_executable(bench_core bench_core.cpp)
-target_link_libraries(bench_core PRIVATE skein_sim skein_config skein_process benchmark::benchmark)
+target_link_libraries(bench_core PRIVATE skein_sim skein_config skein_process skein_dds benchmark::benchmark)
 target_compile_definitions(bench_core PRIVATE SKEIN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 skein_warnings(bench_core)
 # The leader's bytes per step in both reference modes, sized by Cyclone (bench/swarm_bench.sh).

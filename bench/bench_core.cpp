@@ -12,6 +12,10 @@
 #include "skein/config/loader.hpp"
 #include "skein/link/blackbox.hpp"
 #include "skein/sim/sim.hpp"
+#include "skein/dds/cdr.hpp"
+#include "skein/link/mcap.hpp"
+#include "skein/monitor/flight_mcap.hpp"
+#include "skein_idl_text.hpp"
 
 using namespace skein;
 
@@ -177,6 +181,47 @@ static void BM_BlackBoxStep(benchmark::State& st) {
   std::remove(path.c_str());
 }
 BENCHMARK(BM_BlackBoxStep);
+
+// flight.mcap, one control step of square_turns (4 vehicles) as skein sim records it: each
+// state serialized (Cyclone's serializer) and written, and the scene of the row on the
+// steps it is due (10 Hz of a 50 Hz control: every fifth); references at 2 Hz are left out
+// (their cost is a memcpy of 5 kB per follower every 25 steps). Into a file in /tmp.
+static void BM_McapStep(benchmark::State& st) {
+  const skein::Scenario sc = load("square_turns");
+  std::vector<skein::VehicleStateMsg> states;
+  skein::InMemoryBus bus;
+  for (const auto& v : sc.vehicles) {
+    skein::Vehicle vehicle(sc, v.id);
+    states.push_back(vehicle.control(0, bus.inbox_for(v.id)));
+  }
+  const std::string path = "/tmp/skein_bench_" + std::to_string(getpid()) + ".mcap";
+  {
+    mcap::Writer w(path, "skein");
+    monitor::FlightMcap flight(&w, sc, skein::idl::kText);
+    dds::CdrEncoder enc;
+    monitor::RowSummary rs;
+    rs.pair[0] = 0;
+    rs.pair[1] = 1;
+    rs.min_separation_m = 4.0;
+    const std::map<int, monitor::FollowerCells> judged = {{1, {}}, {2, {}}, {3, {}}};
+    std::int64_t k = 0;
+    std::size_t bytes = 0;
+    for (auto _ : st) {
+      for (auto& s : states) {
+        s.step = k;
+        const std::string cdr = enc.state(s, dds::WireStamp{sc.hash, k});
+        bytes += cdr.size();
+        flight.state(s.vehicle_id, k, monitor::FlightMcap::kNoPublishTime, cdr);
+      }
+      if (st.range(0)) flight.row(k, states, rs, judged);
+      ++k;
+    }
+    st.counters["state_bytes_per_step"] = static_cast<double>(bytes) / static_cast<double>(st.iterations());
+    w.close();
+  }
+  std::remove(path.c_str());
+}
+BENCHMARK(BM_McapStep)->Arg(0)->Arg(1);  // 0: states only; 1: and the scene
 
 static void BM_ComprehensiveManeuver(benchmark::State& st) {
   const skein::Scenario sc = load("comprehensive");

@@ -27,9 +27,11 @@ class McapRecording {
     const skein::dds::WireStamp stamp{sc_.hash, origin_ns_ + std::llround(static_cast<double>(r.k) * sc_.control_dt_s * 1e9)};
     for (const auto& s : r.states) flight_.state(s.vehicle_id, s.step, FlightMcap::kNoPublishTime, enc_.state(s, stamp));
     for (const auto& f : r.references)
-      flight_.reference(f.follower_id, f.issue_step, FlightMcap::kNoPublishTime, enc_.reference(f, stamp));
+      if (flight_.records_reference(f.issue_step))
+        flight_.reference(f.follower_id, f.issue_step, FlightMcap::kNoPublishTime, enc_.reference(f, stamp));
     for (const auto& t : r.trajectories)
-      flight_.trajectory(t.leader_id, t.issue_step, FlightMcap::kNoPublishTime, enc_.trajectory(t, stamp));
+      if (flight_.records_reference(t.issue_step))
+        flight_.trajectory(t.leader_id, t.issue_step, FlightMcap::kNoPublishTime, enc_.trajectory(t, stamp));
     flight_.row(r.k, r.states, r.row, r.judged);
   }
   /// The metadata, and the file closed (throws when it could not be written whole).

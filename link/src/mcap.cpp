@@ -52,17 +52,30 @@ std::string record(Op op, const std::string& content) {
 }  // namespace
 
 std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
+  // Slicing by 8: t[0] is the byte-wise table, t[k][n] the CRC of byte n followed by k zero
+  // bytes, so eight bytes take eight look-ups and no serial dependence between them (every
+  // byte of a recording passes twice: its chunk's CRC and the data section's).
+  static const std::array<std::array<std::uint32_t, 256>, 8> t = [] {
+    std::array<std::array<std::uint32_t, 256>, 8> tab{};
     for (std::uint32_t n = 0; n < 256; ++n) {
       std::uint32_t c = n;
       for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[n] = c;
+      tab[0][n] = c;
     }
-    return t;
+    for (std::uint32_t n = 0; n < 256; ++n)
+      for (int k = 1; k < 8; ++k) tab[k][n] = (tab[k - 1][n] >> 8) ^ tab[0][tab[k - 1][n] & 0xFF];
+    return tab;
   }();
   crc = ~crc;
-  for (const char ch : bytes) crc = table[(crc ^ static_cast<std::uint8_t>(ch)) & 0xFF] ^ (crc >> 8);
+  const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  std::size_t n = bytes.size();
+  for (; n >= 8; n -= 8, p += 8) {
+    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
+                                    static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24);
+    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^ t[3][p[4]] ^
+          t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]];
+  }
+  for (; n > 0; --n, ++p) crc = t[0][(crc ^ *p) & 0xFF] ^ (crc >> 8);
   return ~crc;
 }
 
@@ -119,6 +132,7 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uin
   if (channel_id >= channels_.size()) throw std::invalid_argument("mcap: no channel " + std::to_string(channel_id));
   // A chunk holds the schema and channel of every message in it: each chunk reads alone.
   const std::uint16_t schema = channel_schema_[channel_id];
+  if (chunk_.capacity() < chunk_bytes_ + (64 << 10)) chunk_.reserve(chunk_bytes_ + (64 << 10));
   if (schema > 0 && !schema_in_chunk_[schema - 1u]) {
     chunk_ += schemas_[schema - 1u];
     schema_in_chunk_[schema - 1u] = true;
@@ -131,13 +145,14 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t log_time_ns, std::uin
   chunk_start_ns_ = std::min(chunk_start_ns_, log_time_ns);
   chunk_end_ns_ = std::max(chunk_end_ns_, log_time_ns);
   chunk_index_[channel_id].emplace_back(log_time_ns, chunk_.size());
-  std::string c;
-  le<std::uint16_t>(&c, channel_id);
-  le<std::uint32_t>(&c, ++sequence_[channel_id]);
-  le<std::uint64_t>(&c, log_time_ns);
-  le<std::uint64_t>(&c, publish_time_ns);
-  c.append(data.data(), data.size());
-  chunk_ += record(kMessage, c);
+  // The record straight into the chunk: opcode, length, channel, sequence, times, data.
+  chunk_.push_back(static_cast<char>(kMessage));
+  le<std::uint64_t>(&chunk_, 2 + 4 + 8 + 8 + data.size());
+  le<std::uint16_t>(&chunk_, channel_id);
+  le<std::uint32_t>(&chunk_, ++sequence_[channel_id]);
+  le<std::uint64_t>(&chunk_, log_time_ns);
+  le<std::uint64_t>(&chunk_, publish_time_ns);
+  chunk_.append(data.data(), data.size());
   if (message_count_ == 0) first_ns_ = last_ns_ = log_time_ns;
   first_ns_ = std::min(first_ns_, log_time_ns);
   last_ns_ = std::max(last_ns_, log_time_ns);
@@ -166,10 +181,12 @@ void Writer::flush_chunk() {
   le<std::uint32_t>(&c, crc32(chunk_));
   str(&c, "");  // no compression
   le<std::uint64_t>(&c, chunk_.size());
-  c += chunk_;
-  const std::string r = record(kChunk, c);
-  ix.length = r.size();
-  put(r);
+  // The chunk record's head, then its records as they are (no copy of the chunk).
+  std::string head(1, static_cast<char>(kChunk));
+  le<std::uint64_t>(&head, c.size() + chunk_.size());
+  ix.length = head.size() + c.size() + chunk_.size();
+  put(head + c);
+  put(chunk_);
   for (const auto& [channel, entries] : chunk_index_) {
     std::string m;
     le<std::uint16_t>(&m, channel);

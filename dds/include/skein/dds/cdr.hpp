@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "dds/ddsi/ddsi_cdrstream.h"
 #include "skein.h"
 #include "skein/dds/convert.hpp"
 
@@ -20,11 +21,15 @@ std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample);
 class CdrEncoder {
  public:
   CdrEncoder();
+  ~CdrEncoder();
+  CdrEncoder(const CdrEncoder&) = delete;
+  CdrEncoder& operator=(const CdrEncoder&) = delete;
   std::string state(const skein::VehicleStateMsg& m, const WireStamp& s);
   std::string reference(const skein::FormationRefMsg& m, const WireStamp& s);
   std::string trajectory(const skein::LeaderTrajectoryMsg& m, const WireStamp& s);
 
  private:
+  dds_ostreamLE_t os_;
   skein_msg_VehicleState state_{};
   WireReference ref_;
   WireTrajectory traj_;

@@ -54,6 +54,9 @@ class FlightMcap {
              RecordingOptions options = {});
   static constexpr std::int64_t kNoPublishTime = -1;
   void state(int vehicle_id, std::int64_t step, std::int64_t publish_ns, std::string_view cdr);
+  /// Whether a reference or trajectory issued at issue_step is recorded (the others are
+  /// dropped by reference() and trajectory(): a caller may skip serializing them).
+  bool records_reference(std::int64_t issue_step) const { return issue_step % reference_every_ == 0; }
   void reference(int follower_id, std::int64_t issue_step, std::int64_t publish_ns, std::string_view cdr);
   void trajectory(int leader_id, std::int64_t issue_step, std::int64_t publish_ns, std::string_view cdr);
   /// The row of step k as the recorder judged it (FlightRecorder::add, ::judged): the scene.
@@ -62,13 +65,16 @@ class FlightMcap {
   /// The metadata records.
   void finish(const std::string& scenario_file_text, const nlohmann::json& summary);
 
-  /// The scene update of one row, as written.
-  nlohmann::json scene(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states, const RowSummary& rs,
-                       const std::map<int, FollowerCells>& judged);
+  /// The scene update of one row (foxglove.SceneUpdate as JSON), as written; valid until
+  /// the next call.
+  const std::string& scene(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states, const RowSummary& rs,
+                           const std::map<int, FollowerCells>& judged);
 
  private:
   std::uint64_t log_ns(std::int64_t step) const;
-  std::uint16_t channel(std::map<int, std::uint16_t>* channels, std::uint16_t schema, const std::string& topic, int id);
+  /// The channel /skein/<kind>_<id>/<what>, added on first use.
+  std::uint16_t channel(std::map<int, std::uint16_t>* channels, std::uint16_t schema, const char* kind, const char* what,
+                        int id);
   void write(std::uint16_t channel, std::int64_t step, std::int64_t publish_ns, std::string_view data);
 
   mcap::Writer* out_;
@@ -80,6 +86,10 @@ class FlightMcap {
   std::map<int, std::uint16_t> state_channels_, reference_channels_, trajectory_channels_;
   std::uint16_t scene_channel_;
   std::map<int, std::deque<Eigen::Vector3d>> trails_;
+  // The scene's scratch, reused.
+  std::string scene_;
+  std::map<int, const skein::VehicleStateMsg*> by_id_;
+  std::vector<Eigen::Vector3d> avoiding_;
 };
 
 }  // namespace skein::monitor
