@@ -14,7 +14,7 @@ docker_engine
 [ "$(id -u)" = 0 ] || { echo "SKIP: not root (debootstrap, skein-netem)"; exit 77; }
 tag=skein:it$SKEIN_SLOT-$$
 project=skein-src$SKEIN_SLOT-$$
-export SKEIN_IMAGE=$tag SKEIN_SUBNET=10.79.$SKEIN_SLOT
+export SKEIN_IMAGE=$tag SKEIN_SUBNET=10.80.$SKEIN_SLOT
 down() { (cd "$SRC/docker" && docker-compose -f compose.yaml -p "$project" down -v >/dev/null 2>&1) || true; docker rmi -f "$tag" >/dev/null 2>&1 || true; }
 EXTRA_CLEANUP=(down "${EXTRA_CLEANUP[@]}")
 now() { date +%s.%N; }
