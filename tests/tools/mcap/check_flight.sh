@@ -8,5 +8,8 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 SRC=$(cd "$HERE/../../.." && pwd)
 command -v node >/dev/null || { echo "SKIP: no node (scripts/bootstrap.sh installs nodejs)"; exit 77; }
 "$HERE/install.sh"
-node "$HERE/flight.cjs" "$1" "$SRC/idl/skein.idl" "$2"
+# The shipped layout names the default scenario's vehicles (0-3): checked on its flights.
+layout=()
+grep -q "^name: square_turns" "$2" && layout=("$SRC/docs/lichtblick-layout.json")
+node "$HERE/flight.cjs" "$1" "$SRC/idl/skein.idl" "$2" "${layout[@]}"
 node "$HERE/ros2.cjs" "$1" "$SRC/ros2/skein_msgs/msg" "$SRC/idl/skein.idl"

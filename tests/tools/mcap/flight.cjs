@@ -1,5 +1,5 @@
 // A flight's flight.mcap read by independent readers, and held to its timeseries.csv.
-//   node flight.cjs RUN_DIR IDL_FILE SCENARIO_FILE
+//   node flight.cjs RUN_DIR IDL_FILE SCENARIO_FILE [LAYOUT]
 // @mcap/core reads the file through its summary and indexes (as a viewer seeks) and as a
 // stream with every CRC checked; @foxglove/omgidl-parser parses the schema each CDR channel
 // embeds, and @foxglove/omgidl-serialization decodes every CDR payload against it.
@@ -14,7 +14,9 @@
 //  - each scene's vehicles stand where the CSV puts them (to the scene's millimetre);
 //  - the metadata: the scenario's file, and the summary equal to summary.json but for its
 //    provenance;
-//  - a seek to mid-flight reads only what lies after it.
+//  - a seek to mid-flight reads only what lies after it;
+//  - with LAYOUT (docs/lichtblick-layout.json): every topic it shows is in the file, and
+//    every message path it plots resolves to a number in that topic's decoded messages.
 const fs = require("fs");
 const path = require("path");
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
@@ -65,7 +67,7 @@ function same(cell, want) {
 }
 
 async function main() {
-  const [dir, idlFile, scenarioFile] = process.argv.slice(2);
+  const [dir, idlFile, scenarioFile, layoutFile] = process.argv.slice(2);
   if (!scenarioFile) fail("usage: node flight.cjs RUN_DIR IDL_FILE SCENARIO_FILE");
   const bytes = fs.readFileSync(path.join(dir, "flight.mcap"));
   const idl = fs.readFileSync(idlFile, "utf8");
@@ -105,6 +107,7 @@ async function main() {
   }
 
   const states = new Map();  // "id/step" -> decoded state
+  const lastOf = new Map();  // topic -> its last decoded message
   const scenes = [];
   let decoded = 0, references = 0;
   for await (const m of reader.readMessages()) {
@@ -116,6 +119,7 @@ async function main() {
     }
     const msg = d.reader.readMessage(m.data);
     decoded++;
+    lastOf.set(d.topic, msg);
     const who = Number(/\/(?:vehicle|leader)_(\d+)\//.exec(d.topic)[1]);
     if (d.topic.endsWith("/state")) {
       if (msg.vehicle_id !== who) fail(`${d.topic}: a state of vehicle ${msg.vehicle_id}`);
@@ -197,10 +201,28 @@ async function main() {
   }
   if (after === 0 || after >= decoded) fail(`a seek to mid-flight read ${after} of ${decoded}`);
 
+  let layoutPaths = 0;
+  if (layoutFile) {
+    const topics = new Set([...reader.channelsById.values()].map((c) => c.topic));
+    const layout = JSON.parse(fs.readFileSync(layoutFile, "utf8"));
+    for (const [id, cfg] of Object.entries(layout.configById)) {
+      for (const t of Object.keys(cfg.topics || {})) if (!topics.has(t)) fail(`layout ${id}: no topic ${t} in the file`);
+      if (cfg.topicPath && !topics.has(cfg.topicPath)) fail(`layout ${id}: no topic ${cfg.topicPath}`);
+      for (const p of cfg.paths || []) {
+        const [topic, ...fields] = p.value.split(".");
+        let v = lastOf.get(topic);
+        if (v === undefined) fail(`layout ${id}: no message on ${topic}`);
+        for (const f of fields) v = v?.[f];
+        if (typeof v !== "number") fail(`layout ${id}: ${p.value} is not a number in the file`);
+        layoutPaths++;
+      }
+    }
+  }
+
   console.log(`ok: ${records} records streamed with CRCs, ${reader.chunkIndexes.length} chunks indexed; ` +
               `${decoded} messages decoded (${states.size} states, ${references} references or trajectories, ${scenes.length} scenes); ` +
               `${compared} states equal to timeseries.csv (${cells} cells), ${skipped} dead-reckoned cells skipped; ` +
-              `${after} messages after a seek to mid-flight`);
+              `${after} messages after a seek to mid-flight` + (layoutFile ? `; the layout's ${layoutPaths} plotted paths resolve` : ""));
 }
 
 main().catch((e) => fail(e.stack || String(e)));
