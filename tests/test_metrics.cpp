@@ -4,12 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
+#include <iterator>
+#include <map>
 #include <sstream>
 
 #include "skein/control/formation.hpp"
 #include "skein/control/path.hpp"
 #include "skein/config/loader.hpp"
+#include "skein/link/mcap.hpp"
+#include "skein/monitor/flight_mcap.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "skein/monitor/timeseries.hpp"
 
@@ -247,4 +252,45 @@ TEST(Timeseries, TheHeaderIsTheDeclarationAndReadersAreHeldToIt) {
   w.row(0.02, 1, {{3, &m}}, {}, skein::monitor::SwarmCells{});
   const std::string row = os.str().substr(header.size() + 1);
   EXPECT_EQ(static_cast<size_t>(std::count(row.begin(), row.end(), ',')) + 1, cells);
+}
+
+// The scene of a row, read back as JSON: an entity per vehicle with its body where the
+// state puts it (to the millimetre), its safe-radius sphere, its slot where the recorder
+// judged it; on trail steps each trail; and the pairs. The file written around it closes
+// whole, with a channel per vehicle and topic.
+TEST(FlightMcap, TheSceneIsJsonWithEveryVehicleWhereItsStatePutsIt) {
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const std::string path = testing::TempDir() + "/scene.mcap";
+  mcap::Writer w(path, "skein");
+  monitor::FlightMcap flight(&w, sc, "module skein { };");
+  monitor::FlightRecorder rec(sc, nullptr);
+  std::vector<skein::VehicleStateMsg> row = {state(0, 0, Eigen::Vector3d(0.12345, -1, 10), Eigen::Vector3d::Zero()),
+                                             state(1, 0, Eigen::Vector3d(-3, 3.0004, 10), Eigen::Vector3d::Zero())};
+  row[1].avoiding_id = 0;
+  const monitor::RowSummary rs = rec.add(0, row);
+  const nlohmann::json scene = nlohmann::json::parse(flight.scene(0, row, rs, rec.judged()));
+  std::map<std::string, nlohmann::json> by_id;
+  for (const auto& e : scene["entities"]) by_id[e["id"]] = e;
+  ASSERT_EQ(by_id.size(), 5u);  // two vehicles, their trails, the pairs
+  const auto& body = by_id["vehicle_0"]["spheres"][0]["pose"]["position"];
+  EXPECT_DOUBLE_EQ(body["x"].get<double>(), 0.123);
+  EXPECT_DOUBLE_EQ(body["z"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(by_id["vehicle_1"]["spheres"][0]["pose"]["position"]["y"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(by_id["vehicle_0"]["spheres"][1]["size"]["x"].get<double>(), 2 * sc.avoidance.safe_radius_m);
+  EXPECT_EQ(by_id["vehicle_0"]["cubes"].size(), 0u);  // the leader has no slot
+  const auto& slot = by_id["vehicle_1"]["cubes"][0]["pose"]["position"];
+  EXPECT_NEAR(slot["x"].get<double>(), rec.judged().at(1).desired_W_m.x(), 5e-4);
+  EXPECT_EQ(by_id["pairs"]["lines"].size(), 2u);  // the avoiding pair and the closest pair
+  EXPECT_EQ(by_id["trail_1"]["lines"][0]["points"].size(), 1u);
+  const std::string cdr("\x00\x01\x00\x00", 4);  // an encapsulation header alone
+  flight.state(0, 0, monitor::FlightMcap::kNoPublishTime, cdr);
+  flight.state(1, 0, 42, cdr);
+  flight.row(0, row, rs, rec.judged());
+  flight.finish("name: judge\n", nlohmann::json{{"pass", true}});
+  w.close();
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(bytes.substr(bytes.size() - 8), std::string("\x89MCAP0\r\n", 8));
+  for (const char* topic : {"/skein/vehicle_0/state", "/skein/vehicle_1/state", "/skein/scene"})
+    EXPECT_NE(bytes.find(topic), std::string::npos) << topic;
 }
