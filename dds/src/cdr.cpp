@@ -2,8 +2,6 @@
 
 #include <stdexcept>
 
-#include "dds/ddsi/ddsi_cdrstream.h"
-
 namespace skein::dds {
 
 namespace {
@@ -13,7 +11,7 @@ std::string serialize(dds_ostreamLE_t* os, const dds_topic_descriptor_t* desc, c
   // Cyclone (0.10) writes a final type's data in XCDR1, which needs no DHEADERs; its
   // encapsulation header is CDR_LE (0x0001) with zero options.
   if (dds_stream_minimum_xcdr_version(desc->m_ops) != 1)
-    throw std::logic_error(std::string("to_cdr: ") + desc->m_typename + " needs XCDR2, which this encoder does not write");
+    throw std::logic_error(std::string("CDR: ") + desc->m_typename + " needs XCDR2, which this encoder does not write");
   os->x.m_index = 0;
   dds_stream_writeLE(os, static_cast<const char*>(sample), desc->m_ops);
   std::string out;
