@@ -13,7 +13,13 @@ usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all] [--no-avoidance] [--no
 """
 import sys
 
-n, duration, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+if any(a in ("-h", "--help") for a in sys.argv[1:]):
+    print(__doc__.strip())
+    sys.exit(0)
+try:
+    n, duration, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+except (IndexError, ValueError):
+    sys.exit("make_swarm.py: expected N DURATION_S OUT.yaml (--help says more)")
 all_to_all = "--all-to-all" in sys.argv
 no_avoidance = "--no-avoidance" in sys.argv
 no_election = "--no-election" in sys.argv
