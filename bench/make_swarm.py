@@ -19,7 +19,8 @@ if any(a in ("-h", "--help") for a in sys.argv[1:]):
 try:
     n, duration, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
 except (IndexError, ValueError):
-    sys.exit("make_swarm.py: expected N DURATION_S OUT.yaml (--help says more)")
+    print("make_swarm.py: expected N DURATION_S OUT.yaml (--help says more)", file=sys.stderr)
+    sys.exit(2)
 all_to_all = "--all-to-all" in sys.argv
 no_avoidance = "--no-avoidance" in sys.argv
 no_election = "--no-election" in sys.argv
