@@ -3,7 +3,6 @@
 // and trajectory is serialized as skein-agent puts it on the wire (dds/cdr.hpp).
 #pragma once
 
-#include <cmath>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -20,11 +19,11 @@ class McapRecording {
  public:
   /// origin_ns: the wall clock of step 0 (0: flight time only, skein sim).
   McapRecording(const std::string& path, const skein::Scenario& sc, std::int64_t origin_ns = 0)
-      : sc_(sc), origin_ns_(origin_ns), writer_(path, "skein"), flight_(&writer_, sc, skein::idl::kText, origin_ns) {}
+      : sc_(sc), writer_(path, "skein"), flight_(&writer_, sc, skein::idl::kText, origin_ns) {}
   void step(const skein::sim::StepRecord& r) {
     using skein::monitor::FlightMcap;
     // No writer's clock: a sample's source time is its step's time.
-    const skein::dds::WireStamp stamp{sc_.hash, origin_ns_ + std::llround(static_cast<double>(r.k) * sc_.control_dt_s * 1e9)};
+    const skein::dds::WireStamp stamp{sc_.hash, static_cast<std::int64_t>(flight_.log_ns(r.k))};
     for (const auto& s : r.states) flight_.state(s.vehicle_id, s.step, FlightMcap::kNoPublishTime, enc_.state(s, stamp));
     for (const auto& f : r.references)
       if (flight_.records_reference(f.issue_step))
@@ -42,7 +41,6 @@ class McapRecording {
 
  private:
   const skein::Scenario& sc_;
-  std::int64_t origin_ns_;
   skein::mcap::Writer writer_;
   skein::monitor::FlightMcap flight_;
   skein::dds::CdrEncoder enc_;

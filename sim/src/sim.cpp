@@ -52,13 +52,9 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
       }
     }
     bus.commit();
-    if (observer) {
-      const std::vector<skein::VehicleStateMsg> states = bus.states();
-      const monitor::RowSummary rs = recorder.add(k, states);
-      observer(StepRecord{k, states, sent, trajectories, rs, recorder.judged()});
-    } else {
-      recorder.add(k, bus.states());
-    }
+    const std::vector<skein::VehicleStateMsg> states = bus.states();
+    const monitor::RowSummary rs = recorder.add(k, states);
+    if (observer) observer(StepRecord{k, states, sent, trajectories, rs, recorder.judged()});
     if (k < last)
       for (size_t i = 0; i < vehicles.size(); ++i)
         if (!lost[i]) vehicles[i].advance();

@@ -53,6 +53,8 @@ class FlightMcap {
   FlightMcap(mcap::Writer* out, const skein::Scenario& sc, std::string_view idl, std::int64_t origin_ns = 0,
              RecordingOptions options = {});
   static constexpr std::int64_t kNoPublishTime = -1;
+  /// A step's log time: origin_ns + step * control_dt_s, in ns.
+  std::uint64_t log_ns(std::int64_t step) const;
   void state(int vehicle_id, std::int64_t step, std::int64_t publish_ns, std::string_view cdr);
   /// Whether a reference or trajectory issued at issue_step is recorded (the others are
   /// dropped by reference() and trajectory(): a caller may skip serializing them).
@@ -71,7 +73,6 @@ class FlightMcap {
                            const std::map<int, FollowerCells>& judged);
 
  private:
-  std::uint64_t log_ns(std::int64_t step) const;
   /// The channel /skein/<kind>_<id>/<what>, added on first use.
   std::uint16_t channel(std::map<int, std::uint16_t>* channels, std::uint16_t schema, const char* kind, const char* what,
                         int id);
