@@ -19,14 +19,11 @@
 //    every message path it plots resolves to a number in that topic's decoded messages.
 const fs = require("fs");
 const path = require("path");
-const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+const { McapStreamReader } = require("@mcap/core");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 
-function fail(msg) {
-  console.error("FAIL: " + msg);
-  process.exit(1);
-}
+const { fail, openIndexed } = require("./lib.cjs");
 
 function readCsv(file) {
   const lines = fs.readFileSync(file, "utf8").trimEnd().split("\n");
@@ -84,11 +81,7 @@ async function main() {
   for (let r; (r = stream.nextRecord()); ) records++;
   if (!stream.done()) fail("the stream reader did not reach the end magic");
 
-  const readable = {
-    size: async () => BigInt(bytes.length),
-    read: async (offset, size) => new Uint8Array(bytes.buffer, bytes.byteOffset + Number(offset), Number(size)),
-  };
-  const reader = await McapIndexedReader.Initialize({ readable });
+  const reader = await openIndexed(bytes);
   if (!reader.statistics) fail("no statistics");
   if (reader.chunkIndexes.length < 1) fail("no chunk index");
   const decoders = new Map();

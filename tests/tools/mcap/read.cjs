@@ -4,21 +4,14 @@
 // writes (what it holds is in that test) and prints what it read.
 //   node read.cjs FILE
 const fs = require("fs");
-const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+const { McapStreamReader } = require("@mcap/core");
 
-function fail(msg) {
-  console.error("FAIL: " + msg);
-  process.exit(1);
-}
+const { fail, openIndexed } = require("./lib.cjs");
 
 async function main() {
   const path = process.argv[2];
   const bytes = fs.readFileSync(path);
-  const readable = {
-    size: async () => BigInt(bytes.length),
-    read: async (offset, size) => new Uint8Array(bytes.buffer, bytes.byteOffset + Number(offset), Number(size)),
-  };
-  const reader = await McapIndexedReader.Initialize({ readable });
+  const reader = await openIndexed(bytes);
   const stats = reader.statistics;
   if (!stats) fail("no statistics record in the summary");
   if (reader.chunkIndexes.length < 2) fail(`expected several chunks, the index has ${reader.chunkIndexes.length}`);

@@ -7,16 +7,12 @@
 //   as against the IDL (@foxglove/omgidl-serialization): the package is wire-identical.
 const fs = require("fs");
 const path = require("path");
-const { McapIndexedReader } = require("@mcap/core");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader: IdlReader } = require("@foxglove/omgidl-serialization");
 const { parse: parseMsg } = require("@foxglove/rosmsg");
 const { MessageReader: RosReader } = require("@foxglove/rosmsg2-serialization");
 
-function fail(msg) {
-  console.error("FAIL: " + msg);
-  process.exit(1);
-}
+const { fail, openIndexed } = require("./lib.cjs");
 
 const [dir, msgDir, idlFile] = process.argv.slice(2);
 if (!idlFile) fail("usage: node ros2.cjs RUN_DIR MSG_DIR IDL_FILE");
@@ -63,11 +59,7 @@ function same(a, b, where) {
 
 (async () => {
   const bytes = fs.readFileSync(path.join(dir, "flight.mcap"));
-  const readable = {
-    size: async () => BigInt(bytes.length),
-    read: async (offset, size) => new Uint8Array(bytes.buffer, bytes.byteOffset + Number(offset), Number(size)),
-  };
-  const reader = await McapIndexedReader.Initialize({ readable });
+  const reader = await openIndexed(bytes);
   const idlReaders = new Map();
   const counts = {};
   for await (const m of reader.readMessages()) {
