@@ -16,6 +16,7 @@ include(SkeinHelpers)
 # Every program lands in build/bin, beside the shipped Cyclone configuration.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+find_package(Threads REQUIRED)  # skein sim steps its vehicles on every core (sim/workers.hpp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Eigen checks a run-time "no malloc" flag (tests/test_controller.cpp sets it around the
 # control ticks). Defined for every target, so every translation unit sees one Eigen.

@@ -16,6 +16,7 @@
 #include <optional>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -56,6 +57,7 @@ int cmd_validate(const std::vector<std::string>& files) {
 struct SimOptions {
   std::string scenario, out;
   bool quiet = false, plot = false, force = false, mcap = true;
+  int threads = 0;  // 0: one per core
 };
 
 int cmd_sim(SimOptions o, nlohmann::json made_by) {
@@ -84,7 +86,8 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
   };
   skein::sim::Observer observe;
   if (mcap) observe = [&](const skein::sim::StepRecord& r) { mcap->step(r); };
-  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress, observe);
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress, observe, threads);
   made_by["mode"] = "sim";
   s.run = std::move(made_by);
   const nlohmann::json summary_json = s.to_json();
@@ -132,6 +135,9 @@ int main(int argc, char** argv) {
   sim->add_flag("--plot", simo.plot, "Draw the figures (skein plot) afterwards");
   sim->add_flag("--force", simo.force, "Clear the output folder if it holds a previous run");
   sim->add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
+  sim->add_option("--threads", simo.threads, "Threads that step the vehicles (default: one per core); the outputs\n"
+                                             "are the same bytes at any number")
+      ->check(CLI::Range(1, 256));
   bool force = false;
 
   skein::cli::RunOptions ro;

@@ -140,7 +140,7 @@ TEST(Consensus, DrivesFollowerErrorsToAgreementOnAConnectedGraph) {
       Inbox in;
       for (int j = 0; j < 4; ++j)
         if (j != i) in.states.push_back(&s[j]);
-      c[i] = consensus_correction(i + 1, s[i].formation_error_m.head<2>(), in, p);
+      c[i] = consensus_correction(i + 1, s[i].formation_error_m.head<2>(), s[i].p_W, in, p);
     }
     for (int i = 0; i < 4; ++i) s[i].formation_error_m.head<2>() += 0.3 * c[i];
   }
@@ -164,7 +164,7 @@ TEST(Consensus, IgnoresTheLeaderNonNeighboursAndItself) {
   three.formation_error_m << 0, 7, 0;
   Inbox in;
   in.states = {&leader, &two, &three};
-  EXPECT_EQ(consensus_correction(1, Eigen::Vector2d::Zero(), in, p), Eigen::Vector2d(1, 0));
+  EXPECT_EQ(consensus_correction(1, Eigen::Vector2d::Zero(), Eigen::Vector3d::Zero(), in, p), Eigen::Vector2d(1, 0));
 }
 
 TEST(Consensus, ClipsEachDifferenceAndSkipsNeighboursNotTracking) {
@@ -181,7 +181,7 @@ TEST(Consensus, ClipsEachDifferenceAndSkipsNeighboursNotTracking) {
   hovering.formation_error_m << -5, -5, 0;  // not trying to hold its slot: ignored
   Inbox in;
   in.states = {&far, &near, &hovering};
-  const Eigen::Vector2d c = consensus_correction(1, Eigen::Vector2d::Zero(), in, p);
+  const Eigen::Vector2d c = consensus_correction(1, Eigen::Vector2d::Zero(), Eigen::Vector3d::Zero(), in, p);
   EXPECT_NEAR((c - 0.5 * Eigen::Vector2d(0.5, 0.2)).norm(), 0.0, 1e-15);
 }
 

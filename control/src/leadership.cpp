@@ -5,7 +5,7 @@
 namespace skein {
 
 ElectionResult elect(int self, Role role, Leadership view, const std::vector<Heard>& heard, std::int64_t k,
-                     std::int64_t live_steps, int swarm_size) {
+                     std::int64_t live_steps, int voters, bool self_votes) {
   auto live = [&](const Heard& h) { return h.step >= 0 && k - h.step <= live_steps; };
   ElectionResult r;
   r.role = role;
@@ -20,23 +20,33 @@ ElectionResult elect(int self, Role role, Leadership view, const std::vector<Hea
     r.role = Role::Follower;
     r.stepped_down = true;
   }
-  // 3. A follower without a live leader: the lowest live follower id takes over.
+  // 3. A follower without a live leader: the lowest live witness takes over.
   if (r.role == Role::Follower && !r.stepped_down) {
     bool leader_live = false;
     for (const Heard& h : heard)
       if (h.id == view.leader && live(h)) leader_live = true;
     r.leader_lost = !leader_live && view.leader != self;
-    if (r.leader_lost) {
+    if (r.leader_lost && self_votes) {
       int candidate = self, live_count = 1, lost_count = 1;
-      std::vector<int> counted;
-      for (const Heard& h : heard) {
-        if (!live(h) || std::find(counted.begin(), counted.end(), h.id) != counted.end()) continue;
-        counted.push_back(h.id);
+      // A vehicle may be heard twice (a leader's state and its reference): counted once, by
+      // its first live entry.
+      std::vector<std::pair<int, size_t>> order;
+      order.reserve(heard.size());
+      for (size_t i = 0; i < heard.size(); ++i) order.emplace_back(heard[i].id, i);
+      std::sort(order.begin(), order.end());
+      int counted = -1;
+      bool any = false;
+      for (const auto& [id, i] : order) {
+        const Heard& h = heard[i];
+        if (!live(h) || (any && id == counted)) continue;
+        counted = id;
+        any = true;
+        if (!h.votes) continue;
         ++live_count;
         if (h.id != view.leader && h.role == Role::Follower && h.id < candidate) candidate = h.id;
         if (h.role == Role::Follower && h.leader_lost && h.term == view.term) ++lost_count;
       }
-      if (candidate == self && 2 * live_count > swarm_size && 2 * lost_count > swarm_size) {
+      if (candidate == self && 2 * live_count > voters && 2 * lost_count > voters) {
         r.role = Role::Leader;
         r.took_over = true;
         r.leader_lost = false;

@@ -86,13 +86,13 @@ void to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, skein_msg_Vehi
 }
 
 std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) {
-  if (w.vehicle_id < 0 || w.vehicle_id > 999) return "vehicle_id outside [0, 999]";
+  if (w.vehicle_id < 0 || w.vehicle_id > kMaxVehicleId) return "vehicle_id outside [0, 9999]";
   if (w.step < 0) return "negative step";
   if (w.role > 1) return "unknown role";
   if (w.mode > 2) return "unknown mode";
   if (w.safety > 3) return "unknown safety state";
-  if (w.avoiding_id < -1 || w.avoiding_id > 999) return "avoiding_id outside [-1, 999]";
-  if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
+  if (w.avoiding_id < -1 || w.avoiding_id > kMaxVehicleId) return "avoiding_id outside [-1, 9999]";
+  if (w.slot_id < -1 || w.slot_id > kMaxVehicleId) return "slot_id outside [-1, 9999]";
   for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
                                   &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
                                   &w.consensus_W_m, &w.safety_accel_W_mps2, &w.truth_p_W_m, &w.truth_v_W_mps})
@@ -155,9 +155,9 @@ void to_wire(const skein::FormationRefMsg& m, const WireStamp& s, skein_msg_Form
 }
 
 std::string from_wire(const skein_msg_FormationReference& w, skein::FormationRefMsg* m) {
-  if (w.slot_id < -1 || w.slot_id > 999) return "slot_id outside [-1, 999]";
-  if (w.follower_id < 0 || w.follower_id > 999 || w.leader_id < 0 || w.leader_id > 999)
-    return "id outside [0, 999]";
+  if (w.slot_id < -1 || w.slot_id > kMaxVehicleId) return "slot_id outside [-1, 9999]";
+  if (w.follower_id < 0 || w.follower_id > kMaxVehicleId || w.leader_id < 0 || w.leader_id > kMaxVehicleId)
+    return "id outside [0, 9999]";
   if (std::string why = horizon_problem(w.p_W_m, w.v_W_mps); !why.empty()) return why;
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
   m->follower_id = w.follower_id;
@@ -200,8 +200,8 @@ void to_wire(const skein::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_
 }
 
 std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajectoryMsg* m) {
-  if (w.leader_id < 0 || w.leader_id > 999) return "id outside [0, 999]";
-  if (w.rebase_slot < -1 || w.rebase_slot > 999) return "rebase_slot outside [-1, 999]";
+  if (w.leader_id < 0 || w.leader_id > kMaxVehicleId) return "id outside [0, 9999]";
+  if (w.rebase_slot < -1 || w.rebase_slot > kMaxVehicleId) return "rebase_slot outside [-1, 9999]";
   if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length || w.p_W_m._length != w.tangent_W._length)
     return "empty horizon or position/velocity/tangent lengths differ";
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
@@ -209,9 +209,9 @@ std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajecto
   for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
     if (!std::isfinite(w.tangent_W._buffer[j].x) || !std::isfinite(w.tangent_W._buffer[j].y)) return "non-finite sample";
   for (std::uint32_t i = 0; i < w.slots._length; ++i)
-    if (w.slots._buffer[i].vehicle_id < 0 || w.slots._buffer[i].vehicle_id > 999 || w.slots._buffer[i].slot_id < 0 ||
-        w.slots._buffer[i].slot_id > 999)
-      return "slot assignment id outside [0, 999]";
+    if (w.slots._buffer[i].vehicle_id < 0 || w.slots._buffer[i].vehicle_id > kMaxVehicleId || w.slots._buffer[i].slot_id < 0 ||
+        w.slots._buffer[i].slot_id > kMaxVehicleId)
+      return "slot assignment id outside [0, 9999]";
   m->leader_id = w.leader_id;
   m->issue_step = w.issue_step;
   m->issue_t_s = w.issue_t_s;

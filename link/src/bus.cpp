@@ -1,6 +1,7 @@
 #include "skein/link/bus.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace skein {
 
@@ -11,6 +12,12 @@ void retain(std::deque<Msg>* h, const Msg& m, std::int64_t keep) {
   while (static_cast<std::int64_t>(h->size()) > keep) h->pop_front();
 }
 }  // namespace
+
+InMemoryBus::InMemoryBus(Network* network, std::int64_t keep_steps, double listen_radius_m)
+    : net_(network),
+      keep_(keep_steps),
+      grid_(std::isfinite(listen_radius_m) ? listen_radius_m : 1.0),
+      listening_(std::isfinite(listen_radius_m)) {}
 
 void InMemoryBus::commit() {
   if (impaired()) {
@@ -28,36 +35,85 @@ void InMemoryBus::commit() {
   for (auto& [id, m] : pending_refs_) refs_[id] = std::move(m);
   pending_states_.clear();
   pending_refs_.clear();
+  index();
+}
+
+void InMemoryBus::index() {
+  by_id_.clear();
+  grid_ids_.clear();
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [id, m] : states_) {
+    if (static_cast<size_t>(id) >= by_id_.size()) by_id_.resize(static_cast<size_t>(id) + 1, nullptr);
+    by_id_[static_cast<size_t>(id)] = &m;
+    if (listening_) {
+      grid_ids_.push_back(id);
+      points.push_back(m.p_W);
+    }
+  }
+  if (listening_) grid_.build(points);
 }
 
 void InMemoryBus::remove(int id) {
   states_.erase(id);
   pending_states_.erase(id);
   state_history_.erase(id);
+  index();
 }
 
 Inbox InMemoryBus::inbox_for(int id, int leader) const {
   Inbox in;
+  inbox_for(id, leader, nullptr, &in);
+  return in;
+}
+
+void InMemoryBus::candidates(int id, const Interest& interest, std::vector<int>* out) const {
+  out->clear();
+  if (listening_)
+    grid_.within(interest.p_W, std::min(interest.radius_m, grid_.cell_m()),
+                 [&](std::size_t i) { out->push_back(grid_ids_[i]); });
+  out->insert(out->end(), interest.ids.begin(), interest.ids.end());
+  std::sort(out->begin(), out->end());
+  out->erase(std::unique(out->begin(), out->end()), out->end());
+  out->erase(std::remove(out->begin(), out->end(), id), out->end());
+}
+
+void InMemoryBus::inbox_for(int id, int leader, const Interest* interest, Inbox* in) const {
+  in->reference = nullptr;
+  in->states.clear();
+  thread_local std::vector<int> ids;
+  const bool some = interest && !interest->everyone();
+  if (some) candidates(id, *interest, &ids);
   if (impaired()) {
     const std::int64_t k = next_step_;
-    for (const auto& [other, h] : state_history_) {
-      if (other == id || h.empty()) continue;
+    auto add = [&](int other, const std::deque<VehicleStateMsg>& h) {
+      if (other == id || h.empty()) return;
       const std::int64_t s = net_->newest_visible(other, id, TopicClass::States, k);
-      if (s >= h.front().step && s <= h.back().step) in.states.push_back(&h[static_cast<size_t>(s - h.front().step)]);
+      if (s >= h.front().step && s <= h.back().step) in->states.push_back(&h[static_cast<size_t>(s - h.front().step)]);
+    };
+    if (some) {
+      for (const int other : ids)
+        if (const auto h = state_history_.find(other); h != state_history_.end()) add(other, h->second);
+    } else {
+      for (const auto& [other, h] : state_history_) add(other, h);
     }
     const int author = author_for(id, leader);
     const auto r = ref_history_.find({id, author});
     if (r != ref_history_.end()) {
       const auto at = r->second.find(net_->newest_visible(author, id, TopicClass::References, k));
-      if (at != r->second.end()) in.reference = &at->second;
+      if (at != r->second.end()) in->reference = &at->second;
     }
-    return in;
+    return;
   }
   const auto it = refs_.find({id, author_for(id, leader)});
-  if (it != refs_.end()) in.reference = &it->second;
+  if (it != refs_.end()) in->reference = &it->second;
+  if (some) {
+    for (const int other : ids)
+      if (static_cast<size_t>(other) < by_id_.size() && by_id_[static_cast<size_t>(other)])
+        in->states.push_back(by_id_[static_cast<size_t>(other)]);
+    return;
+  }
   for (const auto& [other, m] : states_)
-    if (other != id) in.states.push_back(&m);
-  return in;
+    if (other != id) in->states.push_back(&m);
 }
 
 int InMemoryBus::author_for(int id, int leader) const {

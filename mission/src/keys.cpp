@@ -49,7 +49,7 @@ KeySpec bind(KeySpec k, KeyField (*field)(Scenario&), double scale = 1.0) {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kMaxFlight_s = 3600.0;
-constexpr double kMaxId = 999.0;
+constexpr double kMaxId = kMaxVehicleId;
 constexpr double kMaxSeed = 2147483647.0;
 
 std::vector<KeySpec> build() {
@@ -98,6 +98,13 @@ std::vector<KeySpec> build() {
       bind(num("controller.state_timeout_s", "(]", 0, 60), SKEIN_FIELD(controller.state_timeout_s)),
       bind(plain("controller.election", T::Bool), SKEIN_FIELD(controller.election)),
       bind(num("controller.leader_timeout_s", "(]", 0, 60, "above reference_timeout_s"), SKEIN_FIELD(controller.leader_timeout_s)),
+      bind(integer("controller.election_witnesses", "[]", 1, kMaxId + 1,
+                   "the lowest ids vote in an election; every vehicle in a swarm that small"),
+           SKEIN_FIELD(controller.election_witnesses)),
+      bind(num("controller.listen_radius_m", "[]", 0, 1000,
+               "the vehicles heard besides leader, witnesses and consensus neighbours; 0: all; unset: all up to 50 "
+               "vehicles, else the least radius that holds every neighbour judged (docs/scale.md)"),
+           SKEIN_FIELD(controller.listen_radius_m)),
       bind(plain("controller.disturbance_feedforward", T::Bool), SKEIN_FIELD(controller.disturbance_feedforward)),
       bind(plain("controller.delay_compensation", T::Bool), SKEIN_FIELD(controller.delay_compensation)),
       plain("controller.formation_heading", T::String, "path or velocity"),
@@ -112,6 +119,8 @@ std::vector<KeySpec> build() {
       bind(num("controller.consensus.gain", "[]", 0, 5), SKEIN_FIELD(controller.consensus.gain)),
       bind(num("controller.consensus.max_difference_m", "(]", 0, 100), SKEIN_FIELD(controller.consensus.max_difference_m)),
       plain("controller.consensus.graph", T::Section, "all, or follower id: [neighbour follower ids]"),
+      bind(integer("controller.consensus.nearest", "[]", 0, 32, "only the k nearest of the graph's neighbours; 0: all"),
+           SKEIN_FIELD(controller.consensus.nearest)),
       bind(num("plant.mass_kg", "[]", 0.05, 20), SKEIN_FIELD(vehicle.mass_kg)),
       bind(num("plant.gravity_mps2", "[]", 1, 30), SKEIN_FIELD(vehicle.gravity_mps2)),
       bind(num("plant.arm_length_m", "[]", 0.02, 2), SKEIN_FIELD(vehicle.arm_length_m)),

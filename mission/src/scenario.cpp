@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -74,6 +75,34 @@ SafetyBounds Scenario::safety_bounds() const {
   return b;
 }
 
+double Scenario::derived_listen_radius_m() const {
+  double r = 0.0;
+  if (avoidance.enabled) r = std::max(r, 2.0 * avoidance.caution_radius_m);
+  if (safety.enabled) {
+    const double alpha = safety_bounds().accel_mps2;
+    r = std::max(r, safety.range_m + 0.5 * alpha * safety.max_age_s * safety.max_age_s);
+  }
+  // Two vehicles at twice the cruise speed each close 4 v over a sample as old as the
+  // state timeout allows; a metre more for the step between query and use.
+  return std::max(10.0, r + 4.0 * path.cruise_speed_mps * controller.state_timeout_s + 1.0);
+}
+
+double Scenario::listen_radius_m() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!controller.listen_radius_m)
+    return static_cast<int>(vehicles.size()) <= ControllerParams::kListenToAllUpTo ? inf : derived_listen_radius_m();
+  return *controller.listen_radius_m > 0 ? *controller.listen_radius_m : inf;
+}
+
+std::vector<int> Scenario::election_witnesses() const {
+  std::vector<int> ids;
+  for (const VehicleSpec& v : vehicles) ids.push_back(v.id);
+  std::sort(ids.begin(), ids.end());
+  if (static_cast<int>(ids.size()) > controller.election_witnesses)
+    ids.resize(static_cast<size_t>(controller.election_witnesses));
+  return ids;
+}
+
 std::vector<int> Scenario::state_inputs(int id) const {
   std::vector<int> out;
   if (avoidance.enabled || safety.enabled || controller.election) {  // every vehicle watches every other one
@@ -118,6 +147,15 @@ double Scenario::derived_turn_radius_m() const {
 }
 
 void Scenario::validate() const {
+  if (controller.listen_radius_m && *controller.listen_radius_m > 0 &&
+      *controller.listen_radius_m < derived_listen_radius_m()) {
+    std::ostringstream m;
+    m << "controller.listen_radius_m: " << *controller.listen_radius_m << " m is less than the "
+      << derived_listen_radius_m()
+      << " m within which the controller judges its neighbours (Scenario::derived_listen_radius_m, docs/scale.md): "
+         "a vehicle would not hear one it must avoid; leave it out, or 0 for every vehicle";
+    throw std::invalid_argument(m.str());
+  }
   require(!name.empty(), "name: must not be empty");
   check_key_ranges(*this);  // every member a key sets, inside the key's range (keys.hpp)
   require(plant_dt_s <= control_dt_s, "timing.plant_dt_s: must be at most control_dt_s");
@@ -127,7 +165,8 @@ void Scenario::validate() const {
   std::set<int> ids;
   int leaders = 0;
   for (const VehicleSpec& v : vehicles) {
-    require(v.id >= 0 && v.id < 1000, "vehicles: id " + std::to_string(v.id) + " outside [0, 999]");
+    require(v.id >= 0 && v.id <= kMaxVehicleId,
+            "vehicles: id " + std::to_string(v.id) + " outside [0, " + std::to_string(kMaxVehicleId) + "]");
     require(ids.insert(v.id).second, "vehicles: id " + std::to_string(v.id) + " appears twice");
     require(v.initial_position_m.allFinite() && std::isfinite(v.initial_yaw_rad),
             "vehicles: id " + std::to_string(v.id) + " has a non-finite initial state");

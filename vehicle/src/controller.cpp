@@ -45,17 +45,44 @@ Eigen::MatrixXd position_velocity_output() {
 ControllerState ControllerState::initial(const Scenario& sc, int id) {
   ControllerState s;
   s.id = id;
-  s.role = sc.spec(id).role;
-  s.yaw_hold_rad = sc.spec(id).initial_yaw_rad;
-  s.avoidance.reserve(sc.vehicles.size());
-  for (const VehicleSpec& v : sc.vehicles) {
+  const VehicleSpec& self = sc.spec(id);
+  s.role = self.role;
+  s.yaw_hold_rad = self.initial_yaw_rad;
+  s.listen_at_W = self.initial_position_m;
+  const double radius = sc.listen_radius_m();
+  // Heard wherever they are: every vehicle that can lead (the scenario's leader and the
+  // witnesses, among whom a new leader is elected) and its consensus neighbours.
+  if (std::isfinite(radius)) {
+    s.listen_ids = sc.election_witnesses();
+    s.listen_ids.push_back(sc.leader_id());
+    if (const auto nb = sc.controller.consensus.neighbours.find(id);
+        !sc.controller.consensus.all_to_all && nb != sc.controller.consensus.neighbours.end())
+      s.listen_ids.insert(s.listen_ids.end(), nb->second.begin(), nb->second.end());
+    std::sort(s.listen_ids.begin(), s.listen_ids.end());
+    s.listen_ids.erase(std::unique(s.listen_ids.begin(), s.listen_ids.end()), s.listen_ids.end());
+  }
+  // In the scenario's order; listening within a radius, in id order (a vehicle heard anew
+  // is inserted at its place).
+  std::vector<const VehicleSpec*> by_id;
+  for (const VehicleSpec& v : sc.vehicles) by_id.push_back(&v);
+  if (std::isfinite(radius))
+    std::sort(by_id.begin(), by_id.end(), [](const VehicleSpec* a, const VehicleSpec* b) { return a->id < b->id; });
+  s.avoidance.reserve(std::min<size_t>(sc.vehicles.size(), 64));
+  for (const VehicleSpec* v : by_id) {
+    if (static_cast<size_t>(v->id) >= s.heard_at.size())
+      s.heard_at.resize(static_cast<size_t>(v->id) + 1, ControllerState::kNone);
+    const bool listened = !std::isfinite(radius) || (v->initial_position_m - self.initial_position_m).norm() <= radius ||
+                          std::binary_search(s.listen_ids.begin(), s.listen_ids.end(), v->id);
+    if (!listened) {
+      s.heard_at[static_cast<size_t>(v->id)] = ControllerState::kNotHeard;
+      continue;
+    }
     VehicleStateMsg m;
-    m.vehicle_id = v.id;
-    m.role = v.role;
-    m.p_W = m.truth_p_W = v.initial_position_m;
+    m.vehicle_id = v->id;
+    m.role = v->role;
+    m.p_W = m.truth_p_W = v->initial_position_m;
     m.term = 1;
-    if (static_cast<size_t>(v.id) >= s.heard_at.size()) s.heard_at.resize(static_cast<size_t>(v.id) + 1, -1);
-    s.heard_at[static_cast<size_t>(v.id)] = static_cast<int>(s.heard.size());
+    s.heard_at[static_cast<size_t>(v->id)] = static_cast<int>(s.heard.size());
     s.heard.push_back(m);
   }
   s.state_links.resize(s.heard.size());
@@ -89,10 +116,13 @@ ControllerWorkspace::ControllerWorkspace(const FormationController& c) {
   references.psi_dot.reserve(static_cast<size_t>(n));
   references.slots.reserve(static_cast<size_t>(p.vehicle_count));
   references.offsets.reserve(static_cast<size_t>(p.vehicle_count));
-  watched.reserve(static_cast<size_t>(p.vehicle_count));
-  neighbours.reserve(static_cast<size_t>(p.vehicle_count));
-  heard.reserve(static_cast<size_t>(p.vehicle_count) + 1);
-  fresh.states.reserve(static_cast<size_t>(p.vehicle_count));
+  // What a vehicle hears is bounded when it listens within a radius: reserve up to a
+  // neighbourhood, and grow past it if one is denser.
+  const auto many = static_cast<size_t>(std::min(p.vehicle_count, 256));
+  watched.reserve(many);
+  neighbours.reserve(many);
+  heard.reserve(many + 1);
+  fresh.states.reserve(many);
 }
 
 FormationControllerParams FormationControllerParams::from_scenario(const Scenario& sc) {
@@ -109,6 +139,9 @@ FormationControllerParams FormationControllerParams::from_scenario(const Scenari
   p.leader_id = sc.leader_id();
   p.follower_ids = sc.follower_ids();
   p.vehicle_count = static_cast<int>(sc.vehicles.size());
+  p.listen_radius_m = sc.listen_radius_m();
+  p.witnesses = sc.election_witnesses();
+  if (p.listening()) p.controller.consensus.radius_m = p.listen_radius_m;
   return p;
 }
 
@@ -175,11 +208,66 @@ const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, c
   // What was last heard of every vehicle is remembered, from its start position on.
   for (const VehicleStateMsg* o : received.states) {
     const auto id = static_cast<size_t>(o->vehicle_id);
-    if (id >= st->heard_at.size() || st->heard_at[id] < 0) continue;  // not a vehicle of the scenario
+    if (id >= st->heard_at.size() || st->heard_at[id] == ControllerState::kNone) continue;  // not of the scenario
+    if (st->heard_at[id] == ControllerState::kNotHeard) remember(st, o->vehicle_id);
     VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
     if (o->step >= h.step) h = *o;
   }
+  // Listening within a radius: a vehicle heard beyond it (and a metre more, so that one on
+  // the edge is not forgotten and heard again at every step) is forgotten. One that falls
+  // silent is remembered where it was last heard, as every vehicle is when all listen.
+  if (p_.listening()) {
+    const double r2 = (p_.listen_radius_m + 1.0) * (p_.listen_radius_m + 1.0);
+    for (const VehicleStateMsg* o : received.states) {
+      const int i = heard_index(*st, o->vehicle_id);
+      if (i >= 0 && (st->heard[static_cast<size_t>(i)].p_W - own.x.p_W).squaredNorm() > r2 &&
+          !std::binary_search(st->listen_ids.begin(), st->listen_ids.end(), o->vehicle_id))
+        forget(st, o->vehicle_id);
+    }
+  }
   return inbox;
+}
+
+void FormationController::remember(ControllerState* st, int id) {
+  const auto at = std::lower_bound(st->heard.begin(), st->heard.end(), id,
+                                   [](const VehicleStateMsg& h, int v) { return h.vehicle_id < v; });
+  const auto i = at - st->heard.begin();
+  VehicleStateMsg m;
+  m.vehicle_id = id;
+  m.step = -1;  // older than anything heard: the first sample replaces it
+  st->heard.insert(at, m);
+  st->state_links.insert(st->state_links.begin() + i, LinkEstimate{});
+  st->ref_links.insert(st->ref_links.begin() + i, LinkEstimate{});
+  reindex(st, static_cast<size_t>(i));
+}
+
+void FormationController::forget(ControllerState* st, int id) {
+  const auto i = static_cast<size_t>(heard_index(*st, id));
+  st->heard.erase(st->heard.begin() + static_cast<std::ptrdiff_t>(i));
+  st->state_links.erase(st->state_links.begin() + static_cast<std::ptrdiff_t>(i));
+  st->ref_links.erase(st->ref_links.begin() + static_cast<std::ptrdiff_t>(i));
+  st->heard_at[static_cast<size_t>(id)] = ControllerState::kNotHeard;
+  reindex(st, i);
+}
+
+void FormationController::reindex(ControllerState* st, size_t from) {
+  for (size_t j = from; j < st->heard.size(); ++j)
+    st->heard_at[static_cast<size_t>(st->heard[j].vehicle_id)] = static_cast<int>(j);
+}
+
+void FormationController::interest(const ControllerState& st, Interest* out) const {
+  out->ids.clear();
+  if (!p_.listening()) {
+    out->radius_m = std::numeric_limits<double>::infinity();
+    return;
+  }
+  out->p_W = st.listen_at_W;
+  out->radius_m = p_.listen_radius_m;
+  out->ids = st.listen_ids;
+  for (const VehicleStateMsg& h : st.heard) out->ids.push_back(h.vehicle_id);
+  std::inplace_merge(out->ids.begin(), out->ids.begin() + static_cast<std::ptrdiff_t>(st.listen_ids.size()),
+                     out->ids.end());
+  out->ids.erase(std::unique(out->ids.begin(), out->ids.end()), out->ids.end());
 }
 
 void FormationController::update_leadership(std::int64_t k, const Inbox& received, ControllerState* st,
@@ -187,15 +275,19 @@ void FormationController::update_leadership(std::int64_t k, const Inbox& receive
   out->event = LeadershipEvent::None;
   if (p_.controller.election) {
     ws->heard.clear();
+    const std::vector<int>& w = p_.witnesses;
+    auto votes = [&](int id) { return std::binary_search(w.begin(), w.end(), id); };
     for (const VehicleStateMsg& h : st->heard)
-      if (h.vehicle_id != st->id) ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost});
+      if (h.vehicle_id != st->id)
+        ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost, votes(h.vehicle_id)});
     if (const FormationRefMsg* r = received.reference)  // a reference is the leader's heartbeat too
-      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step, false});
+      ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step, false, votes(r->leader_id)});
     // The leader's heartbeats come on both of its links: the wider margin.
     const double tol = std::max(tolerance_s(*st, st->view.leader, TopicClass::States),
                                 tolerance_s(*st, st->view.leader, TopicClass::References));
     const auto live = static_cast<std::int64_t>(std::ceil((p_.controller.leader_timeout_s + tol) / p_.control_dt_s - 1e-9));
-    const ElectionResult e = elect(st->id, st->role, st->view, ws->heard, k, live, p_.vehicle_count);
+    const ElectionResult e =
+        elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(w.size()), votes(st->id));
     if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
     st->view = e.view;
     st->leader_lost = e.leader_lost;
@@ -287,6 +379,7 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.safety = p_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
+  st->listen_at_W = x.p_W;
   st->mode = msg.mode;
   st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();
@@ -525,7 +618,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     const Eigen::Vector3d e = x.p_W - p;
     out->state.formation_error_m = e;
     const double scale = out->avoidance.threats > 0 ? p_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
-    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), inbox, p_.controller.consensus);
+    const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), x.p_W, inbox, p_.controller.consensus);
     out->state.consensus_m = c;
     for (int m = 0; m < Np; ++m) {
       ref->sample(k + m + 1, &p, &v);

@@ -18,6 +18,11 @@
 //      followers of the same term that say they too have lost the leader. A leader that is
 //      slow or lossy to one follower but heard by the others is not replaced: evidence
 //      that it is gone, not late, is a majority that cannot hear it.
+// The swarm that votes is its witnesses (controller.election_witnesses, docs/scale.md): the
+// W lowest ids, every vehicle in a swarm of W or fewer. "More than half" is of the W, the
+// candidate is the lowest live witness (the lowest live follower of all, whenever one
+// witness lives), and only a witness takes over; so no vehicle need hear more than the W and
+// its leader. A partition then elects on the side that holds most witnesses.
 // Deterministic: the same heard set gives the same answer in every vehicle.
 #pragma once
 
@@ -34,6 +39,7 @@ struct Heard {
   std::uint32_t term = 0;
   std::int64_t step = -1;  // of its newest sample; -1: never heard
   bool leader_lost = false;  // it says it has lost the leader of its view (term)
+  bool votes = true;         // a witness: counted in the quorum, and a candidate
 };
 
 struct Leadership {
@@ -50,9 +56,9 @@ struct ElectionResult {
 };
 
 /// One step of the rule above for vehicle `self` (its role and view before the step),
-/// `heard` the newest of every other vehicle, `live_steps` the liveness horizon in steps,
-/// `swarm_size` the number of vehicles of the scenario.
+/// `heard` the newest of every other vehicle heard, `live_steps` the liveness horizon in
+/// steps, `voters` the number of witnesses, `self_votes` whether self is one.
 ElectionResult elect(int self, Role role, Leadership view, const std::vector<Heard>& heard, std::int64_t k,
-                     std::int64_t live_steps, int swarm_size);
+                     std::int64_t live_steps, int voters, bool self_votes = true);
 
 }  // namespace skein

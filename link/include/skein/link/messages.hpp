@@ -3,11 +3,15 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
 
 namespace skein {
+
+/// Vehicle ids are 0..kMaxVehicleId (scenario files, the wire's validation).
+constexpr int kMaxVehicleId = 9999;
 
 enum class Role : std::uint8_t { Leader = 0, Follower = 1 };
 
@@ -94,7 +98,17 @@ struct FormationRefMsg {
 /// What one vehicle holds of the others when it takes a control step.
 struct Inbox {
   const FormationRefMsg* reference = nullptr;       // this follower's (leader: unused)
-  std::vector<const VehicleStateMsg*> states;       // latest of the other vehicles
+  std::vector<const VehicleStateMsg*> states;       // latest of the other vehicles, by id
+};
+
+/// What a vehicle listens to (controller.listen_radius_m, docs/scale.md): the states of the
+/// vehicles within radius_m of p_W, and those of `ids` (ascending) wherever they are. An
+/// infinite radius: every vehicle's. A transport may deliver more; it must not deliver less.
+struct Interest {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  double radius_m = std::numeric_limits<double>::infinity();
+  std::vector<int> ids;
+  bool everyone() const { return !(radius_m < std::numeric_limits<double>::infinity()); }
 };
 
 }  // namespace skein

@@ -73,6 +73,13 @@ struct ControllerParams {
   double state_timeout_s = 0.5;      // other vehicles' states older than this are not used
   bool election = true;              // a follower takes the lead when the leader is lost (leadership.hpp)
   double leader_timeout_s = 0.5;     // the leader is lost when not heard for this long
+  int election_witnesses = 31;       // the lowest ids that vote in an election (leadership.hpp)
+  // What a vehicle listens to (docs/scale.md): the states of the vehicles within this
+  // radius, its leader, its consensus neighbours and the election's witnesses. Unset: every
+  // vehicle up to kListenToAllUpTo vehicles, else Scenario::derived_listen_radius_m(); 0:
+  // every vehicle.
+  std::optional<double> listen_radius_m;
+  static constexpr int kListenToAllUpTo = 50;
   void validate() const;
 };
 
@@ -158,6 +165,16 @@ struct Scenario {
   /// Steps of samples a transport must retain under an impaired network: the longest
   /// delay plus the oldest sample a controller still uses (network.hpp).
   std::int64_t network_retention_steps() const;
+  /// The radius a vehicle listens within (infinite: every vehicle); see
+  /// ControllerParams::listen_radius_m.
+  double listen_radius_m() const;
+  /// The least radius that holds every vehicle a controller judges by distance (docs/scale.md):
+  /// avoidance's blind check at twice the caution radius, the safety filter's range and its
+  /// neighbours' reach, plus how far two vehicles can close between samples.
+  double derived_listen_radius_m() const;
+  /// The vehicles whose votes count in an election (leadership.hpp): the
+  /// controller.election_witnesses lowest ids, ascending (every vehicle in a swarm that small).
+  std::vector<int> election_witnesses() const;
   /// What the airframe allows the safety filter (safety.hpp).
   SafetyBounds safety_bounds() const;
   /// Turn radius that keeps every follower flyable: see docs/control.md.

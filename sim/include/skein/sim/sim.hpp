@@ -28,7 +28,9 @@ struct StepRecord {
 using Observer = std::function<void(const StepRecord&)>;
 
 /// Runs the scenario; writes the time series to csv when given. Returns the summary.
+/// The vehicles step on `threads` threads (sim/workers.hpp); the result is the same at any
+/// number.
 monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress = {},
-                     const Observer& observer = {});
+                     const Observer& observer = {}, int threads = 1);
 
 }  // namespace skein::sim

@@ -51,6 +51,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -85,8 +86,14 @@ struct ControllerState {
   AvoidanceLatches avoidance;
   SafetyMemory safety;
   double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
-  std::vector<VehicleStateMsg> heard;  // the newest state heard of every vehicle (its start before)
-  std::vector<int> heard_at;           // vehicle id -> its index in `heard` (-1: no such vehicle)
+  // The newest state heard of every vehicle it listens to (its start before), ascending by
+  // id; listening within a radius (docs/scale.md), a vehicle heard beyond it is forgotten.
+  std::vector<VehicleStateMsg> heard;
+  std::vector<int> heard_at;           // vehicle id -> its index in `heard` (kNone, kNotHeard)
+  static constexpr int kNone = -1;     // no vehicle of the scenario
+  static constexpr int kNotHeard = -2; // one of the scenario, not remembered now
+  std::vector<int> listen_ids;         // heard wherever they are: leader, witnesses, consensus neighbours
+  Eigen::Vector3d listen_at_W = Eigen::Vector3d::Zero();  // where it was at its last step (its start before)
   // What this vehicle measured of each link to it (link.hpp), by the index of `heard`: the
   // vehicle's states, and the references it issued to this one.
   std::vector<LinkEstimate> state_links, ref_links;
@@ -136,6 +143,9 @@ struct FormationControllerParams {
   int leader_id = 0;                // the scenario's leader (the first view of who leads)
   std::vector<int> follower_ids;    // the scenario's followers, in the scenario's order
   int vehicle_count = 1;
+  double listen_radius_m = std::numeric_limits<double>::infinity();  // Scenario::listen_radius_m
+  std::vector<int> witnesses;       // the election's voters, ascending (Scenario::election_witnesses)
+  bool listening() const { return listen_radius_m < std::numeric_limits<double>::infinity(); }
 
   static FormationControllerParams from_scenario(const Scenario& sc);
 };
@@ -184,6 +194,9 @@ class FormationController {
   /// controller.disturbance_feedforward; the last fix's correction) and its inbox.
   void step(std::int64_t k, const Estimate& own, const Inbox& inbox, ControllerState* state,
             ControllerWorkspace* ws, ControllerOutput* out) const;
+  /// What the vehicle of `state` listens to at its next step (messages.hpp): everything, or
+  /// the vehicles within the listen radius, those it remembers and its listen_ids.
+  void interest(const ControllerState& state, Interest* out) const;
 
  private:
   using PreviewView = Eigen::Map<const ControllerWorkspace::Preview>;
@@ -202,6 +215,10 @@ class FormationController {
   void publish_state(std::int64_t k, double t, const plant::QuadrotorState& x, ControllerState* st,
                      ControllerOutput* out) const;
   void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
+  /// The heard memory gains (its start unknown: step -1) or loses vehicle id, in id order.
+  static void remember(ControllerState* st, int id);
+  static void forget(ControllerState* st, int id);
+  static void reindex(ControllerState* st, size_t from);
   /// A takeover: every other vehicle to a slot of the pattern by least total distance.
   void assign_slots(std::int64_t k, ControllerState* st) const;
   /// The margin this vehicle measured on the link from `from` (link.hpp): ages of its

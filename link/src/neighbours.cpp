@@ -1,0 +1,42 @@
+#include "skein/link/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace skein {
+
+namespace {
+// Cell coordinates are offset into [0, 2^31) so that a key orders as (x, y).
+constexpr std::int64_t kOffset = std::int64_t{1} << 30;
+constexpr std::int64_t kMax = (std::int64_t{1} << 31) - 1;
+}  // namespace
+
+NeighbourGrid::NeighbourGrid(double cell_m) : cell_(cell_m) {
+  if (!std::isfinite(cell_m) || cell_m <= 0) throw std::invalid_argument("NeighbourGrid: the cell size must be positive");
+}
+
+std::int64_t NeighbourGrid::coord(double v) const {
+  // Far outside any flight (2^30 cells) everything shares the edge cell: still correct, slower.
+  const double c = std::floor(v / cell_);
+  return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::clamp(c, -1e15, 1e15)) + kOffset, 1, kMax - 1);
+}
+
+std::uint64_t NeighbourGrid::key(std::int64_t x, std::int64_t y) {
+  return (static_cast<std::uint64_t>(x) << 32) | static_cast<std::uint64_t>(y);
+}
+
+void NeighbourGrid::build(const std::vector<Eigen::Vector3d>& p) {
+  points_ = p;
+  entries_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    entries_[i] = Entry{key(coord(p[i].x()), coord(p[i].y())), static_cast<std::uint32_t>(i)};
+  std::sort(entries_.begin(), entries_.end(),
+            [](const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
+}
+
+std::vector<NeighbourGrid::Entry>::const_iterator NeighbourGrid::lower(std::uint64_t k) const {
+  return std::lower_bound(entries_.begin(), entries_.end(), k, [](const Entry& e, std::uint64_t v) { return e.key < v; });
+}
+
+}  // namespace skein
