@@ -9,6 +9,7 @@ skein_add_test(test_avoidance_e2e SOURCES test_avoidance_e2e.cpp DEPS skein_sim 
 skein_add_test(test_metrics SOURCES test_metrics.cpp DEPS skein_metrics skein_config)
 skein_add_test(test_scenario SOURCES test_scenario.cpp DEPS skein_config)
 skein_add_test(test_sim_e2e SOURCES test_sim_e2e.cpp DEPS skein_sim skein_config LABELS e2e)
+skein_add_test(test_scale SOURCES test_scale.cpp DEPS skein_sim skein_config LABELS e2e)
 add_dependencies(test_scenario skein)
 skein_add_test(test_wire SOURCES test_wire.cpp DEPS skein_dds)
 skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS dds)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace skein {
 
@@ -16,7 +17,7 @@ void retain(std::deque<Msg>* h, const Msg& m, std::int64_t keep) {
 InMemoryBus::InMemoryBus(Network* network, std::int64_t keep_steps, double listen_radius_m)
     : net_(network),
       keep_(keep_steps),
-      grid_(std::isfinite(listen_radius_m) ? listen_radius_m : 1.0),
+      grid_(std::isfinite(listen_radius_m) ? std::max(listen_radius_m, 1.0) : 1.0),
       listening_(std::isfinite(listen_radius_m)) {}
 
 void InMemoryBus::commit() {
@@ -67,13 +68,14 @@ Inbox InMemoryBus::inbox_for(int id, int leader) const {
 }
 
 void InMemoryBus::candidates(int id, const Interest& interest, std::vector<int>* out) const {
-  out->clear();
+  thread_local std::vector<int> near;
+  near.clear();
   if (listening_)
     grid_.within(interest.p_W, std::min(interest.radius_m, grid_.cell_m()),
-                 [&](std::size_t i) { out->push_back(grid_ids_[i]); });
-  out->insert(out->end(), interest.ids.begin(), interest.ids.end());
-  std::sort(out->begin(), out->end());
-  out->erase(std::unique(out->begin(), out->end()), out->end());
+                 [&](std::size_t i) { near.push_back(grid_ids_[i]); });
+  std::sort(near.begin(), near.end());
+  out->clear();
+  std::set_union(near.begin(), near.end(), interest.ids.begin(), interest.ids.end(), std::back_inserter(*out));
   out->erase(std::remove(out->begin(), out->end(), id), out->end());
 }
 

@@ -39,4 +39,24 @@ std::vector<NeighbourGrid::Entry>::const_iterator NeighbourGrid::lower(std::uint
   return std::lower_bound(entries_.begin(), entries_.end(), k, [](const Entry& e, std::uint64_t v) { return e.key < v; });
 }
 
+ClosestPair closest_pair(const std::vector<Eigen::Vector3d>& p, double guess_m) {
+  ClosestPair best;
+  if (p.size() < 2) return best;
+  double h = std::isfinite(guess_m) && guess_m > 0 ? guess_m : 1.0;
+  for (;;) {
+    NeighbourGrid grid(h);
+    grid.build(p);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      grid.within(p[i], h, [&](std::size_t j) {
+        if (j <= i) return;
+        const double d = (p[i] - p[j]).norm();
+        const int a = static_cast<int>(i), b = static_cast<int>(j);
+        if (d < best.distance_m || (d == best.distance_m && (a < best.a || (a == best.a && b < best.b))))
+          best = ClosestPair{d, a, b};
+      });
+    if (best.a >= 0 || !(h < 1e12)) return best;
+    h *= 4.0;
+  }
+}
+
 }  // namespace skein

@@ -64,7 +64,7 @@ std::vector<KeySpec> build() {
       nums("vehicles[].position_m", "[]", -10000, 10000, "x, y, z (z >= 0: above the ground); followers default to their slot"),
       num("vehicles[].yaw_deg", "[]", -360, 360),
       plain("formation.initial", T::String, "a pattern's name"),
-      nums("formation.patterns.*.*", "[]", -100, 100, "a follower's slot x, y, z in the formation frame"),
+      nums("formation.patterns.*.*", "[]", -1000, 1000, "a follower's slot x, y, z in the formation frame"),
       num("formation.changes[].t_s", "[]", 0, kMaxFlight_s, "inside the flight"),
       plain("formation.changes[].pattern", T::String, "a pattern's name"),
       num("formation.changes[].transition_s", "[]", 0, 600),

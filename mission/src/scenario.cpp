@@ -76,15 +76,21 @@ SafetyBounds Scenario::safety_bounds() const {
 }
 
 double Scenario::derived_listen_radius_m() const {
+  // Nothing judged by distance: only the named vehicles are heard.
+  const bool near_consensus = controller.consensus.all_to_all && controller.consensus.gain > 0;
+  if (!avoidance.enabled && !safety.enabled && !near_consensus) return 0.0;
   double r = 0.0;
   if (avoidance.enabled) r = std::max(r, 2.0 * avoidance.caution_radius_m);
   if (safety.enabled) {
     const double alpha = safety_bounds().accel_mps2;
     r = std::max(r, safety.range_m + 0.5 * alpha * safety.max_age_s * safety.max_age_s);
   }
-  // Two vehicles at twice the cruise speed each close 4 v over a sample as old as the
-  // state timeout allows; a metre more for the step between query and use.
-  return std::max(10.0, r + 4.0 * path.cruise_speed_mps * controller.state_timeout_s + 1.0);
+  // The bus finds neighbours by where they were at the last step, and a controller judges
+  // a sample flown on at its velocity: two vehicles at twice the cruise speed close
+  // 4 v dt over the step, and a sample as old as the state timeout is off by at most
+  // alpha tau^2 / 2 where the thrust's acceleration bound is alpha; half a metre more.
+  const double alpha = safety_bounds().accel_mps2, tau = controller.state_timeout_s;
+  return std::max(10.0, r + 4.0 * path.cruise_speed_mps * control_dt_s + 0.5 * alpha * tau * tau + 0.5);
 }
 
 double Scenario::listen_radius_m() const {

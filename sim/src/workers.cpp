@@ -1,12 +1,13 @@
 #include "skein/sim/workers.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace skein::sim {
 
 Workers::Workers(int threads) {
   if (threads < 1) throw std::invalid_argument("threads: must be at least 1");
-  for (int i = 1; i < threads; ++i) team_.emplace_back([this, i] { serve(i); });
+  for (int i = 1; i < threads; ++i) team_.emplace_back([this] { serve(); });
 }
 
 Workers::~Workers() {
@@ -18,18 +19,18 @@ Workers::~Workers() {
   for (std::thread& t : team_) t.join();
 }
 
-void Workers::range(int index, std::size_t n, const std::function<void(std::size_t)>& f) {
-  const auto t = static_cast<std::size_t>(threads()), i = static_cast<std::size_t>(index);
-  const std::size_t from = n * i / t, to = n * (i + 1) / t;
+void Workers::share(std::size_t n, const std::function<void(std::size_t)>& f) {
+  constexpr std::size_t kRun = 8;
   try {
-    for (std::size_t j = from; j < to; ++j) f(j);
+    for (std::size_t from; (from = next_.fetch_add(kRun)) < n;)
+      for (std::size_t j = from; j < std::min(n, from + kRun); ++j) f(j);
   } catch (...) {
     std::lock_guard<std::mutex> lock(m_);
     if (!error_) error_ = std::current_exception();
   }
 }
 
-void Workers::serve(int index) {
+void Workers::serve() {
   std::size_t seen = 0;
   for (;;) {
     std::size_t n;
@@ -42,7 +43,7 @@ void Workers::serve(int index) {
       n = n_;
       f = f_;
     }
-    range(index, n, *f);
+    share(n, *f);
     {
       std::lock_guard<std::mutex> lock(m_);
       if (--busy_ == 0) done_.notify_one();
@@ -61,10 +62,11 @@ void Workers::run(std::size_t n, const std::function<void(std::size_t)>& f) {
     f_ = &f;
     busy_ = static_cast<int>(team_.size());
     error_ = nullptr;
+    next_ = 0;
     ++generation_;
   }
   start_.notify_all();
-  range(0, n, f);
+  share(n, f);
   std::exception_ptr error;
   {
     std::unique_lock<std::mutex> lock(m_);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "skein/control/assignment.hpp"
@@ -141,6 +142,10 @@ FormationControllerParams FormationControllerParams::from_scenario(const Scenari
   p.vehicle_count = static_cast<int>(sc.vehicles.size());
   p.listen_radius_m = sc.listen_radius_m();
   p.witnesses = sc.election_witnesses();
+  for (const int w : p.witnesses) {
+    if (static_cast<size_t>(w) >= p.votes.size()) p.votes.resize(static_cast<size_t>(w) + 1, false);
+    p.votes[static_cast<size_t>(w)] = true;
+  }
   if (p.listening()) p.controller.consensus.radius_m = p.listen_radius_m;
   return p;
 }
@@ -209,7 +214,14 @@ const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, c
   for (const VehicleStateMsg* o : received.states) {
     const auto id = static_cast<size_t>(o->vehicle_id);
     if (id >= st->heard_at.size() || st->heard_at[id] == ControllerState::kNone) continue;  // not of the scenario
-    if (st->heard_at[id] == ControllerState::kNotHeard) remember(st, o->vehicle_id);
+    if (st->heard_at[id] == ControllerState::kNotHeard) {
+      // A transport that delivers more than the interest asked (skein-agent hears the whole
+      // topic): the same vehicles are remembered as the bus would have delivered.
+      if ((o->p_W - st->listen_at_W).squaredNorm() > p_.listen_radius_m * p_.listen_radius_m &&
+          !std::binary_search(st->listen_ids.begin(), st->listen_ids.end(), o->vehicle_id))
+        continue;
+      remember(st, o->vehicle_id);
+    }
     VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
     if (o->step >= h.step) h = *o;
   }
@@ -263,10 +275,16 @@ void FormationController::interest(const ControllerState& st, Interest* out) con
   }
   out->p_W = st.listen_at_W;
   out->radius_m = p_.listen_radius_m;
-  out->ids = st.listen_ids;
-  for (const VehicleStateMsg& h : st.heard) out->ids.push_back(h.vehicle_id);
-  std::inplace_merge(out->ids.begin(), out->ids.begin() + static_cast<std::ptrdiff_t>(st.listen_ids.size()),
-                     out->ids.end());
+  // The grid finds whoever is within the radius of where the vehicle was; named are those
+  // it remembers that may not be: near the edge, or last heard before the last step.
+  thread_local std::vector<int> remembered;
+  remembered.clear();
+  const double inner = p_.listen_radius_m - 1.0, inner2 = inner > 0 ? inner * inner : -1.0;
+  for (const VehicleStateMsg& h : st.heard)  // in id order
+    if (h.step + 1 < st.last_step || (h.p_W - st.listen_at_W).squaredNorm() > inner2)
+      remembered.push_back(h.vehicle_id);
+  std::merge(st.listen_ids.begin(), st.listen_ids.end(), remembered.begin(), remembered.end(),
+             std::back_inserter(out->ids));
   out->ids.erase(std::unique(out->ids.begin(), out->ids.end()), out->ids.end());
 }
 
@@ -275,11 +293,12 @@ void FormationController::update_leadership(std::int64_t k, const Inbox& receive
   out->event = LeadershipEvent::None;
   if (p_.controller.election) {
     ws->heard.clear();
-    const std::vector<int>& w = p_.witnesses;
-    auto votes = [&](int id) { return std::binary_search(w.begin(), w.end(), id); };
+    auto votes = [&](int id) { return static_cast<size_t>(id) < p_.votes.size() && p_.votes[static_cast<size_t>(id)]; };
+    // Only voters, leaders and the view's leader can change the result (leadership.hpp).
     for (const VehicleStateMsg& h : st->heard)
       if (h.vehicle_id != st->id)
-        ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost, votes(h.vehicle_id)});
+        if (const bool v = votes(h.vehicle_id); v || h.role == Role::Leader || h.vehicle_id == st->view.leader)
+          ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost, v});
     if (const FormationRefMsg* r = received.reference)  // a reference is the leader's heartbeat too
       ws->heard.push_back(Heard{r->leader_id, Role::Leader, r->term, r->issue_step, false, votes(r->leader_id)});
     // The leader's heartbeats come on both of its links: the wider margin.
@@ -287,7 +306,7 @@ void FormationController::update_leadership(std::int64_t k, const Inbox& receive
                                 tolerance_s(*st, st->view.leader, TopicClass::References));
     const auto live = static_cast<std::int64_t>(std::ceil((p_.controller.leader_timeout_s + tol) / p_.control_dt_s - 1e-9));
     const ElectionResult e =
-        elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(w.size()), votes(st->id));
+        elect(st->id, st->role, st->view, ws->heard, k, live, static_cast<int>(p_.witnesses.size()), votes(st->id));
     if (e.view.leader != st->view.leader || e.view.term != st->view.term) st->view_since_step = k;
     st->view = e.view;
     st->leader_lost = e.leader_lost;
@@ -380,6 +399,7 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
   st->listen_at_W = x.p_W;
+  st->last_step = k;
   st->mode = msg.mode;
   st->has_slot = msg.has_slot;
   st->formation_error_m = msg.formation_error_m.norm();
@@ -439,8 +459,17 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   self.offset_W = own.accel_disturbance_W - drag.cwiseProduct(x.v_W);
   self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
   ws->neighbours.clear();
+  // Listening within a radius, a vehicle that cannot come within the filter's range in its
+  // prediction (safety.hpp: the sample flown on for s <= period + max_age + lag, at an
+  // acceleration known over period + lag, here up to 3 g; the vehicle itself over the lag)
+  // is not handed to it, at the cost of one distance each: the far witnesses.
+  const SafetyBounds& b = safety_.bounds();
+  const double s_max = b.period_s + p_.safety.max_age_s + b.lag_s;
+  const double reach = p_.safety.range_m + 0.5 * b.accel_mps2 * p_.safety.max_age_s * p_.safety.max_age_s +
+                       3.0 * g * (b.period_s + b.lag_s) * s_max + x.v_W.norm() * b.lag_s + 1.5 * g * b.lag_s * b.lag_s;
   for (const VehicleStateMsg& h : st->heard) {
     if (h.vehicle_id == st->id) continue;
+    if (p_.listening() && (h.p_W - x.p_W).norm() - h.v_W.norm() * s_max > reach) continue;
     const double age_s = static_cast<double>(k - h.step) * dt;
     SafetyNeighbour n;
     n.id = h.vehicle_id;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -52,5 +53,15 @@ class NeighbourGrid {
   std::vector<Eigen::Vector3d> points_;
   std::vector<Entry> entries_;  // sorted by key, then index
 };
+
+/// The closest pair of points (3-D distance), a < b indices into the points; the first
+/// (a, b) in lexicographic order among pairs equally close, as a scan of every pair finds.
+struct ClosestPair {
+  double distance_m = std::numeric_limits<double>::infinity();
+  int a = -1, b = -1;
+};
+/// By a grid whose cell starts at guess_m (the last answer is a good one) and doubles until
+/// a pair lies within it: O(n) for a swarm whose spacing is about the guess.
+ClosestPair closest_pair(const std::vector<Eigen::Vector3d>& p, double guess_m);
 
 }  // namespace skein

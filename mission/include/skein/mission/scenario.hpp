@@ -73,7 +73,7 @@ struct ControllerParams {
   double state_timeout_s = 0.5;      // other vehicles' states older than this are not used
   bool election = true;              // a follower takes the lead when the leader is lost (leadership.hpp)
   double leader_timeout_s = 0.5;     // the leader is lost when not heard for this long
-  int election_witnesses = 31;       // the lowest ids that vote in an election (leadership.hpp)
+  int election_witnesses = 15;       // the lowest ids that vote in an election (leadership.hpp)
   // What a vehicle listens to (docs/scale.md): the states of the vehicles within this
   // radius, its leader, its consensus neighbours and the election's witnesses. Unset: every
   // vehicle up to kListenToAllUpTo vehicles, else Scenario::derived_listen_radius_m(); 0:

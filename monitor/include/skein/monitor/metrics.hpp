@@ -212,6 +212,9 @@ class FlightRecorder {
   double judge_followers(const Row& r);  // formation errors; the row's largest
   double judge_altitude(const Row& r);   // the formation origin's; NaN without a leader
   void judge_separation(const Row& r, SwarmCells* cells);  // the closest pair
+  std::vector<Eigen::Vector3d> points_;  // judge_separation's scratch: positions by id
+  std::vector<int> point_ids_;
+  double last_separation_m_ = 1.0;       // its last answer, the grid's first cell
   std::int64_t rows_ = 0;
   std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
   std::vector<std::int64_t> n_steady_;

@@ -1,9 +1,11 @@
-// A fixed team of threads that runs one loop body over [0, n) at a time, split into
-// contiguous ranges, one per thread (the caller runs the first). What a body does to item i
+// A fixed team of threads that runs one loop body over [0, n) at a time, the caller's
+// thread among them; each takes the next run of items until none is left (a leader's step
+// costs more than a follower's). What a body does to item i
 // must not depend on any other item of the same run: then the result does not depend on
 // the number of threads, and skein sim's output is the same bytes at any count.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -27,14 +29,15 @@ class Workers {
   void run(std::size_t n, const std::function<void(std::size_t)>& f);
 
  private:
-  void serve(int index);
-  void range(int index, std::size_t n, const std::function<void(std::size_t)>& f);
+  void serve();
+  void share(std::size_t n, const std::function<void(std::size_t)>& f);
   std::vector<std::thread> team_;
   std::mutex m_;
   std::condition_variable start_, done_;
   std::size_t generation_ = 0, n_ = 0;
   const std::function<void(std::size_t)>* f_ = nullptr;
   int busy_ = 0;
+  std::atomic<std::size_t> next_{0};  // the first item not yet taken
   bool stop_ = false;
   std::exception_ptr error_;
 };

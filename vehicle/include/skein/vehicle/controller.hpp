@@ -94,6 +94,7 @@ struct ControllerState {
   static constexpr int kNotHeard = -2; // one of the scenario, not remembered now
   std::vector<int> listen_ids;         // heard wherever they are: leader, witnesses, consensus neighbours
   Eigen::Vector3d listen_at_W = Eigen::Vector3d::Zero();  // where it was at its last step (its start before)
+  std::int64_t last_step = -1;       // of its last step
   // What this vehicle measured of each link to it (link.hpp), by the index of `heard`: the
   // vehicle's states, and the references it issued to this one.
   std::vector<LinkEstimate> state_links, ref_links;
@@ -145,6 +146,7 @@ struct FormationControllerParams {
   int vehicle_count = 1;
   double listen_radius_m = std::numeric_limits<double>::infinity();  // Scenario::listen_radius_m
   std::vector<int> witnesses;       // the election's voters, ascending (Scenario::election_witnesses)
+  std::vector<bool> votes;          // by vehicle id: a witness
   bool listening() const { return listen_radius_m < std::numeric_limits<double>::infinity(); }
 
   static FormationControllerParams from_scenario(const Scenario& sc);
