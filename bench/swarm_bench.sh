@@ -29,6 +29,11 @@
 #   9. what a lockstep step costs (make_swarm.py swarms of 4 and 12, all-to-all, trajectory
 #      mode and a true ring): UDP datagrams, CPU of every process and wall time per step, in
 #      a network namespace of the run's own (root only). SWARMS9 replaces the list.
+#  10. scale (docs/scale.md): skein sim of make_swarm.py level flights with avoidance, the
+#      safety filter and the election on, N = 10, 100, 200, 500, 1000, 2000 (SCALE_NS
+#      replaces the list; 20 s simulated, SCALE_S changes it), without flight.mcap: wall
+#      time, real-time factor, CPU (user + system), CPU per vehicle-step, peak RSS; at
+#      SCALE_THREADS threads (default: every core), and 1000 vehicles at 1 and 2 threads.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,/^# usage/p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -271,4 +276,24 @@ PY
 else
   echo "  skipped: cannot create a network namespace (not root?)"
 fi
+fi
+
+if want 10; then
+secs=${SCALE_S:-20}
+threads=${SCALE_THREADS:-$(nproc)}
+echo "== 10. scale: skein sim of a level flight, avoidance, safety filter and election on, ${secs} s simulated, no flight.mcap"
+scale() {  # N THREADS
+  python3 "$SRC/bench/make_swarm.py" "$1" "$secs" "$WORK/scale$1.yaml"
+  /usr/bin/time -f "%e %U %S %M" -o "$WORK/time" "$BIN/skein" sim "$WORK/scale$1.yaml" --no-mcap --threads "$2" \
+    --out "$WORK/scale$1" --force -q || true
+  read -r wall user sys rss < "$WORK/time"
+  python3 -c "
+n, th, secs, wall, cpu, rss = $1, $2, $secs, $wall, $user + $sys, $rss
+steps = round(secs / 0.02) + 1
+print('  N=%4d threads %d: %7.2f s wall = %5.2f x real time, CPU %7.2f s = %5.1f us per vehicle-step, peak RSS %5.0f MB'
+      % (n, th, wall, secs / wall, cpu, 1e6 * cpu / (n * steps), rss / 1024))"
+  rm -rf "$WORK/scale$1"
+}
+for n in ${SCALE_NS:-10 100 200 500 1000 2000}; do scale "$n" "$threads"; done
+for th in 1 2; do scale 1000 "$th"; done
 fi
