@@ -64,6 +64,10 @@ WorldTilt world_tilt(const plant::QuadrotorState& s) {
   return t;
 }
 
+Eigen::Vector2d thrust_tilt(const Eigen::Vector3d& euler_rad) {
+  return world_tilt(plant::quaternion_from_euler(plant::Euler{euler_rad(0), euler_rad(1), euler_rad(2)}));
+}
+
 plant::Euler tilt_to_attitude(const Eigen::Vector2d& tilt, double yaw_rad) {
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
   // Thrust direction in the yaw-aligned frame.

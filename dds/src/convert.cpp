@@ -1,5 +1,7 @@
 #include "skein/dds/convert.hpp"
 
+#include "skein/control/attitude.hpp"
+
 #include <cmath>
 #include <vector>
 
@@ -110,6 +112,7 @@ std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m
   m->p_W = v3(w.p_W_m);
   m->v_W = v3(w.v_W_mps);
   m->euler_rad = v3(w.euler_rad);
+  m->thrust_tilt = skein::thrust_tilt(m->euler_rad);
   m->w_B = v3(w.w_B_radps);
   m->thrust_N = w.thrust_N;
   m->attitude_cmd_rad = v3(w.attitude_cmd_rad);

@@ -193,10 +193,10 @@ void Scenario::validate() const {
                                  " is not finite");
       require(o.norm() > 0.5, "formation.patterns." + p.name + ": follower " + std::to_string(id) +
                                   " sits on the leader's slot");
-      for (const auto& [id2, o2] : p.offsets_m)
-        require(id2 <= id || (o - o2).norm() > 0.5,
-                "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
-                    std::to_string(id2) + " share a slot");
+      for (const auto& [id2, o2] : p.offsets_m)  // the message made only for a pair that fails (N^2 pairs)
+        if (id2 > id && (o - o2).norm() <= 0.5)
+          require(false, "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
+                             std::to_string(id2) + " share a slot");
     }
     // The safety filter holds every pair beyond its radius: slots closer than that could
     // never be flown (the leader's slot is the origin).
@@ -211,10 +211,10 @@ void Scenario::validate() const {
              "safety.radius_m";
         return m.str();
       };
-      require(o.norm() > D, close("follower " + std::to_string(id) + " and the leader", o.norm()));
+      if (o.norm() <= D) require(false, close("follower " + std::to_string(id) + " and the leader", o.norm()));
       for (const auto& [id2, o2] : p.offsets_m)
-        require(id2 <= id || (o - o2).norm() > D,
-                close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
+        if (id2 > id && (o - o2).norm() <= D)
+          require(false, close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
     }
   }
   try {

@@ -389,6 +389,7 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.p_W = x.p_W;
   msg.v_W = x.v_W;
   msg.euler_rad = Eigen::Vector3d(e.roll_rad, e.pitch_rad, e.yaw_rad);
+  msg.thrust_tilt = thrust_tilt(msg.euler_rad);
   msg.w_B = x.w_B;
   msg.thrust_N = collective_thrust(x, cmd.accel_z_mps2, p_.vehicle);
   msg.attitude_cmd_rad = Eigen::Vector3d(cmd.attitude.roll_rad, cmd.attitude.pitch_rad, cmd.attitude.yaw_rad);
@@ -476,9 +477,7 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     n.priority = priority(h.vehicle_id, h.role);
     n.p_W = h.p_W;
     n.v_W = h.v_W;
-    const plant::Euler e{h.euler_rad(0), h.euler_rad(1), h.euler_rad(2)};
-    n.a_W = thrust_accel(world_tilt(plant::quaternion_from_euler(e)), h.accel_z_cmd_mps2, g) + own.accel_disturbance_W -
-            drag.cwiseProduct(h.v_W);
+    n.a_W = thrust_accel(h.thrust_tilt, h.accel_z_cmd_mps2, g) + own.accel_disturbance_W - drag.cwiseProduct(h.v_W);
     n.age_s = age_s;
     // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
     n.cooperative = h.safety != SafetyState::Off &&

@@ -54,6 +54,8 @@ struct WorldTilt {
 WorldTilt world_tilt(const plant::QuadrotorState& s);
 /// The tangents alone, of an attitude (b3 = R_WB e3: (b3_x / b3_z, b3_y / b3_z)).
 Eigen::Vector2d world_tilt(const Eigen::Quaterniond& q_WB);
+/// The same at roll, pitch, yaw (a state message's euler_rad: VehicleStateMsg::thrust_tilt).
+Eigen::Vector2d thrust_tilt(const Eigen::Vector3d& euler_rad);
 
 /// Roll and pitch that point the thrust along (tau_x, tau_y, 1) at the given yaw.
 plant::Euler tilt_to_attitude(const Eigen::Vector2d& tilt, double yaw_rad);

@@ -67,6 +67,10 @@ struct VehicleStateMsg {
   SafetyState safety = SafetyState::Off;                         // what its safety filter did (safety.hpp)
   Eigen::Vector3d safety_accel_mps2 = Eigen::Vector3d::Zero();   // the filter's change of the commanded acceleration, world
   double safety_stalest_s = 0.0;  // the stalest neighbour it judged (beyond safety.max_age_s: outside its guarantee)
+  // Derived where the message is made (publish_state, from_wire), never on the wire: the
+  // world tilt of the thrust at euler_rad (attitude.hpp thrust_tilt), which every
+  // neighbour's safety filter needs; made once for all of them.
+  Eigen::Vector2d thrust_tilt = Eigen::Vector2d::Zero();
   // The simulation's ground truth, for the monitor and the metrics only: no controller
   // reads these (p_W and v_W above are what the vehicle believes).
   Eigen::Vector3d truth_p_W = Eigen::Vector3d::Zero();
