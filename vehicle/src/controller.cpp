@@ -78,10 +78,10 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
       s.heard_at[static_cast<size_t>(v->id)] = ControllerState::kNotHeard;
       continue;
     }
-    VehicleStateMsg m;
+    HeardState m;
     m.vehicle_id = v->id;
     m.role = v->role;
-    m.p_W = m.truth_p_W = v->initial_position_m;
+    m.p_W = v->initial_position_m;
     m.term = 1;
     s.heard_at[static_cast<size_t>(v->id)] = static_cast<int>(s.heard.size());
     s.heard.push_back(m);
@@ -222,8 +222,8 @@ const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, c
         continue;
       remember(st, o->vehicle_id);
     }
-    VehicleStateMsg& h = st->heard[static_cast<size_t>(st->heard_at[id])];
-    if (o->step >= h.step) h = *o;
+    HeardState& h = st->heard[static_cast<size_t>(st->heard_at[id])];
+    if (o->step >= h.step) h = HeardState(*o);
   }
   // Listening within a radius: a vehicle heard beyond it (and a metre more, so that one on
   // the edge is not forgotten and heard again at every step) is forgotten. One that falls
@@ -242,9 +242,9 @@ const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, c
 
 void FormationController::remember(ControllerState* st, int id) {
   const auto at = std::lower_bound(st->heard.begin(), st->heard.end(), id,
-                                   [](const VehicleStateMsg& h, int v) { return h.vehicle_id < v; });
+                                   [](const HeardState& h, int v) { return h.vehicle_id < v; });
   const auto i = at - st->heard.begin();
-  VehicleStateMsg m;
+  HeardState m;
   m.vehicle_id = id;
   m.step = -1;  // older than anything heard: the first sample replaces it
   st->heard.insert(at, m);
@@ -280,7 +280,7 @@ void FormationController::interest(const ControllerState& st, Interest* out) con
   thread_local std::vector<int> remembered;
   remembered.clear();
   const double inner = p_.listen_radius_m - 1.0, inner2 = inner > 0 ? inner * inner : -1.0;
-  for (const VehicleStateMsg& h : st.heard)  // in id order
+  for (const HeardState& h : st.heard)  // in id order
     if (h.step + 1 < st.last_step || (h.p_W - st.listen_at_W).squaredNorm() > inner2)
       remembered.push_back(h.vehicle_id);
   std::merge(st.listen_ids.begin(), st.listen_ids.end(), remembered.begin(), remembered.end(),
@@ -295,7 +295,7 @@ void FormationController::update_leadership(std::int64_t k, const Inbox& receive
     ws->heard.clear();
     auto votes = [&](int id) { return static_cast<size_t>(id) < p_.votes.size() && p_.votes[static_cast<size_t>(id)]; };
     // Only voters, leaders and the view's leader can change the result (leadership.hpp).
-    for (const VehicleStateMsg& h : st->heard)
+    for (const HeardState& h : st->heard)
       if (h.vehicle_id != st->id)
         if (const bool v = votes(h.vehicle_id); v || h.role == Role::Leader || h.vehicle_id == st->view.leader)
           ws->heard.push_back(Heard{h.vehicle_id, h.role, h.term, h.step, h.leader_lost, v});
@@ -338,24 +338,26 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
     return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : p_.schedule.offset(id, when);
   };
   const bool fixed = p_.schedule.fixed_over(t, t + horizon);
-  auto exempt = [&](const VehicleStateMsg& o) {
-    if (!holding || !(o.has_slot || o.role == Role::Leader)) return false;
+  // Of an inbox's state or of one heard: its slot and how far it is from it.
+  auto exempt = [&](int id, Role role, bool has_slot, double error_m) {
+    if (!holding || !(has_slot || role == Role::Leader)) return false;
     // The slots' closest distance over the controller's horizon (a pattern change
     // moves them), sampled at a tenth of the horizon; one sample when none is due.
     double gap = std::numeric_limits<double>::infinity();
     for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
       const double when = t + horizon * i / 10.0;
-      gap = std::min(gap, (slot(st->id, st->role, when) - slot(o.vehicle_id, o.role, when)).norm());
+      gap = std::min(gap, (slot(st->id, st->role, when) - slot(id, role, when)).norm());
     }
-    return gap - e_i - o.formation_error_m.norm() >= p_.avoidance.safe_radius_m;
+    return gap - e_i - error_m >= p_.avoidance.safe_radius_m;
   };
   for (const VehicleStateMsg* o : inbox.states)
-    if (!exempt(*o)) ws->watched.push_back(o);
+    if (!exempt(o->vehicle_id, o->role, o->has_slot, o->formation_error_m.norm())) ws->watched.push_back(o);
   // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
   // be predicted (a follower then stops where it is: docs/network.md).
-  for (const VehicleStateMsg& h : st->heard)
+  for (const HeardState& h : st->heard)
     if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
-        (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m && !exempt(h))
+        (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
+        !exempt(h.vehicle_id, h.role, h.has_slot, h.formation_error_norm_m))
       blind = true;
   out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
                                  p_.controller.delay_compensation);
@@ -418,12 +420,12 @@ void FormationController::assign_slots(std::int64_t k, ControllerState* st) cons
     if (f != st->rebase_slot) slots.push_back(f);
   slots.push_back(p_.leader_id);
   std::vector<int> rows;
-  for (const VehicleStateMsg& h : st->heard)
+  for (const HeardState& h : st->heard)
     if (h.vehicle_id != st->id) rows.push_back(h.vehicle_id);
   if (rows.size() > slots.size()) rows.resize(slots.size());
   Eigen::MatrixXd cost(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(slots.size()));
   for (size_t r = 0; r < rows.size(); ++r) {
-    const Eigen::Vector3d& at = std::find_if(st->heard.begin(), st->heard.end(), [&](const VehicleStateMsg& h) {
+    const Eigen::Vector3d& at = std::find_if(st->heard.begin(), st->heard.end(), [&](const HeardState& h) {
                                   return h.vehicle_id == rows[r];
                                 })->p_W;
     for (size_t c = 0; c < slots.size(); ++c)
@@ -468,7 +470,7 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   const double s_max = b.period_s + p_.safety.max_age_s + b.lag_s;
   const double reach = p_.safety.range_m + 0.5 * b.accel_mps2 * p_.safety.max_age_s * p_.safety.max_age_s +
                        3.0 * g * (b.period_s + b.lag_s) * s_max + x.v_W.norm() * b.lag_s + 1.5 * g * b.lag_s * b.lag_s;
-  for (const VehicleStateMsg& h : st->heard) {
+  for (const HeardState& h : st->heard) {
     if (h.vehicle_id == st->id) continue;
     if (p_.listening() && (h.p_W - x.p_W).norm() - h.v_W.norm() * s_max > reach) continue;
     const double age_s = static_cast<double>(k - h.step) * dt;

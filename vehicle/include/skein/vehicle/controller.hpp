@@ -72,6 +72,29 @@
 
 namespace skein {
 
+/// What a vehicle keeps of another's newest state: the fields its election, blind check,
+/// safety filter and slot assignment read, a quarter of the message (a vehicle keeps one
+/// for each it listens to, and reads them all at every step).
+struct HeardState {
+  std::int32_t vehicle_id = 0;
+  Role role = Role::Follower;
+  bool leader_lost = false;
+  bool has_slot = false;
+  SafetyState safety = SafetyState::Off;
+  std::uint32_t term = 0;
+  std::int64_t step = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
+  Eigen::Vector2d thrust_tilt = Eigen::Vector2d::Zero();
+  double accel_z_cmd_mps2 = 0.0;
+  double formation_error_norm_m = 0.0;  // |formation_error_m|
+  HeardState() = default;
+  explicit HeardState(const VehicleStateMsg& m)
+      : vehicle_id(m.vehicle_id), role(m.role), leader_lost(m.leader_lost), has_slot(m.has_slot), safety(m.safety),
+        term(m.term), step(m.step), p_W(m.p_W), v_W(m.v_W), thrust_tilt(m.thrust_tilt),
+        accel_z_cmd_mps2(m.accel_z_cmd_mps2), formation_error_norm_m(m.formation_error_m.norm()) {}
+};
+
 struct ControllerState {
   int id = 0;
   Role role = Role::Follower;
@@ -88,7 +111,7 @@ struct ControllerState {
   double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
   // The newest state heard of every vehicle it listens to (its start before), ascending by
   // id; listening within a radius (docs/scale.md), a vehicle heard beyond it is forgotten.
-  std::vector<VehicleStateMsg> heard;
+  std::vector<HeardState> heard;
   std::vector<int> heard_at;           // vehicle id -> its index in `heard` (kNone, kNotHeard)
   static constexpr int kNone = -1;     // no vehicle of the scenario
   static constexpr int kNotHeard = -2; // one of the scenario, not remembered now
