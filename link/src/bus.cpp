@@ -20,22 +20,41 @@ InMemoryBus::InMemoryBus(Network* network, std::int64_t keep_steps, double liste
       grid_(std::isfinite(listen_radius_m) ? std::max(listen_radius_m, 1.0) : 1.0),
       listening_(std::isfinite(listen_radius_m)) {}
 
+void InMemoryBus::publish(const VehicleStateMsg& msg) {
+  pending_states_[msg.vehicle_id] = msg;
+  pending_state_ids_.push_back(msg.vehicle_id);
+}
+
+void InMemoryBus::publish(const FormationRefMsg& msg) {
+  const RefKey key{msg.follower_id, msg.leader_id};
+  pending_refs_[key] = msg;
+  pending_ref_keys_.push_back(key);
+}
+
 void InMemoryBus::commit() {
-  if (impaired()) {
-    for (const auto& [id, m] : pending_states_) {
+  std::sort(pending_state_ids_.begin(), pending_state_ids_.end());
+  pending_state_ids_.erase(std::unique(pending_state_ids_.begin(), pending_state_ids_.end()), pending_state_ids_.end());
+  std::sort(pending_ref_keys_.begin(), pending_ref_keys_.end());
+  pending_ref_keys_.erase(std::unique(pending_ref_keys_.begin(), pending_ref_keys_.end()), pending_ref_keys_.end());
+  for (const int id : pending_state_ids_) {
+    const VehicleStateMsg& m = pending_states_.at(id);
+    if (impaired()) {
       retain(&state_history_[id], m, keep_);
       next_step_ = std::max(next_step_, m.step + 1);
     }
-    for (const auto& [key, m] : pending_refs_) {
+    states_[id] = m;
+  }
+  for (const RefKey& key : pending_ref_keys_) {
+    FormationRefMsg& m = pending_refs_.at(key);
+    if (impaired()) {
       auto& h = ref_history_[key];
       h[m.issue_step] = m;
       while (static_cast<std::int64_t>(h.size()) > keep_) h.erase(h.begin());
     }
+    std::swap(refs_[key], m);  // the old one's storage is the next step's
   }
-  for (auto& [id, m] : pending_states_) states_[id] = m;
-  for (auto& [id, m] : pending_refs_) refs_[id] = std::move(m);
-  pending_states_.clear();
-  pending_refs_.clear();
+  pending_state_ids_.clear();
+  pending_ref_keys_.clear();
   index();
 }
 
@@ -57,6 +76,7 @@ void InMemoryBus::index() {
 void InMemoryBus::remove(int id) {
   states_.erase(id);
   pending_states_.erase(id);
+  pending_state_ids_.erase(std::remove(pending_state_ids_.begin(), pending_state_ids_.end(), id), pending_state_ids_.end());
   state_history_.erase(id);
   index();
 }

@@ -42,8 +42,8 @@ class InMemoryBus final : public Bus {
   /// infinite when every receiver hears every vehicle.
   InMemoryBus(Network* network, std::int64_t keep_steps,
               double listen_radius_m = std::numeric_limits<double>::infinity());
-  void publish(const VehicleStateMsg& msg) override { pending_states_[msg.vehicle_id] = msg; }
-  void publish(const FormationRefMsg& msg) override { pending_refs_[{msg.follower_id, msg.leader_id}] = msg; }
+  void publish(const VehicleStateMsg& msg) override;
+  void publish(const FormationRefMsg& msg) override;
   void commit();
   /// A lost vehicle: its state is no longer delivered. References it issued stay with
   /// their followers (what a follower has received, it keeps).
@@ -62,6 +62,10 @@ class InMemoryBus final : public Bus {
   std::map<int, VehicleStateMsg> states_, pending_states_;
   using RefKey = std::pair<int, int>;  // follower, author
   std::map<RefKey, FormationRefMsg> refs_, pending_refs_;
+  // What was published since the last commit. The pending maps keep their entries from
+  // step to step, so that a step's samples are copied into storage that already exists.
+  std::vector<int> pending_state_ids_;
+  std::vector<RefKey> pending_ref_keys_;
   Network* net_ = nullptr;
   std::int64_t keep_ = 0;
   std::int64_t next_step_ = 0;  // the step the committed samples are read at
