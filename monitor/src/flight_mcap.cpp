@@ -141,9 +141,20 @@ class Scene {
 
 }  // namespace
 
+RecordingOptions RecordingOptions::for_swarm(std::size_t vehicles) {
+  RecordingOptions o;
+  if (vehicles <= kLargeSwarm) return o;
+  o.scene_hz = 1.0;
+  o.trail_s = 0.0;
+  o.trail_hz = 1.0;
+  o.reference_hz = 0.2;
+  return o;
+}
+
 FlightMcap::FlightMcap(mcap::Writer* out, const skein::Scenario& sc, std::string_view idl, std::int64_t origin_ns,
-                       RecordingOptions options)
+                       std::optional<RecordingOptions> given)
     : out_(out), sc_(sc), origin_ns_(origin_ns) {
+  const RecordingOptions options = given.value_or(RecordingOptions::for_swarm(sc.vehicles.size()));
   const auto every = [&](double hz) { return std::max<std::int64_t>(1, std::llround(1.0 / (hz * sc.control_dt_s))); };
   scene_every_ = every(options.scene_hz);
   // Trail points are taken on scene rows: a multiple of the scene's period.

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,14 +45,20 @@ struct RecordingOptions {
   double reference_hz = 2.0;  // references and trajectories: those issued on these steps.
                               // Each is a whole horizon (~5 kB), so all of them would
                               // outweigh the rest of the file tenfold.
+  /// What a swarm of this size records: the above up to kLargeSwarm vehicles; beyond, a
+  /// scene a second without trails and references every 5 s (a thousand vehicles' scene
+  /// is some 1.7 MB, their references 5 MB a time). The states are all kept.
+  static RecordingOptions for_swarm(std::size_t vehicles);
+  static constexpr std::size_t kLargeSwarm = 100;
 };
 
 class FlightMcap {
  public:
   /// Channels are added as their first message comes; out outlives this object and is
   /// closed by its owner after finish().
+  /// options: RecordingOptions::for_swarm of the scenario's size unless given.
   FlightMcap(mcap::Writer* out, const skein::Scenario& sc, std::string_view idl, std::int64_t origin_ns = 0,
-             RecordingOptions options = {});
+             std::optional<RecordingOptions> options = std::nullopt);
   static constexpr std::int64_t kNoPublishTime = -1;
   /// A step's log time: origin_ns + step * control_dt_s, in ns.
   std::uint64_t log_ns(std::int64_t step) const;
