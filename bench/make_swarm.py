@@ -4,8 +4,9 @@ for the process-count and lockstep benchmarks.  Consensus on a ring graph (each 
 reads its two grid neighbours) unless --all-to-all.
 
 usage: make_swarm.py N DURATION_S OUT.yaml [--all-to-all] [--no-avoidance] [--no-election] [--trajectory]
-  --no-avoidance: collision avoidance off, so that each follower reads only its consensus
-  neighbours and the leader (with avoidance on, every vehicle reads every other's state).
+  --no-avoidance: collision avoidance and the safety filter off, so that each follower reads
+  only its consensus neighbours and the leader (with either on, every vehicle reads every
+  other's state).
   --no-election: a fixed leader; with the election on, every vehicle reads every other's
   state too (the heartbeats the election counts).
   --trajectory: reference_mode trajectory (the leader publishes its trajectory once a step
@@ -47,6 +48,6 @@ if no_election:
 if trajectory:
     lines += ["  reference_mode: trajectory"]
 if no_avoidance:
-    lines += ["avoidance:", "  enabled: false"]
+    lines += ["avoidance:", "  enabled: false", "safety:", "  enabled: false"]
 lines += ["criteria:", "  steady_rms_formation_error_m: 0.01", "  min_separation_m: 1.0"]
 open(out, "w").write("\n".join(lines) + "\n")

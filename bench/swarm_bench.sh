@@ -34,6 +34,11 @@
 #      replaces the list; 20 s simulated, SCALE_S changes it), without flight.mcap: wall
 #      time, real-time factor, CPU (user + system), CPU per vehicle-step, peak RSS; at
 #      SCALE_THREADS threads (default: every core), and 1000 vehicles at 1 and 2 threads.
+#  11. latency while the swarm grows: the monitor's take of every state (median and p99 over
+#      the flight) for swarms of 1, 16 and 64 (LAT_NS), beside a bare Cyclone hop (bench_hop:
+#      the same type, 50 Hz, a writer that sleeps between samples), alternately, three rounds.
+#      Beyond one vehicle a true ring (fixed leader, avoidance off): an all-to-all swarm of 64
+#      is past what two cores carry (section 3), and its latency would measure the overload.
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,/^# usage/p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -296,4 +301,33 @@ print('  N=%4d threads %d: %7.2f s wall = %5.2f x real time, CPU %7.2f s = %5.1f
 }
 for n in ${SCALE_NS:-10 100 200 500 1000 2000}; do scale "$n" "$threads"; done
 for th in 1 2; do scale 1000 "$th"; done
+fi
+
+if want 11; then
+echo "== 11. latency while the swarm grows: the monitor's take against a bare Cyclone hop (10 s at 50 Hz), alternately"
+for n in ${LAT_NS:-1 16 64}; do
+  python3 "$SRC/bench/make_swarm.py" "$n" 20 "$WORK/grow$n.yaml" $([ "$n" -gt 1 ] && echo --no-avoidance --no-election)
+done
+for round in 1 2 3; do
+  "$BIN/bench_hop" sub --domain "$(skein_domain 1)" --seconds 11 > "$WORK/hop-sub.txt" &
+  sub=$!
+  sleep 0.5
+  "$BIN/bench_hop" pub --domain "$(skein_domain 1)" --seconds 10 > /dev/null
+  wait "$sub"
+  read -r hop50 hop99 < <(sed -n 's/^take.*p50 \([0-9.]*\) us p99 \([0-9.]*\) us.*/\1 \2/p' "$WORK/hop-sub.txt")
+  echo "  round $round bare hop: take p50 ${hop50} us p99 ${hop99} us"
+  for n in ${LAT_NS:-1 16 64}; do
+    "$BIN/skein" run "$WORK/grow$n.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/grow-$n" \
+      --presence-timeout 90 \
+      -q --force || [ $? -eq 1 ]
+    python3 - "$WORK/grow-$n" "$n" "$round" "$hop50" "$hop99" <<'PY'
+import json, sys
+d, n, rnd, h50, h99 = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5])
+s = json.load(open(d + "/summary.json"))
+l = next(t for t in s["link"]["topics"] if t["topic"] == "skein_state_*")["latency_us"]
+print(f"  round {rnd} {n:>3} vehicles: take p50 {l['p50']:5.0f} us ({l['p50'] / h50:4.2f}x the hop), "
+      f"p99 {l['p99']:6.0f} us ({l['p99'] / h99:4.2f}x)")
+PY
+  done
+done
 fi
