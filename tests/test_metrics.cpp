@@ -294,3 +294,15 @@ TEST(FlightMcap, TheSceneIsJsonWithEveryVehicleWhereItsStatePutsIt) {
   for (const char* topic : {"/skein/vehicle_0/state", "/skein/vehicle_1/state", "/skein/scene"})
     EXPECT_NE(bytes.find(topic), std::string::npos) << topic;
 }
+
+TEST(FlightMcap, ASwarmBeyondAHundredRecordsItsSceneAndReferencesLessOften) {
+  const monitor::RecordingOptions small = monitor::RecordingOptions::for_swarm(monitor::RecordingOptions::kLargeSwarm);
+  const monitor::RecordingOptions large = monitor::RecordingOptions::for_swarm(monitor::RecordingOptions::kLargeSwarm + 1);
+  const monitor::RecordingOptions defaults;
+  EXPECT_EQ(small.scene_hz, defaults.scene_hz);
+  EXPECT_EQ(small.trail_s, defaults.trail_s);
+  EXPECT_EQ(small.reference_hz, defaults.reference_hz);
+  EXPECT_LT(large.scene_hz, defaults.scene_hz);
+  EXPECT_EQ(large.trail_s, 0.0);
+  EXPECT_LT(large.reference_hz, defaults.reference_hz);
+}
