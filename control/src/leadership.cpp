@@ -34,13 +34,11 @@ ElectionResult elect(int self, Role role, Leadership view, const std::vector<Hea
       order.reserve(heard.size());
       for (size_t i = 0; i < heard.size(); ++i) order.emplace_back(heard[i].id, i);
       std::sort(order.begin(), order.end());
-      int counted = -1;
-      bool any = false;
+      int counted = -1;  // ids are >= 0
       for (const auto& [id, i] : order) {
         const Heard& h = heard[i];
-        if (!live(h) || (any && id == counted)) continue;
+        if (!live(h) || id == counted) continue;
         counted = id;
-        any = true;
         if (!h.votes) continue;
         ++live_count;
         if (h.id != view.leader && h.role == Role::Follower && h.id < candidate) candidate = h.id;

@@ -81,15 +81,13 @@ double Scenario::derived_listen_radius_m() const {
   if (!avoidance.enabled && !safety.enabled && !near_consensus) return 0.0;
   double r = 0.0;
   if (avoidance.enabled) r = std::max(r, 2.0 * avoidance.caution_radius_m);
-  if (safety.enabled) {
-    const double alpha = safety_bounds().accel_mps2;
-    r = std::max(r, safety.range_m + 0.5 * alpha * safety.max_age_s * safety.max_age_s);
-  }
+  const double alpha = safety_bounds().accel_mps2;  // the thrust's acceleration bound
+  if (safety.enabled) r = std::max(r, safety.range_m + 0.5 * alpha * safety.max_age_s * safety.max_age_s);
   // The bus finds neighbours by where they were at the last step, and a controller judges
   // a sample flown on at its velocity: two vehicles at twice the cruise speed close
   // 4 v dt over the step, and a sample as old as the state timeout is off by at most
-  // alpha tau^2 / 2 where the thrust's acceleration bound is alpha; half a metre more.
-  const double alpha = safety_bounds().accel_mps2, tau = controller.state_timeout_s;
+  // alpha tau^2 / 2; half a metre more.
+  const double tau = controller.state_timeout_s;
   return std::max(10.0, r + 4.0 * path.cruise_speed_mps * control_dt_s + 0.5 * alpha * tau * tau + 0.5);
 }
 
@@ -153,11 +151,10 @@ double Scenario::derived_turn_radius_m() const {
 }
 
 void Scenario::validate() const {
-  if (controller.listen_radius_m && *controller.listen_radius_m > 0 &&
-      *controller.listen_radius_m < derived_listen_radius_m()) {
+  if (const double least = derived_listen_radius_m();
+      controller.listen_radius_m && *controller.listen_radius_m > 0 && *controller.listen_radius_m < least) {
     std::ostringstream m;
-    m << "controller.listen_radius_m: " << *controller.listen_radius_m << " m is less than the "
-      << derived_listen_radius_m()
+    m << "controller.listen_radius_m: " << *controller.listen_radius_m << " m is less than the " << least
       << " m within which the controller judges its neighbours (Scenario::derived_listen_radius_m, docs/scale.md): "
          "a vehicle would not hear one it must avoid; leave it out, or 0 for every vehicle";
     throw std::invalid_argument(m.str());
@@ -195,8 +192,8 @@ void Scenario::validate() const {
                                   " sits on the leader's slot");
       for (const auto& [id2, o2] : p.offsets_m)  // the message made only for a pair that fails (N^2 pairs)
         if (id2 > id && (o - o2).norm() <= 0.5)
-          require(false, "formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
-                             std::to_string(id2) + " share a slot");
+          throw std::invalid_argument("formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
+                                      std::to_string(id2) + " share a slot");
     }
     // The safety filter holds every pair beyond its radius: slots closer than that could
     // never be flown (the leader's slot is the origin).
@@ -211,10 +208,12 @@ void Scenario::validate() const {
              "safety.radius_m";
         return m.str();
       };
-      if (o.norm() <= D) require(false, close("follower " + std::to_string(id) + " and the leader", o.norm()));
+      if (o.norm() <= D)
+        throw std::invalid_argument(close("follower " + std::to_string(id) + " and the leader", o.norm()));
       for (const auto& [id2, o2] : p.offsets_m)
         if (id2 > id && (o - o2).norm() <= D)
-          require(false, close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
+          throw std::invalid_argument(
+              close("followers " + std::to_string(id) + " and " + std::to_string(id2), (o - o2).norm()));
     }
   }
   try {

@@ -238,32 +238,18 @@ double FlightRecorder::judge_altitude(const Row& r) {
 }
 
 void FlightRecorder::judge_separation(const Row& r, SwarmCells* cells) {
-  // Every pair's distance, or past a few dozen vehicles the same answer by a grid
-  // (neighbours.hpp) sized by the last step's.
-  double min_sep = std::numeric_limits<double>::infinity();
-  int pa = -1, pb = -1;
-  if (r.by_id.size() <= 64) {
-    for (auto a = r.by_id.begin(); a != r.by_id.end(); ++a)
-      for (auto b = std::next(a); b != r.by_id.end(); ++b) {
-        const double d = (a->second->truth_p_W - b->second->truth_p_W).norm();
-        if (d < min_sep) {
-          min_sep = d;
-          pa = a->first;
-          pb = b->first;
-        }
-      }
-  } else {
-    points_.clear();
-    point_ids_.clear();
-    for (const auto& [id, s] : r.by_id) {
-      points_.push_back(s->truth_p_W);
-      point_ids_.push_back(id);
-    }
-    const skein::ClosestPair c = skein::closest_pair(points_, 2.0 * last_separation_m_);
-    min_sep = c.distance_m;
-    pa = point_ids_[static_cast<size_t>(c.a)];
-    pb = point_ids_[static_cast<size_t>(c.b)];
+  // By a grid (neighbours.hpp) sized by the last row's answer: the pair a scan of every
+  // pair finds, in O(vehicles).
+  points_.clear();
+  point_ids_.clear();
+  for (const auto& [id, s] : r.by_id) {
+    points_.push_back(s->truth_p_W);
+    point_ids_.push_back(id);
   }
+  const skein::ClosestPair c = skein::closest_pair(points_, 2.0 * last_separation_m_);
+  const double min_sep = c.distance_m;
+  const int pa = c.a >= 0 ? point_ids_[static_cast<size_t>(c.a)] : -1;
+  const int pb = c.b >= 0 ? point_ids_[static_cast<size_t>(c.b)] : -1;
   if (std::isfinite(min_sep)) last_separation_m_ = std::max(min_sep, 0.5);
   if (min_sep < running_.min_separation_m) {
     running_.min_separation_m = min_sep;

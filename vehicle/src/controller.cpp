@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <limits>
 
 #include "skein/control/assignment.hpp"
@@ -159,7 +158,21 @@ FormationController::FormationController(FormationControllerParams params)
       path_(p_.path),
       altitude_(p_.altitude),
       avoider_(p_.avoidance, p_.vehicle.gravity_mps2 * std::tan(p_.controller.attitude.tilt_limit_rad)),
-      safety_(p_.safety, p_.safety_bounds) {}
+      safety_(p_.safety, p_.safety_bounds),
+      safety_far_(SafetyReach::of(p_.safety, p_.safety_bounds, p_.vehicle.gravity_mps2)) {}
+
+FormationController::SafetyReach FormationController::SafetyReach::of(const SafetyParams& p, const SafetyBounds& b,
+                                                                     double g) {
+  // safety.hpp: a neighbour's sample flown on for s <= period + max_age + lag, at an
+  // acceleration known over period + lag (here up to 3 g), within the filter's range and
+  // its staleness ball; the vehicle itself over the lag at up to 3 g (its speed is the
+  // caller's).
+  SafetyReach r;
+  r.horizon_s = b.period_s + p.max_age_s + b.lag_s;
+  r.reach_m = p.range_m + 0.5 * b.accel_mps2 * p.max_age_s * p.max_age_s +
+              3.0 * g * (b.period_s + b.lag_s) * r.horizon_s + 1.5 * g * b.lag_s * b.lag_s;
+  return r;
+}
 
 void FormationController::step(std::int64_t k, const Estimate& own, const Inbox& received, ControllerState* st,
                                ControllerWorkspace* ws, ControllerOutput* out) const {
@@ -211,31 +224,23 @@ const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, c
     st->xm_prev[a](1) += own.correction_v_W(a);
   }
   // What was last heard of every vehicle is remembered, from its start position on.
+  // Listening within a radius, a vehicle is remembered once heard within it (a transport
+  // may deliver more: skein-agent hears the whole topic, and remembers what the bus would
+  // have delivered), and forgotten once heard beyond it and a metre more (so that one on
+  // the edge is not forgotten and heard again at every step). One that falls silent is
+  // remembered where it was last heard, as every vehicle is when all listen.
+  const double r = p_.listen_radius_m, in2 = r * r, out2 = (r + 1.0) * (r + 1.0);
+  auto named = [&](int id) { return std::binary_search(st->listen_ids.begin(), st->listen_ids.end(), id); };
   for (const VehicleStateMsg* o : received.states) {
     const auto id = static_cast<size_t>(o->vehicle_id);
     if (id >= st->heard_at.size() || st->heard_at[id] == ControllerState::kNone) continue;  // not of the scenario
     if (st->heard_at[id] == ControllerState::kNotHeard) {
-      // A transport that delivers more than the interest asked (skein-agent hears the whole
-      // topic): the same vehicles are remembered as the bus would have delivered.
-      if ((o->p_W - st->listen_at_W).squaredNorm() > p_.listen_radius_m * p_.listen_radius_m &&
-          !std::binary_search(st->listen_ids.begin(), st->listen_ids.end(), o->vehicle_id))
-        continue;
+      if ((o->p_W - st->listen_at_W).squaredNorm() > in2 && !named(o->vehicle_id)) continue;
       remember(st, o->vehicle_id);
     }
     HeardState& h = st->heard[static_cast<size_t>(st->heard_at[id])];
     if (o->step >= h.step) h = HeardState(*o);
-  }
-  // Listening within a radius: a vehicle heard beyond it (and a metre more, so that one on
-  // the edge is not forgotten and heard again at every step) is forgotten. One that falls
-  // silent is remembered where it was last heard, as every vehicle is when all listen.
-  if (p_.listening()) {
-    const double r2 = (p_.listen_radius_m + 1.0) * (p_.listen_radius_m + 1.0);
-    for (const VehicleStateMsg* o : received.states) {
-      const int i = heard_index(*st, o->vehicle_id);
-      if (i >= 0 && (st->heard[static_cast<size_t>(i)].p_W - own.x.p_W).squaredNorm() > r2 &&
-          !std::binary_search(st->listen_ids.begin(), st->listen_ids.end(), o->vehicle_id))
-        forget(st, o->vehicle_id);
-    }
+    if (p_.listening() && (h.p_W - own.x.p_W).squaredNorm() > out2 && !named(o->vehicle_id)) forget(st, o->vehicle_id);
   }
   return inbox;
 }
@@ -277,14 +282,11 @@ void FormationController::interest(const ControllerState& st, Interest* out) con
   out->radius_m = p_.listen_radius_m;
   // The grid finds whoever is within the radius of where the vehicle was; named are those
   // it remembers that may not be: near the edge, or last heard before the last step.
-  thread_local std::vector<int> remembered;
-  remembered.clear();
+  out->ids = st.listen_ids;
   const double inner = p_.listen_radius_m - 1.0, inner2 = inner > 0 ? inner * inner : -1.0;
-  for (const HeardState& h : st.heard)  // in id order
-    if (h.step + 1 < st.last_step || (h.p_W - st.listen_at_W).squaredNorm() > inner2)
-      remembered.push_back(h.vehicle_id);
-  std::merge(st.listen_ids.begin(), st.listen_ids.end(), remembered.begin(), remembered.end(),
-             std::back_inserter(out->ids));
+  for (const HeardState& h : st.heard)
+    if (h.step + 1 < st.last_step || (h.p_W - st.listen_at_W).squaredNorm() > inner2) out->ids.push_back(h.vehicle_id);
+  std::sort(out->ids.begin(), out->ids.end());
   out->ids.erase(std::unique(out->ids.begin(), out->ids.end()), out->ids.end());
 }
 
@@ -463,16 +465,12 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
   ws->neighbours.clear();
   // Listening within a radius, a vehicle that cannot come within the filter's range in its
-  // prediction (safety.hpp: the sample flown on for s <= period + max_age + lag, at an
-  // acceleration known over period + lag, here up to 3 g; the vehicle itself over the lag)
-  // is not handed to it, at the cost of one distance each: the far witnesses.
-  const SafetyBounds& b = safety_.bounds();
-  const double s_max = b.period_s + p_.safety.max_age_s + b.lag_s;
-  const double reach = p_.safety.range_m + 0.5 * b.accel_mps2 * p_.safety.max_age_s * p_.safety.max_age_s +
-                       3.0 * g * (b.period_s + b.lag_s) * s_max + x.v_W.norm() * b.lag_s + 1.5 * g * b.lag_s * b.lag_s;
+  // prediction (safety_far_ below) is not handed to it, at the cost of one distance each:
+  // the far witnesses.
+  const double reach = safety_far_.reach_m + x.v_W.norm() * safety_.bounds().lag_s;
   for (const HeardState& h : st->heard) {
     if (h.vehicle_id == st->id) continue;
-    if (p_.listening() && (h.p_W - x.p_W).norm() - h.v_W.norm() * s_max > reach) continue;
+    if (p_.listening() && (h.p_W - x.p_W).norm() - h.v_W.norm() * safety_far_.horizon_s > reach) continue;
     const double age_s = static_cast<double>(k - h.step) * dt;
     SafetyNeighbour n;
     n.id = h.vehicle_id;

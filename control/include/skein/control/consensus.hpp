@@ -3,8 +3,9 @@
 //   c_i = gamma * sum_j a_ij sat(e_j - e_i),   sat(d) = d min(1, d_max / |d|)      (1)
 // where e_j is follower j's own published formation error (p_j - p_j,des), a_ij = 1 for
 // the neighbours of i (every follower when all_to_all), and only neighbours in
-// Mode::Tracking count (with `nearest`, only the k closest of those). The saturation bounds what one faulty neighbour can do to i
-// (gamma d_max per neighbour); see docs/control.md.
+// Mode::Tracking count (with `nearest`, only the k closest of those). The saturation
+// bounds what one faulty neighbour can do to i (gamma d_max per neighbour); see
+// docs/control.md.
 #pragma once
 
 #include <limits>

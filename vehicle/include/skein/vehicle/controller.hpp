@@ -267,6 +267,13 @@ class FormationController {
   AltitudeProfile altitude_;
   CollisionAvoider avoider_;
   SafetyFilter safety_;
+  /// How far a neighbour may be and still reach the safety filter's range within its
+  /// prediction: beyond reach_m + |v_self| lag + |v_j| horizon_s it cannot.
+  struct SafetyReach {
+    double horizon_s = 0.0, reach_m = 0.0;
+    static SafetyReach of(const SafetyParams& p, const SafetyBounds& b, double g);
+  };
+  const SafetyReach safety_far_;
 };
 
 }  // namespace skein
