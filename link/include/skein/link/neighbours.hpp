@@ -60,8 +60,8 @@ struct ClosestPair {
   double distance_m = std::numeric_limits<double>::infinity();
   int a = -1, b = -1;
 };
-/// By a grid whose cell starts at guess_m (the last answer is a good one) and doubles until
-/// a pair lies within it: O(n) for a swarm whose spacing is about the guess.
+/// By a grid whose cell starts at guess_m (the last answer is a good one) and grows
+/// fourfold until a pair lies within it: O(n) for a swarm whose spacing is about the guess.
 ClosestPair closest_pair(const std::vector<Eigen::Vector3d>& p, double guess_m);
 
 }  // namespace skein
