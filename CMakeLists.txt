@@ -48,6 +48,7 @@ add_subdirectory(sim)      # skein_sim: every vehicle in one process, no clock
 add_subdirectory(idl)      # skein_idl: the IDL's generated C
 add_subdirectory(dds)      # skein_dds: conversions, RAII over the C API, QoS, rendezvous, histories
 add_subdirectory(agent)    # skein-agent
+add_subdirectory(relay)    # skein-relay: the states of many vehicles in one sample
 add_subdirectory(cli)      # skein: validate, sim, run, plot, sweep, schema, keys
 add_subdirectory(netem)    # skein-netem: a netfilter-queue delay line for real packets
 

@@ -54,6 +54,7 @@ struct Options {
   bool no_blackbox = false;
   std::string ready_file;       // made once joined (sp::ReadyFile)
   double linger_s = 0.0;        // after the flight: wait this long at most for the monitors to leave
+  bool relay = false;           // states from skein-relay's batches, not one topic per vehicle
 };
 
 template <class Msg>
@@ -75,11 +76,11 @@ class Agent {
         mode_(mode),
         pp_(o.dds.domain, o.dds.credentials_or_null()),
         rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id), sp::run_started_ns()}),
-        out_(pp_, sc, o.id, mode),
+        out_(pp_, sc, o.id, mode, o.relay),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s),
         keep_(sc.network_retention_steps()),
-        states_(pp_, inputs_, mode, sc.hash, history_depth(mode)),
+        states_(pp_, inputs_, mode, sc.hash, history_depth(mode), !o.relay),
         // Every vehicle may follow (after stepping down) when leadership can change; a lone
         // leader never does, and a reader for its own references would never be matched.
         refs_(pp_, sc.may_follow(o.id) ? std::vector<int>{o.id} : std::vector<int>{},
@@ -92,6 +93,7 @@ class Agent {
     // reference_mode trajectory: this follower makes its reference from the leader's trajectory.
     if (sc.controller.trajectory_references && sc.may_follow(o.id))
       refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
+    if (o.relay && !inputs_.empty()) states_.take_batches(pp_, mode);
     if (mode == sd::ClockMode::Lockstep) {  // in real time a step takes what has come: no waiting on data
       states_.attach(ws_);
       refs_.attach(ws_);
@@ -598,6 +600,8 @@ int main(int argc, char** argv) {
       ->check(sp::finite_in(0, 3600, true))
       ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
+  app.add_flag("--relay", o.relay, "Read the other vehicles' states from skein-relay's batches (skein_states), one\n"
+                                   "sample for many, instead of one topic per vehicle (docs/scale.md)");
   app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "
                                      "flies from --from (or its start position) to its slot");
   app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")
@@ -616,6 +620,11 @@ int main(int argc, char** argv) {
   const std::optional<sa::Scenario> loaded = skein::config::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const sa::Scenario& sc = *loaded;
+  if (o.relay && !o.dds.security.empty()) {
+    sp::log("error: --relay with --security: a relay's batches carry states it may not sign, and the swarm's "
+            "permissions bind each state to its vehicle (docs/security.md); fly a secure swarm without --relay");
+    return sp::kExitBadInput;
+  }
   if (o.rejoin && o.dds.mode != "realtime") {
     sp::log("error: --rejoin needs --mode realtime (in lockstep the others cannot wait for a vehicle that was gone)");
     return sp::kExitBadInput;

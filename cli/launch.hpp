@@ -57,6 +57,7 @@ struct RunOptions {
   bool plot = false;       // run `skein plot` on the output afterwards
   bool force = false;      // clear an existing run folder at `out`
   bool mcap = true;        // the monitor writes flight.mcap
+  bool relay = false;      // a skein-relay carries the states; the agents read its batches
   int http_port = 0;       // the monitor's live view on 127.0.0.1:PORT (0: none)
   std::string security;    // DDS Security key folder (skein keys): every process joins with its identity
   nlohmann::json made_by;  // provenance of the command (summary.json "run")

@@ -185,6 +185,9 @@ int main(int argc, char** argv) {
   run->add_flag("-q,--quiet", ro.quiet, "Print nothing but errors");
   run->add_option("--secure", ro.security, "Fly with DDS Security: the key folder of `skein keys` for this scenario")
       ->check(CLI::ExistingDirectory);
+  run->add_flag("--relay", ro.relay, "Carry the states through a skein-relay: each agent takes one batch of every\n"
+                                     "state a step instead of one sample per vehicle (large swarms; docs/scale.md)")
+      ->excludes("--secure");
 
   std::string plot_dir;
   auto* plot_cmd = app.add_subcommand("plot", "Draw a run's figures (PNG, with gnuplot) and an index.html beside its summary");

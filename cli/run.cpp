@@ -371,6 +371,7 @@ class Launcher {
 
  private:
   pid_t start_monitor(bool resume);
+  void start_relay();
   void start_agents();
   /// A process of the run ended with status: restart a lost monitor, or judge the end.
   void on_exit(pid_t pid, int status);
@@ -425,6 +426,13 @@ pid_t Launcher::start_monitor(bool resume) {
   return pid;
 }
 
+void Launcher::start_relay() {
+  std::vector<std::string> args = {bin + "/skein-relay", "--scenario", o.scenario, "--mode", o.mode, "--domain", domain,
+                                   "--presence-timeout", timeout};
+  if (o.quiet) args.push_back("-q");
+  alive[spawn(args, logs / "relay.log", nullptr)] = "relay";
+}
+
 void Launcher::start_agents() {
 for (const auto& v : sc.vehicles) {
   const std::string id = std::to_string(v.id);
@@ -433,6 +441,7 @@ for (const auto& v : sc.vehicles) {
                                    "--wait-monitors", "1", "--blackbox",
                                    (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
+  if (o.relay) args.push_back("--relay");
   const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
   alive[pid] = "agent " + id;
   pid_of[v.id] = pid;
@@ -466,7 +475,7 @@ void Launcher::on_exit(pid_t pid, int status) {
       deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   } else if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !forwarded) {
     sp::log("%s %s", name.c_str(), describe_status(status).c_str());
-    print_tail(logs / ("agent-" + name.substr(6) + ".log"), 3);
+    print_tail(logs / (name == "relay" ? "relay.log" : "agent-" + name.substr(6) + ".log"), 3);
     // An agent refused or failed: the swarm cannot fly as specified. (One killed by a
     // signal is a fault the others ride out; the monitor reports it.)
     if (WIFEXITED(status)) {
@@ -526,10 +535,11 @@ int Launcher::run() {
   timeout = std::to_string(o.presence_timeout_s);
 
   monitor = start_monitor(false);
+  if (o.relay) start_relay();
   start_agents();
   if (!o.quiet)
-    sp::log("%zu agents and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
-            o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
+    sp::log("%zu agents%s and a monitor started (%s mode%s, domain %d); logs in %s", sc.vehicles.size(),
+            o.relay ? ", a relay" : "", o.mode.c_str(), o.mode == "realtime" ? (", speed " + speed).c_str() : "", o.domain, logs.c_str());
   while (!alive.empty()) {
     if (sp::stop_requested() && !forwarded) {
       sp::log("stopping: forwarding SIGTERM to every process");

@@ -14,7 +14,7 @@ bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode m
          mode == ClockMode::Lockstep;
 }
 
-Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMode mode)
+Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMode mode, bool relayed)
     : participant_(p),
       mode_(mode),
       id_(id),
@@ -27,6 +27,7 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
     const std::vector<int> in = sc.state_inputs(v.id);
     state_readers_needed_ += std::count(in.begin(), in.end(), id) > 0 ? 1 : 0;
   }
+  if (relayed) state_readers_needed_ = std::min(state_readers_needed_, 1);
   // The leader writes every follower's references (or, in the trajectory mode, its
   // trajectory once); when leadership can change, every vehicle can (a follower that
   // takes over writes to every other vehicle), from the start or from its first

@@ -33,6 +33,7 @@ std::string ref_topic(int id, Naming n) {
 std::string trajectory_topic(Naming n) { return ros2(n) ? "rt/skein/trajectory" : "skein_traj"; }
 std::string presence_topic(Naming n) { return ros2(n) ? "rt/skein/presence" : "skein_presence"; }
 std::string mission_topic(Naming n) { return ros2(n) ? "rt/skein/mission" : "skein_mission"; }
+std::string batch_topic() { return "skein_states"; }
 std::string state_topics(Naming n) { return ros2(n) ? "rt/skein/vehicle_*/state" : "skein_state_*"; }
 std::string ref_topics(Naming n) { return ros2(n) ? "rt/skein/vehicle_*/reference" : "skein_ref_*"; }
 std::string all_topics(Naming n) { return ros2(n) ? "rt/skein/*" : "skein_*"; }
@@ -63,6 +64,8 @@ const dds_topic_descriptor_t* presence_type() {
 const dds_topic_descriptor_t* mission_type() {
   return ros2(g_naming) ? &skein_msgs_msg_dds__MissionCommand__desc : &skein_msg_MissionCommand_desc;
 }
+
+const dds_topic_descriptor_t* batch_type() { return &skein_msg_StateBatch_desc; }
 
 Qos offered(Qos q) {
   if (ros2(g_naming)) q.reliable(DDS_SECS(1));

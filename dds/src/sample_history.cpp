@@ -101,6 +101,18 @@ void SampleHistory<Msg>::take_trajectories(const Participant& p, ClockMode mode,
 }
 
 template <class Msg>
+void SampleHistory<Msg>::take_batches(const Participant& p, ClockMode mode) {
+  if constexpr (std::is_same_v<Msg, skein::VehicleStateMsg>) {
+    Topic t(p, batch_type(), batch_topic(), state_qos(mode));
+    Reader<skein_msg_StateBatch> r(p, t, state_qos(mode));
+    batches_.reset(new Batches{std::move(t), std::move(r)});
+    if (sources_.empty() || !sources_.front()->reader) stats_.topic = batch_topic();
+  } else {
+    throw std::logic_error("take_batches: only states come in batches");
+  }
+}
+
+template <class Msg>
 bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, const Facts& f) {
   std::string reason = why;  // a fixed phrase, for counting
   if (why.empty() && f.hash != hash_) {
@@ -109,7 +121,7 @@ bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, 
   }
   if (why.empty() && !f.own) why = reason = "id differs from the topic's";
   if (why.empty() && plausibility_) why = reason = plausibility_->check(r.msg, now_step_);
-  if (why.empty() && owner_ && !bound(src, f.publication, f.author)) {
+  if (why.empty() && owner_ && !f.relayed && !bound(src, f.publication, f.author)) {
     why = "its writer is not the process of vehicle " + std::to_string(f.author);
     reason = "forged writer";
   }
@@ -150,7 +162,7 @@ int SampleHistory<Msg>::poll() {
       std::string why = from_wire(w, &r.msg);
       const std::int64_t step = Stream<Msg>::step(r.msg);
       if (admit(*src, std::move(r), std::move(why),
-                Facts{w.scenario_hash, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
+                Facts{w.scenario_hash, false, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
                       w.source_time_ns, info.publication_handle, &src->reader->topic()})) {
         ++accepted;
         if (tap_) tap_(Tapped{src->id, step, w.source_time_ns, cdr, false});
@@ -163,7 +175,7 @@ int SampleHistory<Msg>::poll() {
         if (!info.valid_data) return;
         const std::int64_t now = wall_ns();
         const std::string why = from_wire(w, &t->scratch);
-        const Facts f{w.scenario_hash, true, w.leader_id, w.sequence_no, w.source_time_ns, info.publication_handle,
+        const Facts f{w.scenario_hash, false, true, w.leader_id, w.sequence_no, w.source_time_ns, info.publication_handle,
                       &t->reader.topic()};
         bool any = false;
         for (auto& src : sources_) {
@@ -177,6 +189,25 @@ int SampleHistory<Msg>::poll() {
           }
         }
         if (any && tap_) tap_(Tapped{w.leader_id, w.issue_step, w.source_time_ns, cdr, true});
+      });
+  }
+  if constexpr (std::is_same_v<Msg, skein::VehicleStateMsg>) {
+    if (Batches* b = batches_.get())
+      b->reader.take([&](const skein_msg_StateBatch& batch, const dds_sample_info_t& info) {
+        if (!info.valid_data) return;
+        const std::int64_t now = wall_ns();
+        for (std::uint32_t i = 0; i < batch.states._length; ++i) {
+          const skein_msg_VehicleState& w = batch.states._buffer[i];
+          Source* src = find_mutable(w.vehicle_id);
+          if (!src) continue;  // a vehicle this one does not listen to
+          Received<Msg> r;
+          r.received_ns = now;
+          std::string why = from_wire(w, &r.msg);
+          if (admit(*src, std::move(r), std::move(why),
+                    Facts{w.scenario_hash, true, true, w.vehicle_id, w.sequence_no, w.source_time_ns,
+                          info.publication_handle, &b->reader.topic()}))
+            ++accepted;
+        }
       });
   }
   for (auto& src : sources_)
@@ -203,6 +234,11 @@ const typename SampleHistory<Msg>::Source* SampleHistory<Msg>::find(int id) cons
   for (const auto& src : sources_)
     if (src->id == id) return src.get();
   return nullptr;
+}
+
+template <class Msg>
+typename SampleHistory<Msg>::Source* SampleHistory<Msg>::find_mutable(int id) {
+  return const_cast<Source*>(find(id));
 }
 
 template <class Msg>
@@ -246,6 +282,7 @@ void SampleHistory<Msg>::drop_before(std::int64_t step) {
 template <class Msg>
 bool SampleHistory<Msg>::all_matched() const {
   if (trajectories_ && trajectories_->reader.matched() == 0) return false;
+  if (batches_ && batches_->reader.matched() == 0) return false;
   return std::all_of(sources_.begin(), sources_.end(), [](const auto& s) { return !s->reader || s->reader->matched() > 0; });
 }
 
@@ -275,6 +312,7 @@ void SampleHistory<Msg>::attach(WaitSet& ws) const {
   for (const auto& s : sources_)
     if (s->reader) ws.attach(s->reader->get());
   if (trajectories_) ws.attach(trajectories_->reader.get());
+  if (batches_) ws.attach(batches_->reader.get());
 }
 
 template class SampleHistory<skein::VehicleStateMsg>;

@@ -35,7 +35,9 @@ bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode m
 /// Not thread-safe: one thread publishes (the control thread, or AsyncOutbox's).
 class Outbox {
  public:
-  Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode);
+  /// relayed: the vehicles that read this state read it from a relay's batches (skein-relay),
+  /// so one reader of it, the relay's, is all that all_matched() waits for.
+  Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode, bool relayed = false);
   /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
   bool publish(const skein::VehicleStateMsg& m);
   bool publish(const skein::FormationRefMsg& m);

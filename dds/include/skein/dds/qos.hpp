@@ -3,10 +3,13 @@
 //   skein_state_<id>   VehicleState        reliable, keep-all       best-effort, keep-last 16
 //   skein_ref_<id>     FormationReference  reliable, keep-all       best-effort, keep-last 4
 //   skein_traj         LeaderTrajectory    reliable, keep-all       best-effort, keep-last 4
+//   skein_states       StateBatch          reliable, keep-all       best-effort, keep-last 16
 //   skein_presence     Presence            reliable, transient-local, keep-last 1 (per process)
 //   skein_mission      MissionCommand      reliable, transient-local, keep-last 1
 // One topic per vehicle, so a process receives only what it reads: the leader reads no
 // state, a follower its consensus neighbours' and its own reference, the monitor all.
+// skein_states is the relay's (skein-relay): many vehicles' states in one sample, for the
+// agents started with --relay; the same under either naming.
 //
 // Under the scenario's dds.naming: ros2, the names are rmw_cyclonedds' (docs/ros2.md):
 //   rt/skein/vehicle_<id>/state      skein_msgs::msg::dds_::VehicleState_        (keyless)
@@ -43,6 +46,7 @@ std::string ref_topic(int follower_id, Naming n = naming());
 std::string trajectory_topic(Naming n = naming());
 std::string presence_topic(Naming n = naming());
 std::string mission_topic(Naming n = naming());
+std::string batch_topic();
 /// Every state topic, every reference topic, every topic of the swarm, as DDS Security
 /// permissions and statistics name them (fnmatch patterns).
 std::string state_topics(Naming n = naming());
@@ -54,6 +58,7 @@ const dds_topic_descriptor_t* ref_type();
 const dds_topic_descriptor_t* trajectory_type();
 const dds_topic_descriptor_t* presence_type();
 const dds_topic_descriptor_t* mission_type();
+const dds_topic_descriptor_t* batch_type();
 
 Qos state_qos(ClockMode m);
 Qos ref_qos(ClockMode m);

@@ -98,6 +98,11 @@ class SampleHistory {
   /// trajectory): each becomes, through maker, the reference of each id this history is
   /// for, and is then checked like a received one. References histories only.
   void take_trajectories(const Participant& p, ClockMode mode, skein::ReferenceMaker maker);
+  /// Also (or only, with per_id false) take this history's states from the relays' batches
+  /// on skein_states (skein-relay): each state of a batch for an id this history is for is
+  /// checked like one received on its own topic, except that its writer is the relay's
+  /// participant, not its vehicle's: bind_writers does not apply to it. States histories only.
+  void take_batches(const Participant& p, ClockMode mode);
   /// From now on, a sample is taken only from the DDS participant owner(author) names: a
   /// state from the process that owns its vehicle id, a reference from its leader's
   /// (Rendezvous::owner). Writers are resolved once per publication handle.
@@ -156,6 +161,7 @@ class SampleHistory {
   /// What the wire said beside the message, for admit().
   struct Facts {
     std::uint64_t hash;
+    bool relayed;  // from a relay's batch: its writer is not its author's
     bool own;  // the id is the topic's
     int author;
     std::uint32_t sequence;
@@ -172,11 +178,17 @@ class SampleHistory {
     skein::LeaderTrajectoryMsg scratch;
   };
   std::unique_ptr<Trajectories> trajectories_;
+  struct Batches {
+    Topic topic;
+    Reader<skein_msg_StateBatch> reader;
+  };
+  std::unique_ptr<Batches> batches_;
   std::function<void(const Tapped&)> tap_;
   /// reader.take, or take_cdr while tapped: f(wire sample, info, bytes or empty).
   template <class Reader, class F>
   void take(Reader& reader, F&& f);
   const Source* find(int id) const;
+  Source* find_mutable(int id);
   std::uint64_t hash_;
   std::size_t history_steps_;
   const skein::Plausibility* plausibility_ = nullptr;
