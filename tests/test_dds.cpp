@@ -102,6 +102,53 @@ TEST_F(Dds, BadSamplesAreRejectedAndCountedNeverDelivered) {
   EXPECT_NE(inbox.rejections()[2].find("scenario hash"), std::string::npos);
 }
 
+// A relay's batch (skein_states) is read state by state with the checks of a state's own
+// topic: the valid one is kept, the non-finite and the foreign one are rejected and counted,
+// one for a vehicle this history does not listen to is skipped (not its business, not an
+// error), and a gap in a vehicle's sequence numbers is a loss, as on its own topic.
+TEST_F(Dds, RelayedStatesAreCheckedOneByOne) {
+  const std::uint64_t hash = 0x5678;
+  dds::Participant pp(kDomain);
+  dds::StateHistory inbox(pp, {3, 5}, dds::ClockMode::Lockstep, hash, 1000, /*per_id=*/false);
+  inbox.take_batches(pp, dds::ClockMode::Lockstep);
+  dds::Topic t(pp, dds::batch_type(), dds::batch_topic(), dds::state_qos(dds::ClockMode::Lockstep));
+  dds::Writer<skein_msg_StateBatch> w(pp, t, dds::state_qos(dds::ClockMode::Lockstep));
+  ASSERT_TRUE(eventually([&] { return inbox.all_matched() && w.matched() > 0; }));
+
+  auto three = valid_wire(hash, 1);
+  auto nan_five = valid_wire(hash, 1);
+  nan_five.vehicle_id = 5;
+  nan_five.v_W_mps.x = std::nan("");
+  auto foreign = valid_wire(hash + 1, 2);
+  auto unheard = valid_wire(hash, 1);
+  unheard.vehicle_id = 7;
+  auto three_later = valid_wire(hash, 4);  // 2, 3 never relayed: two lost
+  std::vector<skein_msg_VehicleState> states{three, nan_five, foreign, unheard, three_later};
+  skein_msg_StateBatch b{};
+  b.relay_id = 0;
+  b.sequence_no = 1;
+  b.states._buffer = states.data();
+  b.states._length = b.states._maximum = static_cast<std::uint32_t>(states.size());
+  b.states._release = false;
+  ASSERT_TRUE(w.write(b));
+
+  ASSERT_TRUE(eventually([&] {
+    inbox.poll();
+    const auto s = inbox.stats();
+    return s.received + s.rejected == 4;
+  }));
+  const dds::TopicStats s = inbox.stats();
+  EXPECT_EQ(s.topic, dds::batch_topic());
+  EXPECT_EQ(s.received, 2);
+  EXPECT_EQ(s.rejected, 2);
+  EXPECT_EQ(s.lost, 2);
+  ASSERT_NE(inbox.at(3, 1), nullptr);
+  EXPECT_EQ(inbox.at(3, 1)->msg.p_W.z(), 10.0);
+  EXPECT_EQ(inbox.latest(3)->msg.step, 4);
+  EXPECT_EQ(inbox.latest(5), nullptr);
+  EXPECT_EQ(s.rejected_by_reason.count("another scenario"), 1u);
+}
+
 // Each sample is timed twice: on arrival in the reader (a listener in Cyclone's receive
 // thread) and when the application takes it, later. Every sample's arrival comes before its
 // take, so each arrival percentile is at most the take's; arrival counts every valid sample,
