@@ -61,7 +61,8 @@ struct RunOptions {
   int http_port = 0;       // the monitor's live view on 127.0.0.1:PORT (0: none)
   std::string security;    // DDS Security key folder (skein keys): every process joins with its identity
   nlohmann::json made_by;  // provenance of the command (summary.json "run")
-  std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (-1: the monitor) at flight time T
+  static constexpr int kKillMonitor = -1, kKillRelay = -2;  // --kill monitor@T, relay@T
+  std::vector<std::pair<int, double>> kills;  // --kill ID@T: SIGKILL agent ID (or the monitor, the relay) at flight time T
   std::vector<std::pair<int, double>> restarts;  // --restart ID@T: start agent ID again (--rejoin) at T
 };
 

@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
       const std::string bad = "expected ID@T (a vehicle id and a flight time in s), got '" + v + "'";
       try {
         if (at == std::string::npos || !(std::stod(v.substr(at + 1)) >= 0)) return bad;
-        if (monitor_ok && v.substr(0, at) == "monitor") return "";
+        if (monitor_ok && (v.substr(0, at) == "monitor" || v.substr(0, at) == "relay")) return "";
         return std::stoi(v.substr(0, at)) >= 0 ? "" : bad;
       } catch (const std::exception&) {
         return bad;
@@ -177,7 +177,8 @@ int main(int argc, char** argv) {
     };
   };
   run->add_option("--kill", kill_specs,
-                  "ID@T or monitor@T: SIGKILL vehicle ID's agent (or the monitor) at flight time T s (realtime; repeatable)")
+                  "ID@T, monitor@T or relay@T: SIGKILL vehicle ID's agent (or the monitor, or the relay) at flight time T s\n"
+                  "(realtime; repeatable)")
       ->check(id_at_time(true));
   run->add_option("--restart", restart_specs,
                   "ID@T: start vehicle ID's agent again at flight time T s, rejoining from 4 m above its slot (realtime; repeatable)")
@@ -263,7 +264,7 @@ int main(int argc, char** argv) {
         ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
       for (const auto& k : kill_specs) {
         const std::string who = k.substr(0, k.find('@'));
-        ro.kills.emplace_back(who == "monitor" ? -1 : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
+        ro.kills.emplace_back(who == "monitor" ? ro.kKillMonitor : who == "relay" ? ro.kKillRelay : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
       }
       ro.made_by = sp::provenance("skein run", argc, argv);
       ro.mcap = !run_no_mcap;

@@ -36,7 +36,8 @@ namespace sp = skein::process;
 namespace skein::cli {
 namespace {
 
-constexpr int kMonitor = -1;  // --kill monitor@T
+constexpr int kMonitor = RunOptions::kKillMonitor;
+constexpr int kRelay = RunOptions::kKillRelay;
 
 /// Where a restarted vehicle comes back: 4 m above its slot at flight time t, in hover, so
 /// that it joins by descending into its own (free) slot and crosses nobody's path.
@@ -317,8 +318,12 @@ std::optional<int> prepare(RunOptions& o, const skein::Scenario& sc, std::vector
     return sp::kExitBadInput;
   }
   for (const Timed& d : due) {
-    bool known = d.id == kMonitor && !d.restart;
+    bool known = (d.id == kMonitor || (d.id == kRelay && o.relay)) && !d.restart;
     for (const auto& v : sc.vehicles) known |= v.id == d.id;
+    if (d.id == kRelay && !known) {
+      std::fprintf(stderr, "error: --kill relay@%g: there is a relay only with --relay\n", d.t_s);
+      return sp::kExitBadInput;
+    }
     if (!known) {
       std::fprintf(stderr, "error: --%s %d@%g: the scenario has no vehicle %d\n", d.restart ? "restart" : "kill", d.id,
                    d.t_s, d.id);
@@ -392,6 +397,7 @@ class Launcher {
   std::map<pid_t, std::string> alive;  // pid -> name
   std::vector<std::thread> tees;       // the monitors' stderr to the terminal and their logs
   pid_t monitor = -1;
+  pid_t relay = -1;
   int restarts = 0;
   double monitor_lost_t = -1.0;
   std::map<int, pid_t> pid_of;
@@ -430,7 +436,8 @@ void Launcher::start_relay() {
   std::vector<std::string> args = {bin + "/skein-relay", "--scenario", o.scenario, "--mode", o.mode, "--domain", domain,
                                    "--presence-timeout", timeout};
   if (o.quiet) args.push_back("-q");
-  alive[spawn(args, logs / "relay.log", nullptr)] = "relay";
+  relay = spawn(args, logs / "relay.log", nullptr);
+  alive[relay] = "relay";
 }
 
 void Launcher::start_agents() {
@@ -495,12 +502,15 @@ void Launcher::apply_faults() {
     if (d.done || epoch_ns == 0 || flight_s < d.t_s) continue;
     d.done = true;
     const auto it = pid_of.find(d.id);
-    const pid_t running = d.id == kMonitor ? monitor : it != pid_of.end() && alive.count(it->second) ? it->second : 0;
+    const pid_t running = d.id == kMonitor ? monitor
+                          : d.id == kRelay ? (alive.count(relay) ? relay : 0)
+                          : it != pid_of.end() && alive.count(it->second) ? it->second : 0;
     if (!d.restart) {
       if (running <= 0) continue;
       kill(running, SIGKILL);
       if (o.quiet) continue;
       if (d.id == kMonitor) sp::log("fault: killed the monitor (SIGKILL) at t = %.2f s of flight", flight_s);
+      else if (d.id == kRelay) sp::log("fault: killed the relay (SIGKILL) at t = %.2f s of flight", flight_s);
       else sp::log("fault: killed agent %d (SIGKILL) at t = %.2f s of flight", d.id, flight_s);
       continue;
     }
