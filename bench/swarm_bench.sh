@@ -9,7 +9,8 @@
 #      ring consensus graph with avoidance and election on (so every vehicle reads every
 #      other's state: all-to-all traffic), in both reference modes at 48 to 64, and N = 64,
 #      96 on a true ring (fixed leader, avoidance off: each follower reads its two
-#      neighbours and its reference); RT_SWARMS="N GRAPH,..." flies another list;
+#      neighbours and its reference); all-to-all through skein-relay (--relay) at 64, 80
+#      and 96; RT_SWARMS="N GRAPH,..." flies another list;
 #   4. lockstep speed (simulated s per wall s) for 4 and 12 vehicles, under SCHED_BATCH
 #      (what lockstep uses) and the default policy, alternately, three rounds;
 #   5. DDS Security against plain DDS, side by side: the swarm of 2., flown alternately
@@ -74,8 +75,8 @@ fi
 if want 3; then
 echo "== 3. vehicle processes in real time (20 s simulated at x1; deadline = next control step)"
 # RT_SWARMS="N GRAPH,..." replaces the list; a GRAPH ending in -traj flies the trajectory
-# reference mode.
-IFS=, read -r -a swarms <<< "${RT_SWARMS:-24 ring,48 ring,48 ring-traj,56 ring,56 ring-traj,64 ring,64 ring-traj,64 truering,96 truering}"
+# reference mode, one ending in -relay carries the states through skein-relay (--relay).
+IFS=, read -r -a swarms <<< "${RT_SWARMS:-24 ring,48 ring,48 ring-traj,56 ring,56 ring-traj,64 ring,64 ring-traj,64 ring-relay,80 ring-relay,96 ring-relay,64 truering,96 truering}"
 for spec in "${swarms[@]}"; do
   set -- $spec
   n=$1
@@ -83,7 +84,8 @@ for spec in "${swarms[@]}"; do
     $([[ "$2" = *-traj ]] && echo --trajectory)
   start=$(date +%s.%N)
   set +e
-  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --force --presence-timeout 120
+  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --force --presence-timeout 120 \
+    $([[ "$2" = *-relay ]] && echo --relay)
   rc=$?
   set -e
   cpu=$(ps -o cputime= $$ >/dev/null; echo)
@@ -107,6 +109,15 @@ print(f"  N={n:3d} {graph:13s}: exit {rc}, missed {missed} of {steps} deadlines 
       f" criteria {'pass' if s and s['pass'] else 'FAIL'}; cpu per agent {sum(cpu) / max(1, len(cpu)):.1f} ms per s;"
       f" rss median {rss[len(rss) // 2] if rss else float('nan'):.1f} MB max {rss[-1] if rss else float('nan'):.1f} MB;"
       f" monitor's state latency p50 {lat.get('p50', float('nan')):.0f} us p99 {lat.get('p99', float('nan')):.0f} us")
+try:
+    t = open(d + "/logs/relay.log").read()
+    m = re.search(r"done: (\d+) states relayed in (\d+) batches.*held p50 (\S+) us, p99 (\S+) us", t)
+    c = re.search(r"= ([\d.]+) ms per wall s; max rss", t)
+    if m:
+        print(f"         relay: {m.group(1)} states in {m.group(2)} batches, held p50 {m.group(3)} us p99 {m.group(4)} us,"
+              f" cpu {c.group(1) if c else '?'} ms per s")
+except OSError:
+    pass
 PY
 done
 fi

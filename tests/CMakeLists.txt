@@ -19,7 +19,8 @@ skein_add_test(test_dds SOURCES test_dds.cpp DEPS skein_dds skein_config LABELS 
 set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
-          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming docker_source)
+          live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming docker_source
+          relay)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
