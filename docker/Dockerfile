@@ -20,14 +20,14 @@ RUN apt-get update -qq \
 WORKDIR /src
 COPY . .
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DSKEIN_BUILD_TESTS=OFF -DSKEIN_BUILD_BENCH=OFF >/dev/null \
- && cmake --build /build -j"$(nproc)" --target skein skein-agent skein-monitor skein-netem
+ && cmake --build /build -j"$(nproc)" --target skein skein-agent skein-monitor skein-relay skein-netem
 
 FROM ${BASE} AS runtime
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       libddsc0debian libyaml-cpp0.7 libssl3 libnetfilter-queue1 libcpp-httplib0.11 iptables \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /build/bin/skein /build/bin/skein-agent /build/bin/skein-monitor /build/bin/skein-netem \
+COPY --from=build /build/bin/skein /build/bin/skein-agent /build/bin/skein-monitor /build/bin/skein-relay /build/bin/skein-netem \
                   /build/bin/cyclonedds-loopback.xml /skein/bin/
 COPY scenarios /skein/scenarios
 COPY docker/entrypoint.sh /usr/local/bin/skein-entrypoint
