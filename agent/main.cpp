@@ -55,6 +55,7 @@ struct Options {
   std::string ready_file;       // made once joined (sp::ReadyFile)
   double linger_s = 0.0;        // after the flight: wait this long at most for the monitors to leave
   bool relay = false;           // states from skein-relay's batches, not one topic per vehicle
+  double phase = 0.0;           // realtime: step k starts at epoch + (k + phase) periods
 };
 
 template <class Msg>
@@ -364,6 +365,7 @@ class Agent {
     const std::int64_t last = sc_.steps();
     const auto period_ns = static_cast<std::int64_t>(sc_.control_dt_s / mission_.speed * 1e9);
     const std::int64_t check_every = std::max<std::int64_t>(1, 200'000'000 / std::max<std::int64_t>(1, period_ns));
+    const auto phase_ns = static_cast<std::int64_t>(o_.phase * static_cast<double>(period_ns));
     async_.emplace(out_);
     // Rejoining: from the next step due on the mission's clock.
     const std::int64_t first =
@@ -375,7 +377,7 @@ class Agent {
       // switch and a take of every reader per sample: in a 24-vehicle swarm, most of an
       // agent's CPU.) A sample's latency here is its age at use;
       // the monitor still takes on arrival and measures the hop (docs/performance.md).
-      const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns;
+      const std::int64_t t_k = mission_.start_epoch_ns + k * period_ns + phase_ns;
       states_.set_now_step(k);  // samples from further ahead than plausible are refused
       refs_.set_now_step(k);
       while (sd::wall_ns() < t_k) {
@@ -602,6 +604,10 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", o.quiet, "No progress lines");
   app.add_flag("--relay", o.relay, "Read the other vehicles' states from skein-relay's batches (skein_states), one\n"
                                    "sample for many, instead of one topic per vehicle (docs/scale.md)");
+  app.add_option("--phase", o.phase, "Realtime: start each step this fraction of a control period after the swarm's\n"
+                                     "common instant, so that the vehicles of one host do not all wake at once")
+      ->check(sp::finite_in(0, 1))
+      ->capture_default_str();
   app.add_flag("--rejoin", o.rejoin, "Join a real-time flight under way (a restarted vehicle): reads the running mission, "
                                      "flies from --from (or its start position) to its slot");
   app.add_option("--from", o.from_m, "Rejoin: where the vehicle starts, x,y,z in m (world)")
@@ -623,6 +629,10 @@ int main(int argc, char** argv) {
   if (o.relay && !o.dds.security.empty()) {
     sp::log("error: --relay with --security: a relay's batches carry states it may not sign, and the swarm's "
             "permissions bind each state to its vehicle (docs/security.md); fly a secure swarm without --relay");
+    return sp::kExitBadInput;
+  }
+  if (o.phase > 0 && o.dds.mode != "realtime") {
+    sp::log("error: --phase is for --mode realtime (a lockstep step starts when its inputs have come)");
     return sp::kExitBadInput;
   }
   if (o.rejoin && o.dds.mode != "realtime") {

@@ -84,7 +84,8 @@ for spec in "${swarms[@]}"; do
     $([[ "$2" = *-traj ]] && echo --trajectory)
   start=$(date +%s.%N)
   set +e
-  "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --force --presence-timeout 120 \
+  # skein run's own choice of configuration (process.hpp: slower heartbeats beyond 64 vehicles)
+  env -u CYCLONEDDS_URI "$BIN/skein" run "$WORK/n$n$2.yaml" --mode realtime --speed 1 --domain "$(skein_domain 2)" --out "$WORK/n$n$2" -q --force --presence-timeout 120 \
     $([[ "$2" = *-relay ]] && echo --relay)
   rc=$?
   set -e

@@ -189,6 +189,11 @@ int main(int argc, char** argv) {
   run->add_flag("--relay", ro.relay, "Carry the states through a skein-relay: each agent takes one batch of every\n"
                                      "state a step instead of one sample per vehicle (large swarms; docs/scale.md)")
       ->excludes("--secure");
+  run->add_option("--spread", ro.spread, "Realtime: spread the vehicles' control steps over this fraction of a period\n"
+                                         "(vehicle of rank r of N starts its steps r/N of it late), so that they do not\n"
+                                         "all wake, compute and publish at the same instant (docs/scale.md)")
+      ->check(sp::finite_in(0, 1))
+      ->capture_default_str();
 
   std::string plot_dir;
   auto* plot_cmd = app.add_subcommand("plot", "Draw a run's figures (PNG, with gnuplot) and an index.html beside its summary");
@@ -256,6 +261,10 @@ int main(int argc, char** argv) {
       return cmd_sim(simo, sp::provenance("skein sim", argc, argv));
     }
     if (*run) {
+      if (ro.mode != "realtime" && run->count("--spread") > 0) {
+        std::cerr << "error: --spread: a lockstep step starts when its inputs have come; --spread is for --mode realtime\n";
+        return kExitBadInput;
+      }
       if (ro.mode != "realtime" && run->count("--speed") > 0) {
         std::cerr << "error: --speed: lockstep runs as fast as the processes go; --speed is for --mode realtime\n";
         return kExitBadInput;

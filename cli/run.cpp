@@ -441,7 +441,8 @@ void Launcher::start_relay() {
 }
 
 void Launcher::start_agents() {
-for (const auto& v : sc.vehicles) {
+for (std::size_t rank = 0; rank < sc.vehicles.size(); ++rank) {
+  const skein::VehicleSpec& v = sc.vehicles[rank];
   const std::string id = std::to_string(v.id);
   std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
                                    "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
@@ -449,6 +450,11 @@ for (const auto& v : sc.vehicles) {
                                    (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (o.relay) args.push_back("--relay");
+  if (o.spread > 0) {
+    char phase[32];
+    std::snprintf(phase, sizeof phase, "%.6f", o.spread * static_cast<double>(rank) / static_cast<double>(sc.vehicles.size()));
+    args.insert(args.end(), {"--phase", phase});
+  }
   const pid_t pid = spawn(args, logs / ("agent-" + id + ".log"), nullptr);
   alive[pid] = "agent " + id;
   pid_of[v.id] = pid;
@@ -533,7 +539,7 @@ void Launcher::apply_faults() {
 
 int Launcher::run() {
   fs::create_directories(logs);
-  sp::use_default_dds_config();  // children inherit CYCLONEDDS_URI
+  sp::use_default_dds_config(sc.vehicles.size());  // children inherit CYCLONEDDS_URI
   sp::set_log_name("skein run");
   sp::install_stop_handlers();
   tty = isatty(STDERR_FILENO) && !o.quiet;

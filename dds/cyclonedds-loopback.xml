@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- skein's default Cyclone DDS configuration: loopback only, no multicast, unicast
-     discovery to 127.0.0.1, room for 121 participants on one host. Every local run and
-     test uses it unless CYCLONEDDS_URI points elsewhere. -->
+     discovery to 127.0.0.1, room for at least 64 participants on one host. Every local
+     run and test uses it unless CYCLONEDDS_URI points elsewhere. -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
@@ -17,13 +17,5 @@
         <Peer address="127.0.0.1"/>
       </Peers>
     </Discovery>
-    <Internal>
-      <!-- A reliable writer with unacknowledged data heartbeats every 500 ms, and never more
-           often than every 100 ms (Cyclone's: 100 ms, 5 ms and 20 ms scheduled). At 96 processes on two cores the discovery's heartbeats and their
-           acknowledgements at 100 ms kept both cores busy and discovery never completed
-           (200 s); at 500 ms the swarm starts in about 25 s. Lockstep, whose states are
-           reliable, is as fast (docs/scale.md, "Discovery of a hundred processes"). -->
-      <HeartbeatInterval min="100ms" minsched="100ms" max="8s">500ms</HeartbeatInterval>
-    </Internal>
   </Domain>
 </CycloneDDS>

@@ -23,7 +23,7 @@ std::optional<std::string> start(JoinOptions* o, const std::string& identity, co
       process::log("error: --security: %s", e.c_str());
       return std::nullopt;
     }
-  std::string uri = process::use_default_dds_config();
+  std::string uri = process::use_default_dds_config(sc.vehicles.size());
   if (o->mode == "lockstep")
     if (const std::string e = process::schedule_lockstep(); !e.empty()) process::log("warning: %s", e.c_str());
   process::install_stop_handlers();

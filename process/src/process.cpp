@@ -61,11 +61,11 @@ std::int64_t run_started_ns() {
   return *end == '\0' && ns > 0 ? ns : 0;
 }
 
-std::string use_default_dds_config() {
+std::string use_default_dds_config(std::size_t vehicles) {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
   std::string path = executable_dir() + "/cyclonedds-loopback.xml";
   if (!std::ifstream(path).good()) path = SKEIN_DEFAULT_DDS_CONFIG;
-  const std::string uri = "file://" + path;
+  const std::string uri = "file://" + path + (vehicles > kSlowHeartbeatsBeyond ? std::string(",") + kSlowHeartbeats : "");
   setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   return uri;
 }

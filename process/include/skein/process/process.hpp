@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdarg>
+#include <cstddef>
 #include <string>
 
 namespace skein::process {
@@ -41,8 +42,20 @@ std::string read_text(const std::string& path);
 
 /// Points CYCLONEDDS_URI at the shipped loopback configuration unless the user has set it
 /// (children inherit it). Looks beside the executable first (the build copies it there),
-/// then in the source tree. Returns the configuration in use.
-std::string use_default_dds_config();
+/// then in the source tree. For a swarm of more than kSlowHeartbeatsBeyond vehicles it adds
+/// kSlowHeartbeats to it. Returns the configuration in use.
+std::string use_default_dds_config(std::size_t vehicles = 0);
+
+/// Reliable writers heartbeat every 500 ms instead of Cyclone's 100 ms (and never more often
+/// than every 100 ms), as an inline fragment after the configuration file. At 96 processes
+/// on two cores, discovery's heartbeats and their answers at 100 ms kept both cores busy and
+/// discovery never completed; at 500 ms it does (docs/scale.md, "Discovery of a hundred
+/// processes"). Smaller swarms keep Cyclone's timing: a reader that matches late gets a
+/// transient-local sample (a Presence) a heartbeat later, which at 500 ms lets a vehicle's
+/// first states arrive before its Presence has, and be refused as from an unknown writer.
+inline constexpr std::size_t kSlowHeartbeatsBeyond = 64;
+inline constexpr const char* kSlowHeartbeats =
+    "<Internal><HeartbeatInterval min=\"100ms\" minsched=\"100ms\" max=\"8s\">500ms</HeartbeatInterval></Internal>";
 
 /// The run this process belongs to, for the rendezvous's rule of who is earlier: the wall
 /// clock (ns) at which `skein run` started, which it gives its children in
