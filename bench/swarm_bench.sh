@@ -40,6 +40,7 @@
 #      the same type, 50 Hz, a writer that sleeps between samples), alternately, three rounds.
 #      Beyond one vehicle a true ring (fixed leader, avoidance off): an all-to-all swarm of 64
 #      is past what two cores carry (section 3), and its latency would measure the overload.
+#      LAT_SPREAD=F flies the swarms with skein run --spread F (their steps' phases spread).
 # usage: bench/swarm_bench.sh [BUILD_BIN_DIR] [SECTION...]   (default build/bin, all sections)
 set -euo pipefail
 case "${1:-}" in -h|--help) sed -n '2,/^# usage/p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
@@ -330,7 +331,7 @@ for round in 1 2 3; do
   echo "  round $round bare hop: take p50 ${hop50} us p99 ${hop99} us"
   for n in ${LAT_NS:-1 16 64}; do
     "$BIN/skein" run "$WORK/grow$n.yaml" --mode realtime --speed 1 --domain "$(skein_domain 1)" --out "$WORK/grow-$n" \
-      --presence-timeout 90 \
+      --presence-timeout 90 --spread "${LAT_SPREAD:-0}" \
       -q --force || [ $? -eq 1 ]
     python3 - "$WORK/grow-$n" "$n" "$round" "$hop50" "$hop99" <<'PY'
 import json, sys
@@ -338,7 +339,7 @@ d, n, rnd, h50, h99 = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4]),
 s = json.load(open(d + "/summary.json"))
 l = next(t for t in s["link"]["topics"] if t["topic"] == "skein_state_*")["latency_us"]
 print(f"  round {rnd} {n:>3} vehicles: take p50 {l['p50']:5.0f} us ({l['p50'] / h50:4.2f}x the hop), "
-      f"p99 {l['p99']:6.0f} us ({l['p99'] / h99:4.2f}x)")
+      f"p99 {l['p99']:6.0f} us ({l['p99'] / h99:4.2f}x); missed deadlines {sum(o['missed_deadlines'] for o in s.get('overload', []))}")
 PY
   done
 done
