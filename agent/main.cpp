@@ -371,6 +371,8 @@ class Agent {
     const std::int64_t first =
         o_.rejoin ? std::clamp<std::int64_t>((sd::wall_ns() - mission_.start_epoch_ns) / period_ns + 1, 0, last) : 0;
     if (first > 0) sp::log("rejoining the flight at step %" PRId64 " (t = %.2f s)", first, static_cast<double>(first) * sc_.control_dt_s);
+    if (phase_ns > 0) sp::log("stepping at phase %.4f of the control period (%.3f ms after the swarm's instant)", o_.phase,
+                              static_cast<double>(phase_ns) * 1e-6);
     for (std::int64_t k = first; k <= last; ++k) {
       // One wake-up per step: the step uses the newest sample of each input at t_k, so it
       // sleeps until then and takes what has come. (Waking on every arrival costs a context

@@ -4,8 +4,9 @@
 #     (avoidance and the safety filter read every vehicle) and the square formation under
 #     the scenario's network model (200 ms delay, 20 ms jitter), where the agents read older
 #     samples than the newest batch and the gathering window closes batches.
-#  2. Real time, 24 vehicles reading all-to-all through the relay: the flight passes, the
-#     relay carries every vehicle's states in batches, and no agent reads a state topic.
+#  2. Real time, 24 vehicles reading all-to-all through the relay, their steps spread over
+#     half a period (--spread 0.5): the flight passes, the relay carries every vehicle's
+#     states in batches, each agent steps at its phase; --spread in lockstep is refused.
 #  3. The relay killed mid-flight (--kill relay@T): every other process flies to the end and
 #     writes its logs, the monitor records every row, and the run says what was killed.
 source "$(dirname "$0")/lib.sh"
@@ -23,8 +24,8 @@ done
 
 python3 "$SRC/bench/make_swarm.py" 24 15 "$WORK/s24.yaml"
 domain=$(skein_domain 15)
-"$BIN/skein" run "$WORK/s24.yaml" --mode realtime --relay --domain $domain --out "$WORK/rt" -q --no-mcap --presence-timeout 60 \
-  || fail "24 vehicles through the relay: skein run exited $? (logs: $WORK/rt/logs)"
+"$BIN/skein" run "$WORK/s24.yaml" --mode realtime --relay --spread 0.5 --domain $domain --out "$WORK/rt" -q --no-mcap \
+  --presence-timeout 60 || fail "24 vehicles through the relay: skein run exited $? (logs: $WORK/rt/logs)"
 python3 - "$WORK/rt" <<'PY' || fail "24 vehicles through the relay"
 import glob, re, sys
 d = sys.argv[1]
@@ -41,6 +42,12 @@ for f in glob.glob(d + "/logs/agent-*.log"):
         assert int(r.group(1)) >= 0.9 * 23 * steps, (f, r.group(1))
 print(f"{relayed} states in {batches} batches")
 PY
+grep -q "stepping at phase 0.4792 " "$WORK/rt/logs/agent-23.log" || fail "--spread 0.5: vehicle 23 of 24 not at phase 23/48"
+set +e
+"$BIN/skein" run "$WORK/s24.yaml" --mode lockstep --spread 0.5 --domain $domain --out "$WORK/ls" -q 2> "$WORK/ls.err"
+rc=$?
+set -e
+[ $rc -eq 2 ] && grep -q "spread" "$WORK/ls.err" || fail "--spread in lockstep: exit $rc, not refused"
 pass "24 vehicles all-to-all through the relay in real time: $(json "$WORK/rt/summary.json" '"PASS" if d["pass"] else "FAIL"')"
 [ "$(json "$WORK/rt/summary.json" 'd["pass"]')" = True ] || fail "24 vehicles through the relay: criteria failed"
 
