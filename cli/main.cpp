@@ -273,7 +273,8 @@ int main(int argc, char** argv) {
         ro.restarts.emplace_back(std::stoi(k.substr(0, k.find('@'))), std::stod(k.substr(k.find('@') + 1)));
       for (const auto& k : kill_specs) {
         const std::string who = k.substr(0, k.find('@'));
-        ro.kills.emplace_back(who == "monitor" ? ro.kKillMonitor : who == "relay" ? ro.kKillRelay : std::stoi(who), std::stod(k.substr(k.find('@') + 1)));
+        const int id = who == "monitor" ? ro.kKillMonitor : who == "relay" ? ro.kKillRelay : std::stoi(who);
+        ro.kills.emplace_back(id, std::stod(k.substr(k.find('@') + 1)));
       }
       ro.made_by = sp::provenance("skein run", argc, argv);
       ro.mcap = !run_no_mcap;
