@@ -7,7 +7,6 @@
 //              same trajectories as `skein sim`, as fast as the processes go.
 //   realtime   step k at epoch + k dt / speed on the wall clock with the latest samples;
 //              stale inputs are handled by the controller's timeouts (mode in the state).
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -516,14 +515,7 @@ class Agent {
               static_cast<double>(path_.wakeups) / n, 1e-3 * static_cast<double>(path_.control_ns) / n, 1e-3 * static_cast<double>(path_.publish_ns) / n,
               1e-3 * static_cast<double>(path_.rest_ns) / n);
     }
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-    const double wall_s = static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9;
-    sp::log("resources: cpu %.3f s (user + system) over %.3f s wall = %.1f ms per wall s; max rss %.1f MB; "
-            "context switches %ld voluntary, %ld involuntary", cpu_s, wall_s, 1e3 * cpu_s / std::max(1e-9, wall_s),
-            static_cast<double>(ru.ru_maxrss) / 1024.0, ru.ru_nvcsw, ru.ru_nivcsw);
+    sp::log("resources: %s", sp::resources_text(static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9).c_str());
     if (steps_ > 0 && 100 * missed_ > steps_)
       sp::log("warning: missed %.1f%% of the control deadlines (worst %.1f ms late): this machine is overloaded "
               "for this swarm at this speed",

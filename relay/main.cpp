@@ -9,8 +9,6 @@
 //   flight     states are checked (from_wire, scenario hash), held and published as the
 //              gathering rule says (link/gathering.hpp);
 //   end        once every vehicle has sent its last step, or fallen silent after another did.
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
@@ -189,13 +187,7 @@ class Relay {
             gathering_.closed_complete(), gathering_.closed_by_window(), n_rejected, rejected.empty() ? "" : " (",
             rejected.c_str(), rejected.empty() ? "" : ")", sd::TopicStats::percentile(hold_us_, 0.5),
             sd::TopicStats::percentile(hold_us_, 0.99));
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-    const double wall_s = static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9;
-    sp::log("resources: cpu %.3f s over %.3f s wall = %.1f ms per wall s; max rss %.1f MB", cpu_s, wall_s,
-            1e3 * cpu_s / std::max(1e-9, wall_s), static_cast<double>(ru.ru_maxrss) / 1024.0);
+    sp::log("resources: %s", sp::resources_text(static_cast<double>(sd::wall_ns() - started_ns_) * 1e-9).c_str());
   }
 
   const skein::Scenario& sc_;

@@ -1,6 +1,7 @@
 #include "skein/process/process.hpp"
 
 #include <sched.h>
+#include <sys/resource.h>
 
 #include <cerrno>
 #include <csignal>
@@ -51,6 +52,20 @@ std::string executable_dir() {
   if (n <= 0) return ".";
   const std::string p(buf, static_cast<size_t>(n));
   return p.substr(0, p.find_last_of('/'));
+}
+
+std::string resources_text(double wall_s) {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                       1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "cpu %.3f s (user + system) over %.3f s wall = %.1f ms per wall s; max rss %.1f MB; "
+                "context switches %ld voluntary, %ld involuntary",
+                cpu_s, wall_s, 1e3 * cpu_s / (wall_s > 1e-9 ? wall_s : 1e-9), static_cast<double>(ru.ru_maxrss) / 1024.0,
+                ru.ru_nvcsw, ru.ru_nivcsw);
+  return buf;
 }
 
 std::int64_t run_started_ns() {

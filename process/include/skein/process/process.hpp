@@ -57,6 +57,11 @@ inline constexpr std::size_t kSlowHeartbeatsBeyond = 64;
 inline constexpr const char* kSlowHeartbeats =
     "<Internal><HeartbeatInterval min=\"100ms\" minsched=\"100ms\" max=\"8s\">500ms</HeartbeatInterval></Internal>";
 
+/// This process's use of the machine over wall_s seconds, for the end-of-run log line: "cpu
+/// X s (user + system) over W s wall = M ms per wall s; max rss R MB; context switches V
+/// voluntary, I involuntary" (bench/swarm_bench.sh reads it).
+std::string resources_text(double wall_s);
+
 /// The run this process belongs to, for the rendezvous's rule of who is earlier: the wall
 /// clock (ns) at which `skein run` started, which it gives its children in
 /// SKEIN_RUN_STARTED_NS; 0 for a process started by hand (its own start then counts).
