@@ -58,6 +58,7 @@ struct RunOptions {
   bool force = false;      // clear an existing run folder at `out`
   bool mcap = true;        // the monitor writes flight.mcap
   bool relay = false;      // a skein-relay carries the states; the agents read its batches
+  bool multicast = false;  // every process flies with the shipped multicast loopback configuration
   double spread = 0.0;     // realtime: the agents' step phases spread over this fraction of a period
   int http_port = 0;       // the monitor's live view on 127.0.0.1:PORT (0: none)
   std::string security;    // DDS Security key folder (skein keys): every process joins with its identity

@@ -189,6 +189,9 @@ int main(int argc, char** argv) {
   run->add_flag("--relay", ro.relay, "Carry the states through a skein-relay: each agent takes one batch of every\n"
                                      "state a step instead of one sample per vehicle (large swarms; docs/scale.md)")
       ->excludes("--secure");
+  run->add_flag("--multicast", ro.multicast, "One-to-many delivery: discovery and data by multicast on loopback, so a\n"
+                                             "sample every vehicle reads is sent once and the monitor listens for free;\n"
+                                             "inside a network namespace whose lo carries multicast (docs/network.md)");
   run->add_option("--spread", ro.spread, "Realtime: spread the vehicles' control steps over this fraction of a period\n"
                                          "(vehicle of rank r of N starts its steps r/N of it late), so that they do not\n"
                                          "all wake, compute and publish at the same instant (docs/scale.md)")

@@ -335,6 +335,11 @@ std::optional<int> prepare(RunOptions& o, const skein::Scenario& sc, std::vector
       return sp::kExitBadInput;
     }
   }
+  if (o.multicast)
+    if (const std::string e = sp::multicast_refusal(); !e.empty()) {
+      std::fprintf(stderr, "error: %s\n", e.c_str());
+      return sp::kExitBadInput;
+    }
   if (!o.security.empty())  // every process's credentials, before anything starts
     for (const dds::Grant& g : dds::grants_for(sc)) {
       dds::Credentials c;
@@ -417,6 +422,7 @@ pid_t Launcher::start_monitor(bool resume) {
   if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (!o.mcap) args.push_back("--no-mcap");
+  if (o.multicast) args.push_back("--multicast");
   const pid_t pid = spawn(args, logs / "monitor.log", &err);
   alive[pid] = "monitor";
   tees.emplace_back([&, err] {
@@ -436,6 +442,7 @@ void Launcher::start_relay() {
   std::vector<std::string> args = {bin + "/skein-relay", "--scenario", o.scenario, "--mode", o.mode, "--domain", domain,
                                    "--presence-timeout", timeout};
   if (o.quiet) args.push_back("-q");
+  if (o.multicast) args.push_back("--multicast");
   relay = spawn(args, logs / "relay.log", nullptr);
   alive[relay] = "relay";
 }
@@ -450,6 +457,7 @@ for (std::size_t rank = 0; rank < sc.vehicles.size(); ++rank) {
                                    (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (o.relay) args.push_back("--relay");
+  if (o.multicast) args.push_back("--multicast");
   if (o.spread > 0) {
     char phase[32];
     std::snprintf(phase, sizeof phase, "%.6f", o.spread * static_cast<double>(rank) / static_cast<double>(sc.vehicles.size()));
@@ -539,7 +547,7 @@ void Launcher::apply_faults() {
 
 int Launcher::run() {
   fs::create_directories(logs);
-  sp::use_default_dds_config(sc.vehicles.size());  // children inherit CYCLONEDDS_URI
+  sp::use_default_dds_config(sc.vehicles.size(), o.multicast);  // children inherit CYCLONEDDS_URI
   sp::set_log_name("skein run");
   sp::install_stop_handlers();
   tty = isatty(STDERR_FILENO) && !o.quiet;

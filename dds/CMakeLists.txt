@@ -5,3 +5,4 @@ skein_library(skein_dds SOURCES src/convert.cpp src/entity.cpp src/qos.cpp src/r
               DEPS skein_mission skein_idl skein_process OpenSSL::Crypto)
 # The shipped loopback configuration travels beside the executables.
 configure_file(cyclonedds-loopback.xml ${CMAKE_BINARY_DIR}/bin/cyclonedds-loopback.xml COPYONLY)
+configure_file(cyclonedds-loopback-multicast.xml ${CMAKE_BINARY_DIR}/bin/cyclonedds-loopback-multicast.xml COPYONLY)

@@ -3,5 +3,5 @@
 # and reader) and the MCAP container writer. Pure but for the files those two write.
 skein_library(skein_link
   SOURCES src/messages.cpp src/neighbours.cpp src/gathering.cpp src/network.cpp src/bus.cpp src/link_estimate.cpp src/record.cpp src/blackbox.cpp
-          src/mcap.cpp
+          src/mcap.cpp src/channel.cpp
   DEPS Eigen3::Eigen)

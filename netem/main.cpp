@@ -12,6 +12,12 @@
 //   loss: independent (--loss p) or Gilbert-Elliott (--loss p --burst B: p_bg = 1/B,
 //   p_gb = p p_bg / (1 - p), everything lost in the bad state); a --partition A:B window
 //   (seconds after start) drops everything.
+// --rate-kbps R makes the line one shared channel of finite capacity (link/channel.hpp): every
+// packet that crosses it, from any sender, takes its airtime at R in arrival order behind a
+// tail-drop queue of --queue-kb, then its drawn delay; the loss draws apply to what the
+// channel carried. --output holds packets on their way out (OUTPUT) instead of in (INPUT):
+// a congested radio queue that keeps charging its senders' sockets. --stats FILE writes what
+// crossed the line (totals, each second, each RTPS sender) as JSON, every second and at exit.
 // --probe N first sends N UDP probes through the line (to itself on the interface's
 // address, 100 per second) and prints what the line actually added: loss and the
 // percentiles of the one-way delay.
@@ -35,12 +41,17 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <queue>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
+#include "skein/link/channel.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
@@ -55,6 +66,9 @@ struct Options {
   std::string from;             // only packets from this source (address or CIDR); "": all
   int queue = 0;
   double delay_ms = 0, jitter_ms = 0, loss = 0, burst = 1;
+  double rate_kbps = 0, queue_kb = 64;  // the shared channel (0: unlimited)
+  bool output = false;                  // hold packets on OUTPUT instead of INPUT
+  std::string stats;                    // JSON of what crossed the line; "": none
   bool jitter_normal = false, reorder = false;
   std::string partition;        // "A:B" seconds after start
   double duration_s = 0;        // 0: until SIGINT/SIGTERM
@@ -92,8 +106,12 @@ int iptables(std::vector<std::string> args, bool quiet = false) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+const char* hook(const Options& o) { return o.output ? "OUTPUT" : "INPUT"; }
+
+/// Removes the chain and its jump, from either hook (a crashed run may have used the other).
 void remove_rules(const std::string& chain) {
   iptables({"-D", "INPUT", "-j", chain}, true);
+  iptables({"-D", "OUTPUT", "-j", chain}, true);
   iptables({"-F", chain}, true);
   iptables({"-X", chain}, true);
 }
@@ -108,7 +126,7 @@ struct Held {
 
 class DelayLine {
  public:
-  explicit DelayLine(const Options& o) : o_(o), rng_(o.seed) {
+  explicit DelayLine(const Options& o) : o_(o), rng_(o.seed), channel_(channel_config(o)) {
     if (o.burst > 1 && o.loss > 0) {
       p_bg_ = 1.0 / o.burst;
       p_gb_ = o.loss * p_bg_ / (1.0 - o.loss);
@@ -120,11 +138,16 @@ class DelayLine {
     }
     t0_ = now_ns();
   }
-  /// A packet arrived: its verdict time, or -1 to drop it.
-  std::int64_t decide() {
+  /// A packet of `bytes` (IP) arrived: its verdict time, or -1 to drop it.
+  std::int64_t decide(std::size_t bytes) {
     const std::int64_t now = now_ns();
     ++seen_;
     const double t = static_cast<double>(now - t0_) * 1e-9;
+    // The channel first: a datagram the radio carried spent its airtime whatever the
+    // receiver then makes of it; one it could not queue never leaves.
+    const std::optional<double> sent = channel_.offer(t, bytes);
+    if (!sent) return -1;
+    const std::int64_t left = t0_ + static_cast<std::int64_t>(*sent * 1e9);
     bool lost = part_b_ > part_a_ && t >= part_a_ && t < part_b_;
     if (p_bg_ > 0) {
       bad_ = bad_ ? rng_.uniform() >= p_bg_ : rng_.uniform() < p_gb_;
@@ -138,26 +161,79 @@ class DelayLine {
     }
     double d = o_.delay_ms;
     if (o_.jitter_ms > 0) d += o_.jitter_ms * (o_.jitter_normal ? rng_.normal() : 2.0 * rng_.uniform() - 1.0);
-    std::int64_t due = now + static_cast<std::int64_t>(std::max(0.0, d) * 1e6);
+    std::int64_t due = left + static_cast<std::int64_t>(std::max(0.0, d) * 1e6);
     if (!o_.reorder) due = std::max(due, last_due_);
     last_due_ = due;
     return due;
   }
   std::int64_t seen() const { return seen_; }
-  std::int64_t dropped() const { return dropped_; }
+  std::int64_t dropped() const { return dropped_; }  // by the loss draws and partitions
+  const skein::Channel& channel() const { return channel_; }
+  std::size_t channel_backlog() { return channel_.backlog_bytes(static_cast<double>(now_ns() - t0_) * 1e-9); }
+  std::int64_t t0_ns() const { return t0_; }
 
  private:
+  static skein::ChannelConfig channel_config(const Options& o) {
+    skein::ChannelConfig c;
+    c.rate_bps = o.rate_kbps * 1000;
+    c.queue_bytes = o.queue_kb * 1000;
+    return c;
+  }
   Options o_;
   skein::plant::Rng rng_;
+  skein::Channel channel_;
   double p_gb_ = 0, p_bg_ = 0, part_a_ = 0, part_b_ = 0;
   bool bad_ = false;
   std::int64_t t0_ = 0, last_due_ = 0, seen_ = 0, dropped_ = 0;
 };
 
+/// What crossed the line, for --stats: each second since the start, and each RTPS sender
+/// (its participant's GUID prefix, the 12 bytes after "RTPS" and the version and vendor).
+struct Tally {
+  struct Second {
+    std::int64_t datagrams = 0, bytes = 0, tail_dropped = 0, lost = 0;
+    double busy_s = 0;
+    std::size_t peak_backlog_bytes = 0;
+  };
+  struct Sender {
+    std::int64_t datagrams = 0, bytes = 0;
+  };
+  std::vector<Second> seconds;
+  std::map<std::string, Sender> senders;
+  Second& at(std::int64_t since_start_ns) {
+    const auto i = static_cast<std::size_t>(std::max<std::int64_t>(0, since_start_ns) / 1'000'000'000);
+    if (seconds.size() <= i) seconds.resize(i + 1);
+    return seconds[i];
+  }
+};
+
+/// The IP length of a queued packet and its RTPS sender ("" when it is not RTPS), from the
+/// first bytes the queue copies (IPv4 header, UDP header, RTPS header).
+std::size_t packet_bytes(nfq_data* nfa, std::string* sender) {
+  unsigned char* p = nullptr;
+  const int n = nfq_get_payload(nfa, &p);
+  sender->clear();
+  if (n < 20 || !p) return static_cast<std::size_t>(std::max(0, n));
+  const std::size_t ip_len = (static_cast<std::size_t>(p[2]) << 8) | p[3];
+  const std::size_t ihl = static_cast<std::size_t>(p[0] & 0x0f) * 4;
+  const std::size_t rtps = ihl + 8;
+  if (static_cast<std::size_t>(n) >= rtps + 20 && std::memcmp(p + rtps, "RTPS", 4) == 0) {
+    static const char* hex = "0123456789abcdef";
+    for (std::size_t i = rtps + 8; i < rtps + 20; ++i) {
+      sender->push_back(hex[p[i] >> 4]);
+      sender->push_back(hex[p[i] & 15]);
+    }
+  }
+  return ip_len;
+}
+constexpr int kCopyBytes = 60 + 8 + 20;  // the longest IPv4 header, UDP's, RTPS's
+
 struct Context {
   DelayLine* line;
   nfq_q_handle* qh;
   std::priority_queue<Held, std::vector<Held>, std::greater<Held>> held;
+  Tally tally;
+  std::string sender;  // scratch
 };
 
 int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
@@ -165,10 +241,68 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   const nfqnl_msg_packet_hdr* ph = nfq_get_msg_packet_hdr(nfa);
   if (!ph) return 0;
   const std::uint32_t id = ntohl(ph->packet_id);
-  const std::int64_t due = ctx->line->decide();
+  const std::size_t bytes = packet_bytes(nfa, &ctx->sender);
+  const skein::ChannelCounts before = ctx->line->channel().counts();
+  const std::int64_t due = ctx->line->decide(bytes);
+  const skein::ChannelCounts& after = ctx->line->channel().counts();
+  Tally::Second& sec = ctx->tally.at(now_ns() - ctx->line->t0_ns());
+  ++sec.datagrams;
+  sec.bytes += static_cast<std::int64_t>(bytes);
+  sec.busy_s += after.busy_s - before.busy_s;
+  sec.peak_backlog_bytes = std::max(sec.peak_backlog_bytes, ctx->line->channel_backlog());
+  Tally::Sender& who = ctx->tally.senders[ctx->sender];
+  ++who.datagrams;
+  who.bytes += static_cast<std::int64_t>(bytes);
+  if (after.dropped > before.dropped) ++sec.tail_dropped;
+  else if (due < 0) ++sec.lost;
   if (due < 0) return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
   ctx->held.push(Held{due, ctx->line->seen(), id});
   return 0;
+}
+
+/// --stats: what crossed the line so far, written to a temporary file and renamed, so a
+/// reader never sees half of it.
+void write_stats(const Options& o, const DelayLine& line, const Tally& tally, double elapsed_s, std::int64_t overruns) {
+  using nlohmann::json;
+  const skein::ChannelCounts& c = line.channel().counts();
+  json secs = json::array();
+  for (std::size_t i = 0; i < tally.seconds.size(); ++i) {
+    const Tally::Second& s = tally.seconds[i];
+    secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"tail_dropped", s.tail_dropped},
+                    {"lost", s.lost}, {"utilisation", o.rate_kbps > 0 ? s.busy_s : 0.0},
+                    {"peak_backlog_bytes", s.peak_backlog_bytes}});
+  }
+  json senders = json::array();
+  for (const auto& [prefix, s] : tally.senders)
+    senders.push_back({{"guid_prefix", prefix.empty() ? "not RTPS" : prefix}, {"datagrams", s.datagrams},
+                       {"bytes", s.bytes}, {"bytes_per_s", elapsed_s > 0 ? static_cast<double>(s.bytes) / elapsed_s : 0.0}});
+  const double span = std::max(elapsed_s, 1e-9);
+  json j = {{"hook", hook(o)},
+            {"rate_kbps", o.rate_kbps},
+            {"queue_kb", o.queue_kb},
+            {"delay_ms", o.delay_ms},
+            {"jitter_ms", o.jitter_ms},
+            {"loss", o.loss},
+            {"duration_s", elapsed_s},
+            {"datagrams", c.offered},
+            {"bytes", c.offered_bytes},
+            {"bytes_per_s", static_cast<double>(c.offered_bytes) / span},
+            {"kbit_per_s", 8e-3 * static_cast<double>(c.offered_bytes) / span},
+            {"datagrams_per_s", static_cast<double>(c.offered) / span},
+            {"tail_dropped", c.dropped},
+            {"tail_dropped_bytes", c.dropped_bytes},
+            {"lost", line.dropped()},
+            {"utilisation", o.rate_kbps > 0 ? c.busy_s / span : 0.0},
+            {"peak_backlog_bytes", c.peak_backlog_bytes},
+            {"netlink_overruns", overruns},
+            {"seconds", secs},
+            {"senders", senders}};
+  const std::string tmp = o.stats + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << j.dump(1) << "\n";
+  }
+  std::filesystem::rename(tmp, o.stats);
 }
 
 std::vector<double> g_probe_ms;
@@ -189,30 +323,32 @@ int run(const Options& o) {
     return sp::kExitError;
   }
   DelayLine line(o);
-  Context ctx{&line, nullptr, {}};
+  Context ctx{&line, nullptr, {}, {}, {}};
   ctx.qh = nfq_create_queue(h, static_cast<std::uint16_t>(o.queue), &on_packet, &ctx);
   if (!ctx.qh) {
     sp::log("cannot bind netfilter queue %d (in use by another process?)", o.queue);
     nfq_close(h);
     return sp::kExitError;
   }
-  nfq_set_mode(ctx.qh, NFQNL_COPY_META, 0);
+  // The headers only: the IP length, and the RTPS sender for --stats.
+  nfq_set_mode(ctx.qh, NFQNL_COPY_PACKET, kCopyBytes);
   nfq_set_queue_maxlen(ctx.qh, 65536);
   // The kernel hands a queued packet to us by netlink: a burst larger than the socket's
   // buffer would be dropped there, unseen by the line, so the buffer is made large.
   nfnl_rcvbufsiz(nfq_nfnlh(h), 16u << 20);
-  // One chain of our own, jumped to from INPUT: removed as a whole. Packets are held on
-  // their way in, not out: by then the sending socket has let go of them (loopback and veth
+  // One chain of our own, jumped to from INPUT (or OUTPUT): removed as a whole. By default
+  // packets are held on their way in, not out: by then the sending socket has let go of them (loopback and veth
   // orphan a packet as they pass it on), as a kernel netem qdisc orphans what it delays.
   // Held on the way out, every delayed packet stayed charged to its sender's socket, whose
   // send buffer filled at a few hundred milliseconds of delay and blocked its writes: an
-  // artefact of the line that no radio link has.
+  // artefact of the line that no radio link has, unless it is the experiment (--output: a
+  // radio whose queue is the senders' own).
   const std::string chain = chain_name(o.queue);
   remove_rules(chain);  // a crashed run of this queue
-  std::vector<std::string> rule{"-A", chain, "-i", o.interface, "-p", "udp"};
+  std::vector<std::string> rule{"-A", chain, o.output ? "-o" : "-i", o.interface, "-p", "udp"};
   if (!o.from.empty()) rule.insert(rule.end(), {"-s", o.from});
   rule.insert(rule.end(), {"-j", "NFQUEUE", "--queue-num", std::to_string(o.queue), "--queue-bypass"});
-  if (iptables({"-N", chain}) != 0 || iptables(rule) != 0 || iptables({"-I", "INPUT", "-j", chain}) != 0) {
+  if (iptables({"-N", chain}) != 0 || iptables(rule) != 0 || iptables({"-I", hook(o), "-j", chain}) != 0) {
     remove_rules(chain);
     sp::log("iptables could not install the NFQUEUE rule on %s", o.interface.c_str());
     nfq_destroy_queue(ctx.qh);
@@ -230,9 +366,12 @@ int run(const Options& o) {
     nfq_close(h);
   };
   if (!o.quiet)
-    sp::log("queue %d on %s%s%s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s", o.queue, o.interface.c_str(),
-            o.netns.empty() ? "" : " in ", o.netns.c_str(), o.from.empty() ? "" : " from ", o.from.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "",
-            o.loss, o.burst > 1 ? " bursty" : "", o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str());
+    sp::log("queue %d on %s %s%s%s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s%s", o.queue, hook(o),
+            o.interface.c_str(), o.netns.empty() ? "" : " in ", o.netns.c_str(), o.from.empty() ? "" : " from ",
+            o.from.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "", o.loss,
+            o.burst > 1 ? " bursty" : "", o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str(),
+            o.rate_kbps > 0 ? (", channel " + std::to_string(o.rate_kbps) + " kbit/s, queue " +
+                               std::to_string(o.queue_kb) + " kB").c_str() : "");
 
   // The probe: UDP datagrams to ourselves through the interface, one-way delay measured.
   int probe_fd = -1;
@@ -251,14 +390,21 @@ int run(const Options& o) {
     }
     next_probe = now_ns() + 200'000'000;  // let the rule settle
   }
+  std::int64_t overruns = 0;
   const std::int64_t end = o.duration_s > 0 ? now_ns() + static_cast<std::int64_t>(o.duration_s * 1e9) : 0;
   std::int64_t probe_done = 0;
   const int fd = nfq_fd(h);
   std::vector<char> buf(1 << 16);
-  std::int64_t overruns = 0;
+  const std::int64_t started = now_ns();
+  std::int64_t next_stats = started + 1'000'000'000;
+  auto elapsed_s = [&] { return static_cast<double>(now_ns() - started) * 1e-9; };
   for (;;) {
     const std::int64_t now = now_ns();
     if (sp::stop_requested() || (end && now >= end)) break;
+    if (!o.stats.empty() && now >= next_stats) {
+      write_stats(o, line, ctx.tally, elapsed_s(), overruns);
+      next_stats += 1'000'000'000;
+    }
     while (!ctx.held.empty() && ctx.held.top().due_ns <= now) {
       nfq_set_verdict(ctx.qh, ctx.held.top().id, NF_ACCEPT, 0, nullptr);
       ctx.held.pop();
@@ -305,11 +451,21 @@ int run(const Options& o) {
       }
     }
   }
-  if (!o.quiet)
-    sp::log("done: %lld packets, %lld dropped (%.2f%%); netlink overruns %lld", static_cast<long long>(line.seen()),
-            static_cast<long long>(line.dropped()),
-            line.seen() ? 100.0 * static_cast<double>(line.dropped()) / static_cast<double>(line.seen()) : 0.0,
-            static_cast<long long>(overruns));
+  if (!o.stats.empty()) write_stats(o, line, ctx.tally, elapsed_s(), overruns);
+  if (!o.quiet) {
+    const skein::ChannelCounts& c = line.channel().counts();
+    const double span = std::max(elapsed_s(), 1e-9);
+    sp::log("done: %lld packets, %lld dropped (%.2f%%); netlink overruns %lld; %.1f kbit/s, %.0f datagrams/s",
+            static_cast<long long>(line.seen()), static_cast<long long>(line.dropped() + c.dropped),
+            line.seen() ? 100.0 * static_cast<double>(line.dropped() + c.dropped) / static_cast<double>(line.seen()) : 0.0,
+            static_cast<long long>(overruns), 8e-3 * static_cast<double>(c.offered_bytes) / span,
+            static_cast<double>(c.offered) / span);
+    if (o.rate_kbps > 0)
+      sp::log("channel: %lld tail-dropped (%.2f%%), utilisation %.3f, peak backlog %zu bytes",
+              static_cast<long long>(c.dropped),
+              c.offered ? 100.0 * static_cast<double>(c.dropped) / static_cast<double>(c.offered) : 0.0,
+              c.busy_s / span, c.peak_backlog_bytes);
+  }
   cleanup();
   return 0;
 }
@@ -317,8 +473,8 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"skein-netem: delay, jitter, loss and partitions on real UDP packets through a netfilter queue\n"
-               "(for kernels without tc netem). Needs root. Exit status: 0 done, 2 bad input, 3 error, 130 stopped."};
+  CLI::App app{"skein-netem: delay, jitter, loss, partitions and a shared channel of finite capacity on real UDP\n"
+               "packets through a netfilter queue (for kernels without tc netem). Needs root. Exit status: 0 done, 2 bad input, 3 error, 130 stopped."};
   Options o;
   app.add_option("--netns", o.netns, "Network namespace to impair (ip netns name); default: this one");
   app.add_option("--interface", o.interface, "Interface whose incoming UDP packets are impaired")->capture_default_str();
@@ -331,6 +487,12 @@ int main(int argc, char** argv) {
   app.add_flag("--reorder", o.reorder, "Let packets overtake each other (default FIFO)");
   app.add_option("--loss", o.loss, "Loss rate, fraction of packets")->check(sp::finite_in(0, 0.99));
   app.add_option("--burst", o.burst, "Mean loss burst, packets (> 1: Gilbert-Elliott)")->check(sp::finite_in(1, 1e6));
+  app.add_option("--rate-kbps", o.rate_kbps, "One shared channel of this capacity, kbit/s, for every packet (0: unlimited)")
+      ->check(sp::finite_in(0, 1e7));
+  app.add_option("--queue-kb", o.queue_kb, "The channel's tail-drop queue, kB (with --rate-kbps)")
+      ->check(sp::finite_in(1.5, 1e6))->capture_default_str();
+  app.add_flag("--output", o.output, "Hold packets on their way out (OUTPUT) instead of in (INPUT)");
+  app.add_option("--stats", o.stats, "Write what crossed the line (totals, each second, each RTPS sender) to this JSON file");
   app.add_option("--partition", o.partition, "A:B - drop everything from A to B seconds after start");
   app.add_option("--duration", o.duration_s, "Seconds to run (default: until SIGINT/SIGTERM)")->check(sp::finite_in(0, 1e6));
   app.add_option("--probe", o.probe, "Send N UDP probes through the line first and print what it added")

@@ -53,6 +53,7 @@ endforeach()
 skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_sim skein_config)
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_vehicle)
 skein_add_test(test_gathering SOURCES test_gathering.cpp DEPS skein_link)
+skein_add_test(test_channel SOURCES test_channel.cpp DEPS skein_link)
 # skein sweep on a bounded, seeded grid.
 add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_smoke.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")

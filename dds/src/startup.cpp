@@ -13,6 +13,9 @@ void add_join_options(CLI::App& app, JoinOptions* o, const std::string& mode_hel
   app.add_option("--domain", o->domain, "DDS domain id (one swarm per domain)")
       ->check(CLI::Range(0, 230))
       ->capture_default_str();
+  app.add_flag("--multicast", o->multicast,
+               "One-to-many delivery: discovery and data by multicast on loopback (needs lo with multicast, "
+               "inside a network namespace of your own)");
   app.add_option("--security", o->security, security_help);
 }
 
@@ -23,7 +26,12 @@ std::optional<std::string> start(JoinOptions* o, const std::string& identity, co
       process::log("error: --security: %s", e.c_str());
       return std::nullopt;
     }
-  std::string uri = process::use_default_dds_config(sc.vehicles.size());
+  if (o->multicast)
+    if (const std::string e = process::multicast_refusal(); !e.empty()) {
+      process::log("error: %s", e.c_str());
+      return std::nullopt;
+    }
+  std::string uri = process::use_default_dds_config(sc.vehicles.size(), o->multicast);
   if (o->mode == "lockstep")
     if (const std::string e = process::schedule_lockstep(); !e.empty()) process::log("warning: %s", e.c_str());
   process::install_stop_handlers();

@@ -1,6 +1,9 @@
 #include "skein/process/process.hpp"
 
+#include <net/if.h>
 #include <sched.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
 #include <sys/resource.h>
 
 #include <cerrno>
@@ -9,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -76,13 +80,41 @@ std::int64_t run_started_ns() {
   return *end == '\0' && ns > 0 ? ns : 0;
 }
 
-std::string use_default_dds_config(std::size_t vehicles) {
+namespace {
+std::string shipped_dds_uri(std::size_t vehicles, bool multicast) {
+  const std::string name = multicast ? "cyclonedds-loopback-multicast.xml" : "cyclonedds-loopback.xml";
+  std::string path = executable_dir() + "/" + name;
+  if (!std::ifstream(path).good()) path = (std::filesystem::path(SKEIN_DEFAULT_DDS_CONFIG).parent_path() / name).string();
+  return "file://" + path + (vehicles > kSlowHeartbeatsBeyond ? std::string(",") + kSlowHeartbeats : "");
+}
+}  // namespace
+
+std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
-  std::string path = executable_dir() + "/cyclonedds-loopback.xml";
-  if (!std::ifstream(path).good()) path = SKEIN_DEFAULT_DDS_CONFIG;
-  const std::string uri = "file://" + path + (vehicles > kSlowHeartbeatsBeyond ? std::string(",") + kSlowHeartbeats : "");
+  const std::string uri = shipped_dds_uri(vehicles, multicast);
   setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   return uri;
+}
+
+std::string multicast_refusal() {
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
+    const std::string u = uri;
+    if (u.find("cyclonedds-loopback-multicast.xml") == std::string::npos)
+      return "--multicast flies with the shipped cyclonedds-loopback-multicast.xml, but CYCLONEDDS_URI names another "
+             "configuration (" + u + "): allow multicast in it and leave out --multicast, or unset CYCLONEDDS_URI";
+  }
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
+  const bool ok = fd >= 0 && ioctl(fd, SIOCGIFFLAGS, &ifr) == 0;
+  if (fd >= 0) close(fd);
+  if (!ok) return std::string("--multicast: cannot read the flags of lo: ") + std::strerror(errno);
+  if (!(ifr.ifr_flags & IFF_UP)) return "--multicast: lo is down (ip link set lo up)";
+  if (!(ifr.ifr_flags & IFF_MULTICAST))
+    return "--multicast: lo does not carry multicast in this network namespace; fly inside a namespace of your own "
+           "where it does (ip netns add NS; ip -n NS link set lo up; ip -n NS link set lo multicast on; "
+           "ip netns exec NS skein run ... --multicast), or without --multicast (unicast)";
+  return {};
 }
 
 std::string schedule_lockstep() {

@@ -20,6 +20,7 @@ struct JoinOptions {
   std::string mode = "lockstep";  // the swarm's clock: lockstep or realtime
   int domain = 0;
   std::string security;           // DDS Security key folder (skein keys); "": plain DDS
+  bool multicast = false;         // the shipped multicast loopback configuration (process.hpp)
   Credentials credentials;        // this process's, from it (start())
 
   ClockMode clock() const { return mode == "lockstep" ? ClockMode::Lockstep : ClockMode::Realtime; }
@@ -28,12 +29,13 @@ struct JoinOptions {
   std::string security_text() const;
 };
 
-/// Adds --mode, --domain and --security (mode_help and security_help say what they mean to
+/// Adds --mode, --domain, --multicast and --security (mode_help and security_help say what they mean to
 /// this program) to app.
 void add_join_options(CLI::App& app, JoinOptions* o, const std::string& mode_help, const std::string& security_help);
 
 /// The start-up once the scenario is loaded (see above). Returns the DDS configuration's URI,
-/// or nullopt after logging why the process cannot join (bad credentials: exit kExitBadInput).
+/// or nullopt after logging why the process cannot join (bad credentials, or multicast where
+/// there is none: exit kExitBadInput).
 std::optional<std::string> start(JoinOptions* o, const std::string& identity, const Scenario& sc);
 
 }  // namespace skein::dds
