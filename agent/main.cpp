@@ -100,6 +100,7 @@ class Agent {
     }
     states_.check_plausible(&plausibility_);
     refs_.check_plausible(&plausibility_);
+    refs_.read_knots(sd::Knots{sc.controller.reference_knot_steps, sc.control_dt_s});
     const auto owner = [this](int id) { return rv_.owner(id); };
     states_.bind_writers(owner);
     refs_.bind_writers(owner);

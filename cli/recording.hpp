@@ -19,7 +19,10 @@ class McapRecording {
  public:
   /// origin_ns: the wall clock of step 0 (0: flight time only, skein sim).
   McapRecording(const std::string& path, const skein::Scenario& sc, std::int64_t origin_ns = 0)
-      : sc_(sc), writer_(path, "skein"), flight_(&writer_, sc, skein::idl::kText, origin_ns) {}
+      : sc_(sc),
+        writer_(path, "skein"),
+        flight_(&writer_, sc, skein::idl::kText, origin_ns),
+        enc_(sc.controller.reference_knot_steps) {}
   void step(const skein::sim::StepRecord& r) {
     using skein::monitor::FlightMcap;
     // No writer's clock: a sample's source time is its step's time.

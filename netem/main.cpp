@@ -191,7 +191,7 @@ class DelayLine {
 /// (its participant's GUID prefix, the 12 bytes after "RTPS" and the version and vendor).
 struct Tally {
   struct Second {
-    std::int64_t datagrams = 0, bytes = 0, tail_dropped = 0, lost = 0;
+    std::int64_t datagrams = 0, bytes = 0, carried_bytes = 0, tail_dropped = 0, lost = 0;
     double busy_s = 0;
     std::size_t peak_backlog_bytes = 0;
   };
@@ -253,6 +253,7 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   Tally::Sender& who = ctx->tally.senders[ctx->sender];
   ++who.datagrams;
   who.bytes += static_cast<std::int64_t>(bytes);
+  sec.carried_bytes += after.carried_bytes - before.carried_bytes;
   if (after.dropped > before.dropped) ++sec.tail_dropped;
   else if (due < 0) ++sec.lost;
   if (due < 0) return nfq_set_verdict(qh, id, NF_DROP, 0, nullptr);
@@ -268,7 +269,8 @@ void write_stats(const Options& o, const DelayLine& line, const Tally& tally, do
   json secs = json::array();
   for (std::size_t i = 0; i < tally.seconds.size(); ++i) {
     const Tally::Second& s = tally.seconds[i];
-    secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"tail_dropped", s.tail_dropped},
+    secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"carried_bytes", s.carried_bytes},
+                    {"tail_dropped", s.tail_dropped},
                     {"lost", s.lost}, {"utilisation", o.rate_kbps > 0 ? s.busy_s : 0.0},
                     {"peak_backlog_bytes", s.peak_backlog_bytes}});
   }

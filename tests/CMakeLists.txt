@@ -20,7 +20,7 @@ set(SKEIN_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 foreach(t lockstep_equals_sim realtime_speed10 killed_follower refusals no_orphans netns_faults
           docker_compose avoidance_realtime leader_stop avoidance_property_rt wire_netem leader_lost monitor_killed chaos rejoin
           live_view readme_examples hostile secure wire_sweep clock_offset three_hosts mcap_run ros2_naming docker_source
-          relay)
+          relay radio)
   add_test(NAME it_${t} COMMAND bash ${SKEIN_IT}/${t}.sh ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(it_${t} PROPERTIES TIMEOUT 240 LABELS "integration" RESOURCE_LOCK swarm
@@ -54,6 +54,7 @@ skein_add_test(test_feasibility SOURCES test_feasibility.cpp DEPS skein_sim skei
 skein_add_test(test_network SOURCES test_network.cpp DEPS skein_vehicle)
 skein_add_test(test_gathering SOURCES test_gathering.cpp DEPS skein_link)
 skein_add_test(test_channel SOURCES test_channel.cpp DEPS skein_link)
+skein_add_test(test_knots SOURCES test_knots.cpp DEPS skein_dds)
 # skein sweep on a bounded, seeded grid.
 add_test(NAME tool_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_smoke.sh ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(tool_sweep PROPERTIES TIMEOUT 120 LABELS "tools")

@@ -533,6 +533,7 @@ void parse_impairment(Map& m, skein::Impairment* p) {
 void parse_dds(Map& root, skein::Scenario* sc) {
   if (!root.has("dds")) return;
   Map d(root.ctx(), root.node("dds"), "dds");
+  d.read_bound(sc);
   if (d.has("naming")) {
     const std::string n = d.req<std::string>("naming");
     if (n != "skein" && n != "ros2")

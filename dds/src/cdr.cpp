@@ -37,7 +37,7 @@ std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample) {
   return out;
 }
 
-CdrEncoder::CdrEncoder() : ref_(512), traj_(512, 1000) { dds_ostreamLE_init(&os_, 1024, 1); }
+CdrEncoder::CdrEncoder(int knot_steps) : ref_(512), traj_(512, 1000), knot_steps_(knot_steps) { dds_ostreamLE_init(&os_, 1024, 1); }
 
 CdrEncoder::~CdrEncoder() { dds_ostreamLE_fini(&os_); }
 
@@ -47,12 +47,12 @@ std::string CdrEncoder::state(const skein::VehicleStateMsg& m, const WireStamp& 
 }
 
 std::string CdrEncoder::reference(const skein::FormationRefMsg& m, const WireStamp& s) {
-  to_wire(m, s, ref_.get());
+  to_wire(m, s, ref_.get(), knot_steps_);
   return serialize(&os_, &skein_msg_FormationReference_desc, ref_.get());
 }
 
 std::string CdrEncoder::trajectory(const skein::LeaderTrajectoryMsg& m, const WireStamp& s) {
-  to_wire(m, s, traj_.get());
+  to_wire(m, s, traj_.get(), knot_steps_);
   return serialize(&os_, &skein_msg_LeaderTrajectory_desc, traj_.get());
 }
 

@@ -1,6 +1,7 @@
 #include "skein/dds/convert.hpp"
 
 #include "skein/control/attitude.hpp"
+#include "skein/control/knots.hpp"
 
 #include <cmath>
 #include <vector>
@@ -22,13 +23,16 @@ void own(Seq* seq, std::uint32_t n, T* buffer) {
 
 /// A horizon (positions and velocities) into two sequences, as much as they hold; returns
 /// the number of samples written.
-std::uint32_t put_horizon(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& v,
+/// Every knot_steps-th sample (knots.hpp; 1: every sample) into the sequences.
+std::uint32_t put_horizon(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& v, int knot_steps,
                           dds_sequence_skein_msg_Vec3* ps, dds_sequence_skein_msg_Vec3* vs) {
-  const auto n = static_cast<std::uint32_t>(std::min<size_t>(p.size(), ps->_maximum));
+  const auto K = static_cast<size_t>(std::max(1, knot_steps));
+  const size_t knots = p.empty() ? 0 : (p.size() - 1) / K + 1;
+  const auto n = static_cast<std::uint32_t>(std::min<size_t>(knots, ps->_maximum));
   ps->_length = vs->_length = n;
   for (std::uint32_t j = 0; j < n; ++j) {
-    ps->_buffer[j] = v3(p[j]);
-    vs->_buffer[j] = v3(v[j]);
+    ps->_buffer[j] = v3(p[j * K]);
+    vs->_buffer[j] = v3(v[j * K]);
   }
   return n;
 }
@@ -41,14 +45,34 @@ std::string horizon_problem(const dds_sequence_skein_msg_Vec3& ps, const dds_seq
   return {};
 }
 
-void get_horizon(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein_msg_Vec3& vs,
-                 std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v) {
+/// The dense horizon: the samples, or with knot_steps > 1 the knots expanded (knots.hpp)
+/// over knot intervals of knot_steps samples of dt_s.
+void get_horizon(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein_msg_Vec3& vs, int knot_steps,
+                 double dt_s, std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v) {
   p->resize(ps._length);
   v->resize(ps._length);
   for (std::uint32_t j = 0; j < ps._length; ++j) {
     (*p)[j] = v3(ps._buffer[j]);
     (*v)[j] = v3(vs._buffer[j]);
   }
+  if (knot_steps > 1) {
+    thread_local std::vector<Eigen::Vector3d> kp, kv;
+    kp.swap(*p);
+    kv.swap(*v);
+    skein::expand_knots(kp, kv, knot_steps, dt_s, p, v);
+  }
+}
+
+/// A horizon on the wire holds knots every K samples when the scenario says so: the wire's
+/// dt_s is then the knot interval, K times the receiver's; *dt_s is the dense period.
+std::string knots_problem(std::uint32_t length, double wire_dt_s, const Knots& k, double* dt_s) {
+  *dt_s = wire_dt_s;
+  if (k.steps <= 1) return {};
+  if (length < 2) return "a horizon of knots needs at least two";
+  if (std::abs(wire_dt_s - k.steps * k.dt_s) > 1e-9 * k.steps * k.dt_s)
+    return "knot interval dt_s differs from the scenario's reference_knot_steps x control_dt_s";
+  *dt_s = k.dt_s;
+  return {};
 }
 
 }  // namespace
@@ -143,35 +167,37 @@ WireReference::WireReference(std::uint32_t capacity) {
 
 WireReference::~WireReference() { skein_msg_FormationReference_free(&msg_, DDS_FREE_CONTENTS); }
 
-void to_wire(const skein::FormationRefMsg& m, const WireStamp& s, skein_msg_FormationReference* w) {
+void to_wire(const skein::FormationRefMsg& m, const WireStamp& s, skein_msg_FormationReference* w, int knot_steps) {
   w->follower_id = m.follower_id;
   w->leader_id = m.leader_id;
   w->issue_step = m.issue_step;
   w->issue_t_s = m.issue_t_s;
   w->source_time_ns = s.source_time_ns;
-  w->dt_s = m.dt_s;
+  w->dt_s = m.dt_s * std::max(1, knot_steps);
   w->sequence_no = m.sequence;
   w->term = m.term;
   w->slot_id = m.slot_id;
   w->scenario_hash = s.scenario_hash;
-  put_horizon(m.p_W, m.v_W, &w->p_W_m, &w->v_W_mps);
+  put_horizon(m.p_W, m.v_W, knot_steps, &w->p_W_m, &w->v_W_mps);
 }
 
-std::string from_wire(const skein_msg_FormationReference& w, skein::FormationRefMsg* m) {
+std::string from_wire(const skein_msg_FormationReference& w, skein::FormationRefMsg* m, const Knots& knots) {
   if (w.slot_id < -1 || w.slot_id > kMaxVehicleId) return "slot_id outside [-1, 9999]";
   if (w.follower_id < 0 || w.follower_id > kMaxVehicleId || w.leader_id < 0 || w.leader_id > kMaxVehicleId)
     return "id outside [0, 9999]";
   if (std::string why = horizon_problem(w.p_W_m, w.v_W_mps); !why.empty()) return why;
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
+  double dt_s = 0;
+  if (std::string why = knots_problem(w.p_W_m._length, w.dt_s, knots, &dt_s); !why.empty()) return why;
   m->follower_id = w.follower_id;
   m->leader_id = w.leader_id;
   m->issue_step = w.issue_step;
   m->issue_t_s = w.issue_t_s;
-  m->dt_s = w.dt_s;
+  m->dt_s = dt_s;
   m->sequence = w.sequence_no;
   m->term = w.term;
   m->slot_id = w.slot_id;
-  get_horizon(w.p_W_m, w.v_W_mps, &m->p_W, &m->v_W);
+  get_horizon(w.p_W_m, w.v_W_mps, knots.steps, dt_s, &m->p_W, &m->v_W);
   return {};
 }
 
@@ -184,31 +210,35 @@ WireTrajectory::WireTrajectory(std::uint32_t samples, std::uint32_t vehicles) {
 
 WireTrajectory::~WireTrajectory() { skein_msg_LeaderTrajectory_free(&msg_, DDS_FREE_CONTENTS); }
 
-void to_wire(const skein::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_LeaderTrajectory* w) {
+void to_wire(const skein::LeaderTrajectoryMsg& m, const WireStamp& s, skein_msg_LeaderTrajectory* w, int knot_steps) {
+  const auto K = static_cast<std::uint32_t>(std::max(1, knot_steps));
   w->leader_id = m.leader_id;
   w->issue_step = m.issue_step;
   w->issue_t_s = m.issue_t_s;
   w->source_time_ns = s.source_time_ns;
-  w->dt_s = m.dt_s;
+  w->dt_s = m.dt_s * K;
   w->sequence_no = m.sequence;
   w->scenario_hash = s.scenario_hash;
   w->term = m.term;
   w->rebase_slot = m.rebase_slot;
-  const std::uint32_t n = put_horizon(m.p_W, m.v_W, &w->p_W_m, &w->v_W_mps);
+  const std::uint32_t n = put_horizon(m.p_W, m.v_W, knot_steps, &w->p_W_m, &w->v_W_mps);
   w->tangent_W._length = n;
-  for (std::uint32_t j = 0; j < n; ++j) w->tangent_W._buffer[j] = skein_msg_Vec2{m.tangent_W[j].x(), m.tangent_W[j].y()};
+  for (std::uint32_t j = 0; j < n; ++j)
+    w->tangent_W._buffer[j] = skein_msg_Vec2{m.tangent_W[j * K].x(), m.tangent_W[j * K].y()};
   w->slots._length = static_cast<std::uint32_t>(std::min<size_t>(m.slots.size(), w->slots._maximum));
   for (std::uint32_t i = 0; i < w->slots._length; ++i)
     w->slots._buffer[i] = skein_msg_SlotOf{m.slots[i].first, m.slots[i].second};
 }
 
-std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajectoryMsg* m) {
+std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajectoryMsg* m, const Knots& knots) {
   if (w.leader_id < 0 || w.leader_id > kMaxVehicleId) return "id outside [0, 9999]";
   if (w.rebase_slot < -1 || w.rebase_slot > kMaxVehicleId) return "rebase_slot outside [-1, 9999]";
   if (w.p_W_m._length == 0 || w.p_W_m._length != w.v_W_mps._length || w.p_W_m._length != w.tangent_W._length)
     return "empty horizon or position/velocity/tangent lengths differ";
   if (!std::isfinite(w.dt_s) || w.dt_s <= 0 || !std::isfinite(w.issue_t_s)) return "bad time fields";
   if (std::string why = horizon_problem(w.p_W_m, w.v_W_mps); !why.empty()) return why;
+  double dt_s = 0;
+  if (std::string why = knots_problem(w.p_W_m._length, w.dt_s, knots, &dt_s); !why.empty()) return why;
   for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
     if (!std::isfinite(w.tangent_W._buffer[j].x) || !std::isfinite(w.tangent_W._buffer[j].y)) return "non-finite sample";
   for (std::uint32_t i = 0; i < w.slots._length; ++i)
@@ -218,14 +248,19 @@ std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajecto
   m->leader_id = w.leader_id;
   m->issue_step = w.issue_step;
   m->issue_t_s = w.issue_t_s;
-  m->dt_s = w.dt_s;
+  m->dt_s = dt_s;
   m->sequence = w.sequence_no;
   m->term = w.term;
   m->rebase_slot = w.rebase_slot;
-  get_horizon(w.p_W_m, w.v_W_mps, &m->p_W, &m->v_W);
+  get_horizon(w.p_W_m, w.v_W_mps, knots.steps, dt_s, &m->p_W, &m->v_W);
   m->tangent_W.resize(w.tangent_W._length);
   for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
     m->tangent_W[j] = Eigen::Vector2d(w.tangent_W._buffer[j].x, w.tangent_W._buffer[j].y);
+  if (knots.steps > 1) {
+    thread_local std::vector<Eigen::Vector2d> tangents;
+    tangents.swap(m->tangent_W);
+    skein::expand_tangents(tangents, knots.steps, &m->tangent_W);
+  }
   m->slots.resize(w.slots._length);
   for (std::uint32_t i = 0; i < w.slots._length; ++i) m->slots[i] = {w.slots._buffer[i].vehicle_id, w.slots._buffer[i].slot_id};
   return {};

@@ -19,6 +19,8 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       mode_(mode),
       id_(id),
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
+      knot_steps_(sc.controller.reference_knot_steps),
+      period_steps_(mode == ClockMode::Realtime ? sc.reference_period_steps : 1),
       hash_(sc.hash),
       state_topic_(p, state_type(), state_topic(id), state_qos(mode)),
       state_writer_(p, state_topic_, offered(state_qos(mode))),
@@ -39,7 +41,7 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       Topic t(p, trajectory_type(), trajectory_topic(), ref_qos(mode));
       Writer<skein_msg_LeaderTrajectory> w(p, t, offered(ref_qos(mode)));
       traj_.reset(new TrajWriter{std::move(t), std::move(w),
-                                 WireTrajectory(horizon_samples_, static_cast<std::uint32_t>(sc.vehicles.size()))});
+                                 WireTrajectory(horizon_samples_, static_cast<std::uint32_t>(sc.vehicles.size())), 0});
     }
     return;
   }
@@ -59,7 +61,7 @@ Outbox::RefWriter& Outbox::ref_writer(int follower) {
   Topic t(participant_, ref_type(), ref_topic(follower), ref_qos(mode_));
   Writer<skein_msg_FormationReference> w(participant_, t, offered(ref_qos(mode_)));
   auto rw = std::unique_ptr<RefWriter>(
-      new RefWriter{std::move(t), std::move(w), std::make_unique<WireReference>(horizon_samples_)});
+      new RefWriter{std::move(t), std::move(w), std::make_unique<WireReference>(horizon_samples_), 0});
   return *refs_.emplace(follower, std::move(rw)).first->second;
 }
 
@@ -71,21 +73,45 @@ bool Outbox::publish(const skein::VehicleStateMsg& m) {
 
 bool Outbox::publish(const skein::FormationRefMsg& m) {
   RefWriter& rw = ref_writer(m.follower_id);
-  to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get());
+  to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get(), knot_steps_);
+  // Sent less often than issued, the wire's counter counts what was sent, so that a gap
+  // still means a loss.
+  if (period_steps_ > 1) rw.wire->get()->sequence_no = ++rw.sent;
   return rw.writer.write(*rw.wire->get());
 }
 
 bool Outbox::publish(const skein::LeaderTrajectoryMsg& m) {
-  to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get());
+  to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get(), knot_steps_);
+  if (period_steps_ > 1) traj_->wire.get()->sequence_no = ++traj_->sent;
   return traj_->writer.write(*traj_->wire.get());
+}
+
+bool Outbox::leading_due(std::int64_t step, std::uint32_t term, std::uint64_t assignment) {
+  if (period_steps_ <= 1) return true;
+  const bool changed = last_.step < 0 || term != last_.term || assignment != last_.assignment;
+  if (!changed && step - last_.step < period_steps_) {
+    ++held_back_;
+    return false;
+  }
+  last_ = {step, term, assignment};
+  return true;
 }
 
 int Outbox::publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj) {
   int failed = 0;
   if (trajectories_) {
-    if (traj && traj_) failed += publish(*traj) ? 0 : 1;
-  } else {
-    for (const auto& r : refs) failed += publish(r) ? 0 : 1;
+    if (!traj || !traj_) return 0;
+    std::uint64_t assignment = static_cast<std::uint64_t>(traj->rebase_slot + 1);
+    for (const auto& [vehicle, slot] : traj->slots)
+      assignment = assignment * 1000003u + static_cast<std::uint64_t>(vehicle) * 10007u + static_cast<std::uint64_t>(slot);
+    if (leading_due(traj->issue_step, traj->term, assignment)) failed += publish(*traj) ? 0 : 1;
+  } else if (!refs.empty()) {
+    std::uint64_t assignment = refs.size();
+    for (const auto& r : refs)
+      assignment = assignment * 1000003u + static_cast<std::uint64_t>(r.follower_id) * 10007u +
+                   static_cast<std::uint64_t>(r.slot_id + 1);
+    if (leading_due(refs.front().issue_step, refs.front().term, assignment))
+      for (const auto& r : refs) failed += publish(r) ? 0 : 1;
   }
   return failed;
 }

@@ -159,7 +159,7 @@ int SampleHistory<Msg>::poll() {
       if (!info.valid_data) return;
       Received<Msg> r;
       r.received_ns = wall_ns();
-      std::string why = from_wire(w, &r.msg);
+      std::string why = from_wire_as(w, &r.msg);
       const std::int64_t step = Stream<Msg>::step(r.msg);
       if (admit(*src, std::move(r), std::move(why),
                 Facts{w.scenario_hash, false, Stream<Msg>::id(w) == src->id, Stream<Msg>::author(w), w.sequence_no,
@@ -174,7 +174,7 @@ int SampleHistory<Msg>::poll() {
       take(t->reader, [&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info, std::string_view cdr) {
         if (!info.valid_data) return;
         const std::int64_t now = wall_ns();
-        const std::string why = from_wire(w, &t->scratch);
+        const std::string why = from_wire(w, &t->scratch, knots_);
         const Facts f{w.scenario_hash, false, true, w.leader_id, w.sequence_no, w.source_time_ns, info.publication_handle,
                       &t->reader.topic()};
         bool any = false;

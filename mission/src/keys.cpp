@@ -111,6 +111,10 @@ std::vector<KeySpec> build() {
       plain("controller.reference_mode", T::String,
             "per_follower (the study: the leader sends each follower its reference) or trajectory (the leader "
             "sends its trajectory once; each follower makes the same reference itself)"),
+      bind(integer("controller.reference_knot_steps", "[]", 1, 50,
+                   "a divisor of horizon_steps: references and trajectories travel as knots every this many "
+                   "samples, the samples between by cubic Hermite interpolation; 1: every sample (docs/network.md)"),
+           SKEIN_FIELD(controller.reference_knot_steps)),
       bind(num("controller.tilt_kp_per_s2", "(]", 0, 10000), SKEIN_FIELD(controller.attitude.tilt_kp_per_s2)),
       bind(num("controller.tilt_kd_per_s", "(]", 0, 1000), SKEIN_FIELD(controller.attitude.tilt_kd_per_s)),
       bind(num("controller.yaw_kp_per_s2", "(]", 0, 10000), SKEIN_FIELD(controller.attitude.yaw_kp_per_s2)),
@@ -160,6 +164,10 @@ std::vector<KeySpec> build() {
       plain("dds.naming", T::String,
             "skein (skein_state_<id>, skein::msg::VehicleState) or ros2 (rt/skein/vehicle_<id>/state, "
             "skein_msgs::msg::dds_::VehicleState_: what ROS 2 tools see; docs/ros2.md)"),
+      bind(integer("dds.reference_period_steps", "[]", 1, 50,
+                   "real time: a leader sends its references at most every this many control steps, and at once "
+                   "on a change of term or slots; lockstep and skein sim send every step (docs/network.md)"),
+           SKEIN_FIELD(reference_period_steps)),
       range("network.links[].from[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       range("network.links[].to[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       plain("network.links[].topics", T::Section, "a list of states, references (default: both)"),

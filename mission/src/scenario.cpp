@@ -26,6 +26,8 @@ void ControllerParams::validate() const {
   require((control_moves - 1) * block_steps < horizon_steps,
           "controller.block_steps: (control_moves - 1) * block_steps must be < horizon_steps");
   consensus.validate();
+  require(horizon_steps % reference_knot_steps == 0,
+          "controller.reference_knot_steps: must divide horizon_steps (" + std::to_string(horizon_steps) + ")");
   require(hover_timeout_s > reference_timeout_s, "controller.hover_timeout_s: must be > reference_timeout_s");
   require(leader_timeout_s > reference_timeout_s, "controller.leader_timeout_s: must be > reference_timeout_s");
 }

@@ -90,7 +90,17 @@ std::string shipped_dds_uri(std::size_t vehicles, bool multicast) {
 }  // namespace
 
 std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
-  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
+    // The shipped loopback configuration named (by a test, a launcher) is swapped for its
+    // multicast twin beside it; any other is the user's, used as it is.
+    std::string u = uri;
+    const std::string plain = "/cyclonedds-loopback.xml";
+    if (const auto at = u.find(plain); multicast && at != std::string::npos) {
+      u.replace(at, plain.size(), "/cyclonedds-loopback-multicast.xml");
+      setenv("CYCLONEDDS_URI", u.c_str(), 1);
+    }
+    return u;
+  }
   const std::string uri = shipped_dds_uri(vehicles, multicast);
   setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   return uri;
@@ -99,7 +109,8 @@ std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
 std::string multicast_refusal() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
     const std::string u = uri;
-    if (u.find("cyclonedds-loopback-multicast.xml") == std::string::npos)
+    if (u.find("/cyclonedds-loopback-multicast.xml") == std::string::npos &&
+        u.find("/cyclonedds-loopback.xml") == std::string::npos)
       return "--multicast flies with the shipped cyclonedds-loopback-multicast.xml, but CYCLONEDDS_URI names another "
              "configuration (" + u + "): allow multicast in it and leave out --multicast, or unset CYCLONEDDS_URI";
   }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "skein/control/assignment.hpp"
+#include "skein/control/knots.hpp"
 
 namespace skein {
 namespace {
@@ -594,6 +595,11 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   }
   m.tangent_W = ws->tangents;  // same size every step: no allocation after the first
   m.slots = st->slots;
+  // What the followers will hold: the horizons through their knots, whatever carries them.
+  if (const int K = p_.controller.reference_knot_steps; K > 1) {
+    for (FormationRefMsg& r : out->references) through_knots(K, &r);
+    through_knots(K, &m);
+  }
 }
 
 void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x, const Eigen::Vector3d& d,

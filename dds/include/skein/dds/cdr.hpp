@@ -20,7 +20,8 @@ std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample);
 /// the IDL's bounds (512 horizon samples, 1000 slots) and are reused.
 class CdrEncoder {
  public:
-  CdrEncoder();
+  /// knot_steps: references and trajectories as the scenario's wire carries them (convert.hpp).
+  explicit CdrEncoder(int knot_steps = 1);
   ~CdrEncoder();
   CdrEncoder(const CdrEncoder&) = delete;
   CdrEncoder& operator=(const CdrEncoder&) = delete;
@@ -33,6 +34,7 @@ class CdrEncoder {
   skein_msg_VehicleState state_{};
   WireReference ref_;
   WireTrajectory traj_;
+  int knot_steps_;
 };
 
 }  // namespace skein::dds

@@ -43,8 +43,12 @@ class Outbox {
   bool publish(const skein::FormationRefMsg& m);
   bool publish(const skein::LeaderTrajectoryMsg& m);
   /// Leading: what this vehicle sends of the step: its trajectory once (reference_mode
-  /// trajectory) or one reference per follower. Returns the writes that stayed blocked.
+  /// trajectory) or one reference per follower; in real time at most every
+  /// dds.reference_period_steps, and at once when the term or who flies whose slot changes.
+  /// Returns the writes that stayed blocked.
   int publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj);
+  /// Leading steps whose references the send period held back.
+  std::int64_t held_back() const { return held_back_; }
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
@@ -54,6 +58,17 @@ class Outbox {
   ClockMode mode_;
   int id_;
   std::uint32_t horizon_samples_;
+  int knot_steps_;    // controller.reference_knot_steps: the wire carries knots
+  int period_steps_;  // real time: dds.reference_period_steps; else 1
+  /// Whether the leading samples of `step` go out (the send period, or a change of the term
+  /// or of the assignment's fingerprint).
+  bool leading_due(std::int64_t step, std::uint32_t term, std::uint64_t assignment);
+  struct LastSent {
+    std::int64_t step = -1;
+    std::uint32_t term = 0;
+    std::uint64_t assignment = 0;
+  } last_;
+  std::int64_t held_back_ = 0;
   std::set<int> may_write_;  // per-follower mode: the vehicles whose references this one may write
   std::uint64_t hash_;
   Topic state_topic_;
@@ -63,6 +78,7 @@ class Outbox {
     Topic topic;
     Writer<skein_msg_FormationReference> writer;
     std::unique_ptr<WireReference> wire;
+    std::uint32_t sent = 0;  // with a send period: the wire's sequence counts what was sent
   };
   /// The writer of `follower`'s references, created at its first use (throws
   /// std::logic_error if `follower` is not in may_write_).
@@ -72,6 +88,7 @@ class Outbox {
     Topic topic;
     Writer<skein_msg_LeaderTrajectory> writer;
     WireTrajectory wire;
+    std::uint32_t sent = 0;
   };
   std::unique_ptr<TrajWriter> traj_;  // reference_mode trajectory, in a vehicle that may lead
   bool trajectories_ = false;          // reference_mode trajectory

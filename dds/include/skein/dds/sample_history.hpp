@@ -93,6 +93,9 @@ class SampleHistory {
   /// kNoStepBound: a peer that does not wait for this process may run ahead).
   void check_plausible(const skein::Plausibility* p) { plausibility_ = p; }
   void set_now_step(std::int64_t now_step) { now_step_ = now_step; }
+  /// From now on, references and trajectories are read as knots (the scenario's
+  /// controller.reference_knot_steps and control period; convert.hpp) and expanded.
+  void read_knots(const Knots& knots) { knots_ = knots; }
   /// Also (or only, with per_id false: no per-id topics are read) make this history's
   /// samples from the leaders' trajectories on skein_traj (controller.reference_mode:
   /// trajectory): each becomes, through maker, the reference of each id this history is
@@ -194,6 +197,12 @@ class SampleHistory {
   const skein::Plausibility* plausibility_ = nullptr;
   std::function<dds_guid_t(int)> owner_;
   std::int64_t now_step_ = kNoStepBound;
+  Knots knots_;
+  /// from_wire with this history's knots (states have none).
+  std::string from_wire_as(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) const { return from_wire(w, m); }
+  std::string from_wire_as(const skein_msg_FormationReference& w, skein::FormationRefMsg* m) const {
+    return from_wire(w, m, knots_);
+  }
   std::shared_ptr<ArrivalLog> arrivals_;  // before sources_: it outlives the readers' listeners
   std::vector<std::unique_ptr<Source>> sources_;
   TopicStats stats_;

@@ -64,6 +64,9 @@ struct ControllerParams {
   // velocity direction (the path tangent below tangent_min_speed_mps).
   bool heading_from_velocity = false;
   bool trajectory_references = false;  // reference_mode: trajectory (formation_reference.hpp)
+  // References and trajectories as knots every this many samples (control/knots.hpp): the
+  // leader flies and publishes the horizon through its knots; the wire carries the knots.
+  int reference_knot_steps = 1;
   // Account for the age of other vehicles' samples: propagate their positions by velocity
   // over the age before avoidance judges them, and judge ages beyond the latency each link
   // is measured to have (link.hpp, docs/network.md). false: take samples as they are.
@@ -143,6 +146,7 @@ struct Scenario {
   EstimatorParams estimator;
   NetworkParams network;              // impairments between vehicles (network.hpp)
   bool ros2_naming = false;           // dds.naming: ros2 (topics and types as ROS 2 names them)
+  int reference_period_steps = 1;     // dds.reference_period_steps: real time, a leader's send period
   Criteria criteria;
   Authored authored;
 

@@ -44,14 +44,15 @@ std::string read_text(const std::string& path);
 /// (children inherit it): cyclonedds-loopback.xml, or with `multicast`
 /// cyclonedds-loopback-multicast.xml (discovery and data by multicast on lo). Looks beside
 /// the executable first (the build copies them there), then in the source tree. For a swarm
-/// of more than kSlowHeartbeatsBeyond vehicles it adds kSlowHeartbeats to it. Returns the
-/// configuration in use.
+/// of more than kSlowHeartbeatsBeyond vehicles it adds kSlowHeartbeats to it. A
+/// CYCLONEDDS_URI that names the shipped loopback file gets its multicast twin with
+/// `multicast`. Returns the configuration in use.
 std::string use_default_dds_config(std::size_t vehicles = 0, bool multicast = false);
 
 /// Why this process cannot fly with multicast, or "": the loopback interface must be up
 /// and say it carries multicast (IFF_MULTICAST, which Linux's lo lacks until `ip link set
 /// lo multicast on`, done only inside a network namespace of one's own), and a
-/// CYCLONEDDS_URI the user set must be the one use_default_dds_config(_, true) makes.
+/// CYCLONEDDS_URI the user set must name one of the shipped loopback files.
 std::string multicast_refusal();
 
 /// Reliable writers heartbeat every 500 ms instead of Cyclone's 100 ms (and never more often

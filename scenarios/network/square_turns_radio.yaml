@@ -1,0 +1,34 @@
+name: square_turns_radio
+description: >
+  square_turns as it flies on a narrow shared radio channel (docs/network.md, "A channel of
+  finite capacity"): the leader sends its trajectory once for every follower, as knots every
+  5 samples, at most every 5 control steps in real time. Fly it with --multicast inside a
+  network namespace, through skein-netem --rate-kbps (scripts/radio_channel.sh).
+duration_s: 110
+vehicles:
+  - {id: 0, role: leader, position_m: [0, 0, 10]}
+  - {id: 1, role: follower}
+  - {id: 2, role: follower}
+  - {id: 3, role: follower}
+formation:
+  initial: square
+  patterns:
+    square: {1: [-3, 3, 0], 2: [-3, -3, 0], 3: [-6, 0, 0]}
+path:
+  waypoints_m: [[0, 0], [50, 0], [50, 50], [100, 50], [100, 0]]
+  cruise_speed_mps: 2.0
+  accel_mps2: 0.5
+  start_s: 2
+altitude:
+  initial_m: 10
+controller:
+  reference_mode: trajectory
+  reference_knot_steps: 5
+dds:
+  reference_period_steps: 5
+criteria:
+  steady_rms_formation_error_m: 0.01
+  max_turn_formation_error_m: 0.1
+  max_level_altitude_error_m: 0.01
+  min_separation_m: 1.0
+  max_waypoint_miss_m: 0.5
