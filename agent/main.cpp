@@ -505,6 +505,9 @@ class Agent {
             "; references received %" PRId64 " rejected %" PRId64 " lost %" PRId64,
             steps_, missed_, steps_ ? 100.0 * static_cast<double>(missed_) / static_cast<double>(steps_) : 0.0,
             dropped_, superseded_, s.received, s.rejected, s.lost, r.received, r.rejected, r.lost);
+    if (out_.held_back() > 0)
+      sp::log("leading steps whose references the send period held back (dds.reference_period_steps %d): %" PRId64,
+              sc_.reference_period_steps, out_.held_back());
     if (mode_ == sd::ClockMode::Lockstep && steps_ > 0) {
       // The per-step critical path as this vehicle saw it: waiting for the others' samples
       // (their control, publication and the DDS hop), its own control, its publication.

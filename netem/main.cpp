@@ -367,13 +367,17 @@ int run(const Options& o) {
     nfq_destroy_queue(ctx.qh);
     nfq_close(h);
   };
-  if (!o.quiet)
-    sp::log("queue %d on %s %s%s%s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s%s", o.queue, hook(o),
-            o.interface.c_str(), o.netns.empty() ? "" : " in ", o.netns.c_str(), o.from.empty() ? "" : " from ",
-            o.from.c_str(), o.delay_ms, o.jitter_ms, o.jitter_normal ? " (normal)" : "", o.loss,
-            o.burst > 1 ? " bursty" : "", o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str(),
-            o.rate_kbps > 0 ? (", channel " + std::to_string(o.rate_kbps) + " kbit/s, queue " +
-                               std::to_string(o.queue_kb) + " kB").c_str() : "");
+  if (!o.quiet) {
+    // Launchers wait for this line's " on <interface>" (sweep, three_hosts.sh, the image's
+    // entry point): the hook and the channel come after it.
+    char channel[96] = "";
+    if (o.rate_kbps > 0) std::snprintf(channel, sizeof channel, ", channel %g kbit/s, queue %g kB", o.rate_kbps, o.queue_kb);
+    sp::log("queue %d on %s%s%s%s%s: delay %.1f ms, jitter %.1f ms%s, loss %.3f%s%s%s%s", o.queue, o.interface.c_str(),
+            o.netns.empty() ? "" : " in ", o.netns.c_str(), o.from.empty() ? "" : " from ", o.from.c_str(), o.delay_ms,
+            o.jitter_ms, o.jitter_normal ? " (normal)" : "", o.loss, o.burst > 1 ? " bursty" : "",
+            o.partition.empty() ? "" : (", partition " + o.partition + " s").c_str(),
+            channel, o.output ? ", held on the way out" : "");
+  }
 
   // The probe: UDP datagrams to ourselves through the interface, one-way delay measured.
   int probe_fd = -1;
