@@ -118,8 +118,9 @@ std::string multicast_refusal() {
   ifreq ifr{};
   std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
   const bool ok = fd >= 0 && ioctl(fd, SIOCGIFFLAGS, &ifr) == 0;
+  const int err = errno;
   if (fd >= 0) close(fd);
-  if (!ok) return std::string("--multicast: cannot read the flags of lo: ") + std::strerror(errno);
+  if (!ok) return std::string("--multicast: cannot read the flags of lo: ") + std::strerror(err);
   if (!(ifr.ifr_flags & IFF_UP)) return "--multicast: lo is down (ip link set lo up)";
   if (!(ifr.ifr_flags & IFF_MULTICAST))
     return "--multicast: lo does not carry multicast in this network namespace; fly inside a namespace of your own "
