@@ -508,6 +508,9 @@ class Agent {
     if (out_.held_back() > 0)
       sp::log("leading steps whose references the send period held back (dds.reference_period_steps %d): %" PRId64,
               sc_.reference_period_steps, out_.held_back());
+    if (out_.states_held_back() > 0)
+      sp::log("states the send period held back (dds.state_period_steps %d): %" PRId64, sc_.state_period_steps,
+              out_.states_held_back());
     if (mode_ == sd::ClockMode::Lockstep && steps_ > 0) {
       // The per-step critical path as this vehicle saw it: waiting for the others' samples
       // (their control, publication and the DDS hop), its own control, its publication.

@@ -66,12 +66,12 @@ for rate in ${rates//,/ }; do
     netem_pid=""
     ip netns del "$NS" 2>/dev/null || true
     python3 - "$cell" "$out/line-$rate-$cast.json" "$rate" "$cast" "$rc" "$t0" "$out/radio.csv" <<'PY'
-import json, os, sys, datetime
+import datetime, glob, json, os, sys
 cell, line, rate, cast, rc, t0, csv = sys.argv[1:]
 l = json.load(open(line))
 s = json.load(open(os.path.join(cell, "summary.json"))) if os.path.exists(os.path.join(cell, "summary.json")) else {}
 m = s.get("metrics", {})
-n = len(s.get("vehicles", [])) or 4
+n = max(1, len(glob.glob(os.path.join(cell, "logs", "agent-*.log"))))  # one log per vehicle
 # Steady flight: the line's seconds after the first quarter of them, the start-up left out.
 secs = [x for x in l["seconds"] if x["bytes"] > 0]
 steady = secs[len(secs) // 4: max(len(secs) // 4 + 1, len(secs) - 5)]

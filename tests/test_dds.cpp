@@ -412,3 +412,62 @@ TEST_F(Dds, BothNamingsPutTheSameBytesOnTheWire) {
   EXPECT_EQ(ros2_types[1]->m_nkeys, 0u);
   EXPECT_EQ(ros2_types[2]->m_nkeys, 1u);  // presence: one instance per process
 }
+
+// The real-time send periods (dds.state_period_steps, dds.reference_period_steps): a state
+// goes out every P steps and at once when what the others act on changes; the wire's
+// sequence counts what was sent (a gap is still a loss); a leader's trajectory goes out
+// every P steps and at once on a new term. Lockstep sends every step.
+TEST_F(Dds, SendPeriodsHoldBackAllButChanges) {
+  skein::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/network/square_turns_radio.yaml");
+  ASSERT_TRUE(sc.controller.trajectory_references);
+  sc.state_period_steps = 3;
+  dds::Participant pp(kDomain);
+  const dds::Qos q = dds::state_qos(dds::ClockMode::Realtime);
+  dds::Topic st(pp, &skein_msg_VehicleState_desc, dds::state_topic(0), q);
+  dds::Reader<skein_msg_VehicleState> states(pp, st, q);
+  const dds::Qos rq = dds::ref_qos(dds::ClockMode::Realtime);
+  dds::Topic tt(pp, &skein_msg_LeaderTrajectory_desc, dds::trajectory_topic(), rq);
+  dds::Reader<skein_msg_LeaderTrajectory> trajs(pp, tt, rq);
+  dds::Outbox out(pp, sc, 0, dds::ClockMode::Realtime);
+  ASSERT_TRUE(eventually([&] { return states.matched() == 1 && trajs.matched() == 1; }));
+
+  skein::VehicleStateMsg m;
+  m.vehicle_id = 0;
+  m.role = skein::Role::Leader;
+  m.p_W << 0, 0, 10;
+  skein::LeaderTrajectoryMsg t;
+  t.leader_id = 0;
+  t.dt_s = sc.control_dt_s;
+  t.term = 1;
+  const auto n = static_cast<std::size_t>(sc.controller.horizon_steps + 1);
+  t.p_W.assign(n, Eigen::Vector3d(0, 0, 10));
+  t.v_W.assign(n, Eigen::Vector3d::Zero());
+  t.tangent_W.assign(n, Eigen::Vector2d(1, 0));
+  for (int k = 0; k < 12; ++k) {
+    m.step = t.issue_step = k;
+    m.mode = k >= 7 ? skein::Mode::Extrapolating : skein::Mode::Tracking;  // a change at 7
+    t.term = k >= 8 ? 2 : 1;                                                // a new term at 8
+    ASSERT_TRUE(out.publish(m));
+    ASSERT_EQ(out.publish_leading({}, &t), 0);
+  }
+  std::vector<std::pair<std::int64_t, std::uint32_t>> got;  // step, sequence
+  std::vector<std::int64_t> got_traj;
+  ASSERT_TRUE(eventually([&] {
+    states.take([&](const skein_msg_VehicleState& w, const dds_sample_info_t& i) {
+      if (i.valid_data) got.emplace_back(w.step, w.sequence_no);
+    });
+    trajs.take([&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& i) {
+      if (i.valid_data) got_traj.push_back(w.issue_step);
+    });
+    return got.size() >= 5 && got_traj.size() >= 3;
+  }));
+  usleep(100000);
+  states.take([&](const skein_msg_VehicleState& w, const dds_sample_info_t&) { got.emplace_back(w.step, w.sequence_no); });
+  trajs.take([&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t&) { got_traj.push_back(w.issue_step); });
+  const std::vector<std::pair<std::int64_t, std::uint32_t>> want = {{0, 1}, {3, 2}, {6, 3}, {7, 4}, {10, 5}};
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(out.states_held_back(), 7);
+  // Reference period 5: steps 0 and 5, then the new term at 8 at once.
+  EXPECT_EQ(got_traj, (std::vector<std::int64_t>{0, 5, 8}));
+  EXPECT_EQ(out.held_back(), 9);
+}

@@ -21,6 +21,7 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
       knot_steps_(sc.controller.reference_knot_steps),
       period_steps_(mode == ClockMode::Realtime ? sc.reference_period_steps : 1),
+      state_period_steps_(mode == ClockMode::Realtime ? sc.state_period_steps : 1),
       hash_(sc.hash),
       state_topic_(p, state_type(), state_topic(id), state_qos(mode)),
       state_writer_(p, state_topic_, offered(state_qos(mode))),
@@ -65,9 +66,28 @@ Outbox::RefWriter& Outbox::ref_writer(int follower) {
   return *refs_.emplace(follower, std::move(rw)).first->second;
 }
 
+bool Outbox::state_due(const skein::VehicleStateMsg& m) {
+  if (state_period_steps_ <= 1) return true;
+  // What the others act on at once: a takeover, a mode, the pre-vote, a slot, avoidance.
+  const StateSent now{m.step,       m.role,    m.mode,     m.term,       m.leader_lost,
+                      m.has_slot,   m.slot_id, m.safety,   m.avoiding_id};
+  const bool changed = last_state_.step < 0 || now.role != last_state_.role || now.mode != last_state_.mode ||
+                       now.term != last_state_.term || now.leader_lost != last_state_.leader_lost ||
+                       now.has_slot != last_state_.has_slot || now.slot_id != last_state_.slot_id ||
+                       now.safety != last_state_.safety || now.avoiding_id != last_state_.avoiding_id;
+  if (!changed && m.step - last_state_.step < state_period_steps_) {
+    ++states_held_back_;
+    return false;
+  }
+  last_state_ = now;
+  return true;
+}
+
 bool Outbox::publish(const skein::VehicleStateMsg& m) {
+  if (!state_due(m)) return true;
   skein_msg_VehicleState w{};
   to_wire(m, WireStamp{hash_, wall_ns()}, &w);
+  if (state_period_steps_ > 1) w.sequence_no = ++states_sent_;
   return state_writer_.write(w);
 }
 

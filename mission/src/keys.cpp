@@ -168,6 +168,11 @@ std::vector<KeySpec> build() {
                    "real time: a leader sends its references at most every this many control steps, and at once "
                    "on a change of term or slots; lockstep and skein sim send every step (docs/network.md)"),
            SKEIN_FIELD(reference_period_steps)),
+      bind(integer("dds.state_period_steps", "[]", 1, 50,
+                   "real time: a vehicle sends its state at most every this many control steps, and at once "
+                   "when its role, mode, term, pre-vote, slot, safety state or avoided vehicle changes; lockstep "
+                   "and skein sim send every step (docs/network.md)"),
+           SKEIN_FIELD(state_period_steps)),
       range("network.links[].from[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       range("network.links[].to[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       plain("network.links[].topics", T::Section, "a list of states, references (default: both)"),

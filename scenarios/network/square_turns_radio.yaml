@@ -2,8 +2,9 @@ name: square_turns_radio
 description: >
   square_turns as it flies on a narrow shared radio channel (docs/network.md, "A channel of
   finite capacity"): the leader sends its trajectory once for every follower, as knots every
-  5 samples, at most every 5 control steps in real time. Fly it with --multicast inside a
-  network namespace, through skein-netem --rate-kbps (scripts/radio_channel.sh).
+  5 samples; in real time it sends them every 5 control steps and every vehicle its state
+  every 4, and each at once on a change. Fly it with --multicast inside a network namespace,
+  through skein-netem --rate-kbps (scripts/radio_channel.sh).
 duration_s: 110
 vehicles:
   - {id: 0, role: leader, position_m: [0, 0, 10]}
@@ -26,6 +27,7 @@ controller:
   reference_knot_steps: 5
 dds:
   reference_period_steps: 5
+  state_period_steps: 4
 criteria:
   steady_rms_formation_error_m: 0.01
   max_turn_formation_error_m: 0.1

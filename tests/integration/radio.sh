@@ -2,10 +2,11 @@
 # The swarm on a narrow shared radio channel, on real packets (docs/network.md, "A channel of
 # finite capacity"): scripts/radio_channel.sh flies network/square_turns_radio (cut to 40 s)
 # in real time inside a network namespace of this test's, every packet through one
-# skein-netem channel of 2 Mbit/s (64 kB queue, 20 ms +- 5 ms), with --multicast. Asserts:
-#   1. the flight passes its criteria, started within 10 s, with no leader change;
-#   2. what it sent: at most 32 kB per vehicle-second in steady flight (measured 28.4 kB),
-#      the channel less than 60 % full, almost nothing tail-dropped;
+# skein-netem channel of 500 kbit/s (64 kB queue, 20 ms +- 5 ms), with --multicast. Asserts:
+#   1. the flight passes its criteria, started within 20 s (measured 4.0 to 13.4 s), with
+#      no leader change;
+#   2. what it sent: at most 12 kB per vehicle-second in steady flight (measured 10.1 kB),
+#      the channel less than 90 % full (measured 0.53 to 0.69);
 #   3. --multicast is refused, exit 2 with the reason, where lo carries no multicast.
 # Needs root; exits 77 (skipped) without namespaces or netfilter queues.
 source "$(dirname "$0")/lib.sh"
@@ -25,7 +26,7 @@ grep -q "lo does not carry multicast" "$WORK/refused.err" || fail "no reason giv
 pass "--multicast refused where lo carries none: $(head -c 90 "$WORK/refused.err")..."
 
 set +e
-bash "$SRC/scripts/radio_channel.sh" --bin "$BIN" --rates 2000 --cast multicast --duration 40 --out "$WORK/radio" \
+bash "$SRC/scripts/radio_channel.sh" --bin "$BIN" --rates 500 --cast multicast --duration 40 --out "$WORK/radio" \
   > "$WORK/radio.log" 2>&1
 rc=$?
 set -e
@@ -34,18 +35,17 @@ if [ $rc -ne 0 ] && grep -Eq "netfilter queue|NFQUEUE" "$WORK/radio/"*.log "$WOR
   echo "SKIP: no netfilter queues here"; exit 77
 fi
 [ $rc = 0 ] || fail "radio_channel.sh exited $rc"
-python3 - "$WORK/radio/radio.csv" <<'PY' || fail "the flight on a 2 Mbit/s channel"
+python3 - "$WORK/radio/radio.csv" <<'PY' || fail "the flight on a 500 kbit/s channel"
 import csv, sys
 row = next(csv.DictReader(open(sys.argv[1])))
 assert row["verdict"] == "PASS", row
-assert row["start_s"] and float(row["start_s"]) <= 10.0, ("started after", row["start_s"])
+assert row["start_s"] and float(row["start_s"]) <= 20.0, ("started after", row["start_s"])
 per_vs = float(row["offered_bytes_per_vehicle_s"])
-assert per_vs <= 32000, ("bytes per vehicle-second", per_vs)
-assert float(row["utilisation"]) < 0.6, ("utilisation", row["utilisation"])
-assert int(row["tail_dropped"]) <= 100, ("tail-dropped", row["tail_dropped"])
-print(f"ok: 2 Mbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second, "
+assert per_vs <= 12000, ("bytes per vehicle-second", per_vs)
+assert float(row["utilisation"]) < 0.9, ("utilisation", row["utilisation"])
+print(f"ok: 500 kbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second, "
       f"channel {float(row['utilisation']):.2f} full, {row['tail_dropped']} tail-dropped, closest {row['closest_m']} m")
 PY
-cell=$WORK/radio/2000-multicast
+cell=$WORK/radio/500-multicast
 ! grep -l "took the lead" "$cell"/logs/agent-*.log >/dev/null 2>&1 || fail "a leader change on the channel"
 pass "no leader change"

@@ -39,6 +39,8 @@ class Outbox {
   /// so one reader of it, the relay's, is all that all_matched() waits for.
   Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode, bool relayed = false);
   /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
+  /// In real time a state goes out at most every dds.state_period_steps, and at once when
+  /// what the others act on changes (role, mode, term, pre-vote, slot, safety, avoidance).
   bool publish(const skein::VehicleStateMsg& m);
   bool publish(const skein::FormationRefMsg& m);
   bool publish(const skein::LeaderTrajectoryMsg& m);
@@ -49,6 +51,8 @@ class Outbox {
   int publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj);
   /// Leading steps whose references the send period held back.
   std::int64_t held_back() const { return held_back_; }
+  /// States the send period held back.
+  std::int64_t states_held_back() const { return states_held_back_; }
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
@@ -60,6 +64,20 @@ class Outbox {
   std::uint32_t horizon_samples_;
   int knot_steps_;    // controller.reference_knot_steps: the wire carries knots
   int period_steps_;  // real time: dds.reference_period_steps; else 1
+  int state_period_steps_;  // real time: dds.state_period_steps; else 1
+  struct StateSent {
+    std::int64_t step = -1;
+    skein::Role role = skein::Role::Follower;
+    skein::Mode mode = skein::Mode::Tracking;
+    std::uint32_t term = 0;
+    bool leader_lost = false, has_slot = false;
+    std::int32_t slot_id = -1;
+    skein::SafetyState safety = skein::SafetyState::Off;
+    std::int32_t avoiding_id = -1;
+  } last_state_;
+  std::uint32_t states_sent_ = 0;  // with a send period: the wire's sequence counts what was sent
+  std::int64_t states_held_back_ = 0;
+  bool state_due(const skein::VehicleStateMsg& m);
   /// Whether the leading samples of `step` go out (the send period, or a change of the term
   /// or of the assignment's fingerprint).
   bool leading_due(std::int64_t step, std::uint32_t term, std::uint64_t assignment);

@@ -147,6 +147,7 @@ struct Scenario {
   NetworkParams network;              // impairments between vehicles (network.hpp)
   bool ros2_naming = false;           // dds.naming: ros2 (topics and types as ROS 2 names them)
   int reference_period_steps = 1;     // dds.reference_period_steps: real time, a leader's send period
+  int state_period_steps = 1;         // dds.state_period_steps: real time, every vehicle's state send period
   Criteria criteria;
   Authored authored;
 
