@@ -170,6 +170,8 @@ class DelayLine {
   std::int64_t dropped() const { return dropped_; }  // by the loss draws and partitions
   const skein::Channel& channel() const { return channel_; }
   std::size_t channel_backlog() { return channel_.backlog_bytes(static_cast<double>(now_ns() - t0_) * 1e-9); }
+  /// The airtime spent so far: what was carried, less what is still queued or in service.
+  double busy_s() { return o_.rate_kbps > 0 ? channel_.counts().busy_s - channel_.airtime_s(channel_backlog()) : 0.0; }
   std::int64_t t0_ns() const { return t0_; }
 
  private:
@@ -261,9 +263,32 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   return 0;
 }
 
+/// What the senders offered the line: the median second and the busiest ten seconds, in
+/// kbit/s (the seconds before the first packet left out). On a channel, a median above its
+/// rate is traffic it cannot carry whatever the queue.
+struct Demand {
+  double median_kbps = 0, busiest_10s_kbps = 0;
+};
+Demand demand(const Tally& t) {
+  std::vector<double> kbps;
+  for (const Tally::Second& s : t.seconds)
+    if (s.bytes > 0 || !kbps.empty()) kbps.push_back(8e-3 * static_cast<double>(s.bytes));
+  Demand d;
+  if (kbps.empty()) return d;
+  const std::size_t w = std::min<std::size_t>(10, kbps.size());
+  for (std::size_t i = 0; i + w <= kbps.size(); ++i) {
+    double sum = 0;
+    for (std::size_t j = i; j < i + w; ++j) sum += kbps[j];
+    d.busiest_10s_kbps = std::max(d.busiest_10s_kbps, sum / static_cast<double>(w));
+  }
+  std::nth_element(kbps.begin(), kbps.begin() + static_cast<std::ptrdiff_t>(kbps.size() / 2), kbps.end());
+  d.median_kbps = kbps[kbps.size() / 2];
+  return d;
+}
+
 /// --stats: what crossed the line so far, written to a temporary file and renamed, so a
 /// reader never sees half of it.
-void write_stats(const Options& o, const DelayLine& line, const Tally& tally, double elapsed_s, std::int64_t overruns) {
+void write_stats(const Options& o, DelayLine& line, const Tally& tally, double elapsed_s, std::int64_t overruns) {
   using nlohmann::json;
   const skein::ChannelCounts& c = line.channel().counts();
   json secs = json::array();
@@ -294,9 +319,11 @@ void write_stats(const Options& o, const DelayLine& line, const Tally& tally, do
             {"tail_dropped", c.dropped},
             {"tail_dropped_bytes", c.dropped_bytes},
             {"lost", line.dropped()},
-            {"utilisation", o.rate_kbps > 0 ? c.busy_s / span : 0.0},
+            {"utilisation", line.busy_s() / span},
             {"peak_backlog_bytes", c.peak_backlog_bytes},
             {"netlink_overruns", overruns},
+            {"offered_kbit_per_s_median_second", demand(tally).median_kbps},
+            {"offered_kbit_per_s_busiest_10s", demand(tally).busiest_10s_kbps},
             {"seconds", secs},
             {"senders", senders}};
   const std::string tmp = o.stats + ".tmp";
@@ -466,11 +493,22 @@ int run(const Options& o) {
             line.seen() ? 100.0 * static_cast<double>(line.dropped() + c.dropped) / static_cast<double>(line.seen()) : 0.0,
             static_cast<long long>(overruns), 8e-3 * static_cast<double>(c.offered_bytes) / span,
             static_cast<double>(c.offered) / span);
-    if (o.rate_kbps > 0)
-      sp::log("channel: %lld tail-dropped (%.2f%%), utilisation %.3f, peak backlog %zu bytes",
+    if (o.rate_kbps > 0) {
+      const Demand d = demand(ctx.tally);
+      sp::log("channel: %lld tail-dropped (%.2f%%), utilisation %.3f, peak backlog %zu bytes; offered %.0f kbit/s "
+              "(median second), %.0f at its busiest 10 s",
               static_cast<long long>(c.dropped),
               c.offered ? 100.0 * static_cast<double>(c.dropped) / static_cast<double>(c.offered) : 0.0,
-              c.busy_s / span, c.peak_backlog_bytes);
+              line.busy_s() / span, c.peak_backlog_bytes, d.median_kbps, d.busiest_10s_kbps);
+    }
+  }
+  // A finding about the experiment, said even when quiet.
+  if (o.rate_kbps > 0) {
+    const Demand d = demand(ctx.tally);
+    if (d.median_kbps > o.rate_kbps)
+      sp::log("the channel cannot carry this traffic: its median second offered %.0f kbit/s, %.0f%% of the "
+              "channel's %g kbit/s; it needs at least that (or smaller and rarer messages: docs/network.md)",
+              d.median_kbps, 100.0 * d.median_kbps / o.rate_kbps, o.rate_kbps);
   }
   cleanup();
   return 0;

@@ -4,7 +4,9 @@
 # crosses one skein-netem channel (--rate-kbps R, a 64 kB tail-drop queue, 20 ms +- 5 ms,
 # on the way in), with one-to-many delivery (--multicast) or unicast. Writes one row per
 # cell to OUT/radio.csv: the verdict, when the flight started, what crossed the line
-# (kbit/s, datagrams/s, tail drops, the channel's utilisation) and per vehicle-second.
+# (kbit/s over the run and in its median second, datagrams/s, tail drops, the channel's
+# utilisation) and per vehicle-second; a cell whose median second offered more than the
+# channel carries is named as one the channel cannot carry.
 # Needs root. docs/network.md, "A channel of finite capacity", has the figures.
 #
 #   scripts/radio_channel.sh [--bin DIR] [--scenario FILE] [--rates 500,1000,2000]
@@ -43,7 +45,7 @@ trap cleanup EXIT
 cut=$out/scenario.yaml
 # A flight cut short cannot pass through every waypoint: that criterion is left out.
 sed -e "s/^duration_s: .*/duration_s: $duration/" -e '/max_waypoint_miss_m/d' "$scenario" > "$cut"
-echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,closest_m,turn_error_m" > "$out/radio.csv"
+echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,median_second_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,closest_m,turn_error_m" > "$out/radio.csv"
 for rate in ${rates//,/ }; do
   for cast in ${casts//,/ }; do
     cell=$out/$rate-$cast
@@ -91,7 +93,12 @@ if os.path.exists(log):
             start = f"{t - float(t0):.1f}"
             break
 verdict = "PASS" if rc == "0" else ("FAIL" if rc == "1" else "ERROR")
-row = [rate, cast, rc, verdict, start, f"{l['kbit_per_s']:.0f}", f"{l['datagrams_per_s']:.0f}", l["tail_dropped"],
+median = l.get("offered_kbit_per_s_median_second", 0.0)
+if median > float(rate):
+    print(f"radio: {rate} kbit/s, {cast}: the channel cannot carry this swarm: its median second offered "
+          f"{median:.0f} kbit/s")
+row = [rate, cast, rc, verdict, start, f"{l['kbit_per_s']:.0f}", f"{median:.0f}", f"{l['datagrams_per_s']:.0f}",
+       l["tail_dropped"],
        f"{l['utilisation']:.3f}", f"{per_vs:.0f}", f"{carried_vs:.0f}", num("min_separation_m", ".3f"),
        num("max_turn_formation_error_m", ".4f")]
 open(csv, "a").write(",".join(map(str, row)) + "\n")

@@ -2,7 +2,8 @@
 # skein-netem, the netfilter-queue delay line, on real packets in a network namespace this
 # test creates (loopback inside it; nothing leaves the namespace):
 #   1. 50 ms configured: the probe's median one-way delay within 2 ms of it (p99 printed);
-#   2. 20 % loss: the probe's loss rate within 4 binomial standard errors;
+#   2. 20 % loss: the probe's loss rate within 4 binomial standard errors; a shared channel
+#      adds a probe's airtime, and one too narrow tail-drops and says so;
 #   3. a distributed real-time flight (one process per vehicle, x1) with 100 ms added on the
 #      wire to every DDS packet gives formation metrics within a stated tolerance of the
 #      same scenario with a 100 ms `network:` delay in skein sim;
@@ -38,6 +39,31 @@ loss = float(re.search(r"loss ([0-9.]+)", sys.argv[1]).group(1))
 se = math.sqrt(0.2 * 0.8 / 2000)
 assert abs(loss - 0.2) <= 4 * se, (loss, se)
 print(f"ok: 20 % configured: {loss:.3f} lost (4 standard errors: {4 * se:.3f})")
+PY
+
+# A shared channel (--rate-kbps): each probe (36 IP bytes) takes its airtime, 0.288 ms at
+# 1 Mbit/s; at 10 kbit/s (100 probes a second offer 28.8 kbit/s) the queue overflows and
+# the line says that the channel cannot carry the traffic, naming what it offered.
+line=$(netem --rate-kbps 1000 --probe 300 -q) || fail "skein-netem exited $?"
+echo "$line"
+python3 - "$line" <<'PY' || fail "1 Mbit/s: the median is not the airtime"
+import re, sys
+f = dict(re.findall(r"(p50|loss) ([0-9.]+)", sys.argv[1]))
+assert float(f["loss"]) == 0.0, f
+assert abs(float(f["p50"]) - 0.288) <= 0.15, f
+print(f"ok: 1 Mbit/s channel: median {f['p50']} ms against an airtime of 0.288 ms")
+PY
+netem --rate-kbps 10 --queue-kb 2 --probe 300 -q > "$WORK/narrow.out" 2> "$WORK/narrow.err" || fail "skein-netem exited $?"
+grep -q "the channel cannot carry this traffic: its median second offered 29 kbit/s" "$WORK/narrow.err" \
+  || fail "10 kbit/s: no finding about the channel: $(cat "$WORK/narrow.err")"
+python3 - "$(cat "$WORK/narrow.out")" <<'PY' || fail "10 kbit/s: what the channel carried"
+import re, sys
+got = int(re.search(r"received ([0-9]+)", sys.argv[1]).group(1))
+# The channel is busy from the first probe on: in the 2.99 s of probes and the 0.5 s the
+# probe waits after them it carries 3.49 s x 10 kbit/s / 288 bit = 121 probes; the rest are
+# tail-dropped or still queued.
+assert abs(got - 121) <= 4, got
+print(f"ok: 10 kbit/s channel: {got} of 300 probes through (121 expected), and the line names the cause")
 PY
 
 # 3. The same experiment on the wire and in the model: 30 s of the triangle on turns.
