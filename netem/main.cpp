@@ -296,7 +296,7 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
     const Tally::Second& s = tally.seconds[i];
     secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"carried_bytes", s.carried_bytes},
                     {"tail_dropped", s.tail_dropped},
-                    {"lost", s.lost}, {"utilisation", o.rate_kbps > 0 ? s.busy_s : 0.0},
+                    {"lost", s.lost}, {"airtime_s", s.busy_s},  // of what arrived in this second
                     {"peak_backlog_bytes", s.peak_backlog_bytes}});
   }
   json senders = json::array();
