@@ -304,6 +304,7 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
     senders.push_back({{"guid_prefix", prefix.empty() ? "not RTPS" : prefix}, {"datagrams", s.datagrams},
                        {"bytes", s.bytes}, {"bytes_per_s", elapsed_s > 0 ? static_cast<double>(s.bytes) / elapsed_s : 0.0}});
   const double span = std::max(elapsed_s, 1e-9);
+  const Demand d = demand(tally);
   json j = {{"hook", hook(o)},
             {"rate_kbps", o.rate_kbps},
             {"queue_kb", o.queue_kb},
@@ -322,8 +323,8 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
             {"utilisation", line.busy_s() / span},
             {"peak_backlog_bytes", c.peak_backlog_bytes},
             {"netlink_overruns", overruns},
-            {"offered_kbit_per_s_median_second", demand(tally).median_kbps},
-            {"offered_kbit_per_s_busiest_10s", demand(tally).busiest_10s_kbps},
+            {"offered_kbit_per_s_median_second", d.median_kbps},
+            {"offered_kbit_per_s_busiest_10s", d.busiest_10s_kbps},
             {"seconds", secs},
             {"senders", senders}};
   const std::string tmp = o.stats + ".tmp";
@@ -485,6 +486,7 @@ int run(const Options& o) {
     }
   }
   if (!o.stats.empty()) write_stats(o, line, ctx.tally, elapsed_s(), overruns);
+  const Demand d = demand(ctx.tally);
   if (!o.quiet) {
     const skein::ChannelCounts& c = line.channel().counts();
     const double span = std::max(elapsed_s(), 1e-9);
@@ -493,23 +495,18 @@ int run(const Options& o) {
             line.seen() ? 100.0 * static_cast<double>(line.dropped() + c.dropped) / static_cast<double>(line.seen()) : 0.0,
             static_cast<long long>(overruns), 8e-3 * static_cast<double>(c.offered_bytes) / span,
             static_cast<double>(c.offered) / span);
-    if (o.rate_kbps > 0) {
-      const Demand d = demand(ctx.tally);
+    if (o.rate_kbps > 0)
       sp::log("channel: %lld tail-dropped (%.2f%%), utilisation %.3f, peak backlog %zu bytes; offered %.0f kbit/s "
               "(median second), %.0f at its busiest 10 s",
               static_cast<long long>(c.dropped),
               c.offered ? 100.0 * static_cast<double>(c.dropped) / static_cast<double>(c.offered) : 0.0,
               line.busy_s() / span, c.peak_backlog_bytes, d.median_kbps, d.busiest_10s_kbps);
-    }
   }
   // A finding about the experiment, said even when quiet.
-  if (o.rate_kbps > 0) {
-    const Demand d = demand(ctx.tally);
-    if (d.median_kbps > o.rate_kbps)
-      sp::log("the channel cannot carry this traffic: its median second offered %.0f kbit/s, %.0f%% of the "
-              "channel's %g kbit/s; it needs at least that (or smaller and rarer messages: docs/network.md)",
-              d.median_kbps, 100.0 * d.median_kbps / o.rate_kbps, o.rate_kbps);
-  }
+  if (o.rate_kbps > 0 && d.median_kbps > o.rate_kbps)
+    sp::log("the channel cannot carry this traffic: its median second offered %.0f kbit/s, %.0f%% of the "
+            "channel's %g kbit/s; it needs at least that (or smaller and rarer messages: docs/network.md)",
+            d.median_kbps, 100.0 * d.median_kbps / o.rate_kbps, o.rate_kbps);
   cleanup();
   return 0;
 }

@@ -45,22 +45,18 @@ std::string horizon_problem(const dds_sequence_skein_msg_Vec3& ps, const dds_seq
   return {};
 }
 
-/// The dense horizon: the samples, or with knot_steps > 1 the knots expanded (knots.hpp)
-/// over knot intervals of knot_steps samples of dt_s.
+/// The dense horizon: the samples, or with knot_steps > 1 the knots in their places and the
+/// samples between made from them (knots.hpp), knot_steps samples of dt_s apart.
 void get_horizon(const dds_sequence_skein_msg_Vec3& ps, const dds_sequence_skein_msg_Vec3& vs, int knot_steps,
                  double dt_s, std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v) {
-  p->resize(ps._length);
-  v->resize(ps._length);
+  const auto K = static_cast<std::size_t>(std::max(1, knot_steps));
+  p->resize((ps._length - 1) * K + 1);  // a horizon is never empty (horizon_problem)
+  v->resize(p->size());
   for (std::uint32_t j = 0; j < ps._length; ++j) {
-    (*p)[j] = v3(ps._buffer[j]);
-    (*v)[j] = v3(vs._buffer[j]);
+    (*p)[j * K] = v3(ps._buffer[j]);
+    (*v)[j * K] = v3(vs._buffer[j]);
   }
-  if (knot_steps > 1) {
-    thread_local std::vector<Eigen::Vector3d> kp, kv;
-    kp.swap(*p);
-    kv.swap(*v);
-    skein::expand_knots(kp, kv, knot_steps, dt_s, p, v);
-  }
+  if (K > 1) skein::fill_between_knots(knot_steps, dt_s, p, v);
 }
 
 /// A horizon on the wire holds knots every K samples when the scenario says so: the wire's
@@ -253,14 +249,11 @@ std::string from_wire(const skein_msg_LeaderTrajectory& w, skein::LeaderTrajecto
   m->term = w.term;
   m->rebase_slot = w.rebase_slot;
   get_horizon(w.p_W_m, w.v_W_mps, knots.steps, dt_s, &m->p_W, &m->v_W);
-  m->tangent_W.resize(w.tangent_W._length);
+  const auto K = static_cast<std::size_t>(std::max(1, knots.steps));
+  m->tangent_W.resize(m->p_W.size());
   for (std::uint32_t j = 0; j < w.tangent_W._length; ++j)
-    m->tangent_W[j] = Eigen::Vector2d(w.tangent_W._buffer[j].x, w.tangent_W._buffer[j].y);
-  if (knots.steps > 1) {
-    thread_local std::vector<Eigen::Vector2d> tangents;
-    tangents.swap(m->tangent_W);
-    skein::expand_tangents(tangents, knots.steps, &m->tangent_W);
-  }
+    m->tangent_W[j * K] = Eigen::Vector2d(w.tangent_W._buffer[j].x, w.tangent_W._buffer[j].y);
+  if (K > 1) skein::fill_tangents_between_knots(knots.steps, &m->tangent_W);
   m->slots.resize(w.slots._length);
   for (std::uint32_t i = 0; i < w.slots._length; ++i) m->slots[i] = {w.slots._buffer[i].vehicle_id, w.slots._buffer[i].slot_id};
   return {};

@@ -20,8 +20,8 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       id_(id),
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
       knot_steps_(sc.controller.reference_knot_steps),
-      period_steps_(mode == ClockMode::Realtime ? sc.reference_period_steps : 1),
-      state_period_steps_(mode == ClockMode::Realtime ? sc.state_period_steps : 1),
+      state_period_(mode == ClockMode::Realtime ? sc.state_period_steps : 1),
+      leading_period_(mode == ClockMode::Realtime ? sc.reference_period_steps : 1),
       hash_(sc.hash),
       state_topic_(p, state_type(), state_topic(id), state_qos(mode)),
       state_writer_(p, state_topic_, offered(state_qos(mode))),
@@ -66,28 +66,13 @@ Outbox::RefWriter& Outbox::ref_writer(int follower) {
   return *refs_.emplace(follower, std::move(rw)).first->second;
 }
 
-bool Outbox::state_due(const skein::VehicleStateMsg& m) {
-  if (state_period_steps_ <= 1) return true;
-  // What the others act on at once: a takeover, a mode, the pre-vote, a slot, avoidance.
-  const StateSent now{m.step,       m.role,    m.mode,     m.term,       m.leader_lost,
-                      m.has_slot,   m.slot_id, m.safety,   m.avoiding_id};
-  const bool changed = last_state_.step < 0 || now.role != last_state_.role || now.mode != last_state_.mode ||
-                       now.term != last_state_.term || now.leader_lost != last_state_.leader_lost ||
-                       now.has_slot != last_state_.has_slot || now.slot_id != last_state_.slot_id ||
-                       now.safety != last_state_.safety || now.avoiding_id != last_state_.avoiding_id;
-  if (!changed && m.step - last_state_.step < state_period_steps_) {
-    ++states_held_back_;
-    return false;
-  }
-  last_state_ = now;
-  return true;
-}
-
 bool Outbox::publish(const skein::VehicleStateMsg& m) {
-  if (!state_due(m)) return true;
+  if (!state_period_.due(m.step, StateFacts{m.role, m.mode, m.term, m.leader_lost, m.has_slot, m.slot_id, m.safety,
+                                            m.avoiding_id}))
+    return true;
   skein_msg_VehicleState w{};
   to_wire(m, WireStamp{hash_, wall_ns()}, &w);
-  if (state_period_steps_ > 1) w.sequence_no = ++states_sent_;
+  if (state_period_.active()) w.sequence_no = ++states_sent_;
   return state_writer_.write(w);
 }
 
@@ -96,25 +81,14 @@ bool Outbox::publish(const skein::FormationRefMsg& m) {
   to_wire(m, WireStamp{hash_, wall_ns()}, rw.wire->get(), knot_steps_);
   // Sent less often than issued, the wire's counter counts what was sent, so that a gap
   // still means a loss.
-  if (period_steps_ > 1) rw.wire->get()->sequence_no = ++rw.sent;
+  if (leading_period_.active()) rw.wire->get()->sequence_no = ++rw.sent;
   return rw.writer.write(*rw.wire->get());
 }
 
 bool Outbox::publish(const skein::LeaderTrajectoryMsg& m) {
   to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get(), knot_steps_);
-  if (period_steps_ > 1) traj_->wire.get()->sequence_no = ++traj_->sent;
+  if (leading_period_.active()) traj_->wire.get()->sequence_no = ++traj_->sent;
   return traj_->writer.write(*traj_->wire.get());
-}
-
-bool Outbox::leading_due(std::int64_t step, std::uint32_t term, std::uint64_t assignment) {
-  if (period_steps_ <= 1) return true;
-  const bool changed = last_.step < 0 || term != last_.term || assignment != last_.assignment;
-  if (!changed && step - last_.step < period_steps_) {
-    ++held_back_;
-    return false;
-  }
-  last_ = {step, term, assignment};
-  return true;
 }
 
 int Outbox::publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj) {
@@ -124,13 +98,13 @@ int Outbox::publish_leading(const std::vector<skein::FormationRefMsg>& refs, con
     std::uint64_t assignment = static_cast<std::uint64_t>(traj->rebase_slot + 1);
     for (const auto& [vehicle, slot] : traj->slots)
       assignment = assignment * 1000003u + static_cast<std::uint64_t>(vehicle) * 10007u + static_cast<std::uint64_t>(slot);
-    if (leading_due(traj->issue_step, traj->term, assignment)) failed += publish(*traj) ? 0 : 1;
+    if (leading_period_.due(traj->issue_step, {traj->term, assignment})) failed += publish(*traj) ? 0 : 1;
   } else if (!refs.empty()) {
     std::uint64_t assignment = refs.size();
     for (const auto& r : refs)
       assignment = assignment * 1000003u + static_cast<std::uint64_t>(r.follower_id) * 10007u +
                    static_cast<std::uint64_t>(r.slot_id + 1);
-    if (leading_due(refs.front().issue_step, refs.front().term, assignment))
+    if (leading_period_.due(refs.front().issue_step, {refs.front().term, assignment}))
       for (const auto& r : refs) failed += publish(r) ? 0 : 1;
   }
   return failed;

@@ -81,8 +81,11 @@ std::int64_t run_started_ns() {
 }
 
 namespace {
+// The shipped configurations' file names, beside the executables and in the source tree.
+const std::string kUnicastFile = "/cyclonedds-loopback.xml", kMulticastFile = "/cyclonedds-loopback-multicast.xml";
+
 std::string shipped_dds_uri(std::size_t vehicles, bool multicast) {
-  const std::string name = multicast ? "cyclonedds-loopback-multicast.xml" : "cyclonedds-loopback.xml";
+  const std::string name = (multicast ? kMulticastFile : kUnicastFile).substr(1);
   std::string path = executable_dir() + "/" + name;
   if (!std::ifstream(path).good()) path = (std::filesystem::path(SKEIN_DEFAULT_DDS_CONFIG).parent_path() / name).string();
   return "file://" + path + (vehicles > kSlowHeartbeatsBeyond ? std::string(",") + kSlowHeartbeats : "");
@@ -94,9 +97,8 @@ std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
     // The shipped loopback configuration named (by a test, a launcher) is swapped for its
     // multicast twin beside it; any other is the user's, used as it is.
     std::string u = uri;
-    const std::string plain = "/cyclonedds-loopback.xml";
-    if (const auto at = u.find(plain); multicast && at != std::string::npos) {
-      u.replace(at, plain.size(), "/cyclonedds-loopback-multicast.xml");
+    if (const auto at = u.find(kUnicastFile); multicast && at != std::string::npos) {
+      u.replace(at, kUnicastFile.size(), kMulticastFile);
       setenv("CYCLONEDDS_URI", u.c_str(), 1);
     }
     return u;
@@ -109,8 +111,7 @@ std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
 std::string multicast_refusal() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
     const std::string u = uri;
-    if (u.find("/cyclonedds-loopback-multicast.xml") == std::string::npos &&
-        u.find("/cyclonedds-loopback.xml") == std::string::npos)
+    if (u.find(kMulticastFile) == std::string::npos && u.find(kUnicastFile) == std::string::npos)
       return "--multicast flies with the shipped cyclonedds-loopback-multicast.xml, but CYCLONEDDS_URI names another "
              "configuration (" + u + "): allow multicast in it and leave out --multicast, or unset CYCLONEDDS_URI";
   }

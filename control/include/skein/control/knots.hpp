@@ -26,18 +26,15 @@ namespace skein {
 /// there are, or 0 when samples - 1 is not a multiple of knot_steps.
 int knot_count(int samples, int knot_steps);
 
-/// Keeps the knots of *p and *v in place (p[m] = p[mK]) and shrinks them to knot_count.
-void keep_knots(int knot_steps, std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v);
+/// Fills the samples between the knots of a dense horizon in place: *p and *v hold
+/// (knots - 1) K + 1 samples of dt_s whose knots (j = 0, K, 2K, ...) are set; every other
+/// sample is made from the two knots around it. The knots are left as they are.
+void fill_between_knots(int knot_steps, double dt_s, std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* v);
+/// The same for tangents (unit 2-vectors): linear between the knots, renormalised.
+void fill_tangents_between_knots(int knot_steps, std::vector<Eigen::Vector2d>* t);
 
-/// The dense horizon from knots at every knot_steps samples of dt_s each: (knots - 1) K + 1
-/// samples into *p_out and *v_out (resized).
-void expand_knots(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& v, int knot_steps,
-                  double dt_s, std::vector<Eigen::Vector3d>* p_out, std::vector<Eigen::Vector3d>* v_out);
-/// Tangents (unit 2-vectors) between knots: linear, renormalised.
-void expand_tangents(const std::vector<Eigen::Vector2d>& knots, int knot_steps, std::vector<Eigen::Vector2d>* out);
-
-/// The message as its receivers will hold it: its horizon reduced to knots and expanded
-/// again. Knots are fixed points, so through_knots twice is through_knots once.
+/// The message as its receivers will hold it: the samples between its knots made from
+/// them. Knots are fixed points, so through_knots twice is through_knots once.
 void through_knots(int knot_steps, FormationRefMsg* m);
 void through_knots(int knot_steps, LeaderTrajectoryMsg* m);
 

@@ -11,6 +11,8 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "skein.h"
@@ -50,9 +52,9 @@ class Outbox {
   /// Returns the writes that stayed blocked.
   int publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj);
   /// Leading steps whose references the send period held back.
-  std::int64_t held_back() const { return held_back_; }
+  std::int64_t held_back() const { return leading_period_.held_back(); }
   /// States the send period held back.
-  std::int64_t states_held_back() const { return states_held_back_; }
+  std::int64_t states_held_back() const { return state_period_.held_back(); }
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
@@ -62,31 +64,39 @@ class Outbox {
   ClockMode mode_;
   int id_;
   std::uint32_t horizon_samples_;
-  int knot_steps_;    // controller.reference_knot_steps: the wire carries knots
-  int period_steps_;  // real time: dds.reference_period_steps; else 1
-  int state_period_steps_;  // real time: dds.state_period_steps; else 1
-  struct StateSent {
-    std::int64_t step = -1;
-    skein::Role role = skein::Role::Follower;
-    skein::Mode mode = skein::Mode::Tracking;
-    std::uint32_t term = 0;
-    bool leader_lost = false, has_slot = false;
-    std::int32_t slot_id = -1;
-    skein::SafetyState safety = skein::SafetyState::Off;
-    std::int32_t avoiding_id = -1;
-  } last_state_;
-  std::uint32_t states_sent_ = 0;  // with a send period: the wire's sequence counts what was sent
-  std::int64_t states_held_back_ = 0;
-  bool state_due(const skein::VehicleStateMsg& m);
-  /// Whether the leading samples of `step` go out (the send period, or a change of the term
-  /// or of the assignment's fingerprint).
-  bool leading_due(std::int64_t step, std::uint32_t term, std::uint64_t assignment);
-  struct LastSent {
-    std::int64_t step = -1;
-    std::uint32_t term = 0;
-    std::uint64_t assignment = 0;
-  } last_;
-  std::int64_t held_back_ = 0;
+  int knot_steps_;  // controller.reference_knot_steps: the wire carries knots
+  /// A real-time send period (1 in lockstep: every step): a sample goes out `period` steps
+  /// after the last one sent, or at once when what its receivers act on (What) changed.
+  template <class What>
+  class SendPeriod {
+   public:
+    explicit SendPeriod(int period) : period_(period) {}
+    bool active() const { return period_ > 1; }
+    bool due(std::int64_t step, const What& what) {
+      if (!active()) return true;
+      if (step_ >= 0 && what == last_ && step - step_ < period_) {
+        ++held_back_;
+        return false;
+      }
+      step_ = step;
+      last_ = what;
+      return true;
+    }
+    std::int64_t held_back() const { return held_back_; }
+
+   private:
+    int period_;
+    std::int64_t step_ = -1;  // the last step sent
+    What last_{};
+    std::int64_t held_back_ = 0;
+  };
+  // A state's: role, mode, term, pre-vote, has_slot, slot, safety state, the avoided vehicle.
+  using StateFacts = std::tuple<skein::Role, skein::Mode, std::uint32_t, bool, bool, std::int32_t, skein::SafetyState,
+                                std::int32_t>;
+  SendPeriod<StateFacts> state_period_;   // dds.state_period_steps
+  std::uint32_t states_sent_ = 0;         // with a send period: the wire's sequence counts what was sent
+  // Leading: the term, and a fingerprint of who flies whose slot.
+  SendPeriod<std::pair<std::uint32_t, std::uint64_t>> leading_period_;  // dds.reference_period_steps
   std::set<int> may_write_;  // per-follower mode: the vehicles whose references this one may write
   std::uint64_t hash_;
   Topic state_topic_;
