@@ -632,6 +632,10 @@ int main(int argc, char** argv) {
             "permissions bind each state to its vehicle (docs/security.md); fly a secure swarm without --relay");
     return sp::kExitBadInput;
   }
+  if (const std::string e = sd::relay_refusal(sc); o.relay && !e.empty()) {
+    sp::log("error: --relay with %s", e.c_str());
+    return sp::kExitBadInput;
+  }
   if (o.phase > 0 && o.dds.mode != "realtime") {
     sp::log("error: --phase is for --mode realtime (a lockstep step starts when its inputs have come)");
     return sp::kExitBadInput;

@@ -22,7 +22,7 @@ class McapRecording {
       : sc_(sc),
         writer_(path, "skein"),
         flight_(&writer_, sc, skein::idl::kText, origin_ns),
-        enc_(sc.controller.reference_knot_steps) {}
+        enc_(sc.controller.reference_knot_steps, sc.compact_states) {}
   void step(const skein::sim::StepRecord& r) {
     using skein::monitor::FlightMcap;
     // No writer's clock: a sample's source time is its step's time.

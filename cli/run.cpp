@@ -26,6 +26,7 @@
 #include "recording.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/dds/security.hpp"
+#include "skein/dds/startup.hpp"
 #include "skein/link/blackbox.hpp"
 #include "skein/monitor/metrics.hpp"
 #include "skein/process/process.hpp"
@@ -315,6 +316,10 @@ std::optional<int> prepare(RunOptions& o, const skein::Scenario& sc, std::vector
   if (!due.empty() && o.mode != "realtime") {
     std::fprintf(stderr, "error: losing or restarting a vehicle needs --mode realtime: in lockstep the others wait "
                          "for it (skein sim flies the scenario's faults deterministically)\n");
+    return sp::kExitBadInput;
+  }
+  if (const std::string e = skein::dds::relay_refusal(sc); o.relay && !e.empty()) {
+    std::fprintf(stderr, "error: --relay with %s\n", e.c_str());
     return sp::kExitBadInput;
   }
   for (const Timed& d : due) {

@@ -248,6 +248,10 @@ int main(int argc, char** argv) {
   const std::optional<skein::Scenario> loaded = skein::config::load_scenario_or_log(o.scenario);
   if (!loaded) return sp::kExitBadInput;
   const skein::Scenario& sc = *loaded;
+  if (const std::string e = sd::relay_refusal(sc); !e.empty()) {
+    sp::log("error: %s", e.c_str());
+    return sp::kExitBadInput;
+  }
   std::vector<int> ids = o.vehicles;
   if (ids.empty())
     for (const auto& v : sc.vehicles) ids.push_back(v.id);

@@ -27,7 +27,7 @@ KEYED = {"Presence", "MissionCommand"}
 # Types of skein's own topics only (the relay's batches, "skein_states" under either
 # naming): no ROS 2 interface.
 SKEIN_ONLY = {"StateBatch"}
-MSG_TYPES = {"double": "float64", "long": "int32", "long long": "int64", "unsigned long": "uint32",
+MSG_TYPES = {"double": "float64", "float": "float32", "long": "int32", "long long": "int64", "unsigned long": "uint32",
              "unsigned long long": "uint64", "octet": "byte", "boolean": "bool"}
 
 

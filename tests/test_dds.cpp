@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "skein/config/loader.hpp"
+#include "skein/control/attitude.hpp"
 #include "skein/dds/cdr.hpp"
 #include "skein/dds/outbox.hpp"
 #include "skein/process/process.hpp"
@@ -470,4 +471,48 @@ TEST_F(Dds, SendPeriodsHoldBackAllButChanges) {
   // Reference period 5: steps 0 and 5, then the new term at 8 at once.
   EXPECT_EQ(got_traj, (std::vector<std::int64_t>{0, 5, 8}));
   EXPECT_EQ(out.held_back(), 9);
+}
+
+// Under dds.compact_states a state travels as CompactVehicleState on its usual topic: the
+// outbox writes it, a history takes it, and what arrives is exactly what the vehicle rounded
+// (round_to_single); its bytes are what CdrEncoder makes for skein sim's recording.
+TEST_F(Dds, CompactStatesArriveAsTheVehicleRoundedThem) {
+  skein::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/network/square_turns_radio.yaml");
+  ASSERT_TRUE(sc.compact_states);
+  dds::set_compact_states(true);
+  struct Reset {
+    ~Reset() { dds::set_compact_states(false); }
+  } reset;
+  EXPECT_STREQ(dds::state_type()->m_typename, "skein::msg::CompactVehicleState");
+  dds::Participant pp(kDomain);
+  dds::StateHistory inbox(pp, {1}, dds::ClockMode::Lockstep, sc.hash, 100);
+  std::string tapped;
+  inbox.tap([&](const dds::StateHistory::Tapped& t) { tapped = t.cdr; });
+  dds::Outbox out(pp, sc, 1, dds::ClockMode::Lockstep);
+  ASSERT_TRUE(eventually([&] { return inbox.all_matched(); }));
+  skein::VehicleStateMsg m;
+  m.vehicle_id = 1;
+  m.step = 5;
+  m.t_s = 0.1;
+  m.p_W << 1.0 / 3.0, -50.2, 10.0;
+  m.v_W << 0.1, 2.0 / 3.0, -0.3;
+  m.euler_rad << 0.01, -0.02, 1.0 / 7.0;
+  m.truth_p_W = m.p_W + Eigen::Vector3d(1e-3, 0, 0);
+  m.formation_error_m << 0.001, 0.002, -0.003;
+  skein::round_to_single(&m);
+  m.thrust_tilt = skein::thrust_tilt(m.euler_rad);
+  ASSERT_TRUE(out.publish(m));
+  ASSERT_TRUE(eventually([&] { return inbox.poll() > 0; }));
+  const auto* got = inbox.at(1, 5);
+  ASSERT_NE(got, nullptr);
+  EXPECT_EQ(got->msg.p_W, m.p_W);
+  EXPECT_EQ(got->msg.v_W, m.v_W);
+  EXPECT_EQ(got->msg.euler_rad, m.euler_rad);
+  EXPECT_EQ(got->msg.thrust_tilt, m.thrust_tilt);
+  EXPECT_EQ(got->msg.truth_p_W, m.truth_p_W);
+  EXPECT_EQ(got->msg.formation_error_m, m.formation_error_m);
+  EXPECT_EQ(got->msg.t_s, m.t_s);
+  dds::CdrEncoder enc(sc.controller.reference_knot_steps, true);
+  EXPECT_EQ(tapped, enc.state(m, dds::WireStamp{sc.hash, got->source_ns}));
+  EXPECT_EQ(tapped.size(), 236u);
 }

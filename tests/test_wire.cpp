@@ -1,6 +1,9 @@
 // IDL <-> domain conversions: exact round trips, and malformed or non-finite samples rejected.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
+#include "skein/dds/cdr.hpp"
 #include "skein/dds/convert.hpp"
 
 using namespace skein;
@@ -93,6 +96,67 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
   check([&] { w.mode = 9; }, "unknown mode");
   check([&] { w.safety = 4; }, "unknown safety state");
   check([&] { w.role = 5; }, "unknown role");
+}
+
+// A compact state (dds.compact_states) carries every real but t_s as a float: what the
+// vehicle rounded (round_to_single) comes back exactly, each real within half a float ulp of
+// the double it was, and the sample is 236 B of CDR against 404 (with their 4-byte header).
+TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
+  const skein::VehicleStateMsg m = sample_state();
+  skein::VehicleStateMsg r = m;
+  skein::round_to_single(&r);
+  EXPECT_EQ(r.t_s, m.t_s);
+  EXPECT_EQ(r.p_W.x(), static_cast<double>(static_cast<float>(1.0 / 3.0)));
+  EXPECT_NE(r.p_W.x(), m.p_W.x());
+  const auto near = [](const auto& a, const auto& b) {
+    return ((a - b).array().abs() <= b.array().abs() * 0x1p-24).all();
+  };
+  const auto single = [](const auto& v) { return (v.template cast<float>().template cast<double>().array() == v.array()).all(); };
+  for (const Eigen::Vector3d* v : {&r.p_W, &r.v_W, &r.euler_rad, &r.w_B, &r.attitude_cmd_rad, &r.formation_error_m,
+                                   &r.safety_accel_mps2, &r.truth_p_W, &r.truth_v_W})
+    EXPECT_TRUE(single(*v)) << v->transpose();
+  EXPECT_TRUE(single(r.avoid_accel_mps2) && single(r.consensus_m));
+  EXPECT_TRUE(near(r.p_W, m.p_W) && near(r.v_W, m.v_W) && near(r.euler_rad, m.euler_rad) && near(r.w_B, m.w_B) &&
+              near(r.formation_error_m, m.formation_error_m) && near(r.truth_p_W, m.truth_p_W) &&
+              near(r.truth_v_W, m.truth_v_W) && near(r.safety_accel_mps2, m.safety_accel_mps2));
+  skein_msg_CompactVehicleState w{}, from_unrounded{};
+  dds::to_wire(r, {0xabcdef0123456789ull, 42}, &w);
+  dds::to_wire(m, {0xabcdef0123456789ull, 42}, &from_unrounded);
+  EXPECT_EQ(std::memcmp(&w, &from_unrounded, sizeof w), 0);  // the wire rounds as the vehicle does
+  skein::VehicleStateMsg back;
+  ASSERT_EQ(dds::from_wire(w, &back), "");
+  EXPECT_EQ(back.step, r.step);
+  EXPECT_EQ(back.t_s, r.t_s);
+  EXPECT_EQ(back.sequence, r.sequence);
+  EXPECT_EQ(back.p_W, r.p_W);
+  EXPECT_EQ(back.v_W, r.v_W);
+  EXPECT_EQ(back.euler_rad, r.euler_rad);
+  EXPECT_EQ(back.w_B, r.w_B);
+  EXPECT_EQ(back.thrust_N, r.thrust_N);
+  EXPECT_EQ(back.attitude_cmd_rad, r.attitude_cmd_rad);
+  EXPECT_EQ(back.accel_z_cmd_mps2, r.accel_z_cmd_mps2);
+  EXPECT_EQ(back.formation_error_m, r.formation_error_m);
+  EXPECT_EQ(back.link_latency_s, r.link_latency_s);
+  EXPECT_EQ(back.max_lateness_ms, r.max_lateness_ms);
+  EXPECT_EQ(back.avoid_accel_mps2, r.avoid_accel_mps2);
+  EXPECT_EQ(back.consensus_m, r.consensus_m);
+  EXPECT_EQ(back.safety_accel_mps2, r.safety_accel_mps2);
+  EXPECT_EQ(back.safety_stalest_s, r.safety_stalest_s);
+  EXPECT_EQ(back.truth_p_W, r.truth_p_W);
+  EXPECT_EQ(back.truth_v_W, r.truth_v_W) << std::hexfloat << back.truth_v_W.transpose() << " / " << r.truth_v_W.transpose();
+  EXPECT_EQ(back.has_slot, r.has_slot);
+  EXPECT_EQ(back.slot_id, r.slot_id);
+  EXPECT_EQ(back.safety, r.safety);
+  EXPECT_EQ(back.avoiding_id, r.avoiding_id);
+  skein_msg_VehicleState full{};
+  dds::to_wire(m, {}, &full);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), 404u);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &w).size(), 236u);
+  w.p_W_m.y = std::nanf("");
+  EXPECT_NE(dds::from_wire(w, &back), "");  // checked as a full one is
+  dds::to_wire(m, {}, &w);
+  w.safety_stalest_s = -1.0f;
+  EXPECT_NE(dds::from_wire(w, &back), "");
 }
 
 TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {

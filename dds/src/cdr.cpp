@@ -37,11 +37,18 @@ std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample) {
   return out;
 }
 
-CdrEncoder::CdrEncoder(int knot_steps) : ref_(512), traj_(512, 1000), knot_steps_(knot_steps) { dds_ostreamLE_init(&os_, 1024, 1); }
+CdrEncoder::CdrEncoder(int knot_steps, bool compact_states)
+    : ref_(512), traj_(512, 1000), knot_steps_(knot_steps), compact_states_(compact_states) {
+  dds_ostreamLE_init(&os_, 1024, 1);
+}
 
 CdrEncoder::~CdrEncoder() { dds_ostreamLE_fini(&os_); }
 
 std::string CdrEncoder::state(const skein::VehicleStateMsg& m, const WireStamp& s) {
+  if (compact_states_) {
+    to_wire(m, s, &compact_);
+    return serialize(&os_, &skein_msg_CompactVehicleState_desc, &compact_);
+  }
   to_wire(m, s, &state_);
   return serialize(&os_, &skein_msg_VehicleState_desc, &state_);
 }

@@ -11,7 +11,16 @@ namespace {
 
 skein_msg_Vec3 v3(const Eigen::Vector3d& v) { return skein_msg_Vec3{v.x(), v.y(), v.z()}; }
 Eigen::Vector3d v3(const skein_msg_Vec3& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
-bool finite(const skein_msg_Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+Eigen::Vector3d v3(const skein_msg_Vec3f& v) { return Eigen::Vector3d(v.x, v.y, v.z); }
+template <class V>
+bool finite(const V& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+/// A vector into a state of type Wire: its Vec3, or its Vec3f rounded to float.
+template <class Wire>
+auto v3w(const Eigen::Vector3d& v) {
+  using V = decltype(Wire{}.p_W_m);
+  using R = decltype(V{}.x);
+  return V{static_cast<R>(v.x()), static_cast<R>(v.y()), static_cast<R>(v.z())};
+}
 
 /// Gives a sequence a buffer of its own for n elements (freed with its message).
 template <class Seq, class T>
@@ -71,43 +80,45 @@ std::string knots_problem(std::uint32_t length, double wire_dt_s, const Knots& k
   return {};
 }
 
-}  // namespace
-
-void to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) {
+/// Both state types (VehicleState, CompactVehicleState) have the same fields in the same
+/// order; a compact one narrows each real to float.
+template <class Wire>
+void state_to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, Wire* w) {
   w->vehicle_id = m.vehicle_id;
   w->step = m.step;
-  w->t_s = m.t_s;
+  w->t_s = static_cast<decltype(w->t_s)>(m.t_s);
   w->source_time_ns = s.source_time_ns;
   w->sequence_no = m.sequence;
   w->scenario_hash = s.scenario_hash;
   w->role = static_cast<uint8_t>(m.role);
   w->mode = static_cast<uint8_t>(m.mode);
-  w->p_W_m = v3(m.p_W);
-  w->v_W_mps = v3(m.v_W);
-  w->euler_rad = v3(m.euler_rad);
-  w->w_B_radps = v3(m.w_B);
-  w->thrust_N = m.thrust_N;
-  w->attitude_cmd_rad = v3(m.attitude_cmd_rad);
-  w->accel_z_cmd_mps2 = m.accel_z_cmd_mps2;
-  w->formation_error_m = v3(m.formation_error_m);
+  w->p_W_m = v3w<Wire>(m.p_W);
+  w->v_W_mps = v3w<Wire>(m.v_W);
+  w->euler_rad = v3w<Wire>(m.euler_rad);
+  w->w_B_radps = v3w<Wire>(m.w_B);
+  w->thrust_N = static_cast<decltype(w->thrust_N)>(m.thrust_N);
+  w->attitude_cmd_rad = v3w<Wire>(m.attitude_cmd_rad);
+  w->accel_z_cmd_mps2 = static_cast<decltype(w->accel_z_cmd_mps2)>(m.accel_z_cmd_mps2);
+  w->formation_error_m = v3w<Wire>(m.formation_error_m);
   w->has_slot = m.has_slot;
   w->term = m.term;
   w->slot_id = m.slot_id;
   w->leader_lost = m.leader_lost;
-  w->link_latency_s = m.link_latency_s;
+  w->link_latency_s = static_cast<decltype(w->link_latency_s)>(m.link_latency_s);
   w->missed_deadlines = m.missed_deadlines;
-  w->max_lateness_ms = m.max_lateness_ms;
+  w->max_lateness_ms = static_cast<decltype(w->max_lateness_ms)>(m.max_lateness_ms);
   w->avoiding_id = m.avoiding_id;
-  w->avoid_accel_W_mps2 = skein_msg_Vec3{m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0};
-  w->consensus_W_m = skein_msg_Vec3{m.consensus_m.x(), m.consensus_m.y(), 0.0};
+  w->avoid_accel_W_mps2 = v3w<Wire>(Eigen::Vector3d(m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0));
+  w->consensus_W_m = v3w<Wire>(Eigen::Vector3d(m.consensus_m.x(), m.consensus_m.y(), 0.0));
   w->safety = static_cast<uint8_t>(m.safety);
-  w->safety_accel_W_mps2 = v3(m.safety_accel_mps2);
-  w->safety_stalest_s = m.safety_stalest_s;
-  w->truth_p_W_m = v3(m.truth_p_W);
-  w->truth_v_W_mps = v3(m.truth_v_W);
+  w->safety_accel_W_mps2 = v3w<Wire>(m.safety_accel_mps2);
+  w->safety_stalest_s = static_cast<decltype(w->safety_stalest_s)>(m.safety_stalest_s);
+  w->truth_p_W_m = v3w<Wire>(m.truth_p_W);
+  w->truth_v_W_mps = v3w<Wire>(m.truth_v_W);
 }
 
-std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) {
+template <class Wire>
+std::string state_from_wire(const Wire& w, skein::VehicleStateMsg* m) {
   if (w.vehicle_id < 0 || w.vehicle_id > kMaxVehicleId) return "vehicle_id outside [0, 9999]";
   if (w.step < 0) return "negative step";
   if (w.role > 1) return "unknown role";
@@ -115,9 +126,8 @@ std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m
   if (w.safety > 3) return "unknown safety state";
   if (w.avoiding_id < -1 || w.avoiding_id > kMaxVehicleId) return "avoiding_id outside [-1, 9999]";
   if (w.slot_id < -1 || w.slot_id > kMaxVehicleId) return "slot_id outside [-1, 9999]";
-  for (const skein_msg_Vec3* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps,
-                                  &w.attitude_cmd_rad, &w.formation_error_m, &w.avoid_accel_W_mps2,
-                                  &w.consensus_W_m, &w.safety_accel_W_mps2, &w.truth_p_W_m, &w.truth_v_W_mps})
+  for (const auto* v : {&w.p_W_m, &w.v_W_mps, &w.euler_rad, &w.w_B_radps, &w.attitude_cmd_rad, &w.formation_error_m,
+                        &w.avoid_accel_W_mps2, &w.consensus_W_m, &w.safety_accel_W_mps2, &w.truth_p_W_m, &w.truth_v_W_mps})
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
@@ -155,6 +165,15 @@ std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m
   m->safety_stalest_s = w.safety_stalest_s;
   return {};
 }
+
+}  // namespace
+
+void to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, skein_msg_VehicleState* w) { state_to_wire(m, s, w); }
+void to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, skein_msg_CompactVehicleState* w) {
+  state_to_wire(m, s, w);
+}
+std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) { return state_from_wire(w, m); }
+std::string from_wire(const skein_msg_CompactVehicleState& w, skein::VehicleStateMsg* m) { return state_from_wire(w, m); }
 
 WireReference::WireReference(std::uint32_t capacity) {
   own(&msg_.p_W_m, capacity, dds_sequence_skein_msg_Vec3_allocbuf(capacity));

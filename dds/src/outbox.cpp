@@ -70,10 +70,12 @@ bool Outbox::publish(const skein::VehicleStateMsg& m) {
   if (!state_period_.due(m.step, StateFacts{m.role, m.mode, m.term, m.leader_lost, m.has_slot, m.slot_id, m.safety,
                                             m.avoiding_id}))
     return true;
-  skein_msg_VehicleState w{};
-  to_wire(m, WireStamp{hash_, wall_ns()}, &w);
-  if (state_period_.active()) w.sequence_no = ++states_sent_;
-  return state_writer_.write(w);
+  const auto send = [&](auto w) {
+    to_wire(m, WireStamp{hash_, wall_ns()}, &w);
+    if (state_period_.active()) w.sequence_no = ++states_sent_;
+    return state_writer_.write(w);
+  };
+  return compact_states() ? send(skein_msg_CompactVehicleState{}) : send(skein_msg_VehicleState{});
 }
 
 bool Outbox::publish(const skein::FormationRefMsg& m) {

@@ -18,11 +18,14 @@ const char* to_string(ClockMode m) { return m == ClockMode::Lockstep ? "lockstep
 
 namespace {
 Naming g_naming = Naming::Skein;
+bool g_compact_states = false;
 constexpr bool ros2(Naming n) { return n == Naming::Ros2; }
 }  // namespace
 
 void set_naming(Naming n) { g_naming = n; }
 Naming naming() { return g_naming; }
+void set_compact_states(bool on) { g_compact_states = on; }
+bool compact_states() { return g_compact_states; }
 
 std::string state_topic(int id, Naming n) {
   return ros2(n) ? "rt/skein/vehicle_" + std::to_string(id) + "/state" : "skein_state_" + std::to_string(id);
@@ -41,6 +44,9 @@ std::string all_topics(Naming n) { return ros2(n) ? "rt/skein/*" : "skein_*"; }
 // Both IDLs make the same C structs (idl/ros2 is generated from idl/skein.idl with the
 // same fields in the same order), so a sample of one is a sample of the other.
 static_assert(sizeof(skein_msg_VehicleState) == sizeof(skein_msgs_msg_dds__VehicleState_));
+static_assert(sizeof(skein_msg_CompactVehicleState) == sizeof(skein_msgs_msg_dds__CompactVehicleState_));
+static_assert(offsetof(skein_msg_CompactVehicleState, truth_v_W_mps) ==
+              offsetof(skein_msgs_msg_dds__CompactVehicleState_, truth_v_w_mps));
 static_assert(sizeof(skein_msg_FormationReference) == sizeof(skein_msgs_msg_dds__FormationReference_));
 static_assert(sizeof(skein_msg_LeaderTrajectory) == sizeof(skein_msgs_msg_dds__LeaderTrajectory_));
 static_assert(sizeof(skein_msg_Presence) == sizeof(skein_msgs_msg_dds__Presence_));
@@ -50,6 +56,8 @@ static_assert(offsetof(skein_msg_LeaderTrajectory, slots) == offsetof(skein_msgs
 static_assert(offsetof(skein_msg_Presence, ready) == offsetof(skein_msgs_msg_dds__Presence_, ready));
 
 const dds_topic_descriptor_t* state_type() {
+  if (g_compact_states)
+    return ros2(g_naming) ? &skein_msgs_msg_dds__CompactVehicleState__desc : &skein_msg_CompactVehicleState_desc;
   return ros2(g_naming) ? &skein_msgs_msg_dds__VehicleState__desc : &skein_msg_VehicleState_desc;
 }
 const dds_topic_descriptor_t* ref_type() {

@@ -142,12 +142,12 @@ bool SampleHistory<Msg>::admit(Source& src, Received<Msg>&& r, std::string why, 
 }
 
 template <class Msg>
-template <class Reader, class F>
+template <class W, class Reader, class F>
 void SampleHistory<Msg>::take(Reader& reader, F&& f) {
   if (tap_)
-    reader.take_cdr(f);
+    reader.template take_cdr<W>(f);
   else
-    reader.take([&](const auto& w, const dds_sample_info_t& info) { f(w, info, std::string_view()); });
+    reader.template take<W>([&](const W& w, const dds_sample_info_t& info) { f(w, info, std::string_view()); });
 }
 
 template <class Msg>
@@ -155,7 +155,7 @@ int SampleHistory<Msg>::poll() {
   int accepted = 0;
   for (auto& src : sources_) {
     if (!src->reader) continue;
-    take(*src->reader, [&](const typename Stream<Msg>::Wire& w, const dds_sample_info_t& info, std::string_view cdr) {
+    const auto one = [&](const auto& w, const dds_sample_info_t& info, std::string_view cdr) {
       if (!info.valid_data) return;
       Received<Msg> r;
       r.received_ns = wall_ns();
@@ -167,11 +167,17 @@ int SampleHistory<Msg>::poll() {
         ++accepted;
         if (tap_) tap_(Tapped{src->id, step, w.source_time_ns, cdr, false});
       }
-    });
+    };
+    if constexpr (std::is_same_v<Msg, skein::VehicleStateMsg>)
+      if (compact_states()) {
+        take<skein_msg_CompactVehicleState>(*src->reader, one);
+        continue;
+      }
+    take<typename Stream<Msg>::Wire>(*src->reader, one);
   }
   if constexpr (std::is_same_v<Msg, skein::FormationRefMsg>) {
     if (Trajectories* t = trajectories_.get())
-      take(t->reader, [&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info, std::string_view cdr) {
+      take<skein_msg_LeaderTrajectory>(t->reader, [&](const skein_msg_LeaderTrajectory& w, const dds_sample_info_t& info, std::string_view cdr) {
         if (!info.valid_data) return;
         const std::int64_t now = wall_ns();
         const std::string why = from_wire(w, &t->scratch, knots_);

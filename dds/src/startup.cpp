@@ -21,6 +21,7 @@ void add_join_options(CLI::App& app, JoinOptions* o, const std::string& mode_hel
 
 std::optional<std::string> start(JoinOptions* o, const std::string& identity, const Scenario& sc) {
   set_naming(naming_of(sc));
+  set_compact_states(sc.compact_states);
   if (!o->security.empty())
     if (const std::string e = load_credentials(o->security, identity, &o->credentials, sc.name); !e.empty()) {
       process::log("error: --security: %s", e.c_str());
@@ -36,6 +37,12 @@ std::optional<std::string> start(JoinOptions* o, const std::string& identity, co
     if (const std::string e = process::schedule_lockstep(); !e.empty()) process::log("warning: %s", e.c_str());
   process::install_stop_handlers();
   return uri;
+}
+
+std::string relay_refusal(const Scenario& sc) {
+  if (!sc.compact_states) return {};
+  return "dds.compact_states: a relay's batches carry full VehicleStates; fly a scenario of compact states "
+         "without --relay (docs/network.md)";
 }
 
 }  // namespace skein::dds

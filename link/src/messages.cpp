@@ -33,6 +33,39 @@ bool all_finite(const VehicleStateMsg& m) {
          std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite() && std::isfinite(m.safety_stalest_s);
 }
 
+namespace {
+// Through a volatile float: GCC 12.2's SLP vectorizer (-O2 and above) left some elements of
+// adjacent vectors unrounded when this was a plain double -> float -> double cast (a plain C
+// reproduction: two arrays of three doubles rounded in two loops). test_wire checks every field.
+double single(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+template <class V>
+void single(V* v) {
+  for (Eigen::Index i = 0; i < v->size(); ++i) (*v)[i] = single((*v)[i]);
+}
+}  // namespace
+
+void round_to_single(VehicleStateMsg* m) {
+  single(&m->p_W);
+  single(&m->v_W);
+  single(&m->euler_rad);
+  single(&m->w_B);
+  m->thrust_N = single(m->thrust_N);
+  single(&m->attitude_cmd_rad);
+  m->accel_z_cmd_mps2 = single(m->accel_z_cmd_mps2);
+  single(&m->formation_error_m);
+  m->link_latency_s = single(m->link_latency_s);
+  m->max_lateness_ms = single(m->max_lateness_ms);
+  single(&m->avoid_accel_mps2);
+  single(&m->consensus_m);
+  single(&m->safety_accel_mps2);
+  m->safety_stalest_s = single(m->safety_stalest_s);
+  single(&m->truth_p_W);
+  single(&m->truth_v_W);
+}
+
 void FormationRefMsg::sample(std::int64_t k, Eigen::Vector3d* p, Eigen::Vector3d* v) const {
   const std::int64_t n = static_cast<std::int64_t>(p_W.size());
   const std::int64_t j = k - issue_step;

@@ -173,6 +173,10 @@ std::vector<KeySpec> build() {
                    "when its role, mode, term, pre-vote, slot, safety state or avoided vehicle changes; lockstep "
                    "and skein sim send every step (docs/network.md)"),
            SKEIN_FIELD(state_period_steps)),
+      bind(plain("dds.compact_states", T::Bool,
+                 "states in single precision on the wire (CompactVehicleState, 236 B against 404), rounded alike "
+                 "by every transport, so sim, lockstep and real time fly the same values (docs/network.md)"),
+           SKEIN_FIELD(compact_states)),
       range("network.links[].from[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       range("network.links[].to[]", T::Integers, "[]", 0, kMaxId, "vehicle ids (default: every vehicle)"),
       plain("network.links[].topics", T::Section, "a list of states, references (default: both)"),

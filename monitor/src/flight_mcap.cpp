@@ -162,7 +162,8 @@ FlightMcap::FlightMcap(mcap::Writer* out, const skein::Scenario& sc, std::string
   reference_every_ = every(options.reference_hz);
   trail_points_ = static_cast<std::size_t>(std::llround(options.trail_s / (static_cast<double>(trail_every_) * sc.control_dt_s))) + 1;
   const std::string text(idl);
-  state_schema_ = out_->add_schema("skein::msg::VehicleState", "omgidl", text);
+  state_schema_ = out_->add_schema(sc.compact_states ? "skein::msg::CompactVehicleState" : "skein::msg::VehicleState",
+                                   "omgidl", text);
   reference_schema_ = out_->add_schema("skein::msg::FormationReference", "omgidl", text);
   trajectory_schema_ = out_->add_schema("skein::msg::LeaderTrajectory", "omgidl", text);
   scene_schema_ = out_->add_schema("foxglove.SceneUpdate", "jsonschema", kSceneSchema);

@@ -5,8 +5,8 @@ project(skein_msgs)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
-  msg/Vec3.msg msg/Vec2.msg msg/SlotOf.msg
-  msg/VehicleState.msg msg/FormationReference.msg msg/LeaderTrajectory.msg
+  msg/Vec3.msg msg/Vec3f.msg msg/Vec2.msg msg/SlotOf.msg
+  msg/VehicleState.msg msg/CompactVehicleState.msg msg/FormationReference.msg msg/LeaderTrajectory.msg
   msg/MissionCommand.msg msg/Presence.msg)
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

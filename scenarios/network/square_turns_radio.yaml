@@ -3,7 +3,8 @@ description: >
   square_turns as it flies on a narrow shared radio channel (docs/network.md, "A channel of
   finite capacity"): the leader sends its trajectory once for every follower, as knots every
   5 samples; in real time it sends them every 5 control steps and every vehicle its state
-  every 4, and each at once on a change. Fly it with --multicast inside a network namespace,
+  every 4, and each at once on a change. States travel in single precision
+  (CompactVehicleState). Fly it with --multicast inside a network namespace,
   through skein-netem --rate-kbps (scripts/radio_channel.sh).
 duration_s: 110
 vehicles:
@@ -28,6 +29,7 @@ controller:
 dds:
   reference_period_steps: 5
   state_period_steps: 4
+  compact_states: true
 criteria:
   steady_rms_formation_error_m: 0.01
   max_turn_formation_error_m: 0.1

@@ -1,5 +1,7 @@
 #include "skein/vehicle/vehicle.hpp"
 
+#include "skein/control/attitude.hpp"
+
 namespace skein {
 
 Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationController> controller,
@@ -8,7 +10,8 @@ Vehicle::Vehicle(const Scenario& sc, int id, std::shared_ptr<const FormationCont
       airframe_(sc, id, std::move(field), start_W),
       estimator_(sc),
       state_(ControllerState::initial(sc, id)),
-      ws_(*controller_) {
+      ws_(*controller_),
+      compact_states_(sc.compact_states) {
   out_.state.vehicle_id = id;
   out_.state.role = state_.role;
   out_.command.attitude.yaw_rad = state_.yaw_hold_rad;
@@ -22,6 +25,10 @@ const VehicleStateMsg& Vehicle::control(std::int64_t k, const Inbox& inbox) {
   controller_->step(k, estimate_, inbox, &state_, &ws_, &out_);
   out_.state.truth_p_W = airframe_.truth().p_W;
   out_.state.truth_v_W = airframe_.truth().v_W;
+  if (compact_states_) {
+    round_to_single(&out_.state);
+    out_.state.thrust_tilt = thrust_tilt(out_.state.euler_rad);
+  }
   return out_.state;
 }
 

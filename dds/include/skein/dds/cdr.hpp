@@ -20,8 +20,9 @@ std::string to_cdr(const dds_topic_descriptor_t* desc, const void* sample);
 /// the IDL's bounds (512 horizon samples, 1000 slots) and are reused.
 class CdrEncoder {
  public:
-  /// knot_steps: references and trajectories as the scenario's wire carries them (convert.hpp).
-  explicit CdrEncoder(int knot_steps = 1);
+  /// knot_steps: references and trajectories as the scenario's wire carries them (convert.hpp);
+  /// compact_states: states as CompactVehicleState (dds.compact_states).
+  explicit CdrEncoder(int knot_steps = 1, bool compact_states = false);
   ~CdrEncoder();
   CdrEncoder(const CdrEncoder&) = delete;
   CdrEncoder& operator=(const CdrEncoder&) = delete;
@@ -32,9 +33,11 @@ class CdrEncoder {
  private:
   dds_ostreamLE_t os_;
   skein_msg_VehicleState state_{};
+  skein_msg_CompactVehicleState compact_{};
   WireReference ref_;
   WireTrajectory traj_;
   int knot_steps_;
+  bool compact_states_;
 };
 
 }  // namespace skein::dds

@@ -18,8 +18,11 @@ struct WireStamp {
 };
 
 void to_wire(const skein::VehicleStateMsg& m, const WireStamp& stamp, skein_msg_VehicleState* out);
+/// In single precision (dds.compact_states): each real rounded to float.
+void to_wire(const skein::VehicleStateMsg& m, const WireStamp& stamp, skein_msg_CompactVehicleState* out);
 /// Returns an empty string when the sample is valid, otherwise what is wrong with it.
 std::string from_wire(const skein_msg_VehicleState& w, skein::VehicleStateMsg* out);
+std::string from_wire(const skein_msg_CompactVehicleState& w, skein::VehicleStateMsg* out);
 
 /// How a scenario's horizons travel (controller.reference_knot_steps, control/knots.hpp):
 /// steps > 1, as knots every `steps` samples of dt_s (the control period), and the wire's

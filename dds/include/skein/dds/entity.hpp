@@ -132,7 +132,9 @@ class Writer {
   /// wakes its gc thread: three futex calls and a context switch per write
   /// (docs/architecture.md). Every skein writer writes one instance, so one is held; another
   /// key written is merely not held.
-  bool write(const T& sample) {
+  /// U: a type of the same topic's other encoding (a CompactVehicleState's, qos.hpp).
+  template <class U = T>
+  bool write(const U& sample) {
     if (!held_) {
       dds_instance_handle_t h = 0;
       check(dds_register_instance(e_.get(), &h, &sample), ("dds_register_instance on " + topic_).c_str());
@@ -171,7 +173,8 @@ class Reader {
   /// Takes everything available (with loans) and calls f(sample, info) for each sample,
   /// valid data or not (info.valid_data; key-only samples tell of disposed instances).
   /// Returns the number of samples taken.
-  template <class F>
+  /// U: the C type of the topic's samples, when it is not T (a CompactVehicleState's, qos.hpp).
+  template <class U = T, class F>
   int take(F&& f) {
     constexpr int kBatch = 32;
     int total = 0;
@@ -189,7 +192,7 @@ class Reader {
           if (n > 0) dds_return_loan(reader, samples, n);
         }
       } loan{e_.get(), samples, n};
-      for (int i = 0; i < n; ++i) f(*static_cast<const T*>(samples[i]), infos[i]);
+      for (int i = 0; i < n; ++i) f(*static_cast<const U*>(samples[i]), infos[i]);
       total += n;
       if (n < kBatch) return total;
     }
@@ -199,7 +202,7 @@ class Reader {
   /// key-only sample, of a disposed instance, is taken and dropped: its serialized form is
   /// untyped, and the C API offers no reader's type to decode it with). Cyclone hands over
   /// the received serialized data, and the sample is deserialized from it here.
-  template <class F>
+  template <class U = T, class F>
   int take_cdr(F&& f) {
     constexpr int kBatch = 32;
     int total = 0;
@@ -220,14 +223,14 @@ class Reader {
         if (!infos[i].valid_data) continue;
         bytes.resize(ddsi_serdata_size(data[i]));
         ddsi_serdata_to_ser(data[i], 0, bytes.size(), bytes.data());
-        T sample{};
+        U sample{};
         struct Free {
           const ddsi_sertype* type;
-          T* sample;
+          U* sample;
           ~Free() { ddsi_sertype_free_sample(type, sample, DDS_FREE_CONTENTS); }
         } free_contents{data[i]->type, &sample};
         if (ddsi_serdata_to_sample(data[i], &sample, nullptr, nullptr))
-          f(static_cast<const T&>(sample), infos[i], std::string_view(bytes));
+          f(static_cast<const U&>(sample), infos[i], std::string_view(bytes));
       }
       total += n;
       if (n < kBatch) return total;

@@ -1,6 +1,7 @@
 // The swarm's topics and their QoS, in one table (docs/architecture.md has the reasons):
 //   topic              type                lockstep                 realtime
 //   skein_state_<id>   VehicleState        reliable, keep-all       best-effort, keep-last 16
+//                      (CompactVehicleState under dds.compact_states)
 //   skein_ref_<id>     FormationReference  reliable, keep-all       best-effort, keep-last 4
 //   skein_traj         LeaderTrajectory    reliable, keep-all       best-effort, keep-last 4
 //   skein_states       StateBatch          reliable, keep-all       best-effort, keep-last 16
@@ -39,6 +40,11 @@ enum class Naming : std::uint8_t { Skein = 0, Ros2 = 1 };
 void set_naming(Naming n);
 Naming naming();
 inline Naming naming_of(const Scenario& sc) { return sc.ros2_naming ? Naming::Ros2 : Naming::Skein; }
+/// Whether this process's states travel as CompactVehicleState (the scenario's
+/// dds.compact_states) on the same topics: set once by start() with the naming; false until
+/// then. state_type() follows it, and a state's writer and readers take its C type.
+void set_compact_states(bool on);
+bool compact_states();
 
 std::string state_topic(int vehicle_id, Naming n = naming());
 std::string ref_topic(int follower_id, Naming n = naming());

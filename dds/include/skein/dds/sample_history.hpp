@@ -53,13 +53,15 @@ template <class Msg>
 struct Stream;
 template <>
 struct Stream<skein::VehicleStateMsg> {
-  using Wire = skein_msg_VehicleState;
+  using Wire = skein_msg_VehicleState;  // or CompactVehicleState, of the same fields (compact_states())
   static const dds_topic_descriptor_t* descriptor() { return state_type(); }
   static std::string topic(int id) { return state_topic(id); }
   static std::string topics() { return state_topics(); }
   static Qos qos(ClockMode m) { return state_qos(m); }
-  static std::int32_t id(const Wire& w) { return w.vehicle_id; }
-  static std::int32_t author(const Wire& w) { return w.vehicle_id; }  // whose process writes it
+  template <class W>
+  static std::int32_t id(const W& w) { return w.vehicle_id; }
+  template <class W>
+  static std::int32_t author(const W& w) { return w.vehicle_id; }  // whose process writes it
   static std::int64_t step(const skein::VehicleStateMsg& m) { return m.step; }
   static int author(const skein::VehicleStateMsg& m) { return m.vehicle_id; }
 };
@@ -187,8 +189,9 @@ class SampleHistory {
   };
   std::unique_ptr<Batches> batches_;
   std::function<void(const Tapped&)> tap_;
-  /// reader.take, or take_cdr while tapped: f(wire sample, info, bytes or empty).
-  template <class Reader, class F>
+  /// reader.take, or take_cdr while tapped, of samples of C type W: f(wire sample, info,
+  /// bytes or empty).
+  template <class W, class Reader, class F>
   void take(Reader& reader, F&& f);
   const Source* find(int id) const;
   Source* find_mutable(int id);
@@ -200,6 +203,9 @@ class SampleHistory {
   Knots knots_;
   /// from_wire with this history's knots (states have none).
   std::string from_wire_as(const skein_msg_VehicleState& w, skein::VehicleStateMsg* m) const { return from_wire(w, m); }
+  std::string from_wire_as(const skein_msg_CompactVehicleState& w, skein::VehicleStateMsg* m) const {
+    return from_wire(w, m);
+  }
   std::string from_wire_as(const skein_msg_FormationReference& w, skein::FormationRefMsg* m) const {
     return from_wire(w, m, knots_);
   }

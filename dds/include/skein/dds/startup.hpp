@@ -38,4 +38,8 @@ void add_join_options(CLI::App& app, JoinOptions* o, const std::string& mode_hel
 /// there is none: exit kExitBadInput).
 std::optional<std::string> start(JoinOptions* o, const std::string& identity, const Scenario& sc);
 
+/// Why a relay (skein-relay, an agent's --relay) cannot serve sc, or "": its batches carry
+/// full VehicleStates, so a scenario of compact states flies without one.
+std::string relay_refusal(const Scenario& sc);
+
 }  // namespace skein::dds

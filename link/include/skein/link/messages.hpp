@@ -80,6 +80,12 @@ struct VehicleStateMsg {
 /// Every number of the state is finite (a diverged flight is not).
 bool all_finite(const VehicleStateMsg& m);
 
+/// The state as a compact one carries it (dds.compact_states, idl CompactVehicleState):
+/// every real but t_s rounded to the nearest float. The vehicle rounds what it publishes,
+/// so every transport delivers the same values; derived fields (thrust_tilt) are the
+/// caller's to make again.
+void round_to_single(VehicleStateMsg* m);
+
 /// The leader's desired trajectory for one follower over the horizon.
 struct FormationRefMsg {
   std::int32_t follower_id = 0;

@@ -148,6 +148,7 @@ struct Scenario {
   bool ros2_naming = false;           // dds.naming: ros2 (topics and types as ROS 2 names them)
   int reference_period_steps = 1;     // dds.reference_period_steps: real time, a leader's send period
   int state_period_steps = 1;         // dds.state_period_steps: real time, every vehicle's state send period
+  bool compact_states = false;        // dds.compact_states: states in single precision (CompactVehicleState)
   Criteria criteria;
   Authored authored;
 

@@ -7,7 +7,8 @@
 // Control step k:  m_k = airframe.measure(k)                   (the sensors, when on)
 //                  x^_k, d^_k = estimator.update(m_k, last command)
 //                  controller.step(k, x^_k, d^_k, inbox) -> command, state message, references
-//                  the state message also carries the true p, v: for the monitor only
+//                  the state message also carries the true p, v: for the monitor only,
+//                  and is rounded to single precision under dds.compact_states
 // then advance():  airframe.step(k, command) over [t_k, t_k+1]
 // A vehicle only ever reads other vehicles through the Inbox.
 #pragma once
@@ -65,6 +66,7 @@ class Vehicle {
   ControllerWorkspace ws_;
   ControllerOutput out_;
   std::int64_t k_ = 0;
+  bool compact_states_;  // publishes what a CompactVehicleState carries
 };
 
 }  // namespace skein
