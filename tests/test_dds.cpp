@@ -422,6 +422,7 @@ TEST_F(Dds, SendPeriodsHoldBackAllButChanges) {
   skein::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/network/square_turns_radio.yaml");
   ASSERT_TRUE(sc.controller.trajectory_references);
   sc.state_period_steps = 3;
+  sc.reference_period_steps = 5;
   dds::Participant pp(kDomain);
   const dds::Qos q = dds::state_qos(dds::ClockMode::Realtime);
   dds::Topic st(pp, &skein_msg_VehicleState_desc, dds::state_topic(0), q);

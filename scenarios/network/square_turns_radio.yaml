@@ -2,7 +2,7 @@ name: square_turns_radio
 description: >
   square_turns as it flies on a narrow shared radio channel (docs/network.md, "A channel of
   finite capacity"): the leader sends its trajectory once for every follower, as knots every
-  5 samples; in real time it sends them every 5 control steps and every vehicle its state
+  5 samples; in real time it sends them every 10 control steps and every vehicle its state
   every 4, and each at once on a change. States travel in single precision
   (CompactVehicleState). Fly it with --multicast inside a network namespace,
   through skein-netem --rate-kbps (scripts/radio_channel.sh).
@@ -27,7 +27,7 @@ controller:
   reference_mode: trajectory
   reference_knot_steps: 5
 dds:
-  reference_period_steps: 5
+  reference_period_steps: 10
   state_period_steps: 4
   compact_states: true
 criteria:

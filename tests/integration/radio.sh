@@ -5,8 +5,8 @@
 # skein-netem channel of 500 kbit/s (64 kB queue, 20 ms +- 5 ms), with --multicast. Asserts:
 #   1. the flight passes its criteria, started within 20 s (measured 4.0 to 13.4 s), with
 #      no leader change;
-#   2. what it sent: at most 12 kB per vehicle-second in steady flight (measured 10.1 kB),
-#      the channel less than 90 % full (measured 0.53 to 0.69);
+#   2. what it sent: at most 8 kB per vehicle-second in steady flight (measured 6.1 kB),
+#      the channel less than 90 % full (measured 0.41);
 #   3. --multicast is refused, exit 2 with the reason, where lo carries no multicast.
 # Needs root; exits 77 (skipped) without namespaces or netfilter queues.
 source "$(dirname "$0")/lib.sh"
@@ -41,7 +41,7 @@ row = next(csv.DictReader(open(sys.argv[1])))
 assert row["verdict"] == "PASS", row
 assert row["start_s"] and float(row["start_s"]) <= 20.0, ("started after", row["start_s"])
 per_vs = float(row["offered_bytes_per_vehicle_s"])
-assert per_vs <= 12000, ("bytes per vehicle-second", per_vs)
+assert per_vs <= 8000, ("bytes per vehicle-second", per_vs)
 assert float(row["utilisation"]) < 0.9, ("utilisation", row["utilisation"])
 print(f"ok: 500 kbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second, "
       f"channel {float(row['utilisation']):.2f} full, {row['tail_dropped']} tail-dropped, closest {row['closest_m']} m")
