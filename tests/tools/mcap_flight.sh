@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # skein sim's flight.mcap, read by independent readers and held to its timeseries.csv
 # (tests/tools/mcap/flight.cjs): the default scenario, the same in the O(1) reference mode
-# (trajectories instead of references), and --no-mcap writing none.
+# (trajectories instead of references), square_turns_radio (compact states, knots), and
+# --no-mcap writing none.
 # usage: mcap_flight.sh BUILD_BIN_DIR
 set -euo pipefail
 BIN=${1:?usage: $0 BUILD_BIN_DIR}
@@ -17,6 +18,10 @@ s="$SRC/scenarios/square_turns.yaml"
 "$BIN/skein" sim "$WORK/traj.yaml" --out "$WORK/traj" -q
 "$CHECK" "$WORK/traj" "$WORK/traj.yaml" | tee "$WORK/traj.log"
 grep -q " 0 references or trajectories" "$WORK/traj.log" && { echo "FAIL: the trajectory mode recorded no trajectory"; exit 1; }
+r="$SRC/scenarios/network/square_turns_radio.yaml"
+"$BIN/skein" sim "$r" --out "$WORK/radio" -q
+"$CHECK" "$WORK/radio" "$r" | tee "$WORK/radio.log"
+grep -q "CompactVehicleState" "$WORK/radio.log" || { echo "FAIL: compact states were not recorded as such"; exit 1; }
 "$BIN/skein" sim "$s" --out "$WORK/none" -q --no-mcap
 [ ! -e "$WORK/none/flight.mcap" ] || { echo "FAIL: --no-mcap wrote flight.mcap"; exit 1; }
-echo "ok: skein sim's flight.mcap (both reference modes) decoded and equal to its CSV; --no-mcap writes none"
+echo "ok: skein sim's flight.mcap (both reference modes, compact states) decoded and equal to its CSV; --no-mcap writes none"

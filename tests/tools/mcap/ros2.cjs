@@ -73,7 +73,7 @@ function same(a, b, where) {
     same(idlReaders.get(type).readMessage(m.data), ros.readMessage(m.data), `${ch.topic}@${m.logTime}`);
     counts[type] = (counts[type] || 0) + 1;
   }
-  if (!counts.VehicleState) fail("no state decoded");
+  if (!counts.VehicleState && !counts.CompactVehicleState) fail("no state decoded");
   console.log(`ok: ${readers.size} .msg files parse and match the IDL; payloads decoded alike: ` +
               Object.entries(counts).map(([t, n]) => `${n} ${t}`).join(", "));
 })().catch((e) => fail(e.stack || String(e)));
