@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -85,6 +86,19 @@ void keep_monitor_parts(const fs::path& out, int restarts) {
   fs::rename(out / "link.csv.tmp", out / "link.csv");
 }
 
+/// The vehicles the command line kills on purpose (--kill ID@T) and does not start again
+/// after (--restart ID@T', T' > T): the monitor reports their loss without counting it.
+std::vector<int> intended_losses(const RunOptions& o) {
+  std::vector<int> ids;
+  for (const auto& [id, t] : o.kills) {
+    if (id < 0) continue;  // the monitor, the relay
+    const bool back = std::any_of(o.restarts.begin(), o.restarts.end(),
+                                  [&, id = id, t = t](const auto& r) { return r.first == id && r.second > t; });
+    if (!back && std::count(ids.begin(), ids.end(), id) == 0) ids.push_back(id);
+  }
+  return ids;
+}
+
 /// After a monitor was lost: the flight's record rebuilt from every vehicle's black box
 /// (each holds every step it flew, exactly), judged whole; the monitors' own parts stay in
 /// OUT/monitor-<n>/. Returns the exit status the rebuilt record gives, or -1 when a black
@@ -120,7 +134,7 @@ int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, i
   if (o.mcap) mcap.emplace((out / "flight.mcap.tmp").string(), sc, epoch_ns);
   {
     std::ofstream csv(out / "timeseries.csv.tmp", std::ios::binary);
-    monitor::FlightRecorder recorder(sc, &csv);
+    monitor::FlightRecorder recorder(sc, &csv, intended_losses(o));
     static const std::vector<skein::VehicleStateMsg> kNone;
     static const std::vector<skein::FormationRefMsg> kNoReferences;
     static const std::vector<skein::LeaderTrajectoryMsg> kNoTrajectories;
@@ -428,6 +442,11 @@ pid_t Launcher::start_monitor(bool resume) {
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (!o.mcap) args.push_back("--no-mcap");
   if (o.multicast) args.push_back("--multicast");
+  if (const std::vector<int> ids = intended_losses(o); !ids.empty()) {
+    std::string list;
+    for (int id : ids) list += (list.empty() ? "" : ",") + std::to_string(id);
+    args.insert(args.end(), {"--intended-losses", list});
+  }
   const pid_t pid = spawn(args, logs / "monitor.log", &err);
   alive[pid] = "monitor";
   tees.emplace_back([&, err] {

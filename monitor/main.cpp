@@ -60,6 +60,7 @@ struct Options {
   bool live = false;    // the redrawn live line even when stderr is not a terminal
   std::string http;     // the live view: HOST:PORT or PORT (host 127.0.0.1); empty: none
   std::string ready_file;  // made once joined (sp::ReadyFile)
+  std::vector<int> intended_losses;  // killed on purpose (skein run --kill)
 };
 
 nlohmann::json stats_json(const sd::TopicStats& s) {
@@ -182,7 +183,7 @@ class Monitor {
         states_(pp_, ids_, mode, sc.hash, mode == sd::ClockMode::Lockstep ? 1u << 20 : 64u),
         refs_(pp_, sc.follower_ids(), mode, sc.hash, 4, !sc.controller.trajectory_references),  // statistics only
         ws_(pp_),
-        recorder_(sc, csv),
+        recorder_(sc, csv, o.intended_losses),
         link_(link),
         tty_((isatty(STDERR_FILENO) || o.live) && !o.quiet) {
     if (sc.controller.trajectory_references) refs_.take_trajectories(pp_, mode, sa::ReferenceMaker(sc.schedule()));
@@ -627,6 +628,10 @@ int main(int argc, char** argv) {
                                    "127.0.0.1 (loopback unless a host is named)");
   app.add_flag("--live", o.live, "The redrawn live line even when stderr is not a terminal (skein run on a terminal)");
   app.add_flag("--force", o.force, "Overwrite the outputs of a previous run in --out");
+  app.add_option("--intended-losses", o.intended_losses,
+                 "Vehicles killed on purpose (skein run --kill): their loss is reported, not counted\n"
+                 "against criteria.max_vehicles_lost")
+      ->delimiter(',');
   app.add_option("--ready-file", o.ready_file, "Made once this monitor has joined the swarm (its DDS endpoints exist and its\n"
                                                "presence is announced), removed at exit: a container's healthcheck");
   bool no_mcap = false;

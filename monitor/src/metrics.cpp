@@ -22,12 +22,13 @@ std::string json_number(double v) {
   return buf;
 }
 
-FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv)
+FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv, std::vector<int> intended_losses)
     : sc_(sc),
       path_(sc.path),
       altitude_(sc.altitude),
       schedule_(sc.schedule()),
       followers_(sc.follower_ids()),
+      intended_losses_(std::move(intended_losses)),
       leader_(sc.leader_id()) {
   for (const auto& v : sc.vehicles) ids_.push_back(v.id);
   std::sort(ids_.begin(), ids_.end());
@@ -314,7 +315,9 @@ Summary FlightRecorder::finish() const {
   for (int id : ids_) {
     const auto it = last_seen_.find(id);
     if (it == last_seen_.end() || it->second < end - grace)
-      s.vehicles_lost.push_back(VehicleLost{id, it == last_seen_.end() ? 0.0 : static_cast<double>(it->second) * sc_.control_dt_s});
+      s.vehicles_lost.push_back(
+          VehicleLost{id, it == last_seen_.end() ? 0.0 : static_cast<double>(it->second) * sc_.control_dt_s,
+                      std::count(intended_losses_.begin(), intended_losses_.end(), id) > 0});
   }
   // Settling after the start, after each pattern change and after each handover.
   const skein::Criteria& c = sc_.criteria;
@@ -362,7 +365,10 @@ Summary FlightRecorder::finish() const {
   check("min_separation_m", c.min_separation_m, s.min_separation_m, false);
   check("max_waypoint_miss_m", c.max_waypoint_miss_m, s.max_waypoint_miss_m, true);
   check("max_settling_time_s", c.max_settling_time_s, worst_settle, true);
-  check("max_vehicles_lost", c.max_vehicles_lost, static_cast<double>(s.vehicles_lost.size()), true);
+  check("max_vehicles_lost", c.max_vehicles_lost,
+        static_cast<double>(std::count_if(s.vehicles_lost.begin(), s.vehicles_lost.end(),
+                                          [](const VehicleLost& v) { return !v.intended; })),
+        true);
   double worst_missed = 0.0;
   for (auto [id, o] : timing_) {
     o.missed_fraction = o.steps ? static_cast<double>(o.missed_deadlines) / static_cast<double>(o.steps) : 0.0;
@@ -402,7 +408,8 @@ nlohmann::json Summary::to_json() const {
                    {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)},
                    {"beyond_age_s", json_value(f.beyond_age_s)}, {"max_stalest_s", json_value(f.max_stalest_s)}});
   json faults = json::array();
-  for (const auto& v : vehicles_lost) faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}});
+  for (const auto& v : vehicles_lost)
+    faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}, {"intended", v.intended}});
   for (const auto& r : rejoins)
     faults.push_back({{"kind", "vehicle_rejoined"}, {"id", r.id}, {"t_s", json_value(r.t_s)}, {"gone_since_t_s", json_value(r.gone_since_t_s)}});
   for (const auto& h : leader_changes)
@@ -467,7 +474,9 @@ std::string Summary::to_text() const {
         << " % of its control deadlines (worst " << json_number(v.max_lateness_ms) << " ms late): overloaded\n";
   for (const auto& r : rejoins)
     o << "  vehicle " << r.id << " rejoined at t = " << json_number(r.t_s) << " s (silent since " << json_number(r.gone_since_t_s) << " s)\n";
-  for (const auto& v : vehicles_lost) o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s)\n";
+  for (const auto& v : vehicles_lost)
+    o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s" << (v.intended ? ", killed on purpose" : "")
+      << ")\n";
   for (const auto& h : leader_changes)
     o << "  leader " << h.from << " -> " << h.to << " (term " << h.term << ") at t = " << json_number(h.t_s) << " s, handover "
       << json_number(h.handover_s) << " s\n";

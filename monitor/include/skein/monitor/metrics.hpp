@@ -79,6 +79,7 @@ struct Overload {
 struct VehicleLost {
   int id = 0;
   double last_seen_t_s = 0.0;
+  bool intended = false;  // killed on purpose by the run (skein run --kill): not counted against max_vehicles_lost
 };
 
 /// A vehicle heard again after more than a second of silence (a restarted process).
@@ -163,8 +164,11 @@ struct RowSummary {
 
 class FlightRecorder {
  public:
-  /// csv may be null (metrics only). Writes the header at once.
-  FlightRecorder(const skein::Scenario& sc, std::ostream* csv);
+  /// csv may be null (metrics only). Writes the header at once. intended_losses: the vehicles
+  /// the run kills on purpose (skein run --kill, never restarted): lost, they are reported as
+  /// such and not counted against criteria.max_vehicles_lost, which counts every other loss
+  /// (a scenario's own faults: included, its criterion says how many it expects).
+  FlightRecorder(const skein::Scenario& sc, std::ostream* csv, std::vector<int> intended_losses = {});
   /// States of every vehicle at step k, any order; a missing vehicle leaves its columns empty.
   RowSummary add(std::int64_t k, const std::vector<skein::VehicleStateMsg>& states);
   Summary finish() const;
@@ -183,6 +187,7 @@ class FlightRecorder {
   skein::AltitudeProfile altitude_;
   skein::FormationSchedule schedule_;
   std::vector<int> ids_, followers_;
+  std::vector<int> intended_losses_;
   int leader_;
   std::map<int, std::int64_t> last_seen_, last_seen_before_;
   std::map<int, Overload> timing_;  // step each vehicle was last in a row
