@@ -196,6 +196,36 @@ TEST(Metrics, AMissingVehicleLeavesItsColumnsEmptyAndIsNotJudged) {
   EXPECT_FALSE(criterion(s, "min_separation_m").pass) << "a separation never measured does not pass";
 }
 
+// A vehicle silent for the last second is lost. One the run killed on purpose (skein run
+// --kill) is reported as such and not counted against max_vehicles_lost; any other is.
+TEST(Metrics, AnIntendedLossIsReportedAndNotCounted) {
+  const skein::Scenario sc = config::parse_scenario(kHover, "judge.yaml");
+  const auto fly = [&](std::vector<int> intended) {
+    monitor::FlightRecorder rec(sc, nullptr, std::move(intended));
+    for (std::int64_t k = 0; k <= sc.steps(); ++k) {
+      std::vector<skein::VehicleStateMsg> row = {state(1, k, Eigen::Vector3d(-3, 3, 10), Eigen::Vector3d::Zero())};
+      if (k < 500) row.push_back(state(0, k, Eigen::Vector3d(0, 0, 10), Eigen::Vector3d::Zero()));  // lost at 10 s
+      rec.add(k, row);
+    }
+    return rec.finish();
+  };
+  const monitor::Summary unintended = fly({});
+  ASSERT_EQ(unintended.vehicles_lost.size(), 1u);
+  EXPECT_FALSE(unintended.vehicles_lost[0].intended);
+  EXPECT_EQ(criterion(unintended, "max_vehicles_lost").value, 1.0);
+  EXPECT_FALSE(criterion(unintended, "max_vehicles_lost").pass);
+  const monitor::Summary intended = fly({0});
+  ASSERT_EQ(intended.vehicles_lost.size(), 1u);
+  EXPECT_TRUE(intended.vehicles_lost[0].intended);
+  EXPECT_NEAR(intended.vehicles_lost[0].last_seen_t_s, 9.98, 1e-9);
+  EXPECT_EQ(criterion(intended, "max_vehicles_lost").value, 0.0);
+  EXPECT_TRUE(criterion(intended, "max_vehicles_lost").pass);
+  EXPECT_NE(intended.to_text().find("vehicle 0 lost (last heard at t = 9.98 s, killed on purpose)"), std::string::npos);
+  EXPECT_EQ(intended.to_json()["faults"][0]["intended"], true);
+  const monitor::Summary other = fly({1});  // another vehicle was meant: this loss counts
+  EXPECT_EQ(criterion(other, "max_vehicles_lost").value, 1.0);
+}
+
 // A corner: the turn window spans one horizon before the arc to settle_window_s after it.
 TEST(Metrics, TurnMaximumOnlyInsideTheTurnWindow) {
   const std::string yaml = std::string(kHover)
