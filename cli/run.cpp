@@ -359,6 +359,11 @@ std::optional<int> prepare(RunOptions& o, const skein::Scenario& sc, std::vector
       std::fprintf(stderr, "error: %s\n", e.c_str());
       return sp::kExitBadInput;
     }
+  if (o.http_port > 0)
+    if (const std::string e = sp::tcp_port_refusal(o.http_port); !e.empty()) {
+      std::fprintf(stderr, "error: --http %d: %s\n", o.http_port, e.c_str());
+      return sp::kExitBadInput;
+    }
   if (!o.security.empty())  // every process's credentials, before anything starts
     for (const dds::Grant& g : dds::grants_for(sc)) {
       dds::Credentials c;

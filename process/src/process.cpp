@@ -1,6 +1,8 @@
 #include "skein/process/process.hpp"
 
+#include <arpa/inet.h>
 #include <net/if.h>
+#include <netinet/in.h>
 #include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
@@ -128,6 +130,23 @@ std::string multicast_refusal() {
            "where it does (ip netns add NS; ip -n NS link set lo up; ip -n NS link set lo multicast on; "
            "ip netns exec NS skein run ... --multicast), or without --multicast (unicast)";
   return {};
+}
+
+std::string tcp_port_refusal(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return std::string("cannot make a socket: ") + std::strerror(errno);
+  int yes = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool ok = bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0 && listen(fd, 1) == 0;
+  const int err = errno;
+  close(fd);
+  if (ok) return {};
+  return "127.0.0.1:" + std::to_string(port) + " cannot be served: " + std::strerror(err) +
+         (err == EADDRINUSE ? " (another program listens there; choose another port)" : "");
 }
 
 std::string schedule_lockstep() {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A second process claiming an id already taken, and a process flying a different scenario
 # file (hash), are each refused with a clear message and exit status 2; the first process
-# is unaffected.
+# is unaffected. Two runs on one domain: one flies. A busy --http port: refused at once.
 source "$(dirname "$0")/lib.sh"
 s="$SRC/scenarios/square_straight.yaml"
 "$BIN/skein-agent" --scenario "$s" --id 1 --domain "$(skein_domain 5)" --presence-timeout 30 > "$WORK/first.log" 2>&1 &
@@ -92,3 +92,22 @@ for i in 1 2; do
 done
 [ $flew = 1 ] && [ $refused = 1 ] || fail "twins: $flew flew and $refused were refused (exits $r1, $r2): $(cat "$WORK"/twin*.out)"
 pass "two runs started at once on one domain: one flew, one was refused with its reason"
+
+# A busy --http port: refused before anything starts (exit 2 within a second, naming the
+# port), no folder left.
+PORT=$((18200 + SKEIN_SLOT))
+python3 -c "import socket,sys,time; s=socket.socket(); s.bind(('127.0.0.1',$PORT)); s.listen(1); print('held', flush=True); time.sleep(30)" > "$WORK/holder.out" &
+PIDS+=($!)
+for _ in $(seq 50); do grep -q held "$WORK/holder.out" && break; sleep 0.1; done
+t0=$(date +%s.%N)
+set +e
+"$BIN/skein" run "$s" --http "$PORT" --domain "$(skein_domain 5)" --out "$WORK/busy-http" > "$WORK/http.log" 2>&1
+rc=$?
+set -e
+took=$(python3 -c "import time; print(round(time.time() - $t0, 2))")
+[ $rc -eq 2 ] || fail "busy --http port: exit $rc, expected 2 ($(cat "$WORK/http.log"))"
+grep -q "error: --http $PORT: 127.0.0.1:$PORT cannot be served: Address already in use" "$WORK/http.log" \
+  || fail "busy --http port: unclear message: $(cat "$WORK/http.log")"
+python3 -c "import sys; sys.exit(0 if $took < 1.0 else 1)" || fail "busy --http port: refused only after $took s"
+[ ! -e "$WORK/busy-http" ] || fail "busy --http port: a folder was left"
+pass "busy --http port: exit 2 in $took s, $(cut -c1-100 "$WORK/http.log")"

@@ -55,6 +55,11 @@ std::string use_default_dds_config(std::size_t vehicles = 0, bool multicast = fa
 /// CYCLONEDDS_URI the user set must name one of the shipped loopback files.
 std::string multicast_refusal();
 
+/// Why a TCP server cannot listen on 127.0.0.1:port, or "": the port is bound and released
+/// at once (with SO_REUSEADDR, as the live view binds), so that a launcher refuses a busy
+/// port before it starts anything.
+std::string tcp_port_refusal(int port);
+
 /// Reliable writers heartbeat every 500 ms instead of Cyclone's 100 ms (and never more often
 /// than every 100 ms), as an inline fragment after the configuration file. At 96 processes
 /// on two cores, discovery's heartbeats and their answers at 100 ms kept both cores busy and
