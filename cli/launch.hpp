@@ -31,9 +31,9 @@ inline std::optional<skein::Scenario> load_or_report(const std::string& path) {
 }
 
 /// Makes `out` ready for a new run: created when missing, used when empty. A folder holding
-/// something is refused unless force, which clears it, but only when it looks like a run
-/// folder (summary.json, timeseries.csv, logs/ or blackbox/ in it): --force never empties an
-/// arbitrary folder. Returns "" or what is wrong (exit 2 then).
+/// something is refused unless force, which clears it, but only when it looks like a run or
+/// sweep folder (summary.json, timeseries.csv, logs/, blackbox/, sweep.csv or rows/ in it):
+/// --force never empties an arbitrary folder. Returns "" or what is wrong (exit 2 then).
 std::string prepare_output(const std::string& out, bool force);
 
 /// A child's wait status in words: "exited with status 2", "killed by signal Killed".

@@ -224,6 +224,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}));
   sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
   sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
+  sweep->add_flag("--force", so.force, "Clear --out when it holds a previous sweep or run (refused without it)");
   sweep->add_flag("--wire", so.wire,
                   "Also fly every grid point on real packets, one at a time: skein run --mode realtime --speed 1 in a\n"
                   "network namespace of the sweep's own, skein-netem impairing every packet (jitter uniform, loss\n"

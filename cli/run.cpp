@@ -301,9 +301,13 @@ std::string prepare_output(const std::string& out, bool force) {
   if (!fs::is_directory(dir, ec)) return "the output path " + out + " exists and is not a folder";
   if (fs::is_empty(dir, ec)) return "";
   bool run_folder = false;
-  for (const char* f : {"summary.json", "timeseries.csv", "logs", "blackbox"}) run_folder |= fs::exists(dir / f, ec);
-  if (!force) return "the output folder " + out + " is not empty (a previous run?): pass --force to clear it, or choose another --out";
-  if (!run_folder) return "the output folder " + out + " is not empty and does not look like a skein run folder: not cleared";
+  for (const char* f : {"summary.json", "timeseries.csv", "logs", "blackbox", "sweep.csv", "rows"})
+    run_folder |= fs::exists(dir / f, ec);
+  if (!force)
+    return "the output folder " + out + " is not empty (a previous run or sweep?): pass --force to clear it, or choose "
+           "another --out";
+  if (!run_folder)
+    return "the output folder " + out + " is not empty and does not look like a skein run or sweep folder: not cleared";
   for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
   return ec ? "cannot clear " + out + ": " + ec.message() : "";
 }

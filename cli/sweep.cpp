@@ -397,6 +397,10 @@ int run_sweep(const SweepOptions& o) {
     wire.queue = o.queue >= 0 ? o.queue : 1000 + getpid() % 1000;
   }
   const fs::path dir = o.out.empty() ? fs::path("runs") / ("sweep-" + base.name) : fs::path(o.out);
+  if (const std::string e = prepare_output(dir.string(), o.force); !e.empty()) {
+    std::cerr << "error: " << e << "\n";
+    return process::kExitBadInput;
+  }
   fs::create_directories(dir / "rows");
   if (o.wire) {
     run_to_end({wire.ip, "netns", "del", wire.netns}, dir / "netns.log");  // a crashed sweep's of the same name

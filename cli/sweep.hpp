@@ -22,6 +22,7 @@ struct SweepOptions {
   int jobs = 2;
   std::vector<bool> consensus{true}, compensation{true};
   bool quiet = false;
+  bool force = false;  // clear a previous sweep's (or run's) folder in out
   bool wire = false;
   std::string netns;  // wire: the namespace to create ("": skein-sweep-<pid>)
   int domain = -1;    // wire: the DDS domain (-1: 200 + pid % 30)

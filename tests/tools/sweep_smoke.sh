@@ -2,7 +2,8 @@
 # skein sweep on a bounded, seeded grid (2 delays x 2 bursty loss rates x 2 seeds x
 # compensation on/off = 16 flights of the four-way swap): one CSV row per run with every
 # column, the degradation curves drawn, the same grid twice gives the same CSV, the 0 ms /
-# 0 % runs equal `skein sim` of the scenario, and a bad grid runs nothing (exit 2).
+# 0 % runs equal `skein sim` of the scenario, a bad grid runs nothing (exit 2), and a used
+# folder is refused (exit 2, the old sweep untouched) unless --force, which clears it.
 set -euo pipefail
 BIN=${1:?usage: sweep_smoke.sh BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -39,4 +40,15 @@ set +e
 set -e
 [ $rc -eq 2 ] || { echo "FAIL: a delay of 20 s: exit $rc, expected 2"; exit 1; }
 [ ! -e "$WORK/bad/sweep.csv" ] || { echo "FAIL: a bad grid wrote a CSV"; exit 1; }
+cp "$WORK/a/sweep.csv" "$WORK/a.csv"
+set +e
+"$BIN/skein" sweep "$s" --seeds 1 --out "$WORK/a" -q 2> "$WORK/used.err"; rc=$?
+set -e
+[ $rc -eq 2 ] || { echo "FAIL: a sweep into a used folder: exit $rc, expected 2"; exit 1; }
+grep -q "is not empty (a previous run or sweep?): pass --force" "$WORK/used.err" || { echo "FAIL: $(cat "$WORK/used.err")"; exit 1; }
+cmp "$WORK/a/sweep.csv" "$WORK/a.csv" || { echo "FAIL: the refused sweep changed the old one"; exit 1; }
+"$BIN/skein" sweep "$s" --seeds 1 --out "$WORK/a" --force -q || true
+[ "$(($(wc -l < "$WORK/a/sweep.csv") - 1))" -eq 1 ] || { echo "FAIL: --force: not one row"; exit 1; }
+[ ! -e "$WORK/a/hover_s_by_delay.png" ] || { echo "FAIL: --force left the old sweep's files: $(ls "$WORK/a")"; exit 1; }
+echo "ok: a used folder refused, the old sweep untouched; --force cleared it"
 echo "PASS"
