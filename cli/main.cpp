@@ -87,7 +87,16 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
   skein::sim::Observer observe;
   if (mcap) observe = [&](const skein::sim::StepRecord& r) { mcap->step(r); };
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress, observe, threads);
+  // SIGINT/SIGTERM end the flight at the step under way: what was flown is judged and
+  // written whole, labelled STOPPED (exit 130), as skein run does.
+  sp::install_stop_handlers();
+  skein::monitor::Summary s = skein::sim::run(sc, &csv, progress, observe, threads, [] { return sp::stop_requested(); });
+  const bool stopped = sp::stop_requested();
+  if (stopped) {
+    if (tty) std::fputc('\n', stderr);
+    s.outcome = "stopped";
+    s.pass = false;
+  }
   made_by["mode"] = "sim";
   s.run = std::move(made_by);
   const nlohmann::json summary_json = s.to_json();
@@ -108,6 +117,7 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
     std::cout << "outputs: " << csv_path.string() << ", " << (fs::path(o.out) / "summary.json").string()
               << (mcap ? ", " + (fs::path(o.out) / "flight.mcap").string() : std::string()) << "\n";
   }
+  if (stopped) return sp::kExitInterrupted;
   return s.pass ? 0 : kExitFail;
 }
 

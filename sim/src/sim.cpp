@@ -97,7 +97,7 @@ class Recording {
 }  // namespace
 
 monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress, const Observer& observer,
-                     int threads) {
+                     int threads, const std::function<bool()>& stop) {
   auto cache = std::make_shared<const skein::FormationController>(sc);
   std::vector<skein::Vehicle> vehicles;
   vehicles.reserve(sc.vehicles.size());
@@ -162,6 +162,7 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
     bus.commit();
     step.states = bus.states();
     recording.push(std::move(step));
+    if (stop && stop()) break;
     if (k < last)
       workers.run(vehicles.size(), [&](size_t i) {
         if (!lost[i]) vehicles[i].advance();

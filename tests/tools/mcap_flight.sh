@@ -24,4 +24,19 @@ r="$SRC/scenarios/network/square_turns_radio.yaml"
 grep -q "CompactVehicleState" "$WORK/radio.log" || { echo "FAIL: compact states were not recorded as such"; exit 1; }
 "$BIN/skein" sim "$s" --out "$WORK/none" -q --no-mcap
 [ ! -e "$WORK/none/flight.mcap" ] || { echo "FAIL: --no-mcap wrote flight.mcap"; exit 1; }
+r16="$SRC/scenarios/network/ring16_radio.yaml"  # about 2 s of skein sim: stopped under way
+"$BIN/skein" sim "$r16" --out "$WORK/stopped" -q & pid=$!
+sleep 0.5
+kill -INT "$pid"
+rc=0; wait "$pid" || rc=$?
+[ "$rc" = 130 ] || { echo "FAIL: skein sim stopped by SIGINT exited $rc, expected 130"; exit 1; }
+python3 - "$WORK/stopped/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["outcome"] == "stopped" and s["pass"] is False, (s.get("outcome"), s.get("pass"))
+assert 0 < s["steps"] < 11501, s["steps"]
+print("ok: stopped after", s["steps"], "steps")
+PY
+head -1 "$WORK/stopped/summary.txt" | grep -q "STOPPED" || { echo "FAIL: summary.txt: $(head -1 "$WORK/stopped/summary.txt")"; exit 1; }
+"$CHECK" "$WORK/stopped" "$r16"
 echo "ok: skein sim's flight.mcap (both reference modes, compact states) decoded and equal to its CSV; --no-mcap writes none"

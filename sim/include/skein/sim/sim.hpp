@@ -29,8 +29,9 @@ using Observer = std::function<void(const StepRecord&)>;
 
 /// Runs the scenario; writes the time series to csv when given. Returns the summary.
 /// The vehicles step on `threads` threads (sim/workers.hpp); the result is the same at any
-/// number.
+/// number. stop, asked once a step after the step is recorded: true ends the flight there,
+/// and the summary judges what was flown (the caller labels it).
 monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progress& progress = {},
-                     const Observer& observer = {}, int threads = 1);
+                     const Observer& observer = {}, int threads = 1, const std::function<bool()>& stop = {});
 
 }  // namespace skein::sim
