@@ -5,6 +5,7 @@
 
 #include "skein/dds/cdr.hpp"
 #include "skein/dds/convert.hpp"
+#include "skein/link/wire_bytes.hpp"
 
 using namespace skein;
 
@@ -198,4 +199,32 @@ TEST(Wire, FormationReferenceRoundTripsAndRejectsBadSamples) {
   w.get()->v_W_mps._length = 101;
   w.get()->dt_s = 0.0;
   EXPECT_NE(dds::from_wire(*w.get(), &back), "");
+}
+
+// The network model charges a channel with these sizes (wire_bytes.hpp): they are what
+// Cyclone's serializer makes, for every horizon length and slot count.
+TEST(Wire, TheModelsSampleSizesAreTheSerializersOwn) {
+  skein_msg_VehicleState full{};
+  skein_msg_CompactVehicleState compact{};
+  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), skein::state_cdr_bytes(false));
+  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &compact).size(), skein::state_cdr_bytes(true));
+  dds::WireReference ref(512);
+  dds::WireTrajectory traj(512, 1000);
+  for (std::size_t n : {1u, 2u, 3u, 21u, 101u, 501u}) {
+    skein::FormationRefMsg r;
+    r.p_W.assign(n, Eigen::Vector3d(1, 2, 3));
+    r.v_W.assign(n, Eigen::Vector3d(4, 5, 6));
+    dds::to_wire(r, {}, ref.get());
+    EXPECT_EQ(dds::to_cdr(&skein_msg_FormationReference_desc, ref.get()).size(), skein::reference_cdr_bytes(n)) << n;
+    for (std::size_t m : {0u, 1u, 15u}) {
+      skein::LeaderTrajectoryMsg t;
+      t.p_W = r.p_W;
+      t.v_W = r.v_W;
+      t.tangent_W.assign(n, Eigen::Vector2d(1, 0));
+      for (std::size_t i = 0; i < m; ++i) t.slots.emplace_back(static_cast<int>(i), static_cast<int>(i + 1));
+      dds::to_wire(t, {}, traj.get());
+      EXPECT_EQ(dds::to_cdr(&skein_msg_LeaderTrajectory_desc, traj.get()).size(), skein::trajectory_cdr_bytes(n, m))
+          << n << " samples, " << m << " slots";
+    }
+  }
 }
