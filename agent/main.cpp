@@ -78,7 +78,7 @@ class Agent {
         rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id), sp::run_started_ns()}),
         out_(pp_, sc, o.id, mode, o.relay),
         inputs_(sc.state_inputs(o.id)),
-        net_(sc.network, sc.control_dt_s),
+        net_(sc.network, sc.control_dt_s, sc.traffic(mode == sd::ClockMode::Lockstep)),
         keep_(sc.network_retention_steps()),
         states_(pp_, inputs_, mode, sc.hash, history_depth(mode), !o.relay),
         // Every vehicle may follow (after stepping down) when leadership can change; a lone

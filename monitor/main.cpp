@@ -233,6 +233,7 @@ class Monitor {
               {"topics", {stats_json(states_.stats()), stats_json(refs_.stats())}},
               {"refused_commands", rv_.refused_commands()},
               {"silent", silent}};
+    s.channel = skein::monitor::model_channel_json(sc_, mode_ == sd::ClockMode::Lockstep);
     return s;
   }
 

@@ -130,3 +130,92 @@ TEST(Network, ALinkRuleOverridesTheDefaultsForItsLinksAndClasses) {
   EXPECT_EQ(n.window(), 26);
   EXPECT_EQ(n.visible_step(0, 1, TopicClass::References, 10), 35);
 }
+
+// Send periods in the model (skein sim, lockstep): only steps 0, P, 2P, ... are sent, each
+// class with its own period; nothing else is read.
+TEST(Network, SendPeriodsSendEveryPthStepOnly) {
+  NetworkParams p;
+  Traffic t;
+  t.state_period_steps = 4;
+  t.reference_period_steps = 10;
+  Network n(p, kDt, t);
+  EXPECT_TRUE(n.active());
+  for (std::int64_t s = 0; s < 100; ++s) {
+    EXPECT_EQ(n.visible_step(1, 2, TopicClass::States, s), s % 4 == 0 ? s + 1 : -1) << s;
+    EXPECT_EQ(n.visible_step(0, 2, TopicClass::References, s), s % 10 == 0 ? s + 1 : -1) << s;
+  }
+  EXPECT_EQ(n.newest_visible(1, 2, TopicClass::States, 7), 4);
+  EXPECT_FALSE(Network(p, kDt, Traffic{}).active());
+}
+
+namespace {
+/// Three vehicles that read each other's states; 0 leads and sends one trajectory to 1, 2.
+Traffic three(std::size_t state_bytes, std::size_t reference_bytes) {
+  Traffic t;
+  t.states = {{0, {1, 2}}, {1, {0, 2}}, {2, {0, 1}}};
+  t.followers = {1, 2};
+  t.trajectory = true;
+  t.state_bytes = state_bytes;
+  t.reference_bytes = reference_bytes;
+  return t;
+}
+}  // namespace
+
+// The shared channel: every datagram of a step queues behind the ones before it, in vehicle
+// order, a state before the references. With each airtime one control period (1250 B at
+// 500 kbit/s, 20 ms), the k-th datagram of step 0 leaves at k dt and is read at step k.
+// Multicast: 3 states then one trajectory. Unicast: each state once per reader and once for
+// the monitor (9), then the trajectory per follower and for the monitor (3).
+TEST(Network, TheChannelQueuesEachStepsDatagramsInOrder) {
+  NetworkParams p;
+  p.channel.rate_bps = 500e3;
+  p.channel.queue_bytes = 1e6;
+  p.multicast = true;
+  {
+    Network n(p, kDt, three(1250, 1250));
+    EXPECT_EQ(n.visible_step(0, 1, TopicClass::States, 0), 1);
+    EXPECT_EQ(n.visible_step(0, 2, TopicClass::States, 0), 1);  // the same datagram
+    EXPECT_EQ(n.visible_step(1, 0, TopicClass::States, 0), 2);
+    EXPECT_EQ(n.visible_step(2, 1, TopicClass::States, 0), 3);
+    EXPECT_EQ(n.visible_step(0, 1, TopicClass::References, 0), 4);
+    EXPECT_EQ(n.visible_step(0, 2, TopicClass::References, 0), 4);
+  }
+  p.multicast = false;
+  {
+    Network n(p, kDt, three(1250, 1250));
+    EXPECT_EQ(n.visible_step(0, 1, TopicClass::States, 0), 1);
+    EXPECT_EQ(n.visible_step(0, 2, TopicClass::States, 0), 2);  // then the monitor's copy (3)
+    EXPECT_EQ(n.visible_step(1, 0, TopicClass::States, 0), 4);
+    EXPECT_EQ(n.visible_step(2, 1, TopicClass::States, 0), 8);
+    EXPECT_EQ(n.visible_step(0, 1, TopicClass::References, 0), 10);
+    EXPECT_EQ(n.visible_step(0, 2, TopicClass::References, 0), 11);  // then the monitor's (12)
+    // Step 1's first datagram arrives at 20 ms behind the 11 ms-long backlog of step 0.
+    EXPECT_EQ(n.visible_step(0, 1, TopicClass::States, 1), 1 + 12);
+  }
+}
+
+// Overloaded, the channel carries R T / L and the tail-drop queue the rest: 4 datagrams of
+// 1000 B a step offered at 20 ms steps (1.6 Mbit/s) to 500 kbit/s with a 16 kB queue carry
+// 1.25 a step, and the queue holds 16 datagrams when the flight ends.
+TEST(Network, AnOverloadedChannelCarriesItsRateAndDropsTheRest) {
+  NetworkParams p;
+  p.channel.rate_bps = 500e3;
+  p.channel.queue_bytes = 16000;
+  p.multicast = true;
+  p.all.delay_s = 0.02;
+  const std::int64_t steps = 2000;
+  Traffic t = three(1000, 1000);
+  Network n(p, kDt, t);
+  std::int64_t carried = 0, offered = 0;
+  for (std::int64_t s = 0; s < steps; ++s) {
+    for (int from : {0, 1, 2}) carried += n.visible_step(from, from == 0 ? 1 : 0, TopicClass::States, s) >= 0;
+    carried += n.visible_step(0, 1, TopicClass::References, s) >= 0;
+    offered += 4;
+  }
+  const double capacity = 500e3 * kDt * static_cast<double>(steps) / 8000.0;  // 2500 datagrams
+  EXPECT_NEAR(static_cast<double>(carried), capacity + 16, 2.0);
+  EXPECT_GT(offered - carried, 5400);
+  // What is carried waits up to the queue's airtime, 256 ms, plus the link's 20 ms.
+  EXPECT_LE(n.visible_step(0, 1, TopicClass::References, steps - 1), steps - 1 + 14);
+  EXPECT_LE(p.max_delay_s(), 0.02 + 0.256 + 1e-12);
+}

@@ -566,6 +566,16 @@ void parse_network(Map& root, skein::Scenario* sc) {
     parse_impairment(l, &r.impairment);
     p.links.push_back(r);
   });
+  if (n.has("rate_kbps")) p.channel.rate_bps = n.req<double>("rate_kbps") * 1000.0;
+  double queue_kb = 64;
+  n.opt("queue_kb", &queue_kb);
+  p.channel.queue_bytes = queue_kb * 1000.0;
+  if (n.has("delivery")) {
+    const std::string d = n.req<std::string>("delivery");
+    if (d != "unicast" && d != "multicast")
+      ctx.fail(n.yaml()["delivery"].Mark(), n.key("delivery"), "expected unicast or multicast, got '" + d + "'");
+    p.multicast = d == "multicast";
+  }
   for_each_item(n, "partitions", [&](Map& w) {
     skein::Partition q;
     q.start_s = w.req<double>("start_s");

@@ -46,7 +46,7 @@ void Impairment::validate(const std::string& w) const {
 }
 
 bool NetworkParams::any() const {
-  if (all.any() || !partitions.empty()) return true;
+  if (all.any() || !partitions.empty() || channel.limited()) return true;
   for (const LinkRule& r : links)
     if (r.impairment.any()) return true;
   return false;
@@ -55,13 +55,18 @@ bool NetworkParams::any() const {
 double NetworkParams::max_delay_s() const {
   double m = all.max_delay_s();
   for (const LinkRule& r : links) m = std::max(m, r.impairment.max_delay_s());
-  return m;
+  // A datagram is carried only when the backlog and itself fit in the queue: it leaves
+  // within the queue's airtime.
+  return m + (channel.limited() ? 8.0 * channel.queue_bytes / channel.rate_bps : 0.0);
 }
 
 void NetworkParams::validate(double) const {
   all.validate("network");
   for (size_t i = 0; i < links.size(); ++i) links[i].impairment.validate("network.links[" + std::to_string(i) + "]");
-  require(max_delay_s() <= 10.0, "network: the largest delay (delay + jitter, 4 sigma if normal) must be <= 10 s");
+  if (channel.limited()) channel.validate("network");
+  require(max_delay_s() <= 10.0,
+          "network: the largest delay (delay + jitter, 4 sigma if normal, and a full channel queue's wait, "
+          "queue_kb x 8 / rate_kbps) must be <= 10 s");
   for (size_t i = 0; i < partitions.size(); ++i) {
     const Partition& p = partitions[i];
     const std::string w = "network.partitions[" + std::to_string(i) + "]";
@@ -72,8 +77,74 @@ void NetworkParams::validate(double) const {
   }
 }
 
-Network::Network(const NetworkParams& p, double dt) : p_(p), dt_(dt), active_(p.any()) {
+Network::Network(const NetworkParams& p, double dt, Traffic traffic)
+    : p_(p), dt_(dt), traffic_(std::move(traffic)), active_(p.any() || traffic_.periodic()) {
   window_ = static_cast<std::int64_t>(std::ceil(p.max_delay_s() / dt - 1e-9)) + 1;
+  if (p.channel.limited()) {
+    if (traffic_.states.empty() || traffic_.state_bytes == 0)
+      throw std::logic_error("Network: a channel of finite capacity needs the traffic that crosses it");
+    channel_.emplace(p.channel);
+  }
+}
+
+bool Network::sent(TopicClass c, std::int64_t s) const {
+  const int period = c == TopicClass::States ? traffic_.state_period_steps : traffic_.reference_period_steps;
+  return period <= 1 || s % period == 0;
+}
+
+void Network::settle_channel(std::int64_t s) {
+  Channel& ch = *channel_;
+  for (; channel_upto_ <= s; ++channel_upto_) {
+    const std::int64_t j = channel_upto_;
+    const double t = static_cast<double>(j) * dt_;
+    const auto put = [&](std::vector<double>* fates, std::optional<double> departs) {
+      if (static_cast<std::int64_t>(fates->size()) < j) fates->resize(static_cast<std::size_t>(j), 0.0);
+      fates->push_back(departs ? *departs - t : -1.0);
+    };
+    const auto copies_for_monitors = [&](std::size_t bytes) {
+      if (!p_.multicast)
+        for (int m = 0; m < traffic_.monitors; ++m) ch.offer(t, bytes);
+    };
+    if (sent(TopicClass::States, j))
+      for (const Traffic::Sender& v : traffic_.states) {
+        const std::size_t L = traffic_.state_bytes;
+        const std::optional<double> once = p_.multicast ? ch.offer(t, L) : std::nullopt;
+        for (int r : v.readers) put(&state_fates_[{v.id, r}], p_.multicast ? once : ch.offer(t, L));
+        copies_for_monitors(L);
+      }
+    if (sent(TopicClass::References, j) && !traffic_.followers.empty()) {
+      const std::size_t L = traffic_.reference_bytes;
+      // A trajectory is one sample for every follower; a reference has one follower (and a
+      // monitor) reading it.
+      const std::optional<double> once = traffic_.trajectory && p_.multicast ? ch.offer(t, L) : std::nullopt;
+      for (int f : traffic_.followers) {
+        put(&reference_fates_[f], traffic_.trajectory && p_.multicast ? once : ch.offer(t, L));
+        if (!traffic_.trajectory) copies_for_monitors(L);
+      }
+      if (traffic_.trajectory) copies_for_monitors(L);
+    }
+  }
+}
+
+const ChannelCounts* Network::channel_counts(std::int64_t step) {
+  if (!channel_) return nullptr;
+  settle_channel(step);
+  return &channel_->counts();
+}
+
+double Network::channel_s(int from, int to, TopicClass c, std::int64_t s) {
+  settle_channel(s);
+  const std::vector<double>* fates = nullptr;
+  if (c == TopicClass::States) {
+    const auto it = state_fates_.find({from, to});
+    if (it != state_fates_.end()) fates = &it->second;
+  } else {
+    const auto it = reference_fates_.find(to);
+    if (it != reference_fates_.end()) fates = &it->second;
+  }
+  // A link the wire has no reader on (a state nobody reads there) costs nothing here.
+  if (!fates || s >= static_cast<std::int64_t>(fates->size())) return 0.0;
+  return (*fates)[static_cast<std::size_t>(s)];
 }
 
 const Impairment& Network::impairment(int from, int to, TopicClass c) const { return p_.impairment(from, to, c); }
@@ -120,13 +191,20 @@ std::int64_t Network::visible_step(int from, int to, TopicClass c, std::int64_t 
       L.bad = L.bad ? u(from, to, c, j, 0) >= m.p_bad_to_good : u(from, to, c, j, 0) < m.p_good_to_bad;
       p_loss = L.bad ? m.loss_bad : m.loss_good;
     }
-    lost = lost || u(from, to, c, j, 1) < p_loss;
+    lost = lost || u(from, to, c, j, 1) < p_loss || !sent(c, j);
     double d = m.delay_s;
     if (m.jitter_s > 0) {
       double x = 2.0 * u(from, to, c, j, 2) - 1.0;
       if (m.jitter_normal)
         x = std::sqrt(-2.0 * std::log(u(from, to, c, j, 2))) * std::cos(2.0 * M_PI * u(from, to, c, j, 3));
       d = std::max(0.0, d + m.jitter_s * x);
+    }
+    if (channel_ && !lost) {
+      const double on_channel = channel_s(from, to, c, j);
+      if (on_channel < 0)
+        lost = true;
+      else
+        d += on_channel;
     }
     std::int64_t v = j + std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(d / dt_ - 1e-9)));
     if (lost) {

@@ -1,10 +1,12 @@
 #include "skein/mission/scenario.hpp"
 
 #include "skein/mission/keys.hpp"
+#include "skein/link/wire_bytes.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -34,7 +36,30 @@ void ControllerParams::validate() const {
 
 std::int64_t Scenario::network_retention_steps() const {
   const double oldest = std::max(controller.hover_timeout_s, controller.state_timeout_s);
-  return Network(network, control_dt_s).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
+  return Network(network, control_dt_s, traffic(true)).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
+}
+
+Traffic Scenario::traffic(bool model_send_periods) const {
+  Traffic t;
+  if (model_send_periods) {
+    t.state_period_steps = state_period_steps;
+    t.reference_period_steps = reference_period_steps;
+  }
+  std::vector<int> ids;
+  for (const VehicleSpec& v : vehicles) ids.push_back(v.id);
+  std::sort(ids.begin(), ids.end());
+  std::map<int, std::vector<int>> readers;
+  for (int j : ids)
+    for (int i : state_inputs(j)) readers[i].push_back(j);
+  for (int id : ids) t.states.push_back(Traffic::Sender{id, readers[id]});
+  t.followers = follower_ids();
+  std::sort(t.followers.begin(), t.followers.end());
+  t.trajectory = controller.trajectory_references;
+  const auto samples = static_cast<std::size_t>(controller.horizon_steps / std::max(1, controller.reference_knot_steps) + 1);
+  t.state_bytes = state_cdr_bytes(compact_states) + kDatagramHeaderBytes;
+  t.reference_bytes =
+      (t.trajectory ? trajectory_cdr_bytes(samples, 0) : reference_cdr_bytes(samples)) + kDatagramHeaderBytes;
+  return t;
 }
 
 int Scenario::plant_substeps() const {

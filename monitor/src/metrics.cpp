@@ -22,6 +22,26 @@ std::string json_number(double v) {
   return buf;
 }
 
+nlohmann::json model_channel_json(const skein::Scenario& sc, bool model_send_periods) {
+  if (!sc.network.channel.limited()) return nullptr;
+  skein::Network net(sc.network, sc.control_dt_s, sc.traffic(model_send_periods));
+  const skein::ChannelCounts& c = *net.channel_counts(sc.steps());
+  const double flight_s = static_cast<double>(sc.steps() + 1) * sc.control_dt_s;
+  return {{"rate_kbps", json_value(sc.network.channel.rate_bps / 1000.0)},
+          {"queue_kb", json_value(sc.network.channel.queue_bytes / 1000.0)},
+          {"delivery", sc.network.multicast ? "multicast" : "unicast"},
+          {"offered", c.offered},
+          {"carried", c.carried},
+          {"tail_dropped", c.dropped},
+          {"offered_bytes", c.offered_bytes},
+          {"carried_bytes", c.carried_bytes},
+          {"offered_kbit_per_s", json_value(8e-3 * static_cast<double>(c.offered_bytes) / flight_s)},
+          // What the queue still holds at the end leaves after it: the busy fraction is of
+          // the flight, at most 1.
+          {"utilisation", json_value(std::min(1.0, c.busy_s / flight_s))},
+          {"peak_backlog_bytes", c.peak_backlog_bytes}};
+}
+
 FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv, std::vector<int> intended_losses)
     : sc_(sc),
       path_(sc.path),
@@ -455,6 +475,7 @@ nlohmann::json Summary::to_json() const {
           {"vehicles", av}}},
         {"safety", {{"enabled", safety_enabled}, {"radius_m", json_value(safety_radius_m)}, {"vehicles", saf}}}}}};
   if (!link.is_null()) out["link"] = link;
+  if (!channel.is_null()) out["channel"] = channel;
   if (!run.is_null()) out["run"] = run;
   return out;
 }
@@ -474,6 +495,11 @@ std::string Summary::to_text() const {
         << " % of its control deadlines (worst " << json_number(v.max_lateness_ms) << " ms late): overloaded\n";
   for (const auto& r : rejoins)
     o << "  vehicle " << r.id << " rejoined at t = " << json_number(r.t_s) << " s (silent since " << json_number(r.gone_since_t_s) << " s)\n";
+  if (!channel.is_null())
+    o << "  model channel: " << json_number(channel.value("rate_kbps", 0.0)) << " kbit/s " << channel.value("delivery", "")
+      << ", offered " << json_number(channel.value("offered_kbit_per_s", 0.0)) << " kbit/s, "
+      << std::lround(100.0 * channel.value("utilisation", 0.0)) << " % busy, " << channel.value("tail_dropped", 0)
+      << " datagrams tail-dropped\n";
   for (const auto& v : vehicles_lost)
     o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s" << (v.intended ? ", killed on purpose" : "")
       << ")\n";

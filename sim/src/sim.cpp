@@ -103,7 +103,7 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
   vehicles.reserve(sc.vehicles.size());
   const auto field = skein::turbulence_field(sc);  // one frozen field for the flight, shared
   for (const auto& spec : sc.vehicles) vehicles.emplace_back(sc, spec.id, cache, field);
-  skein::Network network(sc.network, sc.control_dt_s);
+  skein::Network network(sc.network, sc.control_dt_s, sc.traffic(true));
   skein::InMemoryBus bus(&network, sc.network_retention_steps(), sc.listen_radius_m());
   monitor::FlightRecorder recorder(sc, csv);
   Workers workers(std::max(1, std::min<int>(threads, static_cast<int>(vehicles.size()))));
@@ -170,7 +170,9 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
     if (progress && (k % every == 0 || k == last)) progress(k, last);
   }
   recording.finish();
-  return recorder.finish();
+  monitor::Summary s = recorder.finish();
+  s.channel = monitor::model_channel_json(sc, true);
+  return s;
 }
 
 }  // namespace skein::sim

@@ -6,10 +6,11 @@
 # the square formation under the scenario network model (200 ms delay with 20 ms jitter;
 # 30 % bursty loss): the receiving agents hold each sample until the model delivers it.
 # Also the 12 vehicles in the O(1) reference mode, a lone leader, and the radio profile
-# (network/square_turns_radio: the trajectory carried as knots).
+# (network/square_turns_radio: the trajectory carried as knots, compact states, the send
+# periods), and the same on the model's 500 kbit/s shared channel (square_turns_radio500).
 source "$(dirname "$0")/lib.sh"
 for case in square_turns:0 ring12_circuit:1 avoidance/four_swap:2 avoidance/square_swap:3 network/square_turns_delay200:17 \
-            network/square_turns_bursty30:18 network/square_turns_radio:16; do
+            network/square_turns_bursty30:18 network/square_turns_radio:16 network/square_turns_radio500:16; do
   s=${case%:*}
   domain=$(skein_domain ${case#*:})
   "$BIN/skein" sim "$SRC/scenarios/$s.yaml" --out "$WORK/sim-$s" -q || fail "$s: skein sim failed"

@@ -19,13 +19,32 @@
 // At step k the receiver reads, per link, the newest sample s < k with v(s) <= k.
 // Draws come from a counter-based hash of (seed, from, to, class, s, draw), so a fate does
 // not depend on who asks first or in which order the links are asked.
+//
+// What the vehicles send (Traffic, made from the scenario: Scenario::traffic()) adds two
+// parts that depend on it:
+//   send periods: with dds.state_period_steps / reference_period_steps P > 1, only the
+//               samples of steps s = 0, P, 2P, ... are sent; the others are never read
+//               (real time's outbox holds them back itself, and also sends at once on a
+//               change, which the model does not);
+//   channel:    network.rate_kbps R (network.queue_kb Q, network.delivery): every sample
+//               sent at step s crosses one shared FIFO medium (channel.hpp) at t = s dt, in
+//               vehicle order, a state before its vehicle's references, each datagram its
+//               serialized size plus 84 B of headers (wire_bytes.hpp); unicast sends one
+//               copy per reader (its vehicles and one monitor), multicast one for all. A
+//               copy the queue drops is lost on its link; one carried adds its wait and
+//               airtime, d_channel = departure - t, to the link's drawn delay. The channel
+//               carries the data of every vehicle of the scenario every sent step (a lost
+//               one's too), and no discovery: start-up is the wire's alone.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
+
+#include "skein/link/channel.hpp"
 
 namespace skein {
 
@@ -64,17 +83,38 @@ struct NetworkParams {
   Impairment all;                 // every link, unless a rule matches
   std::vector<LinkRule> links;    // the last matching rule wins
   std::vector<Partition> partitions;
+  ChannelConfig channel;          // network.rate_kbps, queue_kb: one shared medium (unlimited by default)
+  bool multicast = false;         // network.delivery: multicast (a sample crosses the channel once)
   std::uint64_t seed = 1;
   bool any() const;
+  /// The largest delay a sample can meet: the links' draws, and a full channel queue's wait.
   double max_delay_s() const;
   /// The impairment of the link (the last matching rule, else `all`).
   const Impairment& impairment(int from, int to, TopicClass c) const;
   void validate(double control_dt_s) const;  // throws std::invalid_argument naming the key
 };
 
+/// What the vehicles send each control step, as the model needs it (see above).
+struct Traffic {
+  int state_period_steps = 1;      // applied by the model (skein sim, lockstep); 1 in real time,
+  int reference_period_steps = 1;  // whose outbox applies them to what it sends
+  struct Sender {
+    int id;
+    std::vector<int> readers;  // the vehicles that read its state, ascending
+  };
+  std::vector<Sender> states;    // every vehicle of the scenario, ascending
+  std::vector<int> followers;    // the vehicles that read references, ascending
+  bool trajectory = false;       // one leader's trajectory for every follower, else one reference each
+  std::size_t state_bytes = 0;   // one datagram's IP bytes
+  std::size_t reference_bytes = 0;
+  int monitors = 1;              // readers of every sample beyond the vehicles
+  bool periodic() const { return state_period_steps > 1 || reference_period_steps > 1; }
+};
+
 class Network {
  public:
-  Network(const NetworkParams& p, double control_dt_s);
+  /// traffic: what is sent; needed (and validated) when the channel is limited.
+  Network(const NetworkParams& p, double control_dt_s, Traffic traffic = {});
   bool active() const { return active_; }
   /// The step from which the sample of step s on the link is read; -1: never (lost).
   std::int64_t visible_step(int from, int to, TopicClass c, std::int64_t s);
@@ -84,6 +124,9 @@ class Network {
   /// How many steps back a sample can still arrive from (max delay in steps + 1).
   std::int64_t window() const { return window_; }
   const Impairment& impairment(int from, int to, TopicClass c) const;
+  /// The channel's counts once every datagram of the steps through `step` is offered
+  /// (nullptr: no channel of finite capacity).
+  const ChannelCounts* channel_counts(std::int64_t step);
 
  private:
   struct Link {
@@ -95,11 +138,21 @@ class Network {
   };
   Link& link(int from, int to, TopicClass c);
   double u(int from, int to, TopicClass c, std::int64_t s, int draw) const;
+  bool sent(TopicClass c, std::int64_t s) const;
+  /// The channel's wait and airtime for the copy of step s on the link (-1: dropped). A
+  /// reference's is keyed by its follower only (whoever leads sends it).
+  double channel_s(int from, int to, TopicClass c, std::int64_t s);
+  void settle_channel(std::int64_t s);  // every sent datagram of the steps up to s offered
   NetworkParams p_;
   double dt_;
+  Traffic traffic_;
   bool active_;
   std::int64_t window_;
   std::map<std::tuple<int, int, TopicClass>, Link> links_;
+  std::optional<Channel> channel_;
+  std::int64_t channel_upto_ = 0;  // the steps before it are offered
+  std::map<std::pair<int, int>, std::vector<double>> state_fates_;  // (from, to): per step, s on the channel or -1
+  std::map<int, std::vector<double>> reference_fates_;              // follower: per step
 };
 
 }  // namespace skein

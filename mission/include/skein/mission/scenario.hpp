@@ -171,6 +171,11 @@ struct Scenario {
   /// Steps of samples a transport must retain under an impaired network: the longest
   /// delay plus the oldest sample a controller still uses (network.hpp).
   std::int64_t network_retention_steps() const;
+  /// What the swarm sends each step, for the network model (network.hpp Traffic): every
+  /// vehicle's state and its readers, the references or the trajectory and theirs, their
+  /// sizes on the wire (wire_bytes.hpp). model_send_periods: the dds send periods are the
+  /// model's to apply (skein sim, lockstep); false in real time, whose outbox applies them.
+  Traffic traffic(bool model_send_periods) const;
   /// The radius a vehicle listens within (infinite: every vehicle); see
   /// ControllerParams::listen_radius_m.
   double listen_radius_m() const;

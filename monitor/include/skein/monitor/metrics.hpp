@@ -140,6 +140,7 @@ struct Summary {
   // was refused by the swarm); empty: "pass" or "fail" by the criteria.
   std::string outcome;
   nlohmann::json link;  // distributed runs: the monitor's message statistics (an object), else null
+  nlohmann::json channel;  // the network model's shared channel (model_channel_json), else null
   nlohmann::json run;   // what made the run (program, version, command, mode, speed, host, start), or null
 
   /// summary.json (docs/metrics.md); a non-finite number is written as null.
@@ -152,6 +153,12 @@ struct Summary {
 std::string json_number(double v);
 /// A number for nlohmann::json: itself, or null when not finite.
 nlohmann::json json_value(double v);
+
+/// What the network model's shared channel (network.rate_kbps) carried over the whole flight,
+/// as its processes model it (model_send_periods: skein sim and lockstep, not real time): its
+/// rate, queue and delivery, the datagrams and bytes offered, carried and tail-dropped, the
+/// offered kbit/s and the busy fraction. Null without such a channel.
+nlohmann::json model_channel_json(const skein::Scenario& sc, bool model_send_periods);
 
 /// What one recorded row found (for live displays).
 struct RowSummary {
