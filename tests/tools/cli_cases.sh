@@ -51,12 +51,12 @@ for p in skein skein-agent skein-monitor skein-netem; do
 done
 # Output folders: a previous run is kept unless --force; a file or a foreign folder never cleared.
 expect 0 "" "$BIN/skein" sim "$S" --out "$WORK/o" -q
-expect 2 "not empty \(a previous run\?\): pass --force" "$BIN/skein" sim "$S" --out "$WORK/o" -q
+expect 2 "not empty \(a previous run or sweep\?\): pass --force" "$BIN/skein" sim "$S" --out "$WORK/o" -q
 touch "$WORK/o/stale.png"
 expect 0 "" "$BIN/skein" sim "$S" --out "$WORK/o" -q --force
 [ ! -e "$WORK/o/stale.png" ] || { echo "FAIL: --force left the previous run's figure"; failures=$((failures + 1)); }
 mkdir -p "$WORK/mine" && touch "$WORK/mine/thesis.tex"
-expect 2 "does not look like a skein run folder: not cleared" "$BIN/skein" sim "$S" --out "$WORK/mine" -q --force
+expect 2 "does not look like a skein run or sweep folder: not cleared" "$BIN/skein" sim "$S" --out "$WORK/mine" -q --force
 [ -e "$WORK/mine/thesis.tex" ] || { echo "FAIL: --force emptied a folder that was not a run"; failures=$((failures + 1)); }
 touch "$WORK/file"
 expect 2 "exists and is not a folder" "$BIN/skein" sim "$S" --out "$WORK/file" -q
