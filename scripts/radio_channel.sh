@@ -6,7 +6,9 @@
 # cell to OUT/radio.csv: the verdict, when the flight started, what crossed the line
 # (kbit/s over the run and in its median second, datagrams/s, tail drops, the channel's
 # utilisation) and per vehicle-second; a cell whose median second offered more than the
-# channel carries is named as one the channel cannot carry.
+# channel carries is named as one the channel cannot carry. Beside each wire cell, its twin
+# in the network model (skein sim with network: the same rate, queue, delivery, delay and
+# jitter): the model's verdict, what it offered the channel, how busy and what it dropped.
 # Needs root. docs/network.md, "A channel of finite capacity", has the figures.
 #
 #   scripts/radio_channel.sh [--bin DIR] [--scenario FILE] [--rates 500,1000,2000]
@@ -45,11 +47,15 @@ trap cleanup EXIT
 cut=$out/scenario.yaml
 # A flight cut short cannot pass through every waypoint: that criterion is left out.
 sed -e "s/^duration_s: .*/duration_s: $duration/" -e '/max_waypoint_miss_m/d' "$scenario" > "$cut"
-echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,median_second_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,closest_m,turn_error_m" > "$out/radio.csv"
+grep -q "^network:" "$cut" && { echo "radio_channel.sh: $scenario models a network of its own; fly one without network:" >&2; exit 2; }
+echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,median_second_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,closest_m,turn_error_m,model_verdict,model_offered_kbit_per_s,model_utilisation,model_tail_dropped,model_closest_m,model_turn_error_m" > "$out/radio.csv"
 for rate in ${rates//,/ }; do
   for cast in ${casts//,/ }; do
     cell=$out/$rate-$cast
-    rm -rf "$cell"
+    rm -rf "$cell" "$out/model-$rate-$cast"
+    { cat "$cut"; printf 'network:\n  delay_ms: 20\n  jitter_ms: 5\n  rate_kbps: %s\n  queue_kb: 64\n  delivery: %s\n' "$rate" "$cast"; } \
+      > "$out/model-$rate-$cast.yaml"
+    "$BIN/skein" sim "$out/model-$rate-$cast.yaml" --out "$out/model-$rate-$cast" -q || true
     ip netns del "$NS" 2>/dev/null || true
     ip netns add "$NS"
     ip -n "$NS" link set lo up
@@ -67,9 +73,9 @@ for rate in ${rates//,/ }; do
     wait "$netem_pid" 2>/dev/null || true
     netem_pid=""
     ip netns del "$NS" 2>/dev/null || true
-    python3 - "$cell" "$out/line-$rate-$cast.json" "$rate" "$cast" "$rc" "$t0" "$out/radio.csv" <<'PY'
+    python3 - "$cell" "$out/line-$rate-$cast.json" "$rate" "$cast" "$rc" "$t0" "$out/radio.csv" "$out/model-$rate-$cast" <<'PY'
 import datetime, glob, json, os, sys
-cell, line, rate, cast, rc, t0, csv = sys.argv[1:]
+cell, line, rate, cast, rc, t0, csv, model = sys.argv[1:]
 l = json.load(open(line))
 s = json.load(open(os.path.join(cell, "summary.json"))) if os.path.exists(os.path.join(cell, "summary.json")) else {}
 m = s.get("metrics", {})
@@ -101,6 +107,12 @@ row = [rate, cast, rc, verdict, start, f"{l['kbit_per_s']:.0f}", f"{median:.0f}"
        l["tail_dropped"],
        f"{l['utilisation']:.3f}", f"{per_vs:.0f}", f"{carried_vs:.0f}", num("min_separation_m", ".3f"),
        num("max_turn_formation_error_m", ".4f")]
+ms = json.load(open(os.path.join(model, "summary.json"))) if os.path.exists(os.path.join(model, "summary.json")) else {}
+mc, mm = ms.get("channel", {}), ms.get("metrics", {})
+row += ["PASS" if ms.get("pass") else ("FAIL" if ms else "ERROR"), f"{mc.get('offered_kbit_per_s', 0):.0f}",
+        f"{mc.get('utilisation', 0):.3f}", mc.get("tail_dropped", ""),
+        format(mm["min_separation_m"], ".3f") if isinstance(mm.get("min_separation_m"), (int, float)) else "",
+        format(mm["max_turn_formation_error_m"], ".4f") if isinstance(mm.get("max_turn_formation_error_m"), (int, float)) else ""]
 open(csv, "a").write(",".join(map(str, row)) + "\n")
 print("radio:", ",".join(map(str, row)))
 PY

@@ -165,13 +165,13 @@ std::vector<KeySpec> build() {
             "skein (skein_state_<id>, skein::msg::VehicleState) or ros2 (rt/skein/vehicle_<id>/state, "
             "skein_msgs::msg::dds_::VehicleState_: what ROS 2 tools see; docs/ros2.md)"),
       bind(integer("dds.reference_period_steps", "[]", 1, 50,
-                   "real time: a leader sends its references at most every this many control steps, and at once "
-                   "on a change of term or slots; lockstep and skein sim send every step (docs/network.md)"),
+                   "a leader sends its references every this many control steps, and in real time also at once "
+                   "on a change of term or slots (skein sim and lockstep: the network model's; docs/network.md)"),
            SKEIN_FIELD(reference_period_steps)),
       bind(integer("dds.state_period_steps", "[]", 1, 50,
-                   "real time: a vehicle sends its state at most every this many control steps, and at once "
-                   "when its role, mode, term, pre-vote, slot, safety state or avoided vehicle changes; lockstep "
-                   "and skein sim send every step (docs/network.md)"),
+                   "a vehicle sends its state every this many control steps, and in real time also at once when "
+                   "its role, mode, term, pre-vote, slot, safety state or avoided vehicle changes (skein sim and "
+                   "lockstep: the network model's; docs/network.md)"),
            SKEIN_FIELD(state_period_steps)),
       bind(plain("dds.compact_states", T::Bool,
                  "states in single precision on the wire (CompactVehicleState, 236 B against 404), rounded alike "
