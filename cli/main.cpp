@@ -233,6 +233,15 @@ int main(int argc, char** argv) {
   sweep->add_option("--compensation", comp, "Delay compensation: on, off or on,off")->delimiter(',')
       ->check(CLI::IsMember({"on", "off"}));
   sweep->add_option("--out", so.out, "Output folder (default runs/sweep-<scenario name>)");
+  sweep->add_option("--rate-kbps", so.rate_kbps,
+                    "Shared channel rates to try, kbit/s (0: unlimited; the model's network.rate_kbps, the wire's\n"
+                    "skein-netem --rate-kbps)")
+      ->delimiter(',')
+      ->check(sp::finite_in(0, 1e6));
+  sweep->add_option("--queue-kb", so.queue_kb, "The channel's tail-drop queue, kB")->check(sp::finite_in(2, 1e5))->capture_default_str();
+  sweep->add_flag("--multicast", so.multicast,
+                  "One-to-many delivery: the model's network.delivery multicast; the wire's skein run --multicast\n"
+                  "(its namespace's lo carries multicast)");
   sweep->add_flag("-q,--quiet", so.quiet, "Print nothing but errors");
   sweep->add_flag("--force", so.force, "Clear --out when it holds a previous sweep or run (refused without it)");
   sweep->add_flag("--wire", so.wire,

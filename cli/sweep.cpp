@@ -30,7 +30,7 @@ namespace skein::cli {
 namespace {
 
 struct Run {
-  double delay_ms, jitter_ms, loss;
+  double delay_ms, jitter_ms, loss, rate_kbps;
   bool consensus, compensation;
   int seed;
   bool wire;  // on real packets (skein run in a namespace, skein-netem), else in the model (skein sim)
@@ -46,6 +46,7 @@ struct Record {
   double leader_changes = NAN;
   double states_lost = NAN, references_lost = NAN;  // the receivers' sequence gaps (wire only)
   double line_loss = NAN;                           // the fraction of packets skein-netem dropped (wire only)
+  double channel_kbit_per_s = NAN;  // offered to the channel: the model's over the flight, the wire's median second
 };
 
 /// The measured fields, each once: its name (sweep.csv's column, the JSON key) and member.
@@ -65,6 +66,7 @@ const Field kMeasured[] = {
     {"states_lost", &Record::states_lost},
     {"references_lost", &Record::references_lost},
     {"line_loss", &Record::line_loss},
+    {"channel_kbit_per_s", &Record::channel_kbit_per_s},
 };
 
 nlohmann::json to_json(const Record& r) {
@@ -81,9 +83,9 @@ Record record_from_json(const nlohmann::json& j) {
   return r;
 }
 
-/// A run's record from its summary.json (docs/metrics.md); line_loss is the wire's (NaN in
-/// the model).
-Record record_from_summary(const nlohmann::json& summary, double line_loss) {
+/// A run's record from its summary.json (docs/metrics.md); the line's loss and offered rate
+/// are the wire's (NaN in the model, whose channel's is in its summary).
+Record record_from_summary(const nlohmann::json& summary, double line_loss = NAN, double line_kbit_per_s = NAN) {
   auto number = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
   const nlohmann::json& m = summary.at("metrics");
   Record r;
@@ -105,6 +107,8 @@ Record record_from_summary(const nlohmann::json& summary, double line_loss) {
       lost = number(t.value("lost", nlohmann::json()));
     }
   r.line_loss = line_loss;
+  r.channel_kbit_per_s = summary.contains("channel") ? number(summary["channel"].value("offered_kbit_per_s", nlohmann::json()))
+                                                     : line_kbit_per_s;
   return r;
 }
 
@@ -116,7 +120,8 @@ std::string num(double v) {
   return o.str();
 }
 
-skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst) {
+skein::Scenario variant(const skein::Scenario& base, const Run& r, const SweepOptions& o) {
+  const double burst = o.mean_burst;
   skein::Scenario sc = base;
   skein::Impairment& m = sc.network.all;
   m.delay_s = r.delay_ms * 1e-3;
@@ -132,6 +137,9 @@ skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst)
   } else {
     m.loss = r.loss;
   }
+  sc.network.channel.rate_bps = r.rate_kbps * 1000.0;
+  sc.network.channel.queue_bytes = o.queue_kb * 1000.0;
+  sc.network.multicast = o.multicast;
   sc.network.seed = static_cast<std::uint64_t>(r.seed);
   if (!r.consensus) sc.controller.consensus.gain = 0.0;
   sc.controller.delay_compensation = r.compensation;
@@ -140,7 +148,7 @@ skein::Scenario variant(const skein::Scenario& base, const Run& r, double burst)
 }
 
 // sweep.csv: what makes the run, then pass, then what it measured (kMeasured, in order).
-const char* kRunColumns = "source,delay_ms,jitter_ms,loss,mean_burst,consensus,compensation,seed,pass";
+const char* kRunColumns = "source,delay_ms,jitter_ms,loss,mean_burst,rate_kbps,delivery,consensus,compensation,seed,pass";
 
 std::string csv_header() {
   std::string h = kRunColumns;
@@ -148,10 +156,11 @@ std::string csv_header() {
   return h;
 }
 
-std::string csv_row(const Run& r, double burst, const Record& rec) {
+std::string csv_row(const Run& r, const SweepOptions& so, const Record& rec) {
   std::ostringstream o;
   o << (r.wire ? "wire" : "model") << ',' << num(r.delay_ms) << ',' << num(r.jitter_ms) << ',' << num(r.loss) << ','
-    << num(burst) << ',' << (r.consensus ? "on" : "off") << ',' << (r.compensation ? "on" : "off") << ',' << r.seed
+    << num(so.mean_burst) << ',' << num(r.rate_kbps) << ',' << (so.multicast ? "multicast" : "unicast") << ','
+    << (r.consensus ? "on" : "off") << ',' << (r.compensation ? "on" : "off") << ',' << r.seed
     << ',' << (rec.pass ? 1 : 0);
   for (const Field& f : kMeasured) o << ',' << num(rec.*f.member);
   return o.str();
@@ -209,13 +218,16 @@ struct Wire {
 };
 
 /// One grid point on real packets, in folder out. "" or why it could not be flown.
-std::string fly_wire(const Wire& w, const std::string& scenario, double duration_s, const Run& r, double burst,
-                     const fs::path& out, nlohmann::json* summary, double* line_loss, bool* stopped) {
+std::string fly_wire(const Wire& w, const std::string& scenario, double duration_s, const Run& r, const SweepOptions& o,
+                     const fs::path& out, nlohmann::json* summary, double* line_loss, double* line_kbit_per_s,
+                     bool* stopped) {
   fs::create_directories(out);
   std::vector<std::string> netem{w.bin + "/skein-netem", "--netns", w.netns, "--queue", std::to_string(w.queue),
                                  "--delay-ms", num(r.delay_ms), "--jitter-ms", num(r.jitter_ms), "--seed",
-                                 std::to_string(r.seed), "--duration", num(duration_s + 180)};
-  if (r.loss > 0) netem.insert(netem.end(), {"--loss", num(r.loss), "--burst", num(burst)});
+                                 std::to_string(r.seed), "--duration", num(duration_s + 180),
+                                 "--stats", (out / "line.json").string()};
+  if (r.loss > 0) netem.insert(netem.end(), {"--loss", num(r.loss), "--burst", num(o.mean_burst)});
+  if (r.rate_kbps > 0) netem.insert(netem.end(), {"--rate-kbps", num(r.rate_kbps), "--queue-kb", num(o.queue_kb)});
   const pid_t line = spawn(netem, out / "netem.log");
   // The rule is in once the line says where it queues; a line that ends first failed.
   for (int i = 0; read_text(out / "netem.log").find(" on lo") == std::string::npos; ++i) {
@@ -226,10 +238,11 @@ std::string fly_wire(const Wire& w, const std::string& scenario, double duration
     }
     usleep(10000);
   }
-  const pid_t run = spawn({w.ip, "netns", "exec", w.netns, w.bin + "/skein", "run", scenario, "--mode", "realtime",
-                           "--speed", "1", "--domain", std::to_string(w.domain), "--out", (out / "run").string(),
-                           "--force", "-q"},
-                          out / "run.log");
+  std::vector<std::string> run_args{w.ip, "netns", "exec", w.netns, w.bin + "/skein", "run", scenario, "--mode",
+                                    "realtime", "--speed", "1", "--domain", std::to_string(w.domain), "--out",
+                                    (out / "run").string(), "--force", "-q"};
+  if (o.multicast) run_args.push_back("--multicast");
+  const pid_t run = spawn(run_args, out / "run.log");
   const int status = wait_bounded(run, duration_s + 120, stopped);
   kill(line, SIGTERM);
   int line_status = 0;
@@ -237,12 +250,17 @@ std::string fly_wire(const Wire& w, const std::string& scenario, double duration
   if (status < 0) return *stopped ? "stopped" : "the run did not end within the flight plus 120 s (run.log)";
   if (!WIFEXITED(status) || WEXITSTATUS(status) > 1)
     return "skein run " + describe_status(status) + " (" + (out / "run.log").string() + ")";
-  const std::string log = read_text(out / "netem.log");
-  long long packets = 0, dropped = 0;
-  const auto at = log.find("done: ");
-  if (at == std::string::npos || std::sscanf(log.c_str() + at, "done: %lld packets, %lld dropped", &packets, &dropped) != 2)
-    return "skein-netem did not report what it dropped (" + (out / "netem.log").string() + ")";
-  *line_loss = packets > 0 ? static_cast<double>(dropped) / static_cast<double>(packets) : NAN;
+  try {
+    // What crossed the line (skein-netem --stats): its drops, the loss draws' and the
+    // channel's tail's, and what its median second offered.
+    const nlohmann::json crossed = nlohmann::json::parse(read_text(out / "line.json"));
+    const double datagrams = crossed.at("datagrams").get<double>();
+    *line_loss =
+        datagrams > 0 ? (crossed.at("lost").get<double>() + crossed.at("tail_dropped").get<double>()) / datagrams : NAN;
+    *line_kbit_per_s = crossed.value("offered_kbit_per_s_median_second", NAN);
+  } catch (const std::exception& e) {
+    return "skein-netem did not say what crossed the line (" + (out / "line.json").string() + "): " + e.what();
+  }
   try {
     *summary = nlohmann::json::parse(read_text(out / "run" / "summary.json"));
   } catch (const std::exception& e) {
@@ -284,17 +302,32 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
   gp << "set terminal pngcairo size 1200,700 noenhanced\nset datafile separator ','\nset grid\n"
         "set key outside right top font ',9'\n";
   std::vector<std::string> pngs;
-  for (const char* axis : {"delay", "loss"}) {
-    const bool by_delay = std::string(axis) == "delay";
+  // The axes: x of each run along it, its label, and the slice of the others a curve is.
+  struct Axis {
+    const char* name;
+    double (*x)(const Run&);
+    const char* xlabel;
+    const char* against;
+  };
+  const Axis axes[] = {
+      {"delay", [](const Run& r) { return r.delay_ms; }, "delay (ms)", "one-way delay"},
+      {"loss", [](const Run& r) { return r.loss; }, "loss (fraction of samples)", "loss rate"},
+      {"rate", [](const Run& r) { return r.rate_kbps; }, "channel rate (kbit/s)", "shared channel rate"}};
+  for (const Axis& a : axes) {
+    const char* axis = a.name;
+    const std::string along = axis;
     std::map<std::string, std::map<double, std::vector<size_t>>> groups;  // variant -> x -> runs
     // One curve per slice of the other axes, named by it: every run is on a curve of each figure.
     for (size_t i = 0; i < runs.size(); ++i) {
       const Run& r = runs[i];
-      std::string v = std::string(r.wire ? "wire" : "model") + (by_delay ? ", loss " + num(r.loss) : ", delay " + num(r.delay_ms) + " ms");
+      std::string v = r.wire ? "wire" : "model";
+      if (along != "delay") v += ", delay " + num(r.delay_ms) + " ms";
+      if (along != "loss") v += ", loss " + num(r.loss);
+      if (along != "rate" && r.rate_kbps > 0) v += ", " + num(r.rate_kbps) + " kbit/s";
       if (r.jitter_ms > 0) v += ", jitter " + num(r.jitter_ms) + " ms";
       if (!r.consensus) v += ", consensus off";
       if (!r.compensation) v += ", compensation off";
-      groups[v][by_delay ? r.delay_ms : r.loss].push_back(i);
+      groups[v][a.x(r)].push_back(i);
     }
     size_t xs = 0;
     for (const auto& [v, g] : groups) xs = std::max(xs, g.size());
@@ -324,9 +357,9 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
       const std::string png = std::string(m.column) + "_by_" + axis + ".png";
       pngs.push_back(png);
       gp << "set output '" << (dir / png).string() << "'\n";
-      gp << "set title '" << m.label << " against " << (by_delay ? "one-way delay" : "loss rate") << " ("
-         << sc.name << "; solid: median, dashed: worst over seeds)'\n";
-      gp << "set xlabel '" << (by_delay ? "delay (ms)" : "loss (fraction of samples)") << "'\nset ylabel '" << m.label << "'\n";
+      gp << "set title '" << m.label << " against " << a.against << " (" << sc.name
+         << "; solid: median, dashed: worst over seeds)'\n";
+      gp << "set xlabel '" << a.xlabel << "'\nset ylabel '" << m.label << "'\n";
       const bool logy = std::string(m.column) != "min_separation_m" && std::string(m.column) != "hover_s";
       gp << (logy ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% g'\n");
       gp << "plot ";
@@ -362,12 +395,13 @@ int run_sweep(const SweepOptions& o) {
         for (double d : o.delay_ms)
           for (double j : o.jitter_ms)
             for (double l : o.loss)
-              for (int s = 1; s <= o.seeds; ++s) runs.push_back(Run{d, j, l, cons, comp, s, wire});
+              for (double rate : o.rate_kbps)
+                for (int s = 1; s <= o.seeds; ++s) runs.push_back(Run{d, j, l, rate, cons, comp, s, wire});
   }
   // Check every variant before flying any: a bad grid runs nothing.
   for (const Run& r : runs) {
     try {
-      (void)variant(base, r, o.mean_burst);
+      (void)variant(base, r, o);
     } catch (const std::invalid_argument& e) {
       std::cerr << "error: the grid point delay " << r.delay_ms << " ms, jitter " << r.jitter_ms << " ms, loss "
                 << r.loss << ": " << e.what() << "\n";
@@ -381,7 +415,7 @@ int run_sweep(const SweepOptions& o) {
       std::cerr << "error: --wire needs root (it creates a network namespace and a netfilter queue)\n";
       return process::kExitBadInput;
     }
-    if (skein::Network(base.network, base.control_dt_s).active()) {
+    if (base.network.any()) {
       std::cerr << "error: " << o.scenario << ": network: the scenario models an impaired network, which would add to "
                 << "the wire's impairment; --wire needs a scenario without one\n";
       return process::kExitBadInput;
@@ -405,7 +439,9 @@ int run_sweep(const SweepOptions& o) {
   if (o.wire) {
     run_to_end({wire.ip, "netns", "del", wire.netns}, dir / "netns.log");  // a crashed sweep's of the same name
     if (run_to_end({wire.ip, "netns", "add", wire.netns}, dir / "netns.log") != 0 ||
-        run_to_end({wire.ip, "-n", wire.netns, "link", "set", "lo", "up"}, dir / "netns.log") != 0) {
+        run_to_end({wire.ip, "-n", wire.netns, "link", "set", "lo", "up"}, dir / "netns.log") != 0 ||
+        (o.multicast &&
+         run_to_end({wire.ip, "-n", wire.netns, "link", "set", "lo", "multicast", "on"}, dir / "netns.log") != 0)) {
       std::cerr << "error: cannot create the network namespace " << wire.netns << ": " << read_text(dir / "netns.log");
       return process::kExitError;
     }
@@ -429,9 +465,51 @@ int run_sweep(const SweepOptions& o) {
       std::fprintf(stderr, "%ssweep: %zu/%zu runs (%.0f%%), %.0f s, ETA %.0f s%s", tty ? "\r" : "", done, runs.size(),
                    100.0 * static_cast<double>(done) / static_cast<double>(runs.size()), el, eta, tty && !final ? "" : "\n");
   };
-  auto interrupted = [&] {
-    std::cerr << "\nsweep: interrupted after " << done << " of " << runs.size() << " runs\n";
-    return process::kExitInterrupted;
+  // What the sweep leaves, whole or interrupted: every finished run's row in grid order (a
+  // run without a record, crashed or not flown, has none), the figures and the page.
+  auto finish = [&](bool interrupted) {
+    if (interrupted) std::cerr << "\nsweep: interrupted after " << done << " of " << runs.size() << " runs\n";
+    // Collect the records in grid order; a run without one (it crashed) has no row.
+    std::ofstream csv(dir / "sweep.csv");
+    csv << csv_header() << "\n";
+    std::vector<Record> records(runs.size());
+    int failing = 0;
+    size_t rows = 0;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      std::ifstream f(dir / "rows" / (std::to_string(i) + ".json"));
+      if (!f) continue;
+      try {
+        records[i] = record_from_json(nlohmann::json::parse(f));
+      } catch (const std::exception& e) {
+        std::cerr << "sweep: run " << i << ": its record is unreadable (" << e.what() << ")\n";
+        ++crashed;
+        continue;
+      }
+      csv << csv_row(runs[i], o, records[i]) << "\n";
+      failing += !records[i].pass;
+      ++rows;
+    }
+    csv.close();
+    fs::remove_all(dir / "rows");
+    const std::vector<std::string> pngs = draw(dir, base, runs, records, o.quiet);
+    std::ofstream html(dir / "index.html");
+    html << "<!doctype html><meta charset='utf-8'><title>sweep " << base.name << "</title><h1>Sweep: " << base.name
+         << "</h1><p>" << rows << " of " << runs.size() << " runs" << (interrupted ? " (the sweep was interrupted)" : "")
+         << " (" << failing << " failing their criteria, " << crashed
+         << " crashed); one row per run in <a href='sweep.csv'>sweep.csv</a>; mean burst " << o.mean_burst
+         << " samples; medians solid, worst over " << o.seeds << " seeds dashed."
+         << (o.wire ? " Model: skein sim under the scenario's network model; wire: skein run (real time, one process per "
+                      "vehicle) on real packets impaired by skein-netem, the same grid, side by side."
+                    : "")
+         << "</p>\n";
+    for (const std::string& p : pngs) html << "<p><img src='" << p << "' alt='" << p << "'></p>\n";
+    if (!o.quiet)
+      std::cout << "sweep " << base.name << ": " << rows << " of " << runs.size() << " runs, " << failing
+                << " failing their criteria, "
+                << crashed << " crashed; " << (dir / "sweep.csv").string() << ", " << (dir / "index.html").string() << "\n";
+    if (interrupted) return process::kExitInterrupted;
+    if (crashed) return process::kExitError;
+    return failing ? process::kExitFail : 0;
   };
   // The model's runs, in parallel processes.
   std::map<pid_t, size_t> running;
@@ -442,7 +520,7 @@ int run_sweep(const SweepOptions& o) {
       for (const auto& [pid, i] : running) kill(pid, SIGTERM);
       while (wait(nullptr) > 0) {
       }
-      return interrupted();
+      return finish(true);
     }
     while (next < model_runs && running.size() < static_cast<size_t>(o.jobs)) {
       const pid_t pid = fork();
@@ -451,9 +529,12 @@ int run_sweep(const SweepOptions& o) {
         return process::kExitError;
       }
       if (pid == 0) {
+        // A stop ends a model run at once: it leaves no record, and so no row.
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
         const Run& r = runs[next];
-        const monitor::Summary s = sim::run(variant(base, r, o.mean_burst), nullptr);
-        _exit(write_record(dir / "rows" / (std::to_string(next) + ".json"), record_from_summary(s.to_json(), NAN)) ? 0 : 3);
+        const monitor::Summary s = sim::run(variant(base, r, o), nullptr);
+        _exit(write_record(dir / "rows" / (std::to_string(next) + ".json"), record_from_summary(s.to_json())) ? 0 : 3);
       }
       running[pid] = next++;
     }
@@ -470,57 +551,24 @@ int run_sweep(const SweepOptions& o) {
   // The wire's, one at a time: real time on the wall clock.
   for (size_t i = model_runs; i < runs.size(); ++i) {
     nlohmann::json summary;
-    double line_loss = NAN;
+    double line_loss = NAN, line_kbit_per_s = NAN;
     bool stopped = false;
-    const std::string why = fly_wire(wire, o.scenario, base.duration_s, runs[i], o.mean_burst,
-                                     dir / "wire" / std::to_string(i - model_runs), &summary, &line_loss, &stopped);
-    if (stopped || process::stop_requested()) return interrupted();
+    const std::string why = fly_wire(wire, o.scenario, base.duration_s, runs[i], o,
+                                     dir / "wire" / std::to_string(i - model_runs), &summary, &line_loss,
+                                     &line_kbit_per_s, &stopped);
+    if (stopped || process::stop_requested()) return finish(true);
     if (!why.empty()) {
       std::cerr << (tty ? "\n" : "") << "sweep: wire run " << i - model_runs << " (delay " << runs[i].delay_ms
                 << " ms, loss " << runs[i].loss << "): " << why << "\n";
       ++crashed;
     } else {
-      if (!write_record(dir / "rows" / (std::to_string(i) + ".json"), record_from_summary(summary, line_loss))) ++crashed;
+      if (!write_record(dir / "rows" / (std::to_string(i) + ".json"), record_from_summary(summary, line_loss, line_kbit_per_s)))
+        ++crashed;
     }
     ++done;
     report(done == runs.size());
   }
-  // Collect the records in grid order; a run without one (it crashed) has no row.
-  std::ofstream csv(dir / "sweep.csv");
-  csv << csv_header() << "\n";
-  std::vector<Record> records(runs.size());
-  int failing = 0;
-  for (size_t i = 0; i < runs.size(); ++i) {
-    std::ifstream f(dir / "rows" / (std::to_string(i) + ".json"));
-    if (!f) continue;
-    try {
-      records[i] = record_from_json(nlohmann::json::parse(f));
-    } catch (const std::exception& e) {
-      std::cerr << "sweep: run " << i << ": its record is unreadable (" << e.what() << ")\n";
-      ++crashed;
-      continue;
-    }
-    csv << csv_row(runs[i], o.mean_burst, records[i]) << "\n";
-    failing += !records[i].pass;
-  }
-  csv.close();
-  fs::remove_all(dir / "rows");
-  const std::vector<std::string> pngs = draw(dir, base, runs, records, o.quiet);
-  std::ofstream html(dir / "index.html");
-  html << "<!doctype html><meta charset='utf-8'><title>sweep " << base.name << "</title><h1>Sweep: " << base.name
-       << "</h1><p>" << runs.size() << " runs (" << failing << " failing their criteria, " << crashed
-       << " crashed); one row per run in <a href='sweep.csv'>sweep.csv</a>; mean burst " << o.mean_burst
-       << " samples; medians solid, worst over " << o.seeds << " seeds dashed."
-       << (o.wire ? " Model: skein sim under the scenario's network model; wire: skein run (real time, one process per "
-                    "vehicle) on real packets impaired by skein-netem, the same grid, side by side."
-                  : "")
-       << "</p>\n";
-  for (const std::string& p : pngs) html << "<p><img src='" << p << "' alt='" << p << "'></p>\n";
-  if (!o.quiet)
-    std::cout << "sweep " << base.name << ": " << runs.size() << " runs, " << failing << " failing their criteria, "
-              << crashed << " crashed; " << (dir / "sweep.csv").string() << ", " << (dir / "index.html").string() << "\n";
-  if (crashed) return process::kExitError;
-  return failing ? process::kExitFail : 0;
+  return finish(false);
 }
 
 }  // namespace skein::cli

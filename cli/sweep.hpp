@@ -18,6 +18,9 @@ struct SweepOptions {
   std::string out;  // default runs/sweep-<scenario name>
   std::vector<double> delay_ms{0.0}, jitter_ms{0.0}, loss{0.0};
   double mean_burst = 1.0;  // > 1: loss is bursty (Gilbert-Elliott) with this mean burst length
+  std::vector<double> rate_kbps{0.0};  // the shared channel's rates (0: unlimited)
+  double queue_kb = 64;                // its tail-drop queue
+  bool multicast = false;              // one-to-many delivery (the model's network.delivery, skein run --multicast)
   int seeds = 3;
   int jobs = 2;
   std::vector<bool> consensus{true}, compensation{true};

@@ -3,7 +3,8 @@
 # compensation on/off = 16 flights of the four-way swap): one CSV row per run with every
 # column, the degradation curves drawn, the same grid twice gives the same CSV, the 0 ms /
 # 0 % runs equal `skein sim` of the scenario, a bad grid runs nothing (exit 2), and a used
-# folder is refused (exit 2, the old sweep untouched) unless --force, which clears it.
+# folder is refused (exit 2, the old sweep untouched) unless --force, which clears it, and
+# an interrupted sweep (SIGINT, exit 130) writes the rows it finished.
 set -euo pipefail
 BIN=${1:?usage: sweep_smoke.sh BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -26,7 +27,7 @@ done
 python3 - "$WORK/a/sweep.csv" "$WORK/sim/summary.json" <<'PY'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-assert len(rows[0]) == 20, rows[0].keys()
+assert len(rows[0]) == 23, rows[0].keys()
 assert {r["source"] for r in rows} == {"model"}, "no wire runs without --wire"
 assert all(r["states_lost"] == "" and r["line_loss"] == "" for r in rows), "the model measures no wire loss"
 base = [r for r in rows if r["delay_ms"] == "0" and r["loss"] == "0" and r["compensation"] == "on"]
@@ -51,4 +52,16 @@ cmp "$WORK/a/sweep.csv" "$WORK/a.csv" || { echo "FAIL: the refused sweep changed
 [ "$(($(wc -l < "$WORK/a/sweep.csv") - 1))" -eq 1 ] || { echo "FAIL: --force: not one row"; exit 1; }
 [ ! -e "$WORK/a/hover_s_by_delay.png" ] || { echo "FAIL: --force left the old sweep's files: $(ls "$WORK/a")"; exit 1; }
 echo "ok: a used folder refused, the old sweep untouched; --force cleared it"
+# Interrupted (SIGINT), a sweep writes the rows it finished, the same count on the page.
+"$BIN/skein" sweep "$s" --delay-ms 0,200,500 --loss 0,0.3 --seeds 50 --jobs 2 --out "$WORK/int" > "$WORK/int.out" 2>&1 &
+pid=$!
+sleep 2
+kill -INT "$pid"
+rc=0; wait "$pid" || rc=$?
+[ "$rc" = 130 ] || { echo "FAIL: an interrupted sweep exited $rc, expected 130: $(tail -3 "$WORK/int.out")"; exit 1; }
+rows=$(($(wc -l < "$WORK/int/sweep.csv") - 1))
+[ "$rows" -gt 0 ] && [ "$rows" -lt 300 ] || { echo "FAIL: an interrupted sweep wrote $rows rows"; exit 1; }
+grep -q "<p>$rows of 300 runs (the sweep was interrupted)" "$WORK/int/index.html" || { echo "FAIL: the page does not say $rows of 300"; exit 1; }
+grep -q "interrupted after" "$WORK/int.out" || { echo "FAIL: no word of the interruption"; exit 1; }
+echo "ok: interrupted after $rows of 300 runs: sweep.csv and the page hold them"
 echo "PASS"
