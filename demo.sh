@@ -5,9 +5,10 @@
 #   ./demo.sh --mode realtime --speed 5
 set -euo pipefail
 cd "$(dirname "$0")"
-bash scripts/bootstrap.sh
+bash scripts/bootstrap.sh demo  # what building and flying needs, not the test suite's tools
 BUILD=${SKEIN_BUILD_DIR:-build}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# An existing build is used as it is configured; a new one is configured for Release.
+[ -f "$BUILD/CMakeCache.txt" ] || cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 echo "demo: building skein in $BUILD (the first build takes a few minutes on 2 cores)"
 cmake --build "$BUILD" -j"$(nproc)" | grep --line-buffered -E '^\[ *[0-9]+%\] (Built target|Linking)' || true
 SCENARIO=${SKEIN_DEMO_SCENARIO:-scenarios/square_turns.yaml}

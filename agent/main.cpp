@@ -49,7 +49,8 @@ struct Options {
   bool quiet = false;
   bool rejoin = false;          // join a flight under way (realtime)
   std::vector<double> from_m;   // rejoin: start here (x, y, z), in hover
-  std::string blackbox;         // this vehicle's black box ("": runs/<scenario>/blackbox/vehicle-<id>.csv)
+  std::string blackbox;         // this vehicle's black box ("": OUT/blackbox/vehicle-<id>.csv)
+  std::string out;              // the run folder ("": runs/<scenario>), as the monitor's --out
   bool no_blackbox = false;
   std::string ready_file;       // made once joined (sp::ReadyFile)
   double linger_s = 0.0;        // after the flight: wait this long at most for the monitors to leave
@@ -618,6 +619,10 @@ int main(int argc, char** argv) {
   app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
                                            "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
   app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");
+  app.add_option("--out", o.out, "The run folder its black box goes into, DIR/blackbox/vehicle-<id>.csv (default\n"
+                                 "runs/<scenario name>): give the monitor's --out, and the record stays together")
+      ->excludes("--blackbox")
+      ->excludes("--no-blackbox");
   sd::add_join_options(app, &o.dds, "Clock: lockstep (deterministic, = skein sim) or realtime",
                       "Fly with DDS Security: the key folder of `skein keys` (this vehicle's\n"
                       "identity vehicle-<id>, the CAs, governance and permissions)");
@@ -655,8 +660,8 @@ int main(int argc, char** argv) {
   return sp::run_guarded([&] {
     std::optional<skein::BlackBox> box;
     if (!o.no_blackbox) {
-      box.emplace(o.blackbox.empty() ? "runs/" + sc.name + "/blackbox/vehicle-" + std::to_string(o.id) + ".csv" : o.blackbox,
-                  o.rejoin);
+      const std::string folder = o.out.empty() ? "runs/" + sc.name : o.out;
+      box.emplace(o.blackbox.empty() ? folder + "/blackbox/vehicle-" + std::to_string(o.id) + ".csv" : o.blackbox, o.rejoin);
       sp::log("black box %s", box->path().c_str());
     }
     Agent agent(sc, o, o.dds.clock(), box ? &*box : nullptr);

@@ -36,6 +36,10 @@ inline std::optional<skein::Scenario> load_or_report(const std::string& path) {
 /// --force never empties an arbitrary folder. Returns "" or what is wrong (exit 2 then).
 std::string prepare_output(const std::string& out, bool force);
 
+/// "outputs: DIR/ (timeseries.csv, ...)": what a run folder holds, as skein sim and skein run
+/// print it.
+std::string outputs_line(const std::filesystem::path& out);
+
 /// A child's wait status in words: "exited with status 2", "killed by signal Killed".
 std::string describe_status(int status);
 

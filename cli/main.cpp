@@ -111,12 +111,8 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
     std::cerr << "error: writing the outputs into " << o.out << " failed (disk full?)\n";
     return kExitError;
   }
+  if (!o.quiet) std::cout << s.to_text() << skein::cli::outputs_line(o.out) << "\n";
   if (o.plot) skein::cli::plot_run(o.out, o.quiet);
-  if (!o.quiet) {
-    std::cout << s.to_text();
-    std::cout << "outputs: " << csv_path.string() << ", " << (fs::path(o.out) / "summary.json").string()
-              << (mcap ? ", " + (fs::path(o.out) / "flight.mcap").string() : std::string()) << "\n";
-  }
   if (stopped) return sp::kExitInterrupted;
   return s.pass ? 0 : kExitFail;
 }
@@ -269,6 +265,9 @@ int main(int argc, char** argv) {
   keys->add_flag("--force", force, "Replace the keys in DIR (only a folder that holds skein keys)");
   keys->add_flag("--check", keys_check, "Check the credentials in DIR instead of making them (exit 2 on a problem)");
 
+  // Subcommands that judge no flight exit 0 when they did what was asked.
+  for (CLI::App* c : {validate, schema, plot_cmd, keys})
+    c->footer("Exit status: 0 done (validate: every file is valid), 2 bad input, 3 runtime error.");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
   try {
     if (*keys)

@@ -192,6 +192,7 @@ struct PlotRun {
   bool link = false, avoidance = false, pair = false;
   int pa = -1, pb = -1;
   std::string with, with_name, ev, preamble;
+  std::string compared;  // what the page says of the --with run: its folder, scenario and what differs
   Columns cols;
   std::vector<Figure> figs;
 
@@ -269,6 +270,33 @@ std::optional<int> open_run(const std::string& dir, const std::string& with, Plo
     return 2;
   }
   r->with_name = with.empty() ? "" : gp_quote(fs::path(with).filename().string());
+  if (!with.empty()) {
+    // Another scenario, or other vehicles, can be compared, but never without a word: the
+    // page and the console say what differs, and which vehicles only one run has.
+    const nlohmann::json theirs = read_summary(fs::path(with) / "summary.json");
+    std::ifstream other_csv(r->other);
+    std::string other_header;
+    std::getline(other_csv, other_header);
+    const std::vector<int> their_vehicles = monitor::vehicle_ids(other_header);
+    const std::string mine_name = summary.value("scenario", "?"), their_name = theirs.value("scenario", "?");
+    std::vector<std::string> differs;
+    if (mine_name != their_name)
+      differs.push_back("it flew scenario " + their_name + ", this run " + mine_name);
+    else if (summary.value("scenario_hash", "") != theirs.value("scenario_hash", ""))
+      differs.push_back("its scenario file differs (hash " + theirs.value("scenario_hash", "?") + ")");
+    std::string only_theirs, only_mine;
+    for (int v : their_vehicles)
+      if (std::find(r->vehicles.begin(), r->vehicles.end(), v) == r->vehicles.end()) only_theirs += " " + std::to_string(v);
+    for (int v : r->vehicles)
+      if (std::find(their_vehicles.begin(), their_vehicles.end(), v) == their_vehicles.end()) only_mine += " " + std::to_string(v);
+    if (!only_theirs.empty()) differs.push_back("its vehicles" + only_theirs + " are not drawn (this run has none such)");
+    if (!only_mine.empty()) differs.push_back("it has no vehicles" + only_mine);
+    for (const std::string& what : differs) std::cerr << "warning: --with " << with << ": " << what << "\n";
+    r->compared = "Compared with " + with + " (" + their_name + ", " + std::to_string(their_vehicles.size()) +
+                  " vehicles), drawn dotted" + (differs.empty() ? "" : "; ");
+    for (size_t i = 0; i < differs.size(); ++i) r->compared += (i ? "; " : "") + differs[i];
+    r->compared += ".";
+  }
 
   // What sizes the axes.
   std::vector<std::string> wanted = {"t_s", "alt_ref_m"};
@@ -534,6 +562,7 @@ void write_index(const PlotRun& r) {
     html << "<p>Made by <code>" << html_escape(made.value("program", "?")) << "</code> (" << html_escape(made.value("version", "?"))
          << ") on " << html_escape(made.value("host", "?")) << " at " << html_escape(made.value("start_utc", "?"))
          << ":<br><code>" << html_escape(made.value("command", "?")) << "</code></p>";
+  if (!r.compared.empty()) html << "<p>" << html_escape(r.compared) << "</p>";
   html << "<pre>" << html_escape(read_text(d / "summary.txt")) << "</pre><div class='grid'>";
   for (const auto& f : r.figs)
     html << "<figure><img src='" << html_escape(f.file) << "' alt='" << html_escape(f.title) << "'><figcaption>"

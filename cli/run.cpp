@@ -291,6 +291,13 @@ std::string describe_status(int status) {
   return "ended";
 }
 
+std::string outputs_line(const fs::path& out) {
+  std::string listed;
+  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt", "flight.mcap", "logs/", "blackbox/"})
+    if (fs::exists(out / f)) listed += (listed.empty() ? "" : ", ") + std::string(f);
+  return "outputs: " + out.string() + "/ (" + listed + ")";
+}
+
 std::string prepare_output(const std::string& out, bool force) {
   std::error_code ec;
   const fs::path dir(out);
@@ -636,10 +643,7 @@ int Launcher::finish() {
       std::ifstream s(out / "summary.txt");
       if (s) std::cout << s.rdbuf();
     }
-    std::string listed;
-    for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "logs/", "blackbox/"})
-      if (fs::exists(out / f)) listed += (listed.empty() ? "" : ", ") + std::string(f);
-    std::cout << "outputs: " << out.string() << "/ (" << listed << ")\n";
+    std::cout << outputs_line(out) << "\n";
   }
   if (o.plot && fs::exists(out / "timeseries.csv")) plot_run(o.out, o.quiet);
   if (failed) return refused ? sp::kExitBadInput : sp::kExitError;

@@ -460,9 +460,12 @@ int run_sweep(const SweepOptions& o) {
   auto report = [&](bool final) {
     if (o.quiet) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = done ? el / static_cast<double>(done) * static_cast<double>(runs.size() - done) : 0.0;
+    // No ETA before a run has ended: nothing to estimate it from.
+    char eta[32] = "";
+    if (done && !final)
+      std::snprintf(eta, sizeof eta, ", ETA %.0f s", el / static_cast<double>(done) * static_cast<double>(runs.size() - done));
     if (tty || final || (done * 10 / runs.size()) != ((done - 1) * 10 / runs.size()))
-      std::fprintf(stderr, "%ssweep: %zu/%zu runs (%.0f%%), %.0f s, ETA %.0f s%s", tty ? "\r" : "", done, runs.size(),
+      std::fprintf(stderr, "%ssweep: %zu/%zu runs (%.0f%%), %.0f s%s%s", tty ? "\r" : "", done, runs.size(),
                    100.0 * static_cast<double>(done) / static_cast<double>(runs.size()), el, eta, tty && !final ? "" : "\n");
   };
   // What the sweep leaves, whole or interrupted: every finished run's row in grid order (a

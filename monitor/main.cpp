@@ -233,7 +233,7 @@ class Monitor {
               {"topics", {stats_json(states_.stats()), stats_json(refs_.stats())}},
               {"refused_commands", rv_.refused_commands()},
               {"silent", silent}};
-    s.channel = skein::monitor::model_channel_json(sc_, mode_ == sd::ClockMode::Lockstep);
+    s.channel = skein::monitor::model_channel_json(sc_);
     return s;
   }
 
@@ -438,7 +438,9 @@ class Monitor {
     shown_ns_ = now;
     const double done = last > 0 ? static_cast<double>(k) / static_cast<double>(last) : 1.0;
     const double elapsed_s = static_cast<double>(now - first_row_ns_) * 1e-9;
-    const double eta_s = done > 0.01 ? elapsed_s * (1.0 - done) / done : 0.0;
+    // The ETA once 1 % is flown: before, there is nothing to estimate it from.
+    char eta[32] = "ETA    - s";
+    if (done > 0.01) std::snprintf(eta, sizeof eta, "ETA %4.0f s", elapsed_s * (1.0 - done) / done);
     std::string silent, modes, now_modes;
     for (int id : silent_) silent += (silent.empty() ? "" : ",") + std::to_string(id);
     for (const auto& [id, m] : not_tracking_) modes += (modes.empty() ? "" : " ") + std::to_string(id) + ":" + sa::to_string(m);
@@ -450,9 +452,9 @@ class Monitor {
       std::snprintf(closest, sizeof closest, "%.2f m (%d-%d)", closest_, closest_pair_[0], closest_pair_[1]);
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%s %5.1f%% t=%6.1f s ETA %4.0f s | closest %s | worst form err %.3f m | not tracking now [%s], "
+                  "%s %5.1f%% t=%6.1f s %s | closest %s | worst form err %.3f m | not tracking now [%s], "
                   "since the last line [%s] | silent [%s]",
-                  sc_.name.c_str(), 100.0 * done, rs.t_s, eta_s, closest, worst_err_, now_modes.c_str(), modes.c_str(),
+                  sc_.name.c_str(), 100.0 * done, rs.t_s, eta, closest, worst_err_, now_modes.c_str(), modes.c_str(),
                   silent.c_str());
     if (tty_) {
       std::fprintf(stderr, "\r%s\033[K", line);

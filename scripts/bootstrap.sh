@@ -1,22 +1,31 @@
 #!/usr/bin/env bash
-# Installs skein's build and run dependencies from Debian's archive.
+# Installs skein's dependencies from Debian's archive: what building and flying it needs
+# (`bootstrap.sh demo`, for ./demo.sh), and by default also what only the test suite uses
+# (a headless browser, a container engine, faketime, Node.js for the independent readers).
 # Idempotent: when everything is present it prints nothing and exits 0.
 set -euo pipefail
+want=${1:-test}
+[ "$want" = demo ] || [ "$want" = test ] || { echo "bootstrap: usage: bootstrap.sh [demo|test]" >&2; exit 2; }
 
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev  # the build makes the tests and benchmarks too
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 procps python3 nftables iptables libnetfilter-queue-dev
+  gnuplot-nox iproute2 procps python3 libnetfilter-queue-dev
   libcpp-httplib-dev                # the monitor's live view (--http)
   libssl-dev openssl                # DDS Security: credentials checked (libcrypto), made by skein keys
-  chromium                          # the live view's test loads the page headless
-  docker.io docker-compose          # the docker-compose tests start their own engine
-  debootstrap                       # the base image built here where no registry answers
-  python3-yaml                      # scripts/compose.py checks the compose files it writes
-  faketime                          # the clock-offset test moves one agent's wall clock
 )
+if [ "$want" = test ]; then
+  PACKAGES+=(
+    nftables iptables               # skein-netem's rules in the network tests
+    chromium                        # the live view's test loads the page headless
+    docker.io docker-compose        # the docker-compose tests start their own engine
+    debootstrap                     # the base image built here where no registry answers
+    python3-yaml                    # scripts/compose.py checks the compose files it writes
+    faketime                        # the clock-offset test moves one agent's wall clock
+  )
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -26,7 +35,7 @@ for p in "${PACKAGES[@]}"; do
 done
 # The MCAP test's independent reader (@mcap/core, tests/tools/mcap) runs on Node.js: Debian's,
 # unless the machine already has a node and an npm (then theirs, whatever packaged them).
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+if [ "$want" = test ] && { ! command -v node >/dev/null || ! command -v npm >/dev/null; }; then
   missing+=(nodejs npm)
 fi
 [ ${#missing[@]} -eq 0 ] && exit 0

@@ -146,6 +146,8 @@ TEST(Network, SendPeriodsSendEveryPthStepOnly) {
   }
   EXPECT_EQ(n.newest_visible(1, 2, TopicClass::States, 7), 4);
   EXPECT_FALSE(Network(p, kDt, Traffic{}).active());
+  t.drop_unsent = false;  // real time: the outbox holds back, the model reads what comes
+  EXPECT_FALSE(Network(p, kDt, t).active());
 }
 
 namespace {
@@ -191,6 +193,25 @@ TEST(Network, TheChannelQueuesEachStepsDatagramsInOrder) {
     EXPECT_EQ(n.visible_step(0, 2, TopicClass::References, 0), 11);  // then the monitor's (12)
     // Step 1's first datagram arrives at 20 ms behind the 11 ms-long backlog of step 0.
     EXPECT_EQ(n.visible_step(0, 1, TopicClass::States, 1), 1 + 12);
+  }
+}
+
+// The channel is offered what the send periods send, in real time as in the model: states
+// every 4th step, the trajectory every 10th.
+TEST(Network, TheChannelCarriesWhatThePeriodsSend) {
+  NetworkParams p;
+  p.channel.rate_bps = 1e6;
+  p.multicast = true;
+  for (bool held_back : {true, false}) {
+    Traffic t = three(300, 1000);
+    t.state_period_steps = 4;
+    t.reference_period_steps = 10;
+    t.drop_unsent = held_back;
+    Network n(p, kDt, t);
+    const ChannelCounts& c = *n.channel_counts(99);  // steps 0..99
+    EXPECT_EQ(c.offered, 3 * 25 + 10);
+    EXPECT_EQ(c.offered_bytes, 3 * 25 * 300 + 10 * 1000);
+    EXPECT_EQ(n.visible_step(1, 0, TopicClass::States, 5), held_back ? -1 : 6);
   }
 }
 

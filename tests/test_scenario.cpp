@@ -119,6 +119,22 @@ TEST(Scenario, TwoFollowersOnOneSlotIsAnError) {
   expect_error(replace(several, "duration_s: 1e9", "duration_s: 10"), 12, {"path.sped: unknown key"});
 }
 
+// Wrong types and unknown choices are reported together with everything else the file
+// holds (each key left at its default meanwhile), with a hint where the mistake is common:
+// a unit left off a key, a bursty loss written as a mapping of loss.
+TEST(Scenario, EveryWrongTypeAndChoiceIsReportedAtOnce) {
+  const std::string bad = std::string(kBase) +
+                          "controller:\n  horizon_steps: abc\n  reference_mode: trajectry\n  election: maybe\n"
+                          "network:\n  delay: 200\n  loss: {rate: 0.3, burst: 5}\n  jitter: gauss\n";
+  expect_error(bad, 0,
+               {"case.yaml:14:18: controller.horizon_steps: expected an integer, got 'abc'",
+                "controller.election: expected true or false",
+                "controller.reference_mode: expected per_follower or trajectory, got 'trajectry'",
+                "network.delay: unknown key (did you mean 'delay_ms'?)",
+                "network.loss: expected a number (the fraction of samples lost); bursty loss is written bursty:",
+                "network.jitter: expected uniform or normal, got 'gauss'"});
+}
+
 TEST(Scenario, OtherSemanticErrors) {
   expect_error(replace(kBase, "  - {id: 2, role: follower}", "  - {id: 1, role: follower}"), 0, {"appears twice"});
   expect_error(replace(kBase, "initial: tri", "initial: square"), 7, {"formation", "unknown formation pattern"});

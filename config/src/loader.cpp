@@ -47,6 +47,14 @@ struct Ctx {
     errors.push_back(where(m, key, msg));
     raise();
   }
+  /// A value of the wrong type or an unknown choice: noted, and the key is left at its
+  /// default while the rest of the file is read (Map::opt, read_bound catch BadValue), so
+  /// that every such error is reported at once.
+  struct BadValue {};
+  [[noreturn]] void bad_value(const YAML::Mark& m, const std::string& key, const std::string& msg) const {
+    note(m, key, msg);
+    throw BadValue{};
+  }
   /// Every error so far, one per line (each printed after "error: "), in the file's order
   /// of reading.
   [[noreturn]] void raise() const {
@@ -89,43 +97,43 @@ T scalar(const Ctx& ctx, const YAML::Node& n, const std::string& key);
 void require_plain(const Ctx& ctx, const YAML::Node& n, const std::string& key, const char* what) {
   if (n.Tag() != "?" && n.Tag() != "tag:yaml.org,2002:int" && n.Tag() != "tag:yaml.org,2002:float" &&
       n.Tag() != "tag:yaml.org,2002:bool")
-    ctx.fail(n.Mark(), key, std::string("expected ") + what + ", got the string \"" + n.Scalar() + "\"");
+    ctx.bad_value(n.Mark(), key, std::string("expected ") + what + ", got the string \"" + n.Scalar() + "\"");
 }
 
 template <>
 double scalar<double>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected a number");
+  if (!n.IsScalar()) ctx.bad_value(n.Mark(), key, "expected a number");
   require_plain(ctx, n, key, "a number");
   double v;
-  if (!YAML::convert<double>::decode(n, v)) ctx.fail(n.Mark(), key, "expected a number, got '" + n.Scalar() + "'");
-  if (!std::isfinite(v)) ctx.fail(n.Mark(), key, "must be finite, got '" + n.Scalar() + "'");
+  if (!YAML::convert<double>::decode(n, v)) ctx.bad_value(n.Mark(), key, "expected a number, got '" + n.Scalar() + "'");
+  if (!std::isfinite(v)) ctx.bad_value(n.Mark(), key, "must be finite, got '" + n.Scalar() + "'");
   return v;
 }
 template <>
 long long scalar<long long>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected an integer");
+  if (!n.IsScalar()) ctx.bad_value(n.Mark(), key, "expected an integer");
   require_plain(ctx, n, key, "an integer");
   long long v;
-  if (!YAML::convert<long long>::decode(n, v)) ctx.fail(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
+  if (!YAML::convert<long long>::decode(n, v)) ctx.bad_value(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
   return v;
 }
 template <>
 int scalar<int>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
   const long long v = scalar<long long>(ctx, n, key);
   if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-    ctx.fail(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
+    ctx.bad_value(n.Mark(), key, "expected an integer, got '" + n.Scalar() + "'");
   return static_cast<int>(v);
 }
 template <>
 bool scalar<bool>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
   bool v;
-  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) ctx.fail(n.Mark(), key, "expected true or false");
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) ctx.bad_value(n.Mark(), key, "expected true or false");
   require_plain(ctx, n, key, "true or false");
   return v;
 }
 template <>
 std::string scalar<std::string>(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) ctx.fail(n.Mark(), key, "expected a string");
+  if (!n.IsScalar()) ctx.bad_value(n.Mark(), key, "expected a string");
   return n.Scalar();
 }
 
@@ -178,7 +186,11 @@ class Map {
   }
   template <typename T>
   void opt(const std::string& k, T* out) {
-    if (has(k)) *out = req<T>(k);
+    if (!has(k)) return;
+    try {
+      *out = req<T>(k);
+    } catch (const Ctx::BadValue&) {  // noted; the default stands
+    }
   }
   /// The value at k, of its type and inside the schema's range for it.
   template <typename T>
@@ -232,17 +244,20 @@ void Map::read_bound(skein::Scenario* sc) {
       void operator()(std::optional<double>* v) const { *v = m.req<double>(k) * scale; }
       void operator()(Eigen::Vector3d* v) const { *v = vec3(m, k) * scale; }
     };
-    std::visit(Read{*this, k, s.scale}, s.field(*sc));
+    try {
+      std::visit(Read{*this, k, s.scale}, s.field(*sc));
+    } catch (const Ctx::BadValue&) {  // noted; the default stands
+    }
   }
 }
 
 /// A list of numbers, each inside the range of the schema key `spec_key` (default: key's).
 Eigen::VectorXd vec(const Ctx& ctx, const YAML::Node& n, const std::string& key, int min_size, int max_size,
                     const std::string& spec_key = "") {
-  if (!n.IsSequence()) ctx.fail(n.Mark(), key, "expected a list of numbers");
+  if (!n.IsSequence()) ctx.bad_value(n.Mark(), key, "expected a list of numbers");
   const int size = static_cast<int>(n.size());
   if (size < min_size || size > max_size)
-    ctx.fail(n.Mark(), key, "expected " + (min_size == max_size ? std::to_string(min_size)
+    ctx.bad_value(n.Mark(), key, "expected " + (min_size == max_size ? std::to_string(min_size)
                                                                : std::to_string(min_size) + " to " + std::to_string(max_size)) +
                                 " numbers, got " + std::to_string(size));
   Eigen::VectorXd v(size);
@@ -376,13 +391,13 @@ void parse_controller(Map& root, skein::Scenario* sc) {
   if (c.has("formation_heading")) {
     const std::string h = c.req<std::string>("formation_heading");
     if (h != "path" && h != "velocity")
-      c.ctx().fail(c.yaml()["formation_heading"].Mark(), c.key("formation_heading"), "expected path or velocity, got '" + h + "'");
+      c.ctx().note(c.yaml()["formation_heading"].Mark(), c.key("formation_heading"), "expected path or velocity, got '" + h + "'");
     p.heading_from_velocity = h == "velocity";
   }
   if (c.has("reference_mode")) {
     const std::string m = c.req<std::string>("reference_mode");
     if (m != "per_follower" && m != "trajectory")
-      c.ctx().fail(c.yaml()["reference_mode"].Mark(), c.key("reference_mode"), "expected per_follower or trajectory, got '" + m + "'");
+      c.ctx().note(c.yaml()["reference_mode"].Mark(), c.key("reference_mode"), "expected per_follower or trajectory, got '" + m + "'");
     p.trajectory_references = m == "trajectory";
   }
   if (c.has("consensus")) {
@@ -429,7 +444,7 @@ void parse_atmosphere(Map& root, skein::Scenario* sc) {
     if (v == "uniform") p.profile = plant::WindProfile::Uniform;
     else if (v == "logarithmic") p.profile = plant::WindProfile::Logarithmic;
     else if (v == "power_law") p.profile = plant::WindProfile::PowerLaw;
-    else ctx.fail(a.yaml()["profile"].Mark(), a.key("profile"), "expected uniform, logarithmic or power_law, got '" + v + "'");
+    else ctx.note(a.yaml()["profile"].Mark(), a.key("profile"), "expected uniform, logarithmic or power_law, got '" + v + "'");
   }
   if (a.has("turbulence")) {
     plant::TurbulenceParams& t = p.turbulence;
@@ -503,11 +518,16 @@ void parse_impairment(Map& m, skein::Impairment* p) {
   if (m.has("jitter")) {
     const std::string j = m.req<std::string>("jitter");
     if (j != "uniform" && j != "normal")
-      m.ctx().fail(m.yaml()["jitter"].Mark(), m.key("jitter"), "expected uniform or normal, got '" + j + "'");
+      m.ctx().note(m.yaml()["jitter"].Mark(), m.key("jitter"), "expected uniform or normal, got '" + j + "'");
     p->jitter_normal = j == "normal";
   }
   m.opt("reorder", &p->reorder);
-  m.opt("loss", &p->loss);
+  if (m.has("loss") && m.yaml()["loss"].IsMap())
+    m.ctx().note(m.node("loss").Mark(), m.key("loss"),
+                 "expected a number (the fraction of samples lost); bursty loss is written "
+                 "bursty: {loss: 0.3, mean_burst: 5}");
+  else
+    m.opt("loss", &p->loss);
   m.opt("duplicate", &p->duplicate);
   if (m.has("bursty")) {
     Map b(m.ctx(), m.node("bursty"), m.key("bursty"));
@@ -537,7 +557,7 @@ void parse_dds(Map& root, skein::Scenario* sc) {
   if (d.has("naming")) {
     const std::string n = d.req<std::string>("naming");
     if (n != "skein" && n != "ros2")
-      d.ctx().fail(d.yaml()["naming"].Mark(), d.key("naming"), "expected skein or ros2, got '" + n + "'");
+      d.ctx().note(d.yaml()["naming"].Mark(), d.key("naming"), "expected skein or ros2, got '" + n + "'");
     sc->ros2_naming = n == "ros2";
   }
 }
@@ -573,7 +593,7 @@ void parse_network(Map& root, skein::Scenario* sc) {
   if (n.has("delivery")) {
     const std::string d = n.req<std::string>("delivery");
     if (d != "unicast" && d != "multicast")
-      ctx.fail(n.yaml()["delivery"].Mark(), n.key("delivery"), "expected unicast or multicast, got '" + d + "'");
+      ctx.note(n.yaml()["delivery"].Mark(), n.key("delivery"), "expected unicast or multicast, got '" + d + "'");
     p.multicast = d == "multicast";
   }
   for_each_item(n, "partitions", [&](Map& w) {
@@ -646,7 +666,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
   sc.hash = fnv1a64(text);
   // What completion derives unless the file writes it (mission/completion.hpp).
   sc.authored.altitude_initial = sc.authored.turbulence_height = sc.authored.turn_radius = false;
-  {
+  try {
     Map root(ctx, doc, "");
     sc.name = root.req<std::string>("name");
     const bool safe = !sc.name.empty() && sc.name.size() <= 64 && sc.name != "." && sc.name != ".." &&
@@ -672,6 +692,7 @@ skein::Scenario parse_scenario(const std::string& text, const std::string& name)
     parse_dds(root, &sc);
     parse_faults(root, &sc);
     for (const char* section : {"avoidance", "safety", "criteria"}) parse_flat(root, &sc, section);
+  } catch (const Ctx::BadValue&) {  // a required value of the wrong type: noted, nothing more to read
   }
   // The checks across keys judge the values as written: after a value was read on as the
   // nearest one inside its range, they would judge a repair (a follower "below the ground"

@@ -78,7 +78,7 @@ void NetworkParams::validate(double) const {
 }
 
 Network::Network(const NetworkParams& p, double dt, Traffic traffic)
-    : p_(p), dt_(dt), traffic_(std::move(traffic)), active_(p.any() || traffic_.periodic()) {
+    : p_(p), dt_(dt), traffic_(std::move(traffic)), active_(p.any() || traffic_.holds_back()) {
   window_ = static_cast<std::int64_t>(std::ceil(p.max_delay_s() / dt - 1e-9)) + 1;
   if (p.channel.limited()) {
     if (traffic_.states.empty() || traffic_.state_bytes == 0)
@@ -191,7 +191,7 @@ std::int64_t Network::visible_step(int from, int to, TopicClass c, std::int64_t 
       L.bad = L.bad ? u(from, to, c, j, 0) >= m.p_bad_to_good : u(from, to, c, j, 0) < m.p_good_to_bad;
       p_loss = L.bad ? m.loss_bad : m.loss_good;
     }
-    lost = lost || u(from, to, c, j, 1) < p_loss || !sent(c, j);
+    lost = lost || u(from, to, c, j, 1) < p_loss || (traffic_.drop_unsent && !sent(c, j));
     double d = m.delay_s;
     if (m.jitter_s > 0) {
       double x = 2.0 * u(from, to, c, j, 2) - 1.0;

@@ -39,12 +39,11 @@ std::int64_t Scenario::network_retention_steps() const {
   return Network(network, control_dt_s, traffic(true)).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
 }
 
-Traffic Scenario::traffic(bool model_send_periods) const {
+Traffic Scenario::traffic(bool model_holds_back) const {
   Traffic t;
-  if (model_send_periods) {
-    t.state_period_steps = state_period_steps;
-    t.reference_period_steps = reference_period_steps;
-  }
+  t.state_period_steps = state_period_steps;
+  t.reference_period_steps = reference_period_steps;
+  t.drop_unsent = model_holds_back;
   std::vector<int> ids;
   for (const VehicleSpec& v : vehicles) ids.push_back(v.id);
   std::sort(ids.begin(), ids.end());

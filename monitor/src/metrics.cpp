@@ -22,9 +22,9 @@ std::string json_number(double v) {
   return buf;
 }
 
-nlohmann::json model_channel_json(const skein::Scenario& sc, bool model_send_periods) {
+nlohmann::json model_channel_json(const skein::Scenario& sc) {
   if (!sc.network.channel.limited()) return nullptr;
-  skein::Network net(sc.network, sc.control_dt_s, sc.traffic(model_send_periods));
+  skein::Network net(sc.network, sc.control_dt_s, sc.traffic(true));
   const skein::ChannelCounts& c = *net.channel_counts(sc.steps());
   const double flight_s = static_cast<double>(sc.steps() + 1) * sc.control_dt_s;
   return {{"rate_kbps", json_value(sc.network.channel.rate_bps / 1000.0)},

@@ -23,7 +23,8 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
   std::string best;
   std::size_t best_d = word.size() / 3 + 2;
   for (const std::string& n : names) {
-    const std::size_t d = edit_distance(word, n);
+    // A name written without its unit (delay for delay_ms) is as near as a typo.
+    const std::size_t d = n.rfind(word + "_", 0) == 0 ? 1 : edit_distance(word, n);
     if (d < best_d) {
       best_d = d;
       best = n;

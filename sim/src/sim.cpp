@@ -171,7 +171,7 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
   }
   recording.finish();
   monitor::Summary s = recorder.finish();
-  s.channel = monitor::model_channel_json(sc, true);
+  s.channel = monitor::model_channel_json(sc);
   return s;
 }
 

@@ -3,7 +3,9 @@
 # empty) and only those (no pair figures for a formation that never comes within the
 # caution radius, no link ages for a lockstep or sim run); one colour and dash per vehicle
 # id across every figure, distinct ids distinct (read from the gnuplot script); legends are
-# not gnuplot markup; index.html names every figure with an escaped alt text.
+# not gnuplot markup; index.html names every figure with an escaped alt text. --with a run
+# of the same scenario is named on the page, no more; --with one of another is drawn, but
+# the console warns and the page says what differs and which vehicles it leaves out.
 set -euo pipefail
 BIN=${1:?usage: plot_figures.sh BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -49,3 +51,15 @@ pairs = [next(iter(s)) for s in styles.values()]
 assert len(set(pairs)) == len(pairs), "two vehicles share a colour and dash"
 print(f"ok: {len(styles)} vehicles, one style each across every figure; figures as expected")
 PY
+"$BIN/skein" sim "$SRC/scenarios/avoidance/headon.yaml" --out "$WORK/on2" -q
+"$BIN/skein" plot "$WORK/on" --with "$WORK/on2" 2> "$WORK/same.err" > /dev/null
+! grep -q "warning" "$WORK/same.err" || { echo "FAIL: --with a run of the same scenario warned: $(cat "$WORK/same.err")"; exit 1; }
+grep -q "Compared with $WORK/on2 (avoid_headon, 3 vehicles), drawn dotted.</p>" "$WORK/on/index.html" \
+  || { echo "FAIL: the page does not name the compared run"; exit 1; }
+"$BIN/skein" plot "$WORK/on" --with "$WORK/ring" 2> "$WORK/other.err" > /dev/null
+grep -q "warning: --with $WORK/ring: it flew scenario ring12_circuit" "$WORK/other.err" \
+  || { echo "FAIL: no warning of another scenario: $(cat "$WORK/other.err")"; exit 1; }
+grep -q "are not drawn (this run has none such)" "$WORK/other.err" || { echo "FAIL: no word of the left-out vehicles"; exit 1; }
+grep -q "Compared with $WORK/ring (ring12_circuit, 12 vehicles), drawn dotted; it flew scenario ring12_circuit" "$WORK/on/index.html" \
+  || { echo "FAIL: the page does not say what differs"; exit 1; }
+echo "ok: --with another scenario warns, and the page names it and what differs"

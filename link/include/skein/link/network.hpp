@@ -23,9 +23,10 @@
 // What the vehicles send (Traffic, made from the scenario: Scenario::traffic()) adds two
 // parts that depend on it:
 //   send periods: with dds.state_period_steps / reference_period_steps P > 1, only the
-//               samples of steps s = 0, P, 2P, ... are sent; the others are never read
-//               (real time's outbox holds them back itself, and also sends at once on a
-//               change, which the model does not);
+//               samples of steps s = 0, P, 2P, ... are sent, and offered to the channel; in
+//               skein sim and lockstep the others are never read (in real time the outbox
+//               holds them back itself, and also sends at once on a change, which the model
+//               does not);
 //   channel:    network.rate_kbps R (network.queue_kb Q, network.delivery): every sample
 //               sent at step s crosses one shared FIFO medium (channel.hpp) at t = s dt, in
 //               vehicle order, a state before its vehicle's references, each datagram its
@@ -96,8 +97,10 @@ struct NetworkParams {
 
 /// What the vehicles send each control step, as the model needs it (see above).
 struct Traffic {
-  int state_period_steps = 1;      // applied by the model (skein sim, lockstep); 1 in real time,
-  int reference_period_steps = 1;  // whose outbox applies them to what it sends
+  int state_period_steps = 1;      // the send periods: what the channel is offered, and with
+  int reference_period_steps = 1;  // drop_unsent what is ever read
+  bool drop_unsent = true;         // the model holds back what is not sent (skein sim, lockstep);
+                                   // false in real time, whose outbox does it on the wire
   struct Sender {
     int id;
     std::vector<int> readers;  // the vehicles that read its state, ascending
@@ -108,7 +111,8 @@ struct Traffic {
   std::size_t state_bytes = 0;   // one datagram's IP bytes
   std::size_t reference_bytes = 0;
   int monitors = 1;              // readers of every sample beyond the vehicles
-  bool periodic() const { return state_period_steps > 1 || reference_period_steps > 1; }
+  /// Whether the model itself holds samples back (the send periods in skein sim and lockstep).
+  bool holds_back() const { return drop_unsent && (state_period_steps > 1 || reference_period_steps > 1); }
 };
 
 class Network {

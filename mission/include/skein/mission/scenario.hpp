@@ -173,9 +173,10 @@ struct Scenario {
   std::int64_t network_retention_steps() const;
   /// What the swarm sends each step, for the network model (network.hpp Traffic): every
   /// vehicle's state and its readers, the references or the trajectory and theirs, their
-  /// sizes on the wire (wire_bytes.hpp). model_send_periods: the dds send periods are the
-  /// model's to apply (skein sim, lockstep); false in real time, whose outbox applies them.
-  Traffic traffic(bool model_send_periods) const;
+  /// sizes on the wire (wire_bytes.hpp), at the dds send periods. model_holds_back: the
+  /// model holds back what the periods do not send (skein sim, lockstep); false in real
+  /// time, whose outbox does it on the wire.
+  Traffic traffic(bool model_holds_back) const;
   /// The radius a vehicle listens within (infinite: every vehicle); see
   /// ControllerParams::listen_radius_m.
   double listen_radius_m() const;

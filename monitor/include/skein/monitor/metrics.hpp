@@ -154,11 +154,10 @@ std::string json_number(double v);
 /// A number for nlohmann::json: itself, or null when not finite.
 nlohmann::json json_value(double v);
 
-/// What the network model's shared channel (network.rate_kbps) carried over the whole flight,
-/// as its processes model it (model_send_periods: skein sim and lockstep, not real time): its
-/// rate, queue and delivery, the datagrams and bytes offered, carried and tail-dropped, the
-/// offered kbit/s and the busy fraction. Null without such a channel.
-nlohmann::json model_channel_json(const skein::Scenario& sc, bool model_send_periods);
+/// What the network model's shared channel (network.rate_kbps) carried over the whole flight:
+/// its rate, queue and delivery, the datagrams and bytes offered, carried and tail-dropped,
+/// the offered kbit/s and the busy fraction. Null without such a channel.
+nlohmann::json model_channel_json(const skein::Scenario& sc);
 
 /// What one recorded row found (for live displays).
 struct RowSummary {
