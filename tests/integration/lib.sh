@@ -12,6 +12,9 @@ SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 source "$SRC/scripts/slot.sh"
 export CYCLONEDDS_URI="file://$SRC/dds/cyclonedds-loopback.xml"
 WORK=$(mktemp -d /tmp/skein-it.XXXXXX)
+# What a program writes to a default relative path (an agent's runs/<scenario>/blackbox)
+# lands in this scratch folder, never in the checkout ctest runs the tests from.
+cd "$WORK"
 PIDS=()
 EXTRA_CLEANUP=()   # commands a test adds (namespaces, engines), run before the group is killed
 cleanup() {
