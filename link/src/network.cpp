@@ -79,12 +79,16 @@ void NetworkParams::validate(double) const {
 
 Network::Network(const NetworkParams& p, double dt, Traffic traffic)
     : p_(p), dt_(dt), traffic_(std::move(traffic)), active_(p.any() || traffic_.holds_back()) {
-  window_ = static_cast<std::int64_t>(std::ceil(p.max_delay_s() / dt - 1e-9)) + 1;
+  window_ = window_for(p, dt);
   if (p.channel.limited()) {
     if (traffic_.states.empty() || traffic_.state_bytes == 0)
       throw std::logic_error("Network: a channel of finite capacity needs the traffic that crosses it");
     channel_.emplace(p.channel);
   }
+}
+
+std::int64_t Network::window_for(const NetworkParams& p, double dt) {
+  return static_cast<std::int64_t>(std::ceil(p.max_delay_s() / dt - 1e-9)) + 1;
 }
 
 bool Network::sent(TopicClass c, std::int64_t s) const {

@@ -36,7 +36,7 @@ void ControllerParams::validate() const {
 
 std::int64_t Scenario::network_retention_steps() const {
   const double oldest = std::max(controller.hover_timeout_s, controller.state_timeout_s);
-  return Network(network, control_dt_s, traffic(true)).window() + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
+  return Network::window_for(network, control_dt_s) + static_cast<std::int64_t>(std::ceil(oldest / control_dt_s)) + 2;
 }
 
 Traffic Scenario::traffic(bool model_holds_back) const {

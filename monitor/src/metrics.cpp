@@ -25,7 +25,10 @@ std::string json_number(double v) {
 nlohmann::json model_channel_json(const skein::Scenario& sc) {
   if (!sc.network.channel.limited()) return nullptr;
   skein::Network net(sc.network, sc.control_dt_s, sc.traffic(true));
-  const skein::ChannelCounts& c = *net.channel_counts(sc.steps());
+  return channel_json(sc, *net.channel_counts(sc.steps()));
+}
+
+nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCounts& c) {
   const double flight_s = static_cast<double>(sc.steps() + 1) * sc.control_dt_s;
   return {{"rate_kbps", json_value(sc.network.channel.rate_bps / 1000.0)},
           {"queue_kb", json_value(sc.network.channel.queue_bytes / 1000.0)},

@@ -171,7 +171,7 @@ monitor::Summary run(const skein::Scenario& sc, std::ostream* csv, const Progres
   }
   recording.finish();
   monitor::Summary s = recorder.finish();
-  s.channel = monitor::model_channel_json(sc);
+  if (const skein::ChannelCounts* c = network.channel_counts(last)) s.channel = monitor::channel_json(sc, *c);
   return s;
 }
 

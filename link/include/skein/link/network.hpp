@@ -127,6 +127,8 @@ class Network {
   std::int64_t newest_visible(int from, int to, TopicClass c, std::int64_t k);
   /// How many steps back a sample can still arrive from (max delay in steps + 1).
   std::int64_t window() const { return window_; }
+  /// The same for the parameters alone, without making a model.
+  static std::int64_t window_for(const NetworkParams& p, double control_dt_s);
   const Impairment& impairment(int from, int to, TopicClass c) const;
   /// The channel's counts once every datagram of the steps through `step` is offered
   /// (nullptr: no channel of finite capacity).

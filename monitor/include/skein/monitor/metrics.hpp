@@ -154,9 +154,12 @@ std::string json_number(double v);
 /// A number for nlohmann::json: itself, or null when not finite.
 nlohmann::json json_value(double v);
 
-/// What the network model's shared channel (network.rate_kbps) carried over the whole flight:
-/// its rate, queue and delivery, the datagrams and bytes offered, carried and tail-dropped,
-/// the offered kbit/s and the busy fraction. Null without such a channel.
+/// What the network model's shared channel (network.rate_kbps) carried over the whole flight,
+/// c: its rate, queue and delivery, the datagrams and bytes offered, carried and tail-dropped,
+/// the offered kbit/s and the busy fraction.
+nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCounts& c);
+/// The same from a model of the scenario's own (a process that flies none: the monitor).
+/// Null without such a channel.
 nlohmann::json model_channel_json(const skein::Scenario& sc);
 
 /// What one recorded row found (for live displays).
