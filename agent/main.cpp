@@ -14,11 +14,14 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "skein/vehicle/vehicle.hpp"
 #include "skein/link/blackbox.hpp"
@@ -71,13 +74,17 @@ std::string join(const std::set<int>& s) {
 
 class Agent {
  public:
-  Agent(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, skein::BlackBox* box)
+  /// traffic: the file of what this process sends ("": none).
+  Agent(const sa::Scenario& sc, const Options& o, sd::ClockMode mode, bool multicast, skein::BlackBox* box,
+        std::string traffic)
       : sc_(sc),
         o_(o),
         mode_(mode),
         pp_(o.dds.domain, o.dds.credentials_or_null()),
         rv_(pp_, sd::Identity{false, o.id, sc.hash, mode, sc.may_lead(o.id), sp::run_started_ns()}),
-        out_(pp_, sc, o.id, mode, o.relay),
+        out_(pp_, sc, o.id, mode, o.relay, multicast),
+        multicast_(multicast),
+        traffic_path_(std::move(traffic)),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s, sc.traffic(mode == sd::ClockMode::Lockstep)),
         keep_(sc.network_retention_steps()),
@@ -277,6 +284,7 @@ class Agent {
   }
 
   void progress(std::int64_t k, std::int64_t last) {
+    if (k % kTrafficEverySteps == 0) write_traffic();
     if (o_.quiet) return;
     const std::int64_t every = std::max<std::int64_t>(1, last / 10);
     if (k % every == 0 || k == last)
@@ -436,6 +444,30 @@ class Agent {
     return sp::kExitPass;
   }
 
+  /// What this process has sent (Outbox::sent), as JSON in traffic_path_, rewritten whole
+  /// (beside, then renamed over) every kTrafficEverySteps and at the end: a killed process
+  /// leaves its last figures. skein run sums them into summary.json's traffic.
+  static constexpr std::int64_t kTrafficEverySteps = 100;
+  void write_traffic() {
+    if (traffic_path_.empty()) return;
+    nlohmann::json topics = nlohmann::json::object();
+    for (const auto& [kind, t] : out_.sent())
+      topics[kind] = {{"samples", t.samples}, {"datagrams", t.datagrams}, {"bytes", t.bytes}};
+    const nlohmann::json j = {{"vehicle", o_.id},
+                              {"pid", static_cast<long>(getpid())},
+                              {"delivery", multicast_ ? "multicast" : "unicast"},
+                              {"mission_epoch_ns", mission_.start_epoch_ns},
+                              {"written_ns", sd::wall_ns()},
+                              {"steps", steps_},
+                              {"topics", topics}};
+    const std::string tmp = traffic_path_ + ".part";
+    std::ofstream(tmp) << j.dump(1) << '\n';
+    if (std::rename(tmp.c_str(), traffic_path_.c_str()) != 0 && !traffic_failed_) {
+      traffic_failed_ = true;
+      sp::log("warning: writing %s failed (%s); the flight goes on without it", traffic_path_.c_str(), std::strerror(errno));
+    }
+  }
+
   /// A diverged flight stops here: nothing non-finite is published or recorded.
   bool diverged(const sa::VehicleStateMsg& m) const {
     if (sa::all_finite(m)) return false;
@@ -492,6 +524,7 @@ class Agent {
       dropped_ = async_->dropped();
       superseded_ = async_->superseded();
     }
+    write_traffic();
     const sd::TopicStats s = states_.stats(), r = refs_.stats();
     for (const auto& why : states_.rejections()) sp::log("%s", why.c_str());
     for (const auto& why : refs_.rejections()) sp::log("%s", why.c_str());
@@ -547,6 +580,9 @@ class Agent {
   sd::Rendezvous rv_;
   sp::ReadyFile ready_{o_.ready_file};
   sd::Outbox out_;
+  bool multicast_;
+  std::string traffic_path_;
+  bool traffic_failed_ = false;
   std::vector<int> inputs_;
   sa::Network net_;
   std::int64_t keep_;
@@ -619,8 +655,8 @@ int main(int argc, char** argv) {
   app.add_option("--blackbox", o.blackbox, "This vehicle's black box, one CSV line per step (default\n"
                                            "runs/<scenario name>/blackbox/vehicle-<id>.csv; --rejoin appends to it)");
   app.add_flag("--no-blackbox", o.no_blackbox, "Write no black box")->excludes("--blackbox");
-  app.add_option("--out", o.out, "The run folder its black box goes into, DIR/blackbox/vehicle-<id>.csv (default\n"
-                                 "runs/<scenario name>): give the monitor's --out, and the record stays together")
+  app.add_option("--out", o.out, "The run folder its black box goes into, DIR/blackbox/vehicle-<id>.csv, and what it\n"
+                                 "sends, DIR/traffic/vehicle-<id>.<pid>.json (default runs/<scenario name>): give the monitor's --out, and the record stays together")
       ->excludes("--blackbox")
       ->excludes("--no-blackbox");
   sd::add_join_options(app, &o.dds, "Clock: lockstep (deterministic, = skein sim) or realtime",
@@ -659,12 +695,20 @@ int main(int argc, char** argv) {
           uri->c_str(), o.dds.security_text().c_str());
   return sp::run_guarded([&] {
     std::optional<skein::BlackBox> box;
+    std::string traffic;
     if (!o.no_blackbox) {
       const std::string folder = o.out.empty() ? "runs/" + sc.name : o.out;
       box.emplace(o.blackbox.empty() ? folder + "/blackbox/vehicle-" + std::to_string(o.id) + ".csv" : o.blackbox, o.rejoin);
       sp::log("black box %s", box->path().c_str());
+      // One file per process (a restarted vehicle's second process counts apart), in the
+      // run folder: none for a black box given by path.
+      if (o.blackbox.empty()) {
+        std::filesystem::create_directories(folder + "/traffic");
+        traffic = folder + "/traffic/vehicle-" + std::to_string(o.id) + "." + std::to_string(getpid()) + ".json";
+      }
     }
-    Agent agent(sc, o, o.dds.clock(), box ? &*box : nullptr);
+    Agent agent(sc, o, o.dds.clock(), o.dds.multicast || sp::delivers_by_multicast(*uri), box ? &*box : nullptr,
+                std::move(traffic));
     const int rc = agent.run();
     if (rc == sp::kExitInterrupted) sp::log("stopped by signal");
     return rc;

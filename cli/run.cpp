@@ -232,6 +232,27 @@ void record_provenance(const fs::path& out, const RunOptions& o) {
   std::ofstream(out / "summary.json") << s.dump(2) << '\n';
 }
 
+/// summary.json's traffic, and its line in summary.txt: what the vehicles' processes sent,
+/// summed from their files in OUT/traffic/ (metrics.hpp traffic_json).
+void record_traffic(const fs::path& out) {
+  std::vector<nlohmann::json> processes;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "traffic", ec)) {
+    if (e.path().extension() != ".json") continue;
+    std::ifstream f(e.path());
+    nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+    if (!j.is_discarded()) processes.push_back(std::move(j));
+  }
+  const nlohmann::json traffic = monitor::traffic_json(processes);
+  std::ifstream in(out / "summary.json");
+  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  in.close();
+  if (s.is_discarded() || traffic.is_null()) return;
+  s["traffic"] = traffic;
+  std::ofstream(out / "summary.json") << s.dump(2) << '\n';
+  std::ofstream(out / "summary.txt", std::ios::app) << monitor::traffic_text(traffic);
+}
+
 /// A run an agent refused (exit 2): its summary says REFUSED, not the STOPPED of the
 /// monitor that was told to stop, nor a verdict on a flight that was not flown as specified.
 void label_refused(const fs::path& out) {
@@ -293,7 +314,8 @@ std::string describe_status(int status) {
 
 std::string outputs_line(const fs::path& out) {
   std::string listed;
-  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt", "flight.mcap", "logs/", "blackbox/"})
+  for (const char* f : {"timeseries.csv", "link.csv", "summary.json", "summary.txt", "flight.mcap", "logs/", "blackbox/",
+                        "traffic/"})
     if (fs::exists(out / f)) listed += (listed.empty() ? "" : ", ") + std::string(f);
   return "outputs: " + out.string() + "/ (" + listed + ")";
 }
@@ -308,7 +330,7 @@ std::string prepare_output(const std::string& out, bool force) {
   if (!fs::is_directory(dir, ec)) return "the output path " + out + " exists and is not a folder";
   if (fs::is_empty(dir, ec)) return "";
   bool run_folder = false;
-  for (const char* f : {"summary.json", "timeseries.csv", "logs", "blackbox", "sweep.csv", "rows"})
+  for (const char* f : {"summary.json", "timeseries.csv", "logs", "blackbox", "traffic", "sweep.csv", "rows"})
     run_folder |= fs::exists(dir / f, ec);
   if (!force)
     return "the output folder " + out + " is not empty (a previous run or sweep?): pass --force to clear it, or choose "
@@ -493,8 +515,7 @@ for (std::size_t rank = 0; rank < sc.vehicles.size(); ++rank) {
   const std::string id = std::to_string(v.id);
   std::vector<std::string> args = {bin + "/skein-agent", "--scenario", o.scenario, "--id", id, "--mode", o.mode,
                                    "--speed", speed, "--domain", domain, "--presence-timeout", timeout,
-                                   "--wait-monitors", "1", "--blackbox",
-                                   (out / "blackbox" / ("vehicle-" + id + ".csv")).string()};
+                                   "--wait-monitors", "1", "--out", out.string()};
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (o.relay) args.push_back("--relay");
   if (o.multicast) args.push_back("--multicast");
@@ -636,6 +657,7 @@ int Launcher::finish() {
   refused |= WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) == sp::kExitBadInput;
   if (refused) label_refused(out);
   record_provenance(out, o);
+  record_traffic(out);
   // A refusal is said even with -q: only why, no verdict on a flight that did not fly.
   if (refused) std::cout << sc.name << ": REFUSED: " << refusal_reason(logs) << "\n";
   if (!o.quiet) {

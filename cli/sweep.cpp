@@ -47,6 +47,7 @@ struct Record {
   double states_lost = NAN, references_lost = NAN;  // the receivers' sequence gaps (wire only)
   double line_loss = NAN;                           // the fraction of packets skein-netem dropped (wire only)
   double channel_kbit_per_s = NAN;  // offered to the channel: the model's over the flight, the wire's median second
+  double sent_kB_per_vehicle_s = NAN;  // what the vehicles' writers sent (summary.json traffic; wire only)
 };
 
 /// The measured fields, each once: its name (sweep.csv's column, the JSON key) and member.
@@ -67,6 +68,7 @@ const Field kMeasured[] = {
     {"references_lost", &Record::references_lost},
     {"line_loss", &Record::line_loss},
     {"channel_kbit_per_s", &Record::channel_kbit_per_s},
+    {"sent_kB_per_vehicle_s", &Record::sent_kB_per_vehicle_s},
 };
 
 nlohmann::json to_json(const Record& r) {
@@ -109,6 +111,8 @@ Record record_from_summary(const nlohmann::json& summary, double line_loss = NAN
   r.line_loss = line_loss;
   r.channel_kbit_per_s = summary.contains("channel") ? number(summary["channel"].value("offered_kbit_per_s", nlohmann::json()))
                                                      : line_kbit_per_s;
+  if (summary.contains("traffic"))
+    r.sent_kB_per_vehicle_s = 1e-3 * number(summary["traffic"].value("bytes_per_vehicle_second", nlohmann::json()));
   return r;
 }
 

@@ -15,7 +15,7 @@ services:
     healthcheck: {test: ["CMD", "test", "-e", "/tmp/skein.ready"], interval: 1s, timeout: 2s, retries: 3, start_period: 60s}
   vehicle0:
     image: "${SKEIN_IMAGE:-skein:bookworm}"
-    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "0", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-0.csv", "--linger", "30"]
+    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "0", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--out", "/out", "--linger", "30"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml", SKEIN_SUBNET: "${SKEIN_SUBNET:-10.78.0}"}
     volumes: ["../scenarios/square_turns.yaml:/run/scenario.yaml:ro", "./cyclonedds-compose.xml:/run/cyclonedds.xml:ro", "${SKEIN_OUT:-./out}:/out"]
     networks: {skein: {ipv4_address: "${SKEIN_SUBNET:-10.78.0}.11"}}
@@ -23,7 +23,7 @@ services:
     depends_on: {monitor: {condition: service_healthy}}
   vehicle1:
     image: "${SKEIN_IMAGE:-skein:bookworm}"
-    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "1", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-1.csv", "--linger", "30"]
+    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "1", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--out", "/out", "--linger", "30"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml", SKEIN_SUBNET: "${SKEIN_SUBNET:-10.78.0}"}
     volumes: ["../scenarios/square_turns.yaml:/run/scenario.yaml:ro", "./cyclonedds-compose.xml:/run/cyclonedds.xml:ro", "${SKEIN_OUT:-./out}:/out"]
     networks: {skein: {ipv4_address: "${SKEIN_SUBNET:-10.78.0}.12"}}
@@ -31,7 +31,7 @@ services:
     depends_on: {monitor: {condition: service_healthy}}
   vehicle2:
     image: "${SKEIN_IMAGE:-skein:bookworm}"
-    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "2", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-2.csv", "--linger", "30"]
+    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "2", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--out", "/out", "--linger", "30"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml", SKEIN_SUBNET: "${SKEIN_SUBNET:-10.78.0}"}
     volumes: ["../scenarios/square_turns.yaml:/run/scenario.yaml:ro", "./cyclonedds-compose.xml:/run/cyclonedds.xml:ro", "${SKEIN_OUT:-./out}:/out"]
     networks: {skein: {ipv4_address: "${SKEIN_SUBNET:-10.78.0}.13"}}
@@ -39,7 +39,7 @@ services:
     depends_on: {monitor: {condition: service_healthy}}
   vehicle3:
     image: "${SKEIN_IMAGE:-skein:bookworm}"
-    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "3", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--blackbox", "/out/blackbox/vehicle-3.csv", "--linger", "30"]
+    command: ["skein-agent", "--scenario", "/run/scenario.yaml", "--mode", "${SKEIN_MODE:-lockstep}", "-q", "--ready-file", "/tmp/skein.ready", "--id", "3", "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1", "--out", "/out", "--linger", "30"]
     environment: {CYCLONEDDS_URI: "file:///run/cyclonedds.xml", SKEIN_SUBNET: "${SKEIN_SUBNET:-10.78.0}"}
     volumes: ["../scenarios/square_turns.yaml:/run/scenario.yaml:ro", "./cyclonedds-compose.xml:/run/cyclonedds.xml:ro", "${SKEIN_OUT:-./out}:/out"]
     networks: {skein: {ipv4_address: "${SKEIN_SUBNET:-10.78.0}.14"}}

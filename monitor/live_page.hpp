@@ -91,7 +91,8 @@ function show(s){
 }
 function render(s){
   document.getElementById("status").textContent=s.scenario+"  t = "+s.t_s.toFixed(1)+" s ("+s.percent.toFixed(1)+" %)  closest "+
-    (isFinite(s.min_separation_m)?s.min_separation_m.toFixed(2)+" m ("+s.pair.join("-")+")":"-")+"  worst formation error "+s.max_formation_error_m.toFixed(3)+" m";
+    (isFinite(s.min_separation_m)?s.min_separation_m.toFixed(2)+" m ("+s.pair.join("-")+")":"-")+"  worst formation error "+s.max_formation_error_m.toFixed(3)+" m"+
+    (s.sent_bytes_per_vehicle_s!=null?"  sent "+(s.sent_bytes_per_vehicle_s/1000).toFixed(1)+" kB/vehicle-s":"");
   drawTop(s);strip("err",errs,"worst formation error");strip("sep",seps,"closest pair",s.min_separation_limit_m);table(s);
 }
 const initial=/*SNAPSHOT*/null;  // the newest snapshot, written in by the server

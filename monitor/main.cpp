@@ -411,6 +411,7 @@ class Monitor {
                                   {"max_formation_error_m", rs.max_formation_error_m},
                                   {"safe_radius_m", sc_.avoidance.safe_radius_m},
                                   {"min_separation_limit_m", sc_.criteria.min_separation_m.value_or(0.0)},
+                                  {"sent_bytes_per_vehicle_s", skein::monitor::json_value(sent_.bytes_per_vehicle_s)},
                                   {"vehicles", vs}}
                        .dump());
   }
@@ -423,6 +424,7 @@ class Monitor {
   void show(std::int64_t k, const skein::monitor::RowSummary& rs, const std::vector<sa::VehicleStateMsg>& row) {
     const std::int64_t last = sc_.steps();
     const std::int64_t now = sd::wall_ns();
+    sent_.update(fs::path(o_.out) / "traffic", now);
     if (first_row_ns_ == 0) first_row_ns_ = now;
     worst_err_ = std::max(worst_err_, rs.max_formation_error_m);
     if (rs.min_separation_m < closest_) {
@@ -450,12 +452,15 @@ class Monitor {
     char closest[48] = "-";
     if (std::isfinite(closest_))
       std::snprintf(closest, sizeof closest, "%.2f m (%d-%d)", closest_, closest_pair_[0], closest_pair_[1]);
-    char line[512];
+    char sent[48] = "";
+    if (std::isfinite(sent_.bytes_per_vehicle_s))
+      std::snprintf(sent, sizeof sent, " | sent %.1f kB/vehicle-s", 1e-3 * sent_.bytes_per_vehicle_s);
+    char line[576];
     std::snprintf(line, sizeof line,
                   "%s %5.1f%% t=%6.1f s %s | closest %s | worst form err %.3f m | not tracking now [%s], "
-                  "since the last line [%s] | silent [%s]",
+                  "since the last line [%s] | silent [%s]%s",
                   sc_.name.c_str(), 100.0 * done, rs.t_s, eta, closest, worst_err_, now_modes.c_str(), modes.c_str(),
-                  silent.c_str());
+                  silent.c_str(), sent);
     if (tty_) {
       std::fprintf(stderr, "\r%s\033[K", line);
       std::fflush(stderr);
@@ -600,6 +605,39 @@ class Monitor {
   std::int64_t started_ns_ = sd::wall_ns();
   // The live line's accumulators since its last update.
   std::int64_t first_row_ns_ = 0;
+  /// What the vehicles sent per vehicle-second lately, from their traffic files in the run
+  /// folder (the agents' --out; skein run's): read once a wall second, the rate between two
+  /// reads. NaN until then, and where the vehicles write elsewhere (other hosts).
+  struct SentRate {
+    double bytes_per_vehicle_s = std::numeric_limits<double>::quiet_NaN();
+    std::int64_t read_ns = 0;
+    double bytes = 0.0, vehicle_s = 0.0;
+    void update(const fs::path& folder, std::int64_t now) {
+      if (now - read_ns < 1'000'000'000) return;
+      read_ns = now;
+      std::vector<nlohmann::json> processes;
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(folder, ec)) {
+        if (e.path().extension() != ".json") continue;
+        std::ifstream f(e.path());
+        nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+        if (!j.is_discarded()) processes.push_back(std::move(j));
+      }
+      const nlohmann::json t = skein::monitor::traffic_json(processes);
+      if (t.is_null()) return;
+      double b = 0.0, s = 0.0;
+      for (const auto& v : t["vehicles"]) {
+        b += v.value("bytes_per_s", 0.0) * v.value("seconds", 0.0);
+        s += v.value("seconds", 0.0);
+      }
+      if (s > vehicle_s + 0.5 && vehicle_s > 0.0) bytes_per_vehicle_s = (b - bytes) / (s - vehicle_s);
+      if (s > vehicle_s + 0.5 || vehicle_s == 0.0) {
+        bytes = b;
+        vehicle_s = s;
+      }
+    }
+  };
+  SentRate sent_;
   double worst_err_ = 0.0, closest_ = std::numeric_limits<double>::infinity();
   int closest_pair_[2] = {-1, -1};
   std::map<int, sa::Mode> not_tracking_;

@@ -99,7 +99,7 @@ def main():
                 cmd = [bin_dir + "skein-monitor"] + common + ["--out", "/out"]
             else:
                 cmd = [bin_dir + "skein-agent"] + common + ["--id", str(who), "--speed", "${SKEIN_SPEED:-1}", "--wait-monitors", "1",
-                                                  "--blackbox", f"/out/blackbox/vehicle-{who}.csv", "--linger", "30"]
+                                                  "--out", "/out", "--linger", "30"]
             vols = [f"{rel(a.scenario)}:/run/scenario.yaml:ro", "./cyclonedds-compose.xml:/run/cyclonedds.xml:ro",
                     "${SKEIN_OUT:-./out}:/out"]
             if a.secure:

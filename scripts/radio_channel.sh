@@ -5,7 +5,8 @@
 # on the way in), with one-to-many delivery (--multicast) or unicast. Writes one row per
 # cell to OUT/radio.csv: the verdict, when the flight started, what crossed the line
 # (kbit/s over the run and in its median second, datagrams/s, tail drops, the channel's
-# utilisation) and per vehicle-second; a cell whose median second offered more than the
+# utilisation) and per vehicle-second, and what the vehicles' writers counted they sent
+# (summary.json traffic); a cell whose median second offered more than the
 # channel carries is named as one the channel cannot carry. Beside each wire cell, its twin
 # in the network model (skein sim with network: the same rate, queue, delivery, delay and
 # jitter): the model's verdict, what it offered the channel, how busy and what it dropped.
@@ -48,7 +49,7 @@ cut=$out/scenario.yaml
 # A flight cut short cannot pass through every waypoint: that criterion is left out.
 sed -e "s/^duration_s: .*/duration_s: $duration/" -e '/max_waypoint_miss_m/d' "$scenario" > "$cut"
 grep -q "^network:" "$cut" && { echo "radio_channel.sh: $scenario models a network of its own; fly one without network:" >&2; exit 2; }
-echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,median_second_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,closest_m,turn_error_m,model_verdict,model_offered_kbit_per_s,model_utilisation,model_tail_dropped,model_closest_m,model_turn_error_m" > "$out/radio.csv"
+echo "rate_kbps,cast,exit,verdict,start_s,offered_kbit_per_s,median_second_kbit_per_s,datagrams_per_s,tail_dropped,utilisation,offered_bytes_per_vehicle_s,carried_bytes_per_vehicle_s,sent_bytes_per_vehicle_s,closest_m,turn_error_m,model_verdict,model_offered_kbit_per_s,model_utilisation,model_tail_dropped,model_closest_m,model_turn_error_m" > "$out/radio.csv"
 for rate in ${rates//,/ }; do
   for cast in ${casts//,/ }; do
     cell=$out/$rate-$cast
@@ -105,7 +106,8 @@ if median > float(rate):
           f"{median:.0f} kbit/s")
 row = [rate, cast, rc, verdict, start, f"{l['kbit_per_s']:.0f}", f"{median:.0f}", f"{l['datagrams_per_s']:.0f}",
        l["tail_dropped"],
-       f"{l['utilisation']:.3f}", f"{per_vs:.0f}", f"{carried_vs:.0f}", num("min_separation_m", ".3f"),
+       f"{l['utilisation']:.3f}", f"{per_vs:.0f}", f"{carried_vs:.0f}",
+       f"{s['traffic']['bytes_per_vehicle_second']:.0f}" if s.get("traffic") else "", num("min_separation_m", ".3f"),
        num("max_turn_formation_error_m", ".4f")]
 ms = json.load(open(os.path.join(model, "summary.json"))) if os.path.exists(os.path.join(model, "summary.json")) else {}
 mc, mm = ms.get("channel", {}), ms.get("metrics", {})

@@ -281,6 +281,36 @@ TEST_F(Dds, AnHeirCreatesItsReferenceWritersWhenItFirstLeads) {
   EXPECT_THROW(heir.publish(ref), std::logic_error);  // nor to a vehicle the scenario does not have
 }
 
+// What an outbox counts it sent: one datagram per other process that reads (a reader in
+// its own participant is served in memory), one under multicast, each of the state's
+// serialized size plus 84 B of headers.
+TEST_F(Dds, TheOutboxCountsOneDatagramPerOtherProcessThatReads) {
+  const skein::Scenario sc = config::load_scenario(SKEIN_SOURCE_DIR "/scenarios/square_straight.yaml");
+  dds::Participant pp(kDomain), other1(kDomain), other2(kDomain);
+  const dds::Qos q = dds::state_qos(dds::ClockMode::Realtime);
+  dds::Topic t0(pp, &skein_msg_VehicleState_desc, dds::state_topic(0), q), t1(other1, &skein_msg_VehicleState_desc, dds::state_topic(0), q),
+      t2(other2, &skein_msg_VehicleState_desc, dds::state_topic(0), q);
+  dds::Reader<skein_msg_VehicleState> local(pp, t0, q), r1(other1, t1, q), r2(other2, t2, q), r2b(other2, t2, q);
+  for (const bool multicast : {false, true}) {
+    dds::Outbox out(pp, sc, 0, dds::ClockMode::Realtime, false, multicast);
+    ASSERT_TRUE(eventually([&] { return r1.matched() == 1 && r2.matched() == 1 && r2b.matched() == 1 && local.matched() == 1; }));
+    skein::VehicleStateMsg m;
+    m.vehicle_id = 0;
+    m.p_W << 0, 0, 10;
+    for (int k = 0; k < 5; ++k) {
+      m.step = k;
+      ASSERT_TRUE(out.publish(m));
+    }
+    const auto sent = out.sent();
+    ASSERT_EQ(sent.size(), 1u);
+    const dds::SendTally& s = sent.at("states");
+    const std::int64_t copies = multicast ? 1 : 2;  // other1, other2 (two readers, one datagram)
+    EXPECT_EQ(s.samples, 5);
+    EXPECT_EQ(s.datagrams, 5 * copies) << (multicast ? "multicast" : "unicast");
+    EXPECT_EQ(s.bytes, 5 * copies * (404 + 84));
+  }
+}
+
 // Lockstep's scheduling (process::schedule_lockstep), read back from the kernel.
 // sched_setscheduler(0) sets the calling thread's policy, so each case runs on a thread of
 // its own and leaves the test's threads as they were.

@@ -336,3 +336,37 @@ TEST(FlightMcap, ASwarmBeyondAHundredRecordsItsSceneAndReferencesLessOften) {
   EXPECT_EQ(large.trail_s, 0.0);
   EXPECT_LT(large.reference_hz, defaults.reference_hz);
 }
+
+// What the vehicles sent: two processes of vehicle 1 (a restart) and one of vehicle 2,
+// summed by hand.
+TEST(Traffic, SumsTheProcessesPerVehicleAndPerKindOverTheirSeconds) {
+  const auto file = [](int id, double seconds, std::int64_t state_bytes, std::int64_t ref_bytes) {
+    nlohmann::json topics = {{"states", {{"samples", 10}, {"datagrams", 30}, {"bytes", state_bytes}}}};
+    if (ref_bytes > 0) topics["references"] = {{"samples", 5}, {"datagrams", 10}, {"bytes", ref_bytes}};
+    return nlohmann::json{{"vehicle", id},
+                          {"delivery", "unicast"},
+                          {"mission_epoch_ns", 1'000'000'000},
+                          {"written_ns", 1'000'000'000 + static_cast<std::int64_t>(seconds * 1e9)},
+                          {"topics", topics}};
+  };
+  nlohmann::json never = file(3, 4.0, 999, 0);
+  never["mission_epoch_ns"] = 0;  // no mission came: it flew nothing
+  const nlohmann::json t = skein::monitor::traffic_json({file(1, 4.0, 4000, 8000), file(1, 6.0, 2000, 0),
+                                                         file(2, 10.0, 5000, 0), never});
+  ASSERT_FALSE(t.is_null());
+  EXPECT_EQ(t["delivery"], "unicast");
+  EXPECT_DOUBLE_EQ(t["seconds"].get<double>(), 10.0);  // the longest process: the flight
+  EXPECT_DOUBLE_EQ(t["bytes_per_s"].get<double>(), (4000 + 8000 + 2000 + 5000) / 10.0);
+  EXPECT_DOUBLE_EQ(t["bytes_per_vehicle_second"].get<double>(), 19000.0 / 20.0);  // 10 s of each vehicle
+  EXPECT_EQ(t["topics"]["states"]["samples"], 30);
+  EXPECT_EQ(t["topics"]["states"]["datagrams"], 90);
+  EXPECT_DOUBLE_EQ(t["topics"]["references"]["bytes_per_s"].get<double>(), 800.0);
+  ASSERT_EQ(t["vehicles"].size(), 2u);
+  EXPECT_EQ(t["vehicles"][0]["id"], 1);
+  EXPECT_DOUBLE_EQ(t["vehicles"][0]["bytes_per_s"].get<double>(), 14000.0 / 10.0);
+  EXPECT_DOUBLE_EQ(t["vehicles"][1]["datagrams_per_s"].get<double>(), 3.0);
+  const std::string line = skein::monitor::traffic_text(t);
+  EXPECT_NE(line.find("0.95 kB per vehicle-second"), std::string::npos) << line;
+  EXPECT_TRUE(skein::monitor::traffic_json({never}).is_null());
+  EXPECT_EQ(skein::monitor::traffic_text(nullptr), "");
+}

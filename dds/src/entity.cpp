@@ -1,5 +1,6 @@
 #include "skein/dds/entity.hpp"
 
+#include <algorithm>
 #include <ctime>
 
 #include "skein/dds/security.hpp"
@@ -51,6 +52,27 @@ dds_guid_t writer_participant(dds_entity_t reader, dds_instance_handle_t publica
     dds_builtintopic_free_endpoint(e);
   }
   return g;
+}
+
+int remote_participants(dds_entity_t writer) {
+  dds_guid_t own{};
+  dds_get_guid(dds_get_participant(writer), &own);
+  std::vector<dds_instance_handle_t> handles(64);
+  dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+  if (n > static_cast<dds_return_t>(handles.size())) {
+    handles.resize(static_cast<std::size_t>(n));
+    n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+  }
+  std::vector<dds_guid_t> seen;
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, static_cast<dds_return_t>(handles.size())); ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(i)]);
+    if (!e) continue;
+    const dds_guid_t p = e->participant_key;
+    dds_builtintopic_free_endpoint(e);
+    if (!same(p, own) && std::none_of(seen.begin(), seen.end(), [&](const dds_guid_t& q) { return same(p, q); }))
+      seen.push_back(p);
+  }
+  return static_cast<int>(seen.size());
 }
 
 std::int64_t wall_ns() {

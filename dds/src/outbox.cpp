@@ -4,7 +4,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "skein/link/wire_bytes.hpp"
+
 namespace skein::dds {
+
+void SendTally::add(std::size_t cdr_bytes, int copies) {
+  ++samples;
+  datagrams += copies;
+  bytes += static_cast<std::int64_t>(copies) * static_cast<std::int64_t>(cdr_bytes + kDatagramHeaderBytes);
+}
 
 // ---- outbox -----------------------------------------------------------------------
 
@@ -14,8 +22,9 @@ bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode m
          mode == ClockMode::Lockstep;
 }
 
-Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMode mode, bool relayed)
-    : participant_(p),
+Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMode mode, bool relayed, bool multicast)
+    : multicast_(multicast),
+      participant_(p),
       mode_(mode),
       id_(id),
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
@@ -73,7 +82,9 @@ bool Outbox::publish(const skein::VehicleStateMsg& m) {
   const auto send = [&](auto w) {
     to_wire(m, WireStamp{hash_, wall_ns()}, &w);
     if (state_period_.active()) w.sequence_no = ++states_sent_;
-    return state_writer_.write(w);
+    if (!state_writer_.write(w)) return false;
+    count("states", state_writer_, state_cdr_bytes(compact_states()));
+    return true;
   };
   return compact_states() ? send(skein_msg_CompactVehicleState{}) : send(skein_msg_VehicleState{});
 }
@@ -84,13 +95,31 @@ bool Outbox::publish(const skein::FormationRefMsg& m) {
   // Sent less often than issued, the wire's counter counts what was sent, so that a gap
   // still means a loss.
   if (leading_period_.active()) rw.wire->get()->sequence_no = ++rw.sent;
-  return rw.writer.write(*rw.wire->get());
+  if (!rw.writer.write(*rw.wire->get())) return false;
+  count("references", rw.writer, reference_cdr_bytes(rw.wire->get()->p_W_m._length));
+  return true;
 }
 
 bool Outbox::publish(const skein::LeaderTrajectoryMsg& m) {
   to_wire(m, WireStamp{hash_, wall_ns()}, traj_->wire.get(), knot_steps_);
-  if (leading_period_.active()) traj_->wire.get()->sequence_no = ++traj_->sent;
-  return traj_->writer.write(*traj_->wire.get());
+  skein_msg_LeaderTrajectory& w = *traj_->wire.get();
+  if (leading_period_.active()) w.sequence_no = ++traj_->sent;
+  if (!traj_->writer.write(w)) return false;
+  count("trajectories", traj_->writer, trajectory_cdr_bytes(w.p_W_m._length, w.slots._length));
+  return true;
+}
+
+template <class W>
+void Outbox::count(const char* kind, W& w, std::size_t cdr_bytes) {
+  const int readers = w.remote_participants();
+  const int copies = multicast_ ? std::min(readers, 1) : readers;
+  std::lock_guard<std::mutex> lock(sent_mu_);
+  sent_[kind].add(cdr_bytes, copies);
+}
+
+std::map<std::string, SendTally> Outbox::sent() const {
+  std::lock_guard<std::mutex> lock(sent_mu_);
+  return sent_;
 }
 
 int Outbox::publish_leading(const std::vector<skein::FormationRefMsg>& refs, const skein::LeaderTrajectoryMsg* traj) {

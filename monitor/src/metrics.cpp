@@ -7,7 +7,9 @@
 #include <cctype>
 #include <charconv>
 #include <cstdio>
+#include <array>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace skein::monitor {
@@ -43,6 +45,84 @@ nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCount
           // the flight, at most 1.
           {"utilisation", json_value(std::min(1.0, c.busy_s / flight_s))},
           {"peak_backlog_bytes", c.peak_backlog_bytes}};
+}
+
+nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
+  struct Sum {
+    double seconds = 0.0;
+    std::map<std::string, std::array<std::int64_t, 3>> kinds;  // samples, datagrams, bytes
+  };
+  std::map<int, Sum> vehicles;
+  std::map<std::string, std::array<std::int64_t, 3>> kinds;
+  std::set<std::string> deliveries;
+  double flight_s = 0.0;
+  for (const nlohmann::json& p : processes) {
+    const double s = 1e-9 * static_cast<double>(p.value("written_ns", std::int64_t{0}) - p.value("mission_epoch_ns", std::int64_t{0}));
+    if (p.value("mission_epoch_ns", std::int64_t{0}) <= 0 || !(s > 0.0)) continue;  // never flew
+    Sum& v = vehicles[p.value("vehicle", -1)];
+    v.seconds += s;
+    flight_s = std::max(flight_s, s);
+    deliveries.insert(p.value("delivery", "unicast"));
+    const nlohmann::json topics = p.value("topics", nlohmann::json::object());
+    for (const auto& [kind, t] : topics.items()) {
+      const std::array<std::int64_t, 3> n{t.value("samples", std::int64_t{0}), t.value("datagrams", std::int64_t{0}),
+                                          t.value("bytes", std::int64_t{0})};
+      for (int i = 0; i < 3; ++i) {
+        v.kinds[kind][static_cast<std::size_t>(i)] += n[static_cast<std::size_t>(i)];
+        kinds[kind][static_cast<std::size_t>(i)] += n[static_cast<std::size_t>(i)];
+      }
+    }
+  }
+  if (!(flight_s >= 1.0)) return nullptr;
+  const auto per_s = [](const std::map<std::string, std::array<std::int64_t, 3>>& by_kind, double seconds) {
+    nlohmann::json topics = nlohmann::json::object();
+    std::int64_t datagrams = 0, bytes = 0;
+    for (const auto& [kind, n] : by_kind) {
+      topics[kind] = {{"samples", n[0]},
+                      {"datagrams", n[1]},
+                      {"bytes", n[2]},
+                      {"datagrams_per_s", json_value(static_cast<double>(n[1]) / seconds)},
+                      {"bytes_per_s", json_value(static_cast<double>(n[2]) / seconds)}};
+      datagrams += n[1];
+      bytes += n[2];
+    }
+    return nlohmann::json{{"seconds", json_value(seconds)},
+                          {"datagrams_per_s", json_value(static_cast<double>(datagrams) / seconds)},
+                          {"bytes_per_s", json_value(static_cast<double>(bytes) / seconds)},
+                          {"topics", topics}};
+  };
+  nlohmann::json per_vehicle = nlohmann::json::array();
+  double vehicle_seconds = 0.0;
+  for (const auto& [id, v] : vehicles) {
+    nlohmann::json j = per_s(v.kinds, v.seconds);
+    j["id"] = id;
+    per_vehicle.push_back(j);
+    vehicle_seconds += v.seconds;
+  }
+  nlohmann::json out = per_s(kinds, flight_s);
+  double bytes = 0.0;
+  for (const auto& [kind, n] : kinds) bytes += static_cast<double>(n[2]);
+  out["source"] = "the vehicles' writers (traffic/): samples x serialized size + 84 B of headers, one datagram per "
+                  "matched reader (unicast) or one (multicast); discovery and retransmissions not counted";
+  out["delivery"] = deliveries.size() == 1 ? *deliveries.begin() : "mixed";
+  out["bytes_per_vehicle_second"] = json_value(bytes / vehicle_seconds);
+  out["vehicles"] = per_vehicle;
+  return out;
+}
+
+std::string traffic_text(const nlohmann::json& t) {
+  if (t.is_null()) return "";
+  std::ostringstream o;
+  o << "  sent (" << t.value("delivery", "") << "): " << json_number(1e-3 * t.value("bytes_per_vehicle_second", 0.0))
+    << " kB per vehicle-second, " << json_number(8e-3 * t.value("bytes_per_s", 0.0)) << " kbit/s in all (";
+  bool first = true;
+  const nlohmann::json topics = t.value("topics", nlohmann::json::object());
+  for (const auto& [kind, k] : topics.items()) {
+    o << (first ? "" : ", ") << kind << " " << json_number(8e-3 * k.value("bytes_per_s", 0.0));
+    first = false;
+  }
+  o << "), " << json_number(t.value("datagrams_per_s", 0.0)) << " datagrams/s\n";
+  return o.str();
 }
 
 FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv, std::vector<int> intended_losses)

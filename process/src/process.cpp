@@ -110,6 +110,8 @@ std::string use_default_dds_config(std::size_t vehicles, bool multicast) {
   return uri;
 }
 
+bool delivers_by_multicast(const std::string& uri) { return uri.find(kMulticastFile) != std::string::npos; }
+
 std::string multicast_refusal() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
     const std::string u = uri;

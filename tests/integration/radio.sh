@@ -6,7 +6,9 @@
 #   1. the flight passes its criteria, started within 20 s (measured 4.0 to 13.4 s), with
 #      no leader change;
 #   2. what it sent: at most 8 kB per vehicle-second in steady flight (measured 6.1 kB),
-#      the channel less than 90 % full (measured 0.41);
+#      the channel less than 90 % full (measured 0.41); what the vehicles' writers counted
+#      (summary.json traffic) within 10 % of what crossed the line (measured 5946 B
+#      against 6084: the line also carries discovery and heartbeats);
 #   3. --multicast is refused, exit 2 with the reason, where lo carries no multicast;
 #   4. the network model's twin (network: the same channel, delay and jitter) passes too,
 #      and offers the channel what the wire's median second carried, within 15 %
@@ -46,10 +48,13 @@ assert row["start_s"] and float(row["start_s"]) <= 20.0, ("started after", row["
 per_vs = float(row["offered_bytes_per_vehicle_s"])
 assert per_vs <= 8000, ("bytes per vehicle-second", per_vs)
 assert float(row["utilisation"]) < 0.9, ("utilisation", row["utilisation"])
+sent = float(row["sent_bytes_per_vehicle_s"])
+assert abs(sent - per_vs) <= 0.1 * per_vs, ("the writers counted", sent, "the line", per_vs)
 assert row["model_verdict"] == "PASS", ("the model's twin", row)
 wire, model = float(row["median_second_kbit_per_s"]), float(row["model_offered_kbit_per_s"])
 assert abs(model - wire) <= 0.15 * wire, ("the model offers", model, "the wire's median second", wire)
-print(f"ok: 500 kbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second, "
+print(f"ok: 500 kbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second "
+      f"({sent:.0f} by the writers' count), "
       f"channel {float(row['utilisation']):.2f} full, {row['tail_dropped']} tail-dropped, closest {row['closest_m']} m; "
       f"the model: {row['model_verdict']}, {model:.0f} kbit/s offered against the wire's {wire:.0f}, "
       f"turn error {row['model_turn_error_m']} m against {row['turn_error_m']} m")

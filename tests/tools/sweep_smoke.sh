@@ -27,9 +27,10 @@ done
 python3 - "$WORK/a/sweep.csv" "$WORK/sim/summary.json" <<'PY'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-assert len(rows[0]) == 23, rows[0].keys()
+assert len(rows[0]) == 24, rows[0].keys()
 assert {r["source"] for r in rows} == {"model"}, "no wire runs without --wire"
-assert all(r["states_lost"] == "" and r["line_loss"] == "" for r in rows), "the model measures no wire loss"
+assert all(r["states_lost"] == "" and r["line_loss"] == "" and r["sent_kB_per_vehicle_s"] == "" for r in rows), \
+    "the model measures no wire loss nor the writers' bytes"
 base = [r for r in rows if r["delay_ms"] == "0" and r["loss"] == "0" and r["compensation"] == "on"]
 m = json.load(open(sys.argv[2]))["metrics"]
 for r in base:

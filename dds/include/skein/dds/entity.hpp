@@ -118,6 +118,11 @@ class Topic {
   std::string name_;
 };
 
+/// The distinct participants, other than the writer's own, of the readers a writer has
+/// matched: the copies of each sample that go out by unicast (Cyclone sends one datagram
+/// per participant's address; a reader in the writer's own participant is served in memory).
+int remote_participants(dds_entity_t writer);
+
 template <class T>
 class Writer {
  public:
@@ -156,12 +161,25 @@ class Writer {
     check(dds_get_publication_matched_status(e_.get(), &st), "dds_get_publication_matched_status");
     return static_cast<int>(st.current_count);
   }
+  /// The other processes' participants among the matched readers' (remote_participants),
+  /// looked up again only when the matches changed.
+  int remote_participants() {
+    dds_publication_matched_status_t st;
+    check(dds_get_publication_matched_status(e_.get(), &st), "dds_get_publication_matched_status");
+    if (st.total_count != matches_seen_.first || st.current_count != matches_seen_.second) {
+      matches_seen_ = {st.total_count, st.current_count};
+      remote_ = skein::dds::remote_participants(e_.get());
+    }
+    return remote_;
+  }
   dds_entity_t get() const { return e_.get(); }
 
  private:
   Entity e_;
   std::string topic_;
   bool held_ = false;  // the instance of the first write is registered
+  std::pair<std::uint32_t, std::uint32_t> matches_seen_{0, 0};  // total, current
+  int remote_ = 0;
 };
 
 template <class T>

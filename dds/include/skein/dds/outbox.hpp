@@ -33,13 +33,26 @@ namespace skein::dds {
 /// network model delivers, which must not race a new writer's discovery.
 bool writes_references_from_start(const skein::Scenario& sc, int id, ClockMode mode);
 
+/// What a process's writers of one kind handed to the transport, counted at each write:
+/// the samples, the datagrams that carried them (one per other process with a matched
+/// reader under unicast, remote_participants; one under multicast; none without one) and
+/// those datagrams' bytes on the wire (the serialized size plus kDatagramHeaderBytes,
+/// link/wire_bytes.hpp, which tests/test_wire holds to Cyclone's serializer). Discovery,
+/// heartbeats and retransmissions are not in it: only the line sees them (skein-netem --stats).
+struct SendTally {
+  std::int64_t samples = 0, datagrams = 0, bytes = 0;
+  void add(std::size_t cdr_bytes, int copies);
+};
+
 /// One vehicle's outgoing samples: its state, and (leader) one reference per follower.
-/// Not thread-safe: one thread publishes (the control thread, or AsyncOutbox's).
+/// One thread publishes (the control thread, or AsyncOutbox's); sent() may be read from another.
 class Outbox {
  public:
   /// relayed: the vehicles that read this state read it from a relay's batches (skein-relay),
-  /// so one reader of it, the relay's, is all that all_matched() waits for.
-  Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode, bool relayed = false);
+  /// so one reader of it, the relay's, is all that all_matched() waits for. multicast: the
+  /// transport delivers one datagram to every reader (for sent()).
+  Outbox(const Participant& p, const skein::Scenario& sc, int vehicle_id, ClockMode mode, bool relayed = false,
+         bool multicast = false);
   /// Returns false if a reliable write stayed blocked beyond its limit (caller may retry).
   /// In real time a state goes out at most every dds.state_period_steps, and at once when
   /// what the others act on changes (role, mode, term, pre-vote, slot, safety, avoidance).
@@ -58,8 +71,16 @@ class Outbox {
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
+  /// What was sent so far, by kind: "states", "references", "trajectories" (those written).
+  std::map<std::string, SendTally> sent() const;
 
  private:
+  /// Counts one sample written by w of cdr_bytes serialized.
+  template <class W>
+  void count(const char* kind, W& w, std::size_t cdr_bytes);
+  bool multicast_;
+  mutable std::mutex sent_mu_;
+  std::map<std::string, SendTally> sent_;
   const Participant& participant_;
   ClockMode mode_;
   int id_;

@@ -162,6 +162,15 @@ nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCount
 /// Null without such a channel.
 nlohmann::json model_channel_json(const skein::Scenario& sc);
 
+/// What the swarm's processes sent, from their traffic files (each one process's
+/// Outbox::sent as the agent writes it: vehicle, delivery, mission_epoch_ns, written_ns,
+/// topics {kind: {samples, datagrams, bytes}}), over wall seconds since the mission's epoch:
+/// per vehicle (its processes summed) and per kind, bytes and datagrams per second, and
+/// bytes per vehicle-second. Null without a file that counted a second of flight.
+nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes);
+/// traffic_json's figures as one line of summary.txt ("" for null).
+std::string traffic_text(const nlohmann::json& traffic);
+
 /// What one recorded row found (for live displays).
 struct RowSummary {
   double t_s = 0.0;

@@ -48,6 +48,9 @@ std::string read_text(const std::string& path);
 /// CYCLONEDDS_URI that names the shipped loopback file gets its multicast twin with
 /// `multicast`. Returns the configuration in use.
 std::string use_default_dds_config(std::size_t vehicles = 0, bool multicast = false);
+/// Whether the configuration `uri` (as use_default_dds_config returns it) is the shipped
+/// multicast one; a user's own configuration counts as unicast.
+bool delivers_by_multicast(const std::string& uri);
 
 /// Why this process cannot fly with multicast, or "": the loopback interface must be up
 /// and say it carries multicast (IFF_MULTICAST, which Linux's lo lacks until `ip link set
