@@ -259,9 +259,11 @@ class Agent {
           else if (present.count(i) && !ready.count(i)) unready.insert(i);
         }
         sp::log("timed out after %.1f s waiting for the swarm: missing vehicles [%s], left (their process ended) "
-                "[%s], present but not ready [%s], monitors ready %d of %d",
+                "[%s], present but not ready [%s], monitors ready %d of %d. On a shared link narrower than %.0f "
+                "kbit/s (this swarm's data in steady flight by %s; discovery needs more at start-up) it cannot "
+                "assemble",
                 o_.presence_timeout_s, join(missing).c_str(), join(left).c_str(), join(unready).c_str(),
-                rv_.ready_monitors(), o_.wait_monitors);
+                rv_.ready_monitors(), o_.wait_monitors, sc_.data_kbit_per_s(multicast_), multicast_ ? "multicast" : "unicast");
         return sp::kExitError;
       }
       usleep(10000);

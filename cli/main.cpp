@@ -44,8 +44,10 @@ int cmd_validate(const std::vector<std::string>& files) {
   for (const auto& f : files) {
     try {
       const auto sc = skein::config::load_scenario(f);
-      std::cout << f << ": ok (" << sc.name << ", " << sc.vehicles.size() << " vehicles, "
-                << sc.duration_s << " s)\n";
+      std::printf("%s: ok (%s, %zu vehicles, %g s; its data needs %.0f kbit/s of a shared link in steady flight, "
+                  "%.0f by multicast)\n",
+                  f.c_str(), sc.name.c_str(), sc.vehicles.size(), sc.duration_s, sc.data_kbit_per_s(false),
+                  sc.data_kbit_per_s(true));
     } catch (const skein::config::ScenarioError& e) {
       std::cerr << "error: " << e.what() << "\n";
       status = kExitBadInput;

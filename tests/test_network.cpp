@@ -215,6 +215,33 @@ TEST(Network, TheChannelCarriesWhatThePeriodsSend) {
   }
 }
 
+// What the traffic offers in closed form is what the channel is offered, step by step, for
+// every delivery and reference kind, with and without send periods; the steady rate is its
+// limit: (3 states x 3 copies x 300 B / 4 + 3 copies x 1000 B / 10) per 20 ms under unicast.
+TEST(Network, TheOfferedBytesInClosedFormAreTheChannels) {
+  for (bool multicast : {false, true})
+    for (bool trajectory : {false, true})
+      for (int periods : {1, 0}) {
+        NetworkParams p;
+        p.channel.rate_bps = 1e9;
+        p.multicast = multicast;
+        Traffic t = three(300, 1000);
+        t.trajectory = trajectory;
+        t.monitors = 1;
+        t.state_period_steps = periods ? 1 : 4;
+        t.reference_period_steps = periods ? 1 : 10;
+        Network n(p, kDt, t);
+        for (std::int64_t last : {0, 7, 99})
+          EXPECT_EQ(t.offered_bytes(last, multicast), n.channel_counts(last)->offered_bytes)
+              << multicast << trajectory << periods << " " << last;
+      }
+  Traffic t = three(300, 1000);
+  t.state_period_steps = 4;
+  t.reference_period_steps = 10;
+  EXPECT_DOUBLE_EQ(t.offered_kbit_per_s(kDt, false), 8e-3 * (3 * 3 * 300 / 4.0 + 3 * 1000 / 10.0) / kDt);
+  EXPECT_DOUBLE_EQ(t.offered_kbit_per_s(kDt, true), 8e-3 * (3 * 300 / 4.0 + 1000 / 10.0) / kDt);
+}
+
 // Overloaded, the channel carries R T / L and the tail-drop queue the rest: 4 datagrams of
 // 1000 B a step offered at 20 ms steps (1.6 Mbit/s) to 500 kbit/s with a 16 kB queue carry
 // 1.25 a step, and the queue holds 16 datagrams when the flight ends.

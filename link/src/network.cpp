@@ -96,6 +96,32 @@ bool Network::sent(TopicClass c, std::int64_t s) const {
   return period <= 1 || s % period == 0;
 }
 
+std::int64_t Traffic::state_bytes_per_sent_step(bool multicast) const {
+  std::int64_t copies = 0;
+  for (const Sender& v : states) copies += multicast ? 1 : static_cast<std::int64_t>(v.readers.size()) + monitors;
+  return copies * static_cast<std::int64_t>(state_bytes);
+}
+
+std::int64_t Traffic::reference_bytes_per_sent_step(bool multicast) const {
+  const auto n = static_cast<std::int64_t>(followers.size());
+  if (n == 0) return 0;
+  const std::int64_t copies = trajectory ? (multicast ? 1 : n + monitors) : n * (multicast ? 1 : 1 + monitors);
+  return copies * static_cast<std::int64_t>(reference_bytes);
+}
+
+std::int64_t Traffic::offered_bytes(std::int64_t last, bool multicast) const {
+  const auto sent_steps = [&](int period) { return last < 0 ? 0 : last / std::max(1, period) + 1; };
+  return sent_steps(state_period_steps) * state_bytes_per_sent_step(multicast) +
+         sent_steps(reference_period_steps) * reference_bytes_per_sent_step(multicast);
+}
+
+double Traffic::offered_kbit_per_s(double dt_s, bool multicast) const {
+  const double per_s = static_cast<double>(state_bytes_per_sent_step(multicast)) / (std::max(1, state_period_steps) * dt_s) +
+                       static_cast<double>(reference_bytes_per_sent_step(multicast)) /
+                           (std::max(1, reference_period_steps) * dt_s);
+  return 8e-3 * per_s;
+}
+
 void Network::settle_channel(std::int64_t s) {
   Channel& ch = *channel_;
   for (; channel_upto_ <= s; ++channel_upto_) {

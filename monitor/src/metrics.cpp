@@ -32,7 +32,10 @@ nlohmann::json model_channel_json(const skein::Scenario& sc) {
 
 nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCounts& c) {
   const double flight_s = static_cast<double>(sc.steps() + 1) * sc.control_dt_s;
+  const double needed_kbps = sc.data_kbit_per_s(sc.network.multicast);
   return {{"rate_kbps", json_value(sc.network.channel.rate_bps / 1000.0)},
+          {"needed_kbit_per_s", json_value(needed_kbps)},
+          {"carries_the_swarm", needed_kbps < sc.network.channel.rate_bps / 1000.0},
           {"queue_kb", json_value(sc.network.channel.queue_bytes / 1000.0)},
           {"delivery", sc.network.multicast ? "multicast" : "unicast"},
           {"offered", c.offered},
@@ -583,6 +586,10 @@ std::string Summary::to_text() const {
       << ", offered " << json_number(channel.value("offered_kbit_per_s", 0.0)) << " kbit/s, "
       << std::lround(100.0 * channel.value("utilisation", 0.0)) << " % busy, " << channel.value("tail_dropped", 0)
       << " datagrams tail-dropped\n";
+  if (!channel.is_null() && !channel.value("carries_the_swarm", true))
+    o << "  the channel cannot carry this swarm: its data needs " << json_number(channel.value("needed_kbit_per_s", 0.0))
+      << " kbit/s in steady flight, more than the channel's " << json_number(channel.value("rate_kbps", 0.0))
+      << " (a wider channel, longer send periods, compact states or multicast: docs/network.md)\n";
   for (const auto& v : vehicles_lost)
     o << "  vehicle " << v.id << " lost (last heard at t = " << json_number(v.last_seen_t_s) << " s" << (v.intended ? ", killed on purpose" : "")
       << ")\n";

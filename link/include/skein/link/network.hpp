@@ -113,6 +113,18 @@ struct Traffic {
   int monitors = 1;              // readers of every sample beyond the vehicles
   /// Whether the model itself holds samples back (the send periods in skein sim and lockstep).
   bool holds_back() const { return drop_unsent && (state_period_steps > 1 || reference_period_steps > 1); }
+  /// The bytes offered to the channel by steps 0..last (the channel's counts, in closed
+  /// form: per sent step, each state once under multicast, else once per reader and
+  /// monitor; one trajectory once, else per follower and monitor; a reference per follower,
+  /// plus its monitors' copies under unicast).
+  std::int64_t offered_bytes(std::int64_t last, bool multicast) const;
+  /// What steady flight offers, in kbit/s at control period dt_s: the rate a channel must
+  /// exceed to carry this swarm's data (start-up's discovery comes on top, on the wire).
+  double offered_kbit_per_s(double dt_s, bool multicast) const;
+
+ private:
+  std::int64_t state_bytes_per_sent_step(bool multicast) const;
+  std::int64_t reference_bytes_per_sent_step(bool multicast) const;
 };
 
 class Network {

@@ -177,6 +177,10 @@ struct Scenario {
   /// model holds back what the periods do not send (skein sim, lockstep); false in real
   /// time, whose outbox does it on the wire.
   Traffic traffic(bool model_holds_back) const;
+  /// What the swarm's data needs of a shared link in steady flight, kbit/s on the wire
+  /// (Traffic::offered_kbit_per_s with one monitor): a narrower channel cannot carry it;
+  /// discovery adds to it at start-up.
+  double data_kbit_per_s(bool multicast) const { return traffic(true).offered_kbit_per_s(control_dt_s, multicast); }
   /// The radius a vehicle listens within (infinite: every vehicle); see
   /// ControllerParams::listen_radius_m.
   double listen_radius_m() const;
