@@ -52,6 +52,7 @@
 #include <nlohmann/json.hpp>
 
 #include "skein/link/channel.hpp"
+#include "skein/link/rtps.hpp"
 #include "skein/plant/random.hpp"
 #include "skein/process/process.hpp"
 #include "skein/process/shell.hpp"
@@ -194,6 +195,7 @@ class DelayLine {
 struct Tally {
   struct Second {
     std::int64_t datagrams = 0, bytes = 0, carried_bytes = 0, tail_dropped = 0, lost = 0;
+    std::int64_t kind_bytes[4] = {0, 0, 0, 0};
     double busy_s = 0;
     std::size_t peak_backlog_bytes = 0;
   };
@@ -202,6 +204,7 @@ struct Tally {
   };
   std::vector<Second> seconds;
   std::map<std::string, Sender> senders;
+  std::int64_t kind_datagrams[4] = {0, 0, 0, 0}, kind_bytes[4] = {0, 0, 0, 0};
   Second& at(std::int64_t since_start_ns) {
     const auto i = static_cast<std::size_t>(std::max<std::int64_t>(0, since_start_ns) / 1'000'000'000);
     if (seconds.size() <= i) seconds.resize(i + 1);
@@ -209,12 +212,13 @@ struct Tally {
   }
 };
 
-/// The IP length of a queued packet and its RTPS sender ("" when it is not RTPS), from the
-/// first bytes the queue copies (IPv4 header, UDP header, RTPS header).
-std::size_t packet_bytes(nfq_data* nfa, std::string* sender) {
+/// The IP length of a queued packet, its RTPS sender ("" when it is not RTPS) and what it
+/// carries, from the bytes the queue copies (IPv4 header, UDP header, the RTPS message).
+std::size_t packet_bytes(nfq_data* nfa, std::string* sender, skein::RtpsKind* kind) {
   unsigned char* p = nullptr;
   const int n = nfq_get_payload(nfa, &p);
   sender->clear();
+  *kind = skein::RtpsKind::Other;
   if (n < 20 || !p) return static_cast<std::size_t>(std::max(0, n));
   const std::size_t ip_len = (static_cast<std::size_t>(p[2]) << 8) | p[3];
   const std::size_t ihl = static_cast<std::size_t>(p[0] & 0x0f) * 4;
@@ -225,10 +229,13 @@ std::size_t packet_bytes(nfq_data* nfa, std::string* sender) {
       sender->push_back(hex[p[i] >> 4]);
       sender->push_back(hex[p[i] & 15]);
     }
+    *kind = skein::rtps_kind(p + rtps, static_cast<std::size_t>(n) - rtps);
   }
   return ip_len;
 }
-constexpr int kCopyBytes = 60 + 8 + 20;  // the longest IPv4 header, UDP's, RTPS's
+// The headers and enough of the RTPS message to find what it carries: a state's DATA comes
+// first, but discovery's packets lead with INFO_TS/INFO_DST and may pack several.
+constexpr int kCopyBytes = 512;
 
 struct Context {
   DelayLine* line;
@@ -236,6 +243,7 @@ struct Context {
   std::priority_queue<Held, std::vector<Held>, std::greater<Held>> held;
   Tally tally;
   std::string sender;  // scratch
+  skein::RtpsKind kind = skein::RtpsKind::Other;
 };
 
 int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
@@ -243,13 +251,17 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   const nfqnl_msg_packet_hdr* ph = nfq_get_msg_packet_hdr(nfa);
   if (!ph) return 0;
   const std::uint32_t id = ntohl(ph->packet_id);
-  const std::size_t bytes = packet_bytes(nfa, &ctx->sender);
+  const std::size_t bytes = packet_bytes(nfa, &ctx->sender, &ctx->kind);
   const skein::ChannelCounts before = ctx->line->channel().counts();
   const std::int64_t due = ctx->line->decide(bytes);
   const skein::ChannelCounts& after = ctx->line->channel().counts();
   Tally::Second& sec = ctx->tally.at(now_ns() - ctx->line->t0_ns());
   ++sec.datagrams;
   sec.bytes += static_cast<std::int64_t>(bytes);
+  const auto k = static_cast<std::size_t>(ctx->kind);
+  sec.kind_bytes[k] += static_cast<std::int64_t>(bytes);
+  ++ctx->tally.kind_datagrams[k];
+  ctx->tally.kind_bytes[k] += static_cast<std::int64_t>(bytes);
   sec.busy_s += after.busy_s - before.busy_s;
   sec.peak_backlog_bytes = std::max(sec.peak_backlog_bytes, ctx->line->channel_backlog());
   Tally::Sender& who = ctx->tally.senders[ctx->sender];
@@ -294,7 +306,10 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
   json secs = json::array();
   for (std::size_t i = 0; i < tally.seconds.size(); ++i) {
     const Tally::Second& s = tally.seconds[i];
-    secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"carried_bytes", s.carried_bytes},
+    json kinds = json::object();
+    for (std::size_t k = 0; k < 4; ++k) kinds[skein::kRtpsKindNames[k]] = s.kind_bytes[k];
+    secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"kind_bytes", kinds},
+                    {"carried_bytes", s.carried_bytes},
                     {"tail_dropped", s.tail_dropped},
                     {"lost", s.lost}, {"airtime_s", s.busy_s},  // of what arrived in this second
                     {"peak_backlog_bytes", s.peak_backlog_bytes}});
@@ -304,6 +319,11 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
     senders.push_back({{"guid_prefix", prefix.empty() ? "not RTPS" : prefix}, {"datagrams", s.datagrams},
                        {"bytes", s.bytes}, {"bytes_per_s", elapsed_s > 0 ? static_cast<double>(s.bytes) / elapsed_s : 0.0}});
   const double span = std::max(elapsed_s, 1e-9);
+  json kinds = json::object();
+  for (std::size_t k = 0; k < 4; ++k)
+    kinds[skein::kRtpsKindNames[k]] = {{"datagrams", tally.kind_datagrams[k]},
+                            {"bytes", tally.kind_bytes[k]},
+                            {"kbit_per_s", 8e-3 * static_cast<double>(tally.kind_bytes[k]) / span}};
   const Demand d = demand(tally);
   json j = {{"hook", hook(o)},
             {"rate_kbps", o.rate_kbps},
@@ -325,6 +345,7 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
             {"netlink_overruns", overruns},
             {"offered_kbit_per_s_median_second", d.median_kbps},
             {"offered_kbit_per_s_busiest_10s", d.busiest_10s_kbps},
+            {"kinds", kinds},
             {"seconds", secs},
             {"senders", senders}};
   const std::string tmp = o.stats + ".tmp";
@@ -360,7 +381,7 @@ int run(const Options& o) {
     nfq_close(h);
     return sp::kExitError;
   }
-  // The headers only: the IP length, and the RTPS sender for --stats.
+  // The headers and the start of the RTPS message: the IP length, the RTPS sender and what it carries, for --stats.
   nfq_set_mode(ctx.qh, NFQNL_COPY_PACKET, kCopyBytes);
   nfq_set_queue_maxlen(ctx.qh, 65536);
   // The kernel hands a queued packet to us by netlink: a burst larger than the socket's

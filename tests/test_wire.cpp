@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <vector>
 
 #include "skein/dds/cdr.hpp"
 #include "skein/dds/convert.hpp"
+#include "skein/link/rtps.hpp"
 #include "skein/link/wire_bytes.hpp"
 
 using namespace skein;
@@ -227,4 +229,46 @@ TEST(Wire, TheModelsSampleSizesAreTheSerializersOwn) {
           << n << " samples, " << m << " slots";
     }
   }
+}
+
+// What an RTPS message carries, from messages built by the specification's layout: a
+// user writer's DATA after an INFO_TS is data whatever follows; a built-in writer's
+// (SEDP's publications writer, entity kind 0xc2) is discovery; heartbeats and
+// acknowledgements alone are control; a big-endian submessage is walked as well; a
+// message cut short or not RTPS at all is not data.
+TEST(Rtps, AMessageIsDataDiscoveryOrControlByItsSubmessages) {
+  using B = std::vector<unsigned char>;
+  const B header = {'R', 'T', 'P', 'S', 2, 5, 1, 16, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  const auto sub = [](unsigned char id, bool little, B body) {
+    B s = {id, static_cast<unsigned char>(little ? 1 : 0), 0, 0};
+    const std::size_t n = body.size();
+    s[2] = static_cast<unsigned char>(little ? n & 0xff : n >> 8);
+    s[3] = static_cast<unsigned char>(little ? n >> 8 : n & 0xff);
+    s.insert(s.end(), body.begin(), body.end());
+    return s;
+  };
+  // DATA's body: extra flags (2), octets to inline QoS (2), reader id (4), writer id (4), ...
+  const auto data = [&](unsigned char writer_kind, bool little) {
+    B body = {0, 0, 0, 16, 0, 0, 0, 0, 0, 0, 1, writer_kind, 0, 0, 0, 0, 0, 0, 0, 1};
+    body.resize(body.size() + 40, 0x55);  // serialized payload
+    return sub(0x15, little, body);
+  };
+  const B info_ts = sub(0x09, true, B(8, 0));
+  const B heartbeat = sub(0x07, true, B(28, 0));
+  const B acknack = sub(0x06, true, B(24, 0));
+  const auto message = [&](std::initializer_list<B> subs) {
+    B m = header;
+    for (const B& s : subs) m.insert(m.end(), s.begin(), s.end());
+    return m;
+  };
+  const auto kind = [](const B& m, std::size_t n = 0) { return skein::rtps_kind(m.data(), n ? n : m.size()); };
+  EXPECT_EQ(kind(message({info_ts, data(0x03, true), heartbeat})), skein::RtpsKind::Data);
+  EXPECT_EQ(kind(message({info_ts, data(0x02, false)})), skein::RtpsKind::Data);
+  EXPECT_EQ(kind(message({info_ts, data(0xc2, true), heartbeat})), skein::RtpsKind::Discovery);
+  EXPECT_EQ(kind(message({data(0xc2, true), data(0x03, true)})), skein::RtpsKind::Data);  // user data packed after
+  EXPECT_EQ(kind(message({heartbeat, acknack})), skein::RtpsKind::Control);
+  EXPECT_EQ(kind(message({info_ts, data(0x03, true)}), header.size() + info_ts.size() + 10), skein::RtpsKind::Control);
+  B not_rtps = message({data(0x03, true)});
+  not_rtps[0] = 'X';
+  EXPECT_EQ(kind(not_rtps), skein::RtpsKind::Other);
 }

@@ -3,12 +3,13 @@
 # finite capacity"): scripts/radio_channel.sh flies network/square_turns_radio (cut to 40 s)
 # in real time inside a network namespace of this test's, every packet through one
 # skein-netem channel of 500 kbit/s (64 kB queue, 20 ms +- 5 ms), with --multicast. Asserts:
-#   1. the flight passes its criteria, started within 20 s (measured 4.0 to 13.4 s), with
+#   1. the flight passes its criteria, started within 15 s (measured 3.5 to 6.3 s), with
 #      no leader change;
 #   2. what it sent: at most 8 kB per vehicle-second in steady flight (measured 6.1 kB),
 #      the channel less than 90 % full (measured 0.41); what the vehicles' writers counted
 #      (summary.json traffic) within 10 % of what crossed the line (measured 5946 B
-#      against 6084: the line also carries discovery and heartbeats);
+#      against 6084: the line also carries discovery and heartbeats), and the bytes of the
+#      datagrams the line found user data in within 10 % of the writers' count;
 #   3. --multicast is refused, exit 2 with the reason, where lo carries no multicast;
 #   4. the network model's twin (network: the same channel, delay and jitter) passes too,
 #      and offers the channel what the wire's median second carried, within 15 %
@@ -40,11 +41,16 @@ if [ $rc -ne 0 ] && grep -Eq "netfilter queue|NFQUEUE" "$WORK/radio/"*.log "$WOR
   echo "SKIP: no netfilter queues here"; exit 77
 fi
 [ $rc = 0 ] || fail "radio_channel.sh exited $rc"
-python3 - "$WORK/radio/radio.csv" <<'PY' || fail "the flight on a 500 kbit/s channel"
-import csv, sys
+python3 - "$WORK/radio/radio.csv" "$WORK/radio/line-500-multicast.json" "$WORK/radio/500-multicast/summary.json" <<'PY' \
+  || fail "the flight on a 500 kbit/s channel"
+import csv, json, sys
 row = next(csv.DictReader(open(sys.argv[1])))
+line, summary = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+on_line = line["kinds"]["data"]["bytes"]
+counted = sum(t["bytes"] for t in summary["traffic"]["topics"].values())
+assert abs(on_line - counted) <= 0.1 * on_line, ("user data on the line", on_line, "the writers' count", counted)
 assert row["verdict"] == "PASS", row
-assert row["start_s"] and float(row["start_s"]) <= 20.0, ("started after", row["start_s"])
+assert row["start_s"] and float(row["start_s"]) <= 15.0, ("started after", row["start_s"])
 per_vs = float(row["offered_bytes_per_vehicle_s"])
 assert per_vs <= 8000, ("bytes per vehicle-second", per_vs)
 assert float(row["utilisation"]) < 0.9, ("utilisation", row["utilisation"])
@@ -54,7 +60,8 @@ assert row["model_verdict"] == "PASS", ("the model's twin", row)
 wire, model = float(row["median_second_kbit_per_s"]), float(row["model_offered_kbit_per_s"])
 assert abs(model - wire) <= 0.15 * wire, ("the model offers", model, "the wire's median second", wire)
 print(f"ok: 500 kbit/s, multicast: PASS, started in {row['start_s']} s, {per_vs:.0f} B per vehicle-second "
-      f"({sent:.0f} by the writers' count), "
+      f"({sent:.0f} by the writers' count; user data {on_line} B on the line, {counted} B counted, discovery "
+      f"{line['kinds']['discovery']['bytes']} B, control {line['kinds']['control']['bytes']} B), "
       f"channel {float(row['utilisation']):.2f} full, {row['tail_dropped']} tail-dropped, closest {row['closest_m']} m; "
       f"the model: {row['model_verdict']}, {model:.0f} kbit/s offered against the wire's {wire:.0f}, "
       f"turn error {row['model_turn_error_m']} m against {row['turn_error_m']} m")
