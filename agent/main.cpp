@@ -16,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -25,6 +26,7 @@
 
 #include "skein/vehicle/vehicle.hpp"
 #include "skein/link/blackbox.hpp"
+#include "skein/link/send_rate.hpp"
 #include "skein/process/process.hpp"
 #include "skein/config/loader.hpp"
 #include "skein/process/shell.hpp"
@@ -85,6 +87,14 @@ class Agent {
         out_(pp_, sc, o.id, mode, o.relay, multicast),
         multicast_(multicast),
         traffic_path_(std::move(traffic)),
+        send_rate_([&] {
+          skein::SendRateParams p;
+          p.base_steps = sc.state_period_steps;
+          p.max_steps = mode == sd::ClockMode::Realtime ? std::max(sc.state_period_steps, sc.max_state_period_steps)
+                                                        : sc.state_period_steps;
+          p.window_steps = std::max<std::int64_t>(1, std::llround(1.0 / sc.control_dt_s));  // a second of flight
+          return p;
+        }()),
         inputs_(sc.state_inputs(o.id)),
         net_(sc.network, sc.control_dt_s, sc.traffic(mode == sd::ClockMode::Lockstep)),
         keep_(sc.network_retention_steps()),
@@ -438,12 +448,36 @@ class Agent {
         ++missed_;
         max_late_ms_ = std::max(max_late_ms_, static_cast<double>(late) * 1e-6);
       }
+      follow_the_channel(k);
       progress(k, last);
       if (k % check_every == 0)  // about five times a wall second
         if (const int rc = check_swarm(); rc != 0) return rc;
       steps_ = k + 1;
     }
     return sp::kExitPass;
+  }
+
+  /// Real time: the state's send period follows the loss this vehicle hears
+  /// (send_rate.hpp), once a window; its changes are logged (the first 20) and counted.
+  void follow_the_channel(std::int64_t k) {
+    period_steps_sum_ += send_rate_.period();
+    if (!send_rate_.active()) return;
+    for (int j : inputs_)  // each new state's age when first seen
+      if (const auto* r = states_.latest(j); r && r->msg.step > newest_seen_[j]) {
+        newest_seen_[j] = r->msg.step;
+        queueing_.add(static_cast<double>(k - r->msg.step) * sc_.control_dt_s);
+      }
+    if (k == 0 || k % send_rate_.window_steps() != 0) return;
+    const int before = send_rate_.period();
+    const int now = send_rate_.observe(states_.received(), states_.lost(), queueing_.end_window());
+    if (now == before) return;
+    out_.set_state_period(now);
+    if (send_rate_.changes() <= 20)
+      sp::log("send rate: in the last %.2f s %.1f %% of the neighbours' states were lost and they came %.0f ms later "
+              "than their best: the state now goes out every %d steps (was %d)%s",
+              static_cast<double>(send_rate_.window_steps()) * sc_.control_dt_s, 100.0 * send_rate_.last_loss(),
+              1e3 * send_rate_.last_delay_s(), now, before,
+              send_rate_.changes() == 20 ? " (further changes are not logged)" : "");
   }
 
   /// What this process has sent (Outbox::sent), as JSON in traffic_path_, rewritten whole
@@ -461,6 +495,12 @@ class Agent {
                               {"mission_epoch_ns", mission_.start_epoch_ns},
                               {"written_ns", sd::wall_ns()},
                               {"steps", steps_},
+                              {"state_period",
+                               {{"steps", send_rate_.period()},
+                                {"mean_steps", period_steps_sum_ > 0 ? static_cast<double>(period_steps_sum_) /
+                                                                           static_cast<double>(steps_)
+                                                                     : static_cast<double>(send_rate_.period())},
+                                {"changes", send_rate_.changes()}}},
                               {"topics", topics}};
     const std::string tmp = traffic_path_ + ".part";
     std::ofstream(tmp) << j.dump(1) << '\n';
@@ -585,6 +625,10 @@ class Agent {
   bool multicast_;
   std::string traffic_path_;
   bool traffic_failed_ = false;
+  skein::SendRate send_rate_;
+  skein::QueueingDelay queueing_;
+  std::map<int, std::int64_t> newest_seen_;  // per neighbour, the step of its newest state seen
+  std::int64_t period_steps_sum_ = 0;  // the state period of every step flown, summed
   std::vector<int> inputs_;
   sa::Network net_;
   std::int64_t keep_;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "skein/link/network.hpp"
+#include "skein/link/send_rate.hpp"
 
 using namespace skein;
 
@@ -266,4 +267,57 @@ TEST(Network, AnOverloadedChannelCarriesItsRateAndDropsTheRest) {
   // What is carried waits up to the queue's airtime, 256 ms, plus the link's 20 ms.
   EXPECT_LE(n.visible_step(0, 1, TopicClass::References, steps - 1), steps - 1 + 14);
   EXPECT_LE(p.max_delay_s(), 0.02 + 0.256 + 1e-12);
+}
+
+// The state send period follows the loss: doubled in a window that lost more than 5 %,
+// up to the maximum; shortened by one step after five clear windows in a row, down to the
+// base; a window of middling loss or of nothing heard changes nothing.
+TEST(SendRate, DoublesOnLossAndComesBackAStepAtATime) {
+  SendRateParams p;
+  p.base_steps = 1;
+  p.max_steps = 6;
+  SendRate r(p);
+  ASSERT_TRUE(r.active());
+  std::int64_t got = 0, lost = 0;
+  const auto window = [&](std::int64_t g, std::int64_t l) {
+    got += g;
+    lost += l;
+    return r.observe(got, lost);
+  };
+  EXPECT_EQ(window(100, 0), 1);
+  EXPECT_EQ(window(90, 10), 2);   // 10 % lost
+  EXPECT_EQ(window(90, 10), 4);
+  EXPECT_EQ(window(90, 10), 6);   // the maximum, not 8
+  EXPECT_EQ(window(90, 10), 6);
+  EXPECT_EQ(window(97, 3), 6);    // 3 %: neither full nor clear
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(window(100, 0), 6) << i;
+  EXPECT_EQ(window(100, 0), 5);   // the fifth clear window in a row
+  EXPECT_EQ(window(0, 0), 5);     // nothing heard
+  for (int i = 0; i < 4; ++i) window(100, 0);
+  EXPECT_EQ(window(100, 0), 4);
+  EXPECT_EQ(r.changes(), 5);
+  for (int i = 0; i < 40; ++i) window(100, 0);
+  EXPECT_EQ(r.period(), 1);       // the base, not below
+  EXPECT_FALSE(SendRate(SendRateParams{}).active());
+}
+
+// A queue that fills delays before it drops: a window whose states came 150 ms later than
+// the best so far doubles the period as a loss would; 30 ms later is clear.
+TEST(SendRate, AGrowingQueueingDelayIsCongestionToo) {
+  SendRateParams p;
+  p.max_steps = 8;
+  SendRate r(p);
+  QueueingDelay q;
+  EXPECT_TRUE(std::isnan(q.end_window()));
+  for (double age : {0.04, 0.02, 0.03}) q.add(age);
+  EXPECT_DOUBLE_EQ(q.end_window(), 0.03 - 0.02);  // the median less the best
+  EXPECT_EQ(r.observe(100, 0, 0.01), 1);
+  for (double age : {0.17, 0.2, 0.15}) q.add(age);
+  const double late = q.end_window();
+  EXPECT_NEAR(late, 0.17 - 0.02, 1e-12);
+  EXPECT_EQ(r.observe(200, 0, late), 2);  // nothing lost, but 150 ms late
+  EXPECT_EQ(r.observe(300, 0, 0.03), 2);
+  EXPECT_NEAR(r.last_delay_s(), 0.03, 1e-12);
+  for (int i = 0; i < 4; ++i) r.observe(400 + 100 * i, 0, 0.03);
+  EXPECT_EQ(r.period(), 1);  // five clear windows
 }

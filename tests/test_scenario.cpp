@@ -79,6 +79,19 @@ TEST(Scenario, WrongTypeIsAnError) {
   EXPECT_TRUE(parse_scenario(replace(kBase, "duration_s: 10", "duration_s: 10\ndds: {naming: ros2}"), "x").ros2_naming);
 }
 
+// A state period that follows the channel goes no shorter than the fixed one and, with
+// the safety filter on, no longer than the age its neighbours' filters trust.
+TEST(Scenario, TheLongestStatePeriodIsBoundedByTheFixedOneAndTheFiltersAge) {
+  const auto with = [](const char* dds) { return replace(kBase, "duration_s: 10", std::string("duration_s: 10\ndds: ") + dds); };
+  EXPECT_EQ(parse_scenario(with("{state_period_steps: 2, max_state_period_steps: 8}"), "x").max_state_period_steps, 8);
+  EXPECT_EQ(parse_scenario(kBase, "x").max_state_period_steps, 0);  // fixed
+  expect_error(with("{state_period_steps: 4, max_state_period_steps: 2}"), 0,
+               {"dds.max_state_period_steps", "at least dds.state_period_steps (4)"});
+  expect_error(with("{max_state_period_steps: 30}"), 0, {"dds.max_state_period_steps", "exceed safety.max_age_s"});
+  EXPECT_NO_THROW(parse_scenario(replace(with("{max_state_period_steps: 30}"), "duration_s: 10",
+                                         "duration_s: 10\nsafety: {enabled: false}"), "x"));
+}
+
 TEST(Scenario, MissingVehicleInAPatternIsAnError) {
   expect_error(replace(kBase, "tri: {1: [-3, 3, 0], 2: [-3, -3, 0]}", "tri: {1: [-3, 3, 0]}"), 10,
                {"formation.patterns.tri", "no offset for follower 2"});

@@ -30,6 +30,8 @@ Outbox::Outbox(const Participant& p, const skein::Scenario& sc, int id, ClockMod
       horizon_samples_(static_cast<std::uint32_t>(sc.controller.horizon_steps + 1)),
       knot_steps_(sc.controller.reference_knot_steps),
       state_period_(mode == ClockMode::Realtime ? sc.state_period_steps : 1),
+      counts_sent_(mode == ClockMode::Realtime &&
+                   (sc.state_period_steps > 1 || sc.max_state_period_steps > sc.state_period_steps)),
       leading_period_(mode == ClockMode::Realtime ? sc.reference_period_steps : 1),
       hash_(sc.hash),
       state_topic_(p, state_type(), state_topic(id), state_qos(mode)),
@@ -81,7 +83,7 @@ bool Outbox::publish(const skein::VehicleStateMsg& m) {
     return true;
   const auto send = [&](auto w) {
     to_wire(m, WireStamp{hash_, wall_ns()}, &w);
-    if (state_period_.active()) w.sequence_no = ++states_sent_;
+    if (counts_sent_) w.sequence_no = ++states_sent_;
     if (!state_writer_.write(w)) return false;
     count("states", state_writer_, state_cdr_bytes(compact_states()));
     return true;

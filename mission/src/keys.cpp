@@ -173,6 +173,11 @@ std::vector<KeySpec> build() {
                    "its role, mode, term, pre-vote, slot, safety state or avoided vehicle changes (skein sim and "
                    "lockstep: the network model's; docs/network.md)"),
            SKEIN_FIELD(state_period_steps)),
+      bind(integer("dds.max_state_period_steps", "[]", 0, 50,
+                   "in real time, the send period follows the channel (doubled on loss, back a step at a time) up "
+                   "to this many steps (at least dds.state_period_steps; with the safety filter on, at most "
+                   "safety.max_age_s; 0, the default: the period stays fixed; docs/network.md)"),
+           SKEIN_FIELD(max_state_period_steps)),
       bind(plain("dds.compact_states", T::Bool,
                  "states in single precision on the wire (CompactVehicleState, 236 B against 404), rounded alike "
                  "by every transport, so sim, lockstep and real time fly the same values (docs/network.md)"),

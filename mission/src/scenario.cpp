@@ -301,6 +301,16 @@ void Scenario::validate() const {
         require(ids.count(id), "network.partitions[" + std::to_string(i) + "]: no vehicle " + std::to_string(id));
   atmosphere.validate();
   sensors.validate(control_dt_s);
+  if (max_state_period_steps > 0) {
+    require(max_state_period_steps >= state_period_steps,
+            "dds.max_state_period_steps: must be at least dds.state_period_steps (" + std::to_string(state_period_steps) + ")");
+    // Sent less often than a neighbour's filter trusts a sample, a state would be braked
+    // against as stale between sends.
+    require(!safety.enabled || max_state_period_steps * control_dt_s <= safety.max_age_s + 1e-9,
+            "dds.max_state_period_steps: " + std::to_string(max_state_period_steps) + " steps of " +
+                std::to_string(control_dt_s) + " s exceed safety.max_age_s (" + std::to_string(safety.max_age_s) +
+                " s), beyond which the neighbours' safety filters brake against this vehicle as stale");
+  }
   require(estimator.disturbance_time_constant_s >= control_dt_s,
           "estimator.disturbance_time_constant_s: must be at least timing.control_dt_s");
 }

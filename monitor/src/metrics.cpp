@@ -53,6 +53,7 @@ nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCount
 nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
   struct Sum {
     double seconds = 0.0;
+    nlohmann::json state_period;  // its last process's (the agent's send_rate.hpp)
     std::map<std::string, std::array<std::int64_t, 3>> kinds;  // samples, datagrams, bytes
   };
   std::map<int, Sum> vehicles;
@@ -64,6 +65,7 @@ nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
     if (p.value("mission_epoch_ns", std::int64_t{0}) <= 0 || !(s > 0.0)) continue;  // never flew
     Sum& v = vehicles[p.value("vehicle", -1)];
     v.seconds += s;
+    if (p.contains("state_period")) v.state_period = p["state_period"];
     flight_s = std::max(flight_s, s);
     deliveries.insert(p.value("delivery", "unicast"));
     const nlohmann::json topics = p.value("topics", nlohmann::json::object());
@@ -99,6 +101,7 @@ nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
   for (const auto& [id, v] : vehicles) {
     nlohmann::json j = per_s(v.kinds, v.seconds);
     j["id"] = id;
+    if (!v.state_period.is_null()) j["state_period"] = v.state_period;
     per_vehicle.push_back(j);
     vehicle_seconds += v.seconds;
   }
@@ -125,6 +128,13 @@ std::string traffic_text(const nlohmann::json& t) {
     first = false;
   }
   o << "), " << json_number(t.value("datagrams_per_s", 0.0)) << " datagrams/s\n";
+  std::string adapted;
+  for (const auto& v : t.value("vehicles", nlohmann::json::array()))
+    if (v.contains("state_period") && v["state_period"].value("changes", 0) > 0)
+      adapted += (adapted.empty() ? "" : ", ") + std::string("vehicle ") + std::to_string(v.value("id", -1)) + " " +
+                 json_number(v["state_period"].value("mean_steps", 0.0)) + " steps on average (" +
+                 std::to_string(v["state_period"].value("changes", 0)) + " changes)";
+  if (!adapted.empty()) o << "  the state send period followed the channel: " << adapted << "\n";
   return o.str();
 }
 

@@ -13,7 +13,10 @@
 #   3. --multicast is refused, exit 2 with the reason, where lo carries no multicast;
 #   4. the network model's twin (network: the same channel, delay and jitter) passes too,
 #      and offers the channel what the wire's median second carried, within 15 %
-#      (measured 189 against 192 kbit/s).
+#      (measured 189 against 192 kbit/s);
+#   5. network/square_turns_radio_follow, which offers states every step (573 kbit/s), passes
+#      at 500 kbit/s with its state send period following the channel, and the periods
+#      changed (measured: turn error 0.085 m, mean periods 1.5 to 3 steps).
 # Needs root; exits 77 (skipped) without namespaces or netfilter queues.
 source "$(dirname "$0")/lib.sh"
 [ "$(id -u)" = 0 ] || { echo "SKIP: needs root"; exit 77; }
@@ -69,3 +72,22 @@ PY
 cell=$WORK/radio/500-multicast
 ! grep -l "took the lead" "$cell"/logs/agent-*.log >/dev/null 2>&1 || fail "a leader change on the channel"
 pass "no leader change"
+
+# 5. More offered than the channel carries: the state send period follows it.
+set +e
+bash "$SRC/scripts/radio_channel.sh" --bin "$BIN" --scenario "$SRC/scenarios/network/square_turns_radio_follow.yaml" \
+  --rates 500 --cast multicast --duration 40 --out "$WORK/follow" > "$WORK/follow.log" 2>&1
+rc=$?
+set -e
+cat "$WORK/follow.log"
+[ $rc = 0 ] || fail "radio_channel.sh (following the channel) exited $rc"
+python3 - "$WORK/follow/radio.csv" "$WORK/follow/500-multicast/summary.json" <<'PY' || fail "following the channel"
+import csv, json, sys
+row = next(csv.DictReader(open(sys.argv[1])))
+assert row["verdict"] == "PASS", row
+periods = [v["state_period"] for v in json.load(open(sys.argv[2]))["traffic"]["vehicles"]]
+assert any(p["changes"] > 0 for p in periods), periods
+assert all(1 <= p["mean_steps"] <= 8 for p in periods), periods
+print(f"ok: states offered every step to 500 kbit/s, following the channel: PASS, turn error {row['turn_error_m']} m, "
+      f"channel {float(row['utilisation']):.2f} full, mean periods {[round(p['mean_steps'], 2) for p in periods]}")
+PY

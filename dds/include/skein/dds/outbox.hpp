@@ -2,6 +2,7 @@
 // follower), and realtime publication off the control thread.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -68,6 +69,9 @@ class Outbox {
   std::int64_t held_back() const { return leading_period_.held_back(); }
   /// States the send period held back.
   std::int64_t states_held_back() const { return state_period_.held_back(); }
+  /// From the next state on, its send period in real time (send_rate.hpp); safe to call
+  /// from another thread than the publishing one.
+  void set_state_period(int steps) { state_period_.set(steps); }
   bool trajectory_mode() const { return trajectories_; }
   /// Every writer has at least as many readers as vehicles that depend on it.
   bool all_matched() const;
@@ -93,6 +97,7 @@ class Outbox {
    public:
     explicit SendPeriod(int period) : period_(period) {}
     bool active() const { return period_ > 1; }
+    void set(int period) { period_ = period; }
     bool due(std::int64_t step, const What& what) {
       if (!active()) return true;
       if (step_ >= 0 && what == last_ && step - step_ < period_) {
@@ -106,7 +111,7 @@ class Outbox {
     std::int64_t held_back() const { return held_back_; }
 
    private:
-    int period_;
+    std::atomic<int> period_;
     std::int64_t step_ = -1;  // the last step sent
     What last_{};
     std::int64_t held_back_ = 0;
@@ -114,8 +119,9 @@ class Outbox {
   // A state's: role, mode, term, pre-vote, has_slot, slot, safety state, the avoided vehicle.
   using StateFacts = std::tuple<skein::Role, skein::Mode, std::uint32_t, bool, bool, std::int32_t, skein::SafetyState,
                                 std::int32_t>;
-  SendPeriod<StateFacts> state_period_;   // dds.state_period_steps
-  std::uint32_t states_sent_ = 0;         // with a send period: the wire's sequence counts what was sent
+  SendPeriod<StateFacts> state_period_;   // dds.state_period_steps, or as send_rate.hpp sets it
+  bool counts_sent_;                      // a period that is or may become longer than a step:
+  std::uint32_t states_sent_ = 0;         // then the wire's sequence counts what was sent
   // Leading: the term, and a fingerprint of who flies whose slot.
   SendPeriod<std::pair<std::uint32_t, std::uint64_t>> leading_period_;  // dds.reference_period_steps
   std::set<int> may_write_;  // per-follower mode: the vehicles whose references this one may write

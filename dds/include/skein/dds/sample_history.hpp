@@ -150,6 +150,9 @@ class SampleHistory {
   bool all_matched() const;
   void attach(WaitSet& ws) const;
   TopicStats stats() const;
+  /// stats().received and .lost, without copying the rest.
+  std::int64_t received() const { return stats_.received; }
+  std::int64_t lost() const { return stats_.lost; }
   const std::vector<std::string>& rejections() const { return rejections_; }
 
  private:

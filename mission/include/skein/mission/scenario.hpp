@@ -148,6 +148,8 @@ struct Scenario {
   bool ros2_naming = false;           // dds.naming: ros2 (topics and types as ROS 2 names them)
   int reference_period_steps = 1;     // dds.reference_period_steps: real time, a leader's send period
   int state_period_steps = 1;         // dds.state_period_steps: real time, every vehicle's state send period
+  int max_state_period_steps = 0;     // dds.max_state_period_steps: the longest it follows the channel to
+                                      // (send_rate.hpp); 0: state_period_steps, fixed
   bool compact_states = false;        // dds.compact_states: states in single precision (CompactVehicleState)
   Criteria criteria;
   Authored authored;
