@@ -282,3 +282,47 @@ TEST(SafetyFilter, TheLowerPriorityOfASymmetricJamEscapesVertically) {
     }
   }
 }
+
+// A binding constraint is no jam: a follower 1.2 m beside a higher-priority neighbour whose
+// nominal command still gets most of its way does not escape; one that asks to close in
+// and is stopped does. And an escape ends once the pair would be safe side by side (at
+// rest 1.2 m apart: the barrier at one altitude is sqrt(2 A 0.05) = 0.6 m/s), though they
+// are nearer horizontally than D + 0.25.
+TEST(SafetyFilter, OnlyAJamEscapesAndAnEscapeEndsWhenSideBySideIsSafe) {
+  const skein::SafetyParams sp = params();
+  skein::SafetyBounds b;
+  const skein::SafetyFilter f(sp, b);
+  std::vector<skein::SafetyNeighbour> nb(1);
+  nb[0].id = 0;
+  nb[0].priority = 0;
+  nb[0].p_W = Vector3d(0, 0, 10);
+  nb[0].age_s = b.period_s;
+  skein::SafetySelf self;
+  self.id = 1;
+  self.priority = 1;
+  self.p_W = Vector3d(0, 1.2, 10);
+  self.v_W = Vector3d(0, -0.3, 0);  // closing a little, as in a turn
+  {
+    skein::SafetyMemory mem;
+    const Vector3d along(1.5, -0.1, 0);  // mostly along the line, a little toward the other
+    const skein::SafetyOutcome o = f.filter(self, along, nb, &mem);
+    EXPECT_EQ(o.state, skein::SafetyState::Active) << "the closing is braked";
+    EXPECT_GT(o.accel_mps2.dot(along), skein::SafetyFilter::kJamProgress * along.squaredNorm());
+    EXPECT_FALSE(o.escaping) << "most of the way is kept: no jam";
+    EXPECT_EQ(mem.escape_from, -1);
+  }
+  {
+    skein::SafetyMemory mem;
+    const skein::SafetyOutcome o = f.filter(self, Vector3d(0, -2.0, 0), nb, &mem);  // straight at it
+    EXPECT_TRUE(o.escaping) << "stopped: a jam";
+    EXPECT_EQ(mem.escape_from, 0);
+  }
+  skein::SafetyMemory mem;
+  mem.escape_from = 0;
+  mem.escape_z_m = 11.5;
+  self.v_W = Vector3d::Zero();
+  self.p_W.z() = 10.8;  // on its way up, 1.2 m beside the other at rest
+  const skein::SafetyOutcome o = f.filter(self, Vector3d::Zero(), nb, &mem);
+  EXPECT_FALSE(o.escaping) << "safe side by side: back to its own altitude";
+  EXPECT_EQ(mem.escape_from, -1);
+}

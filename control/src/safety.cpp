@@ -159,12 +159,17 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
   }
 
   // The vertical escape: toward the layer while it lasts; over once the pair is apart
-  // horizontally beyond the radius and not closing, or the other is gone.
+  // horizontally beyond the radius and not closing, or would be safe side by side (its
+  // barrier at one altitude, its horizontal parts only, kClearBarrier_mps or more and not
+  // closing: a formation's neighbour at its slot), or the other is gone.
   if (memory->escape_from >= 0) {
     bool apart = escape_from == nullptr;
     if (!apart) {
       const Eigen::Vector2d dp = (self.p_W - escape_from->p_W).head<2>(), dv = (self.v_W - escape_from->v_W).head<2>();
-      apart = dp.norm() > D + 0.25 && dp.dot(dv) >= 0.0;
+      const Eigen::Vector3d dp3(dp.x(), dp.y(), 0.0), dv3(dv.x(), dv.y(), 0.0);
+      const bool side_by_side_safe =
+          pair_barrier(dp3, dv3, 0.0, 0.0, 2.0 * brake, 0.5, Eigen::Vector3d::Zero(), p_, brake).h >= kClearBarrier_mps;
+      apart = (dp.norm() > D + 0.25 || side_by_side_safe) && dp.dot(dv) >= 0.0;
     }
     if (apart || !p_.vertical_escape) memory->escape_from = -1;
     else memory->escape_z_m = escape_from->p_W.z() + std::copysign(p_.layer_m, memory->escape_z_m - escape_from->p_W.z());
@@ -222,7 +227,13 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     return nullptr;
   };
   const Row* bind = binding_row();
-  if (p_.vertical_escape && memory->escape_from < 0 && bind && bind->who->priority < self.priority &&
+  // A jam: the filter left less than kJamProgress of the way the nominal command asked for
+  // (a symmetric crossing stalls at u = 0). A constraint that merely shapes the command (a
+  // close neighbour in a turn) is no jam, and escaping from it would cost the formation its
+  // altitude for as long as the two fly side by side.
+  const double asked = u_hat.squaredNorm();
+  const bool jammed = asked > kJamAsked_mps2 * kJamAsked_mps2 && u.dot(u_hat) < kJamProgress * asked;
+  if (p_.vertical_escape && memory->escape_from < 0 && bind && jammed && bind->who->priority < self.priority &&
       std::abs(self.p_W.z() - bind->who->p_W.z()) < p_.layer_m) {
     // The lower priority of a binding pair gives way in the third dimension.
     memory->escape_from = bind->who->id;

@@ -33,10 +33,11 @@
 // by incremental projection (Seidel's recursion, 3-D -> plane -> line), with no allocation. Infeasible: the command that exceeds the worst half-space by the
 // least (bisection on a common slack), counted as a fallback.
 //
-// Deadlocks: a symmetric jam stalls at u = 0 with every constraint binding. The lower
-// priority of a binding pair (the leader first, then the lower id) escapes vertically: it
-// aims for a layer `layer_m` above the other (below when it is already lower) until the
-// pair is apart horizontally, and the QP keeps that escape safe too.
+// Deadlocks: a symmetric jam stalls at u = 0 with every constraint binding. In a jam (the
+// filtered command keeps less than a fifth of the nominal one's way) the lower priority of
+// a binding pair (the leader first, then the lower id) escapes vertically: it aims for a
+// layer `layer_m` above the other (below when it is already lower) until the pair is apart
+// horizontally or would be safe side by side, and the QP keeps that escape safe too.
 #pragma once
 
 #include <array>
@@ -131,6 +132,13 @@ struct SafetyOutcome {
 class SafetyFilter {
  public:
   static constexpr int kMaxConstraints = 16;  // the nearest (smallest h) are kept
+  // The vertical escape (see above) starts in a jam only: the nominal command asks for at
+  // least kJamAsked_mps2 and the filtered one keeps less than kJamProgress of it along it.
+  // It ends when the pair would be safe side by side: their barrier at one altitude at
+  // least kClearBarrier_mps.
+  static constexpr double kJamAsked_mps2 = 0.3;
+  static constexpr double kJamProgress = 0.2;
+  static constexpr double kClearBarrier_mps = 0.4;
   SafetyFilter(const SafetyParams& p, const SafetyBounds& b) : p_(p), b_(b) {}
   /// The command to fly instead of u_nominal. Const: the memory is the caller's.
   SafetyOutcome filter(const SafetySelf& self, const Eigen::Vector3d& u_nominal,
