@@ -235,15 +235,7 @@ void record_provenance(const fs::path& out, const RunOptions& o) {
 /// summary.json's traffic, and its line in summary.txt: what the vehicles' processes sent,
 /// summed from their files in OUT/traffic/ (metrics.hpp traffic_json).
 void record_traffic(const fs::path& out) {
-  std::vector<nlohmann::json> processes;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(out / "traffic", ec)) {
-    if (e.path().extension() != ".json") continue;
-    std::ifstream f(e.path());
-    nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
-    if (!j.is_discarded()) processes.push_back(std::move(j));
-  }
-  const nlohmann::json traffic = monitor::traffic_json(processes);
+  const nlohmann::json traffic = monitor::read_traffic(out.string());
   std::ifstream in(out / "summary.json");
   nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
   in.close();

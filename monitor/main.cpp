@@ -424,7 +424,7 @@ class Monitor {
   void show(std::int64_t k, const skein::monitor::RowSummary& rs, const std::vector<sa::VehicleStateMsg>& row) {
     const std::int64_t last = sc_.steps();
     const std::int64_t now = sd::wall_ns();
-    sent_.update(fs::path(o_.out) / "traffic", now);
+    sent_.update(o_.out, now);
     if (first_row_ns_ == 0) first_row_ns_ = now;
     worst_err_ = std::max(worst_err_, rs.max_formation_error_m);
     if (rs.min_separation_m < closest_) {
@@ -612,18 +612,10 @@ class Monitor {
     double bytes_per_vehicle_s = std::numeric_limits<double>::quiet_NaN();
     std::int64_t read_ns = 0;
     double bytes = 0.0, vehicle_s = 0.0;
-    void update(const fs::path& folder, std::int64_t now) {
+    void update(const std::string& run_folder, std::int64_t now) {
       if (now - read_ns < 1'000'000'000) return;
       read_ns = now;
-      std::vector<nlohmann::json> processes;
-      std::error_code ec;
-      for (const auto& e : fs::directory_iterator(folder, ec)) {
-        if (e.path().extension() != ".json") continue;
-        std::ifstream f(e.path());
-        nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
-        if (!j.is_discarded()) processes.push_back(std::move(j));
-      }
-      const nlohmann::json t = skein::monitor::traffic_json(processes);
+      const nlohmann::json t = skein::monitor::read_traffic(run_folder);
       if (t.is_null()) return;
       double b = 0.0, s = 0.0;
       for (const auto& v : t["vehicles"]) {

@@ -8,6 +8,8 @@
 #include <charconv>
 #include <cstdio>
 #include <array>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -114,6 +116,18 @@ nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
   out["bytes_per_vehicle_second"] = json_value(bytes / vehicle_seconds);
   out["vehicles"] = per_vehicle;
   return out;
+}
+
+nlohmann::json read_traffic(const std::string& run_folder) {
+  std::vector<nlohmann::json> processes;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(run_folder) / "traffic", ec)) {
+    if (e.path().extension() != ".json") continue;
+    std::ifstream f(e.path());
+    nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+    if (!j.is_discarded()) processes.push_back(std::move(j));
+  }
+  return traffic_json(processes);
 }
 
 std::string traffic_text(const nlohmann::json& t) {

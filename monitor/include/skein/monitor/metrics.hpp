@@ -168,6 +168,8 @@ nlohmann::json model_channel_json(const skein::Scenario& sc);
 /// per vehicle (its processes summed) and per kind, bytes and datagrams per second, and
 /// bytes per vehicle-second. Null without a file that counted a second of flight.
 nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes);
+/// traffic_json of the files in a run folder's traffic/ (a file being written is skipped).
+nlohmann::json read_traffic(const std::string& run_folder);
 /// traffic_json's figures as one line of summary.txt ("" for null).
 std::string traffic_text(const nlohmann::json& traffic);
 
