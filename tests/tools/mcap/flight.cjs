@@ -181,7 +181,9 @@ async function main() {
   // The summary as the recording process wrote it: skein run then names itself in the
   // file's "run" block (provenance), so that block may differ.
   const s = JSON.parse(meta.get("summary")?.get("json") ?? "null");
-  const judged = (j) => JSON.stringify({ ...j, run: undefined });
+  // What skein run adds to summary.json once the recording is finished: its own provenance
+  // and the vehicles' traffic files summed.
+  const judged = (j) => JSON.stringify({ ...j, run: undefined, traffic: undefined });
   if (!s || judged(s) !== judged(summaryJson)) fail("metadata 'summary' differs from summary.json");
 
   // A seek to mid-flight.
