@@ -92,7 +92,7 @@ class Agent {
           p.base_steps = sc.state_period_steps;
           p.max_steps = mode == sd::ClockMode::Realtime ? std::max(sc.state_period_steps, sc.max_state_period_steps)
                                                         : sc.state_period_steps;
-          p.window_steps = std::max<std::int64_t>(1, std::llround(1.0 / sc.control_dt_s));  // a second of flight
+          p.window_steps = static_cast<int>(std::max(1LL, std::llround(1.0 / sc.control_dt_s)));  // a second of flight
           return p;
         }()),
         inputs_(sc.state_inputs(o.id)),
@@ -461,6 +461,7 @@ class Agent {
   /// (send_rate.hpp), once a window; its changes are logged (the first 20) and counted.
   void follow_the_channel(std::int64_t k) {
     period_steps_sum_ += send_rate_.period();
+    ++period_steps_n_;
     if (!send_rate_.active()) return;
     for (int j : inputs_)  // each new state's age when first seen
       if (const auto* r = states_.latest(j); r && r->msg.step > newest_seen_[j]) {
@@ -497,9 +498,9 @@ class Agent {
                               {"steps", steps_},
                               {"state_period",
                                {{"steps", send_rate_.period()},
-                                {"mean_steps", period_steps_sum_ > 0 ? static_cast<double>(period_steps_sum_) /
-                                                                           static_cast<double>(steps_)
-                                                                     : static_cast<double>(send_rate_.period())},
+                                {"mean_steps", period_steps_n_ > 0 ? static_cast<double>(period_steps_sum_) /
+                                                                         static_cast<double>(period_steps_n_)
+                                                                   : static_cast<double>(send_rate_.period())},
                                 {"changes", send_rate_.changes()}}},
                               {"topics", topics}};
     const std::string tmp = traffic_path_ + ".part";
@@ -628,7 +629,7 @@ class Agent {
   skein::SendRate send_rate_;
   skein::QueueingDelay queueing_;
   std::map<int, std::int64_t> newest_seen_;  // per neighbour, the step of its newest state seen
-  std::int64_t period_steps_sum_ = 0;  // the state period of every step flown, summed
+  std::int64_t period_steps_sum_ = 0, period_steps_n_ = 0;  // the state period of every step flown, summed; the steps
   std::vector<int> inputs_;
   sa::Network net_;
   std::int64_t keep_;

@@ -239,12 +239,15 @@ TEST(Wire, TheModelsSampleSizesAreTheSerializersOwn) {
 TEST(Rtps, AMessageIsDataDiscoveryOrControlByItsSubmessages) {
   using B = std::vector<unsigned char>;
   const B header = {'R', 'T', 'P', 'S', 2, 5, 1, 16, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-  const auto sub = [](unsigned char id, bool little, B body) {
-    B s = {id, static_cast<unsigned char>(little ? 1 : 0), 0, 0};
+  // Appended byte by byte: GCC 12 warns falsely (-Warray-bounds) on inserting a range.
+  const auto append = [](B* to, const B& from) {
+    for (unsigned char c : from) to->push_back(c);
+  };
+  const auto sub = [&](unsigned char id, bool little, const B& body) {
     const std::size_t n = body.size();
-    s[2] = static_cast<unsigned char>(little ? n & 0xff : n >> 8);
-    s[3] = static_cast<unsigned char>(little ? n >> 8 : n & 0xff);
-    s.insert(s.end(), body.begin(), body.end());
+    B s = {id, static_cast<unsigned char>(little ? 1 : 0), static_cast<unsigned char>(little ? n & 0xff : n >> 8),
+           static_cast<unsigned char>(little ? n >> 8 : n & 0xff)};
+    append(&s, body);
     return s;
   };
   // DATA's body: extra flags (2), octets to inline QoS (2), reader id (4), writer id (4), ...
@@ -258,7 +261,7 @@ TEST(Rtps, AMessageIsDataDiscoveryOrControlByItsSubmessages) {
   const B acknack = sub(0x06, true, B(24, 0));
   const auto message = [&](std::initializer_list<B> subs) {
     B m = header;
-    for (const B& s : subs) m.insert(m.end(), s.begin(), s.end());
+    for (const B& s : subs) append(&m, s);
     return m;
   };
   const auto kind = [](const B& m, std::size_t n = 0) { return skein::rtps_kind(m.data(), n ? n : m.size()); };
