@@ -55,6 +55,7 @@ assert f(w, "steady_rms_formation_error_m") <= 2 * crit["steady"], w
 assert f(w, "min_separation_m") >= crit["sep"], w
 assert f(w, "leader_changes") == 0, w
 assert f(w, "states_lost") == 0 and f(w, "references_lost") == 0, w
+m = j[("model", 200.0, 0.0)]
 assert f(w, "sent_kB_per_vehicle_s") > 0 and m["sent_kB_per_vehicle_s"] == "", (w, m)  # the writers' count, wire only
 assert f(w, "tracking_s") >= 30 - 1.0, w  # hover only until the first reference has come
 
