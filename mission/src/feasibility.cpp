@@ -103,9 +103,11 @@ FlightEnvelope flight_envelope(const Scenario& sc) {
 
 void check_feasible(const Scenario& sc) {
   const FlightEnvelope e = flight_envelope(sc);
+  // What the vehicle holds against is the wind and its tilt: say how to give it more room.
   const std::string air = " in " + num(e.design_wind_mps) + " m/s of design wind (mean + 2 sigma), tilt limit " +
                           num(sc.controller.attitude.tilt_limit_rad * 180.0 / M_PI) +
-                          " deg (docs/feasibility.md)";
+                          " deg; to fly it, change the value, raise controller.tilt_limit_deg or lower the wind "
+                          "(atmosphere:; docs/feasibility.md)";
   const double k = drag_per_kg(sc);
   if (sc.path.accel_mps2 >= e.available_accel_mps2 - k * e.design_wind_mps)
     throw std::invalid_argument("path.accel_mps2: " + num(sc.path.accel_mps2) + " m/s^2 leaves nothing to hold against the wind: at most " +
