@@ -754,7 +754,8 @@ int main(int argc, char** argv) {
         traffic = folder + "/traffic/vehicle-" + std::to_string(o.id) + "." + std::to_string(getpid()) + ".json";
       }
     }
-    Agent agent(sc, o, o.dds.clock(), o.dds.multicast || sp::delivers_by_multicast(*uri), box ? &*box : nullptr,
+    // --multicast has swapped in the multicast configuration (or been refused): the URI says.
+    Agent agent(sc, o, o.dds.clock(), sp::delivers_by_multicast(*uri), box ? &*box : nullptr,
                 std::move(traffic));
     const int rc = agent.run();
     if (rc == sp::kExitInterrupted) sp::log("stopped by signal");

@@ -619,14 +619,13 @@ class Monitor {
       if (t.is_null()) return;
       double b = 0.0, s = 0.0;
       for (const auto& v : t["vehicles"]) {
-        b += v.value("bytes_per_s", 0.0) * v.value("seconds", 0.0);
+        for (const auto& [kind, k] : v["topics"].items()) b += k.value("bytes", 0.0);
         s += v.value("seconds", 0.0);
       }
-      if (s > vehicle_s + 0.5 && vehicle_s > 0.0) bytes_per_vehicle_s = (b - bytes) / (s - vehicle_s);
-      if (s > vehicle_s + 0.5 || vehicle_s == 0.0) {
-        bytes = b;
-        vehicle_s = s;
-      }
+      if (vehicle_s > 0.0 && s < vehicle_s + 0.5) return;  // the files moved on too little
+      if (vehicle_s > 0.0) bytes_per_vehicle_s = (b - bytes) / (s - vehicle_s);
+      bytes = b;
+      vehicle_s = s;
     }
   };
   SentRate sent_;

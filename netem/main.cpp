@@ -195,7 +195,7 @@ class DelayLine {
 struct Tally {
   struct Second {
     std::int64_t datagrams = 0, bytes = 0, carried_bytes = 0, tail_dropped = 0, lost = 0;
-    std::int64_t kind_bytes[4] = {0, 0, 0, 0};
+    std::int64_t kind_bytes[skein::kRtpsKinds] = {};
     double busy_s = 0;
     std::size_t peak_backlog_bytes = 0;
   };
@@ -204,7 +204,7 @@ struct Tally {
   };
   std::vector<Second> seconds;
   std::map<std::string, Sender> senders;
-  std::int64_t kind_datagrams[4] = {0, 0, 0, 0}, kind_bytes[4] = {0, 0, 0, 0};
+  std::int64_t kind_datagrams[skein::kRtpsKinds] = {}, kind_bytes[skein::kRtpsKinds] = {};
   Second& at(std::int64_t since_start_ns) {
     const auto i = static_cast<std::size_t>(std::max<std::int64_t>(0, since_start_ns) / 1'000'000'000);
     if (seconds.size() <= i) seconds.resize(i + 1);
@@ -243,7 +243,6 @@ struct Context {
   std::priority_queue<Held, std::vector<Held>, std::greater<Held>> held;
   Tally tally;
   std::string sender;  // scratch
-  skein::RtpsKind kind = skein::RtpsKind::Other;
 };
 
 int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
@@ -251,14 +250,15 @@ int on_packet(nfq_q_handle* qh, nfgenmsg*, nfq_data* nfa, void* data) {
   const nfqnl_msg_packet_hdr* ph = nfq_get_msg_packet_hdr(nfa);
   if (!ph) return 0;
   const std::uint32_t id = ntohl(ph->packet_id);
-  const std::size_t bytes = packet_bytes(nfa, &ctx->sender, &ctx->kind);
+  skein::RtpsKind kind = skein::RtpsKind::Other;
+  const std::size_t bytes = packet_bytes(nfa, &ctx->sender, &kind);
   const skein::ChannelCounts before = ctx->line->channel().counts();
   const std::int64_t due = ctx->line->decide(bytes);
   const skein::ChannelCounts& after = ctx->line->channel().counts();
   Tally::Second& sec = ctx->tally.at(now_ns() - ctx->line->t0_ns());
   ++sec.datagrams;
   sec.bytes += static_cast<std::int64_t>(bytes);
-  const auto k = static_cast<std::size_t>(ctx->kind);
+  const auto k = static_cast<std::size_t>(kind);
   sec.kind_bytes[k] += static_cast<std::int64_t>(bytes);
   ++ctx->tally.kind_datagrams[k];
   ctx->tally.kind_bytes[k] += static_cast<std::int64_t>(bytes);
@@ -307,7 +307,7 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
   for (std::size_t i = 0; i < tally.seconds.size(); ++i) {
     const Tally::Second& s = tally.seconds[i];
     json kinds = json::object();
-    for (std::size_t k = 0; k < 4; ++k) kinds[skein::kRtpsKindNames[k]] = s.kind_bytes[k];
+    for (std::size_t k = 0; k < skein::kRtpsKinds; ++k) kinds[skein::kRtpsKindNames[k]] = s.kind_bytes[k];
     secs.push_back({{"t_s", i}, {"datagrams", s.datagrams}, {"bytes", s.bytes}, {"kind_bytes", kinds},
                     {"carried_bytes", s.carried_bytes},
                     {"tail_dropped", s.tail_dropped},
@@ -320,10 +320,10 @@ void write_stats(const Options& o, DelayLine& line, const Tally& tally, double e
                        {"bytes", s.bytes}, {"bytes_per_s", elapsed_s > 0 ? static_cast<double>(s.bytes) / elapsed_s : 0.0}});
   const double span = std::max(elapsed_s, 1e-9);
   json kinds = json::object();
-  for (std::size_t k = 0; k < 4; ++k)
+  for (std::size_t k = 0; k < skein::kRtpsKinds; ++k)
     kinds[skein::kRtpsKindNames[k]] = {{"datagrams", tally.kind_datagrams[k]},
-                            {"bytes", tally.kind_bytes[k]},
-                            {"kbit_per_s", 8e-3 * static_cast<double>(tally.kind_bytes[k]) / span}};
+                                       {"bytes", tally.kind_bytes[k]},
+                                       {"kbit_per_s", 8e-3 * static_cast<double>(tally.kind_bytes[k]) / span}};
   const Demand d = demand(tally);
   json j = {{"hook", hook(o)},
             {"rate_kbps", o.rate_kbps},

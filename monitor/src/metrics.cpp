@@ -7,7 +7,6 @@
 #include <cctype>
 #include <charconv>
 #include <cstdio>
-#include <array>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -52,14 +51,28 @@ nlohmann::json channel_json(const skein::Scenario& sc, const skein::ChannelCount
           {"peak_backlog_bytes", c.peak_backlog_bytes}};
 }
 
+namespace {
+/// One kind's counts in a traffic file (the agent's dds::SendTally).
+struct Sent {
+  std::int64_t samples = 0, datagrams = 0, bytes = 0;
+  Sent& operator+=(const Sent& o) {
+    samples += o.samples;
+    datagrams += o.datagrams;
+    bytes += o.bytes;
+    return *this;
+  }
+};
+using SentByKind = std::map<std::string, Sent>;
+}  // namespace
+
 nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
   struct Sum {
     double seconds = 0.0;
     nlohmann::json state_period;  // its last process's (the agent's send_rate.hpp)
-    std::map<std::string, std::array<std::int64_t, 3>> kinds;  // samples, datagrams, bytes
+    SentByKind kinds;
   };
   std::map<int, Sum> vehicles;
-  std::map<std::string, std::array<std::int64_t, 3>> kinds;
+  SentByKind kinds;
   std::set<std::string> deliveries;
   double flight_s = 0.0;
   for (const nlohmann::json& p : processes) {
@@ -72,26 +85,23 @@ nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
     deliveries.insert(p.value("delivery", "unicast"));
     const nlohmann::json topics = p.value("topics", nlohmann::json::object());
     for (const auto& [kind, t] : topics.items()) {
-      const std::array<std::int64_t, 3> n{t.value("samples", std::int64_t{0}), t.value("datagrams", std::int64_t{0}),
-                                          t.value("bytes", std::int64_t{0})};
-      for (int i = 0; i < 3; ++i) {
-        v.kinds[kind][static_cast<std::size_t>(i)] += n[static_cast<std::size_t>(i)];
-        kinds[kind][static_cast<std::size_t>(i)] += n[static_cast<std::size_t>(i)];
-      }
+      const Sent n{t.value("samples", std::int64_t{0}), t.value("datagrams", std::int64_t{0}), t.value("bytes", std::int64_t{0})};
+      v.kinds[kind] += n;
+      kinds[kind] += n;
     }
   }
   if (!(flight_s >= 1.0)) return nullptr;
-  const auto per_s = [](const std::map<std::string, std::array<std::int64_t, 3>>& by_kind, double seconds) {
+  const auto per_s = [](const SentByKind& by_kind, double seconds) {
     nlohmann::json topics = nlohmann::json::object();
     std::int64_t datagrams = 0, bytes = 0;
     for (const auto& [kind, n] : by_kind) {
-      topics[kind] = {{"samples", n[0]},
-                      {"datagrams", n[1]},
-                      {"bytes", n[2]},
-                      {"datagrams_per_s", json_value(static_cast<double>(n[1]) / seconds)},
-                      {"bytes_per_s", json_value(static_cast<double>(n[2]) / seconds)}};
-      datagrams += n[1];
-      bytes += n[2];
+      topics[kind] = {{"samples", n.samples},
+                      {"datagrams", n.datagrams},
+                      {"bytes", n.bytes},
+                      {"datagrams_per_s", json_value(static_cast<double>(n.datagrams) / seconds)},
+                      {"bytes_per_s", json_value(static_cast<double>(n.bytes) / seconds)}};
+      datagrams += n.datagrams;
+      bytes += n.bytes;
     }
     return nlohmann::json{{"seconds", json_value(seconds)},
                           {"datagrams_per_s", json_value(static_cast<double>(datagrams) / seconds)},
@@ -109,7 +119,7 @@ nlohmann::json traffic_json(const std::vector<nlohmann::json>& processes) {
   }
   nlohmann::json out = per_s(kinds, flight_s);
   double bytes = 0.0;
-  for (const auto& [kind, n] : kinds) bytes += static_cast<double>(n[2]);
+  for (const auto& [kind, n] : kinds) bytes += static_cast<double>(n.bytes);
   out["source"] = "the vehicles' writers (traffic/): samples x serialized size + 84 B of headers, one datagram per "
                   "matched reader (unicast) or one (multicast); discovery and retransmissions not counted";
   out["delivery"] = deliveries.size() == 1 ? *deliveries.begin() : "mixed";

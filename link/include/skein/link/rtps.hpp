@@ -20,6 +20,7 @@ enum class RtpsKind : std::uint8_t {
   Other = 3       // not an RTPS message
 };
 constexpr const char* kRtpsKindNames[] = {"data", "discovery", "control", "other"};
+constexpr std::size_t kRtpsKinds = sizeof kRtpsKindNames / sizeof kRtpsKindNames[0];
 
 /// The kind of the message p[0, n); a submessage cut short (a partial copy) ends the walk.
 inline RtpsKind rtps_kind(const unsigned char* p, std::size_t n) {
