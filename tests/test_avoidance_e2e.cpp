@@ -5,6 +5,9 @@
 // every mover reaches its new slot, the formation error is back at its level-flight
 // ceiling (steady-state criterion, 5 s after the swap) and the summary counts the
 // activations.
+#include <cmath>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "skein/config/loader.hpp"
@@ -61,3 +64,59 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, AvoidanceScenario,
                          ::testing::Values(Case{"headon", {1, 2}}, Case{"crossing", {1, 2}}, Case{"turn", {1, 2}},
                                            Case{"four_swap", {1, 2, 3, 4}}),
                          [](const auto& p) { return std::string(p.param.file); });
+
+namespace {
+skein::Scenario shipped(const std::string& file) {
+  return config::load_scenario(std::string(SKEIN_SOURCE_DIR) + "/scenarios/" + file);
+}
+/// Both NaN (no such window), or within tol of each other.
+bool same_within(double a, double b, double tol) {
+  return (std::isnan(a) && std::isnan(b)) || std::abs(a - b) <= tol;
+}
+}  // namespace
+
+// A 2 x 3 block at 1.2 m, 5 cm beyond the filter's radius and buffer: every pair would be
+// judged and braked in the turns. Relying on the plans every vehicle publishes, the filter
+// never acts and the flight is the one without it; without the plans it fails its turns.
+TEST(SafetyCost, ATightBlockFliesAsWithoutTheFilterByRelyingOnPlans) {
+  skein::Scenario sc = shipped("block_turns.yaml");
+  const monitor::Summary on = sim::run(sc, nullptr);
+  EXPECT_TRUE(on.pass) << on.to_text();
+  for (const auto& f : on.safety) EXPECT_EQ(f.active_s, 0.0) << "vehicle " << f.id;
+  skein::Scenario bare = sc;
+  bare.safety.enabled = false;
+  const monitor::Summary off = sim::run(bare, nullptr);
+  EXPECT_TRUE(same_within(on.max_turn_formation_error_m, off.max_turn_formation_error_m, 1e-3));
+  EXPECT_TRUE(same_within(on.steady_rms_formation_error_m, off.steady_rms_formation_error_m, 1e-3));
+  skein::Scenario judged = sc;
+  judged.safety.intent = false;
+  const monitor::Summary without_plans = sim::run(judged, nullptr);
+  EXPECT_FALSE(without_plans.pass) << "the plans are what make the difference";
+  EXPECT_GT(without_plans.max_turn_formation_error_m, sc.criteria.max_turn_formation_error_m.value_or(0.1));
+}
+
+// Where no pair comes within twice the filter's radius and buffer, the filter costs the
+// formation nothing: every shipped scenario's formation errors with the filter on are those
+// of the flight without it, within 1 mm.
+TEST(SafetyCost, EveryShippedScenarioWithRoomFliesAsWithoutTheFilter) {
+  int compared = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(SKEIN_SOURCE_DIR) + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    skein::Scenario sc = config::load_scenario(e.path().string());
+    if (!sc.safety.enabled) continue;
+    skein::Scenario bare = sc;
+    bare.safety.enabled = false;
+    const monitor::Summary off = sim::run(bare, nullptr);
+    if (off.min_separation_m < 2.0 * (sc.safety.radius_m + sc.safety.buffer_m)) continue;
+    const monitor::Summary on = sim::run(sc, nullptr);
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(same_within(on.max_turn_formation_error_m, off.max_turn_formation_error_m, 1e-3))
+        << name << ": turns " << on.max_turn_formation_error_m << " against " << off.max_turn_formation_error_m;
+    EXPECT_TRUE(same_within(on.steady_rms_formation_error_m, off.steady_rms_formation_error_m, 1e-3))
+        << name << ": steady " << on.steady_rms_formation_error_m << " against " << off.steady_rms_formation_error_m;
+    EXPECT_TRUE(same_within(on.max_formation_error_m, off.max_formation_error_m, 1e-3))
+        << name << ": largest " << on.max_formation_error_m << " against " << off.max_formation_error_m;
+    ++compared;
+  }
+  EXPECT_GE(compared, 20);
+}

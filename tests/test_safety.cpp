@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skein/control/plan_tube.hpp"
 #include "skein/control/safety.hpp"
 #include "skein/plant/random.hpp"
 
@@ -325,4 +326,97 @@ TEST(SafetyFilter, OnlyAJamEscapesAndAnEscapeEndsWhenSideBySideIsSafe) {
   const skein::SafetyOutcome o = f.filter(self, Vector3d::Zero(), nb, &mem);
   EXPECT_FALSE(o.escaping) << "safe side by side: back to its own altitude";
   EXPECT_EQ(mem.escape_from, -1);
+}
+
+TEST(SafetyPlans, APairHoldingPlansWhoseTubesStayApartIsNotConstrained) {
+  const skein::SafetyParams sp = params();
+  skein::SafetyBounds b;
+  const skein::SafetyFilter f(sp, b);
+  // 1.2 m apart and closing at 1 m/s: without plans the barrier brakes this.
+  std::vector<skein::SafetyNeighbour> nb(1);
+  nb[0].id = 0;
+  nb[0].p_W = Vector3d(0, 0, 10);
+  nb[0].age_s = b.period_s;
+  skein::SafetySelf self;
+  self.id = 1;
+  self.p_W = Vector3d(0, 1.2, 10);
+  self.v_W = Vector3d(0, -1.0, 0);
+  const Vector3d u(0.5, -1.0, 0.0);
+  skein::SafetyMemory mem;
+  const skein::SafetyOutcome judged = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(judged.state, skein::SafetyState::Active);
+  // Both hold plans whose slots, less both tubes, stay the radius apart: exempt, bit for bit.
+  self.holds_plan = nb[0].holds_plan = true;
+  nb[0].plan_gap_m = sp.radius_m;
+  const skein::SafetyOutcome exempt = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(exempt.state, skein::SafetyState::Idle);
+  EXPECT_EQ(exempt.accel_mps2, u);
+  EXPECT_EQ(exempt.exempt, 1);
+  EXPECT_EQ(exempt.considered, 0);
+  // A centimetre less, or either one off its plan: judged again.
+  nb[0].plan_gap_m = sp.radius_m - 0.01;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active);
+  nb[0].plan_gap_m = sp.radius_m;
+  nb[0].holds_plan = false;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).exempt, 0);
+}
+
+TEST(SafetyPlans, OffItsPlanAVehicleTakesTheWholeConstraintTowardOneHoldingItsOwn) {
+  const skein::SafetyParams sp = params();
+  skein::SafetyBounds b;
+  const skein::SafetyFilter f(sp, b);
+  std::vector<skein::SafetyNeighbour> nb(1);
+  nb[0].id = 0;
+  nb[0].p_W = Vector3d(0, 0, 10);
+  nb[0].age_s = b.period_s;
+  skein::SafetySelf self;
+  self.id = 1;
+  self.p_W = Vector3d(0, 2.5, 10);
+  self.v_W = Vector3d(0, -1.5, 0);
+  const Vector3d u(0, -1.0, 0);  // toward it along the line of sight
+  skein::SafetyMemory mem;
+  // The constraint is on the line of sight (y here): the kept command's y component is
+  // the half-space's bound, so the whole constraint keeps it smaller than a half.
+  const double halves = f.filter(self, u, nb, &mem).accel_mps2.y();
+  nb[0].holds_plan = true;  // it may be exempting this vehicle, which holds none
+  const double whole = f.filter(self, u, nb, &mem).accel_mps2.y();
+  nb[0].cooperative = false;
+  const double silent = f.filter(self, u, nb, &mem).accel_mps2.y();
+  EXPECT_GT(whole, halves) << "the whole constraint pushes back harder (less toward it)";
+  EXPECT_EQ(whole, silent) << "as toward a neighbour that does not filter";
+  self.holds_plan = true;
+  nb[0].cooperative = true;
+  nb[0].plan_gap_m = 0.5;  // both hold, but their tubes meet: shared as before
+  EXPECT_EQ(f.filter(self, u, nb, &mem).accel_mps2.y(), halves);
+}
+
+TEST(PlanTube, TheTubeIsTheMeasuredMaximumWithItsMarginsAndBindsItsPublisher) {
+  skein::PlanTubeParams p;  // window 2 s, commitment 1.5 s, margins 0.03 m and 0.05 m/s, 50 Hz
+  skein::PlanTube tube(p);
+  skein::Tube t;
+  for (int k = 0; k < 50; ++k) t = tube.step(0.02, 0.01, true);
+  EXPECT_DOUBLE_EQ(t.c_m, 0.02 + p.margin_m);
+  EXPECT_DOUBLE_EQ(t.c_mps, 0.01 + p.rate_margin_mps);
+  EXPECT_DOUBLE_EQ(t.at(1.0), 0.05 + 0.06);
+  // An error that grows at the rate the tube allows stays inside every tube published.
+  double e = 0.02;
+  for (int k = 0; k < 100; ++k) {
+    e += 0.04 * p.dt_s;  // 0.04 m/s: within 0.01 + 0.05
+    t = tube.step(e, 0.04, true);
+    ASSERT_TRUE(t.holds()) << "step " << k;
+  }
+  EXPECT_DOUBLE_EQ(t.c_m, e + p.margin_m);
+  // A jump beyond (1) of the last tube: the promise is broken, no plan published.
+  const skein::Tube before = tube.last();
+  EXPECT_FALSE(tube.step(before.at(p.dt_s) + 1e-6, 0.0, true).holds());
+  // Off its plan, nothing is published either; back on it and inside, a tube again.
+  skein::PlanTube fresh(p);
+  EXPECT_FALSE(fresh.step(0.01, 0.0, false).holds());
+  EXPECT_TRUE(fresh.step(0.01, 0.0, true).holds());
+  // The maximum forgets what is older than the window.
+  for (int k = 0; k < 10; ++k) fresh.step(0.3, 0.0, false);
+  for (int k = 0; k < 99; ++k) fresh.step(0.01, 0.0, true);
+  EXPECT_GT(fresh.last().c_m, 0.3) << "still inside the window";
+  fresh.step(0.01, 0.0, true);
+  EXPECT_DOUBLE_EQ(fresh.last().c_m, 0.01 + p.margin_m) << "past it";
 }

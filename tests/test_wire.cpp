@@ -41,6 +41,8 @@ skein::VehicleStateMsg sample_state() {
   m.safety = skein::SafetyState::Fallback;
   m.safety_accel_mps2 << 0.5, -2.25, 1.125;
   m.safety_stalest_s = 0.48;
+  m.plan_tube_m = 0.0825;
+  m.plan_tube_rate_mps = 0.0625;
   return m;
 }
 }  // namespace
@@ -80,6 +82,8 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.safety, m.safety);
   EXPECT_EQ(back.safety_accel_mps2, m.safety_accel_mps2);
   EXPECT_EQ(back.safety_stalest_s, m.safety_stalest_s);
+  EXPECT_EQ(back.plan_tube_m, m.plan_tube_m);
+  EXPECT_EQ(back.plan_tube_rate_mps, m.plan_tube_rate_mps);
 }
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
@@ -103,7 +107,7 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
 
 // A compact state (dds.compact_states) carries every real but t_s as a float: what the
 // vehicle rounded (round_to_single) comes back exactly, each real within half a float ulp of
-// the double it was, and the sample is 236 B of CDR against 404 (with their 4-byte header).
+// the double it was, and the sample is 244 B of CDR against 420 (with their 4-byte header).
 TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   const skein::VehicleStateMsg m = sample_state();
   skein::VehicleStateMsg r = m;
@@ -145,6 +149,8 @@ TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   EXPECT_EQ(back.consensus_m, r.consensus_m);
   EXPECT_EQ(back.safety_accel_mps2, r.safety_accel_mps2);
   EXPECT_EQ(back.safety_stalest_s, r.safety_stalest_s);
+  EXPECT_EQ(back.plan_tube_m, r.plan_tube_m);
+  EXPECT_EQ(back.plan_tube_rate_mps, r.plan_tube_rate_mps);
   EXPECT_EQ(back.truth_p_W, r.truth_p_W);
   EXPECT_EQ(back.truth_v_W, r.truth_v_W) << std::hexfloat << back.truth_v_W.transpose() << " / " << r.truth_v_W.transpose();
   EXPECT_EQ(back.has_slot, r.has_slot);
@@ -153,12 +159,18 @@ TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   EXPECT_EQ(back.avoiding_id, r.avoiding_id);
   skein_msg_VehicleState full{};
   dds::to_wire(m, {}, &full);
-  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), 404u);
-  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &w).size(), 236u);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), 420u);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &w).size(), 244u);
   w.p_W_m.y = std::nanf("");
   EXPECT_NE(dds::from_wire(w, &back), "");  // checked as a full one is
   dds::to_wire(m, {}, &w);
   w.safety_stalest_s = -1.0f;
+  EXPECT_NE(dds::from_wire(w, &back), "");
+  dds::to_wire(m, {}, &w);
+  w.plan_tube_m = -0.1f;  // a tube is a distance
+  EXPECT_NE(dds::from_wire(w, &back), "");
+  dds::to_wire(m, {}, &w);
+  w.plan_tube_rate_mps = std::nanf("");
   EXPECT_NE(dds::from_wire(w, &back), "");
 }
 

@@ -78,6 +78,11 @@ void SafetyParams::validate() const {
   require(std::isfinite(max_age_s) && max_age_s > 0, "max_age_s: must be > 0");
   require(std::isfinite(layer_m) && layer_m > 0, "layer_m: must be > 0");
   require(std::isfinite(range_m) && range_m > radius_m + buffer_m, "range_m: must exceed radius_m + buffer_m");
+  require(std::isfinite(intent_max_age_s) && intent_max_age_s > 0, "intent_max_age_s: must be > 0");
+  require(std::isfinite(forget_after_s) && forget_after_s >= max_age_s, "forget_after_s: must be at least max_age_s");
+  // A tube of zero would read as no plan at all (plan_tube.hpp).
+  require(std::isfinite(tube_margin_m) && tube_margin_m > 0, "tube_margin_m: must be > 0");
+  require(std::isfinite(tube_rate_margin_mps) && tube_rate_margin_mps >= 0, "tube_rate_margin_mps: must be >= 0");
 }
 
 bool project_into(const HalfSpace* hs, int m, double radius, const Eigen::Vector3d& target, Eigen::Vector3d* out) {
@@ -133,6 +138,10 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
   for (const SafetyNeighbour& o : others) {
     if (o.id == self.id) continue;
     if (o.id == memory->escape_from) escape_from = &o;
+    if (self.holds_plan && o.holds_plan && o.plan_gap_m >= p_.radius_m) {
+      ++out.exempt;
+      continue;
+    }
     // Its sample flown on: at its acceleration while that is known (a fresh sample and the
     // lag), then at its velocity; what it may have done since is the ball.
     // Beyond max_age_s nothing is known of where it went: it is held at its reach then.
@@ -146,8 +155,10 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     if (dp.norm() - r > p_.range_m) continue;
     ++out.considered;
     out.stalest_s = std::max(out.stalest_s, stale_raw);
-    const PairBarrier pb = o.cooperative ? pair_barrier(dp, vi - vj, r, sigma, 2.0 * brake, 0.5, self.offset_W, p_, brake)
-                                         : pair_barrier(dp, vi - vj, r, sigma, brake, 1.0, self.offset_W, p_, brake);
+    // Off its plan, toward one that holds its own (and may be exempting it): the whole.
+    const bool halves = o.cooperative && !(o.holds_plan && !self.holds_plan);
+    const PairBarrier pb = halves ? pair_barrier(dp, vi - vj, r, sigma, 2.0 * brake, 0.5, self.offset_W, p_, brake)
+                                  : pair_barrier(dp, vi - vj, r, sigma, brake, 1.0, self.offset_W, p_, brake);
     // Keep the kMaxConstraints smallest barriers, in ascending order.
     if (m == kMaxConstraints && pb.h >= rows[m - 1].barrier.h) continue;
     int at = m < kMaxConstraints ? m++ : m - 1;

@@ -113,6 +113,8 @@ void state_to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, Wire* w)
   w->safety = static_cast<uint8_t>(m.safety);
   w->safety_accel_W_mps2 = v3w<Wire>(m.safety_accel_mps2);
   w->safety_stalest_s = static_cast<decltype(w->safety_stalest_s)>(m.safety_stalest_s);
+  w->plan_tube_m = static_cast<decltype(w->plan_tube_m)>(m.plan_tube_m);
+  w->plan_tube_rate_mps = static_cast<decltype(w->plan_tube_rate_mps)>(m.plan_tube_rate_mps);
   w->truth_p_W_m = v3w<Wire>(m.truth_p_W);
   w->truth_v_W_mps = v3w<Wire>(m.truth_v_W);
 }
@@ -131,7 +133,9 @@ std::string state_from_wire(const Wire& w, skein::VehicleStateMsg* m) {
     if (!finite(*v)) return "non-finite vector field";
   if (!std::isfinite(w.t_s) || !std::isfinite(w.thrust_N) || !std::isfinite(w.accel_z_cmd_mps2) ||
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
-      w.link_latency_s < 0 || !std::isfinite(w.safety_stalest_s) || w.safety_stalest_s < 0)
+      w.link_latency_s < 0 || !std::isfinite(w.safety_stalest_s) || w.safety_stalest_s < 0 ||
+      !std::isfinite(w.plan_tube_m) || w.plan_tube_m < 0 || !std::isfinite(w.plan_tube_rate_mps) ||
+      w.plan_tube_rate_mps < 0)
     return "non-finite scalar field";
   m->vehicle_id = w.vehicle_id;
   m->step = w.step;
@@ -163,6 +167,8 @@ std::string state_from_wire(const Wire& w, skein::VehicleStateMsg* m) {
   m->safety = static_cast<skein::SafetyState>(w.safety);
   m->safety_accel_mps2 = v3(w.safety_accel_W_mps2);
   m->safety_stalest_s = w.safety_stalest_s;
+  m->plan_tube_m = w.plan_tube_m;
+  m->plan_tube_rate_mps = w.plan_tube_rate_mps;
   return {};
 }
 

@@ -48,6 +48,8 @@ void visit(M& m, F&& f) {
   f("safety", m.safety);
   vec("safety_a", "_mps2", m.safety_accel_mps2);
   f("safety_stalest_s", m.safety_stalest_s);
+  f("plan_tube_m", m.plan_tube_m);
+  f("plan_tube_rate_mps", m.plan_tube_rate_mps);
   vec("truth_", "_m", m.truth_p_W);
   vec("truth_v", "_mps", m.truth_v_W);
 }

@@ -53,6 +53,7 @@ const std::vector<VehicleColumn> kVehicleColumns = {
     {"safety", [](const VehicleStateMsg& s, CellWriter* w) { w->text(to_string(s.safety)); }},
     {"safety_change_mps2", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.safety_accel_mps2.norm()); }},
     {"safety_stalest_s", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.safety_stalest_s); }},
+    {"plan_tube_m", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.plan_tube_m); }},
 };
 
 const std::vector<const char*> kFollowerColumns = {"err_x_m", "err_y_m", "err_z_m", "err_m",

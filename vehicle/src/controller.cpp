@@ -50,6 +50,8 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
   s.role = self.role;
   s.yaw_hold_rad = self.initial_yaw_rad;
   s.listen_at_W = self.initial_position_m;
+  s.tube = PlanTube(PlanTubeParams{2.0, sc.safety.intent_max_age_s, sc.safety.tube_margin_m,
+                                   sc.safety.tube_rate_margin_mps, sc.control_dt_s});
   const double radius = sc.listen_radius_m();
   // Heard wherever they are: every vehicle that can lead (the scenario's leader and the
   // witnesses, among whom a new leader is elected) and its consensus neighbours.
@@ -191,7 +193,7 @@ void FormationController::step(std::int64_t k, const Estimate& own, const Inbox&
     out->references.clear();
     follow(k, x, d, inbox, blind, st, ws, out);
   }
-  publish_state(k, t, x, st, out);
+  publish_state(k, t, x, st, *ws, out);
 }
 
 const Inbox& FormationController::receive(std::int64_t k, const Estimate& own, const Inbox& received,
@@ -336,31 +338,21 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   const bool leading = st->role == Role::Leader;
   const bool holding = leading || st->has_slot;
   const double e_i = leading ? 0.0 : st->formation_error_m;
-  const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
-  auto slot = [&](int id, Role role, double when) {
-    return role == Role::Leader ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : p_.schedule.offset(id, when);
-  };
-  const bool fixed = p_.schedule.fixed_over(t, t + horizon);
+  const FlownSlot mine{st->id, st->role, leading ? st->rebase_slot : st->flown_slot};
   // Of an inbox's state or of one heard: its slot and how far it is from it.
-  auto exempt = [&](int id, Role role, bool has_slot, double error_m) {
+  auto exempt = [&](int id, Role role, int slot_id, bool has_slot, double error_m) {
     if (!holding || !(has_slot || role == Role::Leader)) return false;
-    // The slots' closest distance over the controller's horizon (a pattern change
-    // moves them), sampled at a tenth of the horizon; one sample when none is due.
-    double gap = std::numeric_limits<double>::infinity();
-    for (int i = 0; i <= (fixed ? 0 : 10); ++i) {
-      const double when = t + horizon * i / 10.0;
-      gap = std::min(gap, (slot(st->id, st->role, when) - slot(id, role, when)).norm());
-    }
-    return gap - e_i - error_m >= p_.avoidance.safe_radius_m;
+    return slot_gap_m(mine, FlownSlot{id, role, slot_id}, t) - e_i - error_m >= p_.avoidance.safe_radius_m;
   };
   for (const VehicleStateMsg* o : inbox.states)
-    if (!exempt(o->vehicle_id, o->role, o->has_slot, o->formation_error_m.norm())) ws->watched.push_back(o);
+    if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm()))
+      ws->watched.push_back(o);
   // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
   // be predicted (a follower then stops where it is: docs/network.md).
   for (const HeardState& h : st->heard)
     if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
         (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
-        !exempt(h.vehicle_id, h.role, h.has_slot, h.formation_error_norm_m))
+        !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m))
       blind = true;
   out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
                                  p_.controller.delay_compensation);
@@ -374,8 +366,24 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   return blind;
 }
 
+double FormationController::slot_gap_m(const FlownSlot& a, const FlownSlot& b, double t) const {
+  auto point = [&](const FlownSlot& s, double when) {
+    if (s.role == Role::Leader)
+      return s.slot_id >= 0 ? p_.schedule.offset(s.slot_id, when) : Eigen::Vector3d(Eigen::Vector3d::Zero());
+    return p_.schedule.offset(s.slot_id >= 0 ? s.slot_id : s.id, when);
+  };
+  const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
+  const int samples = p_.schedule.fixed_over(t, t + horizon) ? 0 : 10;
+  double gap = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= samples; ++i) {
+    const double when = t + horizon * i / 10.0;
+    gap = std::min(gap, (point(a, when) - point(b, when)).norm());
+  }
+  return gap;
+}
+
 void FormationController::publish_state(std::int64_t k, double t, const plant::QuadrotorState& x, ControllerState* st,
-                                        ControllerOutput* out) const {
+                                        const ControllerWorkspace& ws, ControllerOutput* out) const {
   VehicleStateMsg& msg = out->state;
   // The vehicle publishes what it knows of itself: the state it was given.
   const AttitudeCommand& cmd = out->command;
@@ -404,6 +412,14 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.safety = p_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
+  // On its plan: tracking its slot (or its path) with nothing moving it off: no filter
+  // change, no dodge, no escape (plan_tube.hpp).
+  const bool on_plan = p_.safety.enabled && p_.safety.intent && msg.mode == Mode::Tracking && msg.has_slot &&
+                       out->safety.state == SafetyState::Idle && out->avoidance.threats == 0 &&
+                       st->dodge_m.isZero() && st->safety.escape_from < 0;
+  const Tube tube = st->tube.step(msg.formation_error_m.norm(), ws.error_rate_mps, on_plan);
+  msg.plan_tube_m = tube.c_m;
+  msg.plan_tube_rate_mps = tube.c_mps;
   st->listen_at_W = x.p_W;
   st->last_step = k;
   st->mode = msg.mode;
@@ -464,6 +480,10 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   // the estimated disturbance (which the other vehicles nearby are taken to share).
   self.offset_W = own.accel_disturbance_W - drag.cwiseProduct(x.v_W);
   self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
+  const Tube& own_tube = st->tube.last();
+  self.holds_plan = own_tube.holds();
+  const FlownSlot mine{st->id, st->role, st->role == Role::Leader ? st->rebase_slot : st->flown_slot};
+  const double t = static_cast<double>(k) * dt;
   ws->neighbours.clear();
   // Listening within a radius, a vehicle that cannot come within the filter's range in its
   // prediction (safety_far_ below) is not handed to it, at the cost of one distance each:
@@ -473,6 +493,9 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     if (h.vehicle_id == st->id) continue;
     if (p_.listening() && (h.p_W - x.p_W).norm() - h.v_W.norm() * safety_far_.horizon_s > reach) continue;
     const double age_s = static_cast<double>(k - h.step) * dt;
+    // Silent this long, its last sample says nothing of where it is (docs/avoidance.md,
+    // "A silent vehicle").
+    if (age_s > p_.safety.forget_after_s + 1e-9) continue;
     SafetyNeighbour n;
     n.id = h.vehicle_id;
     n.priority = priority(h.vehicle_id, h.role);
@@ -483,6 +506,11 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     // It takes its half while it filters and is heard; otherwise this vehicle takes the whole.
     n.cooperative = h.safety != SafetyState::Off &&
                     age_s <= p_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
+    // Its plan is relied on while its sample is young enough and it filters (it takes the
+    // whole of a constraint when it leaves its plan).
+    n.holds_plan = h.tube.holds() && h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9;
+    if (n.holds_plan && self.holds_plan)
+      n.plan_gap_m = slot_gap_m(mine, FlownSlot{h.vehicle_id, h.role, h.slot_id}, t) - own_tube.at(dt) - h.tube.at(age_s);
     ws->neighbours.push_back(n);
   }
 }
@@ -556,6 +584,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   const Eigen::Index o = k % static_cast<Eigen::Index>(ws->ring_step.size());  // column of step k
   out->state.mode = Mode::Tracking;
   out->state.formation_error_m.setZero();
+  ws->error_rate_mps = 0.0;
   out->state.has_slot = true;
   out->state.slot_id = st->rebase_slot;  // the judge re-bases the pattern on it
   track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
@@ -627,6 +656,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     mode = Mode::Extrapolating;
   }
   out->state.consensus_m.setZero();
+  ws->error_rate_mps = 0.0;
   if (mode == Mode::Hover) {
     if (!st->hovering) st->hover_point_W = x.p_W;
     st->hovering = true;
@@ -651,6 +681,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     ref->sample(k, &p, &v);
     const Eigen::Vector3d e = x.p_W - p;
     out->state.formation_error_m = e;
+    ws->error_rate_mps = (x.v_W - v).norm();
     const double scale = out->avoidance.threats > 0 ? p_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
     const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), x.p_W, inbox, p_.controller.consensus);
     out->state.consensus_m = c;

@@ -30,5 +30,7 @@ Vec3 consensus_w_m  # followers: the consensus term added to the reference (z = 
 byte safety  # its safety filter: 0 off, 1 idle, 2 active, 3 fallback
 Vec3 safety_accel_w_mps2  # the filter's change of the commanded acceleration
 float64 safety_stalest_s  # the stalest neighbour it judged, s beyond one control period
+float64 plan_tube_m  # the plan it holds: its distance from its slot stays within
+float64 plan_tube_rate_mps  # plan_tube_m + plan_tube_rate_mps * age (0: no plan)
 Vec3 truth_p_w_m  # simulation ground truth, for the monitor only
 Vec3 truth_v_w_mps  # (p_W_m, v_W_mps are the vehicle's estimate)

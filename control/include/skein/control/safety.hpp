@@ -33,6 +33,12 @@
 // by incremental projection (Seidel's recursion, 3-D -> plane -> line), with no allocation. Infeasible: the command that exceeds the worst half-space by the
 // least (bisection on a common slack), counted as a fallback.
 //
+// Plans (plan_tube.hpp): a pair of vehicles that both hold their plans, whose slots stay
+// apart over the controller's horizon by at least radius_m plus both tubes (1), cannot come
+// closer than radius_m while each stays in its tube: the pair is exempt, no constraint. A
+// vehicle that does not hold its plan takes the whole of each constraint toward a neighbour
+// that holds its own (that neighbour may be exempting it), as toward a silent one.
+//
 // Deadlocks: a symmetric jam stalls at u = 0 with every constraint binding. In a jam (the
 // filtered command keeps less than a fifth of the nominal one's way) the lower priority of
 // a binding pair (the leader first, then the lower id) escapes vertically: it aims for a
@@ -58,9 +64,14 @@ struct SafetyParams {
   double brake_fraction = 0.5;   // alpha_b = this * min(alpha_h, alpha_v): braking kept in reserve
   double gamma = 1.0;            // h' >= -gamma h^3, in s/m^2 (h in m/s)
   double max_age_s = 0.5;        // a neighbour's reachable set grows with its staleness up to this
+  double forget_after_s = 2.0;   // a neighbour silent longer than this is no longer judged
   double range_m = 12.0;         // neighbours farther than this are not considered
   bool vertical_escape = true;
   double layer_m = 1.5;          // the escape's vertical separation
+  bool intent = true;            // rely on the neighbours' plans (plan_tube.hpp)
+  double intent_max_age_s = 1.5; // a plan is relied on while its sample is at most this old
+  double tube_margin_m = 0.03;   // added to the measured tracking error in the published tube
+  double tube_rate_margin_mps = 0.05;  // added to the measured rate of that error
   void validate() const;         // throws std::invalid_argument naming the key
 };
 
@@ -82,6 +93,10 @@ struct SafetyNeighbour {
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  // the acceleration it was flying
   double age_s = 0.0;            // of the sample, (k - step) dt
   bool cooperative = true;       // it filters too (and is heard): half of each constraint
+  bool holds_plan = false;       // its sample publishes a tube, young enough to rely on
+  // Both holding: their slots' least distance over the horizon, less both tubes (each at its
+  // sample's age). At least radius_m: the pair is exempt.
+  double plan_gap_m = 0.0;
 };
 
 /// The vehicle itself: now, and what it flies until the new command takes effect.
@@ -92,6 +107,7 @@ struct SafetySelf {
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  // the acceleration it is flying now
   Eigen::Vector3d offset_W = Eigen::Vector3d::Zero();  // e: flown = commanded + e
+  bool holds_plan = false;       // it published a tube at its last step
 };
 
 /// The filter's memory from one step to the next (part of the controller's state).
@@ -124,7 +140,8 @@ struct SafetyOutcome {
   Eigen::Vector3d change_mps2 = Eigen::Vector3d::Zero();  // u - u^
   SafetyState state = SafetyState::Idle;
   int binding = -1;          // the neighbour of the smallest barrier among those binding
-  int considered = 0;        // neighbours within range
+  int considered = 0;        // neighbours within range and judged
+  int exempt = 0;            // neighbours not judged: both hold plans whose tubes stay apart
   bool escaping = false;
   double stalest_s = 0.0;    // the largest staleness among them (beyond max_age_s: outside the guarantee)
 };

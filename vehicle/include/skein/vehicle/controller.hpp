@@ -66,6 +66,7 @@
 #include "skein/link/messages.hpp"
 #include "skein/control/mpc.hpp"
 #include "skein/control/path.hpp"
+#include "skein/control/plan_tube.hpp"
 #include "skein/control/safety.hpp"
 #include "skein/mission/scenario.hpp"
 #include "skein/plant/quadrotor.hpp"
@@ -88,11 +89,14 @@ struct HeardState {
   Eigen::Vector2d thrust_tilt = Eigen::Vector2d::Zero();
   double accel_z_cmd_mps2 = 0.0;
   double formation_error_norm_m = 0.0;  // |formation_error_m|
+  std::int32_t slot_id = -1;
+  Tube tube;                            // the plan it published (plan_tube.hpp)
   HeardState() = default;
   explicit HeardState(const VehicleStateMsg& m)
       : vehicle_id(m.vehicle_id), role(m.role), leader_lost(m.leader_lost), has_slot(m.has_slot), safety(m.safety),
         term(m.term), step(m.step), p_W(m.p_W), v_W(m.v_W), thrust_tilt(m.thrust_tilt),
-        accel_z_cmd_mps2(m.accel_z_cmd_mps2), formation_error_norm_m(m.formation_error_m.norm()) {}
+        accel_z_cmd_mps2(m.accel_z_cmd_mps2), formation_error_norm_m(m.formation_error_m.norm()), slot_id(m.slot_id),
+        tube{m.plan_tube_m, m.plan_tube_rate_mps} {}
 };
 
 struct ControllerState {
@@ -108,6 +112,7 @@ struct ControllerState {
   Eigen::Vector3d hover_point_W = Eigen::Vector3d::Zero();
   AvoidanceLatches avoidance;
   SafetyMemory safety;
+  PlanTube tube;                       // its commitment to its plan, what it publishes of it
   double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
   // The newest state heard of every vehicle it listens to (its start before), ascending by
   // id; listening within a radius (docs/scale.md), a vehicle heard beyond it is forgotten.
@@ -201,6 +206,7 @@ struct ControllerWorkspace {
   std::vector<SafetyNeighbour> neighbours;       // every vehicle heard, as the safety filter sees it
   SafetySelf self;                               // and the vehicle itself
   Inbox fresh;                     // the inbox without states older than state_timeout_s
+  double error_rate_mps = 0.0;     // |v - v_des| of this step (the plan's tube)
 };
 
 class FormationController {
@@ -238,7 +244,18 @@ class FormationController {
              ControllerWorkspace* ws, ControllerOutput* out) const;
   /// The state message: what the vehicle knows of itself and what this step did.
   void publish_state(std::int64_t k, double t, const plant::QuadrotorState& x, ControllerState* st,
-                     ControllerOutput* out) const;
+                     const ControllerWorkspace& ws, ControllerOutput* out) const;
+  /// The slot a vehicle flies: a follower's slot_id (its own id when -1); the leader's
+  /// origin (or, re-based after a takeover, the slot it keeps flying: slot_id).
+  struct FlownSlot {
+    int id;
+    Role role;
+    int slot_id;
+  };
+  /// The least distance between two flown slots in the pattern's frame over the
+  /// controller's horizon from t, sampled at a tenth of it while a pattern change is due
+  /// (one sample when none is).
+  double slot_gap_m(const FlownSlot& a, const FlownSlot& b, double t) const;
   void fill_ring(std::int64_t k, int rebase_slot, ControllerWorkspace* ws) const;
   /// The heard memory gains (its start unknown: step -1) or loses vehicle id, in id order.
   static void remember(ControllerState* st, int id);

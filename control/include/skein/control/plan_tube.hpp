@@ -1,0 +1,66 @@
+// A vehicle's commitment to its plan, which lets its neighbours' safety filters bound it by
+// where it is meant to be instead of by everywhere it could have gone (docs/avoidance.md,
+// "Plans").
+//
+// A vehicle holds its plan while it tracks its slot (or, leading, its path) with its safety
+// filter idle and nothing else moving it. It then publishes a tube (c_m, c_mps): a neighbour
+// that received it tau seconds after it was measured may take the vehicle's distance from its
+// slot to be at most
+//     eps(tau) = c_m + c_mps tau                                              (1)
+// for tau up to safety.intent_max_age_s. The tube is measured, with margins:
+//     c_m   = max |e| over the last window + tube_margin_m
+//     c_mps = max |e'| over the last window + tube_rate_margin_mps
+// (e the formation error, e' its rate: velocity less the reference's), so a smooth error
+// that grows the way it grew stays inside the tubes published before.
+//
+// The vehicle checks its own promise every step: if its error now exceeds (1) of any tube it
+// published within intent_max_age_s, it no longer holds its plan. A vehicle that does not
+// hold its plan publishes (0, 0) and takes the whole of every constraint toward neighbours
+// that hold theirs (they may be relying on it): safety.hpp.
+//
+// Frames and units: the error is a distance, metres; its rate m/s; the step is the control
+// period. Pure: no clock, no I/O.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace skein {
+
+struct PlanTubeParams {
+  double window_s = 2.0;               // the measured maxima's window
+  double commit_s = 1.5;               // a published tube binds the vehicle this long (safety.intent_max_age_s)
+  double margin_m = 0.03;              // added to the measured error (safety.tube_margin_m)
+  double rate_margin_mps = 0.05;       // added to the measured rate (safety.tube_rate_margin_mps)
+  double dt_s = 0.02;                  // the control period
+};
+
+struct Tube {
+  double c_m = 0.0;    // 0: no plan to rely on
+  double c_mps = 0.0;
+  bool holds() const { return c_m > 0.0; }
+  double at(double age_s) const { return c_m + c_mps * age_s; }  // (1)
+};
+
+class PlanTube {
+ public:
+  PlanTube() = default;
+  explicit PlanTube(const PlanTubeParams& p);
+  /// One control step: the formation error's norm and its rate's norm now, and whether
+  /// the vehicle flies its plan undisturbed. Returns the tube to publish ((0, 0): none).
+  Tube step(double error_m, double error_rate_mps, bool on_plan);
+  /// The last tube step() returned.
+  const Tube& last() const { return last_; }
+
+ private:
+  /// True while error_m lies inside every tube published within commit_s (1).
+  bool inside_commitments(double error_m) const;
+  PlanTubeParams p_;
+  std::vector<double> errors_, rates_;  // rings over the window
+  std::vector<Tube> published_;         // ring over commit_s, the newest at head_ - 1
+  std::size_t head_ = 0, filled_ = 0;        // of errors_/rates_
+  std::size_t pub_head_ = 0, pub_filled_ = 0;
+  Tube last_;
+};
+
+}  // namespace skein
