@@ -209,3 +209,23 @@ TEST(Completion, IsIdempotentAndAVariantEqualsTheFileThatWritesIt) {
   }
   EXPECT_TRUE(widened) << "no turn widened in the wind: the case does not test the derivation";
 }
+
+// The filter's rest spacing: radius and buffer where plans carry the links' age, more where
+// they do not (safety.hpp at rest: D + r + sigma^2 / 2 alpha_b, in closed form here).
+TEST(Scenario, SlotsTheFilterCannotHoldAtRestAreRefusedNamingTheSpacingAndWhy) {
+  const std::string block = replace(kBase, "tri: {1: [-3, 3, 0], 2: [-3, -3, 0]}", "tri: {1: [0, 1.2, 0], 2: [0, 2.4, 0]}");
+  EXPECT_NO_THROW(parse_scenario(block, "case.yaml"));
+  const auto delayed = parse_scenario(block + "network: {delay_ms: 200}\n", "case.yaml");
+  EXPECT_DOUBLE_EQ(delayed.filter_rest_spacing_m(), delayed.safety.radius_m + delayed.safety.buffer_m);
+  // Without plans, a neighbour 0.2 s stale: alpha = g tan 20 deg, r = alpha tau^2 / 2,
+  // sigma = alpha tau, alpha_b = alpha / 2.
+  const double alpha = 9.81 * std::tan(20.0 * M_PI / 180.0), tau = 0.2;
+  const double rest = 1.15 + 0.5 * alpha * tau * tau + alpha * alpha * tau * tau / alpha;
+  expect_error(block + "network: {delay_ms: 200}\nsafety: {intent: false}\n", 0,
+               {"are 1.2 m apart, inside the 1.36 m", "safety.intent is off", "0.2 s stale"});
+  const auto judged = parse_scenario(replace(block, "{1: [0, 1.2, 0], 2: [0, 2.4, 0]}", "{1: [0, 3, 0], 2: [0, 6, 0]}") +
+                                         "network: {delay_ms: 200}\nsafety: {intent: false}\n", "case.yaml");
+  EXPECT_NEAR(judged.filter_rest_spacing_m(), rest, 1e-3 * rest);
+  // Links older than plans are relied on: the same, named.
+  expect_error(block + "network: {delay_ms: 1600}\n", 0, {"links older than safety.intent_max_age_s carry no plans"});
+}

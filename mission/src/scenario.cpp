@@ -88,6 +88,41 @@ bool Scenario::may_follow(int id) const {
   return spec(id).role == Role::Follower || (controller.election && vehicles.size() > 1);
 }
 
+namespace {
+/// The staleness the filter meets on the model's slowest link, and whether plans carry it.
+struct RestCase {
+  double stale_s;
+  bool plans;
+};
+RestCase rest_case(const Scenario& sc) {
+  const double oldest = sc.network.max_delay_s() + sc.control_dt_s;
+  return RestCase{std::min(sc.network.max_delay_s(), sc.safety.max_age_s),
+                  sc.safety.intent && oldest <= sc.safety.intent_max_age_s + 1e-9};
+}
+}  // namespace
+
+double Scenario::filter_rest_spacing_m() const {
+  const double D = safety.radius_m + safety.buffer_m;
+  const RestCase c = rest_case(*this);
+  if (c.plans || c.stale_s <= 0) return D;
+  // safety.hpp at rest: delta = d - D - r must cover sigma^2 / 2A, with A = alpha_b (the
+  // neighbour may be judged silent).
+  const SafetyBounds b = safety_bounds();
+  const double alpha = b.accel_mps2, r = 0.5 * alpha * c.stale_s * c.stale_s, sigma = alpha * c.stale_s;
+  return D + r + sigma * sigma / (2.0 * b.brake_mps2(safety));
+}
+
+std::string Scenario::rest_spacing_why() const {
+  const RestCase c = rest_case(*this);
+  if (c.plans || c.stale_s <= 0) return "safety.radius_m + safety.buffer_m";
+  std::ostringstream m;
+  m.precision(3);
+  m << "safety.radius_m + safety.buffer_m, and the reach and stopping distance of a neighbour " << c.stale_s
+    << " s stale, the network's largest delay, because "
+    << (safety.intent ? "links older than safety.intent_max_age_s carry no plans" : "safety.intent is off");
+  return m.str();
+}
+
 SafetyBounds Scenario::safety_bounds() const {
   // One bound on every axis: the tilt limit's horizontal acceleration, or less where the
   // thrust range (attitude.hpp clamps it to [0.1, 0.95] of its extremes) cannot climb or
@@ -221,17 +256,17 @@ void Scenario::validate() const {
           throw std::invalid_argument("formation.patterns." + p.name + ": followers " + std::to_string(id) + " and " +
                                       std::to_string(id2) + " share a slot");
     }
-    // The safety filter holds every pair beyond its radius: slots closer than that could
-    // never be flown (the leader's slot is the origin).
-    const double D = safety.radius_m + safety.buffer_m;
+    // The safety filter holds every pair at rest beyond its rest spacing: slots closer than
+    // that could never be flown (the leader's slot is the origin).
     if (!safety.enabled) continue;
+    const double D = filter_rest_spacing_m();
     for (const auto& [id, o] : p.offsets_m) {
       auto close = [&](const std::string& what, double d) {
         std::ostringstream m;
         m.precision(3);
-        m << "formation.patterns." << p.name << ": " << what << " are " << d << " m apart, inside the safety filter's "
-          << D << " m (safety.radius_m + safety.buffer_m), which would hold them apart: spread the pattern or lower "
-             "safety.radius_m";
+        m << "formation.patterns." << p.name << ": " << what << " are " << d << " m apart, inside the "
+          << D << " m at which the safety filter holds a pair at rest (" << rest_spacing_why()
+          << "), which would hold them apart: spread the pattern or lower safety.radius_m";
         return m.str();
       };
       if (o.norm() <= D)

@@ -195,6 +195,13 @@ struct Scenario {
   std::vector<int> election_witnesses() const;
   /// What the airframe allows the safety filter (safety.hpp).
   SafetyBounds safety_bounds() const;
+  /// The distance at which the safety filter holds a pair of vehicles at rest on this
+  /// scenario's network (docs/avoidance.md): radius_m + buffer_m where the vehicles' plans
+  /// are relied on (safety.intent, links no older than safety.intent_max_age_s), else
+  /// also the reach and the stopping distance of a neighbour's staleness at the network
+  /// model's largest delay (within safety.max_age_s). rest_spacing_why() says which, in words.
+  double filter_rest_spacing_m() const;
+  std::string rest_spacing_why() const;
   /// Turn radius that keeps every follower flyable: see docs/control.md.
   double derived_turn_radius_m() const;
   /// Semantic checks; throws std::invalid_argument naming the key.
