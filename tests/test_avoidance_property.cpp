@@ -204,8 +204,16 @@ std::string case_scenario(int c, bool on) {
 struct Excursion {
   double t_s = std::numeric_limits<double>::infinity();
   double closest_before_m = std::numeric_limits<double>::infinity();
+  // The first step at which a filter changed a command needlessly: its links fresh, and
+  // every pair it is in beyond twice its stopping distance, 2 (D + v_c^2 / 2A) with v_c the
+  // closing speed and A = 2 alpha_b (infinite: never).
+  double needless_t_s = std::numeric_limits<double>::infinity();
 };
-Excursion first_excursion(std::istream& csv, double max_age_s) {
+/// What the needless check needs of the filter.
+struct FilterFacts {
+  double max_age_s, fresh_s, D, brake_mps2;
+};
+Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
   auto split = [](const std::string& line) {
     std::vector<std::string> out;
     std::stringstream ss(line);
@@ -216,7 +224,7 @@ Excursion first_excursion(std::istream& csv, double max_age_s) {
   std::getline(csv, line);
   const std::vector<std::string> head = split(line);
   struct Cols {
-    int x, y, z, safety, stalest;
+    int x, y, z, vx, vy, vz, safety, stalest;
   };
   std::vector<Cols> v;
   for (size_t i = 0; i < head.size(); ++i)
@@ -225,17 +233,34 @@ Excursion first_excursion(std::istream& csv, double max_age_s) {
       auto at = [&](const std::string& name) {
         return static_cast<int>(std::find(head.begin(), head.end(), p + name) - head.begin());
       };
-      v.push_back(Cols{at("x_m"), at("y_m"), at("z_m"), at("safety"), at("safety_stalest_s")});
+      v.push_back(Cols{at("x_m"), at("y_m"), at("z_m"), at("vx_mps"), at("vy_mps"), at("vz_mps"), at("safety"),
+                       at("safety_stalest_s")});
     }
   Excursion e;
   while (std::getline(csv, line)) {
     const std::vector<std::string> r = split(line);
-    std::vector<Eigen::Vector3d> p;
+    auto num = [&](int col) { return std::stod(r[static_cast<size_t>(col)]); };
+    std::vector<Eigen::Vector3d> p, vel;
+    std::vector<bool> needless_candidate;
     bool out = false;
     for (const Cols& c : v) {
       if (static_cast<size_t>(c.stalest) >= r.size() || r[static_cast<size_t>(c.x)].empty()) continue;  // not heard this row
-      p.emplace_back(std::stod(r[static_cast<size_t>(c.x)]), std::stod(r[static_cast<size_t>(c.y)]), std::stod(r[static_cast<size_t>(c.z)]));
-      out = out || r[static_cast<size_t>(c.safety)] == "fallback" || std::stod(r[static_cast<size_t>(c.stalest)]) > max_age_s;
+      p.emplace_back(num(c.x), num(c.y), num(c.z));
+      vel.emplace_back(num(c.vx), num(c.vy), num(c.vz));
+      const std::string& s = r[static_cast<size_t>(c.safety)];
+      needless_candidate.push_back(s == "active" && num(c.stalest) <= ff.fresh_s);
+      out = out || s == "fallback" || num(c.stalest) > ff.max_age_s;
+    }
+    for (size_t i = 0; i < p.size() && !std::isfinite(e.needless_t_s); ++i) {
+      if (!needless_candidate[i]) continue;
+      bool roomy = true;
+      for (size_t j = 0; j < p.size() && roomy; ++j) {
+        if (j == i) continue;
+        const Eigen::Vector3d dp = p[i] - p[j];
+        const double d = dp.norm(), closing = std::max(0.0, -dp.dot(vel[i] - vel[j]) / std::max(d, 1e-9));
+        roomy = d > 2.0 * (ff.D + closing * closing / (2.0 * 2.0 * ff.brake_mps2));
+      }
+      if (roomy) e.needless_t_s = std::stod(r[0]);
     }
     if (out) {
       e.t_s = std::stod(r[0]);
@@ -287,7 +312,8 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   }
   // The flight is inside the conditions until its first excursion; the closest approach
   // before it is what the guarantee speaks for.
-  const Excursion x = first_excursion(csv, on.safety.max_age_s);
+  const skein::SafetyBounds bounds = on.safety_bounds();
+  const Excursion x = first_excursion(csv, FilterFacts{on.safety.max_age_s, bounds.period_s + 1e-9, D, bounds.brake_mps2(on.safety)});
   const bool inside = closest_start > D && !std::isfinite(x.t_s);
   std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d inside_until_s=%.2f closest_inside=%.4f on=%.4f "
               "off=%.4f fallback_s=%.2f beyond_age_s=%.2f active_s=%.2f steady=%.4f\n",
@@ -300,6 +326,9 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
     EXPECT_GE(x.closest_before_m, R) << "case " << c << " (" << family(c) << "): closer than the safe radius before its first "
                                      << "excursion at t = " << x.t_s << " s\n" << case_scenario(c, true);
   }
+  EXPECT_FALSE(std::isfinite(x.needless_t_s))
+      << "case " << c << " (" << family(c) << "): the filter changed a command at t = " << x.needless_t_s
+      << " s with fresh links and every pair beyond twice its stopping distance\n" << case_scenario(c, true);
   EXPECT_GE(a.min_separation_m, std::min(b.min_separation_m, R) - kTol)
       << "case " << c << ": on " << a.min_separation_m << " off " << b.min_separation_m << "\n" << case_scenario(c, true);
 }

@@ -420,3 +420,20 @@ TEST(PlanTube, TheTubeIsTheMeasuredMaximumWithItsMarginsAndBindsItsPublisher) {
   fresh.step(0.01, 0.0, true);
   EXPECT_DOUBLE_EQ(fresh.last().c_m, 0.01 + p.margin_m) << "past it";
 }
+
+TEST(PlanTube, ABudgetLargerThanTheMeasuredTubeIsPublishedAsACeiling) {
+  skein::PlanTubeParams p;
+  skein::PlanTube tube(p);
+  skein::Tube t = tube.step(0.02, 0.3, true, 0.1);
+  EXPECT_DOUBLE_EQ(t.c_m, 0.1);
+  EXPECT_DOUBLE_EQ(t.c_mps, 0.0) << "a ceiling does not grow with age";
+  // A turn that raises the error fast, below the ceiling: the promise holds.
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(tube.step(0.02 + 0.007 * k, 0.35, true, 0.1).holds());
+  // Beyond it: broken, whatever the rate.
+  EXPECT_FALSE(tube.step(0.1001, 0.35, true, 0.1).holds());
+  // A budget below what was measured: the measured tube, growing at its measured rate.
+  skein::PlanTube tight(p);
+  t = tight.step(0.08, 0.2, true, 0.05);
+  EXPECT_DOUBLE_EQ(t.c_m, 0.08 + p.margin_m);
+  EXPECT_DOUBLE_EQ(t.c_mps, 0.2 + p.rate_margin_mps);
+}

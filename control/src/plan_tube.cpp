@@ -23,7 +23,7 @@ bool PlanTube::inside_commitments(double error_m) const {
   return true;
 }
 
-Tube PlanTube::step(double error_m, double error_rate_mps, bool on_plan) {
+Tube PlanTube::step(double error_m, double error_rate_mps, bool on_plan, double budget_m) {
   const bool holds = on_plan && inside_commitments(error_m);
   errors_[head_] = error_m;
   rates_[head_] = error_rate_mps;
@@ -33,8 +33,13 @@ Tube PlanTube::step(double error_m, double error_rate_mps, bool on_plan) {
   if (holds) {
     const auto e = errors_.begin(), r = rates_.begin();
     const auto len = static_cast<std::ptrdiff_t>(filled_);
-    t.c_m = *std::max_element(e, e + len) + p_.margin_m;
-    t.c_mps = *std::max_element(r, r + len) + p_.rate_margin_mps;
+    const double measured = *std::max_element(e, e + len) + p_.margin_m;
+    if (budget_m >= measured) {
+      t.c_m = budget_m;  // a ceiling: no growth with age
+    } else {
+      t.c_m = measured;
+      t.c_mps = *std::max_element(r, r + len) + p_.rate_margin_mps;
+    }
   }
   published_[pub_head_] = t;
   pub_head_ = (pub_head_ + 1) % published_.size();

@@ -138,7 +138,7 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
   for (const SafetyNeighbour& o : others) {
     if (o.id == self.id) continue;
     if (o.id == memory->escape_from) escape_from = &o;
-    if (self.holds_plan && o.holds_plan && o.plan_gap_m >= p_.radius_m) {
+    if (self.holds_plan && o.holds_plan && o.plan_gap_m >= p_.radius_m - 1e-9) {  // budgets meet it exactly
       ++out.exempt;
       continue;
     }

@@ -321,6 +321,7 @@ void FlightRecorder::judge_vehicles(const Row& r) {
       f.active_s += sc_.control_dt_s;
       if (it->second->safety == skein::SafetyState::Fallback) f.fallback_s += sc_.control_dt_s;
       f.mean_change_mps2 += change;  // a sum until finish()
+      f.impulse_mps += change * sc_.control_dt_s;
       f.max_change_mps2 = std::max(f.max_change_mps2, change);
     }
     if (it != r.by_id.end()) {
@@ -546,6 +547,7 @@ nlohmann::json Summary::to_json() const {
   for (const auto& f : safety)
     saf.push_back({{"id", f.id}, {"active_s", json_value(f.active_s)}, {"fallback_s", json_value(f.fallback_s)},
                    {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)},
+                   {"impulse_mps", json_value(f.impulse_mps)},
                    {"beyond_age_s", json_value(f.beyond_age_s)}, {"max_stalest_s", json_value(f.max_stalest_s)}});
   json faults = json::array();
   for (const auto& v : vehicles_lost)
@@ -636,7 +638,8 @@ std::string Summary::to_text() const {
   for (const auto& f : safety)
     if (f.active_s > 0)
       o << "  vehicle " << f.id << "'s safety filter changed its command for " << json_number(f.active_s) << " s (mean "
-        << json_number(f.mean_change_mps2) << ", max " << json_number(f.max_change_mps2) << " m/s^2"
+        << json_number(f.mean_change_mps2) << ", max " << json_number(f.max_change_mps2) << " m/s^2, "
+        << json_number(f.impulse_mps) << " m/s integrated"
         << (f.fallback_s > 0 ? ", infeasible for " + json_number(f.fallback_s) + " s" : std::string()) << ")\n";
   return o.str();
 }

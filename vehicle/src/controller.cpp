@@ -417,7 +417,7 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   const bool on_plan = p_.safety.enabled && p_.safety.intent && msg.mode == Mode::Tracking && msg.has_slot &&
                        out->safety.state == SafetyState::Idle && out->avoidance.threats == 0 &&
                        st->dodge_m.isZero() && st->safety.escape_from < 0;
-  const Tube tube = st->tube.step(msg.formation_error_m.norm(), ws.error_rate_mps, on_plan);
+  const Tube tube = st->tube.step(msg.formation_error_m.norm(), ws.error_rate_mps, on_plan, ws.tube_budget_m);
   msg.plan_tube_m = tube.c_m;
   msg.plan_tube_rate_mps = tube.c_mps;
   st->listen_at_W = x.p_W;
@@ -485,6 +485,8 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   const FlownSlot mine{st->id, st->role, st->role == Role::Leader ? st->rebase_slot : st->flown_slot};
   const double t = static_cast<double>(k) * dt;
   ws->neighbours.clear();
+  // The budget: half the least slack of the slots' gaps beyond the radius, at most the radius.
+  double budget = p_.safety.radius_m;
   // Listening within a radius, a vehicle that cannot come within the filter's range in its
   // prediction (safety_far_ below) is not handed to it, at the cost of one distance each:
   // the far witnesses.
@@ -509,10 +511,14 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     // Its plan is relied on while its sample is young enough and it filters (it takes the
     // whole of a constraint when it leaves its plan).
     n.holds_plan = h.tube.holds() && h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9;
-    if (n.holds_plan && self.holds_plan)
-      n.plan_gap_m = slot_gap_m(mine, FlownSlot{h.vehicle_id, h.role, h.slot_id}, t) - own_tube.at(dt) - h.tube.at(age_s);
+    if (p_.safety.intent) {
+      const double gap = slot_gap_m(mine, FlownSlot{h.vehicle_id, h.role, h.slot_id}, t);
+      budget = std::min(budget, 0.5 * (gap - p_.safety.radius_m));
+      if (n.holds_plan && self.holds_plan) n.plan_gap_m = gap - own_tube.at(dt) - h.tube.at(age_s);
+    }
     ws->neighbours.push_back(n);
   }
+  ws->tube_budget_m = std::max(0.0, budget);
 }
 
 double FormationController::tolerance_s(const ControllerState& st, int from, TopicClass c) const {

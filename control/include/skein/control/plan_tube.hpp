@@ -7,11 +7,17 @@
 // that received it tau seconds after it was measured may take the vehicle's distance from its
 // slot to be at most
 //     eps(tau) = c_m + c_mps tau                                              (1)
-// for tau up to safety.intent_max_age_s. The tube is measured, with margins:
-//     c_m   = max |e| over the last window + tube_margin_m
-//     c_mps = max |e'| over the last window + tube_rate_margin_mps
-// (e the formation error, e' its rate: velocity less the reference's), so a smooth error
-// that grows the way it grew stays inside the tubes published before.
+// for tau up to safety.intent_max_age_s. The tube is what the formation affords the
+// vehicle, or what it measured if that is more:
+//     m     = max |e| over the last window + tube_margin_m
+//     c_m   = max(m, b),   b = the budget: half the least slack of its slots' gaps to its
+//                          neighbours' beyond radius_m over the horizon (0 when none)
+//     c_mps = 0 where the budget holds it (a ceiling), else max |e'| over the window +
+//             tube_rate_margin_mps, so that a smooth error that grows the way it grew
+//             stays inside the tubes published before
+// (e the formation error, e' its rate: velocity less the reference's). Two vehicles holding
+// budget tubes have b_i + b_j <= gap - radius_m: exempt by construction, whatever their
+// turns do to their errors below it.
 //
 // The vehicle checks its own promise every step: if its error now exceeds (1) of any tube it
 // published within intent_max_age_s, it no longer holds its plan. A vehicle that does not
@@ -46,9 +52,10 @@ class PlanTube {
  public:
   PlanTube() = default;
   explicit PlanTube(const PlanTubeParams& p);
-  /// One control step: the formation error's norm and its rate's norm now, and whether
-  /// the vehicle flies its plan undisturbed. Returns the tube to publish ((0, 0): none).
-  Tube step(double error_m, double error_rate_mps, bool on_plan);
+  /// One control step: the formation error's norm and its rate's norm now, whether the
+  /// vehicle flies its plan undisturbed, and its budget b (>= 0). Returns the tube to
+  /// publish ((0, 0): none).
+  Tube step(double error_m, double error_rate_mps, bool on_plan, double budget_m = 0.0);
   /// The last tube step() returned.
   const Tube& last() const { return last_; }
 

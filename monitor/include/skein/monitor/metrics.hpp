@@ -62,6 +62,7 @@ struct SafetyMetrics {
   double fallback_s = 0.0;      // time with every barrier not keepable at once
   double mean_change_mps2 = 0.0;  // |u - u^| averaged over the active time
   double max_change_mps2 = 0.0;
+  double impulse_mps = 0.0;       // the integral of |u - u^| over the flight: the velocity it changed
   double beyond_age_s = 0.0;      // time judging a neighbour staler than safety.max_age_s
   double max_stalest_s = 0.0;     // the stalest neighbour it judged
 };

@@ -207,6 +207,7 @@ struct ControllerWorkspace {
   SafetySelf self;                               // and the vehicle itself
   Inbox fresh;                     // the inbox without states older than state_timeout_s
   double error_rate_mps = 0.0;     // |v - v_des| of this step (the plan's tube)
+  double tube_budget_m = 0.0;      // what the neighbours' slots afford it (plan_tube.hpp)
 };
 
 class FormationController {
