@@ -205,13 +205,15 @@ struct Excursion {
   double t_s = std::numeric_limits<double>::infinity();
   double closest_before_m = std::numeric_limits<double>::infinity();
   // The first step at which a filter changed a command needlessly: its links fresh, and
-  // every pair it is in beyond twice its stopping distance, 2 (D + v_c^2 / 2A) with v_c the
-  // closing speed and A = 2 alpha_b (infinite: never).
+  // every pair it is in beyond twice its stopping distance: 2 (D + v^2 / 2 alpha_b), v the
+  // closing speed once both have accelerated toward each other at alpha over the attitude
+  // loop's lag T, braking alone (one that holds its plan leaves the braking to the other:
+  // safety.hpp), from the distance left after the lag (infinite: never).
   double needless_t_s = std::numeric_limits<double>::infinity();
 };
 /// What the needless check needs of the filter.
 struct FilterFacts {
-  double max_age_s, fresh_s, D, brake_mps2;
+  double max_age_s, fresh_s, D, accel_mps2, brake_mps2, lag_s;
 };
 Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
   auto split = [](const std::string& line) {
@@ -258,7 +260,8 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
         if (j == i) continue;
         const Eigen::Vector3d dp = p[i] - p[j];
         const double d = dp.norm(), closing = std::max(0.0, -dp.dot(vel[i] - vel[j]) / std::max(d, 1e-9));
-        roomy = d > 2.0 * (ff.D + closing * closing / (2.0 * 2.0 * ff.brake_mps2));
+        const double T = ff.lag_s, v_lag = closing + 2.0 * ff.accel_mps2 * T, left = d - closing * T - ff.accel_mps2 * T * T;
+        roomy = left > 2.0 * (ff.D + v_lag * v_lag / (2.0 * ff.brake_mps2));
       }
       if (roomy) e.needless_t_s = std::stod(r[0]);
     }
@@ -313,7 +316,8 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   // The flight is inside the conditions until its first excursion; the closest approach
   // before it is what the guarantee speaks for.
   const skein::SafetyBounds bounds = on.safety_bounds();
-  const Excursion x = first_excursion(csv, FilterFacts{on.safety.max_age_s, bounds.period_s + 1e-9, D, bounds.brake_mps2(on.safety)});
+  const Excursion x = first_excursion(csv, FilterFacts{on.safety.max_age_s, bounds.period_s + 1e-9, D, bounds.accel_mps2,
+                                                      bounds.brake_mps2(on.safety), bounds.lag_s});
   const bool inside = closest_start > D && !std::isfinite(x.t_s);
   std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d inside_until_s=%.2f closest_inside=%.4f on=%.4f "
               "off=%.4f fallback_s=%.2f beyond_age_s=%.2f active_s=%.2f steady=%.4f\n",

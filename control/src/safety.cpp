@@ -171,8 +171,9 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
 
   // The vertical escape: toward the layer while it lasts; over once the pair is apart
   // horizontally beyond the radius and not closing, or would be safe side by side (its
-  // barrier at one altitude, its horizontal parts only, kClearBarrier_mps or more and not
-  // closing: a formation's neighbour at its slot), or the other is gone.
+  // barrier at one altitude, its horizontal parts only, kClearBarrier_mps or more: a
+  // formation's neighbour at its slot, or one far enough for its closing speed), or the
+  // other is gone.
   if (memory->escape_from >= 0) {
     bool apart = escape_from == nullptr;
     if (!apart) {
@@ -180,7 +181,8 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
       const Eigen::Vector3d dp3(dp.x(), dp.y(), 0.0), dv3(dv.x(), dv.y(), 0.0);
       const bool side_by_side_safe =
           pair_barrier(dp3, dv3, 0.0, 0.0, 2.0 * brake, 0.5, Eigen::Vector3d::Zero(), p_, brake).h >= kClearBarrier_mps;
-      apart = (dp.norm() > D + 0.25 || side_by_side_safe) && dp.dot(dv) >= 0.0;
+      // The barrier counts the closing speed already: safe side by side is enough.
+      apart = (dp.norm() > D + 0.25 && dp.dot(dv) >= 0.0) || side_by_side_safe;
     }
     if (apart || !p_.vertical_escape) memory->escape_from = -1;
     else memory->escape_z_m = escape_from->p_W.z() + std::copysign(p_.layer_m, memory->escape_z_m - escape_from->p_W.z());
