@@ -49,7 +49,7 @@ for net in nets:
     for line in open(f"{out}/{net}.cases"):
         kv = dict(f.split("=", 1) for f in line.split()[1:] if "=" in f)
         rows[kv["family"]].append(kv)
-    for fam in ("legacy", "crossing", "circle", "squeeze"):
+    for fam in ("legacy", "crossing", "circle", "squeeze", "tight"):
         r = rows.get(fam, [])
         flown = [x for x in r if "refused" not in x]
         whole = sum(1 for x in flown if x["inside"] == "1")

@@ -1,5 +1,5 @@
 // Property: separation holds wherever the safety filter's stated conditions hold
-// (docs/avoidance.md, "The guarantee"). Over seeded random scenarios of four families,
+// (docs/avoidance.md, "The guarantee"). Over seeded random scenarios of five families,
 //   legacy    3 to 5 vehicles, spacings 1.1 to 4 m, slot swaps, crossings through other
 //             vehicles and through the leader's position, straight paths and 90-degree turns,
 //             wind up to 5 m/s with or without light turbulence (tilt limit 40 degrees);
@@ -9,12 +9,18 @@
 //             through the centre, from the envelope's fastest transition to twice as slow;
 //   squeeze   the legacy family with the leader's path through the middle of every swap
 //             replaced by a swap through the leader itself (a square around it);
+//   tight     3 to 8 followers holding a grid at 1.3 to 2 m on a square circuit, in steady
+//             wind (numbered from 10000, a quarter as many as the others);
 // each flown in `skein sim` with the line-of-sight avoidance and the safety filter on (the
 // defaults) and with both off:
 //   inside the conditions (a start with every pair at rest beyond the filter's radius, and
 //   until the first step at which any vehicle found its barriers infeasible or judged a
 //   neighbour staler than safety.max_age_s): the closest approach >= R_safe;
-//   always:   min_sep(on) >= min(min_sep(off), R_safe) - tol  (never worse), tol = 2 cm.
+//   always:   min_sep(on) >= min(min_sep(off), R_safe) - tol  (never worse), tol = 2 cm;
+//   always:   no command changed with fresh links while every pair is beyond twice its
+//             stopping distance;
+//   tight, on links up to 1 s: never outside the conditions, and the largest formation
+//             error within 1 mm of the unprotected flight's (the filter costs nothing).
 // Cases outside the conditions are counted, never dropped: each case prints one line
 // "separation-case: ..." that scripts/separation_property.sh gathers into the table of
 // docs/avoidance.md. SKEIN_PROPERTY_NETWORK flies every case under one network model
@@ -183,13 +189,44 @@ std::string circle_scenario(std::uint64_t seed, int index, bool on) {
   return swap_scenario("circle_" + std::to_string(seed), a, b, T, on);
 }
 
+/// A formation holding a tight shape on turns (no slot crosses another): 3 to 8 followers
+/// on a grid three wide at 1.3 to 2 m, around the leader, a square circuit at 1.2 to 1.6 m/s
+/// in up to 2 m/s of steady wind. The pairs the guarantee speaks for on slow links (plans).
+std::string tight_scenario(std::uint64_t seed, bool on) {
+  plant::Rng r(seed);
+  const int n = 3 + static_cast<int>(r.uniform() * 6);  // 3..8 followers
+  const double s = 1.3 + 0.7 * r.uniform();
+  std::vector<std::array<double, 2>> a;
+  for (int i = 0; a.size() < static_cast<size_t>(n); ++i) {
+    const int row = i / 3, col = i % 3 - 1;
+    if (row == 0 && col == 0) continue;  // the leader's place
+    a.push_back({-s * row, s * col});
+  }
+  const double speed = 1.2 + 0.4 * r.uniform(), wind = 2.0 * r.uniform(), heading = 2 * M_PI * r.uniform();
+  std::ostringstream y;
+  y << "name: tight_" << seed << "\nduration_s: 70\nvehicles:\n  - {id: 0, role: leader, position_m: [0, 0, 10]}\n";
+  for (int i = 0; i < n; ++i) y << "  - {id: " << i + 1 << ", role: follower}\n";
+  y << "formation:\n  initial: a\n  patterns:\n    a: " << pattern_text(a) << "\n";
+  y << "path:\n  waypoints_m: [[0, 0], [30, 0], [30, 30], [0, 30], [0, 5]]\n  cruise_speed_mps: " << speed
+    << "\n  accel_mps2: 0.5\n  start_s: 2\n";
+  y << "atmosphere:\n  wind_mps: [" << wind * std::cos(heading) << ", " << wind * std::sin(heading) << ", 0]\n";
+  // The filter alone: the comfort layer is off by default, and a shape held needs no dodge.
+  y << (on ? std::string("avoidance: {enabled: false}\n") : protection(false)) << network_block();
+  return y.str();
+}
+
+/// The tight family's cases are numbered from here, beside the four families of c % 4.
+constexpr int kTightBase = 10000;
+int tight_count() { return std::max(1, case_count() / 4); }
+
 const char* family(int c) {
   static const char* const names[4] = {"legacy", "crossing", "circle", "squeeze"};
-  return names[c % 4];
+  return c >= kTightBase ? "tight" : names[c % 4];
 }
 
 std::string case_scenario(int c, bool on) {
   const std::uint64_t seed = 9000 + static_cast<std::uint64_t>(c);
+  if (c >= kTightBase) return tight_scenario(seed, on);
   switch (c % 4) {
     case 1: return crossing_scenario(seed, on);
     case 2: return circle_scenario(seed, c / 4, on);
@@ -330,6 +367,13 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
     EXPECT_GE(x.closest_before_m, R) << "case " << c << " (" << family(c) << "): closer than the safe radius before its first "
                                      << "excursion at t = " << x.t_s << " s\n" << case_scenario(c, true);
   }
+  if (c >= kTightBase && on.network.max_delay_s() <= 1.0 + 0.02 + 1e-9) {
+    // A shape held on links up to 1 s: its pairs are exempt by their plans, so the flight
+    // never leaves the filter's conditions and the filter costs the formation nothing.
+    EXPECT_FALSE(std::isfinite(x.t_s)) << "case " << c << " (tight): left the conditions at t = " << x.t_s << " s\n"
+                                       << case_scenario(c, true);
+    EXPECT_NEAR(a.max_formation_error_m, b.max_formation_error_m, 1e-3) << "case " << c << " (tight)\n" << case_scenario(c, true);
+  }
   EXPECT_FALSE(std::isfinite(x.needless_t_s))
       << "case " << c << " (" << family(c) << "): the filter changed a command at t = " << x.needless_t_s
       << " s with fresh links and every pair beyond twice its stopping distance\n" << case_scenario(c, true);
@@ -338,3 +382,4 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeded, SeparationProperty, ::testing::Range(0, case_count()));
+INSTANTIATE_TEST_SUITE_P(Tight, SeparationProperty, ::testing::Range(kTightBase, kTightBase + tight_count()));

@@ -71,6 +71,16 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
   if (std::isfinite(radius))
     std::sort(by_id.begin(), by_id.end(), [](const VehicleSpec* a, const VehicleSpec* b) { return a->id < b->id; });
   s.avoidance.reserve(std::min<size_t>(sc.vehicles.size(), 64));
+  // Before its first sample a vehicle is known by the scenario alone: where it starts, and,
+  // when that is its slot, the plan it holds there (plan_tube.hpp), so that a slow link's
+  // first second is not flown against every neighbour's reach.
+  const FormationSchedule schedule = sc.schedule();
+  const Eigen::Vector3d leader_start = sc.spec(sc.leader_id()).initial_position_m;
+  const Eigen::Vector2d tangent0 = PathReference(sc.path).at(0.0).tangent_W;
+  auto starts_on_slot = [&](const VehicleSpec& v) {
+    return v.role == Role::Leader ||
+           (v.initial_position_m - formation_point(leader_start, tangent0, schedule.offset(v.id, 0.0))).norm() <= 1e-6;
+  };
   for (const VehicleSpec* v : by_id) {
     if (static_cast<size_t>(v->id) >= s.heard_at.size())
       s.heard_at.resize(static_cast<size_t>(v->id) + 1, ControllerState::kNone);
@@ -85,6 +95,17 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
     m.role = v->role;
     m.p_W = v->initial_position_m;
     m.term = 1;
+    if (v->id == id) {
+      s.starts_on_slot = starts_on_slot(*v);
+      s.start_W = v->initial_position_m;
+    }
+    if (sc.safety.enabled) {
+      m.safety = SafetyState::Idle;  // every vehicle of a scenario filters as it says
+      if (sc.safety.intent && starts_on_slot(*v)) {
+        m.has_slot = true;
+        m.tube = Tube{sc.safety.tube_margin_m, sc.safety.tube_rate_margin_mps};
+      }
+    }
     s.heard_at[static_cast<size_t>(v->id)] = static_cast<int>(s.heard.size());
     s.heard.push_back(m);
   }
@@ -412,12 +433,17 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.safety = p_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
-  // On its plan: tracking its slot (or its path) with nothing moving it off: no filter
-  // change, no dodge, no escape (plan_tube.hpp).
-  const bool on_plan = p_.safety.enabled && p_.safety.intent && msg.mode == Mode::Tracking && msg.has_slot &&
-                       out->safety.state == SafetyState::Idle && out->avoidance.threats == 0 &&
-                       st->dodge_m.isZero() && st->safety.escape_from < 0;
-  const Tube tube = st->tube.step(msg.formation_error_m.norm(), ws.error_rate_mps, on_plan, ws.tube_budget_m);
+  // On its plan: tracking its slot (or its path), or flying its last reference on (which is
+  // the leader's prediction); no dodge, no escape. The filter may act while the vehicle
+  // stays inside the tubes it published (plan_tube.hpp checks that).
+  // Before the path starts the formation is at rest, and a follower hovering (its first
+  // references not yet usable) holds its slot by staying where the scenario started it.
+  const bool waiting =
+      st->role == Role::Follower && msg.mode == Mode::Hover && st->starts_on_slot && t < p_.path.start_s;
+  const bool on_plan = p_.safety.enabled && p_.safety.intent && ((msg.mode != Mode::Hover && msg.has_slot) || waiting) &&
+                       out->avoidance.threats == 0 && st->dodge_m.isZero() && st->safety.escape_from < 0;
+  const double error_m = waiting ? (x.p_W - st->start_W).norm() : msg.formation_error_m.norm();
+  const Tube tube = st->tube.step(error_m, waiting ? x.v_W.norm() : ws.error_rate_mps, on_plan, ws.tube_budget_m);
   msg.plan_tube_m = tube.c_m;
   msg.plan_tube_rate_mps = tube.c_mps;
   st->listen_at_W = x.p_W;

@@ -113,6 +113,8 @@ struct ControllerState {
   AvoidanceLatches avoidance;
   SafetyMemory safety;
   PlanTube tube;                       // its commitment to its plan, what it publishes of it
+  bool starts_on_slot = false;         // the scenario starts it on its slot (or it leads)
+  Eigen::Vector3d start_W = Eigen::Vector3d::Zero();  // where it starts
   double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
   // The newest state heard of every vehicle it listens to (its start before), ascending by
   // id; listening within a radius (docs/scale.md), a vehicle heard beyond it is forgotten.
