@@ -391,7 +391,7 @@ TEST(SafetyPlans, OffItsPlanAVehicleTakesTheWholeConstraintTowardOneHoldingItsOw
 }
 
 TEST(PlanTube, TheTubeIsTheMeasuredMaximumWithItsMarginsAndBindsItsPublisher) {
-  skein::PlanTubeParams p;  // window 2 s, commitment 1.5 s, margins 0.03 m and 0.05 m/s, 50 Hz
+  skein::PlanTubeParams p;  // window 2 s, commitment 2 s, margins 0.03 m and 0.05 m/s, 50 Hz
   skein::PlanTube tube(p);
   skein::Tube t;
   for (int k = 0; k < 50; ++k) t = tube.step(0.02, 0.01, true);

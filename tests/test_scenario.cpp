@@ -227,5 +227,5 @@ TEST(Scenario, SlotsTheFilterCannotHoldAtRestAreRefusedNamingTheSpacingAndWhy) {
                                          "network: {delay_ms: 200}\nsafety: {intent: false}\n", "case.yaml");
   EXPECT_NEAR(judged.filter_rest_spacing_m(), rest, 1e-3 * rest);
   // Links older than plans are relied on: the same, named.
-  expect_error(block + "network: {delay_ms: 1600}\n", 0, {"links older than safety.intent_max_age_s carry no plans"});
+  expect_error(block + "network: {delay_ms: 2100}\n", 0, {"links older than safety.intent_max_age_s carry no plans"});
 }

@@ -50,8 +50,12 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
   s.role = self.role;
   s.yaw_hold_rad = self.initial_yaw_rad;
   s.listen_at_W = self.initial_position_m;
-  s.tube = PlanTube(PlanTubeParams{2.0, sc.safety.intent_max_age_s, sc.safety.tube_margin_m,
-                                   sc.safety.tube_rate_margin_mps, sc.control_dt_s});
+  PlanTubeParams tube;
+  tube.commit_s = sc.safety.intent_max_age_s;
+  tube.margin_m = sc.safety.tube_margin_m;
+  tube.rate_margin_mps = sc.safety.tube_rate_margin_mps;
+  tube.dt_s = sc.control_dt_s;
+  s.tube = PlanTube(tube);
   const double radius = sc.listen_radius_m();
   // Heard wherever they are: every vehicle that can lead (the scenario's leader and the
   // witnesses, among whom a new leader is elected) and its consensus neighbours.
@@ -359,7 +363,7 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   const bool leading = st->role == Role::Leader;
   const bool holding = leading || st->has_slot;
   const double e_i = leading ? 0.0 : st->formation_error_m;
-  const FlownSlot mine{st->id, st->role, leading ? st->rebase_slot : st->flown_slot};
+  const FlownSlot mine = FlownSlot::of(*st);
   // Of an inbox's state or of one heard: its slot and how far it is from it.
   auto exempt = [&](int id, Role role, int slot_id, bool has_slot, double error_m) {
     if (!holding || !(has_slot || role == Role::Leader)) return false;
@@ -508,7 +512,7 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
   const Tube& own_tube = st->tube.last();
   self.holds_plan = own_tube.holds();
-  const FlownSlot mine{st->id, st->role, st->role == Role::Leader ? st->rebase_slot : st->flown_slot};
+  const FlownSlot mine = FlownSlot::of(*st);
   const double t = static_cast<double>(k) * dt;
   ws->neighbours.clear();
   // The budget: half the least slack of the slots' gaps beyond the radius, at most the radius.

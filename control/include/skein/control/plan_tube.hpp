@@ -35,7 +35,7 @@ namespace skein {
 
 struct PlanTubeParams {
   double window_s = 2.0;               // the measured maxima's window
-  double commit_s = 1.5;               // a published tube binds the vehicle this long (safety.intent_max_age_s)
+  double commit_s = 2.0;               // a published tube binds the vehicle this long (safety.intent_max_age_s)
   double margin_m = 0.03;              // added to the measured error (safety.tube_margin_m)
   double rate_margin_mps = 0.05;       // added to the measured rate (safety.tube_rate_margin_mps)
   double dt_s = 0.02;                  // the control period

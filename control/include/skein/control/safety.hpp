@@ -69,7 +69,7 @@ struct SafetyParams {
   bool vertical_escape = true;
   double layer_m = 1.5;          // the escape's vertical separation
   bool intent = true;            // rely on the neighbours' plans (plan_tube.hpp)
-  double intent_max_age_s = 1.5; // a plan is relied on while its sample is at most this old
+  double intent_max_age_s = 2.0; // a plan is relied on while its sample is at most this old
   double tube_margin_m = 0.03;   // added to the measured tracking error in the published tube
   double tube_rate_margin_mps = 0.05;  // added to the measured rate of that error
   void validate() const;         // throws std::invalid_argument naming the key

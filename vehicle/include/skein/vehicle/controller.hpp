@@ -254,6 +254,9 @@ class FormationController {
     int id;
     Role role;
     int slot_id;
+    static FlownSlot of(const ControllerState& st) {
+      return FlownSlot{st.id, st.role, st.role == Role::Leader ? st.rebase_slot : st.flown_slot};
+    }
   };
   /// The least distance between two flown slots in the pattern's frame over the
   /// controller's horizon from t, sampled at a tenth of it while a pattern change is due
