@@ -114,7 +114,10 @@ struct Columns {
   }
 };
 
-Columns read_columns(const fs::path& csv, const std::vector<std::string>& wanted) {
+Columns read_columns(const fs::path& csv, std::vector<std::string> wanted) {
+  // A column asked for twice (the leader in the closest pair, and as the leader) is read once.
+  for (auto it = wanted.begin(); it != wanted.end();)
+    it = std::find(wanted.begin(), it, *it) != it ? wanted.erase(it) : it + 1;
   Columns c;
   std::ifstream in(csv);
   std::string line;
@@ -409,11 +412,18 @@ void filter_and_link_figures(PlotRun& r) {
   const bool link = r.link;
   // The safety filter's cost: how much it changed each vehicle's command, when it did.
   bool filtered = false;
+  std::ostringstream integrated;  // the change integrated over the flight, per vehicle it changed
   if (summary.contains(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
-    for (const auto& v : summary.at(nlohmann::json::json_pointer("/metrics/safety/vehicles")))
-      filtered = filtered || (v.contains("active_s") && v["active_s"].is_number() && v["active_s"].get<double>() > 0);
+    for (const auto& v : summary.at(nlohmann::json::json_pointer("/metrics/safety/vehicles"))) {
+      const bool changed = v.contains("active_s") && v["active_s"].is_number() && v["active_s"].get<double>() > 0;
+      filtered = filtered || changed;
+      if (changed && v.contains("impulse_mps") && v["impulse_mps"].is_number())
+        integrated << (integrated.tellp() > 0 ? ", " : "") << "vehicle " << v.value("id", -1) << " "
+                   << v["impulse_mps"].get<double>() << " m/s";
+    }
   if (filtered && header.find(vcol("safety_change_mps2")) != std::string::npos)
-    r.figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration",
+    r.figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration" +
+                               (integrated.tellp() > 0 ? " (integrated over the flight: " + integrated.str() + ")" : std::string()),
            "set title 'Safety filter: |u - u^| (0 where the command passed unchanged)'\nset xlabel 't (s)'\n"
            "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + r.vehicle_plot(vcol("safety_change_mps2")));
   if (link) {

@@ -63,3 +63,14 @@ grep -q "are not drawn (this run has none such)" "$WORK/other.err" || { echo "FA
 grep -q "Compared with $WORK/ring (ring12_circuit, 12 vehicles), drawn dotted; it flew scenario ring12_circuit" "$WORK/on/index.html" \
   || { echo "FAIL: the page does not say what differs"; exit 1; }
 echo "ok: --with another scenario warns, and the page names it and what differs"
+# A closest pair that includes the leader (the swap through it): its encounter figures are
+# drawn from the pair's own columns, and the filter's figure says what it cost each vehicle.
+"$BIN/skein" sim "$SRC/scenarios/avoidance/square_swap.yaml" --out "$WORK/lead" -q
+python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['metrics']['min_separation_pair']; sys.exit(0 if 0 in p else 1)" \
+  "$WORK/lead/summary.json" || { echo "FAIL: square_swap's closest pair no longer includes the leader: pick another run"; exit 1; }
+"$BIN/skein" plot "$WORK/lead" -q || { echo "FAIL: skein plot failed on a run whose closest pair includes the leader"; exit 1; }
+for f in pair.png angles.png safety.png; do
+  [ "$(stat -c %s "$WORK/lead/$f" 2>/dev/null || echo 0)" -gt 5000 ] || { echo "FAIL: $f not drawn for the leader's encounter"; exit 1; }
+done
+grep -q "integrated over the flight: vehicle 0 " "$WORK/lead/index.html" || { echo "FAIL: the filter's cost is not on the page"; exit 1; }
+echo "ok: the leader's encounter drawn, the filter's cost named"
