@@ -8,6 +8,7 @@
 //     barrier's radius, at any of many seeds;
 //   - the filter passes a command that keeps every barrier unchanged, bit for bit;
 //   - the lower priority of a symmetric jam escapes vertically.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -436,4 +437,20 @@ TEST(PlanTube, ABudgetLargerThanTheMeasuredTubeIsPublishedAsACeiling) {
   t = tight.step(0.08, 0.2, true, 0.05);
   EXPECT_DOUBLE_EQ(t.c_m, 0.08 + p.margin_m);
   EXPECT_DOUBLE_EQ(t.c_mps, 0.2 + p.rate_margin_mps);
+}
+
+TEST(PlanTube, TheWindowedMaximumIsTheBruteForceOne) {
+  plant::Rng r(7);
+  for (const std::size_t n : {1u, 2u, 7u, 100u}) {
+    skein::WindowMax w(n);
+    std::vector<double> all;
+    for (int k = 0; k < 1000; ++k) {
+      // Runs of equal, rising and falling values, as errors make them.
+      const double v = k % 50 < 10 ? 0.5 : k % 50 < 30 ? r.uniform() : 1.0 - 0.01 * (k % 50);
+      w.push(v);
+      all.push_back(v);
+      const auto from = all.end() - static_cast<std::ptrdiff_t>(std::min(n, all.size()));
+      ASSERT_EQ(w.max(), *std::max_element(from, all.end())) << "window " << n << ", push " << k;
+    }
+  }
 }

@@ -2,19 +2,35 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace skein {
 namespace {
 size_t steps_in(double s, double dt) { return std::max<size_t>(1, static_cast<size_t>(std::ceil(s / dt - 1e-9))); }
 }  // namespace
 
+void WindowMax::push(double v) {
+  const std::size_t cap = ring_.size();
+  // Drop what left the window at the front, then what the new value outranks at the back.
+  while (size_ > 0 && ring_[head_].index + n_ <= pushed_) {
+    head_ = (head_ + 1) % cap;
+    --size_;
+  }
+  while (size_ > 0 && ring_[(head_ + size_ - 1) % cap].value <= v) --size_;
+  ring_[(head_ + size_) % cap] = Entry{pushed_, v};
+  ++size_;
+  ++pushed_;
+}
+
 PlanTube::PlanTube(const PlanTubeParams& p)
     : p_(p),
-      errors_(steps_in(p.window_s, p.dt_s), 0.0),
-      rates_(errors_.size(), 0.0),
-      published_(steps_in(p.commit_s, p.dt_s)) {}
+      errors_(steps_in(p.window_s, p.dt_s)),
+      rates_(steps_in(p.window_s, p.dt_s)),
+      published_(steps_in(p.commit_s, p.dt_s)),
+      least_(steps_in(p.commit_s, p.dt_s)) {}
 
 bool PlanTube::inside_commitments(double error_m) const {
+  if (pub_filled_ == 0 || error_m <= -least_.max()) return true;  // inside the narrowest: inside all
   const size_t n = published_.size();
   for (size_t i = 1; i <= pub_filled_; ++i) {
     const Tube& t = published_[(pub_head_ + n - i) % n];
@@ -25,25 +41,22 @@ bool PlanTube::inside_commitments(double error_m) const {
 
 Tube PlanTube::step(double error_m, double error_rate_mps, bool on_plan, double budget_m) {
   const bool holds = on_plan && inside_commitments(error_m);
-  errors_[head_] = error_m;
-  rates_[head_] = error_rate_mps;
-  head_ = (head_ + 1) % errors_.size();
-  filled_ = std::min(filled_ + 1, errors_.size());
+  errors_.push(error_m);
+  rates_.push(error_rate_mps);
   Tube t;
   if (holds) {
-    const auto e = errors_.begin(), r = rates_.begin();
-    const auto len = static_cast<std::ptrdiff_t>(filled_);
-    const double measured = *std::max_element(e, e + len) + p_.margin_m;
+    const double measured = errors_.max() + p_.margin_m;
     if (budget_m >= measured) {
       t.c_m = budget_m;  // a ceiling: no growth with age
     } else {
       t.c_m = measured;
-      t.c_mps = *std::max_element(r, r + len) + p_.rate_margin_mps;
+      t.c_mps = rates_.max() + p_.rate_margin_mps;
     }
   }
   published_[pub_head_] = t;
   pub_head_ = (pub_head_ + 1) % published_.size();
   pub_filled_ = std::min(pub_filled_ + 1, published_.size());
+  least_.push(t.holds() ? -t.c_m : -std::numeric_limits<double>::infinity());
   last_ = t;
   return t;
 }

@@ -392,17 +392,19 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
 }
 
 double FormationController::slot_gap_m(const FlownSlot& a, const FlownSlot& b, double t) const {
-  auto point = [&](const FlownSlot& s, double when) {
-    if (s.role == Role::Leader)
-      return s.slot_id >= 0 ? p_.schedule.offset(s.slot_id, when) : Eigen::Vector3d(Eigen::Vector3d::Zero());
-    return p_.schedule.offset(s.slot_id >= 0 ? s.slot_id : s.id, when);
+  // Each slot's offsets in every pattern, looked up once (the leader's origin: none).
+  auto slots = [&](const FlownSlot& s) -> const std::vector<Eigen::Vector3d>& {
+    static const std::vector<Eigen::Vector3d> origin;
+    if (s.role == Role::Leader && s.slot_id < 0) return origin;
+    return p_.schedule.slots(s.slot_id >= 0 ? s.slot_id : s.id);
   };
+  const std::vector<Eigen::Vector3d>&sa = slots(a), &sb = slots(b);
   const double horizon = p_.controller.horizon_steps * p_.control_dt_s;
   const int samples = p_.schedule.fixed_over(t, t + horizon) ? 0 : 10;
   double gap = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= samples; ++i) {
     const double when = t + horizon * i / 10.0;
-    gap = std::min(gap, (point(a, when) - point(b, when)).norm());
+    gap = std::min(gap, (p_.schedule.blend(sa, when) - p_.schedule.blend(sb, when)).norm());
   }
   return gap;
 }

@@ -48,6 +48,23 @@ struct Tube {
   double at(double age_s) const { return c_m + c_mps * age_s; }  // (1)
 };
 
+/// The largest of the last n values pushed, in amortized constant time and no allocation
+/// after construction (a monotonic queue over a ring).
+class WindowMax {
+ public:
+  explicit WindowMax(std::size_t n = 1) : n_(n), ring_(n + 1) {}
+  void push(double v);
+  double max() const { return ring_[head_].value; }  // after at least one push
+
+ private:
+  struct Entry {
+    std::size_t index;
+    double value;
+  };
+  std::size_t n_, pushed_ = 0, head_ = 0, size_ = 0;
+  std::vector<Entry> ring_;  // values decreasing from head_, size_ of them
+};
+
 class PlanTube {
  public:
   PlanTube() = default;
@@ -63,10 +80,10 @@ class PlanTube {
   /// True while error_m lies inside every tube published within commit_s (1).
   bool inside_commitments(double error_m) const;
   PlanTubeParams p_;
-  std::vector<double> errors_, rates_;  // rings over the window
-  std::vector<Tube> published_;         // ring over commit_s, the newest at head_ - 1
-  std::size_t head_ = 0, filled_ = 0;        // of errors_/rates_
+  WindowMax errors_, rates_;          // over the window
+  std::vector<Tube> published_;       // ring over commit_s, the newest at pub_head_ - 1
   std::size_t pub_head_ = 0, pub_filled_ = 0;
+  WindowMax least_;                   // minus the least c_m published over commit_s (none: -inf)
   Tube last_;
 };
 
