@@ -26,18 +26,25 @@ FormationSchedule::FormationSchedule(std::vector<Pattern> patterns, const std::s
     sequence.push_back(&find(c.pattern));
   }
   for (const Pattern* p : sequence)
-    for (const auto& [id, o] : p->offsets_m) slots_[id];
-  for (auto& [id, v] : slots_)
+    for (const auto& [id, o] : p->offsets_m) {
+      if (id < 0) throw std::invalid_argument("formation pattern '" + p->name + "': negative vehicle id");
+      if (static_cast<size_t>(id) >= slots_.size()) slots_.resize(static_cast<size_t>(id) + 1);
+      slots_[static_cast<size_t>(id)].resize(1);  // marked: filled below
+    }
+  for (size_t id = 0; id < slots_.size(); ++id) {
+    std::vector<Eigen::Vector3d>& v = slots_[id];
+    if (v.empty()) continue;
+    v.clear();
     for (const Pattern* p : sequence) {
-      const auto it = p->offsets_m.find(id);
+      const auto it = p->offsets_m.find(static_cast<int>(id));
       v.push_back(it == p->offsets_m.end() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : it->second);
     }
+  }
 }
 
 const std::vector<Eigen::Vector3d>& FormationSchedule::slots(int id) const {
   static const std::vector<Eigen::Vector3d> none;
-  const auto it = slots_.find(id);
-  return it == slots_.end() ? none : it->second;
+  return id >= 0 && static_cast<size_t>(id) < slots_.size() ? slots_[static_cast<size_t>(id)] : none;
 }
 
 Eigen::Vector3d FormationSchedule::blend(const std::vector<Eigen::Vector3d>& slots, double t) const {

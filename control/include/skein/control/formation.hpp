@@ -51,7 +51,9 @@ class FormationSchedule {
 
  private:
   std::vector<PatternChange> changes_;
-  std::map<int, std::vector<Eigen::Vector3d>> slots_;  // follower -> slot per pattern in use
+  // By follower id (dense: every controller step looks slots up for each neighbour): its slot
+  // in each pattern in use, empty for an id without one.
+  std::vector<std::vector<Eigen::Vector3d>> slots_;
 };
 
 /// Equation (1) for a horizontal tangent t.
