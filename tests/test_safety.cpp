@@ -329,19 +329,31 @@ TEST(SafetyFilter, OnlyAJamEscapesAndAnEscapeEndsWhenSideBySideIsSafe) {
   EXPECT_EQ(mem.escape_from, -1);
 }
 
-TEST(SafetyPlans, APairHoldingPlansWhoseTubesStayApartIsNotConstrained) {
-  const skein::SafetyParams sp = params();
+namespace {
+/// Vehicle 1 at y (m) closing on vehicle 0 at the origin (10 m up) at vy, fresh.
+struct Pair {
+  skein::SafetyParams sp = params();
   skein::SafetyBounds b;
-  const skein::SafetyFilter f(sp, b);
-  // 1.2 m apart and closing at 1 m/s: without plans the barrier brakes this.
-  std::vector<skein::SafetyNeighbour> nb(1);
-  nb[0].id = 0;
-  nb[0].p_W = Vector3d(0, 0, 10);
-  nb[0].age_s = b.period_s;
+  skein::SafetyFilter f{sp, b};
+  std::vector<skein::SafetyNeighbour> nb = std::vector<skein::SafetyNeighbour>(1);
   skein::SafetySelf self;
-  self.id = 1;
-  self.p_W = Vector3d(0, 1.2, 10);
-  self.v_W = Vector3d(0, -1.0, 0);
+  Pair(double y, double vy) {
+    nb[0].id = 0;
+    nb[0].p_W = Vector3d(0, 0, 10);
+    nb[0].age_s = b.period_s;
+    self.id = 1;
+    self.p_W = Vector3d(0, y, 10);
+    self.v_W = Vector3d(0, vy, 0);
+  }
+};
+}  // namespace
+
+TEST(SafetyPlans, APairHoldingPlansWhoseTubesStayApartIsNotConstrained) {
+  Pair pair(1.2, -1.0);  // 1.2 m apart and closing at 1 m/s: without plans the barrier brakes this
+  const skein::SafetyParams& sp = pair.sp;
+  const skein::SafetyFilter& f = pair.f;
+  std::vector<skein::SafetyNeighbour>& nb = pair.nb;
+  skein::SafetySelf& self = pair.self;
   const Vector3d u(0.5, -1.0, 0.0);
   skein::SafetyMemory mem;
   const skein::SafetyOutcome judged = f.filter(self, u, nb, &mem);
@@ -363,17 +375,10 @@ TEST(SafetyPlans, APairHoldingPlansWhoseTubesStayApartIsNotConstrained) {
 }
 
 TEST(SafetyPlans, OffItsPlanAVehicleTakesTheWholeConstraintTowardOneHoldingItsOwn) {
-  const skein::SafetyParams sp = params();
-  skein::SafetyBounds b;
-  const skein::SafetyFilter f(sp, b);
-  std::vector<skein::SafetyNeighbour> nb(1);
-  nb[0].id = 0;
-  nb[0].p_W = Vector3d(0, 0, 10);
-  nb[0].age_s = b.period_s;
-  skein::SafetySelf self;
-  self.id = 1;
-  self.p_W = Vector3d(0, 2.5, 10);
-  self.v_W = Vector3d(0, -1.5, 0);
+  Pair pair(2.5, -1.5);
+  const skein::SafetyFilter& f = pair.f;
+  std::vector<skein::SafetyNeighbour>& nb = pair.nb;
+  skein::SafetySelf& self = pair.self;
   const Vector3d u(0, -1.0, 0);  // toward it along the line of sight
   skein::SafetyMemory mem;
   // The constraint is on the line of sight (y here): the kept command's y component is
