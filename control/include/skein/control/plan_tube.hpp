@@ -2,8 +2,9 @@
 // where it is meant to be instead of by everywhere it could have gone (docs/avoidance.md,
 // "Plans").
 //
-// A vehicle holds its plan while it tracks its slot (or, leading, its path) with its safety
-// filter idle and nothing else moving it. It then publishes a tube (c_m, c_mps): a neighbour
+// A vehicle holds its plan while it flies its slot (or, leading, its path) with no dodge or
+// escape moving it off, and stays inside the tubes it published (its safety filter may act
+// meanwhile: the promise is where it is). It then publishes a tube (c_m, c_mps): a neighbour
 // that received it tau seconds after it was measured may take the vehicle's distance from its
 // slot to be at most
 //     eps(tau) = c_m + c_mps tau                                              (1)
