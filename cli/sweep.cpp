@@ -412,6 +412,14 @@ int run_sweep(const SweepOptions& o) {
       return process::kExitBadInput;
     }
   }
+  // The model's grid point replaces the scenario's own impairment of every link, its channel
+  // and its seed (its per-link rules and partitions stay): say so rather than drop it quietly.
+  if (const skein::Impairment& own = base.network.all; !o.wire && !o.quiet && (own.any() || base.network.channel.rate_bps > 0)) {
+    std::cerr << "warning: " << o.scenario << ": its network: section (delay " << own.delay_s * 1e3 << " ms, jitter "
+              << own.jitter_s * 1e3 << " ms, loss " << own.mean_loss() << ", rate "
+              << base.network.channel.rate_bps * 1e-3 << " kbit/s) is replaced at every grid point by the grid's "
+              << "values (--delay-ms, --jitter-ms, --loss, --burst, --rate-kbps); its links: rules and partitions stay\n";
+  }
   Wire wire;
   if (o.wire) {
     // The wire flies the scenario file as it is: only the impairment changes, on the packets.

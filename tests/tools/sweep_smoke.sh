@@ -65,4 +65,13 @@ rows=$(($(wc -l < "$WORK/int/sweep.csv") - 1))
 grep -q "<p>$rows of 300 runs (the sweep was interrupted)" "$WORK/int/index.html" || { echo "FAIL: the page does not say $rows of 300"; exit 1; }
 grep -q "interrupted after" "$WORK/int.out" || { echo "FAIL: no word of the interruption"; exit 1; }
 echo "ok: interrupted after $rows of 300 runs: sweep.csv and the page hold them"
+# A scenario with its own network: the grid replaces it, and the sweep says so (it said
+# nothing: a scenario's 20 ms jitter silently became the grid's 0).
+"$BIN/skein" sweep "$SRC/scenarios/network/square_turns_delay200.yaml" --delay-ms 0 --seeds 1 --jobs 1 \
+  --out "$WORK/net" > /dev/null 2> "$WORK/net.err"
+grep -q "its network: section (delay 200 ms, jitter 20 ms, loss 0, rate 0 kbit/s) is replaced at every grid point" \
+  "$WORK/net.err" || { echo "FAIL: no word of the replaced network: $(cat "$WORK/net.err")"; exit 1; }
+"$BIN/skein" sweep "$s" --delay-ms 0 --seeds 1 --jobs 1 --out "$WORK/plain" > /dev/null 2> "$WORK/plain.err"
+! grep -q "network: section" "$WORK/plain.err" || { echo "FAIL: a scenario without a network warned"; exit 1; }
+echo "ok: a scenario's own network, replaced by the grid, is named"
 echo "PASS"
