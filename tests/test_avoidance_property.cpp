@@ -70,10 +70,12 @@ std::string network_block() {
 }
 
 /// SKEIN_PROPERTY_SAFETY (a flow map, "{max_age_s: 1.1}") tunes the protected flights' filter.
-std::string protection(bool on) {
+/// Protected, the comfort layer flies too unless `comfort` is false (the filter alone).
+std::string protection(bool on, bool comfort = true) {
   const char* tune = std::getenv("SKEIN_PROPERTY_SAFETY");
   if (!on) return "avoidance: {enabled: false}\nsafety: {enabled: false}\n";
-  return std::string("avoidance: {enabled: true}\n") + (tune ? std::string("safety: ") + tune + "\n" : "");
+  return std::string("avoidance: {enabled: ") + (comfort ? "true" : "false") + "}\n" +
+         (tune ? std::string("safety: ") + tune + "\n" : "");
 }
 
 std::string pattern_text(const std::vector<std::array<double, 2>>& p) {
@@ -211,7 +213,7 @@ std::string tight_scenario(std::uint64_t seed, bool on) {
     << "\n  accel_mps2: 0.5\n  start_s: 2\n";
   y << "atmosphere:\n  wind_mps: [" << wind * std::cos(heading) << ", " << wind * std::sin(heading) << ", 0]\n";
   // The filter alone: the comfort layer is off by default, and a shape held needs no dodge.
-  y << (on ? std::string("avoidance: {enabled: false}\n") : protection(false)) << network_block();
+  y << protection(on, false) << network_block();
   return y.str();
 }
 
