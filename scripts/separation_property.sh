@@ -42,8 +42,9 @@ done
 python3 - "$out" "${nets[@]}" <<'PY'
 import sys, collections, statistics
 out, nets = sys.argv[1], sys.argv[2:]
-print("| network | family | flown (refused) | inside all flight | breaches inside | closest inside | with an excursion (median first at) | closest overall | unprotected < 1 m | at their slots |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| network | family | flown (refused) | inside all flight | breaches inside | closest inside | with an excursion (median first at) | closest overall | unprotected < 1 m | steady at their slots | end at their slots (of the unprotected's) |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+ends = {}
 for net in nets:
     rows = collections.defaultdict(list)
     for line in open(f"{out}/{net}.cases"):
@@ -59,7 +60,17 @@ for net in nets:
         co = min((float(x["on"]) for x in flown), default=float("nan"))
         threats = sum(1 for x in flown if float(x["off"]) < 1.0)
         slots = sum(1 for x in flown if x["steady"] != "nan" and float(x["steady"]) <= 0.05)
+        # Liveness: the flights whose unprotected twin ends within 5 cm of its slots, and of
+        # those, how many end there protected too (the largest error over the last second).
+        able = [x for x in flown if float(x["end_off"]) <= 0.05]
+        made = sum(1 for x in able if float(x["end"]) <= 0.05)
+        e = ends.setdefault(net, [0, 0])
+        e[0] += made
+        e[1] += len(able)
         med = f" ({statistics.median(excursions):.1f} s)" if excursions else ""
         print(f"| {net} | {fam} | {len(flown)} ({len(r) - len(flown)}) | {whole} | {breaches} | {ci:.3f} m | {len(excursions)}{med} | "
-              f"{co:.3f} m | {threats} | {slots} |")
+              f"{co:.3f} m | {threats} | {slots} | {made} ({len(able)}) |")
+print()
+for net, (made, able) in ends.items():
+    print(f"- {net}: {made} of {able} flights end at their slots ({100.0 * made / max(able, 1):.1f} %)")
 PY

@@ -231,6 +231,8 @@ std::vector<KeySpec> build() {
       bind(num("criteria.steady_rms_formation_error_m", "(]", 0, 100), SKEIN_FIELD(criteria.steady_rms_formation_error_m)),
       bind(num("criteria.max_turn_formation_error_m", "(]", 0, 100), SKEIN_FIELD(criteria.max_turn_formation_error_m)),
       bind(num("criteria.max_formation_error_m", "(]", 0, 1000), SKEIN_FIELD(criteria.max_formation_error_m)),
+      bind(num("criteria.end_formation_error_m", "(]", 0, 1000, "the worst follower's mean error over the flight's last second"),
+           SKEIN_FIELD(criteria.end_formation_error_m)),
       bind(num("criteria.max_level_altitude_error_m", "(]", 0, 100), SKEIN_FIELD(criteria.max_level_altitude_error_m)),
       bind(num("criteria.max_altitude_error_m", "(]", 0, 1000), SKEIN_FIELD(criteria.max_altitude_error_m)),
       bind(num("criteria.rms_altitude_error_m", "(]", 0, 100), SKEIN_FIELD(criteria.rms_altitude_error_m)),

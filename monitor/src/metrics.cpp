@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -186,6 +187,9 @@ FlightRecorder::FlightRecorder(const skein::Scenario& sc, std::ostream* csv, std
   max_all_.assign(nf, 0.0);
   max_turn_.assign(nf, -1.0);
   n_steady_.assign(nf, 0);
+  end_n_ = static_cast<size_t>(std::max<long>(1, std::lround(1.0 / sc.control_dt_s)));
+  end_ring_.assign(nf * end_n_, 0.0);
+  end_count_.assign(nf, 0);
   wp_min_.assign(path_.pass_points().size(), std::numeric_limits<double>::infinity());
   // When the reference passes each waypoint (a restarted monitor judges only those it saw).
   wp_step_.assign(path_.pass_points().size(), 0);
@@ -319,6 +323,7 @@ void FlightRecorder::judge_vehicles(const Row& r) {
       SafetyMetrics& f = running_.safety[i];
       const double change = it->second->safety_accel_mps2.norm();
       f.active_s += sc_.control_dt_s;
+      f.last_active_t_s = r.t;
       if (it->second->safety == skein::SafetyState::Fallback) f.fallback_s += sc_.control_dt_s;
       f.mean_change_mps2 += change;  // a sum until finish()
       f.impulse_mps += change * sc_.control_dt_s;
@@ -356,6 +361,7 @@ double FlightRecorder::judge_followers(const Row& r) {
       ++n_steady_[i];
     }
     if (r.turn_window) max_turn_[i] = std::max(max_turn_[i], en);
+    end_ring_[i * end_n_ + static_cast<size_t>(end_count_[i]++ % static_cast<std::int64_t>(end_n_))] = en;
     judged_[id] = FollowerCells{e, des};
   }
   return max_err;
@@ -433,6 +439,11 @@ Summary FlightRecorder::finish() const {
     f.max_m = max_all_[i];
     if (n_steady_[i] > 0) f.steady_rms_m = std::sqrt(sum2_steady_[i] / static_cast<double>(n_steady_[i]));
     if (max_turn_[i] >= 0) f.turn_max_m = max_turn_[i];
+    if (const std::int64_t n = std::min<std::int64_t>(end_count_[i], static_cast<std::int64_t>(end_n_)); n > 0) {
+      const auto from = end_ring_.begin() + static_cast<std::ptrdiff_t>(i * end_n_);
+      f.end_m = std::accumulate(from, from + n, 0.0) / static_cast<double>(n);
+      s.end_formation_error_m = std::isfinite(s.end_formation_error_m) ? std::max(s.end_formation_error_m, f.end_m) : f.end_m;
+    }
     if (std::isfinite(f.steady_rms_m)) worst_steady = std::isfinite(worst_steady) ? std::max(worst_steady, f.steady_rms_m) : f.steady_rms_m;
     if (std::isfinite(f.turn_max_m)) worst_turn = std::isfinite(worst_turn) ? std::max(worst_turn, f.turn_max_m) : f.turn_max_m;
     s.max_formation_error_m = std::max(s.max_formation_error_m, f.max_m);
@@ -500,6 +511,7 @@ Summary FlightRecorder::finish() const {
   check("steady_rms_formation_error_m", c.steady_rms_formation_error_m, worst_steady, true);
   check("max_turn_formation_error_m", c.max_turn_formation_error_m, worst_turn, true);
   check("max_formation_error_m", c.max_formation_error_m, s.max_formation_error_m, true);
+  check("end_formation_error_m", c.end_formation_error_m, s.end_formation_error_m, true);
   check("max_level_altitude_error_m", c.max_level_altitude_error_m, s.max_level_altitude_error_m, true);
   check("max_altitude_error_m", c.max_altitude_error_m, s.max_altitude_error_m, true);
   check("rms_altitude_error_m", c.rms_altitude_error_m, s.rms_altitude_error_m, true);
@@ -540,7 +552,7 @@ nlohmann::json Summary::to_json() const {
   json fol = json::array();
   for (const auto& f : followers)
     fol.push_back({{"id", f.id}, {"steady_rms_m", json_value(f.steady_rms_m)}, {"turn_max_m", json_value(f.turn_max_m)},
-                   {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}});
+                   {"max_m", json_value(f.max_m)}, {"rms_m", json_value(f.rms_m)}, {"end_m", json_value(f.end_m)}});
   json av = json::array();
   for (const auto& a : avoidance) av.push_back({{"id", a.id}, {"activations", a.activations}, {"time_s", json_value(a.time_s)}});
   json saf = json::array();
@@ -548,7 +560,8 @@ nlohmann::json Summary::to_json() const {
     saf.push_back({{"id", f.id}, {"active_s", json_value(f.active_s)}, {"fallback_s", json_value(f.fallback_s)},
                    {"mean_change_mps2", json_value(f.mean_change_mps2)}, {"max_change_mps2", json_value(f.max_change_mps2)},
                    {"impulse_mps", json_value(f.impulse_mps)},
-                   {"beyond_age_s", json_value(f.beyond_age_s)}, {"max_stalest_s", json_value(f.max_stalest_s)}});
+                   {"beyond_age_s", json_value(f.beyond_age_s)}, {"max_stalest_s", json_value(f.max_stalest_s)},
+                   {"last_active_t_s", json_value(f.last_active_t_s)}});
   json faults = json::array();
   for (const auto& v : vehicles_lost)
     faults.push_back({{"kind", "vehicle_lost"}, {"id", v.id}, {"last_seen_t_s", json_value(v.last_seen_t_s)}, {"intended", v.intended}});
@@ -576,6 +589,7 @@ nlohmann::json Summary::to_json() const {
        {{"steady_rms_formation_error_m", json_value(steady_rms_formation_error_m)},
         {"max_turn_formation_error_m", json_value(max_turn_formation_error_m)},
         {"max_formation_error_m", json_value(max_formation_error_m)},
+        {"end_formation_error_m", json_value(end_formation_error_m)},
         {"max_level_altitude_error_m", json_value(max_level_altitude_error_m)},
         {"max_altitude_error_m", json_value(max_altitude_error_m)},
         {"rms_altitude_error_m", json_value(rms_altitude_error_m)},
@@ -641,6 +655,14 @@ std::string Summary::to_text() const {
         << json_number(f.mean_change_mps2) << ", max " << json_number(f.max_change_mps2) << " m/s^2, "
         << json_number(f.impulse_mps) << " m/s integrated"
         << (f.fallback_s > 0 ? ", infeasible for " + json_number(f.fallback_s) + " s" : std::string()) << ")\n";
+  // What safety left of liveness, said rather than averaged away: a follower that ends away
+  // from its slot while its filter still changes its commands is held there (a jam).
+  for (const auto& f : followers) {
+    const auto sf = std::find_if(safety.begin(), safety.end(), [&](const SafetyMetrics& m) { return m.id == f.id; });
+    if (f.end_m > kAtSlot_m && sf != safety.end() && sf->last_active_t_s >= duration_s - 1.0)
+      o << "  follower " << f.id << " ends " << json_number(f.end_m)
+        << " m from its slot, its safety filter still acting: held apart (docs/avoidance.md, \"Liveness\")\n";
+  }
   return o.str();
 }
 

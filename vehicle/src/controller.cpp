@@ -361,23 +361,27 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   bool blind = false;
   ws->watched.clear();
   const bool leading = st->role == Role::Leader;
-  const bool holding = leading || st->has_slot;
-  const double e_i = leading ? 0.0 : st->formation_error_m;
+  // A vehicle holds its slot while it tracks it, or while it publishes a plan there (a
+  // follower hovering where it starts, before the path: its tube bounds its error).
+  const Tube& own = st->tube.last();
+  const bool holding = leading || st->has_slot || own.holds();
+  const double e_i = leading ? 0.0 : (st->has_slot ? st->formation_error_m : own.c_m);
   const FlownSlot mine = FlownSlot::of(*st);
   // Of an inbox's state or of one heard: its slot and how far it is from it.
-  auto exempt = [&](int id, Role role, int slot_id, bool has_slot, double error_m) {
-    if (!holding || !(has_slot || role == Role::Leader)) return false;
-    return slot_gap_m(mine, FlownSlot{id, role, slot_id}, t) - e_i - error_m >= p_.avoidance.safe_radius_m;
+  auto exempt = [&](int id, Role role, int slot_id, bool has_slot, double error_m, double tube_m) {
+    if (!holding || !(has_slot || role == Role::Leader || tube_m > 0.0)) return false;
+    const double e_j = has_slot || role == Role::Leader ? error_m : tube_m;
+    return slot_gap_m(mine, FlownSlot{id, role, slot_id}, t) - e_i - e_j >= p_.avoidance.safe_radius_m;
   };
   for (const VehicleStateMsg* o : inbox.states)
-    if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm()))
+    if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm(), o->plan_tube_m))
       ws->watched.push_back(o);
   // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
   // be predicted (a follower then stops where it is: docs/network.md).
   for (const HeardState& h : st->heard)
     if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
         (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
-        !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m))
+        !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m, h.tube.c_m))
       blind = true;
   out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
                                  p_.controller.delay_compensation);
@@ -388,6 +392,12 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
                                                : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
                    dt;
   st->dodge_m += st->dodge_mps * dt;
+  // The return ends within a millimetre: a vehicle dodging is off its plan, and the
+  // exponential tail would keep it off for half a minute after a dodge of 0.5 m.
+  if (out->avoidance.threats == 0 && st->dodge_m.norm() < kDodgeOver_m && st->dodge_mps.norm() < kDodgeOver_m) {
+    st->dodge_m.setZero();
+    st->dodge_mps.setZero();
+  }
   return blind;
 }
 

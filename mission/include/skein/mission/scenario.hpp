@@ -98,6 +98,7 @@ struct Criteria {
   std::optional<double> steady_rms_formation_error_m;
   std::optional<double> max_turn_formation_error_m;
   std::optional<double> max_formation_error_m;
+  std::optional<double> end_formation_error_m;  // where the flight ends: did every follower reach its slot
   std::optional<double> max_level_altitude_error_m;
   std::optional<double> max_altitude_error_m;
   std::optional<double> rms_altitude_error_m;

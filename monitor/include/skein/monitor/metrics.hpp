@@ -47,6 +47,7 @@ struct FollowerMetrics {
   double turn_max_m = std::numeric_limits<double>::quiet_NaN();
   double max_m = 0.0;
   double rms_m = 0.0;
+  double end_m = std::numeric_limits<double>::quiet_NaN();  // mean over its last second judged
 };
 
 struct AvoidanceMetrics {
@@ -65,6 +66,7 @@ struct SafetyMetrics {
   double impulse_mps = 0.0;       // the integral of |u - u^| over the flight: the velocity it changed
   double beyond_age_s = 0.0;      // time judging a neighbour staler than safety.max_age_s
   double max_stalest_s = 0.0;     // the stalest neighbour it judged
+  double last_active_t_s = std::numeric_limits<double>::quiet_NaN();  // when it last changed a command
 };
 
 /// One real-time process's control timing, as its newest state reported it.
@@ -105,6 +107,7 @@ struct EstimationMetrics {
 };
 
 struct Summary {
+  static constexpr double kAtSlot_m = 0.05;  // a follower ending farther from its slot is reported
   std::string scenario;
   std::uint64_t hash = 0;
   std::int64_t steps = 0;
@@ -113,6 +116,7 @@ struct Summary {
   double steady_rms_formation_error_m = std::numeric_limits<double>::quiet_NaN();  // worst follower
   double max_turn_formation_error_m = std::numeric_limits<double>::quiet_NaN();
   double max_formation_error_m = 0.0;
+  double end_formation_error_m = std::numeric_limits<double>::quiet_NaN();  // worst follower's end_m
   double max_level_altitude_error_m = std::numeric_limits<double>::quiet_NaN();
   double max_altitude_error_m = 0.0;
   double rms_altitude_error_m = std::numeric_limits<double>::quiet_NaN();  // over the whole flight
@@ -244,6 +248,10 @@ class FlightRecorder {
   std::int64_t rows_ = 0;
   std::vector<double> sum2_all_, sum2_steady_, max_all_, max_turn_;
   std::vector<std::int64_t> n_steady_;
+  // Each follower's errors over its last second judged: a ring of end_n_ per follower.
+  size_t end_n_ = 1;
+  std::vector<double> end_ring_;
+  std::vector<std::int64_t> end_count_;
   double alt_max_ = 0.0, alt_level_max_ = -1.0, alt_sum2_ = 0.0;
   std::int64_t alt_n_ = 0;
   Summary running_;

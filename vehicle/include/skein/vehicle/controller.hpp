@@ -214,6 +214,7 @@ struct ControllerWorkspace {
 
 class FormationController {
  public:
+  static constexpr double kDodgeOver_m = 1e-3;  // a dodge's shift (m) and rate (m/s) below this: over
   explicit FormationController(FormationControllerParams p);
   explicit FormationController(const Scenario& sc)
       : FormationController(FormationControllerParams::from_scenario(sc)) {}
