@@ -15,7 +15,8 @@
 // defaults) and with both off:
 //   inside the conditions (a start with every pair at rest beyond the filter's radius, and
 //   until the first step at which any vehicle found its barriers infeasible or judged a
-//   neighbour staler than safety.max_age_s): the closest approach >= R_safe;
+//   neighbour by a bound older than it holds: its reach beyond safety.max_age_s, a promise
+//   beyond safety.intent_max_age_s): the closest approach >= R_safe;
 //   always:   min_sep(on) >= min(min_sep(off), R_safe) - tol  (never worse), tol = 2 cm;
 //   always:   no command changed with fresh links while every pair is beyond twice its
 //             stopping distance;
@@ -238,7 +239,7 @@ std::string case_scenario(int c, bool on) {
 }
 
 /// The first step at which any vehicle left the filter's conditions (a fallback, or a
-/// neighbour staler than max_age_s; infinite: never) and the closest approach before it,
+/// neighbour judged beyond its bound's age; infinite: never) and the closest approach before it,
 /// read from the flight's timeseries.csv.
 struct Excursion {
   double t_s = std::numeric_limits<double>::infinity();
@@ -252,7 +253,7 @@ struct Excursion {
 };
 /// What the needless check needs of the filter.
 struct FilterFacts {
-  double max_age_s, fresh_s, D, accel_mps2, brake_mps2, lag_s;
+  double fresh_s, D, accel_mps2, brake_mps2, lag_s;
 };
 Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
   auto split = [](const std::string& line) {
@@ -265,7 +266,7 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
   std::getline(csv, line);
   const std::vector<std::string> head = split(line);
   struct Cols {
-    int x, y, z, vx, vy, vz, safety, stalest;
+    int x, y, z, vx, vy, vz, safety, stalest, beyond;
   };
   std::vector<Cols> v;
   for (size_t i = 0; i < head.size(); ++i)
@@ -275,7 +276,7 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
         return static_cast<int>(std::find(head.begin(), head.end(), p + name) - head.begin());
       };
       v.push_back(Cols{at("x_m"), at("y_m"), at("z_m"), at("vx_mps"), at("vy_mps"), at("vz_mps"), at("safety"),
-                       at("safety_stalest_s")});
+                       at("safety_stalest_s"), at("safety_beyond")});
     }
   Excursion e;
   while (std::getline(csv, line)) {
@@ -290,7 +291,7 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
       vel.emplace_back(num(c.vx), num(c.vy), num(c.vz));
       const std::string& s = r[static_cast<size_t>(c.safety)];
       needless_candidate.push_back(s == "active" && num(c.stalest) <= ff.fresh_s);
-      out = out || s == "fallback" || num(c.stalest) > ff.max_age_s;
+      out = out || s == "fallback" || r[static_cast<size_t>(c.beyond)] == "1";
     }
     for (size_t i = 0; i < p.size() && !std::isfinite(e.needless_t_s); ++i) {
       if (!needless_candidate[i]) continue;
@@ -387,7 +388,7 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   // The flight is inside the conditions until its first excursion; the closest approach
   // before it is what the guarantee speaks for.
   const skein::SafetyBounds bounds = on.safety_bounds();
-  const Excursion x = first_excursion(csv, FilterFacts{on.safety.max_age_s, bounds.period_s + 1e-9, D, bounds.accel_mps2,
+  const Excursion x = first_excursion(csv, FilterFacts{bounds.period_s + 1e-9, D, bounds.accel_mps2,
                                                       bounds.brake_mps2(on.safety), bounds.lag_s});
   const bool inside = closest_start > D && !std::isfinite(x.t_s);
   csv.clear();

@@ -52,6 +52,11 @@ skein::VehicleStateMsg random_message(plant::Rng& g) {
   m.safety = static_cast<skein::SafetyState>(g.next_u64() % 4);
   m.safety_accel_mps2 = v3();
   m.safety_stalest_s = d();
+  m.safety_beyond = g.next_u64() % 2 == 1;
+  m.plan_tube_m = d();
+  m.plan_tube_rate_mps = d();
+  m.promise_dv_mps = d();
+  m.promise_dv_rate_mps2 = d();
   m.truth_p_W = v3();
   m.truth_v_W = v3();
   return m;
@@ -91,6 +96,11 @@ void expect_equal(const skein::VehicleStateMsg& a, const skein::VehicleStateMsg&
   EXPECT_EQ(a.safety, b.safety);
   for (int i = 0; i < 3; ++i) EXPECT_TRUE(same_bits(a.safety_accel_mps2(i), b.safety_accel_mps2(i)));
   EXPECT_TRUE(same_bits(a.safety_stalest_s, b.safety_stalest_s));
+  EXPECT_EQ(a.safety_beyond, b.safety_beyond);
+  EXPECT_TRUE(same_bits(a.plan_tube_m, b.plan_tube_m));
+  EXPECT_TRUE(same_bits(a.plan_tube_rate_mps, b.plan_tube_rate_mps));
+  EXPECT_TRUE(same_bits(a.promise_dv_mps, b.promise_dv_mps));
+  EXPECT_TRUE(same_bits(a.promise_dv_rate_mps2, b.promise_dv_rate_mps2));
 }
 
 }  // namespace

@@ -307,7 +307,7 @@ TEST_F(Dds, TheOutboxCountsOneDatagramPerOtherProcessThatReads) {
     const std::int64_t copies = multicast ? 1 : 2;  // other1, other2 (two readers, one datagram)
     EXPECT_EQ(s.samples, 5);
     EXPECT_EQ(s.datagrams, 5 * copies) << (multicast ? "multicast" : "unicast");
-    EXPECT_EQ(s.bytes, 5 * copies * (420 + 84));
+    EXPECT_EQ(s.bytes, 5 * copies * (436 + 84));
   }
 }
 
@@ -545,5 +545,5 @@ TEST_F(Dds, CompactStatesArriveAsTheVehicleRoundedThem) {
   EXPECT_EQ(got->msg.t_s, m.t_s);
   dds::CdrEncoder enc(sc.controller.reference_knot_steps, true);
   EXPECT_EQ(tapped, enc.state(m, dds::WireStamp{sc.hash, got->source_ns}));
-  EXPECT_EQ(tapped.size(), 244u);
+  EXPECT_EQ(tapped.size(), 252u);
 }

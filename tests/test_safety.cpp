@@ -7,7 +7,9 @@
 //     many bodies crossing at once, each filtering with its half; no pair closer than the
 //     barrier's radius, at any of many seeds;
 //   - the filter passes a command that keeps every barrier unchanged, bit for bit;
-//   - the lower priority of a symmetric jam escapes vertically.
+//   - the lower priority of a symmetric jam escapes vertically;
+//   - plans and promises: who is judged, by which bound, and who takes what of a constraint
+//     (docs/avoidance.md, "Plans" and "Promises").
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skein/control/motion_promise.hpp"
 #include "skein/control/plan_tube.hpp"
 #include "skein/control/safety.hpp"
 #include "skein/plant/random.hpp"
@@ -390,10 +393,119 @@ TEST(SafetyPlans, OffItsPlanAVehicleTakesTheWholeConstraintTowardOneHoldingItsOw
   const double silent = f.filter(self, u, nb, &mem).accel_mps2.y();
   EXPECT_GT(whole, halves) << "the whole constraint pushes back harder (less toward it)";
   EXPECT_EQ(whole, silent) << "as toward a neighbour that does not filter";
-  self.holds_plan = true;
+  self.holds_plan = self.settled = true;
   nb[0].cooperative = true;
   nb[0].plan_gap_m = 0.5;  // both hold, but their tubes meet: shared as before
   EXPECT_EQ(f.filter(self, u, nb, &mem).accel_mps2.y(), halves);
+  // Back on its plan lately, it may still be taken for off it by a settled neighbour that
+  // leaves it the whole: it takes the whole toward holders, and toward the unknown.
+  self.settled = false;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).accel_mps2.y(), whole);
+  nb[0].holds_plan = nb[0].known = false;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).accel_mps2.y(), whole);
+  nb[0].known = true;  // known to be off its plan: shared
+  EXPECT_EQ(f.filter(self, u, nb, &mem).accel_mps2.y(), halves);
+}
+
+TEST(SafetyPlans, ASettledHolderLeavesAKnownNeighbourOffItsPlanTheWholeUnlessItIsSqueezed) {
+  Pair pair(1.8, -1.5);
+  const skein::SafetyFilter& f = pair.f;
+  std::vector<skein::SafetyNeighbour>& nb = pair.nb;
+  skein::SafetySelf& self = pair.self;
+  const Vector3d u(0, -1.0, 0);
+  skein::SafetyMemory mem;
+  ASSERT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active) << "judged, this pair brakes";
+  self.holds_plan = self.settled = true;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).deferred, 0) << "a slot that crosses others does not give way";
+  self.promising = true;
+  const skein::SafetyOutcome left = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(left.accel_mps2, u) << "the neighbour off its plan takes the whole: nothing here";
+  EXPECT_EQ(left.deferred, 1);
+  EXPECT_EQ(left.considered, 0);
+  nb[0].squeezed = true;  // its barriers were infeasible: it needs this half
+  EXPECT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active);
+  nb[0].squeezed = false;
+  nb[0].known = false;  // too old to say what it does
+  EXPECT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active);
+  nb[0].known = true;
+  self.broken = true;  // a broken promise: it takes the whole toward every one
+  EXPECT_EQ(f.filter(self, u, nb, &mem).deferred, 0);
+}
+
+TEST(SafetyPromises, AStaleNeighbourIsJudgedByItsPromiseWhereThatIsTighterAndByItsReachOnceBroken) {
+  // A neighbour heard 0.4 s ago at rest, 2.2 m away, this vehicle closing at 1 m/s: by its
+  // reach (0.29 m and 1.43 m/s at the default 20-degree tilt) the barrier brakes. Its
+  // promise (B = 0.1 m/s, A = 0.2 m/s^2) bounds it to 0.06 m and 0.2 m/s: room to spare.
+  Pair pair(2.2, -1.0);
+  const skein::SafetyFilter& f = pair.f;
+  std::vector<skein::SafetyNeighbour>& nb = pair.nb;
+  skein::SafetySelf& self = pair.self;
+  nb[0].age_s = 0.4;
+  const Vector3d u(0, -0.5, 0);
+  skein::SafetyMemory mem;
+  const skein::SafetyOutcome by_reach = f.filter(self, u, nb, &mem);
+  ASSERT_EQ(by_reach.state, skein::SafetyState::Active);
+  nb[0].promise_dv_mps = 0.1;
+  nb[0].promise_dv_rate_mps2 = 0.2;
+  const skein::SafetyOutcome by_promise = f.filter(self, u, nb, &mem);
+  EXPECT_EQ(by_promise.state, skein::SafetyState::Idle);
+  EXPECT_EQ(by_promise.accel_mps2, u);
+  // The barrier of (2) in closed form: r = B tau + A tau^2/2, sigma = B + A tau, tau the
+  // sample's age and the lag, both at rest but this one: h = sqrt(2 A_pair (d - D - r)) + d' - sigma.
+  const double tau = nb[0].age_s + pair.b.lag_s, r = 0.1 * tau + 0.1 * tau * tau, sigma = 0.1 + 0.2 * tau;
+  const Vector3d pi = self.p_W + self.v_W * pair.b.lag_s;  // at rest in its acceleration
+  const skein::PairBarrier pb = skein::pair_barrier(pi - nb[0].p_W, self.v_W, r, sigma, 2.0 * pair.b.brake_mps2(pair.sp),
+                                                    0.5, Vector3d::Zero(), pair.sp, pair.b.brake_mps2(pair.sp));
+  EXPECT_GT(pb.h, 0.0);
+  EXPECT_LE(-pb.a.dot(u), pb.b + 1e-12) << "the command keeps the promise's half-space";
+  // Beyond max_age_s its reach no longer holds; the promise does, up to intent_max_age_s:
+  // judged inside the guarantee.
+  nb[0].age_s = 1.0;
+  EXPECT_FALSE(f.filter(self, u, nb, &mem).beyond);
+  nb[0].promise_dv_mps = nb[0].promise_dv_rate_mps2 = 0.0;
+  EXPECT_TRUE(f.filter(self, u, nb, &mem).beyond);
+  // Having broken a promise of its own, it judges by reach alone (and takes the whole).
+  nb[0].age_s = 0.4;
+  nb[0].promise_dv_mps = 0.1;
+  nb[0].promise_dv_rate_mps2 = 0.2;
+  self.broken = true;
+  EXPECT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active);
+}
+
+TEST(MotionPromise, APromiseIsTheMeasuredDeviationAndTheReferencesAccelerationAndBindsItsPublisher) {
+  skein::MotionPromiseParams p;  // window 2 s, commitment 2 s, margins 0.05 m/s and 0.2 m/s^2, 50 Hz
+  skein::MotionPromise m(p);
+  skein::Promise pr;
+  Vector3d v(1.0, 0.0, 0.0);
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_FALSE(m.check(v));
+    pr = m.step(v, 0.03, 0.5, true);
+  }
+  EXPECT_DOUBLE_EQ(pr.dv_mps, 2.0 * (0.03 + p.rate_margin_mps));
+  EXPECT_DOUBLE_EQ(pr.dv_rate_mps2, 0.5 + p.accel_margin_mps2);
+  EXPECT_DOUBLE_EQ(pr.ball_m(1.0), pr.dv_mps + 0.5 * pr.dv_rate_mps2);
+  // Accelerating as the reference does keeps every promise: |dv| <= B + A tau.
+  for (int k = 0; k < 200; ++k) {
+    v.x() += 0.5 * p.dt_s;
+    ASSERT_FALSE(m.check(v)) << "step " << k;
+    m.step(v, 0.03, 0.5, true);
+  }
+  // A jump beyond the last promise's (1): broken, nothing promised, until every promise
+  // made before has expired (commit_s after the last).
+  const Vector3d jump = v + Vector3d(0, pr.doubt_mps(p.dt_s) + 1e-3, 0);
+  EXPECT_TRUE(m.check(jump));
+  const int commit = static_cast<int>(std::lround(p.commit_s / p.dt_s));
+  for (int k = 0; k < commit; ++k) {
+    ASSERT_TRUE(m.broken()) << "step " << k;
+    EXPECT_FALSE(m.step(jump, 0.0, 0.0, true).holds());
+    m.check(jump);
+  }
+  EXPECT_FALSE(m.broken());
+  EXPECT_TRUE(m.step(jump, 0.0, 0.0, true).holds()) << "flying its plan again, it promises again";
+  // Off its plan it promises nothing, and so breaks nothing.
+  skein::MotionPromise off(p);
+  EXPECT_FALSE(off.step(v, 0.0, 0.0, false).holds());
+  EXPECT_FALSE(off.check(v + Vector3d(5, 0, 0)));
 }
 
 TEST(PlanTube, TheTubeIsTheMeasuredMaximumWithItsMarginsAndBindsItsPublisher) {

@@ -43,6 +43,9 @@ skein::VehicleStateMsg sample_state() {
   m.safety_stalest_s = 0.48;
   m.plan_tube_m = 0.0825;
   m.plan_tube_rate_mps = 0.0625;
+  m.promise_dv_mps = 0.1875;
+  m.promise_dv_rate_mps2 = 0.3125;
+  m.safety_beyond = true;
   return m;
 }
 }  // namespace
@@ -84,6 +87,9 @@ TEST(Wire, VehicleStateRoundTripsBitForBit) {
   EXPECT_EQ(back.safety_stalest_s, m.safety_stalest_s);
   EXPECT_EQ(back.plan_tube_m, m.plan_tube_m);
   EXPECT_EQ(back.plan_tube_rate_mps, m.plan_tube_rate_mps);
+  EXPECT_EQ(back.promise_dv_mps, m.promise_dv_mps);
+  EXPECT_EQ(back.promise_dv_rate_mps2, m.promise_dv_rate_mps2);
+  EXPECT_EQ(back.safety_beyond, m.safety_beyond);
 }
 
 TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
@@ -107,7 +113,7 @@ TEST(Wire, MalformedOrNonFiniteStatesAreRejected) {
 
 // A compact state (dds.compact_states) carries every real but t_s as a float: what the
 // vehicle rounded (round_to_single) comes back exactly, each real within half a float ulp of
-// the double it was, and the sample is 244 B of CDR against 420 (with their 4-byte header).
+// the double it was, and the sample is 252 B of CDR against 436 (with their 4-byte header).
 TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   const skein::VehicleStateMsg m = sample_state();
   skein::VehicleStateMsg r = m;
@@ -151,6 +157,9 @@ TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   EXPECT_EQ(back.safety_stalest_s, r.safety_stalest_s);
   EXPECT_EQ(back.plan_tube_m, r.plan_tube_m);
   EXPECT_EQ(back.plan_tube_rate_mps, r.plan_tube_rate_mps);
+  EXPECT_EQ(back.promise_dv_mps, r.promise_dv_mps);
+  EXPECT_EQ(back.promise_dv_rate_mps2, r.promise_dv_rate_mps2);
+  EXPECT_EQ(back.safety_beyond, r.safety_beyond);
   EXPECT_EQ(back.truth_p_W, r.truth_p_W);
   EXPECT_EQ(back.truth_v_W, r.truth_v_W) << std::hexfloat << back.truth_v_W.transpose() << " / " << r.truth_v_W.transpose();
   EXPECT_EQ(back.has_slot, r.has_slot);
@@ -159,8 +168,8 @@ TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   EXPECT_EQ(back.avoiding_id, r.avoiding_id);
   skein_msg_VehicleState full{};
   dds::to_wire(m, {}, &full);
-  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), 420u);
-  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &w).size(), 244u);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_VehicleState_desc, &full).size(), 436u);
+  EXPECT_EQ(dds::to_cdr(&skein_msg_CompactVehicleState_desc, &w).size(), 252u);
   w.p_W_m.y = std::nanf("");
   EXPECT_NE(dds::from_wire(w, &back), "");  // checked as a full one is
   dds::to_wire(m, {}, &w);
@@ -171,6 +180,12 @@ TEST(Wire, CompactStateCarriesTheRoundedStateExactly) {
   EXPECT_NE(dds::from_wire(w, &back), "");
   dds::to_wire(m, {}, &w);
   w.plan_tube_rate_mps = std::nanf("");
+  EXPECT_NE(dds::from_wire(w, &back), "");
+  dds::to_wire(m, {}, &w);
+  w.promise_dv_mps = -0.5f;  // a bound on a speed
+  EXPECT_NE(dds::from_wire(w, &back), "");
+  dds::to_wire(m, {}, &w);
+  w.promise_dv_rate_mps2 = std::nanf("");
   EXPECT_NE(dds::from_wire(w, &back), "");
 }
 

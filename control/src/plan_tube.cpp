@@ -27,7 +27,8 @@ PlanTube::PlanTube(const PlanTubeParams& p)
       errors_(steps_in(p.window_s, p.dt_s)),
       rates_(steps_in(p.window_s, p.dt_s)),
       published_(steps_in(p.commit_s, p.dt_s)),
-      least_(steps_in(p.commit_s, p.dt_s)) {}
+      least_(steps_in(p.commit_s, p.dt_s)),
+      commit_steps_(steps_in(p.commit_s, p.dt_s)) {}
 
 bool PlanTube::inside_commitments(double error_m) const {
   if (pub_filled_ == 0 || error_m <= -least_.max()) return true;  // inside the narrowest: inside all
@@ -57,6 +58,7 @@ Tube PlanTube::step(double error_m, double error_rate_mps, bool on_plan, double 
   pub_head_ = (pub_head_ + 1) % published_.size();
   pub_filled_ = std::min(pub_filled_ + 1, published_.size());
   least_.push(t.holds() ? -t.c_m : -std::numeric_limits<double>::infinity());
+  held_steps_ = t.holds() ? std::min(held_steps_ + 1, commit_steps_) : 0;
   last_ = t;
   return t;
 }

@@ -142,6 +142,15 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
       ++out.exempt;
       continue;
     }
+    // Settled on a plan that crosses no other slot (it promises its motion), it leaves a
+    // known neighbour off its own the whole constraint: so it keeps its plan and its
+    // promise, which that neighbour may be judging it by. Not one squeezed: left every
+    // constraint, it found no command that keeps them all. A slot that crosses others does
+    // not give way: its vehicle flies into the one left the whole.
+    if (self.settled && self.promising && !self.broken && o.cooperative && o.known && !o.holds_plan && !o.squeezed) {
+      ++out.deferred;
+      continue;
+    }
     // Its sample flown on: at its acceleration while that is known (a fresh sample and the
     // lag), then at its velocity; what it may have done since is the ball.
     // Beyond max_age_s nothing is known of where it went: it is held at its reach then.
@@ -154,11 +163,30 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     const Eigen::Vector3d dp = pi - pj;
     if (dp.norm() - r > p_.range_m) continue;
     ++out.considered;
+    // Who takes what. A broken promise: the whole toward all (any may be relying on it). A
+    // settled holder: half toward holders and the unknown. Any other (off its plan, or back
+    // on it lately, where a settled one may still take it for off): the whole, but half
+    // toward a neighbour it knows to be off its plan too.
+    const bool halves = o.cooperative && !self.broken && (self.settled || (o.known && !o.holds_plan));
+    const double pair_brake = halves ? 2.0 * brake : brake, share = halves ? 0.5 : 1.0;
+    PairBarrier pb = pair_barrier(dp, vi - vj, r, sigma, pair_brake, share, self.offset_W, p_, brake);
+    // Its promise bounds it too, from its sample to the end of the lag (motion_promise.hpp
+    // (2)): the tighter of the two is judged. The reach holds while the sample is at most
+    // max_age_s old, the promise while it is kept (its publisher covers a broken one alone).
+    bool by_reach = true;
+    if (!self.broken && (o.promise_dv_mps > 0.0 || o.promise_dv_rate_mps2 > 0.0)) {
+      const double tau = o.age_s + T;
+      const double r_p = o.promise_dv_mps * tau + 0.5 * o.promise_dv_rate_mps2 * tau * tau;
+      const double sigma_p = o.promise_dv_mps + o.promise_dv_rate_mps2 * tau;
+      const PairBarrier pp = pair_barrier(pi - (o.p_W + o.v_W * tau), vi - o.v_W, r_p, sigma_p, pair_brake, share,
+                                          self.offset_W, p_, brake);
+      if (pp.h > pb.h || stale_raw > p_.max_age_s) {
+        pb = pp;
+        by_reach = false;
+      }
+    }
     out.stalest_s = std::max(out.stalest_s, stale_raw);
-    // Off its plan, toward one that holds its own (and may be exempting it): the whole.
-    const bool halves = o.cooperative && !(o.holds_plan && !self.holds_plan);
-    const PairBarrier pb = halves ? pair_barrier(dp, vi - vj, r, sigma, 2.0 * brake, 0.5, self.offset_W, p_, brake)
-                                  : pair_barrier(dp, vi - vj, r, sigma, brake, 1.0, self.offset_W, p_, brake);
+    out.beyond = out.beyond || (by_reach && stale_raw > p_.max_age_s);
     // Keep the kMaxConstraints smallest barriers, in ascending order.
     if (m == kMaxConstraints && pb.h >= rows[m - 1].barrier.h) continue;
     int at = m < kMaxConstraints ? m++ : m - 1;

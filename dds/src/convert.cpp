@@ -111,10 +111,13 @@ void state_to_wire(const skein::VehicleStateMsg& m, const WireStamp& s, Wire* w)
   w->avoid_accel_W_mps2 = v3w<Wire>(Eigen::Vector3d(m.avoid_accel_mps2.x(), m.avoid_accel_mps2.y(), 0.0));
   w->consensus_W_m = v3w<Wire>(Eigen::Vector3d(m.consensus_m.x(), m.consensus_m.y(), 0.0));
   w->safety = static_cast<uint8_t>(m.safety);
+  w->safety_beyond = m.safety_beyond;
   w->safety_accel_W_mps2 = v3w<Wire>(m.safety_accel_mps2);
   w->safety_stalest_s = static_cast<decltype(w->safety_stalest_s)>(m.safety_stalest_s);
   w->plan_tube_m = static_cast<decltype(w->plan_tube_m)>(m.plan_tube_m);
   w->plan_tube_rate_mps = static_cast<decltype(w->plan_tube_rate_mps)>(m.plan_tube_rate_mps);
+  w->promise_dv_mps = static_cast<decltype(w->promise_dv_mps)>(m.promise_dv_mps);
+  w->promise_dv_rate_mps2 = static_cast<decltype(w->promise_dv_rate_mps2)>(m.promise_dv_rate_mps2);
   w->truth_p_W_m = v3w<Wire>(m.truth_p_W);
   w->truth_v_W_mps = v3w<Wire>(m.truth_v_W);
 }
@@ -135,7 +138,8 @@ std::string state_from_wire(const Wire& w, skein::VehicleStateMsg* m) {
       !std::isfinite(w.max_lateness_ms) || w.max_lateness_ms < 0 || !std::isfinite(w.link_latency_s) ||
       w.link_latency_s < 0 || !std::isfinite(w.safety_stalest_s) || w.safety_stalest_s < 0 ||
       !std::isfinite(w.plan_tube_m) || w.plan_tube_m < 0 || !std::isfinite(w.plan_tube_rate_mps) ||
-      w.plan_tube_rate_mps < 0)
+      w.plan_tube_rate_mps < 0 || !std::isfinite(w.promise_dv_mps) || w.promise_dv_mps < 0 ||
+      !std::isfinite(w.promise_dv_rate_mps2) || w.promise_dv_rate_mps2 < 0)
     return "non-finite scalar field";
   m->vehicle_id = w.vehicle_id;
   m->step = w.step;
@@ -165,10 +169,13 @@ std::string state_from_wire(const Wire& w, skein::VehicleStateMsg* m) {
   m->avoid_accel_mps2 = Eigen::Vector2d(w.avoid_accel_W_mps2.x, w.avoid_accel_W_mps2.y);
   m->consensus_m = Eigen::Vector2d(w.consensus_W_m.x, w.consensus_W_m.y);
   m->safety = static_cast<skein::SafetyState>(w.safety);
+  m->safety_beyond = w.safety_beyond;
   m->safety_accel_mps2 = v3(w.safety_accel_W_mps2);
   m->safety_stalest_s = w.safety_stalest_s;
   m->plan_tube_m = w.plan_tube_m;
   m->plan_tube_rate_mps = w.plan_tube_rate_mps;
+  m->promise_dv_mps = w.promise_dv_mps;
+  m->promise_dv_rate_mps2 = w.promise_dv_rate_mps2;
   return {};
 }
 

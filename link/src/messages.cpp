@@ -31,7 +31,8 @@ bool all_finite(const VehicleStateMsg& m) {
          std::isfinite(m.accel_z_cmd_mps2) && m.formation_error_m.allFinite() && std::isfinite(m.max_lateness_ms) &&
          m.avoid_accel_mps2.allFinite() && m.consensus_m.allFinite() && m.truth_p_W.allFinite() && m.truth_v_W.allFinite() &&
          std::isfinite(m.link_latency_s) && m.safety_accel_mps2.allFinite() && std::isfinite(m.safety_stalest_s) &&
-         std::isfinite(m.plan_tube_m) && std::isfinite(m.plan_tube_rate_mps);
+         std::isfinite(m.plan_tube_m) && std::isfinite(m.plan_tube_rate_mps) && std::isfinite(m.promise_dv_mps) &&
+         std::isfinite(m.promise_dv_rate_mps2);
 }
 
 namespace {
@@ -65,6 +66,8 @@ void round_to_single(VehicleStateMsg* m) {
   m->safety_stalest_s = single(m->safety_stalest_s);
   m->plan_tube_m = single(m->plan_tube_m);
   m->plan_tube_rate_mps = single(m->plan_tube_rate_mps);
+  m->promise_dv_mps = single(m->promise_dv_mps);
+  m->promise_dv_rate_mps2 = single(m->promise_dv_rate_mps2);
   single(&m->truth_p_W);
   single(&m->truth_v_W);
 }

@@ -46,10 +46,13 @@ void visit(M& m, F&& f) {
   vec("avoid_a", "_mps2", m.avoid_accel_mps2);
   vec("consensus_", "_m", m.consensus_m);
   f("safety", m.safety);
+  f("safety_beyond", m.safety_beyond);
   vec("safety_a", "_mps2", m.safety_accel_mps2);
   f("safety_stalest_s", m.safety_stalest_s);
   f("plan_tube_m", m.plan_tube_m);
   f("plan_tube_rate_mps", m.plan_tube_rate_mps);
+  f("promise_dv_mps", m.promise_dv_mps);
+  f("promise_dv_rate_mps2", m.promise_dv_rate_mps2);
   vec("truth_", "_m", m.truth_p_W);
   vec("truth_v", "_mps", m.truth_v_W);
 }

@@ -316,7 +316,7 @@ void FlightRecorder::judge_vehicles(const Row& r) {
     if (it != r.by_id.end()) {
       SafetyMetrics& f = running_.safety[i];
       f.max_stalest_s = std::max(f.max_stalest_s, it->second->safety_stalest_s);
-      if (it->second->safety_stalest_s > sc_.safety.max_age_s) f.beyond_age_s += sc_.control_dt_s;
+      if (it->second->safety_beyond) f.beyond_age_s += sc_.control_dt_s;
     }
     if (it != r.by_id.end() && (it->second->safety == skein::SafetyState::Active ||
                               it->second->safety == skein::SafetyState::Fallback)) {

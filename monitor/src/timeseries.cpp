@@ -53,6 +53,7 @@ const std::vector<VehicleColumn> kVehicleColumns = {
     {"safety", [](const VehicleStateMsg& s, CellWriter* w) { w->text(to_string(s.safety)); }},
     {"safety_change_mps2", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.safety_accel_mps2.norm()); }},
     {"safety_stalest_s", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.safety_stalest_s); }},
+    {"safety_beyond", [](const VehicleStateMsg& s, CellWriter* w) { w->integer(s.safety_beyond ? 1 : 0); }},
     {"plan_tube_m", [](const VehicleStateMsg& s, CellWriter* w) { w->number(s.plan_tube_m); }},
 };
 

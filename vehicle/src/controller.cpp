@@ -56,6 +56,11 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
   tube.rate_margin_mps = sc.safety.tube_rate_margin_mps;
   tube.dt_s = sc.control_dt_s;
   s.tube = PlanTube(tube);
+  MotionPromiseParams promise;
+  promise.commit_s = sc.safety.intent_max_age_s;
+  promise.rate_margin_mps = sc.safety.tube_rate_margin_mps;
+  promise.dt_s = sc.control_dt_s;
+  s.promise = MotionPromise(promise);
   const double radius = sc.listen_radius_m();
   // Heard wherever they are: every vehicle that can lead (the scenario's leader and the
   // witnesses, among whom a new leader is elected) and its consensus neighbours.
@@ -102,6 +107,8 @@ ControllerState ControllerState::initial(const Scenario& sc, int id) {
     if (v->id == id) {
       s.starts_on_slot = starts_on_slot(*v);
       s.start_W = v->initial_position_m;
+      // Known by every neighbour to hold its plan there since before the flight.
+      if (s.starts_on_slot && sc.safety.enabled && sc.safety.intent) s.tube.settle();
     }
     if (sc.safety.enabled) {
       m.safety = SafetyState::Idle;  // every vehicle of a scenario filters as it says
@@ -373,13 +380,27 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
     const double e_j = has_slot || role == Role::Leader ? error_m : tube_m;
     return slot_gap_m(mine, FlownSlot{id, role, slot_id}, t) - e_i - e_j >= p_.avoidance.safe_radius_m;
   };
+  // Settled on a plan that crosses no other slot, it leaves a known neighbour off its own
+  // to give way, as its safety filter does (safety.hpp): dodging, it would leave its plan
+  // and the promise that neighbour may be judging it by.
+  const bool settled =
+      p_.safety.enabled && p_.safety.intent && own.holds() && st->tube.settled() && st->promise.last().holds();
+  auto defers_to = [&](const VehicleStateMsg& o) {
+    return settled && (o.safety == SafetyState::Idle || o.safety == SafetyState::Active) && !(o.plan_tube_m > 0.0) &&
+           static_cast<double>(k - o.step) * p_.control_dt_s <= p_.safety.intent_max_age_s + 1e-9;
+  };
   for (const VehicleStateMsg* o : inbox.states)
-    if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm(), o->plan_tube_m))
+    if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm(), o->plan_tube_m) &&
+        !defers_to(*o))
       ws->watched.push_back(o);
   // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
-  // be predicted (a follower then stops where it is: docs/network.md).
+  // be predicted (a follower then stops where it is: docs/network.md). Not where the safety
+  // filter judges it: it bounds every vehicle it hears for as long as it remembers it, and
+  // a follower that stopped whenever a neighbour on a 1 s link crossed its slot never
+  // reached its own.
   for (const HeardState& h : st->heard)
-    if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
+    if (!p_.safety.enabled && h.vehicle_id != st->id &&
+        static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
         (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
         !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m, h.tube.c_m))
       blind = true;
@@ -449,6 +470,7 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   msg.safety = p_.safety.enabled ? out->safety.state : SafetyState::Off;
   msg.safety_accel_mps2 = out->safety.change_mps2;
   msg.safety_stalest_s = out->safety.stalest_s;
+  msg.safety_beyond = out->safety.beyond;
   // On its plan: tracking its slot (or its path), or flying its last reference on (which is
   // the leader's prediction); no dodge, no escape. The filter may act while the vehicle
   // stays inside the tubes it published (plan_tube.hpp checks that).
@@ -462,6 +484,13 @@ void FormationController::publish_state(std::int64_t k, double t, const plant::Q
   const Tube tube = st->tube.step(error_m, waiting ? x.v_W.norm() : ws.error_rate_mps, on_plan, ws.tube_budget_m);
   msg.plan_tube_m = tube.c_m;
   msg.plan_tube_rate_mps = tube.c_mps;
+  // Its motion, while it flies its plan where the formation affords it room (a slot that
+  // crosses none other within the horizon: pushed by no holder, it can keep a promise).
+  // Hovering before the path it has no reference ahead to promise by.
+  const Promise promise =
+      st->promise.step(x.v_W, ws.deviation_mps, ws.ref_accel_mps2, on_plan && !waiting && ws.tube_budget_m > 0.0);
+  msg.promise_dv_mps = promise.dv_mps;
+  msg.promise_dv_rate_mps2 = promise.dv_rate_mps2;
   st->listen_at_W = x.p_W;
   st->last_step = k;
   st->mode = msg.mode;
@@ -524,6 +553,9 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
   self.a_W = thrust_accel(world_tilt(x).tilt, st->accel_z_cmd_mps2, g) + self.offset_W;
   const Tube& own_tube = st->tube.last();
   self.holds_plan = own_tube.holds();
+  self.settled = self.holds_plan && st->tube.settled();
+  self.promising = st->promise.last().holds();
+  self.broken = st->promise.check(x.v_W);
   const FlownSlot mine = FlownSlot::of(*st);
   const double t = static_cast<double>(k) * dt;
   ws->neighbours.clear();
@@ -552,7 +584,13 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
                     age_s <= p_.controller.state_timeout_s + tolerance_s(*st, h.vehicle_id, TopicClass::States) + 1e-9;
     // Its plan is relied on while its sample is young enough and it filters (it takes the
     // whole of a constraint when it leaves its plan).
-    n.holds_plan = h.tube.holds() && h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9;
+    n.known = h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9;
+    n.squeezed = h.safety == SafetyState::Fallback;
+    n.holds_plan = n.known && h.tube.holds();
+    if (p_.safety.intent && h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9) {
+      n.promise_dv_mps = h.promise.dv_mps;
+      n.promise_dv_rate_mps2 = h.promise.dv_rate_mps2;
+    }
     if (p_.safety.intent) {
       const double gap = slot_gap_m(mine, FlownSlot{h.vehicle_id, h.role, h.slot_id}, t);
       budget = std::min(budget, 0.5 * (gap - p_.safety.radius_m));
@@ -633,6 +671,7 @@ void FormationController::lead(std::int64_t k, const plant::QuadrotorState& x, c
   out->state.mode = Mode::Tracking;
   out->state.formation_error_m.setZero();
   ws->error_rate_mps = 0.0;
+  ws->deviation_mps = (x.v_W - Eigen::Vector3d(ws->ring_x(1, o), ws->ring_y(1, o), ws->ring_z(1, o))).norm();
   out->state.has_slot = true;
   out->state.slot_id = st->rebase_slot;  // the judge re-bases the pattern on it
   track(PreviewView(ws->ring_x.col(o + 1).data(), 2, Np), PreviewView(ws->ring_y.col(o + 1).data(), 2, Np),
@@ -705,6 +744,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
   }
   out->state.consensus_m.setZero();
   ws->error_rate_mps = 0.0;
+  ws->deviation_mps = 0.0;
   if (mode == Mode::Hover) {
     if (!st->hovering) st->hover_point_W = x.p_W;
     st->hovering = true;
@@ -730,6 +770,7 @@ void FormationController::follow(std::int64_t k, const plant::QuadrotorState& x,
     const Eigen::Vector3d e = x.p_W - p;
     out->state.formation_error_m = e;
     ws->error_rate_mps = (x.v_W - v).norm();
+    ws->deviation_mps = ws->error_rate_mps;
     const double scale = out->avoidance.threats > 0 ? p_.avoidance.consensus_scale : 1.0;  // scheduled while avoiding
     const Eigen::Vector2d c = scale * consensus_correction(st->id, e.head<2>(), x.p_W, inbox, p_.controller.consensus);
     out->state.consensus_m = c;
@@ -764,6 +805,14 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
     R[0] = ws->refs_x.data();
     R[1] = ws->refs_y.data();
   }
+  // The largest acceleration of the reference ahead (each preview column is [p v]).
+  double a2 = 0.0;
+  for (Eigen::Index m = 0; m + 1 < rx.cols(); ++m) {
+    const double dvx = R[0][2 * m + 3] - R[0][2 * m + 1], dvy = R[1][2 * m + 3] - R[1][2 * m + 1],
+                 dvz = rz(1, m + 1) - rz(1, m);
+    a2 = std::max(a2, dvx * dvx + dvy * dvy + dvz * dvz);
+  }
+  ws->ref_accel_mps2 = std::sqrt(a2) / p_.control_dt_s;
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(x.p_W(a), x.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!st->have_prev) st->xm_prev[a] = xm;

@@ -28,9 +28,12 @@ int32 avoiding_id  # the vehicle being avoided, -1 none
 Vec3 avoid_accel_w_mps2  # avoidance acceleration command (z = 0)
 Vec3 consensus_w_m  # followers: the consensus term added to the reference (z = 0)
 byte safety  # its safety filter: 0 off, 1 idle, 2 active, 3 fallback
+bool safety_beyond  # it judged a neighbour by a bound older than the bound holds
 Vec3 safety_accel_w_mps2  # the filter's change of the commanded acceleration
 float64 safety_stalest_s  # the stalest neighbour it judged, s beyond one control period
 float64 plan_tube_m  # the plan it holds: its distance from its slot stays within
 float64 plan_tube_rate_mps  # plan_tube_m + plan_tube_rate_mps * age (0: no plan)
+float64 promise_dv_mps  # its motion promise: its velocity stays within
+float64 promise_dv_rate_mps2  # promise_dv_mps + promise_dv_rate_mps2 * age of v_W_mps (0: none)
 Vec3 truth_p_w_m  # simulation ground truth, for the monitor only
 Vec3 truth_v_w_mps  # (p_W_m, v_W_mps are the vehicle's estimate)

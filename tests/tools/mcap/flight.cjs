@@ -53,6 +53,7 @@ const CELLS = {
   safety: (s) => ["off", "idle", "active", "fallback"][s.safety],
   safety_change_mps2: (s) => norm(s.safety_accel_W_mps2),
   safety_stalest_s: (s) => s.safety_stalest_s,
+  safety_beyond: (s) => (s.safety_beyond ? 1 : 0),
   plan_tube_m: (s) => s.plan_tube_m,
 };
 

@@ -76,6 +76,10 @@ class PlanTube {
   Tube step(double error_m, double error_rate_mps, bool on_plan, double budget_m = 0.0);
   /// The last tube step() returned.
   const Tube& last() const { return last_; }
+  /// It has held its plan for commit_s without a break (or since before the flight:
+  /// settle()), so every tube a neighbour may still rely on says it holds.
+  bool settled() const { return held_steps_ >= commit_steps_; }
+  void settle() { held_steps_ = commit_steps_; }
 
  private:
   /// True while error_m lies inside every tube published within commit_s (1).
@@ -85,6 +89,7 @@ class PlanTube {
   std::vector<Tube> published_;       // ring over commit_s, the newest at pub_head_ - 1
   std::size_t pub_head_ = 0, pub_filled_ = 0;
   WindowMax least_;                   // minus the least c_m published over commit_s (none: -inf)
+  std::size_t commit_steps_ = 1, held_steps_ = 0;  // held without a break, up to commit_steps_
   Tube last_;
 };
 

@@ -93,10 +93,15 @@ struct SafetyNeighbour {
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  // the acceleration it was flying
   double age_s = 0.0;            // of the sample, (k - step) dt
   bool cooperative = true;       // it filters too (and is heard): half of each constraint
+  bool known = true;             // its sample is young enough (intent_max_age_s) to rely on what it says
+  bool squeezed = false;         // its sample says its barriers were infeasible (a fallback)
   bool holds_plan = false;       // its sample publishes a tube, young enough to rely on
   // Both holding: their slots' least distance over the horizon, less both tubes (each at its
   // sample's age). At least radius_m: the pair is exempt.
   double plan_gap_m = 0.0;
+  // Its motion promise (motion_promise.hpp), its sample young enough to rely on (0: none).
+  double promise_dv_mps = 0.0;
+  double promise_dv_rate_mps2 = 0.0;
 };
 
 /// The vehicle itself: now, and what it flies until the new command takes effect.
@@ -108,6 +113,9 @@ struct SafetySelf {
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  // the acceleration it is flying now
   Eigen::Vector3d offset_W = Eigen::Vector3d::Zero();  // e: flown = commanded + e
   bool holds_plan = false;       // it published a tube at its last step
+  bool settled = false;          // and has held its plan for intent_max_age_s without a break
+  bool promising = false;        // it published a motion promise at its last step (a slot crossing none)
+  bool broken = false;           // it broke a motion promise not yet expired (motion_promise.hpp)
 };
 
 /// The filter's memory from one step to the next (part of the controller's state).
@@ -142,8 +150,10 @@ struct SafetyOutcome {
   int binding = -1;          // the neighbour of the smallest barrier among those binding
   int considered = 0;        // neighbours within range and judged
   int exempt = 0;            // neighbours not judged: both hold plans whose tubes stay apart
+  int deferred = 0;          // nor these: off their plans, they take the whole toward a settled holder
   bool escaping = false;
-  double stalest_s = 0.0;    // the largest staleness among them (beyond max_age_s: outside the guarantee)
+  double stalest_s = 0.0;    // the largest staleness among them
+  bool beyond = false;       // one judged by its reach beyond max_age_s: outside the guarantee
 };
 
 class SafetyFilter {

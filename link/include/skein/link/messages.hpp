@@ -65,12 +65,17 @@ struct VehicleStateMsg {
   Eigen::Vector2d avoid_accel_mps2 = Eigen::Vector2d::Zero();    // avoidance command, world x, y
   Eigen::Vector2d consensus_m = Eigen::Vector2d::Zero();         // followers: the consensus term added to the reference, world x, y
   SafetyState safety = SafetyState::Off;                         // what its safety filter did (safety.hpp)
+  bool safety_beyond = false;  // it judged a neighbour by a bound older than the bound holds: outside its guarantee
   Eigen::Vector3d safety_accel_mps2 = Eigen::Vector3d::Zero();   // the filter's change of the commanded acceleration, world
-  double safety_stalest_s = 0.0;  // the stalest neighbour it judged (beyond safety.max_age_s: outside its guarantee)
+  double safety_stalest_s = 0.0;  // the stalest neighbour it judged
   // The plan it holds (plan_tube.hpp): its distance from its slot stays within
   // plan_tube_m + plan_tube_rate_mps * age for a receiver of this sample; 0: no plan to rely on.
   double plan_tube_m = 0.0;
   double plan_tube_rate_mps = 0.0;
+  // Its motion promise (motion_promise.hpp): its velocity stays within
+  // promise_dv_mps + promise_dv_rate_mps2 * age of this sample's v_W; 0: no promise.
+  double promise_dv_mps = 0.0;
+  double promise_dv_rate_mps2 = 0.0;
   // Derived where the message is made (publish_state, from_wire), never on the wire: the
   // world tilt of the thrust at euler_rad (attitude.hpp thrust_tilt), which every
   // neighbour's safety filter needs; made once for all of them.

@@ -66,6 +66,7 @@
 #include "skein/link/messages.hpp"
 #include "skein/control/mpc.hpp"
 #include "skein/control/path.hpp"
+#include "skein/control/motion_promise.hpp"
 #include "skein/control/plan_tube.hpp"
 #include "skein/control/safety.hpp"
 #include "skein/mission/scenario.hpp"
@@ -91,12 +92,13 @@ struct HeardState {
   double formation_error_norm_m = 0.0;  // |formation_error_m|
   std::int32_t slot_id = -1;
   Tube tube;                            // the plan it published (plan_tube.hpp)
+  Promise promise;                      // the motion it promised (motion_promise.hpp)
   HeardState() = default;
   explicit HeardState(const VehicleStateMsg& m)
       : vehicle_id(m.vehicle_id), role(m.role), leader_lost(m.leader_lost), has_slot(m.has_slot), safety(m.safety),
         term(m.term), step(m.step), p_W(m.p_W), v_W(m.v_W), thrust_tilt(m.thrust_tilt),
         accel_z_cmd_mps2(m.accel_z_cmd_mps2), formation_error_norm_m(m.formation_error_m.norm()), slot_id(m.slot_id),
-        tube{m.plan_tube_m, m.plan_tube_rate_mps} {}
+        tube{m.plan_tube_m, m.plan_tube_rate_mps}, promise{m.promise_dv_mps, m.promise_dv_rate_mps2} {}
 };
 
 struct ControllerState {
@@ -113,6 +115,7 @@ struct ControllerState {
   AvoidanceLatches avoidance;
   SafetyMemory safety;
   PlanTube tube;                       // its commitment to its plan, what it publishes of it
+  MotionPromise promise;               // its commitment to its motion, likewise
   bool starts_on_slot = false;         // the scenario starts it on its slot (or it leads)
   Eigen::Vector3d start_W = Eigen::Vector3d::Zero();  // where it starts
   double accel_z_cmd_mps2 = 0.0;       // the vertical command of the last step (what it flies now)
@@ -209,6 +212,8 @@ struct ControllerWorkspace {
   SafetySelf self;                               // and the vehicle itself
   Inbox fresh;                     // the inbox without states older than state_timeout_s
   double error_rate_mps = 0.0;     // |v - v_des| of this step (the plan's tube)
+  double deviation_mps = 0.0;      // |v - v_ref| of this step, the leader's too (the motion promise)
+  double ref_accel_mps2 = 0.0;     // the largest acceleration of the reference flown, over the horizon
   double tube_budget_m = 0.0;      // what the neighbours' slots afford it (plan_tube.hpp)
 };
 
