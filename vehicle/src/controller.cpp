@@ -394,13 +394,13 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
         !defers_to(*o))
       ws->watched.push_back(o);
   // Blind: a nearby vehicle that does not hold a distant slot, last heard too long ago to
-  // be predicted (a follower then stops where it is: docs/network.md). Not where the safety
-  // filter judges it: it bounds every vehicle it hears for as long as it remembers it, and
-  // a follower that stopped whenever a neighbour on a 1 s link crossed its slot never
-  // reached its own.
+  // be predicted (a follower then stops where it is: docs/network.md). Not one whose motion
+  // promise still bounds it for the safety filter (motion_promise.hpp). Without the hover
+  // on 1 s links, crossing followers outside the filter's conditions collided (0.06 m).
   for (const HeardState& h : st->heard)
-    if (!p_.safety.enabled && h.vehicle_id != st->id &&
-        static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
+    if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
+        !(p_.safety.enabled && p_.safety.intent && h.promise.holds() && h.safety != SafetyState::Off &&
+          static_cast<double>(k - h.step) * p_.control_dt_s <= p_.safety.intent_max_age_s + 1e-9) &&
         (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
         !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m, h.tube.c_m))
       blind = true;

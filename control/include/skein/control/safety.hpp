@@ -35,9 +35,15 @@
 //
 // Plans (plan_tube.hpp): a pair of vehicles that both hold their plans, whose slots stay
 // apart over the controller's horizon by at least radius_m plus both tubes (1), cannot come
-// closer than radius_m while each stays in its tube: the pair is exempt, no constraint. A
-// vehicle that does not hold its plan takes the whole of each constraint toward a neighbour
-// that holds its own (that neighbour may be exempting it), as toward a silent one.
+// closer than radius_m while each stays in its tube: the pair is exempt, no constraint.
+// Promises (motion_promise.hpp): a neighbour that promises its motion is judged by the
+// tighter of its reach (r, sigma above) and its promise's (r, sigma), by the promise alone
+// beyond max_age_s. Who takes what of a constraint, whatever a stale sample says: a vehicle
+// that broke a promise, the whole toward all, by reach; a settled holder (held its plan for
+// intent_max_age_s) that promises, nothing toward a known neighbour off its plan and not in
+// a fallback, half toward the rest; a settled holder that does not, half; any other, the
+// whole toward holders and toward the unknown (its sample older than intent_max_age_s),
+// half toward a neighbour it knows to be off its plan too.
 //
 // Deadlocks: a symmetric jam stalls at u = 0 with every constraint binding. In a jam (the
 // filtered command keeps less than a fifth of the nominal one's way) the lower priority of
