@@ -315,38 +315,6 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
   return e;
 }
 
-/// Where the flight ends: the largest follower's formation error, averaged over its last
-/// second (the f<i>_err_m columns of timeseries.csv).
-double end_error_m(std::istream& csv) {
-  std::string line;
-  std::getline(csv, line);
-  std::vector<size_t> cols;
-  {
-    std::stringstream ss(line);
-    size_t i = 0;
-    for (std::string cell; std::getline(ss, cell, ','); ++i)
-      if (cell.size() > 6 && cell[0] == 'f' && cell.compare(cell.size() - 6, 6, "_err_m") == 0 &&
-          cell.find("_err_m") == cell.find('_')) cols.push_back(i);
-  }
-  std::vector<std::vector<double>> rows;
-  while (std::getline(csv, line)) {
-    std::vector<std::string> r;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) r.push_back(cell);
-    std::vector<double> e;
-    for (size_t c : cols) e.push_back(c < r.size() && !r[c].empty() ? std::stod(r[c]) : std::numeric_limits<double>::quiet_NaN());
-    rows.push_back(e);
-  }
-  const size_t last = std::min<size_t>(rows.size(), 50);  // 1 s at the 50 Hz record rate
-  double worst = 0;
-  for (size_t f = 0; f < cols.size(); ++f) {
-    double sum = 0;
-    for (size_t k = rows.size() - last; k < rows.size(); ++k) sum += rows[k][f];
-    worst = std::max(worst, sum / static_cast<double>(last));
-  }
-  return worst;
-}
-
 class SeparationProperty : public ::testing::TestWithParam<int> {};
 
 }  // namespace
@@ -377,8 +345,8 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   for (const skein::VehicleSpec& v : on.vehicles) start.push_back(v.role == skein::Role::Leader ? Eigen::Vector3d::Zero() : sched.offset(v.id, 0.0));
   for (size_t i = 0; i < start.size(); ++i)
     for (size_t j = i + 1; j < start.size(); ++j) closest_start = std::min(closest_start, (start[i] - start[j]).norm());
-  std::stringstream csv, csv_off;
-  const monitor::Summary a = sim::run(on, &csv), b = sim::run(off, &csv_off);
+  std::stringstream csv;
+  const monitor::Summary a = sim::run(on, &csv), b = sim::run(off, nullptr);
   double fallback_s = 0, beyond_s = 0, active_s = 0;
   for (const auto& f : a.safety) {
     fallback_s += f.fallback_s;
@@ -391,14 +359,11 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
   const Excursion x = first_excursion(csv, FilterFacts{bounds.period_s + 1e-9, D, bounds.accel_mps2,
                                                       bounds.brake_mps2(on.safety), bounds.lag_s});
   const bool inside = closest_start > D && !std::isfinite(x.t_s);
-  csv.clear();
-  csv.seekg(0);
-  const double end_on = end_error_m(csv), end_off = end_error_m(csv_off);
   std::printf("separation-case: case=%d family=%s vehicles=%zu inside=%d inside_until_s=%.2f closest_inside=%.4f on=%.4f "
               "off=%.4f fallback_s=%.2f beyond_age_s=%.2f active_s=%.2f steady=%.4f end=%.4f end_off=%.4f\n",
               c, family(c), on.vehicles.size(), inside ? 1 : 0, std::min(x.t_s, on.duration_s), x.closest_before_m,
-              a.min_separation_m, b.min_separation_m, fallback_s, beyond_s, active_s, a.steady_rms_formation_error_m, end_on,
-              end_off);
+              a.min_separation_m, b.min_separation_m, fallback_s, beyond_s, active_s, a.steady_rms_formation_error_m,
+              a.end_formation_error_m, b.end_formation_error_m);
   RecordProperty("min_sep_on", std::to_string(a.min_separation_m));
   RecordProperty("min_sep_off", std::to_string(b.min_separation_m));
   RecordProperty("inside", inside ? 1 : 0);

@@ -445,8 +445,7 @@ TEST(SafetyPromises, AStaleNeighbourIsJudgedByItsPromiseWhereThatIsTighterAndByI
   skein::SafetyMemory mem;
   const skein::SafetyOutcome by_reach = f.filter(self, u, nb, &mem);
   ASSERT_EQ(by_reach.state, skein::SafetyState::Active);
-  nb[0].promise_dv_mps = 0.1;
-  nb[0].promise_dv_rate_mps2 = 0.2;
+  nb[0].promise = skein::Promise{0.1, 0.2};
   const skein::SafetyOutcome by_promise = f.filter(self, u, nb, &mem);
   EXPECT_EQ(by_promise.state, skein::SafetyState::Idle);
   EXPECT_EQ(by_promise.accel_mps2, u);
@@ -462,12 +461,11 @@ TEST(SafetyPromises, AStaleNeighbourIsJudgedByItsPromiseWhereThatIsTighterAndByI
   // judged inside the guarantee.
   nb[0].age_s = 1.0;
   EXPECT_FALSE(f.filter(self, u, nb, &mem).beyond);
-  nb[0].promise_dv_mps = nb[0].promise_dv_rate_mps2 = 0.0;
+  nb[0].promise = skein::Promise{};
   EXPECT_TRUE(f.filter(self, u, nb, &mem).beyond);
   // Having broken a promise of its own, it judges by reach alone (and takes the whole).
   nb[0].age_s = 0.4;
-  nb[0].promise_dv_mps = 0.1;
-  nb[0].promise_dv_rate_mps2 = 0.2;
+  nb[0].promise = skein::Promise{0.1, 0.2};
   self.broken = true;
   EXPECT_EQ(f.filter(self, u, nb, &mem).state, skein::SafetyState::Active);
 }

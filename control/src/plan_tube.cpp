@@ -5,9 +5,10 @@
 #include <limits>
 
 namespace skein {
-namespace {
-size_t steps_in(double s, double dt) { return std::max<size_t>(1, static_cast<size_t>(std::ceil(s / dt - 1e-9))); }
-}  // namespace
+
+std::size_t steps_in(double s, double dt) {
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(s / dt - 1e-9)));
+}
 
 void WindowMax::push(double v) {
   const std::size_t cap = ring_.size();

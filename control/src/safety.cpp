@@ -174,12 +174,10 @@ SafetyOutcome SafetyFilter::filter(const SafetySelf& self, const Eigen::Vector3d
     // (2)): the tighter of the two is judged. The reach holds while the sample is at most
     // max_age_s old, the promise while it is kept (its publisher covers a broken one alone).
     bool by_reach = true;
-    if (!self.broken && (o.promise_dv_mps > 0.0 || o.promise_dv_rate_mps2 > 0.0)) {
+    if (!self.broken && o.promise.holds()) {
       const double tau = o.age_s + T;
-      const double r_p = o.promise_dv_mps * tau + 0.5 * o.promise_dv_rate_mps2 * tau * tau;
-      const double sigma_p = o.promise_dv_mps + o.promise_dv_rate_mps2 * tau;
-      const PairBarrier pp = pair_barrier(pi - (o.p_W + o.v_W * tau), vi - o.v_W, r_p, sigma_p, pair_brake, share,
-                                          self.offset_W, p_, brake);
+      const PairBarrier pp = pair_barrier(pi - (o.p_W + o.v_W * tau), vi - o.v_W, o.promise.ball_m(tau),
+                                          o.promise.doubt_mps(tau), pair_brake, share, self.offset_W, p_, brake);
       if (pp.h > pb.h || stale_raw > p_.max_age_s) {
         pb = pp;
         by_reach = false;

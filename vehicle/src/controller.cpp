@@ -383,11 +383,13 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   // Settled on a plan that crosses no other slot, it leaves a known neighbour off its own
   // to give way, as its safety filter does (safety.hpp): dodging, it would leave its plan
   // and the promise that neighbour may be judging it by.
-  const bool settled =
-      p_.safety.enabled && p_.safety.intent && own.holds() && st->tube.settled() && st->promise.last().holds();
+  const bool intent = p_.safety.enabled && p_.safety.intent;
+  const bool settled = intent && own.holds() && st->tube.settled() && st->promise.last().holds();
+  auto age_s = [&](std::int64_t step) { return static_cast<double>(k - step) * p_.control_dt_s; };
+  auto relied_on = [&](std::int64_t step) { return age_s(step) <= p_.safety.intent_max_age_s + 1e-9; };
   auto defers_to = [&](const VehicleStateMsg& o) {
     return settled && (o.safety == SafetyState::Idle || o.safety == SafetyState::Active) && !(o.plan_tube_m > 0.0) &&
-           static_cast<double>(k - o.step) * p_.control_dt_s <= p_.safety.intent_max_age_s + 1e-9;
+           relied_on(o.step);
   };
   for (const VehicleStateMsg* o : inbox.states)
     if (!exempt(o->vehicle_id, o->role, o->slot_id, o->has_slot, o->formation_error_m.norm(), o->plan_tube_m) &&
@@ -398,9 +400,8 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   // promise still bounds it for the safety filter (motion_promise.hpp). Without the hover
   // on 1 s links, crossing followers outside the filter's conditions collided (0.06 m).
   for (const HeardState& h : st->heard)
-    if (h.vehicle_id != st->id && static_cast<double>(k - h.step) * p_.control_dt_s > p_.avoidance.blind_after_s &&
-        !(p_.safety.enabled && p_.safety.intent && h.promise.holds() && h.safety != SafetyState::Off &&
-          static_cast<double>(k - h.step) * p_.control_dt_s <= p_.safety.intent_max_age_s + 1e-9) &&
+    if (h.vehicle_id != st->id && age_s(h.step) > p_.avoidance.blind_after_s &&
+        !(intent && h.promise.holds() && h.safety != SafetyState::Off && relied_on(h.step)) &&
         (h.p_W - x.p_W).norm() < 2.0 * p_.avoidance.caution_radius_m &&
         !exempt(h.vehicle_id, h.role, h.slot_id, h.has_slot, h.formation_error_norm_m, h.tube.c_m))
       blind = true;
@@ -587,11 +588,8 @@ void FormationController::observe_neighbours(std::int64_t k, const Estimate& own
     n.known = h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9;
     n.squeezed = h.safety == SafetyState::Fallback;
     n.holds_plan = n.known && h.tube.holds();
-    if (p_.safety.intent && h.safety != SafetyState::Off && age_s <= p_.safety.intent_max_age_s + 1e-9) {
-      n.promise_dv_mps = h.promise.dv_mps;
-      n.promise_dv_rate_mps2 = h.promise.dv_rate_mps2;
-    }
     if (p_.safety.intent) {
+      if (n.known) n.promise = h.promise;
       const double gap = slot_gap_m(mine, FlownSlot{h.vehicle_id, h.role, h.slot_id}, t);
       budget = std::min(budget, 0.5 * (gap - p_.safety.radius_m));
       if (n.holds_plan && self.holds_plan) n.plan_gap_m = gap - own_tube.at(dt) - h.tube.at(age_s);
@@ -805,14 +803,17 @@ void FormationController::track(const PreviewView& rx, const PreviewView& ry, co
     R[0] = ws->refs_x.data();
     R[1] = ws->refs_y.data();
   }
-  // The largest acceleration of the reference ahead (each preview column is [p v]).
-  double a2 = 0.0;
-  for (Eigen::Index m = 0; m + 1 < rx.cols(); ++m) {
-    const double dvx = R[0][2 * m + 3] - R[0][2 * m + 1], dvy = R[1][2 * m + 3] - R[1][2 * m + 1],
-                 dvz = rz(1, m + 1) - rz(1, m);
-    a2 = std::max(a2, dvx * dvx + dvy * dvy + dvz * dvz);
+  // The largest acceleration of the reference ahead (each preview column is [p v]), for
+  // the motion promise alone.
+  if (p_.safety.enabled && p_.safety.intent) {
+    double a2 = 0.0;
+    for (Eigen::Index m = 0; m + 1 < rx.cols(); ++m) {
+      const double dvx = R[0][2 * m + 3] - R[0][2 * m + 1], dvy = R[1][2 * m + 3] - R[1][2 * m + 1],
+                   dvz = rz(1, m + 1) - rz(1, m);
+      a2 = std::max(a2, dvx * dvx + dvy * dvy + dvz * dvz);
+    }
+    ws->ref_accel_mps2 = std::sqrt(a2) / p_.control_dt_s;
   }
-  ws->ref_accel_mps2 = std::sqrt(a2) / p_.control_dt_s;
   for (int a = 0; a < 2; ++a) {
     const Eigen::Vector4d xm(x.p_W(a), x.v_W(a), wt.tilt(a), wt.rate_per_s(a));
     if (!st->have_prev) st->xm_prev[a] = xm;

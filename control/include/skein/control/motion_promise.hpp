@@ -32,7 +32,7 @@
 
 #include <Eigen/Core>
 
-#include "skein/control/plan_tube.hpp"  // WindowMax
+#include "skein/control/plan_tube.hpp"  // WindowMax, steps_in
 
 namespace skein {
 
@@ -70,12 +70,11 @@ class MotionPromise {
   struct Made {
     Eigen::Vector3d v_W;
     Promise promise;
-    std::int64_t step;
   };
   MotionPromiseParams p_;
   std::size_t commit_steps_ = 1;
   WindowMax deviations_;
-  std::vector<Made> made_;          // ring over commit_s, the newest at head_ - 1
+  std::vector<Made> made_;          // one per step over commit_s, the newest (made i steps ago: i = 1) at head_ - 1
   std::size_t head_ = 0, filled_ = 0;
   std::int64_t step_ = 0;           // steps published so far
   std::int64_t last_promised_ = -1;  // the step of the newest promise made

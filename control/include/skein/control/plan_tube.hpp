@@ -34,6 +34,9 @@
 
 namespace skein {
 
+/// The control steps in s seconds of period dt, at least one: a window's or a commitment's.
+std::size_t steps_in(double s, double dt);
+
 struct PlanTubeParams {
   double window_s = 2.0;               // the measured maxima's window
   double commit_s = 2.0;               // a published tube binds the vehicle this long (safety.intent_max_age_s)

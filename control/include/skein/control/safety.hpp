@@ -59,6 +59,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "skein/control/motion_promise.hpp"  // Promise
 #include "skein/link/messages.hpp"  // SafetyState
 
 namespace skein {
@@ -105,9 +106,7 @@ struct SafetyNeighbour {
   // Both holding: their slots' least distance over the horizon, less both tubes (each at its
   // sample's age). At least radius_m: the pair is exempt.
   double plan_gap_m = 0.0;
-  // Its motion promise (motion_promise.hpp), its sample young enough to rely on (0: none).
-  double promise_dv_mps = 0.0;
-  double promise_dv_rate_mps2 = 0.0;
+  Promise promise;               // its motion promise, its sample young enough to rely on (none: 0)
 };
 
 /// The vehicle itself: now, and what it flies until the new command takes effect.
