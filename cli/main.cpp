@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
       ->check(sp::finite_in(0, 0.99));
   sweep->add_option("--burst", so.mean_burst, "Mean loss burst, samples (1: independent loss; > 1: Gilbert-Elliott)")
       ->check(sp::finite_in(1, 1000))->capture_default_str();
-  sweep->add_option("--seeds", so.seeds, "Network seeds per grid point")->check(CLI::Range(1, 1000))->capture_default_str();
+  sweep->add_option("--seeds", so.seeds, "Seeds per grid point: each reseeds the network's draws, and in the model the weather's and\nthe sensors' (seed k: atmosphere.seed + k - 1)")->check(CLI::Range(1, 1000))->capture_default_str();
   sweep->add_option("--jobs", so.jobs, "Parallel processes")->check(CLI::Range(1, 256))->capture_default_str();
   sweep->add_option("--consensus", cons, "Consensus: on, off or on,off")->delimiter(',')->check(CLI::IsMember({"on", "off"}));
   sweep->add_option("--compensation", comp, "Delay compensation: on, off or on,off")->delimiter(',')

@@ -145,6 +145,9 @@ skein::Scenario variant(const skein::Scenario& base, const Run& r, const SweepOp
   sc.network.channel.queue_bytes = o.queue_kb * 1000.0;
   sc.network.multicast = o.multicast;
   sc.network.seed = static_cast<std::uint64_t>(r.seed);
+  // The weather and the sensors too (the sensors draw from the atmosphere's seed): seed 1
+  // flies the scenario's own, seed k its (k - 1)th successor.
+  sc.atmosphere.seed = base.atmosphere.seed + static_cast<std::uint64_t>(r.seed - 1);
   if (!r.consensus) sc.controller.consensus.gain = 0.0;
   sc.controller.delay_compensation = r.compensation;
   skein::complete(&sc);  // what the variant changed may change what is derived from it
@@ -419,6 +422,21 @@ int run_sweep(const SweepOptions& o) {
               << own.jitter_s * 1e3 << " ms, loss " << own.mean_loss() << ", rate "
               << base.network.channel.rate_bps * 1e-3 << " kbit/s) is replaced at every grid point by the grid's "
               << "values (--delay-ms, --jitter-ms, --loss, --burst, --rate-kbps); its links: rules and partitions stay\n";
+  }
+  // Seeds that cannot differ: a flight draws only from a jittered or lossy network, the
+  // turbulence, the gusts and the sensors. On the wire the swarm flies the file as it is
+  // (every process loads it), so only the line's draws change with the seed.
+  const plant::AtmosphereParams& air = base.atmosphere;
+  const bool weather = air.turbulence.enabled || air.gusts.sigma_mps > 0 || air.gusts.sigma_vertical_mps > 0 ||
+                       base.sensors.enabled;
+  if (o.seeds > 1 && !o.quiet) {
+    if (!weather && std::find(o.jitter_ms.begin(), o.jitter_ms.end(), 0.0) != o.jitter_ms.end() &&
+        std::find(o.loss.begin(), o.loss.end(), 0.0) != o.loss.end())
+      std::cerr << "warning: " << o.scenario << " draws nothing at random without jitter or loss (no turbulence, "
+                << "gusts or sensor noise): its points without either repeat seed 1 " << o.seeds << " times\n";
+    if (o.wire && weather)
+      std::cerr << "warning: --wire flies " << o.scenario << "'s own weather and sensors (atmosphere.seed "
+                << air.seed << ") at every seed; only the line's draws change\n";
   }
   Wire wire;
   if (o.wire) {

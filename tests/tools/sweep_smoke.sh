@@ -4,7 +4,8 @@
 # column, the degradation curves drawn, the same grid twice gives the same CSV, the 0 ms /
 # 0 % runs equal `skein sim` of the scenario, a bad grid runs nothing (exit 2), and a used
 # folder is refused (exit 2, the old sweep untouched) unless --force, which clears it, and
-# an interrupted sweep (SIGINT, exit 130) writes the rows it finished.
+# an interrupted sweep (SIGINT, exit 130) writes the rows it finished; seeds draw the weather
+# and the sensors too, seed 1 the scenario's own.
 set -euo pipefail
 BIN=${1:?usage: sweep_smoke.sh BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -74,4 +75,25 @@ grep -q "its network: section (delay 200 ms, jitter 20 ms, loss 0, rate 0 kbit/s
 "$BIN/skein" sweep "$s" --delay-ms 0 --seeds 1 --jobs 1 --out "$WORK/plain" > /dev/null 2> "$WORK/plain.err"
 ! grep -q "network: section" "$WORK/plain.err" || { echo "FAIL: a scenario without a network warned"; exit 1; }
 echo "ok: a scenario's own network, replaced by the grid, is named"
+# Seeds draw the weather and the sensors too: on an exact network, two seeds of a turbulent
+# flight differ, and seed 1 is the scenario as written. A flight that draws nothing says its
+# seeds repeat.
+w="$SRC/scenarios/weather/wind_000_light.yaml"
+"$BIN/skein" sweep "$w" --delay-ms 0 --seeds 2 --jobs 2 --out "$WORK/wx" > /dev/null 2> "$WORK/wx.err" || true
+! grep -q "draws nothing at random" "$WORK/wx.err" || { echo "FAIL: a turbulent flight said it draws nothing"; exit 1; }
+"$BIN/skein" sim "$w" --out "$WORK/wxsim" -q --no-mcap || true
+python3 - "$WORK/wx/sweep.csv" "$WORK/wxsim/summary.json" <<'PY'
+import csv, json, sys
+rows = {r["seed"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert sorted(rows) == ["1", "2"], rows.keys()
+col = "steady_rms_formation_error_m"
+assert rows["1"][col] != rows["2"][col], ("two seeds of a turbulent flight flew alike", rows["1"][col])
+own = json.load(open(sys.argv[2]))["metrics"][col]
+assert abs(float(rows["1"][col]) - own) <= 1e-5 * own, ("seed 1 is not the scenario as written", rows["1"][col], own)
+print("ok: seeds vary the weather:", rows["1"][col], rows["2"][col], "m; seed 1 is the scenario's own")
+PY
+"$BIN/skein" sweep "$s" --delay-ms 0 --seeds 2 --jobs 2 --out "$WORK/same" > /dev/null 2> "$WORK/same.err" || true
+grep -q "draws nothing at random without jitter or loss" "$WORK/same.err" \
+  || { echo "FAIL: identical seeds flown without a word: $(cat "$WORK/same.err")"; exit 1; }
+echo "ok: seeds that cannot differ are named"
 echo "PASS"
