@@ -1,6 +1,7 @@
 // Collision avoidance (control/avoidance.hpp): the warning condition over a table of
 // geometries, mirror symmetry, silence when diverging or far, the head-on case resolved,
-// the magnitude within the tilt-limited acceleration, and the deadlock rule.
+// the magnitude within the tilt-limited acceleration, the deadlock rule, and the side
+// chosen again once the relative velocity is known to have crossed the line of sight.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -178,4 +179,35 @@ TEST(Avoidance, AVehicleAboveOrBelowOutsideTheSafeRadiusIsNoThreat) {
     const AvoidanceCommand c = av.step(1, {0, 0, 10}, {1, 0, 0}, {&o}, 0, 0.02, &latches);
     EXPECT_EQ(c.threats, threat ? 1 : 0) << "dz " << dz << " vz " << vz;
   }
+}
+
+TEST(Avoidance, TheSideIsChosenAgainOnceTheRelativeVelocityCrossesTheLineOfSight) {
+  // The other ahead and to the right: moving -y the vehicle warns and passes right of the
+  // LOS (s = -1). Then its course turns toward +x, beyond the tie angle left of the LOS
+  // (lambda = +30 deg) but still inside the widened cone: pushed right, it would cross the
+  // LOS and go around the other's far side. It pushes left, away from the LOS, instead,
+  // when the other's sample is fresh.
+  const AvoidanceParams p = params();
+  const CollisionAvoider av(p, kAmax);
+  AvoidanceLatches latches;
+  const VehicleStateMsg other = state(2, {0.5, -2.0}, {0, 0});
+  const V2 los = V2(0.5, -2.0).normalized(), left(-los.y(), los.x());
+  const AvoidanceCommand first = av.step(1, {0, 0, 10}, {0, -1, 0}, {&other}, 0, 0.02, &latches);
+  ASSERT_EQ(first.threats, 1);
+  EXPECT_LT(first.accel_mps2.dot(left), 0.0) << "V right of the LOS: it passes right";
+  const double turned = std::atan2(los.y(), los.x()) + 30.0 * M_PI / 180.0;
+  const Eigen::Vector3d v(std::cos(turned), std::sin(turned), 0.0);
+  const Encounter e = assess({0, 0}, v.head<2>(), other.p_W.head<2>(), {0, 0}, p);
+  ASSERT_NEAR(e.lambda_rad, 30.0 * M_PI / 180.0, 1e-9);
+  ASSERT_GT(avoidance_accel(e, +1, p, kAmax).norm(), 0.0) << "inside the widened cone: a command";
+  AvoidanceLatches stale = latches;
+  const AvoidanceCommand second = av.step(1, {0, 0, 10}, v, {&other}, 0, 0.02, &latches);
+  ASSERT_EQ(second.threats, 1);
+  EXPECT_GT(second.accel_mps2.dot(left), 0.0) << "V left of the LOS now: it passes left";
+  EXPECT_NEAR((second.accel_mps2 - avoidance_accel(e, +1, p, kAmax)).norm(), 0.0, 1e-12);
+  // The same V from a sample 0.5 s old: the other may have turned it by a_max 0.5 s =
+  // 1.8 m/s, more than |V|. Which side V is on is not known, and the side chosen stands.
+  const AvoidanceCommand old = av.step(1, {0, 0, 10}, v, {&other}, 25, 0.02, &stale);
+  ASSERT_EQ(old.threats, 1);
+  EXPECT_LT(old.accel_mps2.dot(left), 0.0) << "a stale V does not choose the side again";
 }

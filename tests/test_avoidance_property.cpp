@@ -21,7 +21,9 @@
 //   always:   no command changed with fresh links while every pair is beyond twice its
 //             stopping distance;
 //   tight, on links up to 1 s: never outside the conditions, and the largest formation
-//             error within 1 mm of the unprotected flight's (the filter costs nothing).
+//             error within 1 mm of the unprotected flight's (the filter costs nothing);
+//   ideal network, over a shard: at least 97 % of the flights whose unprotected twin ends
+//             within 5 cm of its slots end there protected too (liveness).
 // Cases outside the conditions are counted, never dropped: each case prints one line
 // "separation-case: ..." that scripts/separation_property.sh gathers into the table of
 // docs/avoidance.md. SKEIN_PROPERTY_NETWORK flies every case under one network model
@@ -317,6 +319,32 @@ Excursion first_excursion(std::istream& csv, const FilterFacts& ff) {
 
 class SeparationProperty : public ::testing::TestWithParam<int> {};
 
+// Liveness: of the flights whose unprotected twin ends within 5 cm of its slots, how many
+// end there protected too. On the ideal network the shard's share must stay at least
+// kLiveShare (the whole grid's target is 98 %: docs/avoidance.md, "Liveness"; a shard of
+// about 160 such flights is allowed a little less). Slow links are measured, not held to
+// it here (their targets are missed).
+constexpr double kAtSlot_m = 0.05, kLiveShare = 0.97;
+struct Liveness {
+  int able = 0, made = 0;
+};
+Liveness& liveness() {
+  static Liveness l;
+  return l;
+}
+class LivenessCheck : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const Liveness& l = liveness();
+    if (std::getenv("SKEIN_PROPERTY_NETWORK") || l.able < 100) return;
+    std::printf("liveness: %d of %d flights end at their slots (%.1f %%)\n", l.made, l.able, 100.0 * l.made / l.able);
+    EXPECT_GE(l.made, kLiveShare * l.able) << l.made << " of " << l.able
+                                           << " flights end at their slots on the ideal network, below "
+                                           << 100 * kLiveShare << " %";
+  }
+};
+const ::testing::Environment* const kLiveness = ::testing::AddGlobalTestEnvironment(new LivenessCheck);
+
 }  // namespace
 
 TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
@@ -364,6 +392,10 @@ TEST_P(SeparationProperty, HoldsInsideTheStatedConditionsAndIsNeverWorse) {
               c, family(c), on.vehicles.size(), inside ? 1 : 0, std::min(x.t_s, on.duration_s), x.closest_before_m,
               a.min_separation_m, b.min_separation_m, fallback_s, beyond_s, active_s, a.steady_rms_formation_error_m,
               a.end_formation_error_m, b.end_formation_error_m);
+  if (b.end_formation_error_m <= kAtSlot_m) {
+    ++liveness().able;
+    liveness().made += a.end_formation_error_m <= kAtSlot_m ? 1 : 0;
+  }
   RecordProperty("min_sep_on", std::to_string(a.min_separation_m));
   RecordProperty("min_sep_off", std::to_string(b.min_separation_m));
   RecordProperty("inside", inside ? 1 : 0);

@@ -86,7 +86,8 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, co
   next.clear();
   for (const VehicleStateMsg* o : others) {
     if (o->vehicle_id == self) continue;
-    const Eigen::Vector3d p_j = o->p_W + o->v_W * (propagate ? static_cast<double>(k - o->step) * dt_s : 0.0);
+    const double age_s = propagate ? static_cast<double>(k - o->step) * dt_s : 0.0;
+    const Eigen::Vector3d p_j = o->p_W + o->v_W * age_s;
     const AvoidanceParams& p = p_;
     const Encounter e = assess(p_i.head<2>(), v_i.head<2>(), p_j.head<2>(), o->v_W.head<2>(), p);
     const double dz = p_j.z() - p_i.z();
@@ -98,14 +99,24 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, co
     const bool engaged =
         warning || (was != latched.end() && level && e.range_m <= p.caution_radius_m && e.closing_mps > 0);
     if (!engaged) continue;
-    int sign = was != latched.end() ? was->sign : classify(e, p).sign;
+    // The side chosen stands for the encounter while V keeps to it or lies head-on. Once V
+    // is clearly on the other side of the line of sight the vehicle passes there: pushing
+    // it back across would take it around the far side of the other, closing all the way.
+    // Clearly: beyond the tie angle by more than the other's velocity may have turned V
+    // since its sample (a_max times its age; on a slow link, never: a side chosen again
+    // from a stale V sent pairs of a circle swap into each other). A side conformed to the
+    // lower id's stands for the whole encounter.
+    const AvoidanceCase now = classify(e, p);
+    const double speed = e.rel_vel_mps.norm(), doubt = a_max_ * age_s;
+    const bool crossed = now.side != 0 && doubt < speed &&
+                         std::abs(e.lambda_rad) > p.tie_angle_rad + std::asin(doubt / speed);
+    const bool keep = was != latched.end() && (was->conformed || !crossed || now.side == was->sign);
+    const int sign = keep ? was->sign : now.sign;
     Eigen::Vector2d a = avoidance_accel(e, sign, p, a_max_);
     // The lower id's choice stands: conform when it dodges to the same side as we would.
-    if (o->vehicle_id < self && o->avoiding_id == self && a.dot(o->avoid_accel_mps2) > 0) {
-      sign = -sign;
-      a = -a;
-    }
-    next.push_back(Latch{o->vehicle_id, sign});
+    const bool conform = o->vehicle_id < self && o->avoiding_id == self && a.dot(o->avoid_accel_mps2) > 0;
+    if (conform) a = -a;
+    next.push_back(Latch{o->vehicle_id, conform ? -sign : sign, conform || (keep && was->conformed)});
     out.accel_mps2 += a;
     ++out.threats;
     if (e.time_to_closest_s < most_urgent || out.against < 0) {

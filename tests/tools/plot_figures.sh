@@ -17,13 +17,18 @@ trap 'rm -rf "$WORK"' EXIT
 "$BIN/skein" plot "$WORK/ring" -q
 "$BIN/skein" plot "$WORK/on" --with "$WORK/off" -q
 python3 - "$WORK" <<'PY'
-import os, re, sys
+import json, os, re, sys
 w = sys.argv[1]
 base = ["topview.png", "trajectory3d.png", "altitude.png", "formation_error.png", "separation.png", "attitude.png"]
 expect = {"ring": base, "on": base + ["pair.png", "angles.png", "pair_paths.png"]}
 styles = {}
 for run, figs in expect.items():
     d = os.path.join(w, run)
+    # The filter's figure, where it changed a command (the head-on's comfort layer may leave
+    # it a fraction of a second).
+    safety = json.load(open(os.path.join(d, "summary.json")))["metrics"]["safety"]["vehicles"]
+    if any(v["active_s"] > 0 for v in safety):
+        figs = figs + ["safety.png"]
     drawn = sorted(f for f in os.listdir(d) if f.endswith(".png"))
     assert drawn == sorted(figs), (run, drawn)
     for f in figs:

@@ -407,12 +407,12 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
       blind = true;
   out->avoidance = avoider_.step(st->id, x.p_W, x.v_W, ws->watched, k, p_.control_dt_s, &st->avoidance,
                                  p_.controller.delay_compensation);
-  // The dodge: the avoidance acceleration integrated into a reference shift while
-  // avoiding, then returned to zero by a critically damped second-order law.
+  // The dodge: a reference shift driven by the avoidance acceleration and pulled back to
+  // zero by a critically damped spring, d'' = a - w^2 d - 2 w d'. Without the spring while
+  // avoiding, a dense crossing (always some neighbour closing within the caution radius)
+  // summed its dodges into metres and the vehicle wandered from its slot for the flight.
   const double dt = p_.control_dt_s, w = p_.avoidance.return_rate_per_s;
-  st->dodge_mps += (out->avoidance.threats > 0 ? out->avoidance.accel_mps2
-                                               : Eigen::Vector2d(-w * w * st->dodge_m - 2.0 * w * st->dodge_mps)) *
-                   dt;
+  st->dodge_mps += (out->avoidance.accel_mps2 - w * w * st->dodge_m - 2.0 * w * st->dodge_mps) * dt;
   st->dodge_m += st->dodge_mps * dt;
   // The return ends within a millimetre: a vehicle dodging is off its plan, and the
   // exponential tail would keep it off for half a minute after a dodge of 0.5 m.

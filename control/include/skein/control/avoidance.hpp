@@ -11,7 +11,11 @@
 // Stage 2, command:  a = s m n^,  n^ = e3 x r^ (left of the LOS),
 //   s = sign(r^ x V): push V out of the cone on the side it already leans to; a near
 //       head-on encounter (|lambda| < tie_angle) turns right of the own LOS, s = -1;
-//       s is chosen when the pair engages and kept for the encounter;
+//       s is chosen when the pair engages and kept for the encounter while V keeps to
+//       that side or lies head-on; once V is known to be beyond the tie angle on the
+//       other side (by more than asin(a_max age / |V|), what the other's velocity may
+//       have changed since its sample), s is chosen again: pushed back across, the
+//       vehicle went around the other's far side;
 //   m = gain * V_c (tan beta_m - tan|lambda|)+ / t_go,  t_go = max((rho - R_safe) / V_c, t_min),
 //       beta_m = asin(min(1, margin R_safe / rho)): the lateral velocity change that puts V
 //       on the edge of a cone widened by `margin`, delivered before the safe radius is
@@ -90,6 +94,7 @@ struct AvoidanceLatches {
   struct Latch {
     int id;
     int sign;
+    bool conformed;  // the side is the lower id's (see above): it stands for the encounter
   };
   std::vector<Latch> latched;  // the encounters in progress and their chosen sides
   std::vector<Latch> next;     // scratch: this step's, built beside `latched`

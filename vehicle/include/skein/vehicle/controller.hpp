@@ -23,8 +23,8 @@
 //              (o the scheduled offsets over the next horizon, 0 for the leader; e the last
 //              formation errors, both tracking) cannot be closer than R_safe while they hold
 //              them, and are not judged -> tilt offset
-//              and the dodge, a reference shift d with d'' = a_avoid while avoiding, else the
-//              critically damped return d'' = -w^2 d - 2 w d';
+//              and the dodge, a reference shift d with d'' = a_avoid - w^2 d - 2 w d'
+//              (driven by the avoidance, returned by a critically damped spring);
 //   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
 //              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
 //              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
