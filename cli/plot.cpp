@@ -214,6 +214,18 @@ struct PlotRun {
   void figure(const std::string& file, const std::string& title, const std::string& body) {
     figs.push_back({file, title, "set output '" + gp_quote((dir / file).string()) + "'\n" + body + "\n"});
   }
+  // Faults: where a vehicle was lost or came back and where the lead changed, a dotted
+  // line and a label on every figure over the whole flight's time; a split (more than one
+  // leader at once) shaded. Each vehicle's legend says what became of it.
+  std::string marks;
+  std::map<int, std::string> fate;  // by id: ", lost at 16 s", ", leads from 16.5 s"
+  void timed_figure(const std::string& file, const std::string& title, const std::string& body) {
+    figure(file, title, marks + body + (marks.empty() ? "" : "\nunset arrow\nunset label\nunset object"));
+  }
+  std::string legend(int id, bool first) const {
+    const auto f = fate.find(id);
+    return (first ? "leader " : "") + std::to_string(id) + (f == fate.end() ? "" : f->second);
+  }
 };
 
 std::string PlotRun::per_vehicle(std::initializer_list<std::string> spec, bool both) const {
@@ -230,10 +242,54 @@ std::string PlotRun::per_vehicle(std::initializer_list<std::string> spec, bool b
       }
       const std::string style = vehicle_style(vehicles[i]);
       p << " with lines " << (mine ? "lw 1.5 " + style : other_style(vehicles[i]))
-        << " title '" << (mine ? "" : with_name + ": ") << (i == 0 ? "leader " : "") << vehicles[i] << "'";
+        << " title '" << (mine ? "" : with_name + ": ") << legend(vehicles[i], i == 0) << "'";
     }
   }
   return p.str();
+}
+
+/// The run's faults (summary.json "faults") as marks on the time axes and notes in legends.
+void fault_marks(PlotRun* r) {
+  if (!r->summary.contains("faults") || !r->summary["faults"].is_array()) return;
+  std::ostringstream m;
+  m.precision(4);
+  int marked = 0;  // labels close in time would overprint: each a little lower than the last
+  auto mark = [&](double t, const std::string& text, const char* colour) {
+    m << "set arrow from " << t << ", graph 0 to " << t << ", graph 1 nohead dt 3 lw 1 lc rgb '" << colour << "' front\n"
+      << "set label '" << gp_quote(text) << "' at " << t << ", graph " << 0.98 - 0.12 * (marked++ % 4)
+      << " rotate by 90 right offset -0.8,0 font ',8' tc rgb '" << colour << "' front\n";
+  };
+  auto seconds = [](double t) {
+    std::ostringstream o;
+    o.precision(4);
+    o << t;
+    return o.str();
+  };
+  for (const auto& f : r->summary["faults"]) {
+    const std::string kind = f.value("kind", "");
+    const double t = f.contains("t_s") && f["t_s"].is_number() ? f["t_s"].get<double>()
+                     : f.contains("last_seen_t_s") && f["last_seen_t_s"].is_number() ? f["last_seen_t_s"].get<double>()
+                                                                                      : std::nan("");
+    if (!std::isfinite(t)) continue;
+    if (kind == "vehicle_lost") {
+      const int id = f.value("id", -1);
+      mark(t, std::to_string(id) + (f.value("intended", false) ? " killed" : " lost"), "#B00000");
+      r->fate[id] += (f.value("intended", false) ? ", killed at " : ", lost at ") + seconds(t) + " s";
+    } else if (kind == "vehicle_rejoined") {
+      const int id = f.value("id", -1);
+      mark(t, std::to_string(id) + " back", "#006000");
+      r->fate[id] += ", back at " + seconds(t) + " s";
+    } else if (kind == "leader_change") {
+      const int to = f.value("to", -1);
+      mark(t, std::to_string(to) + " leads", "#404040");
+      r->fate[to] += ", leads from " + seconds(t) + " s";
+    } else if (kind == "leaders_at_once") {
+      const double until = f.contains("until_t_s") && f["until_t_s"].is_number() ? f["until_t_s"].get<double>() : t;
+      m << "set object rect from " << t << ", graph 0 to " << until << ", graph 1 fc rgb '#F4C0C0' fs solid 0.35 noborder behind\n";
+      m << "set label 'two leaders' at " << 0.5 * (t + until) << ", graph 0.03 center font ',8' tc rgb '#B00000' front\n";
+    }
+  }
+  r->marks = m.str();
 }
 
 /// Reads what the figures need of a run folder into *r; the exit status when it cannot.
@@ -304,7 +360,8 @@ std::optional<int> open_run(const std::string& dir, const std::string& with, Plo
   // What sizes the axes.
   std::vector<std::string> wanted = {"t_s", "alt_ref_m"};
   for (int v : r->vehicles)
-    for (const char* c : {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad"}) wanted.push_back(monitor::vehicle_column(v, c));
+    for (const char* c : {"x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "link_latency_s"})
+      wanted.push_back(monitor::vehicle_column(v, c));
   r->cols = read_columns(csv, wanted);
   const std::size_t every = std::max<std::size_t>(1, (r->cols.rows + 3999) / 4000);
   r->preamble =
@@ -312,6 +369,7 @@ std::optional<int> open_run(const std::string& dir, const std::string& with, Plo
       "set terminal pngcairo noenhanced size 1000,700 font ',10'\nset grid\nset key outside right\n"
       "data = '" + gp_quote(csv.string()) + "'\nother = '" + gp_quote(r->other.string()) + "'\n";
   r->ev = " every " + std::to_string(every);
+  fault_marks(r);
   return std::nullopt;
 }
 
@@ -332,10 +390,27 @@ void flight_figures(PlotRun& r) {
     };
     const auto xs = r.series("x_m"), ys = r.series("y_m");
     const double sx = span(xs), sy = span(ys);
+    // A lost vehicle is drawn again on top, wider, and crossed where it was last: an heir
+    // that flies on along its path would hide its track.
+    std::ostringstream lost;
+    for (size_t i = 0; i < r.vehicles.size(); ++i) {
+      const int id = r.vehicles[i];
+      const auto f = r.fate.find(id);
+      if (f == r.fate.end() || (f->second.find(" lost") == std::string::npos && f->second.find(" killed") == std::string::npos))
+        continue;
+      double lx = std::nan(""), ly = std::nan("");
+      for (size_t k = 0; xs[i] && ys[i] && k < xs[i]->size(); ++k)
+        if (std::isfinite((*xs[i])[k]) && std::isfinite((*ys[i])[k])) lx = (*xs[i])[k], ly = (*ys[i])[k];
+      if (!std::isfinite(lx)) continue;
+      const std::string v = "v" + std::to_string(id);
+      lost << ", data" << r.ev << " using (column('" << v << "_x_m')):(column('" << v << "_y_m')) with lines lw 3 "
+           << vehicle_style(id) << " notitle, '+' using (" << lx << "):(" << ly << ") every ::0::0 with points pt 2 ps 2.5 lw 2 "
+           << vehicle_style(id) << " title '" << id << " last seen'";
+    }
     r.figure("topview.png", "Top view of every vehicle's trajectory",
            "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nset xrange " +
                range_of(xs, std::max(2.0, 0.4 * sy)) + "\nset yrange " + range_of(ys, std::max(2.0, 0.4 * sx)) +
-               "\nplot " + r.per_vehicle({"column('@_x_m')", "column('@_y_m')"}));
+               "\nplot " + r.per_vehicle({"column('@_x_m')", "column('@_y_m')"}) + lost.str());
   }
   // 3-D, with the height axis at least 2 m: a level flight is drawn level.
   const std::string zr = range_of(r.series("z_m"), 2.0);
@@ -346,7 +421,7 @@ void flight_figures(PlotRun& r) {
   // Altitude, at least 2 m of axis.
   std::vector<const std::vector<double>*> alt = r.series("z_m");
   alt.push_back(r.cols.get("alt_ref_m"));
-  r.figure("altitude.png", "Altitude of every vehicle and the leader's reference",
+  r.timed_figure("altitude.png", "Altitude of every vehicle and the leader's reference",
          "set title 'Altitude'\nset xlabel 't (s)'\nset ylabel 'z (m)'\nset format y '%g'\nset yrange " + range_of(alt, 2.0) +
              "\nplot " + r.vehicle_plot(vcol("z_m")) + ", data" + ev +
              " using 't_s':'alt_ref_m' with lines dt 2 lc rgb 'black' title 'reference'");
@@ -374,16 +449,16 @@ void formation_figures(PlotRun& r) {
         p << (mine && i == 0 ? "" : ", ") << (mine ? "data" : "other") << ev << " using 't_s':(column('" << f
           << "') > 1e-6 ? column('" << f << "') : 1e-6) with lines " << (mine ? lw : "")
           << (mine ? style : other_style(followers[i])) << " title '"
-          << (mine ? "" : with_name + ": ") << "follower " << followers[i] << "'";
+          << (mine ? "" : with_name + ": ") << "follower " << r.legend(followers[i], false) << "'";
       }
     }
     if (!followers.empty())
-      r.figure("formation_error.png", "Formation error of each follower (log scale)",
+      r.timed_figure("formation_error.png", "Formation error of each follower (log scale)",
              "set title 'Formation error (from true states)'\nset xlabel 't (s)'\nset ylabel '|e_i| (m)'\nset logscale y\n"
              "set format y '%g'\nplot " + p.str());
   }
   // Separation.
-  r.figure("separation.png", "Minimum separation between any two vehicles",
+  r.timed_figure("separation.png", "Minimum separation between any two vehicles",
          "set title 'Minimum pairwise separation'\nset xlabel 't (s)'\nset ylabel 'distance (m)'\nset yrange [0:*]\nplot data" +
              ev + " using 't_s':'min_sep_m' with lines lw 1.5 lc rgb 'black' title 'min separation'" +
              (with.empty() ? "" : ", other" + ev + " using 't_s':'min_sep_m' with lines dt 3 lc rgb 'gray40' title '" +
@@ -396,7 +471,7 @@ void attitude_figures(PlotRun& r) {
   // Attitude, at least 1 degree of axis.
   const std::string roll_r = range_of(r.series("roll_rad"), 1.0, 180.0 / M_PI),
                     pitch_r = range_of(r.series("pitch_rad"), 1.0, 180.0 / M_PI);
-  r.figure("attitude.png", "Roll and pitch of every vehicle",
+  r.timed_figure("attitude.png", "Roll and pitch of every vehicle",
          "set multiplot layout 2,1 title 'Attitude'\nset xlabel 't (s)'\nset title 'roll'\nset ylabel 'deg'\nset yrange " +
              roll_r + "\nplot " + r.vehicle_plot(vcol("roll_rad"), "*180/pi") + "\nset title 'pitch'\nset yrange " + pitch_r +
              "\nplot " + r.vehicle_plot(vcol("pitch_rad"), "*180/pi") + "\nunset multiplot");
@@ -422,7 +497,7 @@ void filter_and_link_figures(PlotRun& r) {
                    << v["impulse_mps"].get<double>() << " m/s";
     }
   if (filtered && header.find(vcol("safety_change_mps2")) != std::string::npos)
-    r.figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration" +
+    r.timed_figure("safety.png", "How much the safety filter changed each vehicle's commanded acceleration" +
                                (integrated.tellp() > 0 ? " (integrated over the flight: " + integrated.str() + ")" : std::string()),
            "set title 'Safety filter: |u - u^| (0 where the command passed unchanged)'\nset xlabel 't (s)'\n"
            "set ylabel 'change (m/s^2)'\nset yrange [0:*]\nplot " + r.vehicle_plot(vcol("safety_change_mps2")));
@@ -431,9 +506,44 @@ void filter_and_link_figures(PlotRun& r) {
     for (size_t i = 0; i < vehicles.size(); ++i)
       p << (i ? ", " : "") << "'" << gp_quote((d / "link.csv").string()) << "'" << ev << " using 't_s':'v" << vehicles[i]
         << "_age_s' with lines " << vehicle_style(vehicles[i]) << " title '" << vehicles[i] << "'";
-    r.figure("link.png", "Age of each vehicle's latest state sample at the monitor (wall clock)",
+    r.timed_figure("link.png", "Age of each vehicle's latest state sample at the monitor (wall clock)",
            "set title 'Age of each vehicle''s latest sample at the monitor'\nset xlabel 't (s)'\n"
            "set ylabel 'age (s, wall clock)'\nset logscale y\nplot " + p.str());
+  }
+}
+
+/// What the network did, as the vehicles measured it and flew it: each follower's latency
+/// on its leader's link (the margin its link estimator keeps, link.hpp), and each vehicle's
+/// mode. The monitor's own sample age (link.png) is a real-time run's lag at the monitor,
+/// not what the vehicles lived with.
+void network_figures(PlotRun& r) {
+  bool delayed = false;
+  for (const auto* s : r.series("link_latency_s"))
+    if (s) delayed = delayed || std::any_of(s->begin(), s->end(), [](double x) { return x > 0.0; });
+  if (delayed)
+    r.timed_figure("latency.png", "Link latency each follower measured on its leader's reference link",
+             "set title 'Link latency measured by each follower (its reference link''s margin)'\nset xlabel 't (s)'\n"
+             "set ylabel 'latency (s)'\nset yrange [0:*]\nplot " +
+                 r.per_vehicle({"column('t_s')", "column('@_link_latency_s')"}, false));
+  // Modes: drawn when the followers spent more than their first control period off
+  // tracking (every follower hovers at step 0, before the first reference). Each vehicle a
+  // little above the last, so that vehicles in one mode stay apart.
+  double off_tracking_s = 0.0;
+  for (const char* m : {"/metrics/mode_time_s/extrapolating", "/metrics/mode_time_s/hover"})
+    off_tracking_s += number_at(r.summary, m, 0.0);
+  const double period_s = number_at(r.summary, "/duration_s", 0.0) / std::max(1.0, number_at(r.summary, "/steps", 2.0) - 1.0);
+  if (off_tracking_s > period_s + 1e-9 && r.header.find(vcol("mode")) != std::string::npos) {
+    std::ostringstream p, title;
+    const double lift = 0.5 / static_cast<double>(std::max<std::size_t>(1, r.vehicles.size()));
+    for (size_t i = 0; i < r.vehicles.size(); ++i)
+      p << (i ? ", " : "") << "data" << r.ev << " using 't_s':(mode(strcol('v" << r.vehicles[i] << "_mode')) + "
+        << lift * static_cast<double>(i) << ") with steps lw 1.5 " << vehicle_style(r.vehicles[i]) << " title '"
+        << r.legend(r.vehicles[i], i == 0) << "'";
+    title.precision(3);
+    title << "set title 'Mode of each vehicle (followers off tracking " << off_tracking_s << " s each, on average)'\n";
+    r.timed_figure("modes.png", "Each vehicle's mode: tracking its reference, extrapolating a stale one, or hovering",
+             title.str() + "set xlabel 't (s)'\nmode(s) = s eq 'hover' ? 2 : (s eq 'extrapolating' ? 1 : 0)\n"
+                           "set ytics ('tracking' 0, 'extrapolating' 1, 'hover' 2)\nset yrange [-0.2:2.7]\nplot " + p.str());
   }
 }
 
@@ -590,6 +700,7 @@ int plot_run(const std::string& dir, bool quiet, const std::string& with) {
   formation_figures(r);
   attitude_figures(r);
   filter_and_link_figures(r);
+  network_figures(r);
   encounter_figures(r);
   if (const int rc = render(r, quiet); rc != 0) return rc;
   write_index(r);

@@ -2,8 +2,9 @@
 // resources. It follows /events (server-sent events, one JSON snapshot per update; see
 // LiveView in main.cpp) and draws the top view of the swarm (each vehicle with its id,
 // heading, slot and trail, its safe-radius circle, avoidance pairs in red), strip charts of
-// the worst formation error and the closest pair, and a table of each vehicle's role, mode
-// and link age. Vehicle colours are skein plot's palette (docs/figures.md). The server
+// the worst formation error and the closest pair, and a table of each vehicle's role, mode,
+// the link latency it measured and its sample's age here. A vehicle off tracking is labelled
+// with its mode in the top view. Vehicle colours are skein plot's palette (docs/figures.md). The server
 // writes the newest snapshot into the page in place of /*SNAPSHOT*/null, so the first
 // frame is drawn while the page loads, with no request of its own.
 #pragma once
@@ -22,7 +23,7 @@ table{border-collapse:collapse;width:100%;font-size:13px}td,th{border-bottom:1px
 </style></head><body>
 <div><div id="status">waiting for the swarm...</div><canvas id="top"></canvas>
 <canvas id="err" class="strip"></canvas><canvas id="sep" class="strip"></canvas></div>
-<div><table><thead><tr><th>id</th><th>role</th><th>mode</th><th>term</th><th>link age (s)</th><th>avoiding</th></tr></thead>
+<div><table><thead><tr><th>id</th><th>role</th><th>mode</th><th>term</th><th title="what the follower measured on its leader's reference link">link latency (s)</th><th title="how old its newest state is at this monitor">age here (s)</th><th>avoiding</th></tr></thead>
 <tbody id="vehicles"></tbody></table><p id="note"></p></div>
 <script>
 const palette=["#4477AA","#EE6677","#228833","#CCBB44","#66CCEE","#AA3377","#332288","#117733","#882255","#DDCC77","#44AA99","#BBBBBB"];
@@ -59,7 +60,8 @@ function drawTop(s){
     g.fillStyle=col;g.beginPath();g.arc(X(v.x),Y(v.y),6,0,7);g.fill();
     g.strokeStyle=col;g.lineWidth=2;g.beginPath();g.moveTo(X(v.x),Y(v.y));
     g.lineTo(X(v.x)+14*Math.cos(v.heading),Y(v.y)-14*Math.sin(v.heading));g.stroke();g.lineWidth=1;
-    g.fillStyle="#000";g.font="12px sans-serif";g.fillText((v.role=="leader"?"L":"")+v.id,X(v.x)+8,Y(v.y)-8);
+    const off=v.silent?" silent":(v.mode!="tracking"?" "+v.mode:"");
+    g.fillStyle=off?"#b60":"#000";g.font="12px sans-serif";g.fillText((v.role=="leader"?"L":"")+v.id+off,X(v.x)+8,Y(v.y)-8);
   }
 }
 function strip(id,data,label,limit){
@@ -79,7 +81,8 @@ function table(s){
     if(!row){row=document.createElement("tr");row.setAttribute("data-vehicle",v.id);body.appendChild(row);}
     const mode=v.silent?"silent":v.mode;
     row.innerHTML='<td><span style="color:'+colour(v.id)+'">&#9679;</span> '+v.id+'</td><td>'+v.role+'</td><td class="'+mode+'">'+mode+
-      '</td><td>'+v.term+'</td><td>'+(v.age_s==null?"-":v.age_s.toFixed(3))+'</td><td>'+(v.avoiding>=0?v.avoiding:"")+'</td>';
+      '</td><td>'+v.term+'</td><td>'+(v.link_latency_s==null?"-":v.link_latency_s.toFixed(3))+'</td><td>'+(v.age_s==null?"-":v.age_s.toFixed(3))+
+      '</td><td>'+(v.avoiding>=0?v.avoiding:"")+'</td>';
   }
 }
 function show(s){

@@ -399,6 +399,8 @@ class Monitor {
         v["slot"] = {slot.x(), slot.y()};
       }
       v["age_s"] = r ? skein::monitor::json_value(static_cast<double>(now - r->source_ns) * 1e-9) : nlohmann::json();
+      // What the vehicle itself measured on its leader's link (followers; the leader: 0).
+      v["link_latency_s"] = skein::monitor::json_value(m->link_latency_s);
       vs.push_back(v);
     }
     const std::int64_t last = sc_.steps();

@@ -139,6 +139,7 @@ TEST(LostLeader, ANewLeaderTakesOverAndCompletesTheMission) {
     EXPECT_EQ(s.leader_changes[0].term, 2u);
     EXPECT_LE(s.leader_changes[0].handover_s, 1.0) << "followers wait leader_timeout_s (0.5 s) and a step";
     ASSERT_EQ(s.vehicles_lost.size(), 1u);
+    EXPECT_TRUE(s.leaders_at_once.empty()) << "the dead leader's last sample is no second leader";
     EXPECT_GE(s.min_separation_m, 1.0);
     EXPECT_LE(s.settling.back().second, 15.0) << "formation back within its settle threshold";
   }
@@ -178,4 +179,22 @@ TEST(LostLeader, APartitionThatIsolatesTheLeaderLeavesOneLeaderAfterItHeals) {
     }
   EXPECT_EQ(leaders, 1);
   EXPECT_EQ(s.leader_changes.back().to, 1) << "vehicle 1 leads at the end";
+  // While it lasted, both led: the split is reported, as long as the rows in which two
+  // vehicles have the role leader (counted here from the CSV), from the takeover to the
+  // step-down after the heal.
+  int split_rows = 0;
+  std::istringstream rows(csv);
+  std::getline(rows, line);
+  while (std::getline(rows, line)) {
+    int n = 0;
+    for (size_t at = 0; (at = line.find(",leader,", at)) != std::string::npos; ++at) ++n;
+    split_rows += n > 1 ? 1 : 0;
+  }
+  ASSERT_EQ(s.leaders_at_once.size(), 1u);
+  const monitor::LeadersAtOnce& split = s.leaders_at_once[0];
+  EXPECT_EQ(split.leaders, (std::vector<int>{0, 1}));
+  EXPECT_NEAR(split.t_s, s.leader_changes[0].t_s, 1e-9) << "from the takeover";
+  EXPECT_GE(split.until_t_s, 33.0 - 1e-9) << "until the old leader hears the stronger term, once it heals";
+  EXPECT_NEAR(split.duration_s(s.control_dt_s), split_rows * s.control_dt_s, 1e-9);
+  EXPECT_NE(s.to_text().find("leaders 0 and 1 led at once"), std::string::npos) << s.to_text();
 }

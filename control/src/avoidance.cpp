@@ -119,6 +119,7 @@ AvoidanceCommand CollisionAvoider::step(int self, const Eigen::Vector3d& p_i, co
     next.push_back(Latch{o->vehicle_id, conform ? -sign : sign, conform || (keep && was->conformed)});
     out.accel_mps2 += a;
     ++out.threats;
+    out.stalest_s = std::max(out.stalest_s, age_s);
     if (e.time_to_closest_s < most_urgent || out.against < 0) {
       most_urgent = e.time_to_closest_s;
       out.against = o->vehicle_id;

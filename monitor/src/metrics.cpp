@@ -283,6 +283,23 @@ void FlightRecorder::track_presence(const Row& r) {
     o.missed_deadlines = std::max<std::int64_t>(o.missed_deadlines, s->missed_deadlines);
     o.max_lateness_ms = std::max(o.max_lateness_ms, s->max_lateness_ms);
   }
+  // More than one leader at once, each heard lately (a dead leader's last sample, carried
+  // while its successor is elected, is no second leader).
+  std::int64_t newest = 0;
+  for (const auto& [id, s] : r.by_id) newest = std::max(newest, s->step);
+  const auto fresh = static_cast<std::int64_t>(std::lround(LeadersAtOnce::kFreshS / sc_.control_dt_s));
+  std::vector<int> leading;
+  for (const auto& [id, s] : r.by_id)
+    if (s->role == skein::Role::Leader && s->step >= newest - fresh) leading.push_back(id);
+  if (leading.size() > 1) {
+    if (!split_) running_.leaders_at_once.push_back(LeadersAtOnce{r.t, r.t, {}});
+    LeadersAtOnce& l = running_.leaders_at_once.back();
+    l.until_t_s = r.t;
+    for (int id : leading)
+      if (std::find(l.leaders.begin(), l.leaders.end(), id) == l.leaders.end()) l.leaders.push_back(id);
+    std::sort(l.leaders.begin(), l.leaders.end());
+  }
+  split_ = leading.size() > 1;
   if (r.leader && r.leader->vehicle_id != leader_) {
     // A handover: from the old leader's last sample to the new one's first.
     if (leader_ >= 0) {
@@ -430,6 +447,7 @@ Summary FlightRecorder::finish() const {
   s.hash = sc_.hash;
   s.steps = rows_;
   s.duration_s = rows_ > 0 ? static_cast<double>(rows_ - 1) * sc_.control_dt_s : 0.0;
+  s.control_dt_s = sc_.control_dt_s;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double worst_steady = nan, worst_turn = nan;
   for (size_t i = 0; i < followers_.size(); ++i) {
@@ -570,6 +588,12 @@ nlohmann::json Summary::to_json() const {
   for (const auto& h : leader_changes)
     faults.push_back({{"kind", "leader_change"}, {"t_s", json_value(h.t_s)}, {"from", h.from}, {"to", h.to}, {"term", h.term},
                       {"handover_s", json_value(h.handover_s)}});
+  double split_s = 0.0;
+  for (const auto& l : leaders_at_once) {
+    faults.push_back({{"kind", "leaders_at_once"}, {"t_s", json_value(l.t_s)}, {"until_t_s", json_value(l.until_t_s)},
+                      {"duration_s", json_value(l.duration_s(control_dt_s))}, {"leaders", l.leaders}});
+    split_s += l.duration_s(control_dt_s);
+  }
   json over = json::array();
   for (const auto& o : overload)
     over.push_back({{"id", o.id}, {"steps", o.steps}, {"missed_deadlines", o.missed_deadlines},
@@ -595,6 +619,7 @@ nlohmann::json Summary::to_json() const {
         {"rms_altitude_error_m", json_value(rms_altitude_error_m)},
         {"min_separation_m", json_value(min_separation_m)},
         {"min_separation_pair", {min_separation_pair[0], min_separation_pair[1]}},
+        {"leaders_at_once_s", json_value(split_s)},
         {"min_separation_t_s", json_value(min_separation_t_s)},
         {"max_waypoint_miss_m", json_value(max_waypoint_miss_m)},
         {"settling", settle},
@@ -646,6 +671,12 @@ std::string Summary::to_text() const {
   for (const auto& h : leader_changes)
     o << "  leader " << h.from << " -> " << h.to << " (term " << h.term << ") at t = " << json_number(h.t_s) << " s, handover "
       << json_number(h.handover_s) << " s\n";
+  for (const auto& l : leaders_at_once) {
+    o << "  leaders";
+    for (size_t i = 0; i < l.leaders.size(); ++i) o << (i == 0 ? " " : i + 1 == l.leaders.size() ? " and " : ", ") << l.leaders[i];
+    o << " led at once for " << json_number(l.duration_s(control_dt_s)) << " s (t = " << json_number(l.t_s) << " to "
+      << json_number(l.until_t_s) << " s): the swarm was split, each side following its own\n";
+  }
   for (const auto& a : avoidance)
     if (a.activations > 0)
       o << "  vehicle " << a.id << " avoided " << a.activations << " time(s), " << json_number(a.time_s) << " s in all\n";

@@ -27,6 +27,10 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 assert sorted(v["id"] for v in s["vehicles"]) == [0, 1, 2, 3], s
 assert all(v["mode"] in ("tracking", "extrapolating", "hover") for v in s["vehicles"]), s
+# What each vehicle measured on its link: a follower's margin (at least one control period
+# in real time), the leader's 0.
+assert all(v["link_latency_s"] is not None and v["link_latency_s"] >= 0 for v in s["vehicles"]), s
+assert [v["link_latency_s"] for v in s["vehicles"] if v["role"] == "leader"] == [0], s
 PY
 in_ns python3 -c "import urllib.request; assert b'<canvas id=\"top\"' in urllib.request.urlopen('http://127.0.0.1:$PORT/', timeout=2).read()" \
   || fail "the page is not served"

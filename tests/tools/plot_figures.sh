@@ -5,7 +5,9 @@
 # id across every figure, distinct ids distinct (read from the gnuplot script); legends are
 # not gnuplot markup; index.html names every figure with an escaped alt text. --with a run
 # of the same scenario is named on the page, no more; --with one of another is drawn, but
-# the console warns and the page says what differs and which vehicles it leaves out.
+# the console warns and the page says what differs and which vehicles it leaves out; a
+# delayed run draws each follower's measured link latency and every vehicle's mode; a fault
+# is marked on the time axes and named in the legends, a lost vehicle's track drawn on top.
 set -euo pipefail
 BIN=${1:?usage: plot_figures.sh BUILD_BIN_DIR}
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
@@ -79,3 +81,54 @@ for f in pair.png angles.png safety.png; do
 done
 grep -q "integrated over the flight: vehicle 0 " "$WORK/lead/index.html" || { echo "FAIL: the filter's cost is not on the page"; exit 1; }
 echo "ok: the leader's encounter drawn, the filter's cost named"
+# What the network did: under a 200 ms model, each follower's measured link latency (about
+# 0.2 s, not the monitor's 0) and the modes (the followers hover until the first reference
+# arrives) are drawn; a run on the ideal network has neither (checked above).
+"$BIN/skein" sim "$SRC/scenarios/network/square_turns_delay200.yaml" --out "$WORK/slow" -q
+"$BIN/skein" plot "$WORK/slow" -q
+for f in latency.png modes.png; do
+  [ "$(stat -c %s "$WORK/slow/$f" 2>/dev/null || echo 0)" -gt 5000 ] || { echo "FAIL: $f not drawn under a 200 ms link"; exit 1; }
+  grep -q "src='$f'" "$WORK/slow/index.html" || { echo "FAIL: $f not on the page"; exit 1; }
+done
+python3 - "$WORK/slow" <<'PY'
+import csv, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/timeseries.csv")))
+lat = statistics.median(float(r["v1_link_latency_s"]) for r in rows[len(rows) // 2:])
+assert 0.19 < lat < 0.26, ("the latency drawn is not the link's", lat)
+gp = open(sys.argv[1] + "/plots.gp").read()
+assert "v1_link_latency_s" in gp and "strcol('v1_mode')" in gp, "latency.png or modes.png draws another column"
+print(f"ok: the measured link latency ({lat:.3f} s) and the modes are drawn")
+PY
+# After a fault: a lost leader's track on top, crossed where it was last seen; a mark where
+# it was lost and where the lead changed on every time axis; legends that say what became
+# of each vehicle; a split (two leaders at once, a partition) shaded.
+"$BIN/skein" sim "$SRC/scenarios/faults/leader_lost.yaml" --out "$WORK/lost" -q || true
+sed -e 's/^duration_s: .*/duration_s: 30/' -e '/max_waypoint_miss_m/d' \
+    -e 's/^criteria:/network:\n  partitions:\n    - {start_s: 10, end_s: 14, a: [0], b: [1, 2, 3]}\ncriteria:/' \
+    "$SRC/scenarios/square_straight.yaml" > "$WORK/split.yaml"
+"$BIN/skein" sim "$WORK/split.yaml" --out "$WORK/split" -q || true
+"$BIN/skein" plot "$WORK/lost" -q
+"$BIN/skein" plot "$WORK/split" -q
+python3 - "$WORK/lost" "$WORK/split" <<'PY'
+import json, re, sys
+lost, split = sys.argv[1], sys.argv[2]
+faults = json.load(open(lost + "/summary.json"))["faults"]
+gone = next(f for f in faults if f["kind"] == "vehicle_lost")
+lead = next(f for f in faults if f["kind"] == "leader_change")
+gp = open(lost + "/plots.gp").read()
+for fig in ("formation_error.png", "separation.png", "altitude.png"):
+    block = gp[gp.index(fig):]
+    block = block[:block.index("unset arrow")]
+    assert f"set arrow from {gone['last_seen_t_s']:.4g}, graph 0" in block, (fig, "no mark where vehicle 0 was lost")
+    assert f"set arrow from {lead['t_s']:.4g}, graph 0" in block and "'1 leads'" in block, (fig, "no mark where 1 took the lead")
+top = gp[gp.index("topview.png"):gp.index("trajectory3d.png")]
+assert f"title 'leader 0, lost at {gone['last_seen_t_s']:.4g} s'" in top, "the lost leader's legend says nothing of its loss"
+assert f"title '1, leads from {lead['t_s']:.4g} s'" in top, "the heir's legend does not say it leads"
+assert re.search(r"column\('v0_y_m'\)\) with lines lw 3 [^,]* notitle, '\+' using [^,]* with points pt 2", top) and \
+    next(l for l in top.splitlines() if l.startswith("plot ")).endswith("title '0 last seen'"), \
+    "the lost leader's track is not drawn last, crossed where last seen"
+gs = open(split + "/plots.gp").read()
+sep = gs[gs.index("separation.png"):]
+assert "set object rect from" in sep[:sep.index("unset object")] and "'two leaders'" in sep, "the split is not shaded"
+print("ok: a fault is marked on the time axes, named in the legends, the lost track on top, a split shaded")
+PY

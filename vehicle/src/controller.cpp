@@ -411,8 +411,13 @@ bool FormationController::avoid(std::int64_t k, double t, const plant::Quadrotor
   // zero by a critically damped spring, d'' = a - w^2 d - 2 w d'. Without the spring while
   // avoiding, a dense crossing (always some neighbour closing within the caution radius)
   // summed its dodges into metres and the vehicle wandered from its slot for the flight.
+  // Against a threat known only from a stale sample the shift holds until the encounter is
+  // over (d'' = a): pulled back early, the swap through the leader on 500 ms links came
+  // close enough for the filter to brake against reach sets, and jammed.
   const double dt = p_.control_dt_s, w = p_.avoidance.return_rate_per_s;
-  st->dodge_mps += (out->avoidance.accel_mps2 - w * w * st->dodge_m - 2.0 * w * st->dodge_mps) * dt;
+  const bool hold = out->avoidance.threats > 0 && out->avoidance.stalest_s > kDodgeSpringMaxAge_s;
+  const Eigen::Vector2d spring = hold ? Eigen::Vector2d::Zero() : Eigen::Vector2d(w * w * st->dodge_m + 2.0 * w * st->dodge_mps);
+  st->dodge_mps += (out->avoidance.accel_mps2 - spring) * dt;
   st->dodge_m += st->dodge_mps * dt;
   // The return ends within a millimetre: a vehicle dodging is off its plan, and the
   // exponential tail would keep it off for half a minute after a dodge of 0.5 m.

@@ -86,6 +86,7 @@ struct AvoidanceCommand {
   Eigen::Vector2d accel_mps2 = Eigen::Vector2d::Zero();  // world x, y; |.| <= a_max
   int against = -1;   // the most urgent threat (smallest time to closest approach), -1 none
   int threats = 0;
+  double stalest_s = 0.0;  // the oldest sample among the threats engaged
 };
 /// The encounters a vehicle is in and the sides it chose: the avoider's memory from one
 /// control step to the next (a value, part of the controller's state). Both lists keep

@@ -99,6 +99,15 @@ struct LeaderChange {
   double handover_s = 0.0;  // from the old leader's last sample
 };
 
+/// A split: more than one vehicle leading at once, each heard within kFreshS (a partition
+/// in which each side elected its own leader, until the old one steps down).
+struct LeadersAtOnce {
+  static constexpr double kFreshS = 0.25;  // a leader's sample at most this older than the row's newest
+  double t_s = 0.0, until_t_s = 0.0;  // its first and last rows
+  std::vector<int> leaders;           // every vehicle that led in it, by id
+  double duration_s(double dt_s) const { return until_t_s - t_s + dt_s; }
+};
+
 /// How far a vehicle's belief of its position was from the truth, |p^ - p|.
 struct EstimationMetrics {
   int id = 0;
@@ -132,6 +141,8 @@ struct Summary {
   std::vector<EstimationMetrics> estimation;  // per vehicle, by id
   std::vector<VehicleLost> vehicles_lost;
   std::vector<LeaderChange> leader_changes;
+  std::vector<LeadersAtOnce> leaders_at_once;
+  double control_dt_s = 0.0;
   std::vector<VehicleRejoined> rejoins;
   std::vector<Overload> overload;  // per vehicle, by id
   double mode_time_s[3] = {0.0, 0.0, 0.0};    // per follower on average: tracking, extrapolating, hover
@@ -215,6 +226,7 @@ class FlightRecorder {
   std::vector<int> intended_losses_;
   int leader_;
   std::map<int, std::int64_t> last_seen_, last_seen_before_;
+  bool split_ = false;  // the last row had more than one leader (leaders_at_once.back() is open)
   std::map<int, Overload> timing_;  // step each vehicle was last in a row
   std::int64_t recover_until_ = 0;
   static constexpr double kRecoveryS = 15.0;  // after a handover: not steady, not a turn

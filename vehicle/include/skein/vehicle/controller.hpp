@@ -24,7 +24,8 @@
 //              formation errors, both tracking) cannot be closer than R_safe while they hold
 //              them, and are not judged -> tilt offset
 //              and the dodge, a reference shift d with d'' = a_avoid - w^2 d - 2 w d'
-//              (driven by the avoidance, returned by a critically damped spring);
+//              (driven by the avoidance, returned by a critically damped spring; against
+//              a threat known from a stale sample, d'' = a_avoid until the encounter ends);
 //   leader:    path/altitude preview r(k+1..k+Np) -> horizontal MPC (x, y; mpc.hpp) and
 //              vertical LQT (lqt.hpp), both predicting over the horizon -> the predicted
 //              trajectory -> one FormationRefMsg per follower (formation_reference.hpp);
@@ -220,6 +221,9 @@ struct ControllerWorkspace {
 class FormationController {
  public:
   static constexpr double kDodgeOver_m = 1e-3;  // a dodge's shift (m) and rate (m/s) below this: over
+  // A threat's sample older than this (s): the dodge's spring lets go until the encounter
+  // ends. Measured on the property grid: 200 ms links gain from the spring, 500 ms lose.
+  static constexpr double kDodgeSpringMaxAge_s = 0.3;
   explicit FormationController(FormationControllerParams p);
   explicit FormationController(const Scenario& sc)
       : FormationController(FormationControllerParams::from_scenario(sc)) {}
