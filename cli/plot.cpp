@@ -630,7 +630,10 @@ void encounter_figures(PlotRun& r) {
                "_y_m'))";
       };
       const std::string style = vehicle_style(id);
-      p << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 " << style << " title 'vehicle " << id << "'";
+      // Dots a second apart too: a vehicle that holds still relative to the leader is a line
+      // of no length, and would not be drawn at all.
+      p << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 " << style << " title 'vehicle " << id << "', "
+        << rel("data every 50") << " with points pt 7 ps 0.6 " << style << " notitle";
       if (!with.empty())
         p << ", " << rel("other") << " with lines " << other_style(id) << " title '" << with_name
           << ": vehicle " << id << "'";

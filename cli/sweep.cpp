@@ -291,9 +291,17 @@ struct Metric {
   double criterion;    // NaN: none drawn
 };
 
+/// 1, 2 and 5 of every decade from 1e-6 to 1e4, as gnuplot's tic list.
+std::string log_tics() {
+  std::ostringstream t;
+  for (int e = -6; e <= 4; ++e)
+    for (int m : {1, 2, 5}) t << (e == -6 && m == 1 ? "" : ", ") << m << "e" << e;
+  return t.str();
+}
+
 /// Writes the per-point aggregates and a gnuplot script; returns the PNG names.
 std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, const std::vector<Run>& runs,
-                              const std::vector<Record>& records, bool quiet) {
+                              const std::vector<Record>& records, int o_seeds, bool quiet) {
   const skein::Criteria& c = sc.criteria;
   const std::vector<Metric> metrics{
       {"steady_rms_formation_error_m", &Record::steady_rms_formation_error_m, "steady RMS formation error (m)", true,
@@ -305,7 +313,7 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
   // One data block per (axis, slice): x, then median and worst per metric.
   std::ostringstream gp;
   // One curve per slice can be many: the legend goes beside the plot, one entry per slice
-  // (its median, solid; its worst over seeds, dashed in the same colour, has no entry).
+  // (its median, solid; its worst over seeds dashed in the same colour), and one for dashed.
   gp << "set terminal pngcairo size 1200,700 noenhanced\nset datafile separator ','\nset grid\n"
         "set key outside right top font ',9'\n";
   std::vector<std::string> pngs;
@@ -368,7 +376,10 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
          << "; solid: median, dashed: worst over seeds)'\n";
       gp << "set xlabel '" << a.xlabel << "'\nset ylabel '" << m.label << "'\n";
       const bool logy = std::string(m.column) != "min_separation_m" && std::string(m.column) != "hover_s";
-      gp << (logy ? "set logscale y\nset format y '%g'\n" : "unset logscale y\nset format y '% g'\n");
+      // A log axis labelled at 1, 2 and 5 of every decade (gnuplot's own: at each decade
+      // only, three labels for a figure that spans two decades).
+      gp << (logy ? "set logscale y\nset format y '%g'\nset ytics (" + log_tics() + ")\n"
+                  : "unset logscale y\nset format y '% g'\nset ytics autofreq\n");
       gp << "plot ";
       for (size_t b = 0; b < names.size(); ++b) {
         const int cm = 2 + 2 * static_cast<int>(mi), cw = cm + 1;
@@ -376,6 +387,8 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
            << " with linespoints lw 2 lc " << b + 1 << " title '" << names[b] << "', '" << dat.string()
            << "' index " << b << " using 1:" << cw << " with linespoints dt 2 lc " << b + 1 << " notitle";
       }
+      // The worst lines share their slice's colour; one entry says what dashed means.
+      if (o_seeds > 1) gp << ", NaN with lines dt 2 lw 1 lc rgb 'black' title 'dashed: worst over seeds'";
       if (std::isfinite(m.criterion)) gp << ", " << m.criterion << " with lines lc rgb 'red' dt 3 title 'criterion'";
       gp << "\n";
     }
@@ -524,7 +537,7 @@ int run_sweep(const SweepOptions& o) {
     }
     csv.close();
     fs::remove_all(dir / "rows");
-    const std::vector<std::string> pngs = draw(dir, base, runs, records, o.quiet);
+    const std::vector<std::string> pngs = draw(dir, base, runs, records, o.seeds, o.quiet);
     std::ofstream html(dir / "index.html");
     html << "<!doctype html><meta charset='utf-8'><title>sweep " << base.name << "</title><h1>Sweep: " << base.name
          << "</h1><p>" << rows << " of " << runs.size() << " runs" << (interrupted ? " (the sweep was interrupted)" : "")
@@ -536,6 +549,9 @@ int run_sweep(const SweepOptions& o) {
                     : "")
          << "</p>\n";
     for (const std::string& p : pngs) html << "<p><img src='" << p << "' alt='" << p << "'></p>\n";
+    if (pngs.empty())
+      html << "<p>No figures: no axis of this grid has two points (a curve needs at least two delays, two loss "
+              "rates or two channel rates). The runs are in sweep.csv.</p>\n";
     if (!o.quiet)
       std::cout << "sweep " << base.name << ": " << rows << " of " << runs.size() << " runs, " << failing
                 << " failing their criteria, "

@@ -24,6 +24,9 @@ cmp "$WORK/a/sweep.csv" "$WORK/b/sweep.csv" || { echo "FAIL: the same grid gave 
 for f in index.html min_separation_m_by_delay.png min_separation_m_by_loss.png hover_s_by_delay.png; do
   [ -s "$WORK/a/$f" ] || { echo "FAIL: no $f"; exit 1; }
 done
+# A log axis labelled at 1, 2 and 5 of each decade; the dashed worst lines have an entry.
+grep -q "set ytics (1e-6, 2e-6, 5e-6, 1e-5" "$WORK/a/sweep.gp" || { echo "FAIL: a log axis without 1-2-5 labels"; exit 1; }
+grep -q "title 'dashed: worst over seeds'" "$WORK/a/sweep.gp" || { echo "FAIL: the dashed worst lines have no entry"; exit 1; }
 "$BIN/skein" sim "$s" --out "$WORK/sim" -q
 python3 - "$WORK/a/sweep.csv" "$WORK/sim/summary.json" <<'PY'
 import csv, json, sys
@@ -52,6 +55,7 @@ grep -q "is not empty (a previous run or sweep?): pass --force" "$WORK/used.err"
 cmp "$WORK/a/sweep.csv" "$WORK/a.csv" || { echo "FAIL: the refused sweep changed the old one"; exit 1; }
 "$BIN/skein" sweep "$s" --seeds 1 --out "$WORK/a" --force -q || true
 [ "$(($(wc -l < "$WORK/a/sweep.csv") - 1))" -eq 1 ] || { echo "FAIL: --force: not one row"; exit 1; }
+grep -q "No figures: no axis of this grid has two points" "$WORK/a/index.html" || { echo "FAIL: a 1-point sweep's page says nothing"; exit 1; }
 [ ! -e "$WORK/a/hover_s_by_delay.png" ] || { echo "FAIL: --force left the old sweep's files: $(ls "$WORK/a")"; exit 1; }
 echo "ok: a used folder refused, the old sweep untouched; --force cleared it"
 # Interrupted (SIGINT), a sweep writes the rows it finished, the same count on the page.
