@@ -222,6 +222,10 @@ struct PlotRun {
   void timed_figure(const std::string& file, const std::string& title, const std::string& body) {
     figure(file, title, marks + body + (marks.empty() ? "" : "\nunset arrow\nunset label\nunset object"));
   }
+  bool lost(int id) const {
+    const auto f = fate.find(id);
+    return f != fate.end() && (f->second.find(" lost") != std::string::npos || f->second.find(" killed") != std::string::npos);
+  }
   std::string legend(int id, bool first) const {
     const auto f = fate.find(id);
     return (first ? "leader " : "") + std::to_string(id) + (f == fate.end() ? "" : f->second);
@@ -395,9 +399,7 @@ void flight_figures(PlotRun& r) {
     std::ostringstream lost;
     for (size_t i = 0; i < r.vehicles.size(); ++i) {
       const int id = r.vehicles[i];
-      const auto f = r.fate.find(id);
-      if (f == r.fate.end() || (f->second.find(" lost") == std::string::npos && f->second.find(" killed") == std::string::npos))
-        continue;
+      if (!r.lost(id)) continue;
       double lx = std::nan(""), ly = std::nan("");
       for (size_t k = 0; xs[i] && ys[i] && k < xs[i]->size(); ++k)
         if (std::isfinite((*xs[i])[k]) && std::isfinite((*ys[i])[k])) lx = (*xs[i])[k], ly = (*ys[i])[k];
@@ -407,17 +409,34 @@ void flight_figures(PlotRun& r) {
            << vehicle_style(id) << " notitle, '+' using (" << lx << "):(" << ly << ") every ::0::0 with points pt 2 ps 2.5 lw 2 "
            << vehicle_style(id) << " title '" << id << " last seen'";
     }
+    // Equal scales leave a wide flight a strip of a 1000 x 700 page: the page's height
+    // follows the flight's shape instead (the legend takes a quarter of its width).
+    const std::string xr = range_of(xs, std::max(2.0, 0.4 * sy)), yr = range_of(ys, std::max(2.0, 0.4 * sx));
+    double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+    std::sscanf(xr.c_str(), "[%lf:%lf]", &x0, &x1);
+    std::sscanf(yr.c_str(), "[%lf:%lf]", &y0, &y1);
+    const int height = static_cast<int>(std::clamp(160.0 + 720.0 * (y1 - y0) / std::max(1e-9, x1 - x0), 420.0, 1000.0));
     r.figure("topview.png", "Top view of every vehicle's trajectory",
+           "set terminal pngcairo noenhanced size 1000," + std::to_string(height) + " font ',10'\n"
            "set title 'Top view'\nset xlabel 'x_W (m, east)'\nset ylabel 'y_W (m, north)'\nset size ratio -1\nset xrange " +
-               range_of(xs, std::max(2.0, 0.4 * sy)) + "\nset yrange " + range_of(ys, std::max(2.0, 0.4 * sx)) +
-               "\nplot " + r.per_vehicle({"column('@_x_m')", "column('@_y_m')"}) + lost.str());
+               xr + "\nset yrange " + yr + "\nplot " + r.per_vehicle({"column('@_x_m')", "column('@_y_m')"}) + lost.str() +
+               "\nset terminal pngcairo noenhanced size 1000,700 font ',10'");
   }
   // 3-D, with the height axis at least 2 m: a level flight is drawn level.
   const std::string zr = range_of(r.series("z_m"), 2.0);
+  // The horizontal axes end where the flight does (no tick beyond it) and their labels are
+  // pushed off the axes, so that the labels at the corner where x and y meet do not overprint.
+  std::ostringstream lost3d;
+  for (int id : r.vehicles)
+    if (r.lost(id))
+      lost3d << ", data" << r.ev << " using (column('v" << id << "_x_m')):(column('v" << id << "_y_m')):(column('v" << id
+             << "_z_m')) with lines lw 3 " << vehicle_style(id) << " notitle";
   r.figure("trajectory3d.png", "Trajectories in 3-D",
-         "set title 'Trajectories in 3-D'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel offset 2\n"
+         "set title 'Trajectories in 3-D'\nset xlabel 'x (m)' offset 0,-1\nset ylabel 'y (m)' offset 1,-1\n"
+         "set zlabel 'z (m)' rotate parallel offset 2\nset autoscale xfix\nset autoscale yfix\n"
+         "set xtics offset -0.5,-0.6\nset ytics offset 0.8,-0.4\n"
          "set format z '%g'\nset zrange " + zr + "\nset ticslevel 0\nset view 60,30\nsplot " +
-             r.per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false));
+             r.per_vehicle({"column('@_x_m')", "column('@_y_m')", "column('@_z_m')"}, false) + lost3d.str());
   // Altitude, at least 2 m of axis.
   std::vector<const std::vector<double>*> alt = r.series("z_m");
   alt.push_back(r.cols.get("alt_ref_m"));
