@@ -30,6 +30,8 @@ find_package(OpenSSL 3 REQUIRED)  # DDS Security credentials checked before join
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the monitor's live view (--http)
+pkg_check_modules(zstd REQUIRED IMPORTED_TARGET libzstd)  # flight.mcap's chunks (zstd, lz4)
+pkg_check_modules(lz4 REQUIRED IMPORTED_TARGET liblz4)
 
 # The rooms, lowest layer first (docs/architecture.md, "Layers"). Each library sees the
 # headers of the libraries it links and nothing else: an include of a higher layer does not

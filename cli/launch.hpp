@@ -61,6 +61,7 @@ struct RunOptions {
   bool plot = false;       // run `skein plot` on the output afterwards
   bool force = false;      // clear an existing run folder at `out`
   bool mcap = true;        // the monitor writes flight.mcap
+  std::string mcap_compression = "zstd";  // its chunks: zstd, lz4 or none
   bool relay = false;      // a skein-relay carries the states; the agents read its batches
   bool multicast = false;  // every process flies with the shipped multicast loopback configuration
   double spread = 0.0;     // realtime: the agents' step phases spread over this fraction of a period

@@ -59,6 +59,7 @@ int cmd_validate(const std::vector<std::string>& files) {
 struct SimOptions {
   std::string scenario, out;
   bool quiet = false, plot = false, force = false, mcap = true;
+  std::string mcap_compression = "zstd";
   int threads = 0;  // 0: one per core
 };
 
@@ -78,7 +79,8 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
     return kExitError;
   }
   std::optional<skein::cli::McapRecording> mcap;
-  if (o.mcap) mcap.emplace((fs::path(o.out) / "flight.mcap").string(), sc);
+  if (o.mcap)
+    mcap.emplace((fs::path(o.out) / "flight.mcap").string(), sc, 0, skein::mcap::parse_compression(o.mcap_compression));
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   auto progress = [&](std::int64_t k, std::int64_t n) {
     if (!tty) return;
@@ -143,6 +145,9 @@ int main(int argc, char** argv) {
   sim->add_flag("--plot", simo.plot, "Draw the figures (skein plot) afterwards");
   sim->add_flag("--force", simo.force, "Clear the output folder if it holds a previous run");
   sim->add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
+  sim->add_option("--mcap-compression", simo.mcap_compression, "flight.mcap's chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   sim->add_option("--threads", simo.threads, "Threads that step the vehicles (default: one per core); the outputs\n"
                                              "are the same bytes at any number")
       ->check(CLI::Range(1, 256));
@@ -167,6 +172,9 @@ int main(int argc, char** argv) {
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
   bool run_no_mcap = false;
   run->add_flag("--no-mcap", run_no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
+  run->add_option("--mcap-compression", ro.mcap_compression, "flight.mcap's chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   run->add_flag("--force", ro.force, "Clear the output folder if it holds a previous run");
   run->add_option("--http", ro.http_port, "Serve the monitor's live view at http://127.0.0.1:PORT/ (a browser's top view of the swarm)")
       ->check(CLI::Range(1, 65535));

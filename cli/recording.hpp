@@ -17,10 +17,12 @@ namespace skein::cli {
 
 class McapRecording {
  public:
-  /// origin_ns: the wall clock of step 0 (0: flight time only, skein sim).
-  McapRecording(const std::string& path, const skein::Scenario& sc, std::int64_t origin_ns = 0)
+  /// origin_ns: the wall clock of step 0 (0: flight time only, skein sim); compression: of
+  /// its chunks.
+  McapRecording(const std::string& path, const skein::Scenario& sc, std::int64_t origin_ns = 0,
+                mcap::Compression compression = mcap::Compression::Zstd)
       : sc_(sc),
-        writer_(path, "skein"),
+        writer_(path, "skein", 1 << 20, compression),
         flight_(&writer_, sc, skein::idl::kText, origin_ns),
         enc_(sc.controller.reference_knot_steps, sc.compact_states) {}
   void step(const skein::sim::StepRecord& r) {

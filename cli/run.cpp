@@ -131,7 +131,7 @@ int rebuild_after_monitor_loss(const skein::Scenario& sc, const fs::path& out, i
   monitor::Summary s;
   // flight.mcap too, of the black boxes' states (they keep no references).
   std::optional<McapRecording> mcap;
-  if (o.mcap) mcap.emplace((out / "flight.mcap.tmp").string(), sc, epoch_ns);
+  if (o.mcap) mcap.emplace((out / "flight.mcap.tmp").string(), sc, epoch_ns, mcap::parse_compression(o.mcap_compression));
   {
     std::ofstream csv(out / "timeseries.csv.tmp", std::ios::binary);
     monitor::FlightRecorder recorder(sc, &csv, intended_losses(o));
@@ -471,6 +471,7 @@ pid_t Launcher::start_monitor(bool resume) {
   if (o.http_port > 0) args.insert(args.end(), {"--http", "127.0.0.1:" + std::to_string(o.http_port)});
   if (!o.security.empty()) args.insert(args.end(), {"--security", o.security});
   if (!o.mcap) args.push_back("--no-mcap");
+  if (o.mcap) args.insert(args.end(), {"--mcap-compression", o.mcap_compression});
   if (o.multicast) args.push_back("--multicast");
   if (const std::vector<int> ids = intended_losses(o); !ids.empty()) {
     std::string list;

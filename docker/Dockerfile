@@ -15,7 +15,7 @@ RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
       g++ make cmake pkg-config \
       libeigen3-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev \
-      cyclonedds-dev cyclonedds-tools libssl-dev libnetfilter-queue-dev libcpp-httplib-dev \
+      cyclonedds-dev cyclonedds-tools libssl-dev libnetfilter-queue-dev libcpp-httplib-dev libzstd-dev liblz4-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -25,7 +25,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DSKEIN_BUILD_TESTS=OFF -DSK
 FROM ${BASE} AS runtime
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
-      libddsc0debian libyaml-cpp0.7 libssl3 libnetfilter-queue1 libcpp-httplib0.11 iptables \
+      libddsc0debian libyaml-cpp0.7 libssl3 libnetfilter-queue1 libcpp-httplib0.11 libzstd1 liblz4-1 iptables \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /build/bin/skein /build/bin/skein-agent /build/bin/skein-monitor /build/bin/skein-relay /build/bin/skein-netem \
                   /build/bin/cyclonedds-loopback.xml /skein/bin/

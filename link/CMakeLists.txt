@@ -4,4 +4,4 @@
 skein_library(skein_link
   SOURCES src/messages.cpp src/neighbours.cpp src/gathering.cpp src/network.cpp src/bus.cpp src/link_estimate.cpp src/record.cpp src/blackbox.cpp
           src/mcap.cpp src/channel.cpp
-  DEPS Eigen3::Eigen)
+  DEPS Eigen3::Eigen PkgConfig::zstd PkgConfig::lz4)

@@ -670,6 +670,10 @@ int main(int argc, char** argv) {
                                                "presence is announced), removed at exit: a container's healthcheck");
   bool no_mcap = false;
   app.add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
+  std::string mcap_compression = "zstd";
+  app.add_option("--mcap-compression", mcap_compression, "flight.mcap's chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   app.add_flag("--resume", o.resume, "Record a flight already under way (a restarted monitor); without it a\n"
                                      "mission that started before this monitor is refused as a busy domain");
   if (const auto rc = sp::parse_command_line(app, argc, argv)) return *rc;
@@ -692,7 +696,9 @@ int main(int argc, char** argv) {
   std::ofstream link(fs::path(o.out) / "link.csv", std::ios::binary);
   std::optional<skein::mcap::Writer> mcap;
   try {
-    if (!no_mcap) mcap.emplace((fs::path(o.out) / "flight.mcap").string(), "skein");
+    if (!no_mcap)
+      mcap.emplace((fs::path(o.out) / "flight.mcap").string(), "skein", std::size_t{1} << 20,
+                   skein::mcap::parse_compression(mcap_compression));
   } catch (const std::exception& e) {
     sp::log("error: %s", e.what());
     return sp::kExitError;

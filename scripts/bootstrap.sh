@@ -15,6 +15,7 @@ PACKAGES=(
   gnuplot-nox iproute2 procps python3 libnetfilter-queue-dev
   libcpp-httplib-dev                # the monitor's live view (--http)
   libssl-dev openssl                # DDS Security: credentials checked (libcrypto), made by skein keys
+  libzstd-dev liblz4-dev            # flight.mcap's compressed chunks
 )
 if [ "$want" = test ]; then
   PACKAGES+=(

@@ -1,9 +1,10 @@
 // The MCAP writer (link/mcap.hpp) against the specification's arithmetic: CRC-32's check
 // value, the file's frame (magic at both ends, the footer's offsets landing on the records
-// they name, the summary's CRC), and each chunk's CRC and message index. The sample it
-// writes (SKEIN_MCAP_SAMPLE=path) is what tests/tools/mcap/read.cjs, an independent reader,
-// checks: three channels on two schemas, a message every 20 ms for 40 s on each, small
-// chunks, and one metadata record.
+// they name, the summary's CRC), and each chunk's CRC, compression (zstd, lz4, none: undone
+// with the libraries' own decoders) and index. The samples it writes (SKEIN_MCAP_SAMPLE=P:
+// P-zstd.mcap, P-lz4.mcap, P-none.mcap) are what tests/tools/mcap/read.cjs, an independent
+// reader, checks: three channels on two schemas, a message every 20 ms for 40 s on each,
+// small chunks, and one metadata record.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -13,6 +14,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <lz4frame.h>
+#include <zstd.h>
 
 #include "skein/link/mcap.hpp"
 
@@ -25,8 +29,8 @@ std::uint64_t u64(const std::string& b, std::size_t at) {
 }
 std::uint32_t u32(const std::string& b, std::size_t at) { return static_cast<std::uint32_t>(u64(b + std::string(4, '\0'), at) & 0xFFFFFFFFu); }
 
-std::string write_sample(const std::string& path) {
-  skein::mcap::Writer w(path, "", 4096);
+std::string write_sample(const std::string& path, skein::mcap::Compression compression) {
+  skein::mcap::Writer w(path, "", 4096, compression);
   const std::uint16_t json = w.add_schema("skein.Sample", "jsonschema", R"({"type":"object"})");
   const std::uint16_t other = w.add_schema("skein.Other", "jsonschema", R"({"type":"object"})");
   const std::uint16_t a = w.add_channel(json, "/skein/a", "json");
@@ -53,10 +57,37 @@ TEST(Mcap, Crc32IsTheStandardOne) {
   EXPECT_EQ(skein::mcap::crc32(""), 0u);
 }
 
-TEST(Mcap, TheFrameTheFooterAndEveryChunkAreWhatTheSpecificationSays) {
+/// A chunk's records as stored, restored with the libraries' own decoders.
+std::string unpack(const std::string& compression, const std::string& stored, std::size_t size) {
+  std::string out(size, '\0');
+  if (compression == "zstd") {
+    const std::size_t n = ZSTD_decompress(out.data(), out.size(), stored.data(), stored.size());
+    EXPECT_FALSE(ZSTD_isError(n));
+    EXPECT_EQ(n, size);
+  } else if (compression == "lz4") {
+    LZ4F_dctx* d = nullptr;
+    EXPECT_FALSE(LZ4F_isError(LZ4F_createDecompressionContext(&d, LZ4F_VERSION)));
+    std::size_t written = out.size(), read = stored.size();
+    EXPECT_EQ(LZ4F_decompress(d, out.data(), &written, stored.data(), &read, nullptr), 0u) << "one whole frame";
+    EXPECT_EQ(written, size);
+    LZ4F_freeDecompressionContext(d);
+  } else {
+    EXPECT_EQ(compression, "");
+    out = stored;
+  }
+  return out;
+}
+
+class McapCompressed : public ::testing::TestWithParam<skein::mcap::Compression> {};
+
+TEST_P(McapCompressed, TheFrameTheFooterAndEveryChunkAreWhatTheSpecificationSays) {
+  // The sample for the independent reader: SKEIN_MCAP_SAMPLE=P writes P-zstd.mcap,
+  // P-lz4.mcap and P-none.mcap.
   const char* env = std::getenv("SKEIN_MCAP_SAMPLE");
-  const std::string path = env ? env : (std::filesystem::temp_directory_path() / "skein-test.mcap").string();
-  const std::string f = write_sample(path);
+  const std::string name = to_string(GetParam());
+  const std::string path = (env ? std::string(env) : (std::filesystem::temp_directory_path() / "skein-test").string()) +
+                           "-" + name + ".mcap";
+  const std::string f = write_sample(path, GetParam());
   const std::string magic("\x89MCAP0\r\n", 8);
   ASSERT_GT(f.size(), 64u);
   EXPECT_EQ(f.substr(0, 8), magic);
@@ -85,16 +116,46 @@ TEST(Mcap, TheFrameTheFooterAndEveryChunkAreWhatTheSpecificationSays) {
       for (std::size_t r = start; r < start + length; r += 9 + u64(f, r + 1)) {
         const std::uint64_t chunk = u64(f, r + 1 + 8 + 16);
         ASSERT_EQ(static_cast<std::uint8_t>(f[chunk]), 0x06);
+        // start, end, uncompressed size, CRC of the uncompressed records, compression,
+        // stored size, then the records as stored
         const std::uint64_t size = u64(f, chunk + 9 + 16);
         const std::uint32_t crc = u32(f, chunk + 9 + 24);
-        // compression "" (4 bytes), records length (8), then the records
-        EXPECT_EQ(u64(f, chunk + 9 + 32), size);
-        EXPECT_EQ(crc, skein::mcap::crc32(f.substr(chunk + 9 + 40, size)));
+        const std::uint32_t n = u32(f, chunk + 9 + 28);
+        const std::string compression = f.substr(chunk + 9 + 32, n);
+        const std::uint64_t stored = u64(f, chunk + 9 + 32 + n);
+        EXPECT_EQ(compression, GetParam() == skein::mcap::Compression::None ? "" : name);
+        if (GetParam() != skein::mcap::Compression::None) {
+          EXPECT_LT(stored, size / 2) << "JSON text compresses well";
+        }
+        const std::string records = unpack(compression, f.substr(chunk + 9 + 40 + n, stored), size);
+        EXPECT_EQ(crc, skein::mcap::crc32(records));
+        EXPECT_EQ(static_cast<std::uint8_t>(records[0]), 0x03) << "a chunk starts with its schema";
+        // The chunk index agrees: its compression and both sizes, after the message index
+        // offsets (a uint32 byte length, then 10 bytes each) and the index length.
+        const std::size_t after = r + 9 + 32 + 4 + u32(f, r + 9 + 32) + 8;
+        const std::uint32_t in = u32(f, after);
+        EXPECT_EQ(f.substr(after + 4, in), compression);
+        EXPECT_EQ(u64(f, after + 4 + in), stored);
+        EXPECT_EQ(u64(f, after + 12 + in), size);
         ++chunks;
       }
     at += 9 + u64(f, at + 1);
   }
   EXPECT_GT(chunks, 10) << "4 KiB chunks over 6000 messages";
+}
+
+INSTANTIATE_TEST_SUITE_P(Mcap, McapCompressed,
+                         ::testing::Values(skein::mcap::Compression::Zstd, skein::mcap::Compression::Lz4,
+                                           skein::mcap::Compression::None),
+                         [](const ::testing::TestParamInfo<skein::mcap::Compression>& p) {
+                           return std::string(to_string(p.param));
+                         });
+
+TEST(Mcap, TheCompressionIsNamedAsTheSpecificationNamesIt) {
+  using skein::mcap::Compression;
+  for (const Compression c : {Compression::Zstd, Compression::Lz4, Compression::None})
+    EXPECT_EQ(skein::mcap::parse_compression(skein::mcap::to_string(c)), c);
+  EXPECT_THROW(skein::mcap::parse_compression("gzip"), std::invalid_argument);
 }
 
 TEST(Mcap, AnUnwritableFileIsRefusedNamingIt) {

@@ -3,6 +3,9 @@
 #include <array>
 #include <stdexcept>
 
+#include <lz4frame.h>
+#include <zstd.h>
+
 namespace skein::mcap {
 namespace {
 
@@ -79,8 +82,17 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-Writer::Writer(const std::string& path, std::string profile, std::size_t chunk_bytes)
-    : out_(path, std::ios::binary | std::ios::trunc), path_(path), chunk_bytes_(chunk_bytes) {
+Compression parse_compression(const std::string& name) {
+  if (name == "zstd") return Compression::Zstd;
+  if (name == "lz4") return Compression::Lz4;
+  if (name == "none") return Compression::None;
+  throw std::invalid_argument("unknown compression '" + name + "' (zstd, lz4 or none)");
+}
+
+const char* to_string(Compression c) { return c == Compression::Zstd ? "zstd" : c == Compression::Lz4 ? "lz4" : "none"; }
+
+Writer::Writer(const std::string& path, std::string profile, std::size_t chunk_bytes, Compression compression)
+    : out_(path, std::ios::binary | std::ios::trunc), path_(path), chunk_bytes_(chunk_bytes), compression_(compression) {
   if (!out_) throw std::runtime_error(path + ": cannot write the MCAP file");
   std::string magic(kMagic, kMagicSize);
   put(magic);
@@ -173,20 +185,40 @@ void Writer::add_metadata(const std::string& name, const std::map<std::string, s
 
 void Writer::flush_chunk() {
   if (chunk_index_.empty()) return;
-  ChunkIndex ix{chunk_start_ns_, chunk_end_ns_, offset_, 0, 0, chunk_.size(), {}};
+  // The records compressed; stored as they are when compression is off or would not pay.
+  const char* name = "";
+  const std::string* body = &chunk_;
+  if (compression_ == Compression::Zstd) {
+    packed_.resize(ZSTD_compressBound(chunk_.size()));
+    const std::size_t n = ZSTD_compress(packed_.data(), packed_.size(), chunk_.data(), chunk_.size(), 3);
+    if (ZSTD_isError(n)) throw std::runtime_error(path_ + ": zstd: " + ZSTD_getErrorName(n));
+    packed_.resize(n);
+    name = "zstd";
+  } else if (compression_ == Compression::Lz4) {
+    LZ4F_preferences_t prefs{};
+    prefs.frameInfo.contentSize = chunk_.size();  // a reader may size its buffer from it
+    packed_.resize(LZ4F_compressFrameBound(chunk_.size(), &prefs));
+    const std::size_t n = LZ4F_compressFrame(packed_.data(), packed_.size(), chunk_.data(), chunk_.size(), &prefs);
+    if (LZ4F_isError(n)) throw std::runtime_error(path_ + ": lz4: " + LZ4F_getErrorName(n));
+    packed_.resize(n);
+    name = "lz4";
+  }
+  if (*name && packed_.size() < chunk_.size()) body = &packed_;
+  else name = "";
+  ChunkIndex ix{chunk_start_ns_, chunk_end_ns_, offset_, 0, 0, chunk_.size(), body->size(), name, {}};
   std::string c;
   le<std::uint64_t>(&c, chunk_start_ns_);
   le<std::uint64_t>(&c, chunk_end_ns_);
   le<std::uint64_t>(&c, chunk_.size());
-  le<std::uint32_t>(&c, crc32(chunk_));
-  str(&c, "");  // no compression
-  le<std::uint64_t>(&c, chunk_.size());
-  // The chunk record's head, then its records as they are (no copy of the chunk).
+  le<std::uint32_t>(&c, crc32(chunk_));  // of the records, before compression
+  str(&c, name);
+  le<std::uint64_t>(&c, body->size());
+  // The chunk record's head, then its records (no copy of the chunk).
   std::string head(1, static_cast<char>(kChunk));
-  le<std::uint64_t>(&head, c.size() + chunk_.size());
-  ix.length = head.size() + c.size() + chunk_.size();
+  le<std::uint64_t>(&head, c.size() + body->size());
+  ix.length = head.size() + c.size() + body->size();
   put(head + c);
-  put(chunk_);
+  put(*body);
   for (const auto& [channel, entries] : chunk_index_) {
     std::string m;
     le<std::uint16_t>(&m, channel);
@@ -263,8 +295,8 @@ void Writer::close() {
       le<std::uint64_t>(&c, at);
     }
     le<std::uint64_t>(&c, ix.index_length);
-    str(&c, "");
-    le<std::uint64_t>(&c, ix.records_size);  // compressed size: stored as it is
+    str(&c, ix.compression);
+    le<std::uint64_t>(&c, ix.stored_size);
     le<std::uint64_t>(&c, ix.records_size);
     chunk_indexes.push_back(record(kChunkIndex, c));
   }

@@ -19,11 +19,10 @@
 //    every message path it plots resolves to a number in that topic's decoded messages.
 const fs = require("fs");
 const path = require("path");
-const { McapStreamReader } = require("@mcap/core");
 const { parseIDL } = require("@foxglove/omgidl-parser");
 const { MessageReader } = require("@foxglove/omgidl-serialization");
 
-const { fail, openIndexed } = require("./lib.cjs");
+const { fail, openIndexed, openStream } = require("./lib.cjs");
 
 function readCsv(file) {
   const lines = fs.readFileSync(file, "utf8").trimEnd().split("\n");
@@ -77,7 +76,7 @@ async function main() {
   const lockstep = !summaryJson.link || summaryJson.link.mode === "lockstep";
 
   // Every CRC, streamed.
-  const stream = new McapStreamReader({ validateCrcs: true });
+  const stream = await openStream();
   stream.append(bytes);
   let records = 0;
   for (let r; (r = stream.nextRecord()); ) records++;

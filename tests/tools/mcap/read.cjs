@@ -4,9 +4,8 @@
 // writes (what it holds is in that test) and prints what it read.
 //   node read.cjs FILE
 const fs = require("fs");
-const { McapStreamReader } = require("@mcap/core");
 
-const { fail, openIndexed } = require("./lib.cjs");
+const { fail, openIndexed, openStream } = require("./lib.cjs");
 
 async function main() {
   const path = process.argv[2];
@@ -48,7 +47,7 @@ async function main() {
   for await (const m of reader.readMetadata({ name: "scenario" })) meta.push(m);
   if (meta.length !== 1 || meta[0].metadata.get("name") !== "sample") fail("metadata 'scenario' not found whole");
   // The stream, every CRC validated (chunks, data section, summary).
-  const stream = new McapStreamReader({ validateCrcs: true });
+  const stream = await openStream();
   stream.append(new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.length));
   let records = 0;
   let footer = false;

@@ -4,7 +4,8 @@
 //   magic  \x89 M C A P 0 \r \n
 //   Header                                    profile, library
 //   Chunk*   (each followed by its Message Index records, one per channel in it)
-//            Schema, Channel and Message records, uncompressed, CRC-32 of the records
+//            Schema, Channel and Message records, compressed (zstd by default, lz4 or
+//            none), CRC-32 of the records before compression
 //   Metadata*                                 name, string map
 //   Data End                                  CRC-32 of everything before it
 //   summary: Schema*, Channel*, Statistics, Chunk Index*, Metadata Index*
@@ -28,11 +29,20 @@ namespace skein::mcap {
 /// CRC-32 (ISO-HDLC, the zlib polynomial), continued from crc (0 to start).
 std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0);
 
+/// How a chunk's records are stored: the spec's names, "zstd" (Zstandard, level 3: a
+/// recording shrinks about tenfold at some 300 MB/s a core), "lz4" (LZ4 frames: faster,
+/// less small) or "" (as they are).
+enum class Compression { None, Zstd, Lz4 };
+/// "zstd", "lz4" or "none"; throws std::invalid_argument naming the choices.
+Compression parse_compression(const std::string& name);
+const char* to_string(Compression c);  // the name parse_compression reads
+
 class Writer {
  public:
   /// Opens path for writing; throws std::runtime_error naming it when it cannot.
   /// chunk_bytes: a chunk is closed once its records reach this size.
-  explicit Writer(const std::string& path, std::string profile = "", std::size_t chunk_bytes = 1 << 20);
+  explicit Writer(const std::string& path, std::string profile = "", std::size_t chunk_bytes = 1 << 20,
+                  Compression compression = Compression::Zstd);
   ~Writer();  // finishes the file if close() was not called (errors then go unreported)
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -52,7 +62,8 @@ class Writer {
 
  private:
   struct ChunkIndex {
-    std::uint64_t start_ns, end_ns, offset, length, index_length, records_size;
+    std::uint64_t start_ns, end_ns, offset, length, index_length, records_size, stored_size;
+    const char* compression;  // as in the chunk: "zstd", "lz4" or ""
     std::map<std::uint16_t, std::uint64_t> index_offsets;
   };
   void flush_chunk();
@@ -61,6 +72,8 @@ class Writer {
   std::ofstream out_;
   std::string path_;
   std::size_t chunk_bytes_;
+  Compression compression_;
+  std::string packed_;  // the open chunk compressed (its buffer kept from chunk to chunk)
   bool closed_ = false;
   std::uint64_t offset_ = 0;
   std::uint32_t data_crc_ = 0;
