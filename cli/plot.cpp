@@ -19,6 +19,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -219,13 +220,12 @@ struct PlotRun {
   // leader at once) shaded. Each vehicle's legend says what became of it.
   std::string marks;
   std::map<int, std::string> fate;  // by id: ", lost at 16 s", ", leads from 16.5 s"
+  std::set<int> gone;                // lost or killed, by id
+  double period_s = 0.02;            // the control period (summary.json: duration over steps)
   void timed_figure(const std::string& file, const std::string& title, const std::string& body) {
     figure(file, title, marks + body + (marks.empty() ? "" : "\nunset arrow\nunset label\nunset object"));
   }
-  bool lost(int id) const {
-    const auto f = fate.find(id);
-    return f != fate.end() && (f->second.find(" lost") != std::string::npos || f->second.find(" killed") != std::string::npos);
-  }
+  bool lost(int id) const { return gone.count(id) > 0; }
   std::string legend(int id, bool first) const {
     const auto f = fate.find(id);
     return (first ? "leader " : "") + std::to_string(id) + (f == fate.end() ? "" : f->second);
@@ -279,6 +279,7 @@ void fault_marks(PlotRun* r) {
       const int id = f.value("id", -1);
       mark(t, std::to_string(id) + (f.value("intended", false) ? " killed" : " lost"), "#B00000");
       r->fate[id] += (f.value("intended", false) ? ", killed at " : ", lost at ") + seconds(t) + " s";
+      r->gone.insert(id);
     } else if (kind == "vehicle_rejoined") {
       const int id = f.value("id", -1);
       mark(t, std::to_string(id) + " back", "#006000");
@@ -373,6 +374,7 @@ std::optional<int> open_run(const std::string& dir, const std::string& with, Plo
       "set terminal pngcairo noenhanced size 1000,700 font ',10'\nset grid\nset key outside right\n"
       "data = '" + gp_quote(csv.string()) + "'\nother = '" + gp_quote(r->other.string()) + "'\n";
   r->ev = " every " + std::to_string(every);
+  r->period_s = number_at(summary, "/duration_s", 0.0) / std::max(1.0, number_at(summary, "/steps", 2.0) - 1.0);
   fault_marks(r);
   return std::nullopt;
 }
@@ -550,8 +552,7 @@ void network_figures(PlotRun& r) {
   double off_tracking_s = 0.0;
   for (const char* m : {"/metrics/mode_time_s/extrapolating", "/metrics/mode_time_s/hover"})
     off_tracking_s += number_at(r.summary, m, 0.0);
-  const double period_s = number_at(r.summary, "/duration_s", 0.0) / std::max(1.0, number_at(r.summary, "/steps", 2.0) - 1.0);
-  if (off_tracking_s > period_s + 1e-9 && r.header.find(vcol("mode")) != std::string::npos) {
+  if (off_tracking_s > r.period_s + 1e-9 && r.header.find(vcol("mode")) != std::string::npos) {
     std::ostringstream p, title;
     const double lift = 0.5 / static_cast<double>(std::max<std::size_t>(1, r.vehicles.size()));
     for (size_t i = 0; i < r.vehicles.size(); ++i)
@@ -652,7 +653,8 @@ void encounter_figures(PlotRun& r) {
       // Dots a second apart too: a vehicle that holds still relative to the leader is a line
       // of no length, and would not be drawn at all.
       p << (v == A ? "" : ", ") << rel("data") << " with lines lw 1.5 " << style << " title 'vehicle " << id << "', "
-        << rel("data every 50") << " with points pt 7 ps 0.6 " << style << " notitle";
+        << rel("data every " + std::to_string(std::max(1L, std::lround(1.0 / r.period_s)))) << " with points pt 7 ps 0.6 "
+        << style << " notitle";
       if (!with.empty())
         p << ", " << rel("other") << " with lines " << other_style(id) << " title '" << with_name
           << ": vehicle " << id << "'";

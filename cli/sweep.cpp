@@ -301,7 +301,7 @@ std::string log_tics() {
 
 /// Writes the per-point aggregates and a gnuplot script; returns the PNG names.
 std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, const std::vector<Run>& runs,
-                              const std::vector<Record>& records, int o_seeds, bool quiet) {
+                              const std::vector<Record>& records, int seeds, bool quiet) {
   const skein::Criteria& c = sc.criteria;
   const std::vector<Metric> metrics{
       {"steady_rms_formation_error_m", &Record::steady_rms_formation_error_m, "steady RMS formation error (m)", true,
@@ -388,7 +388,7 @@ std::vector<std::string> draw(const fs::path& dir, const skein::Scenario& sc, co
            << "' index " << b << " using 1:" << cw << " with linespoints dt 2 lc " << b + 1 << " notitle";
       }
       // The worst lines share their slice's colour; one entry says what dashed means.
-      if (o_seeds > 1) gp << ", NaN with lines dt 2 lw 1 lc rgb 'black' title 'dashed: worst over seeds'";
+      if (seeds > 1) gp << ", NaN with lines dt 2 lw 1 lc rgb 'black' title 'dashed: worst over seeds'";
       if (std::isfinite(m.criterion)) gp << ", " << m.criterion << " with lines lc rgb 'red' dt 3 title 'criterion'";
       gp << "\n";
     }
