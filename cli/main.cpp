@@ -123,6 +123,20 @@ int cmd_sim(SimOptions o, nlohmann::json made_by) {
 
 }  // namespace
 
+/// --mcap-compression, its names those of skein::mcap::parse_compression.
+void add_mcap_compression(CLI::App* app, std::string* into) {
+  app->add_option("--mcap-compression", *into, "flight.mcap's chunks: zstd, lz4 or none")
+      ->check([](const std::string& name) {
+        try {
+          skein::mcap::parse_compression(name);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      })
+      ->capture_default_str();
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"skein: a distributed quadrotor formation (leader MPC/LQT, follower consensus + MPC)"};
   app.require_subcommand(1);
@@ -145,9 +159,7 @@ int main(int argc, char** argv) {
   sim->add_flag("--plot", simo.plot, "Draw the figures (skein plot) afterwards");
   sim->add_flag("--force", simo.force, "Clear the output folder if it holds a previous run");
   sim->add_flag("--no-mcap", no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
-  sim->add_option("--mcap-compression", simo.mcap_compression, "flight.mcap's chunks: zstd, lz4 or none")
-      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
-      ->capture_default_str();
+  add_mcap_compression(sim, &simo.mcap_compression);
   sim->add_option("--threads", simo.threads, "Threads that step the vehicles (default: one per core); the outputs\n"
                                              "are the same bytes at any number")
       ->check(CLI::Range(1, 256));
@@ -172,9 +184,7 @@ int main(int argc, char** argv) {
   run->add_flag("--plot", ro.plot, "Draw the figures (skein plot) afterwards");
   bool run_no_mcap = false;
   run->add_flag("--no-mcap", run_no_mcap, "Write no flight.mcap (the recording for Foxglove, Lichtblick, PlotJuggler)");
-  run->add_option("--mcap-compression", ro.mcap_compression, "flight.mcap's chunks: zstd, lz4 or none")
-      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
-      ->capture_default_str();
+  add_mcap_compression(run, &ro.mcap_compression);
   run->add_flag("--force", ro.force, "Clear the output folder if it holds a previous run");
   run->add_option("--http", ro.http_port, "Serve the monitor's live view at http://127.0.0.1:PORT/ (a browser's top view of the swarm)")
       ->check(CLI::Range(1, 65535));
